@@ -1,0 +1,222 @@
+"""Obviously correct (slow, loop-based) twins of the geometry stage, for the tests.
+
+- `bezier_point`: de Casteljau, any degree.
+- `distance_to_polyline`: brute force over all segments.
+- `crossing_winding`: the winding number of closed polygons by signed ray crossings.
+- `triangle_winding` / `triangle_covered`: what the backend computes from triangles: the
+  signed sum of strict insideness (fill), or whether any triangle contains the point (stroke).
+- `stroke_primitives`: the SVG 2 stroke area written out piece by piece as convex regions
+  (half-planes, optionally intersected with a disk), straight from the spec's definitions;
+  `stroke_depth` / `stroke_gap` give how deep a point lies inside the union (a lower bound)
+  and how far outside it (a lower bound), so both test directions stay sound.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from frontend.scene import LineCap, LineJoin
+
+
+def bezier_point(ctrl, t):
+    """Points at parameters t (scalar or (s,)) by repeated linear interpolation."""
+    t = np.asarray(t, float)[..., None]
+    pts = [np.asarray(p, float) for p in ctrl]
+    while len(pts) > 1:
+        pts = [(1 - t) * p + t * q for p, q in zip(pts[:-1], pts[1:])]
+    return pts[0]
+
+
+def distance_to_polyline(q, poly):
+    """(s,) distances from points q (s, 2) to the polyline poly (n, 2), segments brute force."""
+    q = np.asarray(q, float).reshape(-1, 2)
+    poly = np.asarray(poly, float).reshape(-1, 2)
+    best = np.linalg.norm(q - poly[0], axis=1)
+    for a, b in zip(poly[:-1], poly[1:]):
+        ab = b - a
+        t = np.clip(((q - a) @ ab) / max(ab @ ab, 1e-300), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(q - (a + t[:, None] * ab), axis=1))
+    return best
+
+
+def crossing_winding(polygons, q):
+    """Winding number at points q of a set of closed polygons (each (n, 2))."""
+    q = np.asarray(q, float).reshape(-1, 2)
+    w = np.zeros(len(q), np.int64)
+    for poly in polygons:
+        poly = np.asarray(poly, float)
+        if len(poly) < 3:
+            continue
+        a, b = poly, np.roll(poly, -1, axis=0)
+        for (ax, ay), (bx, by) in zip(a, b):
+            side = (bx - ax) * (q[:, 1] - ay) - (by - ay) * (q[:, 0] - ax)
+            up = (ay <= q[:, 1]) & (by > q[:, 1]) & (side > 0)
+            down = (ay > q[:, 1]) & (by <= q[:, 1]) & (side < 0)
+            w += up.astype(np.int64) - down.astype(np.int64)
+    return w
+
+
+def _edge_values(points, tris, q):
+    a, b, c = (points[tris[:, i]][None] for i in range(3))
+    q = np.asarray(q, float).reshape(-1, 1, 2)
+    def e(p0, p1):
+        return (p1[..., 0] - p0[..., 0]) * (q[..., 1] - p0[..., 1]) - \
+               (p1[..., 1] - p0[..., 1]) * (q[..., 0] - p0[..., 0])
+    area = (b - a)[..., 0] * (c - a)[..., 1] - (b - a)[..., 1] * (c - a)[..., 0]
+    return e(a, b), e(b, c), e(c, a), area
+
+
+def triangle_winding(points, tris, q, chunk=200):
+    """Sum over triangles of sign(orientation) * [q strictly inside]."""
+    q = np.asarray(q, float).reshape(-1, 2)
+    out = np.zeros(len(q), np.int64)
+    for i in range(0, len(q), chunk):
+        e0, e1, e2, area = _edge_values(points, tris, q[i:i + chunk])
+        s = np.sign(area)
+        inside = (e0 * s > 0) & (e1 * s > 0) & (e2 * s > 0)
+        out[i:i + chunk] = (inside * s).sum(axis=1)
+    return out
+
+
+def near_triangle_edge(points, tris, q, eps, chunk=200):
+    """Points within eps of some triangle edge (where insideness is a tie)."""
+    q = np.asarray(q, float).reshape(-1, 2)
+    out = np.zeros(len(q), bool)
+    edges = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    a, b = points[edges[:, 0]], points[edges[:, 1]]
+    ab = b - a
+    ll = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    for i in range(0, len(q), chunk):
+        p = q[i:i + chunk, None, :]
+        t = np.clip(np.einsum("sij,ij->si", p - a, ab) / ll, 0, 1)
+        d = np.linalg.norm(p - (a + t[..., None] * ab), axis=2)
+        out[i:i + chunk] = (d < eps).any(axis=1)
+    return out
+
+
+def triangle_covered(points, tris, q, chunk=200):
+    """True where q lies in (or on) at least one triangle."""
+    q = np.asarray(q, float).reshape(-1, 2)
+    out = np.zeros(len(q), bool)
+    for i in range(0, len(q), chunk):
+        e0, e1, e2, area = _edge_values(points, tris, q[i:i + chunk])
+        s = np.sign(area)
+        out[i:i + chunk] = ((e0 * s >= 0) & (e1 * s >= 0) & (e2 * s >= 0) & (s != 0)).any(axis=1)
+    return out
+
+
+class Region:
+    """Convex: the points x with n_i . x <= c_i for all i, and |x - centre| <= r if a disk."""
+
+    def __init__(self, halfplanes=(), disk=None):
+        self.halfplanes = [(np.asarray(n, float) / np.linalg.norm(n), c / np.linalg.norm(n))
+                           for n, c in halfplanes]
+        self.disk = disk
+
+    @staticmethod
+    def polygon(verts):
+        verts = [np.asarray(v, float) for v in verts]
+        area = sum(a[0] * b[1] - a[1] * b[0] for a, b in zip(verts, verts[1:] + verts[:1]))
+        if area < 0:
+            verts = verts[::-1]
+        hp = []
+        for a, b in zip(verts, verts[1:] + verts[:1]):
+            if np.linalg.norm(b - a) > 0:
+                n = np.array([b[1] - a[1], a[0] - b[0]])      # outward for counter-clockwise
+                hp.append((n, n @ a))
+        return Region(hp)
+
+    def depth(self, q):
+        d = np.full(len(q), np.inf)
+        for n, c in self.halfplanes:
+            d = np.minimum(d, c - q @ n)
+        if self.disk is not None:
+            centre, r = self.disk
+            d = np.minimum(d, r - np.linalg.norm(q - centre, axis=1))
+        return d
+
+    def gap(self, q):
+        d = np.full(len(q), -np.inf)
+        for n, c in self.halfplanes:
+            d = np.maximum(d, q @ n - c)
+        if self.disk is not None:
+            centre, r = self.disk
+            d = np.maximum(d, np.linalg.norm(q - centre, axis=1) - r)
+        return d
+
+
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
+def _halfplane_through(p, outward):
+    outward = np.asarray(outward, float)
+    return outward, outward @ p
+
+
+def stroke_primitives(poly, closed, width, cap, join, miter_limit):
+    """The SVG stroke of one polyline (no consecutive duplicates) as a list of Regions."""
+    P = [np.asarray(p, float) for p in poly]
+    h = width / 2.0
+    out = []
+    if len(P) == 1:
+        c = P[0]
+        if cap == LineCap.ROUND:
+            out.append(Region(disk=(c, h)))
+        elif cap == LineCap.SQUARE:
+            out.append(Region.polygon([c + (-h, -h), c + (h, -h), c + (h, h), c + (-h, h)]))
+        return out
+    segs = list(zip(P[:-1], P[1:])) + ([(P[-1], P[0])] if closed else [])
+    for a, b in segs:
+        n = _unit(np.array([a[1] - b[1], b[0] - a[0]])) * h
+        out.append(Region.polygon([a + n, b + n, b - n, a - n]))
+    pairs = list(zip(segs[:-1], segs[1:])) + ([(segs[-1], segs[0])] if closed else [])
+    for (a, v), (_, b) in pairs:
+        d0, d1 = _unit(v - a), _unit(b - v)
+        turn = math.atan2(d0[0] * d1[1] - d0[1] * d1[0], d0 @ d1)
+        if turn == 0:
+            continue
+        rot = -1 if turn > 0 else 1                      # outer side
+        o0 = np.array([-d0[1], d0[0]]) * h * rot
+        o1 = np.array([-d1[1], d1[0]]) * h * rot
+        interior = math.pi - abs(turn)
+        if join == LineJoin.ROUND:
+            # sector: the disk, on the far side of both radii lines as seen from the inside
+            hp = [_halfplane_through(v, -d0), _halfplane_through(v, d1)]
+            out.append(Region(hp, disk=(v, h)))
+            continue
+        miter_ok = interior > 0 and 1.0 / math.sin(interior / 2) <= miter_limit
+        if join == LineJoin.BEVEL or (join == LineJoin.MITER and not miter_ok):
+            out.append(Region.polygon([v, v + o0, v + o1]))
+            continue
+        bis = _unit(d0 - d1)
+        if interior > 0:
+            # offset lines v + o0 + s d0 and v + o1 - t d1 meet at the tip
+            s, _ = np.linalg.solve(np.stack([d0, d1], axis=1), o1 - o0)
+            tip = v + o0 + s * d0
+            region = Region.polygon([v, v + o0, tip, v + o1])
+        else:                                            # a reversal: an endless miter
+            region = Region([_halfplane_through(v, -d0), _halfplane_through(v + o0, o0),
+                             _halfplane_through(v - o0, -o0)])
+        if join == LineJoin.MITER_CLIP:
+            region.halfplanes.append((bis, bis @ v + miter_limit * h))
+        out.append(region)
+    if not closed:
+        for end, e in ((P[0], _unit(P[0] - P[1])), (P[-1], _unit(P[-1] - P[-2]))):
+            n = np.array([-e[1], e[0]]) * h
+            if cap == LineCap.SQUARE:
+                out.append(Region.polygon([end + n, end + n + e * h, end - n + e * h, end - n]))
+            elif cap == LineCap.ROUND:
+                out.append(Region([_halfplane_through(end, -e)], disk=(end, h)))
+    return out
+
+
+def stroke_depth(regions, q):
+    q = np.asarray(q, float).reshape(-1, 2)
+    return np.max([r.depth(q) for r in regions], axis=0) if regions else np.full(len(q), -np.inf)
+
+
+def stroke_gap(regions, q):
+    q = np.asarray(q, float).reshape(-1, 2)
+    return np.min([r.gap(q) for r in regions], axis=0) if regions else np.full(len(q), np.inf)
