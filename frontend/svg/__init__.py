@@ -1,0 +1,37 @@
+"""The SVG reader: an SVG document in, a `frontend.scene.Scene` out.
+
+Input: `load_scene(source, *, base_dir=None)` where source is a path (str or Path) or the
+document's bytes; base_dir is the folder relative <image> files are read from (default: the
+file's folder; none for bytes). Output: a `Scene`. Raises `SvgError` (one-line message) when
+nothing can be rendered; partial problems become one-line `Scene.warnings`.
+
+The stages: `parse` (bytes -> element tree), `style` + `units` + `color` + `transform` +
+`pathdata` + `image_source` (attribute values), `resolve` (element tree -> Scene).
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from frontend.scene import Scene
+
+from .parse import SvgError, parse_document
+from .resolve import resolve_document
+
+__all__ = ["load_scene", "SvgError"]
+
+
+def load_scene(source: str | os.PathLike | bytes, *, base_dir: str | os.PathLike | None = None
+               ) -> Scene:
+    if isinstance(source, (bytes, bytearray, memoryview)):
+        data = bytes(source)
+    else:
+        path = Path(source)
+        try:
+            data = path.read_bytes()
+        except OSError as exc:
+            raise SvgError("cannot read %s: %s" % (path, exc.strerror or exc)) from None
+        if base_dir is None:
+            base_dir = path.resolve().parent
+    root, warnings = parse_document(data)
+    return resolve_document(root, None if base_dir is None else os.fspath(base_dir), warnings)

@@ -1,0 +1,94 @@
+"""Where an <image> gets its pixels: data: URIs and files beside the SVG.
+
+Input: the href string and the folder of the SVG file (None when the SVG came as bytes).
+Output: `load_image(href, base_dir)` -> (pixels, None) with pixels an (h, w, 4) uint8 straight
+RGBA array, or (None, warning) with a one-line reason. Never raises.
+
+Safety rules: only `data:` URIs (base64 or percent-encoded) and relative paths that stay
+inside `base_dir` (no absolute paths, no `..` escapes, no symlink escapes, no URL schemes
+such as http: or file:). An image whose header promises more than `MAX_PIXELS` pixels is
+refused before its pixels are decoded; truncated or corrupt data is a warning.
+"""
+from __future__ import annotations
+
+import base64
+import binascii
+import io
+import os
+import re
+from urllib.parse import unquote, unquote_to_bytes
+
+import numpy as np
+from PIL import Image, UnidentifiedImageError
+
+MAX_PIXELS = 2 ** 26          # 64 Mpx: 256 MiB of RGBA, far above any sane SVG image
+MAX_FILE_BYTES = 256 << 20    # a compressed image larger than this is refused unread
+
+_DATA = re.compile(r"\s*data:([^,]*?),(.*)\Z", re.S | re.I)
+_SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
+
+
+def _decode(raw: bytes) -> tuple[np.ndarray | None, str | None]:
+    try:
+        with Image.open(io.BytesIO(raw)) as im:
+            w, h = im.size
+            if w * h > MAX_PIXELS:
+                return None, "image: %dx%d is over the %d-pixel limit" % (w, h, MAX_PIXELS)
+            if w == 0 or h == 0:
+                return None, "image: empty image"
+            im.load()
+            rgba = im.convert("RGBA")
+            return np.array(rgba, dtype=np.uint8).reshape(h, w, 4), None
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError,
+            Image.DecompressionBombError) as exc:
+        return None, "image: cannot decode (%s)" % str(exc).splitlines()[0][:80] \
+            if str(exc) else "image: cannot decode"
+
+
+def _data_uri(meta: str, payload: str) -> tuple[np.ndarray | None, str | None]:
+    meta_l = meta.lower()
+    if "svg" in meta_l:
+        return None, "image: SVG images are not supported"
+    if meta_l.rstrip().endswith(";base64"):
+        text = re.sub(r"[\s]", "", unquote(payload))
+        text += "=" * (-len(text) % 4)   # tolerate missing padding, as browsers do
+        try:
+            raw = base64.b64decode(text, validate=False)
+        except (binascii.Error, ValueError):
+            return None, "image: invalid base64 data"
+    else:
+        raw = unquote_to_bytes(payload)
+    return _decode(raw)
+
+
+def _file(href: str, base_dir: str | None) -> tuple[np.ndarray | None, str | None]:
+    if base_dir is None:
+        return None, "image: '%s' is a file reference but the SVG has no folder" % href[:60]
+    rel = unquote(href.split("#", 1)[0].split("?", 1)[0])
+    parts = rel.replace("\\", "/").split("/")
+    if rel.startswith(("/", "\\")) or os.path.isabs(rel) or ".." in parts:
+        return None, "image: '%s' points outside the SVG's folder" % href[:60]
+    root = os.path.realpath(base_dir)
+    path = os.path.realpath(os.path.join(root, *[p for p in parts if p]))
+    if os.path.commonpath([root, path]) != root:
+        return None, "image: '%s' points outside the SVG's folder" % href[:60]
+    try:
+        if os.path.getsize(path) > MAX_FILE_BYTES:
+            return None, "image: '%s' is too large" % href[:60]
+        with open(path, "rb") as fh:
+            raw = fh.read()
+    except OSError:
+        return None, "image: cannot read '%s'" % href[:60]
+    return _decode(raw)
+
+
+def load_image(href: str | None, base_dir: str | None) -> tuple[np.ndarray | None, str | None]:
+    if not href or not href.strip():
+        return None, "image: no href"
+    m = _DATA.match(href)
+    if m:
+        return _data_uri(m.group(1), m.group(2))
+    if _SCHEME.match(href.strip()):
+        return None, "image: only data: URIs and relative files are loaded, not '%s'" \
+            % href.strip()[:40]
+    return _file(href.strip(), base_dir)

@@ -1,0 +1,320 @@
+"""Path data (`d`) and point lists (`points`) into `PathData`.
+
+Input: the attribute string. Output:
+- `parse_path(d)` -> (PathData, error). PathData holds only absolute MOVE / LINE / QUAD /
+  CUBIC / CLOSE; arcs are cubics of at most 90 degrees each. `error` is None, or a one-line
+  message: SVG's error rule keeps everything before the first bad segment.
+- `parse_points(text)` -> (points (n, 2) float64, error): the numbers up to the first bad
+  token, an odd trailing coordinate dropped.
+Neither raises on any input string.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+from frontend.scene import PathData, Verb
+
+from .units import NUMBER, Viewport, length_attr
+
+_NUM = re.compile(r"[ \t\r\n]*(%s)[ \t\r\n]*,?[ \t\r\n]*" % NUMBER)
+_FLAG = re.compile(r"[ \t\r\n]*([01])[ \t\r\n]*,?[ \t\r\n]*")
+_CMD = re.compile(r"[ \t\r\n]*([MmZzLlHhVvCcSsQqTtAa])[ \t\r\n]*")
+_TAIL = re.compile(r"[ \t\r\n]*\Z")
+_ARGS = {"m": "nn", "l": "nn", "h": "n", "v": "n", "c": "nnnnnn", "s": "nnnn",
+         "q": "nnnn", "t": "nn", "a": "nnnffnn", "z": ""}
+
+_POINTS_OK = re.compile(r"(?:[ \t\r\n]*%s(?:[ \t\r\n]*,?[ \t\r\n]*))*" % NUMBER)
+_POINT_NUM = re.compile(NUMBER)
+
+_M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CUBIC), \
+    int(Verb.CLOSE)
+
+
+def _arc_to_cubics(x0, y0, rx, ry, phi_deg, large, sweep, x, y) -> list[tuple]:
+    """SVG 2 appendix B.2.4 endpoint-to-centre conversion, then one cubic per <= 90 degrees.
+    Returns control/end point triples; a zero radius gives an empty list (the caller draws a
+    line), equal endpoints give nothing at all."""
+    phi = math.radians(phi_deg % 360.0)
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    dx2, dy2 = (x0 - x) / 2.0, (y0 - y) / 2.0
+    x1p, y1p = cphi * dx2 + sphi * dy2, -sphi * dx2 + cphi * dy2
+    rx, ry = abs(rx), abs(ry)
+    lam = (x1p * x1p) / (rx * rx) + (y1p * y1p) / (ry * ry)
+    if lam > 1.0:   # radii too small: scale them up until the ellipse just fits (B.2.5)
+        s = math.sqrt(lam)
+        rx, ry = rx * s, ry * s
+    num = rx * rx * ry * ry - rx * rx * y1p * y1p - ry * ry * x1p * x1p
+    den = rx * rx * y1p * y1p + ry * ry * x1p * x1p
+    coef = math.sqrt(max(num, 0.0) / den) if den > 0 else 0.0
+    if large == sweep:
+        coef = -coef
+    cxp, cyp = coef * rx * y1p / ry, -coef * ry * x1p / rx
+    cx = cphi * cxp - sphi * cyp + (x0 + x) / 2.0
+    cy = sphi * cxp + cphi * cyp + (y0 + y) / 2.0
+    ux, uy = (x1p - cxp) / rx, (y1p - cyp) / ry
+    vx, vy = (-x1p - cxp) / rx, (-y1p - cyp) / ry
+    theta1 = math.atan2(uy, ux)
+    dtheta = math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
+    if not sweep and dtheta > 0:
+        dtheta -= 2 * math.pi
+    elif sweep and dtheta < 0:
+        dtheta += 2 * math.pi
+    n = max(1, int(math.ceil(abs(dtheta) / (math.pi / 2) - 1e-9)))
+    step = dtheta / n
+    k = 4.0 / 3.0 * math.tan(step / 4.0)   # cubic handle length for a unit-circle arc of `step`
+    out = []
+    t = theta1
+    for i in range(n):
+        c1, s1 = math.cos(t), math.sin(t)
+        t2 = t + step
+        c2, s2 = math.cos(t2), math.sin(t2)
+        pts = ((c1 - k * s1, s1 + k * c1), (c2 + k * s2, s2 - k * c2), (c2, s2))
+        tri = [(cx + rx * px * cphi - ry * py * sphi, cy + rx * px * sphi + ry * py * cphi)
+               for px, py in pts]
+        if i == n - 1:
+            tri[2] = (x, y)   # land exactly on the endpoint
+        out.append(tri)
+        t = t2
+    return out
+
+
+def parse_path(d: str | None) -> tuple[PathData, str | None]:
+    verbs: list[int] = []
+    pts: list[tuple[float, float]] = []
+    if not d:
+        return PathData.empty(), None
+    pos = 0
+    cx = cy = sx = sy = 0.0          # current point, subpath start
+    last_ctrl = None                 # reflected control point source for S / T
+    last_cmd = ""
+    cmd = None
+    error = None
+    open_subpath = False             # a MOVE is emitted and not yet closed
+    while True:
+        m = _CMD.match(d, pos)
+        if m:
+            cmd = m.group(1)
+            pos = m.end()
+        elif _TAIL.match(d, pos):
+            break
+        elif cmd is None or cmd in "zZ":
+            error = "path data: expected a command at offset %d" % pos
+            break
+        elif cmd == "M":
+            cmd = "L"   # implicit commands after a moveto are linetos
+        elif cmd == "m":
+            cmd = "l"
+        if not verbs and cmd not in "Mm":
+            error = "path data must begin with a moveto"
+            break
+        lc = cmd.lower()
+        args = []
+        for kind in _ARGS[lc]:
+            am = (_NUM if kind == "n" else _FLAG).match(d, pos)
+            if not am:
+                break
+            v = float(am.group(1))
+            if not math.isfinite(v):
+                break
+            args.append(v)
+            pos = am.end()
+        if len(args) != len(_ARGS[lc]):
+            error = "path data: bad arguments for '%s' at offset %d" % (cmd, pos)
+            break
+        rel = cmd.islower()
+        ox, oy = (cx, cy) if rel else (0.0, 0.0)
+        if lc != "m" and lc != "z" and not open_subpath:
+            verbs.append(_M)       # drawing after a closepath starts at the subpath start
+            pts.append((cx, cy))
+            open_subpath = True
+        ctrl = None
+        if lc == "m":
+            cx, cy = args[0] + ox, args[1] + oy
+            sx, sy = cx, cy
+            if verbs and verbs[-1] == _M:
+                pts[-1] = (cx, cy)     # consecutive movetos: only the last one counts
+            else:
+                verbs.append(_M)
+                pts.append((cx, cy))
+            open_subpath = True
+        elif lc == "z":
+            if verbs and verbs[-1] != _Z:
+                verbs.append(_Z)
+            cx, cy = sx, sy
+            open_subpath = False
+        elif lc in "lhv":
+            if lc == "l":
+                cx, cy = args[0] + ox, args[1] + oy
+            elif lc == "h":
+                cx = args[0] + ox
+            else:
+                cy = args[0] + oy
+            verbs.append(_L)
+            pts.append((cx, cy))
+        elif lc in "cs":
+            if lc == "c":
+                p1 = (args[0] + ox, args[1] + oy)
+                rest = args[2:]
+            else:
+                p1 = (2 * cx - last_ctrl[0], 2 * cy - last_ctrl[1]) \
+                    if last_cmd in "cs" and last_ctrl else (cx, cy)
+                rest = args
+            p2 = (rest[0] + ox, rest[1] + oy)
+            cx, cy = rest[2] + ox, rest[3] + oy
+            verbs.append(_C)
+            pts.extend((p1, p2, (cx, cy)))
+            ctrl = p2
+        elif lc in "qt":
+            if lc == "q":
+                p1 = (args[0] + ox, args[1] + oy)
+                end = args[2:]
+            else:
+                p1 = (2 * cx - last_ctrl[0], 2 * cy - last_ctrl[1]) \
+                    if last_cmd in "qt" and last_ctrl else (cx, cy)
+                end = args
+            cx, cy = end[0] + ox, end[1] + oy
+            verbs.append(_Q)
+            pts.extend((p1, (cx, cy)))
+            ctrl = p1
+        else:   # arc
+            x, y = args[5] + ox, args[6] + oy
+            if args[0] == 0.0 or args[1] == 0.0:
+                if (x, y) != (cx, cy):
+                    verbs.append(_L)
+                    pts.append((x, y))
+            elif (x, y) != (cx, cy):
+                for tri in _arc_to_cubics(cx, cy, args[0], args[1], args[2],
+                                          args[3] != 0.0, args[4] != 0.0, x, y):
+                    verbs.append(_C)
+                    pts.extend(tri)
+            cx, cy = x, y
+        last_ctrl = ctrl
+        last_cmd = lc
+    if verbs and verbs[-1] == _M:    # a trailing lone moveto draws nothing
+        verbs.pop()
+        pts.pop()
+    return _build(verbs, pts), error
+
+
+def parse_points(text: str | None) -> tuple[np.ndarray, str | None]:
+    """The `points` of a polyline or polygon as an (n, 2) array, fast for huge lists."""
+    if not text:
+        return np.zeros((0, 2), np.float64), None
+    ok = _POINTS_OK.match(text)
+    end = ok.end() if ok else 0
+    error = None
+    if end < len(text):
+        error = "points: invalid data at offset %d" % end
+    nums = np.array(_POINT_NUM.findall(text, 0, end), dtype=np.float64)
+    bad = ~np.isfinite(nums)
+    if bad.any():
+        nums = nums[:int(np.argmax(bad))]
+        error = "points: a number is out of range"
+    if len(nums) % 2:
+        nums = nums[:-1]
+        error = error or "points: an odd number of coordinates, the last one is ignored"
+    return nums.reshape(-1, 2), error
+
+
+# The cubic handle length that best approximates a quarter circle of radius 1.
+KAPPA = 0.5522847498307936
+
+
+def _build(verbs: list[int], pts: list[tuple[float, float]]) -> PathData:
+    return PathData(np.array(verbs, np.uint8), np.array(pts, np.float64).reshape(-1, 2))
+
+
+def rect_path(x: float, y: float, w: float, h: float, rx: float = 0.0, ry: float = 0.0
+              ) -> PathData:
+    """A closed rectangle, clockwise from the top-left, with elliptical corners if rx, ry > 0."""
+    if rx <= 0 or ry <= 0:
+        return _build([_M, _L, _L, _L, _Z], [(x, y), (x + w, y), (x + w, y + h), (x, y + h)])
+    kx, ky = rx * KAPPA, ry * KAPPA
+    r, b = x + w, y + h
+    pts = [(x + rx, y), (r - rx, y),
+           (r - rx + kx, y), (r, y + ry - ky), (r, y + ry), (r, b - ry),
+           (r, b - ry + ky), (r - rx + kx, b), (r - rx, b), (x + rx, b),
+           (x + rx - kx, b), (x, b - ry + ky), (x, b - ry), (x, y + ry),
+           (x, y + ry - ky), (x + rx - kx, y), (x + rx, y)]
+    return _build([_M, _L, _C, _L, _C, _L, _C, _L, _C, _Z], pts)
+
+
+def ellipse_path(cx: float, cy: float, rx: float, ry: float) -> PathData:
+    """A closed ellipse as four cubics, starting at the rightmost point, clockwise on screen."""
+    kx, ky = rx * KAPPA, ry * KAPPA
+    pts = [(cx + rx, cy),
+           (cx + rx, cy + ky), (cx + kx, cy + ry), (cx, cy + ry),
+           (cx - kx, cy + ry), (cx - rx, cy + ky), (cx - rx, cy),
+           (cx - rx, cy - ky), (cx - kx, cy - ry), (cx, cy - ry),
+           (cx + kx, cy - ry), (cx + rx, cy - ky), (cx + rx, cy)]
+    return _build([_M, _C, _C, _C, _C, _Z], pts)
+
+
+def poly_path(points: np.ndarray, closed: bool) -> PathData:
+    """A polyline (or a polygon when `closed`) through `points`, built without a Python loop."""
+    n = len(points)
+    verbs = np.full(n + (1 if closed else 0), _L, np.uint8)
+    verbs[0] = _M
+    if closed:
+        verbs[-1] = _Z
+    return PathData(verbs, np.ascontiguousarray(points, np.float64))
+
+
+SHAPES = frozenset({"rect", "circle", "ellipse", "line", "polyline", "polygon", "path"})
+
+
+def _rect(el, vp: Viewport):
+    x, y = length_attr(el.get("x"), vp, "x"), length_attr(el.get("y"), vp, "y")
+    w = length_attr(el.get("width"), vp, "x", None)
+    h = length_attr(el.get("height"), vp, "y", None)
+    if w == 0.0 and h == 0.0:
+        # Both exactly zero: the point-cloud seed files' one-pixel point.
+        return _build([_M], [(x, y)]), True, None
+    if w is None or h is None or w <= 0 or h <= 0:
+        return None, False, None
+    rx = length_attr(el.get("rx"), vp, "x", None)
+    ry = length_attr(el.get("ry"), vp, "y", None)
+    rx = None if rx is not None and rx < 0 else rx      # negative is invalid, i.e. auto
+    ry = None if ry is not None and ry < 0 else ry
+    rx, ry = (rx if rx is not None else ry), (ry if ry is not None else rx)
+    rx, ry = min(rx or 0.0, w / 2.0), min(ry or 0.0, h / 2.0)
+    return rect_path(x, y, w, h, rx, ry), False, None
+
+
+def _ellipse(el, vp: Viewport):
+    cx, cy = length_attr(el.get("cx"), vp, "x"), length_attr(el.get("cy"), vp, "y")
+    if el.tag == "circle":
+        rx = ry = length_attr(el.get("r"), vp, "xy")
+    else:
+        rx = length_attr(el.get("rx"), vp, "x", None)
+        ry = length_attr(el.get("ry"), vp, "y", None)
+        rx = None if rx is not None and rx < 0 else rx   # negative is invalid, i.e. auto
+        ry = None if ry is not None and ry < 0 else ry
+        rx, ry = (rx if rx is not None else ry), (ry if ry is not None else rx)
+    if rx is None or ry is None or rx <= 0 or ry <= 0:
+        return None, False, None
+    return ellipse_path(cx, cy, rx, ry), False, None
+
+
+def shape_geometry(el, vp: Viewport) -> tuple[PathData | None, bool, str | None]:
+    """A basic shape or <path> element as (path or None when it draws nothing, is-point,
+    warning or None)."""
+    tag = el.tag
+    if tag == "rect":
+        return _rect(el, vp)
+    if tag in ("circle", "ellipse"):
+        return _ellipse(el, vp)
+    if tag == "line":
+        p = [(length_attr(el.get(a), vp, a[0]), length_attr(el.get(b), vp, b[0]))
+             for a, b in (("x1", "y1"), ("x2", "y2"))]
+        return _build([_M, _L], p), False, None
+    if tag in ("polyline", "polygon"):
+        pts, msg = parse_points(el.get("points"))
+        if len(pts) < 2:
+            return None, False, msg
+        return poly_path(pts, tag == "polygon"), False, msg
+    path, msg = parse_path(el.get("d"))
+    return (None if path.is_empty() else path), False, msg

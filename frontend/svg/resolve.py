@@ -1,0 +1,291 @@
+"""The element tree into a `frontend.scene.Scene`.
+
+Input: the normalised root element from `parse.parse_document`, the SVG's folder (for
+<image> files) and a warnings list to append to. Output: `resolve_document(root, base_dir,
+warnings)` -> Scene, with every guarantee listed in `frontend/scene.py`.
+
+The walk is iterative (an explicit stack of frames), so 20,000 nested groups cost no Python
+recursion. Each frame is (element, parent's computed style, output Group, viewport size,
+use chain, size override); children are pushed in reverse so they are visited, and appended
+to their Group, in document order. Empty groups are pruned at the end, bottom-up.
+<use> is expanded by pushing its target with the use's style as parent; a target that is
+already on the use chain, or that contains the <use>, is recursion and is skipped.
+"""
+from __future__ import annotations
+
+from frontend.scene import Color, Fill, Group, Image, Scene, Shape, Stroke
+
+from tilerast.affine import Affine
+
+from .image_source import load_image
+from .pathdata import SHAPES, shape_geometry
+from .style import CURRENT, INITIAL, MISSING, StyleSheet, UrlPaint, compute_style, \
+    stop_color
+from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, \
+    view_box_transform
+from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
+
+MAX_NODES = 2_000_000      # shapes + groups emitted; beyond it a document is a bomb
+MAX_USE_DEPTH = 64         # nested <use> expansions; real files stay in single digits
+CONTAINERS = {"g", "a", "switch"}
+PAINT_SERVERS = {"linearGradient", "radialGradient", "pattern"}
+
+
+def intrinsic_size(root) -> tuple[float, float, tuple | None]:
+    """The canvas size as resvg sees it: width/height, else the viewBox size, else 100x100
+    (the same rules as the conformance harness's `intrinsic_size`), and the viewBox."""
+    vb = parse_view_box(root.get("viewBox"))
+
+    def absolute(name):
+        ln = parse_length(root.get(name))
+        return None if ln is None or ln[1] not in ABSOLUTE else ln[0] * ABSOLUTE[ln[1]]
+    w, h = absolute("width"), absolute("height")
+    if w is None and h is None:
+        w, h = (vb[2], vb[3]) if vb else (100.0, 100.0)
+    elif w is None:
+        w = h * vb[2] / vb[3] if vb else 100.0
+    elif h is None:
+        h = w * vb[3] / vb[2] if vb else 100.0
+    return w, h, vb
+
+
+class _Resolver:
+    def __init__(self, root, base_dir, warnings):
+        self.base_dir = base_dir
+        self.warnings = warnings
+        self.ids, self.parent = {}, {}
+        sheets = []
+        for el in root.iter():
+            eid = el.get("id")
+            if eid and eid not in self.ids:   # duplicated ids: the first one wins
+                self.ids[eid] = el
+            for child in el:
+                self.parent[child] = el
+            if el.tag == "style" and (el.get("type") or "text/css").strip() == "text/css":
+                sheets.append("".join(el.itertext()))
+        self.sheet = StyleSheet(sheets)
+        self.images = {}
+        self.nodes = 0
+        self.warned = set()
+
+    def warn(self, msg: str) -> None:
+        if msg not in self.warned:
+            self.warned.add(msg)
+            self.warnings.append(msg)
+
+    # ------------------------------------------------------------------ paint
+    def paint(self, value, style) -> Color | None:
+        if value is CURRENT:
+            return style["color"]
+        if not isinstance(value, UrlPaint):
+            return value
+        target = self.ids.get(value.ref)
+        if value.fallback is not MISSING:
+            return style["color"] if value.fallback is CURRENT else value.fallback
+        if target is not None and target.tag in PAINT_SERVERS:
+            self.warn("paint server '#%s' is not supported; drawn as its mean stop colour"
+                      % value.ref)
+            return self.mean_stop(target)
+        self.warn("paint reference '#%s' is missing or not a paint server" % value.ref)
+        return None
+
+    def mean_stop(self, el) -> Color | None:
+        """The average colour of a gradient's stops (following href to inherited stops)."""
+        seen = set()
+        while el is not None and id(el) not in seen:
+            seen.add(id(el))
+            stops = [s for s in el if s.tag == "stop"]
+            if stops:
+                cs = [stop_color(s, self.sheet) for s in stops]
+                n = float(len(cs))
+                return Color(sum(c.r for c in cs) / n, sum(c.g for c in cs) / n,
+                             sum(c.b for c in cs) / n, sum(c.a for c in cs) / n)
+            href = (el.get("href") or el.get("xlink:href") or "").strip()
+            el = self.ids.get(href[1:]) if href.startswith("#") else None
+        return None
+
+    # ------------------------------------------------------------------ elements
+    def element_transform(self, el, style) -> Affine:
+        if style["transform"] is not None:
+            return style["transform"]
+        t = parse_transform(el.get("transform"))
+        if t is None:
+            self.warn("invalid transform '%s' ignored" % el.get("transform")[:60])
+            return Affine()
+        return t
+
+    def emit(self, parent: Group, node, opacity: float) -> None:
+        self.nodes += 1
+        if opacity < 1.0:
+            node = Group([node], opacity=opacity, id=getattr(node, "id", ""))
+        parent.children.append(node)
+
+    def shape(self, el, style, vp, transform, parent) -> None:
+        path, point, msg = shape_geometry(el, vp)
+        if msg:
+            self.warn("<%s id='%s'>: %s" % (el.tag, el.get("id", ""), msg))
+        if path is None or style["visibility"] != "visible":
+            return
+        fill_paint = self.paint(style["fill"], style)
+        fill = None
+        if fill_paint is not None and el.tag != "line":
+            fill = Fill(fill_paint, style["fill-opacity"], style["fill-rule"])
+        stroke = None
+        stroke_paint = self.paint(style["stroke"], style)
+        width = to_user(style["stroke-width"], vp, "xy")
+        if stroke_paint is not None and width > 0 and not point:
+            stroke = Stroke(stroke_paint, width, style["stroke-opacity"],
+                            style["stroke-linecap"], style["stroke-linejoin"],
+                            style["stroke-miterlimit"])
+        if fill is None and stroke is None:
+            return
+        node = Shape(path, fill, stroke, transform, style["shape-rendering"], point,
+                     el.get("id", ""))
+        self.emit(parent, node, style["opacity"])
+
+    def image(self, el, style, vp, transform, parent) -> None:
+        if style["visibility"] != "visible":
+            return
+        href = el.get("href") or el.get("xlink:href")
+        if href not in self.images:
+            self.images[href] = load_image(href, self.base_dir)
+        pixels, msg = self.images[href]
+        if pixels is None:
+            self.warn("<image id='%s'>: %s" % (el.get("id", ""), msg))
+            return
+        ih, iw = pixels.shape[:2]
+        x, y = length_attr(el.get("x"), vp, "x"), length_attr(el.get("y"), vp, "y")
+        w = length_attr(el.get("width"), vp, "x", None)
+        h = length_attr(el.get("height"), vp, "y", None)
+        if w is None and h is None:
+            w, h = float(iw), float(ih)
+        elif w is None:
+            w = h * iw / ih
+        elif h is None:
+            h = w * ih / iw
+        if w <= 0 or h <= 0:
+            return
+        aspect = parse_aspect(el.get("preserveAspectRatio"))
+        rect = fit_rect((float(iw), float(ih)), (x, y, w, h), aspect)
+        node = Image(pixels, rect, (x, y, w, h), transform, style["image-rendering"],
+                     el.get("id", ""))
+        self.emit(parent, node, style["opacity"])
+
+    def viewport(self, el, style, vp, transform, parent, size):
+        """A nested <svg> (or a used <symbol>): an outer Group that places and clips it and
+        an inner Group that maps its viewBox. Returns (inner, new viewport) or None."""
+        x, y = length_attr(el.get("x"), vp, "x"), length_attr(el.get("y"), vp, "y")
+        w = length_attr(el.get("width"), vp, "x", None)
+        h = length_attr(el.get("height"), vp, "y", None)
+        if size is not None:
+            w = size[0] if size[0] is not None else w
+            h = size[1] if size[1] is not None else h
+        w = vp.width if w is None else w    # the default width and height are 100 %
+        h = vp.height if h is None else h
+        if w <= 0 or h <= 0:
+            return None
+        vb = parse_view_box(el.get("viewBox"))
+        inner_t = Affine()
+        if vb is not None:
+            inner_t = view_box_transform(vb, parse_aspect(el.get("preserveAspectRatio")), w, h)
+        outer = Group(transform=transform @ Affine.translate(x, y), opacity=style["opacity"],
+                      clip=(0.0, 0.0, w, h), id=el.get("id", ""))
+        inner = Group(transform=inner_t)
+        outer.children.append(inner)
+        parent.children.append(outer)
+        self.nodes += 2
+        return inner, ((vb[2], vb[3]) if vb else (w, h))
+
+    def use(self, el, style, vp, transform, parent, chain):
+        """The frame for a <use>'s target, or None."""
+        href = (el.get("href") or el.get("xlink:href") or "").strip()
+        target = self.ids.get(href[1:]) if href.startswith("#") else None
+        if target is None:
+            self.warn("<use> reference '%s' not found" % href[:60])
+            return None
+        anc = el
+        while anc is not None and anc is not target:
+            anc = self.parent.get(anc)
+        if anc is target or target in chain or len(chain) >= MAX_USE_DEPTH:
+            self.warn("recursive <use> of '%s' skipped" % href[:60])
+            return None
+        x, y = length_attr(el.get("x"), vp, "x"), length_attr(el.get("y"), vp, "y")
+        grp = Group(transform=transform @ Affine.translate(x, y), opacity=style["opacity"],
+                    id=el.get("id", ""))
+        parent.children.append(grp)
+        self.nodes += 1
+        size = None
+        if target.tag in ("svg", "symbol"):
+            size = (length_attr(el.get("width"), vp, "x", None),
+                    length_attr(el.get("height"), vp, "y", None))
+        return (target, style, grp, (vp.width, vp.height), chain + (target,), size)
+
+    # ------------------------------------------------------------------ the walk
+    def run(self, root) -> Scene:
+        w, h, vb = intrinsic_size(root)
+        style = compute_style(root, INITIAL, self.sheet)
+        root_t = Affine()
+        if vb is not None:
+            root_t = view_box_transform(vb, parse_aspect(root.get("preserveAspectRatio")), w, h)
+        top = Group(transform=root_t, opacity=style["opacity"], id=root.get("id", ""))
+        size = (vb[2], vb[3]) if vb else (w, h)
+        if style["display"] != "none":
+            stack = [(c, style, top, size, (), None) for c in reversed(root)]
+            self.walk(stack)
+        _prune(top)
+        return Scene(float(w), float(h), top, self.warnings)
+
+    def walk(self, stack) -> None:
+        known = SHAPES | CONTAINERS | {"svg", "use", "image", "symbol"}
+        while stack:
+            el, pstyle, parent, size, chain, override = stack.pop()
+            tag = el.tag
+            if tag not in known or (tag == "symbol" and override is None):
+                continue
+            if self.nodes >= MAX_NODES:
+                self.warn("more than %d elements; the rest is dropped" % MAX_NODES)
+                return
+            style = compute_style(el, pstyle, self.sheet)
+            if style["display"] == "none":
+                continue
+            vp = Viewport(size[0], size[1], style["font-size"])
+            transform = self.element_transform(el, style)
+            if not transform.is_invertible():
+                continue   # a degenerate transform renders nothing, as in resvg
+            children = None
+            if tag in SHAPES:
+                self.shape(el, style, vp, transform, parent)
+            elif tag == "image":
+                self.image(el, style, vp, transform, parent)
+            elif tag in CONTAINERS:
+                grp = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""))
+                parent.children.append(grp)
+                self.nodes += 1
+                children = (grp, size)
+            elif tag == "use":
+                frame = self.use(el, style, vp, transform, parent, chain)
+                if frame is not None:
+                    stack.append(frame)
+            else:
+                children = self.viewport(el, style, vp, transform, parent, override)
+            if children is not None:
+                kids = list(el)
+                if tag == "switch":   # a switch renders its first renderable child only
+                    kids = [k for k in kids if k.tag in known and k.tag != "symbol"][:1]
+                grp, csize = children
+                stack.extend((k, style, grp, csize, chain, None) for k in reversed(kids))
+
+
+def _prune(top: Group) -> None:
+    """Drop groups with nothing in them, children before parents, without recursion."""
+    order, todo = [], [top]
+    while todo:
+        g = todo.pop()
+        order.append(g)
+        todo.extend(c for c in g.children if isinstance(c, Group))
+    for g in reversed(order):
+        g.children = [c for c in g.children if not isinstance(c, Group) or c.children]
+
+
+def resolve_document(root, base_dir: str | None, warnings: list[str]) -> Scene:
+    return _Resolver(root, base_dir, warnings).run(root)

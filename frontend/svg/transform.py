@@ -1,0 +1,135 @@
+"""The `transform` attribute, `viewBox` and `preserveAspectRatio`.
+
+Input: attribute strings and rectangles. Output:
+- `parse_transform(text)` -> `Affine`, or None when the list is invalid (resvg and browsers
+  then ignore the whole attribute, i.e. identity). An empty string is the identity.
+- `parse_view_box(text)` -> (x, y, w, h) with w, h > 0, or None (invalid: ignored).
+- `parse_aspect(text)` -> `Aspect(align_x, align_y, slice)`; align None means `none`.
+- `view_box_transform(vb, aspect, w, h)` -> the `Affine` that maps the viewBox onto a
+  viewport of size w x h at the origin (SVG 2, "the viewBox attribute", steps 1-8).
+- `fit_rect(size, viewport, aspect)` -> where content of `size` lands inside `viewport`.
+"""
+from __future__ import annotations
+
+import math
+import re
+from typing import NamedTuple
+
+from tilerast.affine import Affine
+
+from .units import NUMBER, parse_number_list
+
+_WSP = r"[ \t\r\n]*"
+_ITEM = re.compile(r"%s(matrix|translate|scale|rotate|skewX|skewY)%s\(%s([^()]*?)%s\)%s"
+                   % (_WSP, _WSP, _WSP, _WSP, _WSP))
+_SEP = re.compile(r",%s" % _WSP)
+_ARGS = re.compile(r"(%s)(?:%s,?%s)?" % (NUMBER, _WSP, _WSP))
+
+# Allowed argument counts per transform function.
+_ARITY = {"matrix": (6,), "translate": (1, 2), "scale": (1, 2), "rotate": (1, 3),
+          "skewX": (1,), "skewY": (1,)}
+
+
+def _numbers(body: str) -> list[float] | None:
+    out, pos = [], 0
+    while pos < len(body):
+        m = _ARGS.match(body, pos)
+        if not m:
+            return None
+        out.append(float(m.group(1)))
+        pos = m.end()
+    if body.rstrip().endswith(","):
+        return None
+    return out if all(math.isfinite(v) for v in out) else None
+
+
+def _one(name: str, a: list[float]) -> Affine:
+    if name == "matrix":
+        return Affine(*a)
+    if name == "translate":
+        return Affine.translate(a[0], a[1] if len(a) == 2 else 0.0)
+    if name == "scale":
+        return Affine.scale(a[0], a[1] if len(a) == 2 else None)
+    if name == "rotate":
+        return Affine.rotate(*a)
+    if name == "skewX":
+        return Affine.skew_x(a[0])
+    return Affine.skew_y(a[0])
+
+
+def parse_transform(text: str | None) -> Affine | None:
+    """A transform list as one `Affine` (leftmost applied last), or None when invalid."""
+    if text is None:
+        return Affine()
+    result, pos, n = Affine(), 0, len(text)
+    if not text.strip():
+        return result
+    while True:
+        m = _ITEM.match(text, pos)
+        if not m:
+            return None
+        name, args = m.group(1), _numbers(m.group(2))
+        if args is None or len(args) not in _ARITY[name]:
+            return None
+        result = result @ _one(name, args)
+        pos = m.end()
+        if pos == n:
+            break
+        sep = _SEP.match(text, pos)
+        if sep:
+            pos = sep.end()
+            if pos == n:
+                return None   # a trailing comma
+    if not all(math.isfinite(v) for v in result):
+        return None
+    return result
+
+
+def parse_view_box(text: str | None) -> tuple[float, float, float, float] | None:
+    nums = parse_number_list(text)
+    if nums is None or len(nums) != 4 or nums[2] <= 0 or nums[3] <= 0:
+        return None
+    return (nums[0], nums[1], nums[2], nums[3])
+
+
+class Aspect(NamedTuple):
+    align_x: float | None = 0.5   # 0 = min, 0.5 = mid, 1 = max; None = `none`
+    align_y: float = 0.5
+    slice: bool = False
+
+
+_ALIGN = {"min": 0.0, "mid": 0.5, "max": 1.0}
+_ASPECT = re.compile(r"\s*(?:defer\s+)?(none|x(min|mid|max)y(min|mid|max))"
+                     r"(?:\s+(meet|slice))?\s*", re.I)
+
+
+def parse_aspect(text: str | None) -> Aspect:
+    """preserveAspectRatio; the default `xMidYMid meet` when missing or invalid."""
+    m = _ASPECT.fullmatch(text or "")
+    if not m:
+        return Aspect()
+    slice_ = (m.group(4) or "meet").lower() == "slice"
+    if m.group(1).lower() == "none":
+        return Aspect(None, 0.0, slice_)
+    return Aspect(_ALIGN[m.group(2).lower()], _ALIGN[m.group(3).lower()], slice_)
+
+
+def fit_rect(size: tuple[float, float], viewport: tuple[float, float, float, float],
+             aspect: Aspect) -> tuple[float, float, float, float]:
+    """The (x, y, w, h) that content of `size` (w, h) takes inside `viewport`."""
+    cw, ch = size
+    vx, vy, vw, vh = viewport
+    if aspect.align_x is None:
+        return (vx, vy, vw, vh)
+    sx, sy = vw / cw, vh / ch
+    s = max(sx, sy) if aspect.slice else min(sx, sy)
+    w, h = cw * s, ch * s
+    return (vx + (vw - w) * aspect.align_x, vy + (vh - h) * aspect.align_y, w, h)
+
+
+def view_box_transform(vb: tuple[float, float, float, float], aspect: Aspect,
+                       width: float, height: float) -> Affine:
+    """Maps the viewBox `vb` onto the viewport (0, 0, width, height)."""
+    x, y, w, h = fit_rect((vb[2], vb[3]), (0.0, 0.0, width, height), aspect)
+    sx, sy = w / vb[2], h / vb[3]
+    return Affine(sx, 0.0, 0.0, sy, x - vb[0] * sx, y - vb[1] * sy)
