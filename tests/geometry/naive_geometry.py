@@ -28,16 +28,20 @@ def bezier_point(ctrl, t):
     return pts[0]
 
 
-def distance_to_polyline(q, poly):
-    """(s,) distances from points q (s, 2) to the polyline poly (n, 2), segments brute force."""
+def distance_to_polyline(q, poly, chunk=256):
+    """(s,) distances from points q (s, 2) to the polyline poly (n, 2), all segments at once."""
     q = np.asarray(q, float).reshape(-1, 2)
     poly = np.asarray(poly, float).reshape(-1, 2)
-    best = np.linalg.norm(q - poly[0], axis=1)
-    for a, b in zip(poly[:-1], poly[1:]):
-        ab = b - a
-        t = np.clip(((q - a) @ ab) / max(ab @ ab, 1e-300), 0.0, 1.0)
-        best = np.minimum(best, np.linalg.norm(q - (a + t[:, None] * ab), axis=1))
-    return best
+    a, ab = poly[:-1], np.diff(poly, axis=0)
+    ll = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    out = np.linalg.norm(q - poly[0], axis=1)
+    for i in range(0, len(q), chunk):
+        p = q[i:i + chunk, None, :]
+        t = np.clip(np.einsum("sij,ij->si", p - a, ab) / ll, 0.0, 1.0)
+        d = np.linalg.norm(p - (a + t[..., None] * ab), axis=2)
+        if d.shape[1]:
+            out[i:i + chunk] = np.minimum(out[i:i + chunk], d.min(axis=1))
+    return out
 
 
 def crossing_winding(polygons, q):

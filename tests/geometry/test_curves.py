@@ -32,7 +32,8 @@ def random_curves(seed, count, degree):
 @pytest.mark.parametrize("degree", [2, 3])
 @pytest.mark.parametrize("tolerance", [1e-3, 0.1, 5.0])
 def test_random_curves_stay_within_tolerance(degree, tolerance):
-    for ctrl in random_curves(degree * 7 + int(tolerance * 1000), 12, degree):
+    count = 4 if tolerance < 0.01 else 12     # fine tolerances: few curves, long polylines
+    for ctrl in random_curves(degree * 7 + int(tolerance * 1000), count, degree):
         dev, poly = max_deviation(ctrl, tolerance)
         assert dev <= tolerance * (1 + 1e-9)
         assert np.array_equal(poly[0], ctrl[0]) and np.array_equal(poly[-1], ctrl[-1])
