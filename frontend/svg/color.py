@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import re
+from functools import lru_cache
 
 from frontend.scene import Color
 
@@ -135,6 +136,7 @@ def _func(name: str, body: str) -> Color | None:
     return Color(_clamp01(r), _clamp01(g), _clamp01(b), a)
 
 
+@lru_cache(maxsize=4096)   # documents repeat a few colours thousands of times
 def parse_color(text: str) -> Color | None:
     """A CSS colour, or None when `text` is not one."""
     t = text.strip()

@@ -15,7 +15,7 @@ import re
 
 import numpy as np
 
-from frontend.scene import PathData, Verb
+from frontend.scene import VERB_POINTS, PathData, Verb
 
 from .units import NUMBER, Viewport, length_attr
 
@@ -29,6 +29,7 @@ _ARGS = {"m": "nn", "l": "nn", "h": "n", "v": "n", "c": "nnnnnn", "s": "nnnn",
 _POINTS_OK = re.compile(r"(?:[ \t\r\n]*%s(?:[ \t\r\n]*,?[ \t\r\n]*))*" % NUMBER)
 _POINT_NUM = re.compile(NUMBER)
 
+_VERB_POINTS = np.array([VERB_POINTS[Verb(i)] for i in range(len(Verb))], np.int64)
 _M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CUBIC), \
     int(Verb.CLOSE)
 
@@ -193,10 +194,17 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
             cx, cy = x, y
         last_ctrl = ctrl
         last_cmd = lc
-    if verbs and verbs[-1] == _M:    # a trailing lone moveto draws nothing
-        verbs.pop()
-        pts.pop()
-    return _build(verbs, pts), error
+    path = _build(verbs, pts)
+    bad = ~np.isfinite(path.points).all(axis=1)
+    if bad.any():   # coordinates that overflowed to infinity: an error at that segment
+        ends = np.cumsum(_VERB_POINTS[path.verbs])
+        cut = int(np.searchsorted(ends, int(np.argmax(bad)), side="right"))
+        keep = int(ends[cut - 1]) if cut else 0
+        path = PathData(path.verbs[:cut], path.points[:keep])
+        error = "path data: a coordinate is out of range"
+    if len(path.verbs) and path.verbs[-1] == _M:    # a trailing lone moveto draws nothing
+        path = PathData(path.verbs[:-1], path.points[:-1])
+    return path, error
 
 
 def parse_points(text: str | None) -> tuple[np.ndarray, str | None]:
