@@ -1,0 +1,141 @@
+"""The scene: what an SVG document means, fully resolved. The contract between the SVG
+reader (`frontend.svg`) and the flattener (`frontend.flatten`).
+
+Input: nothing (these are plain data classes). Output: a `Scene`, built by
+`frontend.svg.load_scene`, read by `frontend.flatten.flatten_scene`.
+
+What a Scene guarantees (so that the flattener never sees SVG syntax):
+- Every length is a number in user units; percentages, em, mm, ... are resolved.
+- Every `use` is replaced by a copy of what it references; `defs`, `display:none`,
+  `visibility:hidden` elements and elements with nothing to paint are gone.
+- Every transform is an `Affine` relative to the parent node; the root `Group`'s
+  transform maps the root user space (after viewBox and preserveAspectRatio) to the
+  canvas, whose size is `Scene.width` x `Scene.height` pixels at scale 1.
+- Paths hold only absolute MOVE / LINE / QUAD / CUBIC / CLOSE; arcs are cubics already;
+  rect, circle, ellipse, line, polyline and polygon are paths.
+- Paint colours are straight (non-premultiplied) sRGB floats in 0..1, with the colour's own
+  alpha in `a`; `fill-opacity` / `stroke-opacity` are folded into `Fill.opacity` /
+  `Stroke.opacity`, `currentColor` and `inherit` are resolved.
+- `opacity` on an element becomes a `Group` with that opacity around it (group opacity:
+  composited as one layer), never a field of a shape.
+- A nested <svg> viewport that clips becomes a `Group` with `clip` set.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+import numpy as np
+
+from tilerast.affine import Affine
+
+
+class Verb(IntEnum):
+    """Path verbs and how many points of `PathData.points` each consumes."""
+    MOVE = 0   # 1 point
+    LINE = 1   # 1 point
+    QUAD = 2   # 2 points: control, end
+    CUBIC = 3  # 3 points: control 1, control 2, end
+    CLOSE = 4  # 0 points
+
+
+VERB_POINTS = {Verb.MOVE: 1, Verb.LINE: 1, Verb.QUAD: 2, Verb.CUBIC: 3, Verb.CLOSE: 0}
+
+
+@dataclass(frozen=True)
+class PathData:
+    """A path as verbs and points (as in skia's SkPath). Every subpath starts with MOVE."""
+    verbs: np.ndarray   # (n,) uint8 of Verb values
+    points: np.ndarray  # (m, 2) float64, absolute user-space coordinates
+
+    @staticmethod
+    def empty() -> "PathData":
+        return PathData(np.zeros(0, np.uint8), np.zeros((0, 2), np.float64))
+
+    def is_empty(self) -> bool:
+        return len(self.verbs) == 0
+
+
+@dataclass(frozen=True)
+class Color:
+    r: float
+    g: float
+    b: float
+    a: float = 1.0
+
+
+class FillRule(IntEnum):
+    NONZERO = 0
+    EVENODD = 1
+
+
+class LineCap(IntEnum):
+    BUTT = 0
+    ROUND = 1
+    SQUARE = 2
+
+
+class LineJoin(IntEnum):
+    MITER = 0
+    ROUND = 1
+    BEVEL = 2
+    MITER_CLIP = 3  # SVG 2; drawn as a miter clipped at the miter limit
+
+
+@dataclass(frozen=True)
+class Fill:
+    paint: Color
+    opacity: float = 1.0
+    rule: FillRule = FillRule.NONZERO
+
+
+@dataclass(frozen=True)
+class Stroke:
+    paint: Color
+    width: float = 1.0
+    opacity: float = 1.0
+    cap: LineCap = LineCap.BUTT
+    join: LineJoin = LineJoin.MITER
+    miter_limit: float = 4.0
+
+
+@dataclass
+class Shape:
+    """A path painted with fill, then stroke (SVG's default paint order)."""
+    path: PathData
+    fill: Fill | None = None
+    stroke: Stroke | None = None
+    transform: Affine = Affine()
+    antialias: bool = True      # False for shape-rendering: crispEdges / optimizeSpeed
+    point: bool = False         # a zero-size <rect>: the one-pixel point of the assignment
+    id: str = ""
+
+
+@dataclass
+class Image:
+    """A raster image. `rect` = (x, y, w, h) in user units is where the whole image lands
+    (preserveAspectRatio already applied); `clip` = (x, y, w, h) is the viewport it is
+    clipped to (equal to `rect` unless `slice` made the image overflow)."""
+    pixels: np.ndarray          # (h, w, 4) uint8, straight sRGB RGBA
+    rect: tuple[float, float, float, float]
+    clip: tuple[float, float, float, float]
+    transform: Affine = Affine()
+    smooth: bool = True         # False for image-rendering: optimizeSpeed / pixelated
+    id: str = ""
+
+
+@dataclass
+class Group:
+    children: list = field(default_factory=list)   # of Group | Shape | Image
+    transform: Affine = Affine()
+    opacity: float = 1.0
+    clip: tuple[float, float, float, float] | None = None  # (x, y, w, h) in the group's own units
+    id: str = ""
+
+
+@dataclass
+class Scene:
+    width: float    # canvas size in px at scale 1
+    height: float
+    root: Group
+    warnings: list[str] = field(default_factory=list)

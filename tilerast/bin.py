@@ -1,0 +1,126 @@
+"""Binning: which primitives touch which screen tile, in draw order.
+
+Input: a `SetupScene`, the screen size, the tile size and the sample rate. Output: `Bins`,
+three CSR lists over tiles (row-major tile ids, `tiles_x = ceil(W / T)`):
+- `tri_off` / `tri_ids`: triangle entries `tri * 2 + full`, ascending (so in draw order);
+  `full` = every sample of the tile is inside the triangle (the tile adds its winding once,
+  without touching pixels). Triangles that miss all samples of a tile are not listed.
+- `seg_off` / `seg_ids`: hairline segments whose pixel box meets the tile.
+- `layer_off` / `layer_ids`: PUSH_LAYER / POP_LAYER draw ids whose group box meets the tile.
+A tile with no entry costs nothing but its resolve of the background.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .commands import Op
+from .jit import njit
+from .raster_tri import classify_triangle_tile, triangle_edges
+
+
+class Bins(NamedTuple):
+    tri_off: np.ndarray
+    tri_ids: np.ndarray
+    seg_off: np.ndarray
+    seg_ids: np.ndarray
+    layer_off: np.ndarray
+    layer_ids: np.ndarray
+
+
+@njit
+def _bin_triangles(tri_xy, tri_bbox, n, tile_size, width, height, tiles_x, ntiles):
+    counts = np.zeros(ntiles + 1, np.int64)
+    ids = np.empty(0, np.int32)
+    cursor = np.empty(0, np.int64)
+    edges = np.empty((3, 3), np.int64)
+    nt = tri_xy.shape[0]
+    for pass_ in range(2):
+        if pass_ == 1:
+            for i in range(ntiles):
+                counts[i + 1] += counts[i]
+            ids = np.empty(counts[ntiles], np.int32)
+            cursor = counts[:ntiles].copy()
+        for t in range(nt):
+            if not triangle_edges(tri_xy[t], n, edges):
+                continue
+            bx0, by0, bx1, by1 = tri_bbox[t, 0], tri_bbox[t, 1], tri_bbox[t, 2], tri_bbox[t, 3]
+            for ty in range(by0 // tile_size, (by1 - 1) // tile_size + 1):
+                y0 = max(ty * tile_size, by0)
+                y1 = min((ty + 1) * tile_size, by1)
+                for tx in range(bx0 // tile_size, (bx1 - 1) // tile_size + 1):
+                    x0 = max(tx * tile_size, bx0)
+                    x1 = min((tx + 1) * tile_size, bx1)
+                    cls = classify_triangle_tile(edges, n, x0, y0, x1, y1)
+                    if cls == 0:
+                        continue
+                    tile = ty * tiles_x + tx
+                    if cls == 2:
+                        # "full" must mean the whole tile, not just the part in the bbox
+                        tx0 = tx * tile_size
+                        ty0 = ty * tile_size
+                        full = classify_triangle_tile(edges, n, tx0, ty0,
+                                                      min(tx0 + tile_size, width),
+                                                      min(ty0 + tile_size, height)) == 2
+                    else:
+                        full = False
+                    if pass_ == 0:
+                        counts[tile + 1] += 1
+                    else:
+                        ids[cursor[tile]] = t * 2 + (1 if full else 0)
+                        cursor[tile] += 1
+    return counts, ids
+
+
+@njit
+def _bin_boxes(bbox, keep, tile_size, tiles_x, ntiles):
+    """CSR of the indices i (keep[i]) whose pixel box meets each tile, ascending."""
+    counts = np.zeros(ntiles + 1, np.int64)
+    ids = np.empty(0, np.int32)
+    cursor = np.empty(0, np.int64)
+    m = bbox.shape[0]
+    for pass_ in range(2):
+        if pass_ == 1:
+            for i in range(ntiles):
+                counts[i + 1] += counts[i]
+            ids = np.empty(counts[ntiles], np.int32)
+            cursor = counts[:ntiles].copy()
+        for i in range(m):
+            if not keep[i] or bbox[i, 0] >= bbox[i, 2] or bbox[i, 1] >= bbox[i, 3]:
+                continue
+            for ty in range(bbox[i, 1] // tile_size, (bbox[i, 3] - 1) // tile_size + 1):
+                for tx in range(bbox[i, 0] // tile_size, (bbox[i, 2] - 1) // tile_size + 1):
+                    tile = ty * tiles_x + tx
+                    if pass_ == 0:
+                        counts[tile + 1] += 1
+                    else:
+                        ids[cursor[tile]] = i
+                        cursor[tile] += 1
+    return counts, ids
+
+
+def tile_grid(width: int, height: int, tile_size: int) -> tuple[int, int]:
+    return (width + tile_size - 1) // tile_size, (height + tile_size - 1) // tile_size
+
+
+def bin_commands(sc, width: int, height: int, tile_size: int, n: int) -> Bins:
+    tiles_x, tiles_y = tile_grid(width, height, tile_size)
+    ntiles = tiles_x * tiles_y
+    tri_off, tri_ids = _bin_triangles(sc.tri_xy, sc.tri_bbox, n, tile_size, width, height,
+                                      tiles_x, ntiles)
+    seg_off, seg_ids = _bin_boxes(sc.seg_bbox, np.ones(len(sc.seg_bbox), np.bool_), tile_size,
+                                  tiles_x, ntiles)
+    is_layer = (sc.draw_op == Op.PUSH_LAYER) | (sc.draw_op == Op.POP_LAYER)
+    layer_off, layer_ids = _bin_boxes(sc.draw_bbox, is_layer, tile_size, tiles_x, ntiles)
+    return Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids)
+
+
+def tile_costs(bins: Bins, sc) -> np.ndarray:
+    """A cost estimate per tile for scheduling heaviest first: partial triangles weigh most."""
+    tris = bins.tri_ids
+    partial = (tris & 1) == 0
+    tile_of = np.repeat(np.arange(len(bins.tri_off) - 1), np.diff(bins.tri_off))
+    cost = np.bincount(tile_of, weights=np.where(partial, 4.0, 1.0), minlength=len(bins.tri_off) - 1)
+    cost += np.diff(bins.seg_off) * 2.0 + np.diff(bins.layer_off) * 8.0 + 1.0
+    return cost

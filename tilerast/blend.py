@@ -1,0 +1,237 @@
+"""Cover and blend: a draw's stencil becomes coverage, its paint is composited source-over.
+
+Input: the tile's `Stencil` after a draw's triangles or hairlines were rasterized, the fill
+rule and the paint. Output: the tile's `TileState` updated in place, then the stencil reset.
+
+A tile state stores only what the scene needs:
+- `mode[l] == 0`: the whole layer is one colour `const[l]` (an empty tile, or a tile that
+  shapes only ever covered whole);
+- `mode[l] == 1`: planar colour planes `col[l, c, p]`, one colour per pixel, plus N*N
+  samples in `samp` only for pixels whose samples differ (`split[l, p] >= 0` is the block).
+  `split[l, p] <= -2` is a uniform pixel that keeps block -(split + 2) for reuse.
+Colours are premultiplied float32 in the blend space. Every sample of a uniform pixel holds
+the same value, and blending one value gives one result, so this is exactly what per-sample
+supersampling computes. Source-over is `dst = src + dst * (1 - src_a)` everywhere.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .jit import njit
+from .raster_tri import M_RX0, M_RX1, M_RY0, M_RY1, M_TILE_W, M_TOUCHED
+from .texture import sample_image
+
+EVENODD = 1
+PAINT_IMAGE = 1
+
+
+class TileState(NamedTuple):
+    mode: np.ndarray    # (L,) int32
+    const: np.ndarray   # (L, 4) float32
+    col: np.ndarray     # (L, 4, T*T) float32
+    split: np.ndarray   # (L, T*T) int32
+    nblk: np.ndarray    # (L,) int32
+    samp: np.ndarray    # (L, 4, T*T*N*N) float32
+
+
+def new_tile_state(layers: int, tile_size: int, n: int) -> TileState:
+    tt = tile_size * tile_size
+    return TileState(np.zeros(layers, np.int32), np.zeros((layers, 4), np.float32),
+                     np.zeros((layers, 4, tt), np.float32), np.full((layers, tt), -1, np.int32),
+                     np.zeros(layers, np.int32), np.zeros((layers, 4, tt * n * n), np.float32))
+
+
+@njit
+def reset_layer(ts, l, r, g, b, a):
+    ts.mode[l] = 0
+    ts.const[l, 0] = r
+    ts.const[l, 1] = g
+    ts.const[l, 2] = b
+    ts.const[l, 3] = a
+
+
+@njit
+def materialize(ts, l):
+    """Switch layer l from one constant colour to per-pixel planes."""
+    if ts.mode[l] == 1:
+        return
+    for c in range(4):
+        ts.col[l, c, :] = ts.const[l, c]
+    ts.split[l, :] = -1
+    ts.nblk[l] = 0
+    ts.mode[l] = 1
+
+
+@njit
+def _over(src, src_a, dst):
+    return src + dst * (np.float32(1.0) - src_a)
+
+
+@njit
+def blend_pixel_full(ts, l, p, nn, color):
+    """All N*N samples of pixel p get `color` composited over them."""
+    s = ts.split[l, p]
+    a = color[3]
+    if s >= 0:
+        if a == np.float32(1.0):
+            for c in range(4):
+                ts.col[l, c, p] = color[c]
+            ts.split[l, p] = -(s + 2)  # uniform again; keep the block for reuse
+        else:
+            base = s * nn
+            for c in range(4):
+                for k in range(nn):
+                    ts.samp[l, c, base + k] = _over(color[c], a, ts.samp[l, c, base + k])
+    else:
+        for c in range(4):
+            ts.col[l, c, p] = _over(color[c], a, ts.col[l, c, p])
+
+
+@njit
+def split_pixel(ts, l, p, nn):
+    """Give pixel p its own N*N samples (copies of its colour); return the block."""
+    s = ts.split[l, p]
+    if s >= 0:
+        return s
+    if s <= -2:
+        b = -(s + 2)
+    else:
+        b = ts.nblk[l]
+        ts.nblk[l] = b + 1
+    base = b * nn
+    for c in range(4):
+        v = ts.col[l, c, p]
+        for k in range(nn):
+            ts.samp[l, c, base + k] = v
+    ts.split[l, p] = b
+    return b
+
+
+@njit
+def blend_pixel_mask(ts, l, p, nn, color, mask):
+    b = split_pixel(ts, l, p, nn)
+    base = b * nn
+    a = color[3]
+    for k in range(nn):
+        if mask[k]:
+            for c in range(4):
+                ts.samp[l, c, base + k] = _over(color[c], a, ts.samp[l, c, base + k])
+
+
+@njit
+def blend_whole_layer(ts, l, tw, th, pitch, nn, color):
+    """`color` over every sample of the layer (a shape covering the tile)."""
+    a = color[3]
+    if ts.mode[l] == 0:
+        for c in range(4):
+            ts.const[l, c] = _over(color[c], a, ts.const[l, c])
+        return
+    for y in range(th):
+        for x in range(tw):
+            blend_pixel_full(ts, l, y * pitch + x, nn, color)
+
+
+@njit
+def _covered(w, rule):
+    if rule == EVENODD:
+        return (w & 1) != 0
+    return w != 0
+
+
+@njit
+def _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, px, py, out):
+    if kind == PAINT_IMAGE:
+        sample_image(tex_data, tex_info, tex, inv, filt, color[3], px + 0.5, py + 0.5, out)
+    else:
+        for c in range(4):
+            out[c] = color[c]
+
+
+@njit
+def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
+               n, ox, oy, tw, th, pitch):
+    """Turn the stencil into coverage, blend the paint, and clear the stencil."""
+    nn = n * n
+    meta = st.meta
+    tile_w = meta[M_TILE_W]
+    rx0, ry0, rx1, ry1 = meta[M_RX0], meta[M_RY0], meta[M_RX1], meta[M_RY1]
+    paint = np.empty(4, np.float32)
+    if rx0 >= rx1:  # no partial pixels: the tile is covered uniformly
+        if tile_w != 0 and _covered(tile_w, rule):
+            if kind == PAINT_IMAGE:
+                materialize(ts, l)
+                for y in range(th):
+                    for x in range(tw):
+                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt,
+                                  ox + x, oy + y, paint)
+                        blend_pixel_full(ts, l, y * pitch + x, nn, paint)
+            else:
+                blend_whole_layer(ts, l, tw, th, pitch, nn, color)
+    else:
+        if tile_w != 0:
+            rx0, ry0, rx1, ry1 = 0, 0, tw, th
+        materialize(ts, l)
+        mask = np.empty(nn, np.bool_)
+        for y in range(ry0, ry1):
+            for x in range(rx0, rx1):
+                p = y * pitch + x
+                base = tile_w + st.pix_w[p]
+                st.pix_w[p] = 0
+                b = st.blk_of[p]
+                if b < 0:
+                    if _covered(base, rule):
+                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt,
+                                  ox + x, oy + y, paint)
+                        blend_pixel_full(ts, l, p, nn, paint)
+                    continue
+                cnt = 0
+                for k in range(nn):
+                    cov = _covered(base + st.samp_w[b * nn + k], rule)
+                    mask[k] = cov
+                    cnt += cov
+                if cnt == 0:
+                    continue
+                _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, ox + x, oy + y, paint)
+                if cnt == nn:
+                    blend_pixel_full(ts, l, p, nn, paint)
+                else:
+                    blend_pixel_mask(ts, l, p, nn, paint, mask)
+    for i in range(meta[M_TOUCHED]):
+        st.blk_of[st.touched[i]] = -1
+        st.samp_w[i * nn:(i + 1) * nn] = 0
+    meta[M_TOUCHED] = 0
+    meta[M_TILE_W] = 0
+    meta[M_RX0] = meta[M_RY0] = 1 << 30
+    meta[M_RX1] = meta[M_RY1] = 0
+
+
+@njit
+def composite_layer(ts, l, opacity, tw, th, pitch, nn):
+    """Pop layer l + 1: composite it with `opacity` over layer l."""
+    s = l + 1
+    color = np.empty(4, np.float32)
+    if ts.mode[s] == 0:
+        for c in range(4):
+            color[c] = ts.const[s, c] * opacity
+        if color[3] != 0 or color[0] != 0 or color[1] != 0 or color[2] != 0:
+            blend_whole_layer(ts, l, tw, th, pitch, nn, color)
+        return
+    materialize(ts, l)
+    for y in range(th):
+        for x in range(tw):
+            p = y * pitch + x
+            sb = ts.split[s, p]
+            if sb < 0:
+                for c in range(4):
+                    color[c] = ts.col[s, c, p] * opacity
+                if color[3] != 0 or color[0] != 0 or color[1] != 0 or color[2] != 0:
+                    blend_pixel_full(ts, l, p, nn, color)
+                continue
+            db = split_pixel(ts, l, p, nn)
+            for k in range(nn):
+                a = ts.samp[s, 3, sb * nn + k] * opacity
+                for c in range(4):
+                    v = ts.samp[s, c, sb * nn + k] * opacity
+                    ts.samp[l, c, db * nn + k] = _over(v, a, ts.samp[l, c, db * nn + k])

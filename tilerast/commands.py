@@ -1,0 +1,182 @@
+"""The CommandList: what to draw, in world space, with nothing SVG left in it.
+
+Input: calls of `CommandListBuilder` (from a frontend). Output: a frozen `CommandList`,
+read by `tilerast.setup`.
+
+Contract:
+- `points` (P, 2) float64 world coordinates; `triangles` (T, 3) int32 and `segments` (S, 2)
+  int32 index into it. World space is the drawing's canvas at scale 1; the viewport maps it
+  to the screen.
+- `draws` is the draw order. Each record is one of
+  FILL        triangles[first:first+count], covered per sample by `rule`:
+              NONZERO / EVENODD count each triangle +-1 by its orientation (a signed fan),
+              UNION counts any cover (strokes: overlaps are painted once).
+  HAIRLINE    segments[first:first+count], one-sample-wide Bresenham lines on the sample grid,
+              painted with the paint's alpha times `alpha` (the weight of a thin stroke).
+  POINT       points[first:first+count], each filling the whole screen pixel it falls in.
+  PUSH_LAYER  opens a transparent layer; `first` is the index of its POP_LAYER.
+  POP_LAYER   composites the layer onto the one below with opacity `alpha`.
+- `flags & ALIASED`: coverage is taken once at the pixel centre (shape-rendering crispEdges).
+- `paints[paint]`: SOLID colour (straight sRGB, alpha includes every opacity) or IMAGE
+  (`images[image]`, (h, w, 4) uint8 straight sRGB, placed by `image_to_world`, which maps
+  texel coordinates (0..w, 0..h) to world space).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+import numpy as np
+
+from .affine import Affine
+
+
+class Op(IntEnum):
+    FILL = 0
+    HAIRLINE = 1
+    POINT = 2
+    PUSH_LAYER = 3
+    POP_LAYER = 4
+
+
+class Rule(IntEnum):
+    NONZERO = 0
+    EVENODD = 1
+    UNION = 2
+
+
+class PaintKind(IntEnum):
+    SOLID = 0
+    IMAGE = 1
+
+
+class ImageFilter(IntEnum):
+    NEAREST = 0
+    BILINEAR = 1
+    TRILINEAR = 2
+
+
+ALIASED = 1
+
+DRAW_DTYPE = np.dtype([
+    ("op", np.uint8), ("rule", np.uint8), ("flags", np.uint8),
+    ("first", np.int32), ("count", np.int32), ("paint", np.int32), ("alpha", np.float32),
+])
+
+PAINT_DTYPE = np.dtype([
+    ("kind", np.uint8), ("filter", np.uint8), ("color", np.float32, 4),
+    ("image", np.int32), ("image_to_world", np.float64, 6),
+])
+
+
+@dataclass(frozen=True)
+class CommandList:
+    points: np.ndarray
+    triangles: np.ndarray
+    segments: np.ndarray
+    draws: np.ndarray
+    paints: np.ndarray
+    images: list = field(default_factory=list)
+    bounds: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # world x0, y0, x1, y1
+
+    @property
+    def draw_count(self) -> int:
+        return len(self.draws)
+
+
+class CommandListBuilder:
+    """Appends draws in order; `build()` concatenates everything once."""
+
+    def __init__(self) -> None:
+        self._points: list[np.ndarray] = []
+        self._tris: list[np.ndarray] = []
+        self._segs: list[np.ndarray] = []
+        self._draws: list[tuple] = []
+        self._paints: list[tuple] = []
+        self._paint_ids: dict = {}
+        self._images: list[np.ndarray] = []
+        self._npoints = 0
+        self._ntris = 0
+        self._nsegs = 0
+        self._open_layers: list[int] = []
+
+    def _add_points(self, pts: np.ndarray) -> int:
+        pts = np.ascontiguousarray(pts, dtype=np.float64).reshape(-1, 2)
+        base = self._npoints
+        self._points.append(pts)
+        self._npoints += len(pts)
+        return base
+
+    def solid_paint(self, rgba: tuple[float, float, float, float]) -> int:
+        key = ("solid", tuple(float(v) for v in rgba))
+        if key not in self._paint_ids:
+            self._paint_ids[key] = len(self._paints)
+            self._paints.append((PaintKind.SOLID, 0, key[1], -1, (1, 0, 0, 1, 0, 0)))
+        return self._paint_ids[key]
+
+    def image_paint(self, pixels: np.ndarray, image_to_world: Affine, opacity: float,
+                    filter: ImageFilter) -> int:
+        self._images.append(np.ascontiguousarray(pixels, dtype=np.uint8))
+        self._paints.append((PaintKind.IMAGE, int(filter), (1.0, 1.0, 1.0, float(opacity)),
+                             len(self._images) - 1, tuple(image_to_world)))
+        return len(self._paints) - 1
+
+    def fill(self, points: np.ndarray, triangles: np.ndarray, rule: Rule, paint: int,
+             flags: int = 0) -> None:
+        tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+        if len(tris) == 0:
+            return
+        base = self._add_points(points)
+        self._tris.append((tris + base).astype(np.int32))
+        self._draws.append((Op.FILL, rule, flags, self._ntris, len(tris), paint, 1.0))
+        self._ntris += len(tris)
+
+    def hairline(self, points: np.ndarray, segments: np.ndarray, paint: int,
+                 weight: float = 1.0) -> None:
+        segs = np.asarray(segments, dtype=np.int64).reshape(-1, 2)
+        if len(segs) == 0:
+            return
+        base = self._add_points(points)
+        self._segs.append((segs + base).astype(np.int32))
+        self._draws.append((Op.HAIRLINE, 0, 0, self._nsegs, len(segs), paint, weight))
+        self._nsegs += len(segs)
+
+    def point(self, points: np.ndarray, paint: int) -> None:
+        base = self._add_points(points)
+        n = self._npoints - base
+        if n:
+            self._draws.append((Op.POINT, 0, 0, base, n, paint, 1.0))
+
+    def push_layer(self) -> None:
+        self._open_layers.append(len(self._draws))
+        self._draws.append((Op.PUSH_LAYER, 0, 0, -1, 0, -1, 1.0))
+
+    def pop_layer(self, opacity: float) -> None:
+        push = self._open_layers.pop()
+        if push == len(self._draws) - 1:  # nothing was drawn inside: drop the empty layer
+            self._draws.pop()
+            return
+        pop = len(self._draws)
+        op, rule, flags, _, count, paint, alpha = self._draws[push]
+        self._draws[push] = (op, rule, flags, pop, count, paint, alpha)
+        self._draws.append((Op.POP_LAYER, 0, 0, push, 0, -1, float(opacity)))
+
+    def build(self) -> CommandList:
+        while self._open_layers:
+            self.pop_layer(1.0)
+        points = np.concatenate(self._points) if self._points else np.zeros((0, 2))
+        finite = points[np.isfinite(points).all(axis=1)]
+        if len(finite):
+            lo, hi = finite.min(axis=0), finite.max(axis=0)
+            bounds = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+        else:
+            bounds = (0.0, 0.0, 0.0, 0.0)
+        return CommandList(
+            points=points,
+            triangles=np.concatenate(self._tris) if self._tris else np.zeros((0, 3), np.int32),
+            segments=np.concatenate(self._segs) if self._segs else np.zeros((0, 2), np.int32),
+            draws=np.array(self._draws, dtype=DRAW_DTYPE),
+            paints=np.array(self._paints, dtype=PAINT_DTYPE),
+            images=list(self._images),
+            bounds=bounds,
+        )

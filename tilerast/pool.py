@@ -1,0 +1,211 @@
+"""The worker pool: tiles rasterized in parallel by forked processes over shared memory.
+
+Input: a `RasterJob` (from render.prepare). Output: the (H, W, 4) uint8 frame, the per-tile
+counters and the worker that drew each tile.
+
+How it is built:
+- The arena is one anonymous shared mapping (mmap MAP_SHARED | MAP_ANONYMOUS) made before the
+  workers are forked, so parent and workers see the same pages and nothing is ever named in
+  /dev/shm: a killed process cannot leak a segment. Each frame the parent copies the job's
+  arrays into the arena and sends every worker only a small layout (names, dtypes, shapes,
+  offsets) through its pipe; the frame is written by the workers straight into the arena.
+- Workers are forked after the kernels are compiled or loaded in the parent, so they start
+  warm. If a frame needs a bigger arena, the pool forks a new set of workers around one.
+- Tiles are handed out heaviest first in cost-balanced chunks through a counter in the arena
+  under a lock, so a worker that finishes early takes the next chunk.
+- A worker that dies fails the frame with `WorkerError` within a second; workers ignore SIGINT
+  (the parent handles Ctrl-C) and are killed by the kernel if the parent dies (PDEATHSIG).
+"""
+from __future__ import annotations
+
+import ctypes
+import mmap
+import multiprocessing as mp
+import multiprocessing.connection
+import os
+import signal
+
+import numpy as np
+
+from .bin import Bins, tile_costs
+from .blend import new_tile_state
+from .raster_tri import new_stencil
+from .setup import SetupScene
+from .tile import raster_tiles
+
+_ALIGN = 64
+_PR_SET_PDEATHSIG = 1
+# Chunks per worker: enough that the last chunks are small and the workers finish together.
+_CHUNKS_PER_WORKER = 24
+
+
+class WorkerError(RuntimeError):
+    pass
+
+
+def _aligned(n: int) -> int:
+    return (n + _ALIGN - 1) // _ALIGN * _ALIGN
+
+
+def _chunks(order: np.ndarray, costs: np.ndarray, workers: int) -> np.ndarray:
+    """Split the heaviest-first tile order into runs of about equal cost."""
+    c = np.cumsum(costs[order])
+    target = c[-1] / (workers * _CHUNKS_PER_WORKER) if len(c) else 1.0
+    cuts = np.searchsorted(c, np.arange(1, workers * _CHUNKS_PER_WORKER) * target, side="right")
+    return np.unique(np.concatenate([[0], cuts, [len(order)]])).astype(np.int64)
+
+
+def _views(arena, layout):
+    return {name: np.ndarray(shape, dtype=np.dtype(dt), buffer=arena, offset=off)
+            for name, (dt, shape, off) in layout.items()}
+
+
+def _worker_main(index: int, conn, arena, lock) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):
+        pass
+    scratch: dict = {}
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            os._exit(0)
+        if msg is None:
+            os._exit(0)
+        try:
+            v = _views(arena, msg["layout"])
+            sc = SetupScene(**{k: v["sc." + k] for k in SetupScene._fields})
+            bins = Bins(**{k: v["bins." + k] for k in Bins._fields})
+            n, t, layers = msg["sample_rate"], msg["tile_size"], msg["layers"]
+            key = (t, n, layers)
+            if key not in scratch:
+                scratch.clear()
+                scratch[key] = (new_stencil(t, n), new_tile_state(layers, t, n))
+            st, ts = scratch[key]
+            order, cuts, counter = v["order"], v["chunks"], v["counter"]
+            nchunks = len(cuts) - 1
+            while True:
+                with lock:
+                    c = int(counter[0])
+                    counter[0] = c + 1
+                if c >= nchunks:
+                    break
+                tiles = order[cuts[c]:cuts[c + 1]]
+                raster_tiles(tiles, sc, bins, st, ts, n, t, msg["width"], msg["height"],
+                             v["background"], v["lut"], v["image"], v["counts"])
+                v["worker"][tiles] = index
+            conn.send(("done", index))
+        except BaseException as e:  # report, never hang the parent
+            try:
+                conn.send(("error", f"{type(e).__name__}: {e}"))
+            except OSError:
+                os._exit(1)
+
+
+class TilePool:
+    """A persistent set of forked workers. Use as a context manager, or call close()."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = max(1, int(workers))
+        self._procs: list = []
+        self._conns: list = []
+        self._arena = None
+        self._capacity = 0
+        self._lock = None
+
+    def __enter__(self) -> "TilePool":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _start(self, capacity: int) -> None:
+        self.close()
+        ctx = mp.get_context("fork")
+        self._capacity = max(capacity, 1 << 20)
+        self._arena = mmap.mmap(-1, self._capacity)
+        self._lock = ctx.Lock()
+        for i in range(self.workers):
+            parent, child = ctx.Pipe()
+            p = ctx.Process(target=_worker_main, args=(i, child, self._arena, self._lock),
+                            daemon=True, name=f"tilerast-worker-{i}")
+            p.start()
+            child.close()
+            self._procs.append(p)
+            self._conns.append(parent)
+
+    def close(self) -> None:
+        for c in self._conns:
+            try:
+                c.send(None)
+            except OSError:
+                pass
+        for p in self._procs:
+            p.join(timeout=1.0)
+            if p.is_alive():
+                p.kill()
+                p.join(timeout=1.0)
+        for c in self._conns:
+            c.close()
+        self._procs, self._conns = [], []
+        if self._arena is not None:
+            self._arena.close()
+            self._arena = None
+
+    def pids(self) -> list[int]:
+        return [p.pid for p in self._procs]
+
+    def raster(self, job) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        ntiles = len(job.bins.tri_off) - 1
+        costs = tile_costs(job.bins, job.scene)
+        arrays = {"sc." + k: getattr(job.scene, k) for k in SetupScene._fields}
+        arrays.update({"bins." + k: getattr(job.bins, k) for k in Bins._fields})
+        arrays.update(order=job.order, chunks=_chunks(job.order, costs, self.workers),
+                      background=job.background, lut=job.lut,
+                      counter=np.zeros(1, np.int64))
+        outputs = {"image": ((job.height, job.width, 4), np.uint8),
+                   "counts": ((ntiles, 5), np.int64), "worker": ((ntiles,), np.int16)}
+        layout, off = {}, 0
+        for name, a in arrays.items():
+            layout[name] = (a.dtype.str, a.shape, off)
+            off += _aligned(a.nbytes)
+        for name, (shape, dt) in outputs.items():
+            layout[name] = (np.dtype(dt).str, shape, off)
+            off += _aligned(int(np.prod(shape)) * np.dtype(dt).itemsize)
+        if off > self._capacity or not self._procs:
+            self._start(max(off, self._capacity * 2))
+        v = _views(self._arena, layout)
+        for name, a in arrays.items():
+            v[name][...] = a
+        msg = {"layout": layout, "sample_rate": job.sample_rate, "tile_size": job.tile_size,
+               "layers": job.layers, "width": job.width, "height": job.height}
+        try:
+            for c in self._conns:
+                c.send(msg)
+            self._wait()
+        except BaseException:
+            self.close()  # a frame that did not finish leaves no worker behind
+            raise
+        return v["image"].copy(), v["counts"].copy(), v["worker"].copy()
+
+    def _wait(self) -> None:
+        pending = {c: p for c, p in zip(self._conns, self._procs)}
+        while pending:
+            ready = mp.connection.wait(list(pending) + [p.sentinel for p in pending.values()],
+                                       timeout=1.0)
+            for r in ready:
+                if r in pending:
+                    try:
+                        status, detail = r.recv()
+                    except (EOFError, OSError):
+                        status, detail = "error", "pipe closed"
+                    if status != "done":
+                        raise WorkerError(f"a render worker failed: {detail}")
+                    del pending[r]
+            for c, p in list(pending.items()):
+                if not p.is_alive() and not c.poll():
+                    code = p.exitcode
+                    how = f"signal {-code}" if code is not None and code < 0 else f"exit {code}"
+                    raise WorkerError(f"render worker {p.name} died ({how})")

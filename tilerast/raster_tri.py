@@ -1,0 +1,199 @@
+"""Triangle rasterization into a tile's stencil: edge functions on the global sample lattice.
+
+Input: one setup triangle (fixed-point vertices, winding sign), the tile rectangle and the
+sample rate N. Output: winding counts added to the `Stencil` scratch of the tile:
+`tile_w` (the triangle covers the whole tile), `pix_w[p]` (it covers all N*N samples of pixel
+p) or `samp_w` (per sample, only for pixels it covers in part).
+
+Edge functions are evaluated in int64 on the sample lattice, 1/(FIXED_ONE*N) px: the sample
+(sx, sy) of pixel (X, Y) sits at lattice (X*FIXED_ONE*N + FIXED_ONE*sx + FIXED_ONE/2, ...),
+which is exactly (X + (sx + 0.5)/N) px. The top-left rule decides samples on an edge: they
+belong to the triangle when nudging the sample by (+eps, +eps^2) moves it inside, i.e. when
+the inward edge normal (A, B) has A > 0, or A == 0 and B > 0. That rule depends only on
+geometry, never on the tile, so shared edges are watertight and every tile size agrees.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .jit import njit
+from .limits import FIXED_ONE
+
+HALF = FIXED_ONE // 2
+
+# Stencil.meta slots
+M_TOUCHED = 0   # sample blocks in use (pixels with per-sample counts)
+M_TILE_W = 1    # winding added to every sample of the tile
+M_RX0 = 2       # tile-local pixel region that per-pixel or per-sample counts touched
+M_RY0 = 3
+M_RX1 = 4
+M_RY1 = 5
+
+
+class Stencil(NamedTuple):
+    pix_w: np.ndarray    # (T*T,) int32
+    blk_of: np.ndarray   # (T*T,) int32, -1 or the sample block of the pixel
+    samp_w: np.ndarray   # (T*T*N*N,) int32
+    touched: np.ndarray  # (T*T,) int32, the pixel of each sample block
+    meta: np.ndarray     # (8,) int64
+
+
+def new_stencil(tile_size: int, n: int) -> Stencil:
+    tt = tile_size * tile_size
+    meta = np.zeros(8, np.int64)
+    meta[M_RX0] = meta[M_RY0] = 1 << 30
+    return Stencil(np.zeros(tt, np.int32), np.full(tt, -1, np.int32),
+                   np.zeros(tt * n * n, np.int32), np.zeros(tt, np.int32), meta)
+
+
+@njit
+def triangle_edges(xy, n, out):
+    """Fill out (3, 3) int64 with A, B, C of the three inward edge functions
+    E(px, py) = A*px + B*py + C >= 0 (top-left bias folded into C), lattice coordinates.
+    Returns False for a degenerate triangle."""
+    x0 = xy[0] * n
+    y0 = xy[1] * n
+    x1 = xy[2] * n
+    y1 = xy[3] * n
+    x2 = xy[4] * n
+    y2 = xy[5] * n
+    area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+    if area == 0:
+        return False
+    s = 1 if area > 0 else -1
+    vx = (x0, x1, x2)
+    vy = (y0, y1, y2)
+    for i in range(3):
+        j = (i + 1) % 3
+        a = -s * (vy[j] - vy[i])
+        b = s * (vx[j] - vx[i])
+        c = -a * vx[i] - b * vy[i]
+        if not (a > 0 or (a == 0 and b > 0)):
+            c -= 1  # not a top/left edge: samples exactly on it are outside
+        out[i, 0] = a
+        out[i, 1] = b
+        out[i, 2] = c
+    return True
+
+
+@njit
+def rect_edge_range(edges, i, px_lo, px_hi, py_lo, py_hi):
+    """Min and max of edge i over the lattice rectangle [px_lo, px_hi] x [py_lo, py_hi]."""
+    a = edges[i, 0]
+    b = edges[i, 1]
+    c = edges[i, 2]
+    lo = c + (a * px_lo if a > 0 else a * px_hi) + (b * py_lo if b > 0 else b * py_hi)
+    hi = c + (a * px_hi if a > 0 else a * px_lo) + (b * py_hi if b > 0 else b * py_lo)
+    return lo, hi
+
+
+@njit
+def extend_region(meta, x0, y0, x1, y1):
+    if x0 < meta[M_RX0]:
+        meta[M_RX0] = x0
+    if y0 < meta[M_RY0]:
+        meta[M_RY0] = y0
+    if x1 > meta[M_RX1]:
+        meta[M_RX1] = x1
+    if y1 > meta[M_RY1]:
+        meta[M_RY1] = y1
+
+
+@njit
+def add_sample(st, p, s, nn, v):
+    b = st.blk_of[p]
+    if b < 0:
+        b = st.meta[M_TOUCHED]
+        st.meta[M_TOUCHED] = b + 1
+        st.blk_of[p] = b
+        st.touched[b] = p
+    st.samp_w[b * nn + s] += v
+
+
+@njit
+def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st):
+    """Add `sign` to the stencil where the triangle covers samples of the tile
+    (tile origin ox, oy; size tw x th; stencil row pitch `pitch`)."""
+    if not triangle_edges(xy, n, edges):
+        return
+    x0 = max(bbox[0], ox)
+    y0 = max(bbox[1], oy)
+    x1 = min(bbox[2], ox + tw)
+    y1 = min(bbox[3], oy + th)
+    if x0 >= x1 or y0 >= y1:
+        return
+    step = FIXED_ONE * n             # lattice units per pixel
+    span = FIXED_ONE * (n - 1)       # first to last sample of a pixel
+    nn = n * n
+    lo = np.empty(3, np.int64)
+    hi = np.empty(3, np.int64)
+    for i in range(3):
+        a = edges[i, 0]
+        b = edges[i, 1]
+        lo[i] = (a * span if a < 0 else 0) + (b * span if b < 0 else 0)
+        hi[i] = (a * span if a > 0 else 0) + (b * span if b > 0 else 0)
+    centre = HALF * (n - 1)          # from the first sample to the pixel centre
+    e = np.empty(3, np.int64)
+    touched_any = False
+    for y in range(y0, y1):
+        py = y * step + HALF
+        for i in range(3):
+            e[i] = edges[i, 0] * (x0 * step + HALF) + edges[i, 1] * py + edges[i, 2]
+        row = (y - oy) * pitch - ox
+        for x in range(x0, x1):
+            if aliased:
+                inside = True
+                for i in range(3):
+                    if e[i] + (edges[i, 0] + edges[i, 1]) * centre < 0:
+                        inside = False
+                if inside:
+                    st.pix_w[row + x] += sign
+                    touched_any = True
+            else:
+                out = False
+                full = True
+                for i in range(3):
+                    if e[i] + hi[i] < 0:
+                        out = True
+                    if e[i] + lo[i] < 0:
+                        full = False
+                if not out:
+                    touched_any = True
+                    if full:
+                        st.pix_w[row + x] += sign
+                    else:
+                        p = row + x
+                        for sy in range(n):
+                            e0 = e[0] + edges[0, 1] * (FIXED_ONE * sy)
+                            e1 = e[1] + edges[1, 1] * (FIXED_ONE * sy)
+                            e2 = e[2] + edges[2, 1] * (FIXED_ONE * sy)
+                            for sx in range(n):
+                                if e0 >= 0 and e1 >= 0 and e2 >= 0:
+                                    add_sample(st, p, sy * n + sx, nn, sign)
+                                e0 += edges[0, 0] * FIXED_ONE
+                                e1 += edges[1, 0] * FIXED_ONE
+                                e2 += edges[2, 0] * FIXED_ONE
+            for i in range(3):
+                e[i] += edges[i, 0] * step
+    if touched_any:
+        extend_region(st.meta, x0 - ox, y0 - oy, x1 - ox, y1 - oy)
+
+
+@njit
+def classify_triangle_tile(edges, n, x0, y0, x1, y1):
+    """0: no sample of pixels [x0, x1) x [y0, y1) inside; 2: all inside; 1: partial."""
+    step = FIXED_ONE * n
+    px_lo = x0 * step + HALF
+    py_lo = y0 * step + HALF
+    px_hi = (x1 - 1) * step + FIXED_ONE * (n - 1) + HALF
+    py_hi = (y1 - 1) * step + FIXED_ONE * (n - 1) + HALF
+    full = True
+    for i in range(3):
+        lo, hi = rect_edge_range(edges, i, px_lo, px_hi, py_lo, py_hi)
+        if hi < 0:
+            return 0
+        if lo < 0:
+            full = False
+    return 2 if full else 1

@@ -1,0 +1,128 @@
+"""The recipe: CommandList in, pixels out, one call per stage.
+
+Input: a `CommandList`, a `Viewport` and `RenderSettings`. Output: a `RenderResult` with the
+(H, W, 4) uint8 straight-alpha RGBA image, per-stage timings and per-tile counters.
+
+    setup_commands -> bin_commands -> raster+resolve (in-process, or on a TilePool)
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import color
+from .bin import Bins, bin_commands, tile_costs, tile_grid
+from .blend import new_tile_state
+from .commands import CommandList
+from .limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE, MAX_TILE_SIZE, \
+    MIN_TILE_SIZE
+from .raster_tri import new_stencil
+from .setup import SetupScene, layer_depth, max_canvas_check, setup_commands
+from .tile import raster_tiles
+from .viewport import Viewport
+
+# Below this estimated work (bin entries, see bin.tile_costs) a render stays in-process: the
+# pool's dispatch costs a few milliseconds, more than such a frame takes.
+IN_PROCESS_COST = 4000.0
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    sample_rate: int = 4
+    tile_size: int = DEFAULT_TILE_SIZE
+    workers: int | None = None          # None: one per CPU
+    color_space: str = "linear"
+    background: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # straight sRGB
+    max_pixels: int = DEFAULT_MAX_PIXELS
+
+    def validated(self) -> "RenderSettings":
+        if not 1 <= self.sample_rate <= MAX_SAMPLE_RATE:
+            raise ValueError(f"sample rate must be 1..{MAX_SAMPLE_RATE}, not {self.sample_rate}")
+        if not MIN_TILE_SIZE <= self.tile_size <= MAX_TILE_SIZE:
+            raise ValueError(f"tile size must be {MIN_TILE_SIZE}..{MAX_TILE_SIZE}, "
+                             f"not {self.tile_size}")
+        if self.workers is not None and self.workers < 1:
+            raise ValueError("workers must be at least 1")
+        color.check_color_space(self.color_space)
+        return self
+
+    @property
+    def worker_count(self) -> int:
+        return self.workers or os.cpu_count() or 1
+
+
+@dataclass
+class RenderResult:
+    image: np.ndarray
+    timings: dict = field(default_factory=dict)   # seconds per stage
+    tile_size: int = DEFAULT_TILE_SIZE
+    tiles_x: int = 0
+    tiles_y: int = 0
+    tile_counts: np.ndarray | None = None   # (tiles, 5): draws, partial, full, segments, cycles
+    tile_worker: np.ndarray | None = None   # (tiles,) worker that drew each tile (0 in-process)
+    workers_used: int = 1
+
+
+@dataclass(frozen=True)
+class RasterJob:
+    """Everything a worker needs for one frame (all arrays: they go to shared memory)."""
+    scene: SetupScene
+    bins: Bins
+    order: np.ndarray        # tile ids, heaviest first
+    background: np.ndarray   # (4,) float32 premultiplied blend space
+    lut: np.ndarray
+    sample_rate: int
+    tile_size: int
+    width: int
+    height: int
+    layers: int
+
+
+def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
+            timings: dict) -> RasterJob:
+    s = settings.validated()
+    w, h = viewport.width, viewport.height
+    max_canvas_check(w, h, s.max_pixels)
+    t0 = time.perf_counter()
+    scene, _ = setup_commands(cl, viewport.get_matrix(), w, h, s.sample_rate, s.color_space)
+    t1 = time.perf_counter()
+    bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate)
+    order = np.argsort(-tile_costs(bins, scene), kind="stable").astype(np.int32)
+    t2 = time.perf_counter()
+    timings["setup"] = t1 - t0
+    timings["bin"] = t2 - t1
+    bg = color.to_blend_space(np.array([s.background]), s.color_space)[0]
+    return RasterJob(scene, bins, order, bg, color.encode_lut(s.color_space), s.sample_rate,
+                     s.tile_size, w, h, layer_depth(scene.draw_op) + 1)
+
+
+def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> None:
+    st = new_stencil(job.tile_size, job.sample_rate)
+    ts = new_tile_state(job.layers, job.tile_size, job.sample_rate)
+    raster_tiles(job.order, job.scene, job.bins, st, ts, job.sample_rate, job.tile_size,
+                 job.width, job.height, job.background, job.lut, out, counts)
+
+
+def render_commands(cl: CommandList, viewport: Viewport, settings: RenderSettings = RenderSettings(),
+                    pool=None) -> RenderResult:
+    """Render `cl` as seen through `viewport`. With `pool` (a tilerast.pool.TilePool) the tiles
+    are shared out among its workers, unless the frame is too small to be worth it."""
+    timings: dict = {}
+    job = prepare(cl, viewport, settings, timings)
+    tiles_x, tiles_y = tile_grid(job.width, job.height, job.tile_size)
+    t0 = time.perf_counter()
+    total_cost = float(tile_costs(job.bins, job.scene).sum())
+    if pool is not None and pool.workers > 1 and total_cost >= IN_PROCESS_COST:
+        image, counts, worker = pool.raster(job)
+        used = pool.workers
+    else:
+        image = np.zeros((job.height, job.width, 4), np.uint8)
+        counts = np.zeros((tiles_x * tiles_y, 5), np.int64)
+        raster_in_process(job, image, counts)
+        worker = np.zeros(tiles_x * tiles_y, np.int16)
+        used = 1
+    timings["raster"] = time.perf_counter() - t0
+    return RenderResult(image, timings, job.tile_size, tiles_x, tiles_y, counts, worker, used)

@@ -1,0 +1,102 @@
+"""The tile kernel: one tile's bin, in draw order, rasterized, blended and resolved.
+
+Input: a tile id, the `SetupScene`, the `Bins`, this worker's scratch (`Stencil`,
+`TileState`) and the output frame. Output: the tile's pixels in the frame and its counters
+(`counts[t] = draws touched, partial triangles, full triangles, segments, CPU cycles`).
+
+The tile walks three sorted lists of its bin at once: triangle entries, segment entries and
+layer entries, always taking the lowest draw id next, so everything is drawn in the
+CommandList's order. A FILL or HAIRLINE draw first accumulates its winding in the stencil,
+then `cover_draw` blends it; PUSH_LAYER / POP_LAYER open and composite layers.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .blend import composite_layer, cover_draw, reset_layer
+from .clock import cycles
+from .jit import njit
+from .raster_line import raster_segment
+from .raster_tri import M_TILE_W, raster_triangle
+from .resolve import resolve_tile
+
+OP_PUSH = 3
+BIG = np.iinfo(np.int32).max
+
+
+@njit
+def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lut, out, counts):
+    start = cycles()
+    tiles_x = (width + tile_size - 1) // tile_size
+    ox = (t % tiles_x) * tile_size
+    oy = (t // tiles_x) * tile_size
+    tw = min(tile_size, width - ox)
+    th = min(tile_size, height - oy)
+    pitch = tile_size
+    nn = n * n
+    reset_layer(ts, 0, background[0], background[1], background[2], background[3])
+    edges = np.empty((3, 3), np.int64)
+    ti = bins.tri_off[t]
+    te = bins.tri_off[t + 1]
+    si = bins.seg_off[t]
+    se = bins.seg_off[t + 1]
+    li = bins.layer_off[t]
+    le = bins.layer_off[t + 1]
+    depth = 0
+    ndraws = 0
+    npartial = 0
+    nfull = 0
+    while True:
+        dt = sc.tri_draw[bins.tri_ids[ti] >> 1] if ti < te else BIG
+        ds = sc.seg_draw[bins.seg_ids[si]] if si < se else BIG
+        dl = bins.layer_ids[li] if li < le else BIG
+        d = min(dt, min(ds, dl))
+        if d == BIG:
+            break
+        ndraws += 1
+        if d == dl:
+            li += 1
+            if sc.draw_op[d] == OP_PUSH:
+                depth += 1
+                reset_layer(ts, depth, 0.0, 0.0, 0.0, 0.0)
+            else:
+                depth -= 1
+                composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
+            continue
+        aliased = (sc.draw_flags[d] & 1) != 0
+        while ti < te:
+            e = bins.tri_ids[ti]
+            tri = e >> 1
+            if sc.tri_draw[tri] != d:
+                break
+            if e & 1:
+                st.meta[M_TILE_W] += sc.tri_sign[tri]
+                nfull += 1
+            else:
+                raster_triangle(sc.tri_xy[tri], sc.tri_sign[tri], sc.tri_bbox[tri], aliased,
+                                n, ox, oy, tw, th, pitch, edges, st)
+                npartial += 1
+            ti += 1
+        while si < se:
+            seg = bins.seg_ids[si]
+            if sc.seg_draw[seg] != d:
+                break
+            raster_segment(sc.seg_cells[seg], n, ox, oy, tw, th, pitch, st)
+            si += 1
+        cover_draw(st, ts, depth, sc.draw_rule[d], sc.draw_kind[d], sc.draw_color[d],
+                   sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
+                   n, ox, oy, tw, th, pitch)
+    resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out)
+    counts[t, 0] = ndraws
+    counts[t, 1] = npartial
+    counts[t, 2] = nfull
+    counts[t, 3] = se - bins.seg_off[t]
+    counts[t, 4] = cycles() - start
+
+
+@njit
+def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
+                 counts):
+    for i in range(tiles.shape[0]):
+        raster_tile(tiles[i], sc, bins, st, ts, n, tile_size, width, height, background, lut,
+                    out, counts)
