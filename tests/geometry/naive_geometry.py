@@ -44,8 +44,9 @@ def distance_to_polyline(q, poly, chunk=256):
     return out
 
 
-def crossing_winding(polygons, q):
-    """Winding number at points q of a set of closed polygons (each (n, 2))."""
+def crossing_winding(polygons, q, chunk=16):
+    """Winding number at points q of a set of closed polygons (each (n, 2)): +1 for every
+    edge crossing the rightward ray upwards with q on its left, -1 downwards with q right."""
     q = np.asarray(q, float).reshape(-1, 2)
     w = np.zeros(len(q), np.int64)
     for poly in polygons:
@@ -53,60 +54,51 @@ def crossing_winding(polygons, q):
         if len(poly) < 3:
             continue
         a, b = poly, np.roll(poly, -1, axis=0)
-        for (ax, ay), (bx, by) in zip(a, b):
-            side = (bx - ax) * (q[:, 1] - ay) - (by - ay) * (q[:, 0] - ax)
-            up = (ay <= q[:, 1]) & (by > q[:, 1]) & (side > 0)
-            down = (ay > q[:, 1]) & (by <= q[:, 1]) & (side < 0)
-            w += up.astype(np.int64) - down.astype(np.int64)
+        for i in range(0, len(q), chunk):
+            x, y = q[i:i + chunk, 0:1], q[i:i + chunk, 1:2]
+            side = (b[:, 0] - a[:, 0]) * (y - a[:, 1]) - (b[:, 1] - a[:, 1]) * (x - a[:, 0])
+            up = (a[:, 1] <= y) & (b[:, 1] > y) & (side > 0)
+            down = (a[:, 1] > y) & (b[:, 1] <= y) & (side < 0)
+            w[i:i + chunk] += up.sum(axis=1) - down.sum(axis=1)
     return w
 
 
-def _edge_values(points, tris, q):
-    a, b, c = (points[tris[:, i]][None] for i in range(3))
-    q = np.asarray(q, float).reshape(-1, 1, 2)
-    def e(p0, p1):
-        return (p1[..., 0] - p0[..., 0]) * (q[..., 1] - p0[..., 1]) - \
-               (p1[..., 1] - p0[..., 1]) * (q[..., 0] - p0[..., 0])
-    area = (b - a)[..., 0] * (c - a)[..., 1] - (b - a)[..., 1] * (c - a)[..., 0]
-    return e(a, b), e(b, c), e(c, a), area
+def _edge_distances(points, tris, q):
+    """(s, m, 3) signed distances of q to each triangle's edge lines, > 0 inside, and the
+    (m,) orientation signs. A zero-area triangle gets -inf (it contains nothing)."""
+    a, b, c = (points[tris[:, i]] for i in range(3))
+    area = (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
+    s = np.sign(area)
+    out = []
+    for p0, p1 in ((a, b), (b, c), (c, a)):
+        e = p1 - p0
+        length = np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-300)
+        f = e[:, 0] * (q[:, None, 1] - p0[:, 1]) - e[:, 1] * (q[:, None, 0] - p0[:, 0])
+        out.append(np.where(s == 0, -np.inf, f * s / length))
+    return np.stack(out, axis=-1), s
 
 
-def triangle_winding(points, tris, q, chunk=200):
-    """Sum over triangles of sign(orientation) * [q strictly inside]."""
+def triangle_winding(points, tris, q, eps=1e-9, chunk=8):
+    """What the backend sums for a fill: over triangles, sign(orientation) * [q inside].
+    Also says where q lies within eps of a triangle's boundary (a tie the test must skip)."""
     q = np.asarray(q, float).reshape(-1, 2)
-    out = np.zeros(len(q), np.int64)
+    w = np.zeros(len(q), np.int64)
+    tie = np.zeros(len(q), bool)
     for i in range(0, len(q), chunk):
-        e0, e1, e2, area = _edge_values(points, tris, q[i:i + chunk])
-        s = np.sign(area)
-        inside = (e0 * s > 0) & (e1 * s > 0) & (e2 * s > 0)
-        out[i:i + chunk] = (inside * s).sum(axis=1)
-    return out
+        d, s = _edge_distances(points, tris, q[i:i + chunk])
+        lo = d.min(axis=-1)
+        w[i:i + chunk] = ((lo > 0) * s).sum(axis=1)
+        tie[i:i + chunk] = (np.abs(lo) < eps).any(axis=1)
+    return w, tie
 
 
-def near_triangle_edge(points, tris, q, eps, chunk=200):
-    """Points within eps of some triangle edge (where insideness is a tie)."""
-    q = np.asarray(q, float).reshape(-1, 2)
-    out = np.zeros(len(q), bool)
-    edges = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
-    a, b = points[edges[:, 0]], points[edges[:, 1]]
-    ab = b - a
-    ll = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    for i in range(0, len(q), chunk):
-        p = q[i:i + chunk, None, :]
-        t = np.clip(np.einsum("sij,ij->si", p - a, ab) / ll, 0, 1)
-        d = np.linalg.norm(p - (a + t[..., None] * ab), axis=2)
-        out[i:i + chunk] = (d < eps).any(axis=1)
-    return out
-
-
-def triangle_covered(points, tris, q, chunk=200):
-    """True where q lies in (or on) at least one triangle."""
+def triangle_covered(points, tris, q, chunk=8):
+    """What the backend does for a stroke: is q in (or on) at least one triangle?"""
     q = np.asarray(q, float).reshape(-1, 2)
     out = np.zeros(len(q), bool)
     for i in range(0, len(q), chunk):
-        e0, e1, e2, area = _edge_values(points, tris, q[i:i + chunk])
-        s = np.sign(area)
-        out[i:i + chunk] = ((e0 * s >= 0) & (e1 * s >= 0) & (e2 * s >= 0) & (s != 0)).any(axis=1)
+        d, _ = _edge_distances(points, tris, q[i:i + chunk])
+        out[i:i + chunk] = (d.min(axis=-1) >= 0).any(axis=1)
     return out
 
 
