@@ -121,6 +121,7 @@ def tile_costs(bins: Bins, sc) -> np.ndarray:
     tris = bins.tri_ids
     partial = (tris & 1) == 0
     tile_of = np.repeat(np.arange(len(bins.tri_off) - 1), np.diff(bins.tri_off))
-    cost = np.bincount(tile_of, weights=np.where(partial, 4.0, 1.0), minlength=len(bins.tri_off) - 1)
+    cost = np.bincount(tile_of, weights=np.where(partial, 4.0, 1.0),
+                       minlength=len(bins.tri_off) - 1).astype(np.float64)
     cost += np.diff(bins.seg_off) * 2.0 + np.diff(bins.layer_off) * 8.0 + 1.0
     return cost

@@ -1,0 +1,179 @@
+"""Obviously correct twins of the kernels, in plain numpy and Python loops.
+
+Input: a `SetupScene` (the snapped screen-space contract) and the render settings.
+Output: what the fast kernels must produce, bit for bit:
+- `inside_samples`: per-sample point-in-triangle with the top-left rule, from first
+  principles (orientation, edge functions, the (+eps, +eps^2) nudge);
+- `bresenham_cells`: the textbook error-accumulator loop;
+- `naive_bins`: every (tile, triangle) pair tested sample by sample;
+- `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from tilerast import color
+from tilerast.bin import tile_grid
+from tilerast.commands import Op, PaintKind, Rule
+from tilerast.limits import FIXED_ONE
+
+
+def sample_lattice(width: int, height: int, n: int):
+    """Lattice coordinates (1/(FIXED_ONE*n) px) of every sample, shape (H*n, W*n)."""
+    gx = np.arange(width * n, dtype=np.int64)
+    gy = np.arange(height * n, dtype=np.int64)
+    px = (gx // n) * FIXED_ONE * n + (gx % n) * FIXED_ONE + FIXED_ONE // 2
+    py = (gy // n) * FIXED_ONE * n + (gy % n) * FIXED_ONE + FIXED_ONE // 2
+    return np.meshgrid(px, py)
+
+
+def inside_samples(xy: np.ndarray, n: int, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """Boolean mask of lattice points inside triangle xy (fixed point, 1/FIXED_ONE px)."""
+    v = [(int(xy[2 * i]) * n, int(xy[2 * i + 1]) * n) for i in range(3)]
+    area = (v[1][0] - v[0][0]) * (v[2][1] - v[0][1]) - (v[2][0] - v[0][0]) * (v[1][1] - v[0][1])
+    if area == 0:
+        return np.zeros(px.shape, bool)
+    if area < 0:
+        v = [v[0], v[2], v[1]]  # make the triangle counter-clockwise in the E > 0 sense
+    mask = np.ones(px.shape, bool)
+    for i in range(3):
+        (ax, ay), (bx, by) = v[i], v[(i + 1) % 3]
+        e = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+        # inward normal of E: (dE/dx, dE/dy) = (-(by - ay), bx - ax)
+        nx, ny = -(by - ay), bx - ax
+        owns_edge = nx > 0 or (nx == 0 and ny > 0)
+        mask &= (e > 0) | ((e == 0) if owns_edge else False)
+    return mask
+
+
+def inside_pixel_centres(xy: np.ndarray, n: int, width: int, height: int) -> np.ndarray:
+    """ALIASED coverage: the pixel-centre test, repeated over the pixel's N*N samples."""
+    px, py = sample_lattice(width, height, 1)  # pixel centres in 1/FIXED_ONE px
+    centre = inside_samples(xy, n, px * n, py * n)
+    return np.repeat(np.repeat(centre, n, axis=0), n, axis=1)
+
+
+def bresenham_cells(gx0: int, gy0: int, gx1: int, gy1: int) -> list[tuple[int, int]]:
+    """Half-open Bresenham with an error accumulator: every cell from start, end excluded."""
+    dx, dy = gx1 - gx0, gy1 - gy0
+    sx, sy = (1 if dx >= 0 else -1), (1 if dy >= 0 else -1)
+    adx, ady = abs(dx), abs(dy)
+    major, minor = (adx, ady) if adx >= ady else (ady, adx)
+    cells = []
+    x, y = gx0, gy0
+    err = major  # err = 2*minor*k + major - 2*major*(minor steps taken)
+    for _ in range(major):
+        cells.append((x, y))
+        err += 2 * minor
+        if adx >= ady:
+            x += sx
+        else:
+            y += sy
+        if err >= 2 * major:
+            err -= 2 * major
+            if adx >= ady:
+                y += sy
+            else:
+                x += sx
+    return cells
+
+
+def naive_bins(sc, width: int, height: int, tile_size: int, n: int) -> list[list[int]]:
+    """Per tile, the sorted entries tri*2 + full, from per-sample tests over the tile."""
+    tiles_x, tiles_y = tile_grid(width, height, tile_size)
+    px, py = sample_lattice(width, height, n)
+    bins: list[list[int]] = [[] for _ in range(tiles_x * tiles_y)]
+    for t, xy in enumerate(sc.tri_xy):
+        inside = inside_samples(xy, n, px, py)
+        for ty in range(tiles_y):
+            for tx in range(tiles_x):
+                m = inside[ty * tile_size * n:(ty + 1) * tile_size * n,
+                           tx * tile_size * n:(tx + 1) * tile_size * n]
+                if m.any():
+                    bins[ty * tiles_x + tx].append(t * 2 + int(m.all()))
+    return bins
+
+
+def _image_paint(sc, d: int, width: int, height: int, n: int) -> np.ndarray:
+    """Per-pixel image colour at pixel centres, repeated to samples: (H*n, W*n, 4) float32."""
+    inv = sc.draw_inv[d]
+    off, w, h = sc.tex_info[sc.draw_tex[d]]
+    tex = sc.tex_data[off:off + w * h].reshape(h, w, 4)
+    x, y = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
+    u = inv[0] * x + inv[2] * y + inv[4]
+    v = inv[1] * x + inv[3] * y + inv[5]
+    opacity = sc.draw_color[d, 3]
+    if sc.draw_filter[d] == 0:
+        i = np.clip(np.floor(u).astype(np.int64), 0, w - 1)
+        j = np.clip(np.floor(v).astype(np.int64), 0, h - 1)
+        col = (tex[j, i] * opacity).astype(np.float32)
+    else:
+        fu, fv = u - 0.5, v - 0.5
+        i0f, j0f = np.floor(fu), np.floor(fv)
+        tx, ty = (fu - i0f)[..., None], (fv - j0f)[..., None]
+        i0 = np.clip(i0f.astype(np.int64), 0, w - 1)
+        i1 = np.clip(i0f.astype(np.int64) + 1, 0, w - 1)
+        j0 = np.clip(j0f.astype(np.int64), 0, h - 1)
+        j1 = np.clip(j0f.astype(np.int64) + 1, 0, h - 1)
+        t = lambda jj, ii: tex[jj, ii].astype(np.float64)  # noqa: E731
+        top = t(j0, i0) * (1.0 - tx) + t(j0, i1) * tx
+        bot = t(j1, i0) * (1.0 - tx) + t(j1, i1) * tx
+        col = ((top * (1.0 - ty) + bot * ty) * np.float64(opacity)).astype(np.float32)
+    return np.repeat(np.repeat(col, n, axis=0), n, axis=1)
+
+
+def _over(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
+    one = np.float32(1.0)
+    return (src + dst * (one - src[..., 3:4])).astype(np.float32)
+
+
+def naive_render(sc, width: int, height: int, n: int, color_space: str,
+                 background=(0.0, 0.0, 0.0, 0.0)) -> np.ndarray:
+    px, py = sample_lattice(width, height, n)
+    bg = color.to_blend_space(np.array([background]), color_space)[0]
+    layers = [np.broadcast_to(bg, (height * n, width * n, 4)).astype(np.float32)]
+    for d, op in enumerate(sc.draw_op):
+        if op == Op.PUSH_LAYER:
+            layers.append(np.zeros((height * n, width * n, 4), np.float32))
+            continue
+        if op == Op.POP_LAYER:
+            src = (layers.pop() * sc.draw_opacity[d]).astype(np.float32)
+            layers[-1] = _over(src, layers[-1])
+            continue
+        wind = np.zeros((height * n, width * n), np.int64)
+        for t in np.flatnonzero(sc.tri_draw == d):
+            if sc.draw_flags[d] & 1:
+                inside = inside_pixel_centres(sc.tri_xy[t], n, width, height)
+            else:
+                inside = inside_samples(sc.tri_xy[t], n, px, py)
+            wind += inside * int(sc.tri_sign[t])
+        for s in np.flatnonzero(sc.seg_draw == d):
+            for gx, gy in bresenham_cells(*[int(v) for v in sc.seg_cells[s]]):
+                wind[gy, gx] += 1
+        cov = (wind & 1) != 0 if sc.draw_rule[d] == Rule.EVENODD else wind != 0
+        if sc.draw_kind[d] == PaintKind.IMAGE and sc.draw_tex[d] >= 0:
+            paint = _image_paint(sc, d, width, height, n)
+        else:
+            paint = np.broadcast_to(sc.draw_color[d], (height * n, width * n, 4))
+        top = layers[-1]
+        top[cov] = _over(paint[cov], top[cov])
+    return resolve(layers[0], width, height, n, color_space)
+
+
+def resolve(samples: np.ndarray, width: int, height: int, n: int, color_space: str) -> np.ndarray:
+    acc = np.zeros((height, width, 4), np.float64)
+    for sy in range(n):
+        for sx in range(n):
+            acc += samples[sy::n, sx::n].astype(np.float64)
+    mean = acc / (n * n)
+    lut = color.encode_lut(color_space)
+    out = np.zeros((height, width, 4), np.uint8)
+    a = mean[..., 3]
+    ok = a > 0
+    inv = np.zeros_like(a)
+    inv[ok] = 1.0 / a[ok]
+    s = np.clip(mean[..., :3] * inv[..., None], 0.0, 1.0)
+    rgb = lut[(s * (len(lut) - 1) + 0.5).astype(np.int64)]
+    out[..., :3] = np.where(ok[..., None], rgb, 0)
+    out[..., 3] = np.where(ok, (np.minimum(a, 1.0) * 255.0 + 0.5).astype(np.int64), 0)
+    return out

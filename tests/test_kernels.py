@@ -1,0 +1,180 @@
+"""Each kernel against its naive twin (tests/naive.py), and the whole backend against the
+brute-force per-sample renderer, exactly: tiny literal grids, random and degenerate cases."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tilerast import render as render_mod
+from tilerast.affine import Affine
+from tilerast.bin import bin_commands
+from tilerast.commands import CommandListBuilder, ImageFilter, Rule
+from tilerast.pool import TilePool
+from tilerast.render import RenderSettings, render_commands
+from tilerast.setup import setup_commands
+from tilerast.viewport import Viewport
+
+from .naive import bresenham_cells, inside_samples, naive_bins, naive_render, sample_lattice
+
+
+def _render_both(cl, w, h, n, tile, cs="linear", pool=None):
+    vp = Viewport.fit(w, h, w, h)
+    fast = render_commands(cl, vp, RenderSettings(sample_rate=n, tile_size=tile, color_space=cs),
+                           pool=pool).image
+    sc, _ = setup_commands(cl, vp.get_matrix(), w, h, n, cs)
+    return fast, naive_render(sc, w, h, n, cs)
+
+
+def _random_scene(rng, w, h, ntri=12, with_layers=True):
+    b = CommandListBuilder()
+    for i in range(ntri):
+        pts = rng.random((3, 2)) * [w * 1.4, h * 1.4] - [w * 0.2, h * 0.2]
+        if i % 4 == 0:  # snap some vertices to pixel and tile corners
+            pts = np.round(pts / 4) * 4
+        alpha = 1.0 if i % 3 == 0 else float(rng.random())
+        paint = b.solid_paint((*rng.random(3), alpha))
+        kind = i % 6
+        if kind == 1:  # a signed fan with evenodd
+            fan = rng.random((6, 2)) * [w, h]
+            b.fill(fan, [[0, k, k + 1] for k in range(1, 5)], Rule.EVENODD, paint)
+        elif kind == 2:
+            b.hairline(pts, [[0, 1], [1, 2]], paint)
+        elif kind == 3 and with_layers:
+            b.push_layer()
+            b.fill(pts, [[0, 1, 2]], Rule.NONZERO, paint)
+            b.fill(pts[::-1] + 1.5, [[0, 1, 2]], Rule.UNION, b.solid_paint((0.2, 0.9, 0.1, 0.7)))
+            b.pop_layer(float(rng.random()))
+        elif kind == 4:
+            b.point(rng.random((1, 2)) * [w, h], paint)
+        elif kind == 5:
+            b.fill(pts, [[0, 1, 2]], Rule.NONZERO, paint, flags=1)  # aliased
+        else:
+            b.fill(pts, [[0, 1, 2]], Rule.NONZERO, paint)
+    return b.build()
+
+
+def test_inside_samples_tiny_literal_grid():
+    # a right triangle over a 4x4 pixel grid at N=1: centres with (x+.5) + (y+.5) < 4 are
+    # inside; the centres exactly on the diagonal are not, its inward normal points up-left
+    xy = np.array([0, 0, 4, 0, 0, 4]) * 256
+    px, py = sample_lattice(4, 4, 1)
+    got = inside_samples(xy, 1, px, py).astype(int)
+    expect = np.array([[1, 1, 1, 0], [1, 1, 0, 0], [1, 0, 0, 0], [0, 0, 0, 0]])
+    # centre (x+.5)+(y+.5) < 4 means x + y < 3; on x + y == 3 the diagonal edge is not top-left
+    assert (got == expect).all()
+
+
+def test_shared_edge_is_covered_exactly_once():
+    px, py = sample_lattice(16, 16, 3)
+    quad = np.array([[1.3, 2.1], [14.2, 3.7], [12.9, 15.1], [2.2, 13.8]]) * 256
+    a = np.rint(np.concatenate([quad[0], quad[1], quad[2]])).astype(np.int64)
+    b = np.rint(np.concatenate([quad[0], quad[2], quad[3]])).astype(np.int64)
+    ia, ib = inside_samples(a, 3, px, py), inside_samples(b, 3, px, py)
+    assert not (ia & ib).any()
+    # and the union equals the quad with the diagonal decided one way only
+    both = inside_samples(b[[0, 1, 4, 5, 2, 3]], 3, px, py)
+    assert (ib == both).all()
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_bins_match_brute_force(n):
+    rng = np.random.default_rng(n)
+    cl = _random_scene(rng, 37, 29, ntri=30, with_layers=False)
+    sc, _ = setup_commands(cl, Affine(), 37, 29, n, "linear")
+    for tile in (8, 16):
+        bins = bin_commands(sc, 37, 29, tile, n)
+        expect = naive_bins(sc, 37, 29, tile, n)
+        for t, e in enumerate(expect):
+            got = list(bins.tri_ids[bins.tri_off[t]:bins.tri_off[t + 1]])
+            # the fast binner may keep a triangle that misses every sample (it is exact on the
+            # tile's corners, not on each sample); it may never miss one, nor misjudge "full"
+            assert set(e) <= set(got)
+            extra = set(got) - set(e)
+            assert all(x & 1 == 0 and (x | 1) not in e for x in extra)
+
+
+def test_bresenham_closed_form_equals_loop_all_octants():
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        x0, y0, x1, y1 = (int(v) for v in rng.integers(0, 40, 4))
+        cells = bresenham_cells(x0, y0, x1, y1)
+        adx, ady = abs(x1 - x0), abs(y1 - y0)
+        major = max(adx, ady)
+        assert len(cells) == major
+        for k, (gx, gy) in enumerate(cells):
+            if adx >= ady:
+                sy = 1 if y1 >= y0 else -1
+                assert gy == y0 + sy * ((2 * ady * k + adx) // (2 * adx))
+            else:
+                sx = 1 if x1 >= x0 else -1
+                assert gx == x0 + sx * ((2 * adx * k + ady) // (2 * ady))
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+@pytest.mark.parametrize("tile", [8, 16])
+def test_render_matches_brute_force(n, tile):
+    rng = np.random.default_rng(100 * n + tile)
+    for _ in range(3):
+        cl = _random_scene(rng, 30, 22)
+        fast, slow = _render_both(cl, 30, 22, n, tile, cs="srgb" if n % 2 else "linear")
+        assert np.array_equal(fast, slow)
+
+
+def test_image_paint_matches_brute_force():
+    rng = np.random.default_rng(3)
+    b = CommandListBuilder()
+    tex = rng.integers(0, 256, (5, 7, 4), dtype=np.uint8)
+    to_world = Affine.translate(3.3, 2.1) @ Affine.rotate(20) @ Affine.scale(2.5, 1.7)
+    for filt in (ImageFilter.NEAREST, ImageFilter.BILINEAR):
+        p = b.image_paint(tex, to_world, 0.8, filt)
+        quad = to_world.apply(np.array([[0, 0], [7, 0], [7, 5], [0, 5]], float))
+        b.fill(quad, [[0, 1, 2], [0, 2, 3]], Rule.NONZERO, p)
+    fast, slow = _render_both(b.build(), 24, 20, 4, 8)
+    assert np.array_equal(fast, slow)
+
+
+def test_pool_output_identical_to_brute_force(monkeypatch):
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)
+    rng = np.random.default_rng(11)
+    cl = _random_scene(rng, 50, 41, ntri=40)
+    with TilePool(2) as pool:
+        fast, slow = _render_both(cl, 50, 41, 4, 8, pool=pool)
+    assert np.array_equal(fast, slow)
+
+
+def test_degenerate_and_huge_triangles():
+    b = CommandListBuilder()
+    p = b.solid_paint((0.9, 0.1, 0.1, 0.6))
+    b.fill([[1, 1], [5, 5], [9, 9]], [[0, 1, 2]], Rule.NONZERO, p)          # collinear
+    b.fill([[3, 3], [3, 3], [3, 3]], [[0, 1, 2]], Rule.NONZERO, p)          # one point
+    b.fill([[1, 1], [1, 1], [9, 2]], [[0, 1, 2]], Rule.NONZERO, p)          # repeated vertex
+    b.fill([[np.nan, 0], [5, 5], [0, 9]], [[0, 1, 2]], Rule.NONZERO, p)     # NaN: dropped
+    b.fill([[-1e30, -1e30], [1e30, -1e30], [0, 1e30]], [[0, 1, 2]], Rule.NONZERO, p)
+    b.fill([[1e15, 1e15], [1e15 + 1, 1e15], [1e15, 1e15 + 1]], [[0, 1, 2]], Rule.NONZERO, p)
+    b.fill([[2, 2], [2 + 1e-6, 2], [2, 14]], [[0, 1, 2]], Rule.NONZERO, p)   # sliver
+    fast, slow = _render_both(b.build(), 16, 16, 4, 8)
+    assert np.array_equal(fast, slow)
+    assert (fast[..., 3] > 0).all()  # the 1e30 triangle covers the whole canvas
+
+
+@pytest.mark.parametrize("n", [1, 2, 4])
+def test_translucent_mesh_has_no_seams(n):
+    """A grid of triangles sharing edges, under a fractional transform: every sample inside
+    is blended exactly once, so the interior is one flat colour."""
+    g = 9
+    xs, ys = np.meshgrid(np.linspace(0, 1, g), np.linspace(0, 1, g))
+    pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    tris = []
+    for j in range(g - 1):
+        for i in range(g - 1):
+            a, b_, c, d = j * g + i, j * g + i + 1, (j + 1) * g + i, (j + 1) * g + i + 1
+            tris += [[a, b_, d], [a, d, c]]
+    b = CommandListBuilder()
+    paint = b.solid_paint((0.2, 0.4, 0.8, 0.5))
+    xf = Affine.translate(20.37, 19.11) @ Affine.rotate(17.3) @ Affine.scale(23.7, 21.9)
+    for t in tris:  # separate draws: a seam would blend twice
+        b.fill(xf.apply(pts), [t], Rule.NONZERO, paint)
+    fast = render_commands(b.build(), Viewport.fit(48, 48, 48, 48),
+                           RenderSettings(sample_rate=n, tile_size=8)).image
+    centre = fast[22:30, 22:30].reshape(-1, 4)
+    assert (centre == centre[0]).all() and centre[0, 3] == 128
