@@ -25,7 +25,10 @@ from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, 
     view_box_transform
 from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
 
-MAX_NODES = 2_000_000      # shapes + groups emitted; beyond it a document is a bomb
+# Elements visited inside <use> expansions. A document's own elements are bounded by its
+# size; copies are not (ten uses of ten uses of ... is exponential), so copies get a budget
+# about ten times the largest seed file (40,000 elements).
+MAX_USE_NODES = 500_000
 MAX_USE_DEPTH = 64         # nested <use> expansions; real files stay in single digits
 CONTAINERS = {"g", "a", "switch"}
 PAINT_SERVERS = {"linearGradient", "radialGradient", "pattern"}
@@ -65,7 +68,7 @@ class _Resolver:
                 sheets.append("".join(el.itertext()))
         self.sheet = StyleSheet(sheets)
         self.images = {}
-        self.nodes = 0
+        self.use_nodes = 0
         self.warned = set()
 
     def warn(self, msg: str) -> None:
@@ -115,7 +118,6 @@ class _Resolver:
         return t
 
     def emit(self, parent: Group, node, opacity: float) -> None:
-        self.nodes += 1
         if opacity < 1.0:
             node = Group([node], opacity=opacity, id=getattr(node, "id", ""))
         parent.children.append(node)
@@ -193,7 +195,6 @@ class _Resolver:
         inner = Group(transform=inner_t)
         outer.children.append(inner)
         parent.children.append(outer)
-        self.nodes += 2
         return inner, ((vb[2], vb[3]) if vb else (w, h))
 
     def use(self, el, style, vp, transform, parent, chain):
@@ -213,7 +214,6 @@ class _Resolver:
         grp = Group(transform=transform @ Affine.translate(x, y), opacity=style["opacity"],
                     id=el.get("id", ""))
         parent.children.append(grp)
-        self.nodes += 1
         size = None
         if target.tag in ("svg", "symbol"):
             size = (length_attr(el.get("width"), vp, "x", None),
@@ -242,9 +242,12 @@ class _Resolver:
             tag = el.tag
             if tag not in known or (tag == "symbol" and override is None):
                 continue
-            if self.nodes >= MAX_NODES:
-                self.warn("more than %d elements; the rest is dropped" % MAX_NODES)
-                return
+            if chain:
+                self.use_nodes += 1
+                if self.use_nodes > MAX_USE_NODES:
+                    self.warn("<use> copies exceed %d elements; the rest is dropped"
+                              % MAX_USE_NODES)
+                    return
             style = compute_style(el, pstyle, self.sheet)
             if style["display"] == "none":
                 continue
@@ -260,7 +263,6 @@ class _Resolver:
             elif tag in CONTAINERS:
                 grp = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""))
                 parent.children.append(grp)
-                self.nodes += 1
                 children = (grp, size)
             elif tag == "use":
                 frame = self.use(el, style, vp, transform, parent, chain)

@@ -1,0 +1,72 @@
+"""The XML layer: safety refusals, lenient namespaces, fatal errors."""
+import pytest
+
+from frontend.svg import SvgError, load_scene
+from frontend.svg.parse import parse_document
+
+BILLION_LAUGHS = b"""<?xml version="1.0"?>
+<!DOCTYPE svg [
+ <!ENTITY a "aaaaaaaaaa">
+ <!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">
+ <!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;">
+]>
+<svg xmlns="http://www.w3.org/2000/svg"><text>&c;</text></svg>"""
+
+EXTERNAL = b"""<?xml version="1.0"?>
+<!DOCTYPE svg [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>
+<svg xmlns="http://www.w3.org/2000/svg"><title>&xxe;</title></svg>"""
+
+PARAMETER = b"""<?xml version="1.0"?>
+<!DOCTYPE svg [<!ENTITY % p SYSTEM "http://example.invalid/x.dtd"> %p;]>
+<svg xmlns="http://www.w3.org/2000/svg"/>"""
+
+DOCTYPE = b"""<?xml version="1.0" standalone="no"?>
+<!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" "http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd">
+<svg xmlns="http://www.w3.org/2000/svg" width="10" height="10"><rect width="5" height="5"/></svg>"""
+
+
+@pytest.mark.parametrize("doc", [BILLION_LAUGHS, EXTERNAL, PARAMETER])
+def test_entities_are_refused(doc):
+    with pytest.raises(SvgError):
+        load_scene(doc)
+
+
+def test_public_doctype_is_accepted():
+    s = load_scene(DOCTYPE)
+    assert len(s.root.children) == 1
+
+
+@pytest.mark.parametrize("doc", [b"", b"   \n", b"\x89PNG\r\n\x1a\n\x00\x00\x00", b"<svg",
+                                 b"not xml at all", b"<html><body/></html>",
+                                 b'<x:svg xmlns:x="urn:other"/>', b"\x1f\x8b\x08\x00"])
+def test_fatal_documents(doc):
+    with pytest.raises(SvgError) as info:
+        load_scene(doc)
+    assert "\n" not in str(info.value)
+
+
+def test_missing_file_is_an_svg_error(tmp_path):
+    with pytest.raises(SvgError):
+        load_scene(tmp_path / "nope.svg")
+
+
+def test_missing_xmlns_and_undeclared_xlink():
+    doc = b"""<svg width="20" height="20"><defs><rect id="r" width="5" height="5"/></defs>
+    <use xlink:href="#r" x="2"/><inkscape:foo bar="1"><rect width="9" height="9"/></inkscape:foo>
+    </svg>"""
+    s = load_scene(doc)
+    assert s.width == 20 and len(s.root.children) == 1
+    assert any("undeclared" in w for w in s.warnings)
+
+
+def test_namespaces_are_stripped_and_foreign_elements_dropped():
+    doc = b"""<svg xmlns="http://www.w3.org/2000/svg" xmlns:xl="http://www.w3.org/1999/xlink"
+      xmlns:sodipodi="http://sodipodi.sourceforge.net/DTD/sodipodi-0.dtd">
+      <sodipodi:namedview><rect width="1" height="1"/></sodipodi:namedview>
+      <rect id="r" sodipodi:type="x" width="3" height="3"/><use xl:href="#r"/></svg>"""
+    root, _ = parse_document(doc)
+    tags = [el.tag for el in root.iter()]
+    assert tags == ["svg", "", "rect", "rect", "use"]
+    assert root[1].attrib == {"id": "r", "width": "3", "height": "3"}
+    assert root[2].get("xlink:href") == "#r"
+    assert len(load_scene(doc).root.children) == 2
