@@ -25,6 +25,3 @@ def svg(body, attrs='viewBox="0 0 200 200"', **kw):
            '%s>%s</svg>' % (attrs, body))
     return load_scene(doc.encode(), **kw)
 
-
-def ids(scene):
-    return [n.id for n, _, _ in leaves(scene)]

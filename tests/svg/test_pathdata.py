@@ -3,7 +3,6 @@ import math
 import time
 
 import numpy as np
-import pytest
 from hypothesis import given, settings, strategies as st
 
 from frontend.scene import PathData, Verb

@@ -9,7 +9,7 @@ from PIL import Image as PILImage
 from frontend.scene import Color, FillRule, Group, Image, LineJoin, Shape, Verb
 from frontend.svg import load_scene, resolve
 
-from .helpers import ids, leaves, svg
+from .helpers import leaves, svg
 
 
 def only(scene):
