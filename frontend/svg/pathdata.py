@@ -26,8 +26,8 @@ _TAIL = re.compile(r"[ \t\r\n]*\Z")
 _ARGS = {"m": "nn", "l": "nn", "h": "n", "v": "n", "c": "nnnnnn", "s": "nnnn",
          "q": "nnnn", "t": "nn", "a": "nnnffnn", "z": ""}
 
-_POINTS_OK = re.compile(r"(?:[ \t\r\n]*%s(?:[ \t\r\n]*,?[ \t\r\n]*))*" % NUMBER)
-_POINT_NUM = re.compile(NUMBER)
+_POINT_SPLIT = re.compile("(%s)" % NUMBER)
+_POINT_SEP = re.compile(r"[ \t\r\n]*,?[ \t\r\n]*")
 
 _VERB_POINTS = np.array([VERB_POINTS[Verb(i)] for i in range(len(Verb))], np.int64)
 _M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CUBIC), \
@@ -211,12 +211,19 @@ def parse_points(text: str | None) -> tuple[np.ndarray, str | None]:
     """The `points` of a polyline or polygon as an (n, 2) array, fast for huge lists."""
     if not text:
         return np.zeros((0, 2), np.float64), None
-    ok = _POINTS_OK.match(text)
-    end = ok.end() if ok else 0
+    # Split once in C: parts alternate separator, number, separator, ..., separator. Only the
+    # few distinct separators are validated in Python, so 200,000 points stay fast.
+    parts = _POINT_SPLIT.split(text)
+    seps = parts[0::2]
+    bad_seps = {sep for sep in set(seps) if not _POINT_SEP.fullmatch(sep)}
+    if "," in seps[0]:
+        bad_seps.add(seps[0])
     error = None
-    if end < len(text):
-        error = "points: invalid data at offset %d" % end
-    nums = np.array(_POINT_NUM.findall(text, 0, end), dtype=np.float64)
+    count = len(parts) // 2
+    if bad_seps:
+        count = next(i for i, sep in enumerate(seps) if sep in bad_seps)
+        error = "points: invalid data after %d numbers" % count
+    nums = np.array(parts[1:2 * count:2], dtype=np.float64)
     bad = ~np.isfinite(nums)
     if bad.any():
         nums = nums[:int(np.argmax(bad))]
