@@ -84,7 +84,8 @@ def test_open_contours_fill_as_closed_and_degenerates_vanish():
 def test_collinear_runs_skip_zero_area_triangles():
     poly = [(0, 0), (1, 0), (2, 0), (3, 0), (3, 3)]
     points, tris = fill_triangles(Contours.from_polylines([poly], [True]))
-    assert len(tris) == 1
+    assert len(tris) == 2            # of the tree's three, (p0, p1, p2) lies on a line
+    check_winding([poly])
 
 
 def test_huge_concave_polygon():
@@ -101,6 +102,17 @@ def test_huge_concave_polygon():
     q, got = q[~tie], got[~tie]
     assert len(q) > 140
     np.testing.assert_array_equal(got, crossing_winding([contours.contour(0)], q))
+
+
+def test_fan_tree_keeps_triangles_local():
+    # The plain fan from point 0 would give bounding boxes adding up to ~800x the circle's.
+    ring = circle(5000, 100)
+    points, tris = fill_triangles(Contours.from_polylines([ring], [True]))
+    assert len(tris) == 4998
+    corners = points[tris]
+    extent = corners.max(axis=1) - corners.min(axis=1)
+    assert (extent[:, 0] * extent[:, 1]).sum() < 3.0 * 200 * 200
+    assert np.isclose(np.abs(fan_orientation(points, tris)).sum() / 2, np.pi * 100**2, rtol=1e-3)
 
 
 @settings(max_examples=60, deadline=None)
