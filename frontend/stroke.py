@@ -33,9 +33,6 @@ from frontend.curves import Contours
 from frontend.scene import LineCap, LineJoin
 from frontend.tessellate import fan_orientation
 
-_EMPTY = (np.zeros((0, 2), np.float64), np.zeros((0, 3), np.int32))
-
-
 def _left(u: np.ndarray) -> np.ndarray:
     """Left normal (rotate +90 degrees in y-up axes) of (n, 2) vectors."""
     return np.stack([-u[:, 1], u[:, 0]], axis=1)
@@ -128,7 +125,7 @@ def stroke_triangles(contours: Contours, width: float, cap: LineCap, join: LineJ
     miter_limit = max(miter_limit, 1.0)   # SVG: a limit below 1 is an error; 1 bevels every join
     pts, starts, closed = contours.points, np.asarray(contours.starts), contours.closed
     if not h > 0 or len(pts) == 0:
-        return _EMPTY
+        return np.zeros((0, 2), np.float64), np.zeros((0, 3), np.int32)
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance}")
     counts = np.diff(starts)
