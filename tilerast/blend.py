@@ -141,16 +141,16 @@ def _covered(w, rule):
 
 
 @njit
-def _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, px, py, out):
+def _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, px, py, out):
     if kind == PAINT_IMAGE:
-        sample_image(tex_data, tex_info, tex, inv, filt, color[3], px + 0.5, py + 0.5, out)
+        sample_image(tex_data, tex_info, tex, inv, filt, lod, color[3], px + 0.5, py + 0.5, out)
     else:
         for c in range(4):
             out[c] = color[c]
 
 
 @njit
-def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
+def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod,
                n, ox, oy, tw, th, pitch):
     """Turn the stencil into coverage, blend the paint, and clear the stencil."""
     nn = n * n
@@ -164,7 +164,7 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
                 materialize(ts, l)
                 for y in range(th):
                     for x in range(tw):
-                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt,
+                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod,
                                   ox + x, oy + y, paint)
                         blend_pixel_full(ts, l, y * pitch + x, nn, paint)
             else:
@@ -182,7 +182,7 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
                 b = st.blk_of[p]
                 if b < 0:
                     if _covered(base, rule):
-                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt,
+                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod,
                                   ox + x, oy + y, paint)
                         blend_pixel_full(ts, l, p, nn, paint)
                     continue
@@ -193,7 +193,7 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
                     cnt += cov
                 if cnt == 0:
                     continue
-                _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, ox + x, oy + y, paint)
+                _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, ox + x, oy + y, paint)
                 if cnt == nn:
                     blend_pixel_full(ts, l, p, nn, paint)
                 else:

@@ -106,18 +106,26 @@ def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> No
                  job.width, job.height, job.background, job.lut, out, counts)
 
 
-def render_commands(cl: CommandList, viewport: Viewport, settings: RenderSettings = RenderSettings(),
-                    pool=None) -> RenderResult:
-    """Render `cl` as seen through `viewport`. With `pool` (a tilerast.pool.TilePool) the tiles
-    are shared out among its workers, unless the frame is too small to be worth it."""
-    timings: dict = {}
+def render_commands(cl: CommandList, viewport: Viewport,
+                    settings: RenderSettings = RenderSettings(), pool=None,
+                    timings: dict | None = None) -> RenderResult:
+    """Render `cl` as seen through `viewport`: in-process, on `pool` (a TilePool), or on a pool
+    of `settings.workers` made for this frame only, when the frame repays forking one."""
+    from .pool import TilePool  # the pool forks this module's kernels; import it on demand
+
+    timings = {} if timings is None else timings
     job = prepare(cl, viewport, settings, timings)
     tiles_x, tiles_y = tile_grid(job.width, job.height, job.tile_size)
     t0 = time.perf_counter()
-    total_cost = float(tile_costs(job.bins, job.scene).sum())
-    if pool is not None and pool.workers > 1 and total_cost >= IN_PROCESS_COST:
-        image, counts, worker = pool.raster(job)
-        used = pool.workers
+    big = float(tile_costs(job.bins, job.scene).sum()) >= IN_PROCESS_COST
+    workers = pool.workers if pool is not None else settings.worker_count
+    if big and workers > 1:
+        if pool is not None:
+            image, counts, worker = pool.raster(job)
+        else:
+            with TilePool(workers) as own:
+                image, counts, worker = own.raster(job)
+        used = workers
     else:
         image = np.zeros((job.height, job.width, 4), np.uint8)
         counts = np.zeros((tiles_x * tiles_y, 5), np.int64)
@@ -125,4 +133,5 @@ def render_commands(cl: CommandList, viewport: Viewport, settings: RenderSetting
         worker = np.zeros(tiles_x * tiles_y, np.int16)
         used = 1
     timings["raster"] = time.perf_counter() - t0
-    return RenderResult(image, timings, job.tile_size, tiles_x, tiles_y, counts, worker, used)
+    return RenderResult(image, dict(timings), job.tile_size, tiles_x, tiles_y, counts, worker,
+                        used)

@@ -15,7 +15,7 @@ Contract of a SetupScene:
   `seg_bbox` as for triangles.
 - `draw_*`: one entry per draw of the CommandList: op, rule, flags, premultiplied blend-space
   colour (hairline weight and opacity included), the layer opacity, the pixel bbox, and for
-  image paints the screen -> texel affine and the texture index.
+  image paints the screen -> texel affine, the texture index and the mip level of detail.
 - `tex_data` / `tex_info`: every image once, premultiplied float32 in the blend space;
   `tex_info[i] = (offset, width, height)` into `tex_data` rows.
 """
@@ -51,6 +51,7 @@ class SetupScene(NamedTuple):
     draw_filter: np.ndarray
     draw_tex: np.ndarray
     draw_inv: np.ndarray
+    draw_lod: np.ndarray
     tex_data: np.ndarray
     tex_info: np.ndarray
 
@@ -326,6 +327,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_inv = np.zeros((nd, 6))
     draw_inv[:, 0] = draw_inv[:, 3] = 1.0
     draw_tex = np.full(nd, -1, np.int32)
+    draw_lod = np.zeros(nd, np.float32)
     for d in np.flatnonzero((kind == PaintKind.IMAGE) & (op == Op.FILL)):
         p = paints[pidx[d]]
         to_screen = m @ Affine(*p["image_to_world"])
@@ -346,7 +348,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
         draw_kind=np.ascontiguousarray(kind, dtype=np.uint8),
         draw_filter=np.ascontiguousarray(paints["filter"][pidx] if len(paints)
                                          else np.zeros(nd), dtype=np.uint8),
-        draw_tex=draw_tex, draw_inv=draw_inv, tex_data=tex_data, tex_info=tex_info)
+        draw_tex=draw_tex, draw_inv=draw_inv, draw_lod=draw_lod, tex_data=tex_data, tex_info=tex_info)
     return scene, SetupStats(dropped + seg_dropped, clipped)
 
 

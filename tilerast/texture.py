@@ -24,8 +24,9 @@ def _texel(tex_data, off, w, i, j, c):
 
 
 @njit
-def sample_image(tex_data, tex_info, t, inv, filt, opacity, x, y, out):
-    """Write the paint colour at screen point (x, y) into out[0:4]."""
+def sample_image(tex_data, tex_info, t, inv, filt, lod, opacity, x, y, out):
+    """Write the paint colour at screen point (x, y) into out[0:4]. `lod` is the draw's mip
+    level of detail (log2 of texels per pixel), constant for an affine image."""
     u = inv[0] * x + inv[2] * y + inv[4]
     v = inv[1] * x + inv[3] * y + inv[5]
     off = tex_info[t, 0]

@@ -1,0 +1,95 @@
+"""The Python API: an SVG in, an (H, W, 4) uint8 straight-alpha RGBA numpy array out.
+
+Input: an SVG path or bytes and render options. Output: `render_svg` returns the array;
+`render_file` returns a `Rendered` with the array, the warnings and per-stage timings.
+
+    from frontend.api import render_svg
+    rgba = render_svg("drawing.svg", width=800, sample_rate=4)
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tilerast.commands import ImageFilter
+from tilerast.pool import TilePool
+from tilerast.render import RenderResult, RenderSettings, render_commands
+from tilerast.viewport import Viewport
+
+from .flatten import flatten_scene
+from .scene import Scene
+from .svg import load_scene
+
+
+@dataclass
+class Rendered:
+    image: np.ndarray
+    result: RenderResult
+    warnings: list = field(default_factory=list)
+    timings: dict = field(default_factory=dict)
+
+
+def _whole(v: float) -> int:
+    # ceil, but a size that is an integer up to float noise stays that integer
+    return max(1, math.ceil(v - 1e-6))
+
+
+def output_size(scene: Scene, width: int | None, height: int | None,
+                scale: float | None) -> tuple[int, int]:
+    w0, h0 = scene.width, scene.height
+    if width and height:
+        return int(width), int(height)
+    if width:
+        return int(width), _whole(h0 * width / w0)
+    if height:
+        return _whole(w0 * height / h0), int(height)
+    s = 1.0 if scale is None else float(scale)
+    if not (s > 0 and math.isfinite(s)):
+        raise ValueError(f"scale must be a positive number, not {scale}")
+    return _whole(w0 * s), _whole(h0 * s)
+
+
+def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings,
+                 image_filter: ImageFilter = ImageFilter.BILINEAR, pool: TilePool | None = None,
+                 timings: dict | None = None) -> RenderResult:
+    """Fit the scene's canvas into width x height (aspect kept, centred) and render it."""
+    timings = {} if timings is None else timings
+    viewport = Viewport.fit(scene.width, scene.height, width, height)
+    t0 = time.perf_counter()
+    commands = flatten_scene(scene, viewport.scale, settings.sample_rate,
+                             image_filter=image_filter)
+    timings["flatten"] = time.perf_counter() - t0
+    return render_commands(commands, viewport, settings, pool, timings)
+
+
+def render_file(source, *, width: int | None = None, height: int | None = None,
+                scale: float | None = None, settings: RenderSettings = RenderSettings(),
+                image_filter: ImageFilter = ImageFilter.BILINEAR,
+                pool: TilePool | None = None) -> Rendered:
+    timings: dict = {}
+    t0 = time.perf_counter()
+    scene = load_scene(source)
+    timings["parse"] = time.perf_counter() - t0
+    w, h = output_size(scene, width, height, scale)
+    result = render_scene(scene, w, h, settings, image_filter, pool, timings)
+    return Rendered(result.image, result, list(scene.warnings), result.timings)
+
+
+def render_svg(source, width: int | None = None, height: int | None = None, *,
+               scale: float | None = None, sample_rate: int = 4, workers: int | None = 1,
+               tile_size: int = 64, color_space: str = "linear",
+               background=(0.0, 0.0, 0.0, 0.0),
+               image_filter: ImageFilter = ImageFilter.BILINEAR) -> np.ndarray:
+    """Render an SVG file or bytes to an (H, W, 4) uint8 straight-alpha RGBA array."""
+    settings = RenderSettings(sample_rate=sample_rate, tile_size=tile_size, workers=workers,
+                              color_space=color_space, background=tuple(background))
+    return render_file(source, width=width, height=height, scale=scale, settings=settings,
+                       image_filter=image_filter).image
+
+
+def render_for_conformance(svg_path: str, width: int, height: int) -> np.ndarray:
+    """The conformance harness's renderer form: sRGB blending, 4x4 samples, transparent."""
+    return render_svg(svg_path, width, height, sample_rate=4, color_space="srgb")

@@ -1,0 +1,203 @@
+"""The `tilerast` command line.
+
+Input: argv. Output: PNG files (render) or a window (view), and an exit status:
+0 rendered (warnings about partly broken input go to stderr), 1 could not render,
+2 bad usage, 130 interrupted. Every error is one line on stderr, never a traceback.
+
+    tilerast render IN.svg -o OUT.png [--width W] [--height H] [--scale S] [--sample-rate N]
+        [--workers K] [--tile-size T] [--color-space linear|srgb]
+        [--background COLOR|transparent] [--filter nearest|bilinear|trilinear]
+        [--debug-tiles] [--max-pixels P] [--timings]
+    tilerast render IN_DIR -o OUT_DIR ...      every *.svg below IN_DIR, same relative paths
+    tilerast view [PATH]
+
+A PNG is written to a temporary file beside its destination and renamed into place, so a
+failed render never leaves half a file nor destroys an existing one.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from tilerast.commands import ImageFilter
+from tilerast.limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE
+
+EXIT_FAILED = 1
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+
+class UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line instead of usage + message
+        raise UsageError(message)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1: {text}")
+    return v
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not v > 0 or v == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number: {text}")
+    return v
+
+
+def _background(text: str) -> tuple[float, float, float, float]:
+    from .svg.color import parse_color
+    if text.strip().lower() in ("transparent", "none"):
+        return (0.0, 0.0, 0.0, 0.0)
+    c = parse_color(text)
+    if c is None:
+        raise argparse.ArgumentTypeError(f"not a colour: {text!r}")
+    return (c.r, c.g, c.b, c.a)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="tilerast", description="Tile-parallel supersampling SVG rasterizer.")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    r = sub.add_parser("render", help="render SVG to PNG")
+    r.add_argument("input", help="an .svg file, or a directory of them")
+    r.add_argument("-o", "--output", required=True, help="the .png file (or directory)")
+    r.add_argument("--width", type=_positive_int)
+    r.add_argument("--height", type=_positive_int)
+    r.add_argument("--scale", type=_positive_float, help="multiply the SVG's own size")
+    r.add_argument("--sample-rate", type=int, default=4, choices=range(1, MAX_SAMPLE_RATE + 1),
+                   metavar="N", help="N x N samples per pixel, 1..8 (default 4)")
+    r.add_argument("--workers", type=_positive_int, help="processes (default: one per CPU)")
+    r.add_argument("--tile-size", type=_positive_int, default=DEFAULT_TILE_SIZE)
+    r.add_argument("--color-space", choices=("linear", "srgb"), default="linear")
+    r.add_argument("--background", type=_background, default=(0.0, 0.0, 0.0, 0.0))
+    r.add_argument("--filter", choices=("nearest", "bilinear", "trilinear"), default="bilinear",
+                   help="image filter (default bilinear)")
+    r.add_argument("--debug-tiles", action="store_true", help="draw the per-tile overlay")
+    r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS)
+    r.add_argument("--timings", action="store_true", help="print per-stage timings")
+    v = sub.add_parser("view", help="open the interactive viewer")
+    v.add_argument("path", nargs="?", help="an .svg file or a directory (default: ask)")
+    v.add_argument("--workers", type=_positive_int)
+    return p
+
+
+def write_png_atomic(image, path: Path) -> None:
+    from PIL import Image
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            Image.fromarray(image, "RGBA").save(f, format="PNG")
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
+    if src.is_dir():
+        if dst.exists() and not dst.is_dir():
+            raise UsageError(f"{dst} is a file; the output of a directory must be a directory")
+        files = sorted(p for p in src.rglob("*") if p.suffix.lower() == ".svg" and p.is_file())
+        if not files:
+            raise UsageError(f"no .svg files in {src}")
+        return [(f, dst / f.relative_to(src).with_suffix(".png")) for f in files]
+    if not src.exists():
+        raise FileNotFoundError(f"{src}: no such file")
+    if dst.is_dir():
+        return [(src, dst / src.with_suffix(".png").name)]
+    return [(src, dst)]
+
+
+def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
+    from tilerast.debug import tile_overlay
+
+    from .api import render_file
+    filt = ImageFilter[a.filter.upper()]
+    r = render_file(src, width=a.width, height=a.height, scale=a.scale, settings=settings,
+                    image_filter=filt, pool=pool)
+    for w in r.warnings:
+        print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
+    image = tile_overlay(r.image, r.result) if a.debug_tiles else r.image
+    t0 = time.perf_counter()
+    write_png_atomic(image, dst)
+    r.timings["encode"] = time.perf_counter() - t0
+    if a.timings:
+        parts = " ".join(f"{k}={v * 1000:.1f}ms" for k, v in r.timings.items())
+        print(f"tilerast: {src.name}: {parts} workers={r.result.workers_used}", file=sys.stderr)
+
+
+def cmd_render(a) -> int:
+    from tilerast.pool import TilePool
+    from tilerast.render import RenderSettings
+    settings = RenderSettings(sample_rate=a.sample_rate, tile_size=a.tile_size,
+                              workers=a.workers, color_space=a.color_space,
+                              background=a.background, max_pixels=a.max_pixels).validated()
+    jobs = _jobs(Path(a.input), Path(a.output))
+    failed = 0
+    pool = TilePool(settings.worker_count) if settings.worker_count > 1 else None
+    try:
+        for src, dst in jobs:
+            try:
+                _render_one(src, dst, a, settings, pool)
+            except (ValueError, OSError) as e:
+                if len(jobs) == 1:
+                    raise
+                print(f"tilerast: error: {src}: {_one_line(e)}", file=sys.stderr)
+                failed += 1
+    finally:
+        if pool is not None:
+            pool.close()
+    return EXIT_FAILED if failed else 0
+
+
+def _one_line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return text[0] if text else type(e).__name__
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .svg import SvgError
+    from tilerast.pool import WorkerError
+    try:
+        a = build_parser().parse_args(argv)
+        if a.command == "render":
+            return cmd_render(a)
+        if a.command == "view":
+            from .viewer import run_viewer
+            return run_viewer(a.path, workers=a.workers)
+        raise UsageError("choose a command: render or view (see tilerast --help)")
+    except UsageError as e:
+        print(f"tilerast: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("tilerast: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (SvgError, WorkerError, ValueError, OSError, MemoryError) as e:
+        print(f"tilerast: error: {_one_line(e)}", file=sys.stderr)
+        return EXIT_FAILED
+    except Exception as e:  # a bug: still one line, and the exit status says it failed
+        print(f"tilerast: internal error: {type(e).__name__}: {_one_line(e)}", file=sys.stderr)
+        return EXIT_FAILED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

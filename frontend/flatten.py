@@ -1,0 +1,194 @@
+"""Flatten: the scene hierarchy becomes one CommandList in world space.
+
+Input: a `Scene`, the view scale (screen pixels per world unit) and the sample rate.
+Output: a `tilerast.commands.CommandList` (world space = the canvas at scale 1).
+
+The walk is the assignment's transform stack, kept explicit so that 20,000 nested groups do
+not recurse: push (current = current @ node.transform), draw the node, visit the children,
+pop. On the way:
+- curves are flattened to `tolerance_px` device pixels at this view scale (0.1 px by default;
+  the viewer re-flattens when the zoom has changed enough to need it);
+- fills become signed triangle fans (nonzero / evenodd per sample in the backend), strokes
+  become triangles whose union is the stroke; a stroke thinner than one sample (1/N px) is a
+  hairline instead, painted with its true weight (device width * N) as alpha;
+- a group with opacity becomes a layer, unless it holds a single paint (then the opacity is
+  folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
+  layers the opacity is folded too, with a warning;
+- a clipping viewport (nested <svg>) clips the triangles geometrically, in world space.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tilerast.affine import Affine
+from tilerast.commands import ALIASED, CommandList, CommandListBuilder, ImageFilter, Rule
+
+from .clip import clip_polygon, clip_segments, clip_triangles
+from .curves import Contours, flatten_path
+from .scene import FillRule, Group, Image, Scene, Shape
+from .stroke import stroke_triangles
+from .tessellate import fill_triangles
+from tilerast.limits import MAX_LAYER_DEPTH
+
+DEFAULT_TOLERANCE_PX = 0.1
+_POP = object()
+
+
+def _paint_count(node) -> int:
+    """How many separately painted things a subtree holds (stops counting at 2)."""
+    count, stack = 0, [node]
+    while stack and count < 2:
+        n = stack.pop()
+        if isinstance(n, Group):
+            stack.extend(n.children)
+        elif isinstance(n, Shape):
+            count += (n.fill is not None) + (n.stroke is not None)
+        elif isinstance(n, Image):
+            count += 1
+    return count
+
+
+class _Flattener:
+    def __init__(self, view_scale: float, sample_rate: int, tolerance_px: float,
+                 image_filter: ImageFilter, warnings: list[str]):
+        self.b = CommandListBuilder()
+        self.view_scale = view_scale
+        self.n = sample_rate
+        self.tol_px = tolerance_px
+        self.image_filter = image_filter
+        self.warnings = warnings
+        self.folded_deep = False
+
+    def _tolerance(self, ctm: Affine) -> float:
+        s = ctm.max_scale() * self.view_scale
+        return self.tol_px / s if s > 0 and math.isfinite(s) else 1.0
+
+    def _paint(self, color, opacity: float) -> int:
+        return self.b.solid_paint((color.r, color.g, color.b, color.a * opacity))
+
+    def _fill(self, points, tris, rule, paint, flags, clip):
+        if clip is not None:
+            points, tris = clip_triangles(points, tris, clip)
+        self.b.fill(points, tris, rule, paint, flags)
+
+    def shape(self, s: Shape, ctm: Affine, opacity: float, clip) -> None:
+        if s.point:
+            if s.fill is not None:
+                pts = ctm.apply(s.path.points[:1])
+                if clip is None or len(clip_polygon(pts, clip)):
+                    self.b.point(pts, self._paint(s.fill.paint, s.fill.opacity * opacity))
+            return
+        tol = self._tolerance(ctm)
+        contours = flatten_path(s.path, tol)
+        if len(contours) == 0:
+            return
+        flags = 0 if s.antialias else ALIASED
+        if s.fill is not None:
+            pts, tris = fill_triangles(contours)
+            rule = Rule.EVENODD if s.fill.rule == FillRule.EVENODD else Rule.NONZERO
+            if len(tris):
+                self._fill(ctm.apply(pts), tris, rule,
+                           self._paint(s.fill.paint, s.fill.opacity * opacity), flags, clip)
+        if s.stroke is not None and s.stroke.width > 0:
+            st = s.stroke
+            paint_alpha = st.opacity * opacity
+            device_w = st.width * math.sqrt(abs(ctm.determinant)) * self.view_scale
+            if device_w * self.n < 1.0 and s.antialias:
+                self._hairline(contours, ctm, st, paint_alpha, device_w * self.n, clip)
+                return
+            pts, tris = stroke_triangles(contours, st.width, st.cap, st.join, st.miter_limit, tol)
+            if len(tris):
+                self._fill(ctm.apply(pts), tris, Rule.UNION, self._paint(st.paint, paint_alpha),
+                           flags, clip)
+
+    def _hairline(self, contours: Contours, ctm, st, alpha, weight, clip) -> None:
+        segs = []
+        for i in range(len(contours)):
+            c = contours.contour(i)
+            if len(c) < 2:
+                continue
+            ring = np.vstack([c, c[:1]]) if contours.closed[i] else c
+            segs.append(np.hstack([ring[:-1], ring[1:]]))
+        if not segs:
+            return
+        seg = ctm.apply(np.vstack(segs).reshape(-1, 2)).reshape(-1, 4)
+        if clip is not None:
+            seg = clip_segments(seg, clip)
+        if len(seg):
+            idx = np.arange(2 * len(seg)).reshape(-1, 2)
+            self.b.hairline(seg.reshape(-1, 2), idx, self._paint(st.paint, alpha), weight)
+
+    def image(self, im: Image, ctm: Affine, opacity: float, clip) -> None:
+        ih, iw = im.pixels.shape[:2]
+        x, y, w, h = im.rect
+        if iw == 0 or ih == 0 or w <= 0 or h <= 0:
+            return
+        to_world = ctm @ Affine.translate(x, y) @ Affine.scale(w / iw, h / ih)
+        if not to_world.is_invertible():
+            self.warnings.append("an image under a singular transform was skipped")
+            return
+        cx, cy, cw, ch = im.clip
+        x0, y0 = max(x, cx), max(y, cy)
+        x1, y1 = min(x + w, cx + cw), min(y + h, cy + ch)
+        if x0 >= x1 or y0 >= y1:
+            return
+        quad = ctm.apply(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], np.float64))
+        filt = self.image_filter if im.smooth else ImageFilter.NEAREST
+        paint = self.b.image_paint(im.pixels, to_world, opacity, filt)
+        self._fill(quad, np.array([[0, 1, 2], [0, 2, 3]]), Rule.NONZERO, paint, 0, clip)
+
+    def run(self, root: Group, base: Affine) -> CommandList:
+        # stack entries: (node, parent ctm, folded opacity, clip polygon, layer depth) or _POP
+        stack: list = [(root, base, 1.0, None, 0)]
+        while stack:
+            item = stack.pop()
+            if item is _POP:
+                op = stack.pop()
+                self.b.pop_layer(op)
+                continue
+            node, parent, opacity, clip, depth = item
+            ctm = parent @ node.transform
+            if isinstance(node, Shape):
+                self.shape(node, ctm, opacity, clip)
+                continue
+            if isinstance(node, Image):
+                self.image(node, ctm, opacity, clip)
+                continue
+            if node.clip is not None:
+                cx, cy, cw, ch = node.clip
+                rect = ctm.apply(np.array([[cx, cy], [cx + cw, cy], [cx + cw, cy + ch],
+                                           [cx, cy + ch]], np.float64))
+                clip = rect if clip is None else clip_polygon(clip, rect)
+                if len(clip) < 3:
+                    continue
+            child_opacity = opacity
+            if node.opacity < 1.0:
+                if node.opacity <= 0.0:
+                    continue
+                if _paint_count(node) < 2:
+                    child_opacity = opacity * node.opacity
+                elif depth >= MAX_LAYER_DEPTH:
+                    child_opacity = opacity * node.opacity
+                    self.folded_deep = True
+                else:
+                    self.b.push_layer()
+                    stack.append(node.opacity)
+                    stack.append(_POP)
+                    depth += 1
+            for child in reversed(node.children):
+                stack.append((child, ctm, child_opacity, clip, depth))
+        if self.folded_deep:
+            self.warnings.append(f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers "
+                                 "was applied to each element separately")
+        return self.b.build()
+
+
+def flatten_scene(scene: Scene, view_scale: float = 1.0, sample_rate: int = 4,
+                  tolerance_px: float = DEFAULT_TOLERANCE_PX,
+                  image_filter: ImageFilter = ImageFilter.BILINEAR,
+                  base: Affine = Affine()) -> CommandList:
+    """`base` maps the scene's canvas to world space (identity: world = canvas)."""
+    f = _Flattener(view_scale, sample_rate, tolerance_px, image_filter, scene.warnings)
+    return f.run(scene.root, base)

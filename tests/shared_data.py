@@ -1,0 +1,23 @@
+"""Where the data beside the project lives (../shared), and a skip when it is absent.
+
+Tests read it in place; nothing from it is copied into the project."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+SEED_SVG = SHARED / "seed-svg"
+CONFORMANCE = SHARED / "conformance" / "resvg"
+BENCH_SCENES = SHARED / "bench-scenes"
+
+
+def require(path: Path) -> Path:
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared data set lives beside the project, in ../shared)")
+    return path
+
+
+def seed_files() -> list[Path]:
+    return sorted(SEED_SVG.rglob("*.svg")) if SEED_SVG.exists() else []
