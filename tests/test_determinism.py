@@ -1,0 +1,44 @@
+"""The output is byte-identical for every --workers and --tile-size (geometry lives in global
+fixed point and a tile is only a clip), at every sample rate."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from frontend.api import render_file
+from tilerast import render as render_mod
+from tilerast.pool import TilePool
+from tilerast.render import RenderSettings
+
+from .shared_data import SEED_SVG, require
+
+REPO = Path(__file__).resolve().parents[1]
+SCENES = [
+    "cmu462/illustration/05_lion.svg",        # many polygons, translucent strokes
+    "cmu462/illustration/07_lines.svg",       # hairlines
+    "stanford-cs248/alpha/04_tree.svg",       # images with alpha
+    "cmu462/hardcore/01_degenerate_square1.svg",  # slivers sharing a vertex
+]
+
+
+@pytest.fixture(scope="module")
+def pool():
+    with TilePool(2) as p:
+        yield p
+
+
+@pytest.mark.parametrize("n", [1, 4])
+@pytest.mark.parametrize("name", SCENES + ["demo"])
+def test_identical_for_every_worker_count_and_tile_size(name, n, pool, monkeypatch):
+    path = REPO / "svg/samples/tilerast-demo.svg" if name == "demo" else require(SEED_SVG) / name
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)  # use the pool even when small
+    ref = render_file(path, settings=RenderSettings(sample_rate=n, workers=1, tile_size=64)).image
+    for tile in (16, 37, 128, 512):
+        for p in (None, pool):
+            r = render_file(path, settings=RenderSettings(sample_rate=n, workers=1,
+                                                          tile_size=tile), pool=p)
+            assert np.array_equal(r.image, ref), f"tile {tile}, pool {p is not None}"
+            if p is not None:
+                assert r.result.workers_used == 2 and set(np.unique(r.result.tile_worker)) <= {0, 1}
