@@ -15,9 +15,10 @@ Contract of a SetupScene:
   `seg_bbox` as for triangles.
 - `draw_*`: one entry per draw of the CommandList: op, rule, flags, premultiplied blend-space
   colour (hairline weight and opacity included), the layer opacity, the pixel bbox, and for
-  image paints the screen -> texel affine, the texture index and the mip level of detail.
-- `tex_data` / `tex_info`: every image once, premultiplied float32 in the blend space;
-  `tex_info[i] = (offset, width, height)` into `tex_data` rows.
+  image paints the screen -> texel affine, the first texture row and the level of detail
+  (see tilerast.images).
+- `tex_data` / `tex_info`: the mip levels this frame reads, premultiplied uint16 in the blend
+  space (tilerast.mipmap); `tex_info[r] = (offset, width, height, level)` into `tex_data`.
 """
 from __future__ import annotations
 
@@ -28,7 +29,8 @@ import numpy as np
 
 from . import color
 from .affine import Affine
-from .commands import CommandList, Op, PaintKind, Rule
+from .commands import CommandList, Op, Rule
+from .images import setup_images
 from .jit import njit
 from .limits import FIXED_ONE, GUARD_PX
 
@@ -144,54 +146,99 @@ def _clip_triangles(coords, draw, bound):
     return out[:m], out_draw[:m]
 
 
-def _snap(v: np.ndarray) -> np.ndarray:
-    return np.rint(v * FIXED_ONE).astype(np.int64)
+def _draw_ranges(cl: CommandList, op: Op) -> tuple[np.ndarray, np.ndarray]:
+    """Draw ids of `op` and, per element of their ranges, the id of its draw."""
+    ids = np.flatnonzero(cl.draws["op"] == op)
+    return ids, np.repeat(ids.astype(np.int32), cl.draws["count"][ids].astype(np.int64))
+
+
+@njit
+def _triangle_pass(pts, tris, draw, width, height):
+    """One pass over triangles given as (pts, tris): drop non-finite, off-screen, degenerate
+    and empty-box ones; list those beyond the guard box for clipping; snap the rest.
+
+    Returns (xy, bbox, positive, draw, far, dropped): snapped vertices (1/FIXED_ONE px),
+    pixel boxes [x0, y0, x1, y1) clipped to the screen, area > 0, the kept triangles' draws,
+    the indices of the far triangles, and the count of non-finite ones."""
+    n = tris.shape[0]
+    xy = np.empty((n, 6), np.int64)
+    bbox = np.empty((n, 4), np.int32)
+    positive = np.empty(n, np.bool_)
+    out_draw = np.empty(n, np.int32)
+    far = np.empty(n, np.int64)
+    c = np.empty(6)
+    m = 0
+    nfar = 0
+    dropped = 0
+    for t in range(n):
+        ok = True
+        for k in range(3):
+            c[2 * k] = pts[tris[t, k], 0]
+            c[2 * k + 1] = pts[tris[t, k], 1]
+        for k in range(6):
+            if not np.isfinite(c[k]):
+                ok = False
+        if not ok:
+            dropped += 1
+            continue
+        x0 = min(c[0], min(c[2], c[4]))
+        x1 = max(c[0], max(c[2], c[4]))
+        y0 = min(c[1], min(c[3], c[5]))
+        y1 = max(c[1], max(c[3], c[5]))
+        if x1 < 0 or y1 < 0 or x0 > width or y0 > height:
+            continue
+        if max(-x0, x1) >= GUARD_PX or max(-y0, y1) >= GUARD_PX:
+            far[nfar] = t
+            nfar += 1
+            continue
+        for k in range(6):
+            xy[m, k] = np.int64(np.rint(c[k] * FIXED_ONE))
+        area = ((xy[m, 2] - xy[m, 0]) * (xy[m, 5] - xy[m, 1])
+                - (xy[m, 4] - xy[m, 0]) * (xy[m, 3] - xy[m, 1]))
+        if area == 0:
+            continue
+        bx0 = max(min(xy[m, 0], min(xy[m, 2], xy[m, 4])) // FIXED_ONE, 0)
+        by0 = max(min(xy[m, 1], min(xy[m, 3], xy[m, 5])) // FIXED_ONE, 0)
+        bx1 = min(max(xy[m, 0], max(xy[m, 2], xy[m, 4])) // FIXED_ONE + 1, width)
+        by1 = min(max(xy[m, 1], max(xy[m, 3], xy[m, 5])) // FIXED_ONE + 1, height)
+        if bx0 >= bx1 or by0 >= by1:
+            continue
+        bbox[m, 0] = bx0
+        bbox[m, 1] = by0
+        bbox[m, 2] = bx1
+        bbox[m, 3] = by1
+        positive[m] = area > 0
+        out_draw[m] = draw[t]
+        m += 1
+    return xy[:m], bbox[:m], positive[:m], out_draw[:m], far[:nfar], dropped
 
 
 def _screen_triangles(cl: CommandList, m: Affine, width: int, height: int):
-    """FILL triangles in screen space: drop non-finite and off-screen, clip, snap."""
-    fill = np.flatnonzero(cl.draws["op"] == Op.FILL)
-    counts = cl.draws["count"][fill].astype(np.int64)
-    draw = np.repeat(fill.astype(np.int32), counts)
-    if len(draw) == 0:
-        return np.zeros((0, 6), np.int64), draw, 0, 0
+    """FILL triangles in screen space: dropped, clipped and snapped by `_triangle_pass`."""
+    # the builder appends FILL triangles in draw order, so triangles[i] belongs to draw[i]
+    _, draw = _draw_ranges(cl, Op.FILL)
     pts = m.apply(cl.points)
-    idx = np.concatenate([np.arange(f, f + c) for f, c in
-                          zip(cl.draws["first"][fill], counts)])
-    coords = pts[cl.triangles[idx]].reshape(-1, 6)
-    finite = np.isfinite(coords).all(axis=1)
-    dropped = int((~finite).sum())
-    coords, draw = coords[finite], draw[finite]
-    xs, ys = coords[:, 0::2], coords[:, 1::2]
-    onscreen = ((xs.max(axis=1) >= 0) & (xs.min(axis=1) <= width)
-                & (ys.max(axis=1) >= 0) & (ys.min(axis=1) <= height))
-    coords, draw = coords[onscreen], draw[onscreen]
-    far = np.abs(coords).max(axis=1) >= GUARD_PX
-    clipped = int(far.sum())
-    if clipped:
-        cc, cd = _clip_triangles(coords[far], draw[far], float(GUARD_PX - 1))
-        coords = np.concatenate([coords[~far], cc])
-        draw = np.concatenate([draw[~far], cd])
-    return _snap(coords), draw, dropped, clipped
+    xy, bbox, pos, tdraw, far, dropped = _triangle_pass(pts, cl.triangles, draw, width, height)
+    if len(far):
+        coords = pts[cl.triangles[far]].reshape(-1, 6)
+        cc, cd = _clip_triangles(coords, draw[far], float(GUARD_PX - 1))
+        extra = _triangle_pass(cc.reshape(-1, 2), np.arange(3 * len(cc)).reshape(-1, 3), cd,
+                               width, height)
+        xy, bbox, pos, tdraw = (np.concatenate([u, v]) for u, v in
+                                zip((xy, bbox, pos, tdraw), extra[:4]))
+    return xy, bbox, pos, tdraw, dropped, len(far)
 
 
 def _point_triangles(cl: CommandList, m: Affine, width: int, height: int):
     """Each POINT becomes the two triangles of the screen pixel it falls in."""
-    pid = np.flatnonzero(cl.draws["op"] == Op.POINT)
-    if len(pid) == 0:
-        return np.zeros((0, 6), np.int64), np.zeros(0, np.int32)
-    counts = cl.draws["count"][pid].astype(np.int64)
-    draw = np.repeat(pid.astype(np.int32), counts)
-    idx = np.concatenate([np.arange(f, f + c) for f, c in zip(cl.draws["first"][pid], counts)])
-    p = m.apply(cl.points[idx])
-    ok = np.isfinite(p).all(axis=1)
-    p, draw = np.floor(p[ok]), draw[ok]
-    ok = (p[:, 0] >= 0) & (p[:, 0] < width) & (p[:, 1] >= 0) & (p[:, 1] < height)
-    p, draw = p[ok].astype(np.int64) * FIXED_ONE, draw[ok]
-    x0, y0, x1, y1 = p[:, 0], p[:, 1], p[:, 0] + FIXED_ONE, p[:, 1] + FIXED_ONE
-    t1 = np.stack([x0, y0, x1, y0, x1, y1], axis=1)
-    t2 = np.stack([x0, y0, x1, y1, x0, y1], axis=1)
-    return np.concatenate([t1, t2]), np.concatenate([draw, draw])
+    pid, draw = _draw_ranges(cl, Op.POINT)
+    idx = np.concatenate([np.arange(f, f + c) for f, c in
+                          zip(cl.draws["first"][pid], cl.draws["count"][pid])] + [[]])
+    p = np.floor(m.apply(cl.points[idx.astype(np.int64)]))
+    sq = np.stack([p, p + [1.0, 0.0], p + 1.0, p + [0.0, 1.0]], axis=1).reshape(-1, 2)
+    base = 4 * np.arange(len(p))[:, None]
+    tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]])
+    return _triangle_pass(sq, tris, np.concatenate([draw, draw]), width, height)[:4]
 
 
 def _clip_segments(p: np.ndarray, width: int, height: int):
@@ -214,14 +261,11 @@ def _clip_segments(p: np.ndarray, width: int, height: int):
 
 
 def _screen_segments(cl: CommandList, m: Affine, width: int, height: int, n: int):
-    hid = np.flatnonzero(cl.draws["op"] == Op.HAIRLINE)
+    hid, draw = _draw_ranges(cl, Op.HAIRLINE)
     if len(hid) == 0:
         return np.zeros((0, 4), np.int64), np.zeros(0, np.int32), 0
-    counts = cl.draws["count"][hid].astype(np.int64)
-    draw = np.repeat(hid.astype(np.int32), counts)
-    idx = np.concatenate([np.arange(f, f + c) for f, c in zip(cl.draws["first"][hid], counts)])
-    pts = m.apply(cl.points)
-    p = pts[cl.segments[idx]].reshape(-1, 4)
+    # as with triangles, segments are stored in draw order
+    p = m.apply(cl.points)[cl.segments].reshape(-1, 4)
     finite = np.isfinite(p).all(axis=1)
     dropped = int((~finite).sum())
     p, draw = p[finite], draw[finite]
@@ -234,22 +278,16 @@ def _screen_segments(cl: CommandList, m: Affine, width: int, height: int, n: int
     return cells[moving], draw[moving], dropped
 
 
-def _pixel_bbox_tri(xy: np.ndarray, width: int, height: int) -> np.ndarray:
-    xs, ys = xy[:, 0::2], xy[:, 1::2]
-    x0 = np.clip(xs.min(axis=1) // FIXED_ONE, 0, width)
-    y0 = np.clip(ys.min(axis=1) // FIXED_ONE, 0, height)
-    x1 = np.clip(xs.max(axis=1) // FIXED_ONE + 1, 0, width)
-    y1 = np.clip(ys.max(axis=1) // FIXED_ONE + 1, 0, height)
-    return np.stack([x0, y0, x1, y1], axis=1).astype(np.int32)
-
-
-def _union_bbox(bbox: np.ndarray, owner: np.ndarray, ndraws: int, out: np.ndarray) -> None:
+def _union_bbox(bbox: np.ndarray, owner: np.ndarray, out: np.ndarray) -> None:
+    """out[d] |= the union of bbox rows whose owner is d; `owner` is sorted."""
     if len(owner) == 0:
         return
-    np.minimum.at(out[:, 0], owner, bbox[:, 0])
-    np.minimum.at(out[:, 1], owner, bbox[:, 1])
-    np.maximum.at(out[:, 2], owner, bbox[:, 2])
-    np.maximum.at(out[:, 3], owner, bbox[:, 3])
+    starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+    d = owner[starts]
+    out[d, 0] = np.minimum(out[d, 0], np.minimum.reduceat(bbox[:, 0], starts))
+    out[d, 1] = np.minimum(out[d, 1], np.minimum.reduceat(bbox[:, 1], starts))
+    out[d, 2] = np.maximum(out[d, 2], np.maximum.reduceat(bbox[:, 2], starts))
+    out[d, 3] = np.maximum(out[d, 3], np.maximum.reduceat(bbox[:, 3], starts))
 
 
 def _layer_bboxes(op: np.ndarray, first: np.ndarray, bbox: np.ndarray) -> None:
@@ -270,34 +308,20 @@ def _layer_bboxes(op: np.ndarray, first: np.ndarray, bbox: np.ndarray) -> None:
         bbox[push] = bbox[i] = bx
 
 
-def _textures(cl: CommandList, color_space: str):
-    if not cl.images:
-        return np.zeros((1, 4), np.float32), np.zeros((1, 3), np.int64)
-    texels = [color.texels_to_blend_space(im, color_space).reshape(-1, 4) for im in cl.images]
-    offsets = np.cumsum([0] + [len(t) for t in texels[:-1]])
-    info = np.array([(o, im.shape[1], im.shape[0]) for o, im in zip(offsets, cl.images)],
-                    np.int64)
-    return np.concatenate(texels), info
-
-
 def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height: int,
                    sample_rate: int, color_space: str) -> tuple[SetupScene, SetupStats]:
     color.check_color_space(color_space)
     m = world_to_screen
     nd = len(cl.draws)
-    tri, tri_draw, dropped, clipped = _screen_triangles(cl, m, width, height)
-    ptri, pdraw = _point_triangles(cl, m, width, height)
-    tri = np.concatenate([tri, ptri])
-    tri_draw = np.concatenate([tri_draw, pdraw]).astype(np.int32)
-    area = ((tri[:, 2] - tri[:, 0]) * (tri[:, 5] - tri[:, 1])
-            - (tri[:, 4] - tri[:, 0]) * (tri[:, 3] - tri[:, 1]))
-    bbox = _pixel_bbox_tri(tri, width, height)
-    keep = (area != 0) & (bbox[:, 0] < bbox[:, 2]) & (bbox[:, 1] < bbox[:, 3])
-    order = np.argsort(tri_draw[keep], kind="stable")
-    tri, tri_draw, area, bbox = tri[keep][order], tri_draw[keep][order], area[keep][order], \
-        bbox[keep][order]
+    tri, bbox, positive, tri_draw, dropped, clipped = _screen_triangles(cl, m, width, height)
+    pts = _point_triangles(cl, m, width, height)
+    if len(pts[0]) or clipped:  # appended after the fills: restore draw order
+        tri, bbox, positive, tri_draw = (np.concatenate([u, v]) for u, v in
+                                         zip((tri, bbox, positive, tri_draw), pts))
+        order = np.argsort(tri_draw, kind="stable")
+        tri, bbox, positive, tri_draw = tri[order], bbox[order], positive[order], tri_draw[order]
     rule = cl.draws["rule"]
-    sign = np.where(area > 0, 1, -1).astype(np.int8)
+    sign = np.where(positive, 1, -1).astype(np.int8)
     sign[rule[tri_draw] == Rule.UNION] = 1
 
     seg, seg_draw, seg_dropped = _screen_segments(cl, m, width, height, sample_rate)
@@ -308,8 +332,8 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
 
     draw_bbox = np.zeros((nd, 4), np.int32)
     draw_bbox[:, 0:2] = np.iinfo(np.int32).max
-    _union_bbox(bbox, tri_draw, nd, draw_bbox)
-    _union_bbox(seg_bbox, seg_draw, nd, draw_bbox)
+    _union_bbox(bbox, tri_draw, draw_bbox)
+    _union_bbox(seg_bbox, seg_draw, draw_bbox)
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
     op = cl.draws["op"]
@@ -324,19 +348,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_color = color.to_blend_space(rgba, color_space)
     draw_opacity = np.where(op == Op.POP_LAYER, cl.draws["alpha"], 1.0).astype(np.float32)
 
-    draw_inv = np.zeros((nd, 6))
-    draw_inv[:, 0] = draw_inv[:, 3] = 1.0
-    draw_tex = np.full(nd, -1, np.int32)
-    draw_lod = np.zeros(nd, np.float32)
-    for d in np.flatnonzero((kind == PaintKind.IMAGE) & (op == Op.FILL)):
-        p = paints[pidx[d]]
-        to_screen = m @ Affine(*p["image_to_world"])
-        if not to_screen.is_invertible():
-            draw_bbox[d] = 0
-            continue
-        draw_inv[d] = tuple(to_screen.inverse())
-        draw_tex[d] = p["image"]
-    tex_data, tex_info = _textures(cl, color_space)
+    im = setup_images(cl, m, op, kind, pidx, draw_bbox, color_space)
 
     scene = SetupScene(
         tri_xy=np.ascontiguousarray(tri), tri_sign=sign, tri_draw=tri_draw,
@@ -348,7 +360,8 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
         draw_kind=np.ascontiguousarray(kind, dtype=np.uint8),
         draw_filter=np.ascontiguousarray(paints["filter"][pidx] if len(paints)
                                          else np.zeros(nd), dtype=np.uint8),
-        draw_tex=draw_tex, draw_inv=draw_inv, draw_lod=draw_lod, tex_data=tex_data, tex_info=tex_info)
+        draw_tex=im.tex, draw_inv=im.inv, draw_lod=im.lod, tex_data=im.tex_data,
+        tex_info=im.tex_info)
     return scene, SetupStats(dropped + seg_dropped, clipped)
 
 
