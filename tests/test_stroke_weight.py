@@ -1,0 +1,21 @@
+"""Thin strokes keep their weight: the ink across a horizontal line equals its width, at every
+sample rate, instead of vanishing (too thin for a sample) or jumping to a whole pixel."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from frontend.api import render_svg
+
+
+@pytest.mark.parametrize("n", [1, 2, 4, 8])
+@pytest.mark.parametrize("width", [0.05, 0.1, 0.3, 0.7, 1.0, 2.5])
+def test_ink_across_a_line_equals_its_width(width, n):
+    svg = (f'<svg xmlns="http://www.w3.org/2000/svg" width="64" height="16">'
+           f'<path d="M0,7.3 L64,7.3" stroke="#000" stroke-width="{width}"/></svg>').encode()
+    img = render_svg(svg, sample_rate=n, color_space="linear")
+    ink = img[..., 3].astype(np.float64).sum(axis=0) / 255.0   # alpha summed down each column
+    # one sample row is 1/N px: a width below that is drawn one sample wide with alpha w*N
+    # (exact up to 8-bit rounding); a wider band covers floor or ceil of w*N sample rows
+    tolerance = 0.01 if width * n < 1 else 1.0 / n
+    assert abs(np.median(ink) - width) < tolerance, (np.median(ink), width)
