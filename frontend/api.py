@@ -53,7 +53,7 @@ def output_size(scene: Scene, width: int | None, height: int | None,
 
 
 def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings,
-                 image_filter: ImageFilter = ImageFilter.BILINEAR, pool: TilePool | None = None,
+                 image_filter: ImageFilter = ImageFilter.TRILINEAR, pool: TilePool | None = None,
                  timings: dict | None = None) -> RenderResult:
     """Fit the scene's canvas into width x height (aspect kept, centred) and render it."""
     timings = {} if timings is None else timings
@@ -67,7 +67,7 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
 
 def render_file(source, *, width: int | None = None, height: int | None = None,
                 scale: float | None = None, settings: RenderSettings = RenderSettings(),
-                image_filter: ImageFilter = ImageFilter.BILINEAR,
+                image_filter: ImageFilter = ImageFilter.TRILINEAR,
                 pool: TilePool | None = None) -> Rendered:
     timings: dict = {}
     t0 = time.perf_counter()
@@ -82,7 +82,7 @@ def render_svg(source, width: int | None = None, height: int | None = None, *,
                scale: float | None = None, sample_rate: int = 4, workers: int | None = 1,
                tile_size: int = 64, color_space: str = "linear",
                background=(0.0, 0.0, 0.0, 0.0),
-               image_filter: ImageFilter = ImageFilter.BILINEAR) -> np.ndarray:
+               image_filter: ImageFilter = ImageFilter.TRILINEAR) -> np.ndarray:
     """Render an SVG file or bytes to an (H, W, 4) uint8 straight-alpha RGBA array."""
     settings = RenderSettings(sample_rate=sample_rate, tile_size=tile_size, workers=workers,
                               color_space=color_space, background=tuple(background))

@@ -187,7 +187,7 @@ class _Flattener:
 
 def flatten_scene(scene: Scene, view_scale: float = 1.0, sample_rate: int = 4,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
-                  image_filter: ImageFilter = ImageFilter.BILINEAR,
+                  image_filter: ImageFilter = ImageFilter.TRILINEAR,
                   base: Affine = Affine()) -> CommandList:
     """`base` maps the scene's canvas to world space (identity: world = canvas)."""
     f = _Flattener(view_scale, sample_rate, tolerance_px, image_filter, scene.warnings)

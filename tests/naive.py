@@ -94,31 +94,52 @@ def naive_bins(sc, width: int, height: int, tile_size: int, n: int) -> list[list
     return bins
 
 
+def _texture_level(sc, row: int) -> tuple[np.ndarray, int]:
+    off, w, h, level = (int(v) for v in sc.tex_info[row])
+    return sc.tex_data[off:off + w * h].reshape(h, w, 4).astype(np.float64), level
+
+
+def _bilinear_level(tex: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The four texels around (u, v), horizontal then vertical, clamped to the edge."""
+    h, w = tex.shape[:2]
+    fu, fv = u - 0.5, v - 0.5
+    i0f, j0f = np.floor(fu), np.floor(fv)
+    tx, ty = (fu - i0f)[..., None], (fv - j0f)[..., None]
+    ib = np.clip(i0f, -1, w).astype(np.int64)
+    jb = np.clip(j0f, -1, h).astype(np.int64)
+    i0, i1 = np.clip(ib, 0, w - 1), np.clip(ib + 1, 0, w - 1)
+    j0, j1 = np.clip(jb, 0, h - 1), np.clip(jb + 1, 0, h - 1)
+    top = tex[j0, i0] * (1.0 - tx) + tex[j0, i1] * tx
+    bot = tex[j1, i0] * (1.0 - tx) + tex[j1, i1] * tx
+    return top * (1.0 - ty) + bot * ty
+
+
 def _image_paint(sc, d: int, width: int, height: int, n: int) -> np.ndarray:
-    """Per-pixel image colour at pixel centres, repeated to samples: (H*n, W*n, 4) float32."""
+    """Per-pixel image colour at pixel centres, repeated to samples: (H*n, W*n, 4) float32.
+    Nearest, bilinear on level 0, or trilinear between level floor(lod) (row t) and the
+    next (row t + 1), level l read at (u, v) * 2**-l; uint16 texels, 1.0 = 65535."""
     inv = sc.draw_inv[d]
-    off, w, h = sc.tex_info[sc.draw_tex[d]]
-    tex = sc.tex_data[off:off + w * h].reshape(h, w, 4)
+    t = int(sc.draw_tex[d])
     x, y = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
     u = inv[0] * x + inv[2] * y + inv[4]
     v = inv[1] * x + inv[3] * y + inv[5]
-    opacity = sc.draw_color[d, 3]
-    if sc.draw_filter[d] == 0:
-        i = np.clip(np.floor(u).astype(np.int64), 0, w - 1)
-        j = np.clip(np.floor(v).astype(np.int64), 0, h - 1)
-        col = (tex[j, i] * opacity).astype(np.float32)
+    k = np.float64(sc.draw_color[d, 3]) * (1.0 / 65535)
+    tex, level = _texture_level(sc, t)
+    filt = sc.draw_filter[d]
+    if filt == 0:
+        h, w = tex.shape[:2]
+        i = np.clip(np.clip(np.floor(u), -1, w).astype(np.int64), 0, w - 1)
+        j = np.clip(np.clip(np.floor(v), -1, h).astype(np.int64), 0, h - 1)
+        col = tex[j, i]
     else:
-        fu, fv = u - 0.5, v - 0.5
-        i0f, j0f = np.floor(fu), np.floor(fv)
-        tx, ty = (fu - i0f)[..., None], (fv - j0f)[..., None]
-        i0 = np.clip(i0f.astype(np.int64), 0, w - 1)
-        i1 = np.clip(i0f.astype(np.int64) + 1, 0, w - 1)
-        j0 = np.clip(j0f.astype(np.int64), 0, h - 1)
-        j1 = np.clip(j0f.astype(np.int64) + 1, 0, h - 1)
-        t = lambda jj, ii: tex[jj, ii].astype(np.float64)  # noqa: E731
-        top = t(j0, i0) * (1.0 - tx) + t(j0, i1) * tx
-        bot = t(j1, i0) * (1.0 - tx) + t(j1, i1) * tx
-        col = ((top * (1.0 - ty) + bot * ty) * np.float64(opacity)).astype(np.float32)
+        s = 1.0 / 2 ** level
+        col = _bilinear_level(tex, u * s, v * s)
+        f = np.float64(sc.draw_lod[d]) - level
+        if filt == 2 and f > 0:
+            tex1, level1 = _texture_level(sc, t + 1)
+            s1 = 1.0 / 2 ** level1
+            col = col * (1.0 - f) + _bilinear_level(tex1, u * s1, v * s1) * f
+    col = (col * k).astype(np.float32)
     return np.repeat(np.repeat(col, n, axis=0), n, axis=1)
 
 

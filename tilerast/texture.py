@@ -1,54 +1,109 @@
-"""Image paint: the colour of a texture at a screen position.
+"""Image paint: the colour of a texture at a screen position, nearest, bilinear or trilinear.
 
-Input: the texture arena (`tex_data` rows of premultiplied float32 RGBA in the blend space,
-`tex_info[t] = (offset, width, height)`), the draw's screen -> texel affine, its filter and
-opacity, and a screen position. Output: a premultiplied colour (r, g, b, a).
+Input: the frame's texture arena (`tex_data` rows of premultiplied uint16 RGBA in the blend
+space, see tilerast.mipmap; `tex_info[t] = (offset, width, height, level)` for one mip level
+of one image), the draw's screen -> level-0 texel affine, its filter, its level of detail and
+opacity, and a screen position. Output: a premultiplied float32 colour (r, g, b, a).
 
-An image paint is shaded once per pixel, at the pixel centre (coverage is still per sample,
-so image edges are anti-aliased like every other edge); a fully covered pixel therefore stays
-a single stored colour. Texel (i, j) has its centre at (i + 0.5, j + 0.5); lookups clamp to
-the edge.
+The assignment's inverse mapping: each shaded point goes through the inverse transform,
+computed once per image command in setup, to (u, v) in level-0 texels. Texel (i, j) has its
+centre at (i + 0.5, j + 0.5); lookups clamp to the edge.
+- NEAREST: the texel under (u, v).
+- BILINEAR: the four texels around (u, v) on level 0, horizontal then vertical.
+- TRILINEAR: bilinear on level floor(lod) and on the next level, mixed by the fraction of
+  lod. Level l is read at (u, v) * 2**-l (mipmap.py keeps that exact for odd sizes). The LOD
+  (log2 of texels per pixel, from the screen -> texture Jacobian) is constant for an affine
+  image, so setup computes it once per draw, clamps it to the chain, and puts level floor(lod)
+  in row t and, when the fraction is non-zero, the next level in row t + 1.
+
+Where the shade is taken: once per pixel, at the pixel centre, shared by every sample of the
+pixel. Coverage stays per sample (image edges are anti-aliased like every other edge), and a
+pixel the image covers whole stays one stored colour: this is what keeps image scenes at
+pixel rate. It is also what browsers do for nearest (one lookup per output pixel).
 """
 from __future__ import annotations
 
 import math
 
 from .jit import njit
+from .mipmap import TEXEL_ONE
 
 NEAREST = 0
+BILINEAR = 1
+TRILINEAR = 2
+_INV_ONE = 1.0 / TEXEL_ONE
 
 
 @njit
-def _texel(tex_data, off, w, i, j, c):
-    return tex_data[off + j * w + i, c]
+def _index(f, n):
+    """A floored coordinate as an index in -1..n, clamped as a float first so that a far
+    coordinate never overflows the integer conversion."""
+    return int(min(max(f, -1.0), float(n)))
 
 
 @njit
-def sample_image(tex_data, tex_info, t, inv, filt, lod, opacity, x, y, out):
-    """Write the paint colour at screen point (x, y) into out[0:4]. `lod` is the draw's mip
-    level of detail (log2 of texels per pixel), constant for an affine image."""
-    u = inv[0] * x + inv[2] * y + inv[4]
-    v = inv[1] * x + inv[3] * y + inv[5]
-    off = tex_info[t, 0]
-    w = tex_info[t, 1]
-    h = tex_info[t, 2]
-    if filt == NEAREST:
-        i = min(max(int(math.floor(u)), 0), w - 1)
-        j = min(max(int(math.floor(v)), 0), h - 1)
-        for c in range(4):
-            out[c] = _texel(tex_data, off, w, i, j, c) * opacity
-        return
+def _nearest(tex_data, off, w, h, u, v):
+    i = min(max(_index(math.floor(u), w), 0), w - 1)
+    j = min(max(_index(math.floor(v), h), 0), h - 1)
+    k = off + j * w + i
+    return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
+            float(tex_data[k, 3]))
+
+
+@njit
+def _lerp2(tex_data, k00, k10, k01, k11, c, tx, ty):
+    top = float(tex_data[k00, c]) * (1.0 - tx) + float(tex_data[k10, c]) * tx
+    bot = float(tex_data[k01, c]) * (1.0 - tx) + float(tex_data[k11, c]) * tx
+    return top * (1.0 - ty) + bot * ty
+
+
+@njit
+def _bilinear(tex_data, off, w, h, u, v):
+    """The four texels around (u, v), horizontal then vertical, in raw texel units."""
     fu = u - 0.5
     fv = v - 0.5
     i0f = math.floor(fu)
     j0f = math.floor(fv)
     tx = fu - i0f
     ty = fv - j0f
-    i0 = min(max(int(i0f), 0), w - 1)
-    i1 = min(max(int(i0f) + 1, 0), w - 1)
-    j0 = min(max(int(j0f), 0), h - 1)
-    j1 = min(max(int(j0f) + 1, 0), h - 1)
-    for c in range(4):
-        top = _texel(tex_data, off, w, i0, j0, c) * (1.0 - tx) + _texel(tex_data, off, w, i1, j0, c) * tx
-        bot = _texel(tex_data, off, w, i0, j1, c) * (1.0 - tx) + _texel(tex_data, off, w, i1, j1, c) * tx
-        out[c] = (top * (1.0 - ty) + bot * ty) * opacity
+    ib = _index(i0f, w)
+    jb = _index(j0f, h)
+    i0 = min(max(ib, 0), w - 1)
+    i1 = min(max(ib + 1, 0), w - 1)
+    j0 = min(max(jb, 0), h - 1)
+    j1 = min(max(jb + 1, 0), h - 1)
+    r0 = off + j0 * w
+    r1 = off + j1 * w
+    a, b, c, d = r0 + i0, r0 + i1, r1 + i0, r1 + i1
+    return (_lerp2(tex_data, a, b, c, d, 0, tx, ty), _lerp2(tex_data, a, b, c, d, 1, tx, ty),
+            _lerp2(tex_data, a, b, c, d, 2, tx, ty), _lerp2(tex_data, a, b, c, d, 3, tx, ty))
+
+
+@njit
+def _level(tex_data, tex_info, t, u, v):
+    """Bilinear on the level in row t, at level-0 coordinates (u, v)."""
+    s = 1.0 / float(1 << tex_info[t, 3])   # exact: a power of two
+    return _bilinear(tex_data, tex_info[t, 0], tex_info[t, 1], tex_info[t, 2], u * s, v * s)
+
+
+@njit
+def sample_image(tex_data, tex_info, t, inv, filt, lod, opacity, x, y, out):
+    """Write the paint colour at screen point (x, y) into out[0:4]."""
+    u = inv[0] * x + inv[2] * y + inv[4]
+    v = inv[1] * x + inv[3] * y + inv[5]
+    k = opacity * _INV_ONE
+    if filt == NEAREST:
+        c = _nearest(tex_data, tex_info[t, 0], tex_info[t, 1], tex_info[t, 2], u, v)
+    elif filt == BILINEAR:
+        c = _level(tex_data, tex_info, t, u, v)
+    else:
+        c = _level(tex_data, tex_info, t, u, v)
+        f = lod - tex_info[t, 3]
+        if f > 0.0:
+            d = _level(tex_data, tex_info, t + 1, u, v)
+            c = (c[0] * (1.0 - f) + d[0] * f, c[1] * (1.0 - f) + d[1] * f,
+                 c[2] * (1.0 - f) + d[2] * f, c[3] * (1.0 - f) + d[3] * f)
+    out[0] = c[0] * k
+    out[1] = c[1] * k
+    out[2] = c[2] * k
+    out[3] = c[3] * k
