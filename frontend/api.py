@@ -17,6 +17,7 @@ import numpy as np
 from tilerast.commands import ImageFilter
 from tilerast.pool import TilePool
 from tilerast.render import RenderResult, RenderSettings, render_commands
+from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
 
 from .flatten import flatten_scene
@@ -57,6 +58,7 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
                  timings: dict | None = None) -> RenderResult:
     """Fit the scene's canvas into width x height (aspect kept, centred) and render it."""
     timings = {} if timings is None else timings
+    max_canvas_check(width, height, settings.max_pixels)   # before flattening allocates
     viewport = Viewport.fit(scene.width, scene.height, width, height)
     t0 = time.perf_counter()
     commands = flatten_scene(scene, viewport.scale, settings.sample_rate,
@@ -75,7 +77,8 @@ def render_file(source, *, width: int | None = None, height: int | None = None,
     timings["parse"] = time.perf_counter() - t0
     w, h = output_size(scene, width, height, scale)
     result = render_scene(scene, w, h, settings, image_filter, pool, timings)
-    return Rendered(result.image, result, list(scene.warnings), result.timings)
+    return Rendered(result.image, result, list(scene.warnings) + result.warnings,
+                    result.timings)
 
 
 def render_svg(source, width: int | None = None, height: int | None = None, *,

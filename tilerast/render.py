@@ -64,6 +64,7 @@ class RenderResult:
     tile_counts: np.ndarray | None = None   # (tiles, 5): draws, partial, full, segments, cycles
     tile_worker: np.ndarray | None = None   # (tiles,) worker that drew each tile (0 in-process)
     workers_used: int = 1
+    warnings: list = field(default_factory=list)   # one line each: what setup had to skip
 
 
 @dataclass(frozen=True)
@@ -82,12 +83,15 @@ class RasterJob:
 
 
 def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
-            timings: dict) -> RasterJob:
+            timings: dict, warnings: list | None = None) -> RasterJob:
     s = settings.validated()
     w, h = viewport.width, viewport.height
     max_canvas_check(w, h, s.max_pixels)
     t0 = time.perf_counter()
-    scene, _ = setup_commands(cl, viewport.get_matrix(), w, h, s.sample_rate, s.color_space)
+    scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.sample_rate, s.color_space)
+    if stats.dropped_nonfinite and warnings is not None:
+        warnings.append(f"{stats.dropped_nonfinite} triangles or lines with non-finite "
+                        "coordinates (NaN or infinity) were skipped")
     t1 = time.perf_counter()
     bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate)
     order = np.argsort(-tile_costs(bins, scene), kind="stable").astype(np.int32)
@@ -114,7 +118,8 @@ def render_commands(cl: CommandList, viewport: Viewport,
     from .pool import TilePool  # the pool forks this module's kernels; import it on demand
 
     timings = {} if timings is None else timings
-    job = prepare(cl, viewport, settings, timings)
+    warnings: list = []
+    job = prepare(cl, viewport, settings, timings, warnings)
     tiles_x, tiles_y = tile_grid(job.width, job.height, job.tile_size)
     t0 = time.perf_counter()
     big = float(tile_costs(job.bins, job.scene).sum()) >= IN_PROCESS_COST
@@ -134,4 +139,4 @@ def render_commands(cl: CommandList, viewport: Viewport,
         used = 1
     timings["raster"] = time.perf_counter() - t0
     return RenderResult(image, dict(timings), job.tile_size, tiles_x, tiles_y, counts, worker,
-                        used)
+                        used, warnings)
