@@ -150,6 +150,90 @@ def _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, px, py, out)
 
 
 @njit
+def _cover_split(st, ts, l, p, bk, w, rule, nn, paint, mask):
+    """A pixel with per-sample counts: blend `paint` where its samples are covered."""
+    cnt = 0
+    for k in range(nn):
+        cov = _covered(w + st.samp_w[bk * nn + k], rule)
+        mask[k] = cov
+        cnt += cov
+    if cnt == nn:
+        blend_pixel_full(ts, l, p, nn, paint)
+    elif cnt:
+        blend_pixel_mask(ts, l, p, nn, paint, mask)
+
+
+@njit
+def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, mask):
+    """The region loop for one colour: planar rows, the colour's factors hoisted, and an
+    opaque colour stored instead of blended (src + dst * 0 is src: the same bits)."""
+    c0 = ts.col[l, 0]
+    c1 = ts.col[l, 1]
+    c2 = ts.col[l, 2]
+    c3 = ts.col[l, 3]
+    split = ts.split[l]
+    r, g, b, a = color[0], color[1], color[2], color[3]
+    ia = np.float32(1.0) - a
+    opaque = a == np.float32(1.0)
+    run_w = st.run_w
+    pix_w = st.pix_w
+    blk_of = st.blk_of
+    rp = pitch + 1
+    for y in range(ry0, ry1):
+        run = 0
+        q = y * rp
+        p0 = y * pitch
+        for x in range(rx0, rx1):
+            run += run_w[q + x]
+            run_w[q + x] = 0
+            p = p0 + x
+            w = tile_w + pix_w[p] + run
+            pix_w[p] = 0
+            bk = blk_of[p]
+            if bk >= 0:
+                _cover_split(st, ts, l, p, bk, w, rule, nn, color, mask)
+            elif _covered(w, rule):
+                if split[p] >= 0:
+                    blend_pixel_full(ts, l, p, nn, color)
+                elif opaque:
+                    c0[p] = r
+                    c1[p] = g
+                    c2[p] = b
+                    c3[p] = a
+                else:
+                    c0[p] = r + c0[p] * ia
+                    c1[p] = g + c1[p] * ia
+                    c2[p] = b + c2[p] * ia
+                    c3[p] = a + c3[p] * ia
+        run_w[q + rx1] = 0   # the end slot of a run that reaches the region's end
+
+
+@njit
+def _cover_image(st, ts, l, rule, color, tex_data, tex_info, tex, inv, filt, lod, nn, tile_w,
+                 ox, oy, rx0, ry0, rx1, ry1, pitch, paint, mask):
+    """The region loop for an image paint: the texture is sampled once per covered pixel."""
+    rp = pitch + 1
+    for y in range(ry0, ry1):
+        run = 0
+        for x in range(rx0, rx1):
+            p = y * pitch + x
+            run += st.run_w[y * rp + x]
+            st.run_w[y * rp + x] = 0
+            w = tile_w + st.pix_w[p] + run
+            st.pix_w[p] = 0
+            bk = st.blk_of[p]
+            if bk < 0 and not _covered(w, rule):
+                continue
+            _paint_at(PAINT_IMAGE, color, tex_data, tex_info, tex, inv, filt, lod, ox + x,
+                      oy + y, paint)
+            if bk < 0:
+                blend_pixel_full(ts, l, p, nn, paint)
+            else:
+                _cover_split(st, ts, l, p, bk, w, rule, nn, paint, mask)
+        st.run_w[y * rp + rx1] = 0
+
+
+@njit
 def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod,
                n, ox, oy, tw, th, pitch):
     """Turn the stencil into coverage, blend the paint, and clear the stencil."""
@@ -174,30 +258,11 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
             rx0, ry0, rx1, ry1 = 0, 0, tw, th
         materialize(ts, l)
         mask = np.empty(nn, np.bool_)
-        for y in range(ry0, ry1):
-            for x in range(rx0, rx1):
-                p = y * pitch + x
-                base = tile_w + st.pix_w[p]
-                st.pix_w[p] = 0
-                b = st.blk_of[p]
-                if b < 0:
-                    if _covered(base, rule):
-                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod,
-                                  ox + x, oy + y, paint)
-                        blend_pixel_full(ts, l, p, nn, paint)
-                    continue
-                cnt = 0
-                for k in range(nn):
-                    cov = _covered(base + st.samp_w[b * nn + k], rule)
-                    mask[k] = cov
-                    cnt += cov
-                if cnt == 0:
-                    continue
-                _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, ox + x, oy + y, paint)
-                if cnt == nn:
-                    blend_pixel_full(ts, l, p, nn, paint)
-                else:
-                    blend_pixel_mask(ts, l, p, nn, paint, mask)
+        if kind == PAINT_IMAGE:
+            _cover_image(st, ts, l, rule, color, tex_data, tex_info, tex, inv, filt, lod, nn,
+                         tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, mask)
+        else:
+            _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, mask)
     for i in range(meta[M_TOUCHED]):
         st.blk_of[st.touched[i]] = -1
         st.samp_w[i * nn:(i + 1) * nn] = 0

@@ -34,6 +34,7 @@ M_RY1 = 5
 
 class Stencil(NamedTuple):
     pix_w: np.ndarray    # (T*T,) int32
+    run_w: np.ndarray    # (T*(T+1),) int32, runs of whole pixels: +w at the start, -w past the end
     blk_of: np.ndarray   # (T*T,) int32, -1 or the sample block of the pixel
     samp_w: np.ndarray   # (T*T*N*N,) int32
     touched: np.ndarray  # (T*T,) int32, the pixel of each sample block
@@ -44,7 +45,8 @@ def new_stencil(tile_size: int, n: int) -> Stencil:
     tt = tile_size * tile_size
     meta = np.zeros(8, np.int64)
     meta[M_RX0] = meta[M_RY0] = 1 << 30
-    return Stencil(np.zeros(tt, np.int32), np.full(tt, -1, np.int32),
+    return Stencil(np.zeros(tt, np.int32), np.zeros(tile_size * (tile_size + 1), np.int32),
+                   np.full(tt, -1, np.int32),
                    np.zeros(tt * n * n, np.int32), np.zeros(tt, np.int32), meta)
 
 
@@ -113,9 +115,47 @@ def add_sample(st, p, s, nn, v):
 
 
 @njit
+def _span(edges, stride, offset, py, k0, k1):
+    """The integers k in [k0, k1) whose lattice point (k * stride + offset, py) is inside all
+    three edges: a half-open interval [lo, hi), empty when lo >= hi. Exact integer bounds of
+    A * (k * stride + offset) + B * py + C >= 0, so it agrees with the per-sample test."""
+    lo = k0
+    hi = k1
+    for i in range(3):
+        a = edges[i, 0]
+        r = a * offset + edges[i, 1] * py + edges[i, 2]
+        if a > 0:
+            lo = max(lo, -(r // (a * stride)))         # k >= ceil(-r / (a * stride))
+        elif a < 0:
+            hi = min(hi, r // (-a * stride) + 1)       # k <= floor(r / (-a * stride))
+        elif r < 0:
+            return lo, lo
+    return lo, hi
+
+
+@njit
+def _edge_samples(st, prow, xa, xb, n, slo, shi, sign):
+    """Per-sample counts for pixels [xa, xb) of a row, from the N sample-row spans."""
+    nn = n * n
+    for x in range(xa, xb):
+        p = prow + x
+        for sy in range(n):
+            g0 = max(slo[sy], x * n)
+            g1 = min(shi[sy], x * n + n)
+            for g in range(g0, g1):
+                add_sample(st, p, sy * n + g - x * n, nn, sign)
+
+
+@njit
 def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st):
     """Add `sign` to the stencil where the triangle covers samples of the tile
-    (tile origin ox, oy; size tw x th; stencil row pitch `pitch`)."""
+    (tile origin ox, oy; size tw x th; stencil row pitch `pitch`).
+
+    Row spans: per sample row the covered samples are one interval of the row, found from the
+    edge equations. Pixels whose N rows are all covered are a run of the pixel row, added to
+    `run_w` at its two ends (cover sums it up along the row); only the few pixels at the ends
+    of the spans get per-sample counts. So a triangle costs its height times N plus its edge
+    pixels, not its area."""
     if not triangle_edges(xy, n, edges):
         return
     x0 = max(bbox[0], ox)
@@ -125,60 +165,59 @@ def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st
     if x0 >= x1 or y0 >= y1:
         return
     step = FIXED_ONE * n             # lattice units per pixel
-    span = FIXED_ONE * (n - 1)       # first to last sample of a pixel
-    nn = n * n
-    lo = np.empty(3, np.int64)
-    hi = np.empty(3, np.int64)
-    for i in range(3):
-        a = edges[i, 0]
-        b = edges[i, 1]
-        lo[i] = (a * span if a < 0 else 0) + (b * span if b < 0 else 0)
-        hi[i] = (a * span if a > 0 else 0) + (b * span if b > 0 else 0)
-    centre = HALF * (n - 1)          # from the first sample to the pixel centre
-    e = np.empty(3, np.int64)
-    touched_any = False
+    rp = pitch + 1                   # run_w rows hold one end slot past the tile
+    slo = np.empty(n, np.int64)
+    shi = np.empty(n, np.int64)
+    ux0 = x1
+    ux1 = x0
+    uy0 = y1
+    uy1 = y0
     for y in range(y0, y1):
-        py = y * step + HALF
-        for i in range(3):
-            e[i] = edges[i, 0] * (x0 * step + HALF) + edges[i, 1] * py + edges[i, 2]
-        row = (y - oy) * pitch - ox
-        for x in range(x0, x1):
-            if aliased:
-                inside = True
-                for i in range(3):
-                    if e[i] + (edges[i, 0] + edges[i, 1]) * centre < 0:
-                        inside = False
-                if inside:
-                    st.pix_w[row + x] += sign
-                    touched_any = True
-            else:
-                out = False
-                full = True
-                for i in range(3):
-                    if e[i] + hi[i] < 0:
-                        out = True
-                    if e[i] + lo[i] < 0:
-                        full = False
-                if not out:
-                    touched_any = True
-                    if full:
-                        st.pix_w[row + x] += sign
-                    else:
-                        p = row + x
-                        for sy in range(n):
-                            e0 = e[0] + edges[0, 1] * (FIXED_ONE * sy)
-                            e1 = e[1] + edges[1, 1] * (FIXED_ONE * sy)
-                            e2 = e[2] + edges[2, 1] * (FIXED_ONE * sy)
-                            for sx in range(n):
-                                if e0 >= 0 and e1 >= 0 and e2 >= 0:
-                                    add_sample(st, p, sy * n + sx, nn, sign)
-                                e0 += edges[0, 0] * FIXED_ONE
-                                e1 += edges[1, 0] * FIXED_ONE
-                                e2 += edges[2, 0] * FIXED_ONE
-            for i in range(3):
-                e[i] += edges[i, 0] * step
-    if touched_any:
-        extend_region(st.meta, x0 - ox, y0 - oy, x1 - ox, y1 - oy)
+        rrow = (y - oy) * rp - ox
+        if aliased:  # the pixel centre decides, as for N = 1
+            lo, hi = _span(edges, step, HALF * n, y * step + HALF * n, x0, x1)
+            if lo >= hi:
+                continue
+            st.run_w[rrow + lo] += sign
+            st.run_w[rrow + hi] -= sign
+            ux0 = min(ux0, lo)
+            ux1 = max(ux1, hi)
+            uy0 = min(uy0, y)
+            uy1 = y + 1
+            continue
+        f0 = x0
+        f1 = x1
+        a0 = x1
+        a1 = x0
+        for sy in range(n):
+            lo, hi = _span(edges, FIXED_ONE, HALF, y * step + FIXED_ONE * sy + HALF,
+                           x0 * n, x1 * n)
+            slo[sy] = lo
+            shi[sy] = hi
+            if lo >= hi:
+                f1 = f0
+                continue
+            f0 = max(f0, -((-lo) // n))   # first pixel with all of this row's samples
+            f1 = min(f1, hi // n)
+            a0 = min(a0, lo // n)
+            a1 = max(a1, -((-hi) // n))
+        if a0 >= a1:
+            continue
+        ux0 = min(ux0, a0)
+        ux1 = max(ux1, a1)
+        uy0 = min(uy0, y)
+        uy1 = y + 1
+        if f0 < f1:
+            st.run_w[rrow + f0] += sign
+            st.run_w[rrow + f1] -= sign
+        else:
+            f0 = a1
+            f1 = a1
+        prow = (y - oy) * pitch - ox
+        _edge_samples(st, prow, a0, f0, n, slo, shi, sign)
+        _edge_samples(st, prow, f1, a1, n, slo, shi, sign)
+    if ux0 < ux1:
+        extend_region(st.meta, ux0 - ox, uy0 - oy, ux1 - ox, uy1 - oy)
 
 
 @njit
