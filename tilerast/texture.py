@@ -23,7 +23,7 @@ pixel rate. It is also what browsers do for nearest (one lookup per output pixel
 """
 from __future__ import annotations
 
-import math
+import numpy as np
 
 from .jit import njit
 from .mipmap import TEXEL_ONE
@@ -43,8 +43,8 @@ def _index(f, n):
 
 @njit
 def _nearest(tex_data, off, w, h, u, v):
-    i = min(max(_index(math.floor(u), w), 0), w - 1)
-    j = min(max(_index(math.floor(v), h), 0), h - 1)
+    i = min(max(_index(np.floor(u), w), 0), w - 1)
+    j = min(max(_index(np.floor(v), h), 0), h - 1)
     k = off + j * w + i
     return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
             float(tex_data[k, 3]))
@@ -62,8 +62,8 @@ def _bilinear(tex_data, off, w, h, u, v):
     """The four texels around (u, v), horizontal then vertical, in raw texel units."""
     fu = u - 0.5
     fv = v - 0.5
-    i0f = math.floor(fu)
-    j0f = math.floor(fv)
+    i0f = np.floor(fu)
+    j0f = np.floor(fv)
     tx = fu - i0f
     ty = fv - j0f
     ib = _index(i0f, w)

@@ -1,0 +1,227 @@
+"""Images: sampling (nearest / bilinear / trilinear) against the naive twin under any affine
+transform, the level of detail, exactness of bilinear on a ramp, and the image sources
+(data URIs, files inside the SVG's folder, corrupt data, decompression bombs)."""
+from __future__ import annotations
+
+import base64
+import io
+import struct
+import zlib
+from urllib.parse import quote_from_bytes
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from frontend.api import render_svg
+from frontend.cli import build_parser
+from frontend.svg.image_source import MAX_PIXELS, load_image
+from tilerast import render as render_mod
+from tilerast.affine import Affine
+from tilerast.commands import CommandListBuilder, ImageFilter, Rule
+from tilerast.images import level_of_detail
+from tilerast.mipmap import TEXEL_ONE
+from tilerast.pool import TilePool
+from tilerast.render import RenderSettings, render_commands
+from tilerast.setup import setup_commands
+from tilerast.texture import sample_image
+from tilerast.viewport import Viewport
+
+from .naive import naive_render
+
+TRANSFORMS = {
+    "rotated": Affine.translate(12.3, 3.1) @ Affine.rotate(31) @ Affine.scale(0.61, 0.43),
+    "skewed": Affine.translate(2.2, 4.7) @ Affine.skew_x(35) @ Affine.scale(0.37, 0.52),
+    "mirrored": Affine.translate(30.6, 1.4) @ Affine.scale(-0.21, 0.29),
+    "magnified": Affine.translate(-3.3, 2.1) @ Affine.rotate(-12) @ Affine.scale(1.9, 2.6),
+    "tiny": Affine.translate(5.5, 5.5) @ Affine.scale(0.03, 0.05),
+}
+
+
+def _image_scene(tex, to_world, filt, opacity=0.8):
+    b = CommandListBuilder()
+    b.fill([[0, 0], [40, 0], [40, 30], [0, 30]], [[0, 1, 2], [0, 2, 3]], Rule.NONZERO,
+           b.solid_paint((0.1, 0.3, 0.9, 1.0)))
+    p = b.image_paint(tex, to_world, opacity, filt)
+    h, w = tex.shape[:2]
+    quad = to_world.apply(np.array([[0, 0], [w, 0], [w, h], [0, h]], float))
+    b.fill(quad, [[0, 1, 2], [0, 2, 3]], Rule.NONZERO, p)
+    return b.build()
+
+
+def _both(cl, w, h, n, tile, cs, pool=None):
+    vp = Viewport.fit(w, h, w, h)
+    fast = render_commands(cl, vp, RenderSettings(sample_rate=n, tile_size=tile, color_space=cs),
+                           pool=pool).image
+    sc, _ = setup_commands(cl, vp.get_matrix(), w, h, n, cs)
+    return fast, naive_render(sc, w, h, n, cs), sc
+
+
+@pytest.mark.parametrize("filt", list(ImageFilter))
+@pytest.mark.parametrize("name", list(TRANSFORMS))
+def test_image_filters_match_brute_force(filt, name):
+    rng = np.random.default_rng(len(name) * 7 + int(filt))
+    tex = rng.integers(0, 256, (37, 51, 4), dtype=np.uint8)
+    fast, slow, sc = _both(_image_scene(tex, TRANSFORMS[name], filt), 40, 30, 4, 8,
+                           "linear" if len(name) % 2 else "srgb")
+    assert np.array_equal(fast, slow)
+    assert fast[..., 3].all()   # the backdrop covers the canvas; nothing was dropped
+
+
+def test_trilinear_mixes_two_levels_and_pool_agrees(monkeypatch):
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)
+    tex = np.random.default_rng(5).integers(0, 256, (64, 48, 4), dtype=np.uint8)
+    cl = _image_scene(tex, Affine.translate(3, 2) @ Affine.rotate(8) @ Affine.scale(0.3), 2)
+    with TilePool(2) as pool:
+        fast, slow, sc = _both(cl, 40, 30, 2, 16, "linear", pool=pool)
+    assert np.array_equal(fast, slow)
+    d = int(np.flatnonzero(sc.draw_tex >= 0)[0])
+    lod = float(sc.draw_lod[d])
+    assert 1 < lod < 2 and sc.tex_info[sc.draw_tex[d], 3] == 1   # levels 1 and 2 are read
+    assert sc.tex_info[sc.draw_tex[d] + 1, 3] == 2
+
+
+def test_level_of_detail_from_the_jacobian():
+    assert level_of_detail(Affine.scale(4.0)) == pytest.approx(2.0)
+    assert level_of_detail(Affine.scale(0.5)) == pytest.approx(-1.0)
+    assert level_of_detail(Affine.rotate(37) @ Affine.scale(8.0)) == pytest.approx(3.0)
+    # anisotropic: the longer axis of the footprint decides (no aliasing along it)
+    assert level_of_detail(Affine.scale(2.0, 16.0)) == pytest.approx(4.0)
+    # a mirror changes nothing
+    assert level_of_detail(Affine.scale(-4.0, 4.0)) == pytest.approx(2.0)
+
+
+def test_lod_is_clamped_to_the_chain_and_exact_levels_read_one_level():
+    tex = np.full((16, 16, 4), 128, np.uint8)
+    for scale, lod, rows in ((1 / 16, 4.0, 1), (1 / 1000, 4.0, 1), (0.5, 1.0, 1), (3.0, 0.0, 1)):
+        cl = _image_scene(tex, Affine.scale(scale), ImageFilter.TRILINEAR)
+        sc, _ = setup_commands(cl, Affine(), 40, 30, 1, "srgb")
+        d = int(np.flatnonzero(sc.draw_tex >= 0)[0])
+        assert sc.draw_lod[d] == pytest.approx(lod) and len(sc.tex_info) == rows
+
+
+def _ramp_scene_sample(filt, inv, x, y, tex):
+    h, w = tex.shape[:2]
+    info = np.array([[0, w, h, 0]], np.int64)
+    out = np.zeros(4, np.float32)
+    sample_image(tex.reshape(-1, 4), info, 0, np.array(inv, float), filt, 0.0, np.float32(1.0),
+                 x, y, out)
+    return out
+
+
+def test_bilinear_magnification_of_a_linear_ramp_is_exact():
+    """Between the first and last texel centres bilinear reproduces a ramp exactly."""
+    w, h = 9, 5
+    i = np.arange(w)[None, :]
+    j = np.arange(h)[:, None]
+    val = (1000 + 6000 * i + 2500 * j).astype(np.uint16)          # linear in i and j
+    tex = np.repeat(val[..., None], 4, axis=2)
+    to_screen = Affine.translate(3.25, 1.5) @ Affine.rotate(20) @ Affine.scale(4.37, 3.11)
+    inv = tuple(to_screen.inverse())
+    rng = np.random.default_rng(0)
+    checked = 0
+    for _ in range(400):
+        x, y = rng.random(2) * 40
+        u, v = to_screen.inverse().apply_point(x, y)
+        if not (0.5 <= u <= w - 0.5 and 0.5 <= v <= h - 0.5):
+            continue
+        got = _ramp_scene_sample(ImageFilter.BILINEAR, inv, x, y, tex)
+        expect = (1000 + 6000 * (u - 0.5) + 2500 * (v - 0.5)) / TEXEL_ONE
+        assert got[0] == pytest.approx(expect, rel=1e-6, abs=0)   # float32 output rounding
+        checked += 1
+    assert checked > 50
+
+
+def test_clamp_to_edge_far_outside():
+    tex = np.arange(3 * 2 * 4, dtype=np.uint16).reshape(2, 3, 4) * 1000
+    for filt in (ImageFilter.NEAREST, ImageFilter.BILINEAR):
+        far = _ramp_scene_sample(filt, (1, 0, 0, 1, 0, 0), 1e300, -1e300, tex)
+        assert np.array_equal(far * TEXEL_ONE, tex[0, 2].astype(np.float32))
+
+
+# ----------------------------------------------------------------------------- sources
+
+def _png(w=3, h=2, mode="RGBA"):
+    buf = io.BytesIO()
+    Image.new(mode, (w, h), (10, 200, 30, 255)[:len(mode)]).save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def _jpeg():
+    buf = io.BytesIO()
+    Image.new("RGB", (8, 4), (200, 40, 40)).save(buf, format="JPEG", quality=95)
+    return buf.getvalue()
+
+
+def test_data_uri_base64_and_percent_encoded_png_and_jpeg():
+    for raw, mime in ((_png(), "image/png"), (_jpeg(), "image/jpeg")):
+        b64 = base64.b64encode(raw).decode()
+        spaced = "\n  ".join(b64[i:i + 40] for i in range(0, len(b64), 40)).rstrip("=")
+        for href in ("data:%s;base64,%s" % (mime, b64), "data:;base64," + spaced,
+                     "data:%s,%s" % (mime, quote_from_bytes(raw))):
+            px, msg = load_image(href, None)
+            assert msg is None and px.dtype == np.uint8 and px.shape[2] == 4
+            assert px[..., 3].min() == 255
+
+
+def test_corrupt_and_truncated_images_are_warnings():
+    raw = _png(40, 40)
+    for bad in (raw[: len(raw) // 2], b"\x89PNG garbage", _jpeg()[:60]):
+        px, msg = load_image("data:image/png;base64," + base64.b64encode(bad).decode(), None)
+        assert px is None and msg.startswith("image:")
+
+
+def test_decompression_bomb_is_refused_before_decoding():
+    side = int(MAX_PIXELS ** 0.5) + 1
+    ihdr = struct.pack(">IIBBBBB", side, side, 8, 6, 0, 0, 0)
+    chunk = lambda t, d: (struct.pack(">I", len(d)) + t + d  # noqa: E731
+                          + struct.pack(">I", zlib.crc32(t + d)))
+    # the data stream is a few bytes: decoding it would fail, refusing it must come first
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(b"\0" * 8))
+    px, msg = load_image("data:image/png;base64," + base64.b64encode(png).decode(), None)
+    assert px is None and "pixel limit" in msg
+
+
+def test_files_only_inside_the_svg_folder(tmp_path):
+    inner = tmp_path / "art"
+    (inner / "sub").mkdir(parents=True)
+    (inner / "sub" / "a.png").write_bytes(_png())
+    (tmp_path / "secret.png").write_bytes(_png())
+    (inner / "link.png").symlink_to(tmp_path / "secret.png")
+    assert load_image("sub/a.png", str(inner))[0] is not None
+    assert load_image("sub/a%2Epng", str(inner))[0] is not None
+    for href in ("../secret.png", str(tmp_path / "secret.png"), "link.png",
+                 "sub/../../secret.png", "file:///etc/passwd", "http://example.com/a.png",
+                 "//example.com/a.png"):
+        px, msg = load_image(href, str(inner))
+        assert px is None and msg.startswith("image:"), href
+
+
+def test_broken_image_is_skipped_and_the_rest_renders():
+    svg = (b'<svg xmlns="http://www.w3.org/2000/svg" width="20" height="10">'
+           b'<rect width="20" height="10" fill="#00f"/>'
+           b'<image width="10" height="10" href="data:image/png;base64,iVBORw0KGgoAAAAN"/>'
+           b'</svg>')
+    rgba = render_svg(svg, sample_rate=2, color_space="srgb")
+    assert (rgba[..., 2] == 255).all() and (rgba[..., 3] == 255).all()
+
+
+def test_pixelated_images_use_nearest_and_others_the_chosen_filter():
+    b64 = base64.b64encode(_png(2, 1)).decode()
+    svg = ('<svg xmlns="http://www.w3.org/2000/svg" width="8" height="4">'
+           '<image width="8" height="4" style="image-rendering:%s" href="data:image/png;base64,'
+           + b64 + '"/></svg>')
+    from frontend.flatten import flatten_scene
+    from frontend.svg import load_scene
+    for rendering, expect in (("pixelated", ImageFilter.NEAREST),
+                              ("optimizeSpeed", ImageFilter.NEAREST),
+                              ("auto", ImageFilter.TRILINEAR)):
+        cl = flatten_scene(load_scene((svg % rendering).encode()))
+        assert cl.paints["filter"][cl.paints["kind"] == 1].tolist() == [expect]
+
+
+def test_cli_filter_option_defaults_to_trilinear():
+    p = build_parser()
+    assert p.parse_args(["render", "a.svg", "-o", "b.png"]).filter == "trilinear"
+    assert p.parse_args(["render", "a.svg", "-o", "b.png", "--filter", "nearest"]).filter \
+        == "nearest"
