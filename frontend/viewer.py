@@ -13,7 +13,9 @@ How a frame is made (`Viewer.render_if_needed`):
   REFINE_DELAY the frame is rendered again at the chosen N x N;
 - the scene is flattened once per sample rate (the hairline decision depends on N) and again
   only when the view scale has moved more than REFLATTEN_RATIO from the scale it was
-  flattened at; a pan reuses the CommandList with a new Viewport.
+  flattened at, and only for a refined frame: flattening can take longer than a frame
+  (a quarter second for the lion), so interactive frames reuse what there is; a pan always
+  reuses the CommandList with a new Viewport.
 `Viewer.handle(event)` and `render_if_needed()` are the whole event loop, so tests drive
 the viewer with posted events on SDL's dummy driver; `run()` is the real loop around them.
 """
@@ -207,12 +209,14 @@ class Viewer:
         return RenderSettings(sample_rate=n, workers=self.workers, color_space=self.color_space,
                               background=_BACKGROUND)
 
-    def commands(self, n: int):
-        """The CommandList for sample rate n, flattened again only when the view scale has
-        moved more than REFLATTEN_RATIO away from the scale it was flattened at."""
+    def commands(self, n: int, interactive: bool = False):
+        """The CommandList for sample rate n, flattened again when the view scale has moved
+        more than REFLATTEN_RATIO away from the scale it was flattened at (not while the user
+        is still moving: the refined frame will do it)."""
         scale = self.viewport.scale
         got = self._flat.get(n)
-        if got is None or max(scale / got[0], got[0] / scale) > REFLATTEN_RATIO:
+        if got is None or not interactive and max(scale / got[0],
+                                                  got[0] / scale) > REFLATTEN_RATIO:
             t0 = time.perf_counter()
             got = (scale, flatten_scene(self.scene, scale, n))
             self._flat[n] = got
@@ -237,17 +241,17 @@ class Viewer:
             interactive = self.clock() - self.last_input < REFINE_DELAY
             n = 1 if interactive else self.sample_rate
             if self.need_render or (not interactive and self.refine_pending()):
-                rendered = self._render(n)
+                rendered = self._render(n, interactive)
         if rendered or self.need_draw:
             self.draw()
         return rendered
 
-    def _render(self, n: int) -> bool:
+    def _render(self, n: int, interactive: bool = False) -> bool:
         self.need_render = False
         self.flatten_ms = 0.0
         self.error = None
         try:
-            cl = self.commands(n)
+            cl = self.commands(n, interactive)
             settings = self.settings(n)
             self._warm_up(cl, settings)
             t0 = time.perf_counter()
@@ -298,7 +302,8 @@ class Viewer:
         s.fill(_EMPTY)
         if self.frame is not None:
             img = self.shown
-            s.blit(pygame.image.frombuffer(img, (img.shape[1], img.shape[0]), "RGBA"), (0, 0))
+            # frames are opaque (drawn over white): RGBX copies, RGBA would alpha-blend (25x slower)
+            s.blit(pygame.image.frombuffer(img, (img.shape[1], img.shape[0]), "RGBX"), (0, 0))
             if self.show_inspector:
                 ps = self.inspected()
                 if ps is not None:

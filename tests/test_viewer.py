@@ -296,11 +296,17 @@ def test_pan_reuses_the_commands_and_a_big_zoom_flattens_again(make):
     v.clock_.idle()
     v.pump()
     assert v.frame_cl is cl and v.flatten_ms == 0.0
+    post(pygame.MOUSEBUTTONDOWN, pos=(50, 50), button=1)
+    move(v, 60, 50, held=True)
+    preview = v.frame_cl                               # the 1x1 list, now flattened
+    post(pygame.MOUSEBUTTONUP, pos=(60, 50), button=1)
     post(pygame.MOUSEWHEEL, x=0, y=4, flipped=False)   # 1.25^4 = 2.4x: past the 2x bound
     v.pump()
+    assert v.frame_n == 1 and v.frame_cl is preview and v.flatten_ms == 0.0  # no hitch
     v.clock_.idle()
     v.pump()
-    assert v.frame_cl is not cl and v.flatten_ms > 0
+    assert v.frame_n == 4 and v.frame_cl is not cl and v.flatten_ms > 0
+    assert v.frame_cl is v.commands(4)                 # and the new list is kept
 
 
 def test_one_persistent_pool_with_the_same_pixels(make, monkeypatch):
