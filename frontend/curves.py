@@ -16,8 +16,9 @@ quad is degree-elevated exactly, a MOVE is a cubic collapsed onto its point) and
 `n` equal parameter steps with Wang's formula, n = ceil(sqrt(3/4 * M / tolerance)), where
 M is the largest second difference of the control points. That bound holds for the
 distance between the curve and its chord at equal parameters, which is never less than
-the distance to the polyline, so the deviation is at most `tolerance`. Everything after the
-verb bookkeeping is array arithmetic over all segments at once.
+the distance to the polyline, so the deviation is at most `tolerance`. One numba kernel
+walks the verbs and writes the points: a path costs microseconds, not a dozen numpy calls
+(10,000 small polygons took 3 s that way).
 """
 from __future__ import annotations
 
@@ -26,13 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from frontend.scene import PathData, Verb
+from tilerast.jit import njit
 
 # More steps than this for one segment means the curve spans ~3e9 tolerances (the caller
 # clips to the screen first), so the cap only bounds memory on pathological input.
 MAX_SEGMENT_STEPS = 1 << 16
 
-_POINTS_PER_VERB = np.array([1, 1, 2, 3, 0], np.int64)  # indexed by Verb value
-_DRAWING = (Verb.LINE, Verb.QUAD, Verb.CUBIC)
 
 
 @dataclass(frozen=True)
@@ -82,81 +82,134 @@ def _drop_duplicates(points: np.ndarray, contour_id: np.ndarray, closed: np.ndar
     return Contours(np.ascontiguousarray(points), starts, closed.copy())
 
 
-def _normalise(verbs: np.ndarray, points: np.ndarray):
-    """Drop a CLOSE that repeats a CLOSE, and start a new subpath (an explicit MOVE to the
-    old subpath's start, as SVG says) where drawing continues after a CLOSE."""
-    verbs = np.asarray(verbs, np.uint8)
-    points = np.asarray(points, np.float64).reshape(-1, 2)
-    if len(verbs) and verbs[0] != Verb.MOVE:
-        raise ValueError("a path must start with MOVE")
-    is_close = verbs == Verb.CLOSE
-    double = np.zeros(len(verbs), bool)
-    double[1:] = is_close[1:] & is_close[:-1]
-    verbs = verbs[~double]
-    follows_close = np.zeros(len(verbs), bool)
-    follows_close[1:] = (verbs[:-1] == Verb.CLOSE) & np.isin(verbs[1:], _DRAWING)
-    if follows_close.any():
-        offsets = np.concatenate([[0], np.cumsum(_POINTS_PER_VERB[verbs])])
-        last_move = np.maximum.accumulate(np.where(verbs == Verb.MOVE, np.arange(len(verbs)), 0))
-        at = np.nonzero(follows_close)[0]
-        points = np.insert(points, offsets[at], points[offsets[last_move[at]]], axis=0)
-        verbs = np.insert(verbs, at, Verb.MOVE)
-    return verbs, points
+@njit
+def _steps(c, tolerance):
+    """Wang's formula for the cubic c (4, 2): equal parameter steps keeping within tolerance."""
+    ax = c[0, 0] - 2.0 * c[1, 0] + c[2, 0]
+    ay = c[0, 1] - 2.0 * c[1, 1] + c[2, 1]
+    bx = c[1, 0] - 2.0 * c[2, 0] + c[3, 0]
+    by = c[1, 1] - 2.0 * c[2, 1] + c[3, 1]
+    d1 = ax * ax + ay * ay
+    d2 = bx * bx + by * by
+    if np.isnan(d1) or np.isnan(d2):
+        return 1
+    n = np.ceil(np.sqrt(0.75 * np.sqrt(max(d1, d2)) / tolerance))  # 3/4 = d(d-1)/8, d = 3
+    if not n >= 1.0:
+        return 1
+    return MAX_SEGMENT_STEPS if n > MAX_SEGMENT_STEPS else int(n)
 
 
-def _cubic_controls(verbs: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """(v, 4, 2) cubic control points for every verb that is not CLOSE."""
-    offsets = np.concatenate([[0], np.cumsum(_POINTS_PER_VERB[verbs])])
-    first = offsets[:-1]
-    ctrl = np.empty((len(verbs), 4, 2), np.float64)
-    start = points[np.maximum(first - 1, 0)]        # the current point before each verb
-    end = points[np.maximum(offsets[1:] - 1, 0)]
-    ctrl[:, 0] = start
-    ctrl[:, 3] = end
-    # LINE: controls at thirds, so the second differences vanish and one step is taken.
-    ctrl[:, 1] = start + (end - start) / 3.0
-    ctrl[:, 2] = start + (end - start) * (2.0 / 3.0)
-    q = verbs == Verb.QUAD
-    qc = points[first[q]]
-    ctrl[q, 1] = start[q] + (qc - start[q]) * (2.0 / 3.0)   # exact degree elevation
-    ctrl[q, 2] = end[q] + (qc - end[q]) * (2.0 / 3.0)
-    c = verbs == Verb.CUBIC
-    ctrl[c, 1] = points[first[c]]
-    ctrl[c, 2] = points[first[c] + 1]
-    m = verbs == Verb.MOVE
-    ctrl[m] = points[first[m]][:, None, :]
-    return ctrl
+@njit
+def _controls(verbs, points, out):
+    """Cubic control points (v, 4, 2) of every verb but CLOSE, in path order, with SVG's
+    implicit MOVE to the subpath start where drawing goes on after a CLOSE (a CLOSE after a
+    CLOSE is dropped). Returns the cubics used, their contour ids and the closed flags."""
+    owner = np.empty(out.shape[0], np.int64)
+    closed = np.zeros(out.shape[0], np.bool_)
+    m = 0
+    k = -1
+    pi = 0
+    cx = cy = sx = sy = 0.0
+    prev = -1
+    for v in verbs:
+        if v == 4:                       # CLOSE
+            if prev != 4 and k >= 0:
+                closed[k] = True
+            prev = 4
+            continue
+        if prev == 4 and v != 0:         # drawing after CLOSE: an explicit MOVE first
+            k += 1
+            for j in range(4):
+                out[m, j, 0] = sx
+                out[m, j, 1] = sy
+            owner[m] = k
+            m += 1
+            cx, cy = sx, sy
+        prev = v
+        c = out[m]
+        c[0, 0], c[0, 1] = cx, cy
+        if v == 0:                       # MOVE: a cubic collapsed onto its point
+            k += 1
+            cx, cy = points[pi, 0], points[pi, 1]
+            sx, sy = cx, cy
+            pi += 1
+            for j in range(4):
+                c[j, 0], c[j, 1] = cx, cy
+        elif v == 1:                     # LINE: controls at thirds, one step
+            ex, ey = points[pi, 0], points[pi, 1]
+            pi += 1
+            c[1, 0], c[1, 1] = cx + (ex - cx) / 3.0, cy + (ey - cy) / 3.0
+            c[2, 0], c[2, 1] = cx + (ex - cx) * (2.0 / 3.0), cy + (ey - cy) * (2.0 / 3.0)
+            c[3, 0], c[3, 1] = ex, ey
+            cx, cy = ex, ey
+        elif v == 2:                     # QUAD: exact degree elevation
+            qx, qy = points[pi, 0], points[pi, 1]
+            ex, ey = points[pi + 1, 0], points[pi + 1, 1]
+            pi += 2
+            c[1, 0], c[1, 1] = cx + (qx - cx) * (2.0 / 3.0), cy + (qy - cy) * (2.0 / 3.0)
+            c[2, 0], c[2, 1] = ex + (qx - ex) * (2.0 / 3.0), ey + (qy - ey) * (2.0 / 3.0)
+            c[3, 0], c[3, 1] = ex, ey
+            cx, cy = ex, ey
+        else:                            # CUBIC
+            for j in range(3):
+                c[j + 1, 0], c[j + 1, 1] = points[pi + j, 0], points[pi + j, 1]
+            pi += 3
+            cx, cy = c[3, 0], c[3, 1]
+        owner[m] = k
+        m += 1
+    return m, owner, closed[:k + 1].copy()
 
 
-def segment_steps(ctrl: np.ndarray, tolerance: float) -> np.ndarray:
-    """Wang's formula for (v, 4, 2) cubics: equal parameter steps keeping within tolerance."""
-    d1 = ctrl[:, 0] - 2.0 * ctrl[:, 1] + ctrl[:, 2]
-    d2 = ctrl[:, 1] - 2.0 * ctrl[:, 2] + ctrl[:, 3]
-    m = np.sqrt(np.maximum(np.einsum("ij,ij->i", d1, d1), np.einsum("ij,ij->i", d2, d2)))
-    with np.errstate(invalid="ignore", over="ignore"):
-        n = np.ceil(np.sqrt(0.75 * m / tolerance))   # 3/4 = d(d-1)/8 for degree d = 3
-    return np.clip(np.nan_to_num(n, nan=1.0), 1, MAX_SEGMENT_STEPS).astype(np.int64)
+@njit
+def _flatten_kernel(verbs, points, tolerance):
+    ctrl = np.empty((2 * len(verbs) + 1, 4, 2))
+    m, owner, closed = _controls(verbs, points, ctrl)
+    k = len(closed)
+    steps = np.empty(m, np.int64)
+    total = 0
+    for i in range(m):
+        steps[i] = _steps(ctrl[i], tolerance)
+        total += steps[i]
+    out = np.empty((total, 2))
+    starts = np.zeros(k + 1, np.int64)
+    q = 0
+    for i in range(m):
+        c = ctrl[i]
+        n = steps[i]
+        fresh = q == starts[owner[i]]    # the first point of its contour is always kept
+        for j in range(1, n + 1):
+            # step j of n sits at t = j/n, so t = 1 is exact and lands on the end point
+            t = j / n
+            mt = 1.0 - t
+            w0 = mt * mt * mt
+            w1 = 3.0 * mt * mt * t
+            w2 = 3.0 * mt * t * t
+            w3 = t * t * t
+            x = w0 * c[0, 0] + w1 * c[1, 0] + w2 * c[2, 0] + w3 * c[3, 0]
+            y = w0 * c[0, 1] + w1 * c[1, 1] + w2 * c[2, 1] + w3 * c[3, 1]
+            if not fresh and x == out[q - 1, 0] and y == out[q - 1, 1]:
+                continue                 # consecutive equal points
+            fresh = False
+            out[q, 0] = x
+            out[q, 1] = y
+            q += 1
+        starts[owner[i] + 1] = q
+        if i + 1 == m or owner[i + 1] != owner[i]:
+            f = starts[owner[i]]
+            if closed[owner[i]] and q - 1 > f and out[q - 1, 0] == out[f, 0] \
+                    and out[q - 1, 1] == out[f, 1]:
+                q -= 1                   # a closed contour does not repeat its first point
+                starts[owner[i] + 1] = q
+    return out[:q].copy(), starts, closed
 
 
 def flatten_path(path: PathData, tolerance: float) -> Contours:
     """Flatten every subpath of `path` into a polyline within `tolerance` of the curves."""
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance}")
-    verbs, points = _normalise(path.verbs, path.points)
-    contour_of_verb = np.cumsum(verbs == Verb.MOVE) - 1
-    k = int(contour_of_verb[-1]) + 1 if len(verbs) else 0
-    closed = np.zeros(k, bool)
-    closed[contour_of_verb[verbs == Verb.CLOSE]] = True
-    live = verbs != Verb.CLOSE
-    ctrl = _cubic_controls(verbs, points)[live]
-    steps = segment_steps(ctrl, tolerance)
-    # One output point per step: step j of n sits at t = j/n, j = 1..n, so t = 1 is exact and
-    # lands on the segment's end point; a MOVE is one step onto its own point.
-    owner = np.repeat(np.arange(len(ctrl)), steps)
-    first_slot = np.cumsum(steps) - steps
-    t = ((np.arange(len(owner)) - first_slot[owner] + 1) / steps[owner])[:, None]
-    mt = 1.0 - t
-    c = ctrl[owner]
-    out = (mt * mt * mt) * c[:, 0] + (3.0 * mt * mt * t) * c[:, 1] \
-        + (3.0 * mt * t * t) * c[:, 2] + (t * t * t) * c[:, 3]
-    return _drop_duplicates(out, contour_of_verb[live][owner], closed)
+    verbs = np.asarray(path.verbs, np.uint8)
+    if len(verbs) and verbs[0] != Verb.MOVE:
+        raise ValueError("a path must start with MOVE")
+    points = np.ascontiguousarray(np.asarray(path.points, np.float64).reshape(-1, 2))
+    out, starts, closed = _flatten_kernel(verbs, points, float(tolerance))
+    return Contours(out, starts, closed)

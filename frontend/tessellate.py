@@ -24,13 +24,15 @@ so each sample is covered (and each tile binned) by many cancelling triangles. S
 the middle keeps triangles local: on a 5,000-point circle the triangles' bounding boxes add
 up to 2.8 times the circle's box instead of 800 times, on a 200,000-point comb the
 triangles' total area is 2.7x the polygon's instead of 330x. Each level of the recursion is
-one array operation over all chains of all contours, so ~log2(n) steps in all.
+one pass over all chains of all contours, so ~log2(n) passes in all, in one numba kernel
+(per-call numpy overhead dominated the many small paths of real drawings).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from frontend.curves import Contours
+from tilerast.jit import njit
 
 
 def fan_orientation(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
@@ -40,26 +42,55 @@ def fan_orientation(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return ab[:, 0] * ac[:, 1] - ab[:, 1] * ac[:, 0]
 
 
+@njit
+def _fan_tree(points, starts):
+    """The fan-tree triangles of every contour of 3+ points, level by level (one level's
+    chains in contour order, left halves before right halves); zero-area ones dropped."""
+    k = len(starts) - 1
+    lo = np.empty(k, np.int64)
+    hi = np.empty(k, np.int64)
+    cnt = 0
+    total = 0
+    for i in range(k):
+        c = starts[i + 1] - starts[i]
+        if c >= 3:                      # fewer points enclose nothing
+            lo[cnt] = starts[i]
+            hi[cnt] = starts[i] + c - 1
+            cnt += 1
+            total += c - 2
+    tris = np.empty((total, 3), np.int32)
+    t = 0
+    while cnt:
+        nlo = np.empty(2 * cnt, np.int64)
+        nhi = np.empty(2 * cnt, np.int64)
+        m = 0
+        for side in range(2):
+            for i in range(cnt):
+                mid = (lo[i] + hi[i]) // 2
+                if side == 0:
+                    a, b, c = points[lo[i]], points[mid], points[hi[i]]
+                    # A zero-area triangle covers no sample (edge functions all zero on a
+                    # line) and adds nothing to the winding sum: dead weight for the binner.
+                    if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) != 0.0:
+                        tris[t, 0] = lo[i]
+                        tris[t, 1] = mid
+                        tris[t, 2] = hi[i]
+                        t += 1
+                    if mid - lo[i] >= 2:    # chains of 3+ points split again
+                        nlo[m] = lo[i]
+                        nhi[m] = mid
+                        m += 1
+                elif hi[i] - mid >= 2:
+                    nlo[m] = mid
+                    nhi[m] = hi[i]
+                    m += 1
+        lo, hi, cnt = nlo, nhi, m
+    return tris[:t].copy()
+
+
 def fill_triangles(contours: Contours) -> tuple[np.ndarray, np.ndarray]:
     """Signed fan tree per contour (see the module docstring); zero-area triangles dropped."""
-    points = contours.points
-    starts = np.asarray(contours.starts, np.int64)
+    points = np.ascontiguousarray(contours.points, np.float64)
     if len(points) >= np.iinfo(np.int32).max:
         raise ValueError("too many points for int32 triangle indices")
-    counts = np.diff(starts)
-    big = counts >= 3                         # fewer points enclose nothing
-    lo = starts[:-1][big]
-    hi = lo + counts[big] - 1
-    levels = []
-    while len(lo):
-        mid = (lo + hi) // 2
-        levels.append(np.stack([lo, mid, hi], axis=1))
-        left, right = mid - lo >= 2, hi - mid >= 2     # chains of 3+ points split again
-        lo, hi = np.concatenate([lo[left], mid[right]]), np.concatenate([mid[left], hi[right]])
-    if not levels:
-        return points, np.zeros((0, 3), np.int32)
-    tris = np.concatenate(levels).astype(np.int32)
-    # A zero-area triangle covers no sample (edge functions all zero on a line) and adds
-    # nothing to the winding sum, so it is dead weight for the binner.
-    tris = tris[fan_orientation(points, tris) != 0.0]
-    return points, tris
+    return contours.points, _fan_tree(points, np.asarray(contours.starts, np.int64))
