@@ -26,6 +26,7 @@ MAX_FILE_BYTES = 256 << 20    # a compressed image larger than this is refused u
 
 _DATA = re.compile(r"\s*data:([^,]*?),(.*)\Z", re.S | re.I)
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
+_WHITESPACE = b" \t\n\r\f\v"
 
 
 def _decode(raw: bytes) -> tuple[np.ndarray | None, str | None]:
@@ -50,8 +51,11 @@ def _data_uri(meta: str, payload: str) -> tuple[np.ndarray | None, str | None]:
     if "svg" in meta_l:
         return None, "image: SVG images are not supported"
     if meta_l.rstrip().endswith(";base64"):
-        text = re.sub(r"[\s]", "", unquote(payload))
-        text += "=" * (-len(text) % 4)   # tolerate missing padding, as browsers do
+        # bytes.translate drops whitespace at memory speed (a 16 MB image is 21 MB of text);
+        # percent-escapes inside base64 are rare, so unquote only when there is one
+        text = (unquote(payload) if "%" in payload else payload).encode("latin-1", "replace")
+        text = text.translate(None, _WHITESPACE)
+        text += b"=" * (-len(text) % 4)   # tolerate missing padding, as browsers do
         try:
             raw = base64.b64decode(text, validate=False)
         except (binascii.Error, ValueError):
