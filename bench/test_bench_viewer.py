@@ -1,7 +1,8 @@
 """Viewer frame times: is the window live enough? (pytest-benchmark, not part of the test run)
 
 Input: the seed illustration 05_lion.svg (../shared), a 1024x768 window on SDL's dummy
-driver, a persistent pool of 2 workers. Output: the median time of one viewer frame (render
+driver, a persistent pool of 2 workers (and, as the baseline in the same run, 1 worker:
+in-process). Output: the median time of one viewer frame (render
 through the pool, then the window composed) for
 - an interactive frame: a drag step, drawn at 1x1 (target < 50 ms), and
 - a refined frame: the view moved, drawn at 4x4 once input stopped (target < 250 ms),
@@ -33,12 +34,12 @@ class Clock:
         return self.t
 
 
-@pytest.fixture(scope="module")
-def viewer():
+@pytest.fixture(scope="module", params=[2, 1], ids=["workers2", "workers1"])
+def viewer(request):
     require(LION)
     pygame.display.init()
     clock = Clock()
-    v = Viewer([LION], workers=2, size=(1024, 768), sample_rate=4, clock=clock)
+    v = Viewer([LION], workers=request.param, size=(1024, 768), sample_rate=4, clock=clock)
     v.clock_ = clock
     v.pump()                  # flatten, warm the kernels, fork the pool
     yield v

@@ -84,9 +84,9 @@ def draw_error(surface: pygame.Surface, font: pygame.font.Font, lines: list[str]
 
 
 def inspector_rect(surface_size: tuple[int, int], n: int, cursor: tuple[int, int],
-                   line: int) -> pygame.Rect:
+                   line: int, text_w: int) -> pygame.Rect:
     """Where the inspector panel goes: beside the cursor, kept inside the window."""
-    w = n * _CELL + 2 * _PAD
+    w = max(n * _CELL, text_w) + 2 * _PAD
     h = n * _CELL + 2 * _PAD + 3 * line
     sw, sh = surface_size
     x = cursor[0] + 24 if cursor[0] + 24 + w <= sw else cursor[0] - 24 - w
@@ -100,12 +100,16 @@ def draw_inspector(surface: pygame.Surface, font: pygame.font.Font,
     straight RGBA8 value, then the pixel they resolve to. Returns the panel's rectangle."""
     n = ps.sample_rate
     line = font.get_linesize() + 2
-    rect = inspector_rect(surface.get_size(), n, cursor, line)
+    title = font.render(f"pixel ({ps.x}, {ps.y})  {n}x{n} samples, {ps.color_space}", True,
+                        _TEXT)
+    r, g, b, a = (int(v) for v in ps.pixel)
+    resolved = font.render(f"resolved: rgba({r}, {g}, {b}, {a})", True, _TEXT)
+    rect = inspector_rect(surface.get_size(), n, cursor, line,
+                          max(title.get_width(), resolved.get_width()))
     _panel(surface, rect)
     pygame.draw.rect(surface, _TEXT, pygame.Rect(cursor[0] - 1, cursor[1] - 1, 3, 3), 1)
     gx, gy = rect.x + _PAD, rect.y + _PAD + line
-    surface.blit(font.render(f"pixel ({ps.x}, {ps.y})  {n}x{n} samples, {ps.color_space}",
-                             True, _TEXT), (gx, rect.y + _PAD))
+    surface.blit(title, (gx, rect.y + _PAD))
     for sy in range(n):
         for sx in range(n):
             r, g, b, a = (int(v) for v in ps.encoded[sy, sx])
@@ -118,7 +122,5 @@ def draw_inspector(surface: pygame.Surface, font: pygame.font.Font,
             for i, v in enumerate((r, g, b, a)):
                 surface.blit(small.render(f"{'rgba'[i]}{v}", True, ink),
                              (cell.x + 3, cell.y + 2 + i * (_SMALL_SIZE - 3)))
-    r, g, b, a = (int(v) for v in ps.pixel)
-    surface.blit(font.render(f"resolved: rgba({r}, {g}, {b}, {a})", True, _TEXT),
-                 (gx, gy + n * _CELL + 4))
+    surface.blit(resolved, (gx, gy + n * _CELL + 4))
     return rect

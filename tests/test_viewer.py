@@ -238,18 +238,18 @@ def test_help_overlay_appears_and_disappears(make):
 
 
 def test_pixel_inspector_shows_the_samples_under_the_cursor(make):
-    v = make(sample_rate=2)
+    v = make(sample_rate=2, size=(2 * W, H))   # room beside the cursor; the drawing at +160
     plain = screen(v).copy()
     key(v, pygame.K_z)
-    move(v, 100, 60)
+    move(v, 260, 60)                           # pixel column 100 of the drawing
     ps = v.inspected()
     assert ps.samples.shape == (2, 2, 4)
     assert (ps.encoded[:, 0, :3] == WHITE).all() and (ps.encoded[:, 1, :3] == RED).all()
-    assert np.array_equal(ps.pixel, v.frame[60, 100])
+    assert np.array_equal(ps.pixel, v.frame[60, 260])
     s = screen(v)
     panel = (s != plain).any(-1)
-    assert panel[:, 124:].any() and not panel[:, :98].any()   # drawn beside the cursor
-    assert (s[:, 124:] == RED).all(-1).sum() > 30 * 30         # the magnified red samples
+    assert panel[:, 284:].any() and not panel[:, :258].any()  # drawn beside the cursor
+    assert (s[:, 284:] == RED).all(-1).sum() > 30 * 30        # the magnified red samples
     key(v, pygame.K_z)
     assert np.array_equal(screen(v), plain)
 
