@@ -44,6 +44,10 @@ from .viewer_overlay import draw_error, draw_help, draw_hud, draw_inspector, fon
 REFINE_DELAY = 0.15     # s of no input before the 1x1 preview is refined: a pause, not a lag
 ZOOM_STEP = 1.25        # per wheel notch: eight notches magnify about 6x
 REFLATTEN_RATIO = 2.0   # curves flattened to 0.1 px stay under 0.2 px error up to 2x zoom
+# Zoom range, relative to the fitted view: 1e5 magnifies a 1-unit detail to the whole window
+# while world coordinates (float64, snapped to 1/256 px) keep every bit they need; 1e-3 shrinks
+# the drawing to a speck. Beyond either end a notch does nothing.
+ZOOM_RANGE = (1e-3, 1e5)
 DEFAULT_SIZE = (1024, 768)
 _BACKGROUND = (1.0, 1.0, 1.0, 1.0)  # frames are drawn over white, as a browser page is
 _EMPTY = (60, 60, 66)
@@ -122,6 +126,15 @@ class Viewer:
             self._interacted()
         self.need_draw = True
 
+    def zoom(self, factor: float) -> None:
+        """Zoom about the cursor, within ZOOM_RANGE of the fitted view."""
+        w, h = self.screen.get_size()
+        fitted = Viewport.fit(self.scene.width, self.scene.height, w, h).scale
+        lo, hi = ZOOM_RANGE
+        if lo <= self.viewport.scale * factor / fitted <= hi:
+            self.viewport = self.viewport.zoom(factor, *self.mouse)
+            self._interacted()
+
     def set_sample_rate(self, n: int) -> None:
         n = min(max(n, 1), MAX_SAMPLE_RATE)
         if n != self.sample_rate:
@@ -168,8 +181,7 @@ class Viewer:
             elif self.show_inspector:
                 self.need_draw = True
         elif t == pygame.MOUSEWHEEL and self.scene is not None and event.y:
-            self.viewport = self.viewport.zoom(ZOOM_STEP ** event.y, *self.mouse)
-            self._interacted()
+            self.zoom(ZOOM_STEP ** event.y)
         elif t == pygame.VIDEORESIZE:
             self.resize(event.w, event.h)
         elif t == pygame.WINDOWRESIZED:

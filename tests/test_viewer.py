@@ -17,7 +17,7 @@ from PIL import Image
 
 from frontend import viewer as viewer_mod
 from frontend.cli import main as cli_main
-from frontend.viewer import REFINE_DELAY, ZOOM_STEP, Viewer, run_viewer
+from frontend.viewer import REFINE_DELAY, ZOOM_RANGE, ZOOM_STEP, Viewer, run_viewer
 from frontend.viewer_overlay import HELP, HUD_HEIGHT
 from tilerast import render as render_mod
 
@@ -68,6 +68,7 @@ def make(folder, tmp_path):
     made = []
 
     def _make(files=None, **kw):
+        pygame.display.init()  # again: run_viewer's pygame.quit() ends the display
         kw.setdefault("workers", 1)
         kw.setdefault("size", (W, H))
         files = files or sorted(folder.glob("*.svg"))
@@ -341,3 +342,50 @@ def test_bad_path_one_line_and_exit_1(tmp_path, capsys):
     assert run_viewer(str(tmp_path / "empty")) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "no such file" in err[0] and "no .svg files" in err[1]
+
+
+def test_zoom_stops_at_the_ends_of_its_range(make):
+    v = make(sample_rate=1)
+    for notches, (lo, hi) in ((1, (ZOOM_RANGE[1] / ZOOM_STEP, ZOOM_RANGE[1])),
+                              (-1, (ZOOM_RANGE[0], ZOOM_RANGE[0] * ZOOM_STEP))):
+        for _ in range(200):
+            post(pygame.MOUSEWHEEL, x=0, y=notches, flipped=False)
+        assert v.pump()
+        assert lo <= v.viewport.scale <= hi   # the fitted scale is 1
+        assert v.frame is not None and v.error is None
+
+
+def test_the_real_loop_runs_posted_events_until_quit(make):
+    v = make()
+    for k in (pygame.K_EQUALS, pygame.K_c):
+        post(pygame.KEYDOWN, key=k, mod=0, unicode="", scancode=0)
+    post(pygame.QUIT)
+    v.run()
+    assert not v.running and v.frame_n == 5 and "5x5  srgb" in v.hud_text()
+
+
+def test_no_path_asks_and_a_cancelled_dialog_exits_0(folder, monkeypatch, capsys):
+    monkeypatch.setattr(viewer_mod, "ask_path", lambda: None)
+    assert run_viewer(None) == 0
+    asked = []
+
+    def ask():
+        asked.append(True)
+        pygame.event.post(pygame.event.Event(pygame.QUIT))  # close the window at once
+        return str(folder)
+
+    monkeypatch.setattr(viewer_mod, "ask_path", ask)
+    assert run_viewer(None, workers=1) == 0 and asked
+    assert "error: cannot open c_broken.svg" not in capsys.readouterr().err  # a.svg opened
+
+
+def test_a_dialog_that_cannot_open_is_one_line_and_exit_1(monkeypatch, capsys):
+    import tkinter
+
+    def no_tk(*a, **k):
+        raise tkinter.TclError("no display name and no $DISPLAY environment variable")
+
+    monkeypatch.setattr(tkinter, "Tk", no_tk)
+    assert run_viewer(None) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "file dialog cannot open" in err[0]
