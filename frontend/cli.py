@@ -21,14 +21,19 @@ import os
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 from tilerast.commands import ImageFilter
 from tilerast.limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE
+from tilerast.png import write_png
 
 EXIT_FAILED = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+# Above 4096 x 4096 (64 MiB of RGBA) Pillow's in-memory encode would add frame-sized copies;
+# below it Pillow's encoder is as good and a little smaller.
+STREAM_PNG_PIXELS = 1 << 24
 
 
 class UsageError(Exception):
@@ -102,7 +107,10 @@ def write_png_atomic(image, path: Path) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
-            Image.fromarray(image, "RGBA").save(f, format="PNG")
+            if image.shape[0] * image.shape[1] > STREAM_PNG_PIXELS:
+                write_png(f, image)   # band by band: no second frame-sized buffer
+            else:
+                Image.fromarray(image, "RGBA").save(f, format="PNG")
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -177,6 +185,9 @@ def _one_line(e: BaseException) -> str:
 def main(argv: list[str] | None = None) -> int:
     from .svg import SvgError
     from tilerast.pool import WorkerError
+    # numpy's overflow and invalid-value RuntimeWarnings are two lines each and say nothing
+    # to a user; what they lead to (skipped geometry) is reported as one warning line
+    warnings.simplefilter("ignore", RuntimeWarning)
     try:
         a = build_parser().parse_args(argv)
         if a.command == "render":
