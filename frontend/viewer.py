@@ -21,13 +21,16 @@ the viewer with posted events on SDL's dummy driver; `run()` is the real loop ar
 """
 from __future__ import annotations
 
+import os
 import sys
 import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-import pygame
+
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # errors stay one line: no banner
+import pygame  # noqa: E402
 
 from tilerast.debug import tile_overlay
 from tilerast.inspect import inspect_pixel
