@@ -114,10 +114,44 @@ def _bilinear_level(tex: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray
     return top * (1.0 - ty) + bot * ty
 
 
+def _mitchell_weights(t: np.ndarray) -> list[np.ndarray]:
+    """Mitchell-Netravali (B = C = 1/3) weights of the taps at distances 1 + t, t, 1 - t,
+    2 - t from a sample t past its left texel centre: the cubic's two pieces, written out
+    as tiny-skia writes them (near: (1 + 9s + 27s^2 - 21s^3) / 18, far: s^2 (7s - 6) / 18)."""
+    def near(s):
+        return ((-21.0 / 18.0 * s + 27.0 / 18.0) * s + 9.0 / 18.0) * s + 1.0 / 18.0
+
+    def far(s):
+        return (s * s) * (7.0 / 18.0 * s - 6.0 / 18.0)
+    return [far(1.0 - t), near(1.0 - t), near(t), far(t)]
+
+
+def _bicubic_level(tex: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The 4x4 texels around (u, v), each row weighted along x, then the rows along y,
+    clamped to the edge; the result clamped to 0 <= colour <= alpha <= 65535."""
+    h, w = tex.shape[:2]
+    fu, fv = u - 0.5, v - 0.5
+    i0f, j0f = np.floor(fu), np.floor(fv)
+    wx = [c[..., None] for c in _mitchell_weights(fu - i0f)]
+    wy = [c[..., None] for c in _mitchell_weights(fv - j0f)]
+    ib = np.clip(i0f, -1, w).astype(np.int64) - 1
+    jb = np.clip(j0f, -1, h).astype(np.int64) - 1
+    acc = np.zeros(u.shape + (4,))
+    for j in range(4):
+        jj = np.clip(jb + j, 0, h - 1)
+        row = np.zeros(u.shape + (4,))
+        for i in range(4):
+            row = row + wx[i] * tex[jj, np.clip(ib + i, 0, w - 1)]
+        acc = acc + wy[j] * row
+    a = np.clip(acc[..., 3:4], 0.0, 65535.0)
+    return np.concatenate([np.minimum(np.maximum(acc[..., :3], 0.0), a), a], axis=-1)
+
+
 def _image_paint(sc, d: int, width: int, height: int, n: int) -> np.ndarray:
     """Per-pixel image colour at pixel centres, repeated to samples: (H*n, W*n, 4) float32.
     Nearest, bilinear on level 0, or trilinear between level floor(lod) (row t) and the
-    next (row t + 1), level l read at (u, v) * 2**-l; uint16 texels, 1.0 = 65535."""
+    next (row t + 1), level l read at (u, v) * 2**-l, and bicubic on level 0 where trilinear
+    magnifies (lod < 0); uint16 texels, 1.0 = 65535."""
     inv = sc.draw_inv[d]
     t = int(sc.draw_tex[d])
     x, y = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
@@ -131,6 +165,8 @@ def _image_paint(sc, d: int, width: int, height: int, n: int) -> np.ndarray:
         i = np.clip(np.clip(np.floor(u), -1, w).astype(np.int64), 0, w - 1)
         j = np.clip(np.clip(np.floor(v), -1, h).astype(np.int64), 0, h - 1)
         col = tex[j, i]
+    elif filt == 2 and sc.draw_lod[d] < 0:
+        col = _bicubic_level(tex, u, v)
     else:
         s = 1.0 / 2 ** level
         col = _bilinear_level(tex, u * s, v * s)

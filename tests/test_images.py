@@ -1,5 +1,5 @@
-"""Images: sampling (nearest / bilinear / trilinear) against the naive twin under any affine
-transform, the level of detail, exactness of bilinear on a ramp, and the image sources
+"""Images: sampling (nearest / bilinear / trilinear, bicubic where trilinear magnifies) against
+the naive twin under any affine transform, the level of detail, bicubic against resvg, exactness of bilinear on a ramp, and the image sources
 (data URIs, files inside the SVG's folder, corrupt data, decompression bombs)."""
 from __future__ import annotations
 
@@ -35,6 +35,8 @@ TRANSFORMS = {
     "mirrored": Affine.translate(30.6, 1.4) @ Affine.scale(-0.21, 0.29),
     "magnified": Affine.translate(-3.3, 2.1) @ Affine.rotate(-12) @ Affine.scale(1.9, 2.6),
     "tiny": Affine.translate(5.5, 5.5) @ Affine.scale(0.03, 0.05),
+    # bicubic: 7x larger, mirrored and skewed, so that its 4x4 taps clamp at every edge
+    "zoomed": Affine.translate(37.0, -20.0) @ Affine.skew_y(-15) @ Affine.scale(-7.1, 5.3),
 }
 
 
@@ -92,20 +94,23 @@ def test_level_of_detail_from_the_jacobian():
 
 
 def test_lod_is_clamped_to_the_chain_and_exact_levels_read_one_level():
+    """Minifying clamps to the last level; magnifying keeps its negative LOD (bicubic) and,
+    like a 1:1 draw, reads level 0 only."""
     tex = np.full((16, 16, 4), 128, np.uint8)
-    for scale, lod, rows in ((1 / 16, 4.0, 1), (1 / 1000, 4.0, 1), (0.5, 1.0, 1), (3.0, 0.0, 1)):
+    for scale, lod, rows in ((1 / 16, 4.0, 1), (1 / 1000, 4.0, 1), (0.5, 1.0, 1),
+                             (1.0, 0.0, 1), (3.0, -np.log2(3.0), 1)):
         cl = _image_scene(tex, Affine.scale(scale), ImageFilter.TRILINEAR)
         sc, _ = setup_commands(cl, Affine(), 40, 30, 1, "srgb")
         d = int(np.flatnonzero(sc.draw_tex >= 0)[0])
         assert sc.draw_lod[d] == pytest.approx(lod) and len(sc.tex_info) == rows
 
 
-def _ramp_scene_sample(filt, inv, x, y, tex):
+def _ramp_scene_sample(filt, inv, x, y, tex, lod=0.0):
     h, w = tex.shape[:2]
     info = np.array([[0, w, h, 0]], np.int64)
     out = np.zeros(4, np.float32)
-    sample_image(tex.reshape(-1, 4), info, 0, np.array(inv, float), filt, 0.0, np.float32(1.0),
-                 x, y, out)
+    sample_image(tex.reshape(-1, 4), info, 0, np.array(inv, float), filt, np.float32(lod),
+                 np.float32(1.0), x, y, out)
     return out
 
 
@@ -130,6 +135,56 @@ def test_bilinear_magnification_of_a_linear_ramp_is_exact():
         assert got[0] == pytest.approx(expect, rel=1e-6, abs=0)   # float32 output rounding
         checked += 1
     assert checked > 50
+
+
+def test_bicubic_magnification_keeps_constants_and_ramps_and_clamps_its_overshoot():
+    """Trilinear magnifying (lod < 0) is the Mitchell bicubic: its weights sum to one and
+    reproduce a linear ramp away from the edges; its negative lobes are clamped so that
+    colour never exceeds alpha and nothing goes below zero."""
+    w, h = 12, 10
+    i = np.arange(w)[None, :]
+    j = np.arange(h)[:, None]
+    ramp = np.repeat((3000 + 4000 * i + 1500 * j).astype(np.uint16)[..., None], 4, axis=2)
+    inv = tuple((Affine.rotate(17) @ Affine.scale(3.3, 2.7)).inverse())
+    rng = np.random.default_rng(3)
+    for x, y in rng.random((300, 2)) * 6 + 5:
+        u, v = Affine(*inv).apply_point(x, y)
+        if not (2.5 <= u <= w - 2.5 and 2.5 <= v <= h - 2.5):
+            continue
+        got = _ramp_scene_sample(ImageFilter.TRILINEAR, inv, x, y, ramp, lod=-1.0)
+        expect = (3000 + 4000 * (u - 0.5) + 1500 * (v - 0.5)) / TEXEL_ONE
+        assert got[0] == pytest.approx(expect, rel=1e-5, abs=0)
+    flat = np.full((5, 5, 4), 40000, np.uint16)
+    got = _ramp_scene_sample(ImageFilter.TRILINEAR, inv, 2.3, 1.9, flat, lod=-1.0)
+    assert got * TEXEL_ONE == pytest.approx([40000] * 4, rel=1e-6)
+    checker = np.zeros((8, 8, 4), np.uint16)
+    checker[(i[:, :8] + j[:8]) % 2 == 0] = (30000, 0, 65535, 65535)   # colour > alpha nowhere
+    for x, y in rng.random((200, 2)) * 20:
+        got = _ramp_scene_sample(ImageFilter.TRILINEAR, tuple(Affine.scale(0.4).inverse()), x, y,
+                                 checker, lod=-1.3)
+        assert (got >= 0).all() and got[3] <= 1.0 and (got[:3] <= got[3]).all()
+
+
+def test_bicubic_magnification_matches_resvg():
+    """resvg magnifies a smooth image with the same Mitchell filter: a noisy 12x9 image drawn
+    5.3x larger matches it (mean difference 0.0 when measured), where bilinear is off by
+    about 3 codes a channel."""
+    resvg_py = pytest.importorskip("resvg_py")
+    tex = np.random.default_rng(11).integers(0, 256, (9, 12, 4), dtype=np.uint8)
+    tex[..., 3] = 255
+    buf = io.BytesIO()
+    Image.fromarray(tex, "RGBA").save(buf, format="PNG")
+    svg = ('<svg xmlns="http://www.w3.org/2000/svg" width="64" height="48">'
+           '<image x="0" y="0" width="63.6" height="47.7" preserveAspectRatio="none" '
+           'href="data:image/png;base64,%s"/></svg>' % base64.b64encode(buf.getvalue()).decode())
+    ref = np.array(Image.open(io.BytesIO(resvg_py.svg_to_bytes(svg_string=svg))).convert("RGBA"),
+                   float)
+    interior = (slice(2, 45), slice(2, 61))   # the image's own anti-aliased edge aside
+    mad = {}
+    for filt in (ImageFilter.TRILINEAR, ImageFilter.BILINEAR):
+        ours = render_svg(svg.encode(), sample_rate=4, color_space="srgb", image_filter=filt)
+        mad[filt] = np.abs(ours.astype(float) - ref)[interior].mean()
+    assert mad[ImageFilter.TRILINEAR] < 0.1 < 2.0 < mad[ImageFilter.BILINEAR]   # 0.0 and 2.9
 
 
 def test_clamp_to_edge_far_outside():

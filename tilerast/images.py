@@ -11,9 +11,10 @@ arena itself: `tex_data` (N, 4) uint16 texels and `tex_info` (rows, 4) int64
 Level of detail: for an affine image the screen -> texture Jacobian J = [[du/dx, du/dy],
 [dv/dx, dv/dy]] is the same everywhere, so the LOD is computed once per draw, as OpenGL does:
 lod = log2(max(|J e_x|, |J e_y|)), the log of texels per pixel along the longer screen axis.
-TRILINEAR clamps it to the chain [0, levels - 1] and reads level floor(lod) in row `tex` and,
-when the fraction is non-zero, the next level in row `tex + 1`; NEAREST and BILINEAR read
-level 0 only (they are the unfiltered baselines).
+TRILINEAR clamps it to levels - 1 and reads level floor(lod) in row `tex` and, when the
+fraction is non-zero, the next level in row `tex + 1`; a negative LOD (magnification) is kept
+as it is, and that draw reads level 0 only, with the bicubic filter; NEAREST and BILINEAR
+read level 0 only (they are the unfiltered baselines).
 
 The arena holds only the levels this frame's draws read (consecutive levels of one image in
 consecutive rows), taken from each image's cached mip chain (tilerast.mipmap): a frame never
@@ -51,7 +52,9 @@ def _levels_read(filt: int, lod: float, nlevels: int) -> tuple[float, int, int]:
     if filt != TRILINEAR:
         return 0.0, 0, 0
     # rounded to the float32 the kernel reads, so that the levels chosen here are its levels
-    lod = float(np.float32(min(max(lod, 0.0), float(nlevels - 1))))
+    lod = float(np.float32(min(lod, float(nlevels - 1))))
+    if lod < 0.0:   # magnifying: the kernel reads level 0 bicubic (tilerast.texture)
+        return lod, 0, 0
     lo = int(math.floor(lod))
     return lod, lo, lo + 1 if lod > lo else lo
 

@@ -1,4 +1,4 @@
-"""Image paint: the colour of a texture at a screen position, nearest, bilinear or trilinear.
+"""Image paint: the colour of a texture at a screen position: nearest, bilinear, trilinear, bicubic.
 
 Input: the frame's texture arena (`tex_data` rows of premultiplied uint16 RGBA in the blend
 space, see tilerast.mipmap; `tex_info[t] = (offset, width, height, level)` for one mip level
@@ -15,6 +15,11 @@ centre at (i + 0.5, j + 0.5); lookups clamp to the edge.
   (log2 of texels per pixel, from the screen -> texture Jacobian) is constant for an affine
   image, so setup computes it once per draw, clamps it to the chain, and puts level floor(lod)
   in row t and, when the fraction is non-zero, the next level in row t + 1.
+- TRILINEAR magnifying (lod < 0, where no mip level helps): bicubic on level 0, the 4x4
+  texels around (u, v) weighted by the Mitchell-Netravali cubic with B = C = 1/3, rows first
+  then columns, on premultiplied values, then clamped (the filter has negative lobes) to
+  0 <= colour <= alpha <= 1. That is resvg's (tiny-skia's) high-quality image filter, with
+  its weight polynomials; a bilinear magnification is visibly softer and blockier than it.
 
 Where the shade is taken: once per pixel, at the pixel centre, shared by every sample of the
 pixel. Coverage stays per sample (image edges are anti-aliased like every other edge), and a
@@ -80,6 +85,50 @@ def _bilinear(tex_data, off, w, h, u, v):
 
 
 @njit
+def _cubic_near(t):
+    """Mitchell weight of a tap at distance 1 - t from the sample (t in [0, 1]); the
+    polynomial of tiny-skia's bicubic_near, (1 + 9t + 27t^2 - 21t^3) / 18."""
+    return ((-21.0 / 18.0 * t + 27.0 / 18.0) * t + 9.0 / 18.0) * t + 1.0 / 18.0
+
+
+@njit
+def _cubic_far(t):
+    """Mitchell weight of a tap at distance 2 - t (tiny-skia's bicubic_far): t^2 (7t - 6) / 18."""
+    return (t * t) * (7.0 / 18.0 * t - 6.0 / 18.0)
+
+
+@njit
+def _bicubic(tex_data, off, w, h, u, v):
+    """The 4x4 texels around (u, v) under the Mitchell filter, clamped; raw texel units."""
+    fu = u - 0.5
+    fv = v - 0.5
+    i0f = np.floor(fu)
+    j0f = np.floor(fv)
+    tx = fu - i0f
+    ty = fv - j0f
+    wx = (_cubic_far(1.0 - tx), _cubic_near(1.0 - tx), _cubic_near(tx), _cubic_far(tx))
+    wy = (_cubic_far(1.0 - ty), _cubic_near(1.0 - ty), _cubic_near(ty), _cubic_far(ty))
+    ib = _index(i0f, w) - 1
+    jb = _index(j0f, h) - 1
+    s0 = s1 = s2 = s3 = 0.0
+    for j in range(4):
+        r = off + min(max(jb + j, 0), h - 1) * w
+        q0 = q1 = q2 = q3 = 0.0
+        for i in range(4):
+            k = r + min(max(ib + i, 0), w - 1)
+            q0 += wx[i] * float(tex_data[k, 0])
+            q1 += wx[i] * float(tex_data[k, 1])
+            q2 += wx[i] * float(tex_data[k, 2])
+            q3 += wx[i] * float(tex_data[k, 3])
+        s0 += wy[j] * q0
+        s1 += wy[j] * q1
+        s2 += wy[j] * q2
+        s3 += wy[j] * q3
+    a = min(max(s3, 0.0), float(TEXEL_ONE))
+    return (min(max(s0, 0.0), a), min(max(s1, 0.0), a), min(max(s2, 0.0), a), a)
+
+
+@njit
 def _level(tex_data, tex_info, t, u, v):
     """Bilinear on the level in row t, at level-0 coordinates (u, v)."""
     s = 1.0 / float(1 << tex_info[t, 3])   # exact: a power of two
@@ -96,6 +145,8 @@ def sample_image(tex_data, tex_info, t, inv, filt, lod, opacity, x, y, out):
         c = _nearest(tex_data, tex_info[t, 0], tex_info[t, 1], tex_info[t, 2], u, v)
     elif filt == BILINEAR:
         c = _level(tex_data, tex_info, t, u, v)
+    elif lod < 0.0:   # magnifying: row t is level 0
+        c = _bicubic(tex_data, tex_info[t, 0], tex_info[t, 1], tex_info[t, 2], u, v)
     else:
         c = _level(tex_data, tex_info, t, u, v)
         f = lod - tex_info[t, 3]
