@@ -32,6 +32,7 @@ import numpy as np
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # errors stay one line: no banner
 import pygame  # noqa: E402
 
+from tilerast.commands import ImageFilter
 from tilerast.debug import tile_overlay
 from tilerast.inspect import inspect_pixel
 from tilerast.limits import MAX_SAMPLE_RATE
@@ -57,6 +58,11 @@ _EMPTY = (60, 60, 66)
 _FAILURES = (SvgError, ValueError, OSError, MemoryError, WorkerError)
 
 
+_NEXT_FILTER = {ImageFilter.NEAREST: ImageFilter.BILINEAR,
+                ImageFilter.BILINEAR: ImageFilter.TRILINEAR,
+                ImageFilter.TRILINEAR: ImageFilter.NEAREST}
+
+
 def _one_line(e: BaseException) -> str:
     text = str(e).strip().splitlines()
     return text[0] if text else type(e).__name__
@@ -71,6 +77,7 @@ class Viewer:
         self.pool = TilePool(self.workers) if self.workers > 1 else None
         self.sample_rate = sample_rate
         self.color_space = "linear"
+        self.image_filter = ImageFilter.TRILINEAR
         self.save_dir = Path.cwd() if save_dir is None else Path(save_dir)
         self.clock = clock
         self.screen = pygame.display.set_mode(size, pygame.RESIZABLE)
@@ -216,6 +223,10 @@ class Viewer:
         elif key == pygame.K_c:
             self.color_space = "srgb" if self.color_space == "linear" else "linear"
             self.need_render = True
+        elif key == pygame.K_f:
+            self.image_filter = _NEXT_FILTER[self.image_filter]
+            self._flat.clear()  # the filter is part of each image paint: flatten again
+            self.need_render = True
         elif key == pygame.K_s:
             self.save()
 
@@ -233,7 +244,7 @@ class Viewer:
         if got is None or not interactive and max(scale / got[0],
                                                   got[0] / scale) > REFLATTEN_RATIO:
             t0 = time.perf_counter()
-            got = (scale, flatten_scene(self.scene, scale, n))
+            got = (scale, flatten_scene(self.scene, scale, n, image_filter=self.image_filter))
             self._flat[n] = got
             self.flatten_ms = (time.perf_counter() - t0) * 1e3
         return got[1]
@@ -301,6 +312,7 @@ class Viewer:
         warn = f"  {len(self.scene.warnings)} warnings" if self.scene.warnings else ""
         tail = f"  {self.message}" if self.message else ""
         return (f"{where}  scale {self.frame_viewport.scale:.3g}  {rate}  {self.color_space}  "
+                f"{self.image_filter.name.lower()}  "
                 f"workers {r.workers_used}/{self.workers}  frame {self.frame_ms:.1f} ms"
                 f"{flat}{warn}  h: help{tail}")
 

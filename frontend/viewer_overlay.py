@@ -18,6 +18,7 @@ HELP = [
     ("d", "per-tile debug overlay (grid, draws heat map, time, worker)"),
     ("z", "pixel inspector: the NxN samples under the cursor"),
     ("c", "colour space: linear light / sRGB"),
+    ("f", "image filter: nearest / bilinear / trilinear"),
     ("s", "save a PNG of the current view"),
     ("h", "this help"),
     ("q / Escape", "quit"),

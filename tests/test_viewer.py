@@ -389,3 +389,28 @@ def test_a_dialog_that_cannot_open_is_one_line_and_exit_1(monkeypatch, capsys):
     assert run_viewer(None) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "file dialog cannot open" in err[0]
+
+
+def test_filter_key_cycles_the_image_filter(make, tmp_path):
+    import base64
+    import io
+    checker = (np.indices((4, 4)).sum(axis=0) % 2 * 255).astype(np.uint8)
+    buf = io.BytesIO()
+    Image.fromarray(checker, "L").convert("RGBA").save(buf, format="PNG")
+    uri = "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
+    svg = tmp_path / "image.svg"
+    svg.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" '
+                   f'xmlns:xlink="http://www.w3.org/1999/xlink" width="{W}" height="{H}">'
+                   f'<image x="0" y="0" width="160" height="160" xlink:href="{uri}"/></svg>')
+    v = make(files=[svg], sample_rate=1)
+    assert "trilinear" in v.hud_text()
+    key(v, pygame.K_f)
+    assert "nearest" in v.hud_text()
+    nearest = screen(v)[:160, :160].copy()
+    assert set(np.unique(nearest)) <= {0, 255}          # texel blocks, nothing in between
+    key(v, pygame.K_f)
+    assert "bilinear" in v.hud_text()
+    blended = screen(v)[:160, :160]
+    assert ((blended > 0) & (blended < 255)).any()     # neighbouring texels mixed
+    key(v, pygame.K_f)
+    assert "trilinear" in v.hud_text()
