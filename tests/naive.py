@@ -6,7 +6,8 @@ Output: what the fast kernels must produce, bit for bit:
   principles (orientation, edge functions, the (+eps, +eps^2) nudge);
 - `bresenham_cells`: the textbook error-accumulator loop;
 - `naive_bins`: every (tile, triangle) pair tested sample by sample;
-- `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample.
+- `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample;
+- `gradient_colors`: a gradient paint at pixel centres, solved per pixel in plain numpy.
 """
 from __future__ import annotations
 
@@ -179,6 +180,62 @@ def _image_paint(sc, d: int, width: int, height: int, n: int) -> np.ndarray:
     return np.repeat(np.repeat(col, n, axis=0), n, axis=1)
 
 
+def _radial_t(u, v, cx, cy, r0):
+    """Per point, the largest t with |(u, v) - t c| = r0 + t (1 - r0) >= 0 (NaN: none),
+    from the two roots of a t^2 - 2 b t + c = 0 (or the one of 2 b t = c when a is 0)."""
+    dr = 1.0 - r0
+    a = cx * cx + cy * cy - dr * dr
+    b = u * cx + v * cy + r0 * dr
+    c = u * u + v * v - r0 * r0
+    def ok(t):   # NaN fails the test, as in the kernel
+        with np.errstate(invalid="ignore"):
+            return r0 + t * dr >= 0.0
+    if abs(a) < 1e-12:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(b != 0.0, c / (2.0 * np.where(b != 0.0, b, 1.0)), np.nan)
+        return np.where(ok(t), t, np.nan)
+    disc = b * b - a * c
+    root = np.sqrt(np.maximum(disc, 0.0))
+    q = b + np.copysign(root, b)
+    t0 = q / a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = np.where(q != 0.0, c / np.where(q != 0.0, q, 1.0), t0)
+    hi, lo = np.maximum(t0, t1), np.minimum(t0, t1)
+    t = np.where(ok(hi), hi, np.where(ok(lo), lo, np.nan))
+    return np.where(disc < 0.0, np.nan, t)
+
+
+def gradient_colors(sc, d: int, width: int, height: int) -> np.ndarray:
+    """A LINEAR / RADIAL draw's premultiplied colour at every pixel centre, (H, W, 4) float32:
+    screen -> unit space, t (x, or the two-circle root), spread, then linear interpolation
+    between the two ramp texels around t (uint16 texels, 1.0 = 65535) times the opacity."""
+    inv = sc.draw_inv[d]
+    cx, cy, r0, spread = sc.draw_grad[d]
+    x, y = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
+    u = inv[0] * x + inv[2] * y + inv[4]
+    v = inv[1] * x + inv[3] * y + inv[5]
+    t = _radial_t(u, v, cx, cy, r0) if sc.draw_kind[d] == PaintKind.RADIAL else u
+    none = np.isnan(t) | ((sc.draw_kind[d] == PaintKind.RADIAL) & ~np.isfinite(t))
+    with np.errstate(invalid="ignore"):
+        if spread == 0:      # pad
+            t = np.clip(t, 0.0, 1.0)
+        elif spread == 1:    # reflect
+            m = t - 2.0 * np.floor(t * 0.5)
+            t = np.where(m > 1.0, 2.0 - m, m)
+        else:                # repeat
+            t = t - np.floor(t)
+    t = np.where(np.isfinite(t), t, 0.0)
+    off, w = int(sc.tex_info[sc.draw_tex[d], 0]), int(sc.tex_info[sc.draw_tex[d], 1])
+    ramp = sc.tex_data[off:off + w].astype(np.float64)
+    s = t * (w - 1)
+    i = np.clip(np.floor(s).astype(np.int64), 0, w - 2)
+    f = (s - i)[..., None]
+    col = (ramp[i] * (1.0 - f) + ramp[i + 1] * f) * (np.float64(sc.draw_color[d, 3])
+                                                      * (1.0 / 65535))
+    col[none] = 0.0
+    return col.astype(np.float32)
+
+
 def _over(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
     one = np.float32(1.0)
     return (src + dst * (one - src[..., 3:4])).astype(np.float32)
@@ -210,6 +267,9 @@ def naive_render(sc, width: int, height: int, n: int, color_space: str,
         cov = (wind & 1) != 0 if sc.draw_rule[d] == Rule.EVENODD else wind != 0
         if sc.draw_kind[d] == PaintKind.IMAGE and sc.draw_tex[d] >= 0:
             paint = _image_paint(sc, d, width, height, n)
+        elif sc.draw_kind[d] in (PaintKind.LINEAR, PaintKind.RADIAL) and sc.draw_tex[d] >= 0:
+            paint = np.repeat(np.repeat(gradient_colors(sc, d, width, height), n, axis=0), n,
+                              axis=1)
         else:
             paint = np.broadcast_to(sc.draw_color[d], (height * n, width * n, 4))
         top = layers[-1]

@@ -21,9 +21,11 @@ import numpy as np
 
 from .jit import njit
 from .raster_tri import M_RX0, M_RX1, M_RY0, M_RY1, M_TILE_W, M_TOUCHED
+from .gradient import sample_gradient
 from .texture import sample_image
 
 EVENODD = 1
+PAINT_SOLID = 0
 PAINT_IMAGE = 1
 
 
@@ -141,9 +143,12 @@ def _covered(w, rule):
 
 
 @njit
-def _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, px, py, out):
+def _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, px, py, out):
     if kind == PAINT_IMAGE:
         sample_image(tex_data, tex_info, tex, inv, filt, lod, color[3], px + 0.5, py + 0.5, out)
+    elif kind != PAINT_SOLID:
+        sample_gradient(tex_data, tex_info, tex, inv, grad, kind, color[3], px + 0.5, py + 0.5,
+                        out)
     else:
         for c in range(4):
             out[c] = color[c]
@@ -209,9 +214,9 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
 
 
 @njit
-def _cover_image(st, ts, l, rule, color, tex_data, tex_info, tex, inv, filt, lod, nn, tile_w,
-                 ox, oy, rx0, ry0, rx1, ry1, pitch, paint, mask):
-    """The region loop for an image paint: the texture is sampled once per covered pixel."""
+def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
+                 nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, mask):
+    """The region loop for an image or gradient paint: shaded once per covered pixel."""
     rp = pitch + 1
     for y in range(ry0, ry1):
         run = 0
@@ -224,7 +229,7 @@ def _cover_image(st, ts, l, rule, color, tex_data, tex_info, tex, inv, filt, lod
             bk = st.blk_of[p]
             if bk < 0 and not _covered(w, rule):
                 continue
-            _paint_at(PAINT_IMAGE, color, tex_data, tex_info, tex, inv, filt, lod, ox + x,
+            _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, ox + x,
                       oy + y, paint)
             if bk < 0:
                 blend_pixel_full(ts, l, p, nn, paint)
@@ -234,7 +239,7 @@ def _cover_image(st, ts, l, rule, color, tex_data, tex_info, tex, inv, filt, lod
 
 
 @njit
-def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod,
+def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
                n, ox, oy, tw, th, pitch):
     """Turn the stencil into coverage, blend the paint, and clear the stencil."""
     nn = n * n
@@ -244,11 +249,11 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
     paint = np.empty(4, np.float32)
     if rx0 >= rx1:  # no partial pixels: the tile is covered uniformly
         if tile_w != 0 and _covered(tile_w, rule):
-            if kind == PAINT_IMAGE:
+            if kind != PAINT_SOLID:
                 materialize(ts, l)
                 for y in range(th):
                     for x in range(tw):
-                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod,
+                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
                                   ox + x, oy + y, paint)
                         blend_pixel_full(ts, l, y * pitch + x, nn, paint)
             else:
@@ -258,9 +263,9 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
             rx0, ry0, rx1, ry1 = 0, 0, tw, th
         materialize(ts, l)
         mask = np.empty(nn, np.bool_)
-        if kind == PAINT_IMAGE:
-            _cover_image(st, ts, l, rule, color, tex_data, tex_info, tex, inv, filt, lod, nn,
-                         tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, mask)
+        if kind != PAINT_SOLID:
+            _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod,
+                         grad, nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, mask)
         else:
             _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, mask)
     for i in range(meta[M_TOUCHED]):

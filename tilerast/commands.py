@@ -19,7 +19,11 @@ Contract:
 - `flags & ALIASED`: coverage is taken once at the pixel centre (shape-rendering crispEdges).
 - `paints[paint]`: SOLID colour (straight sRGB, alpha includes every opacity) or IMAGE
   (`images[image]`, (h, w, 4) uint8 straight sRGB, placed by `image_to_world`, which maps
-  texel coordinates (0..w, 0..h) to world space).
+  texel coordinates (0..w, 0..h) to world space), or a gradient, LINEAR or RADIAL:
+  `images[image]` is its (1, RAMP_SIZE, 4) colour ramp (tilerast.gradient), `image_to_world`
+  maps the gradient's unit space to world space, `radial` = (cx, cy, r0) are the circles
+  there (start at the origin with radius r0, end at (cx, cy) with radius 1; zeros for
+  LINEAR, where t = x), `spread` a `Spread`; `color[3]` is the opacity on top of the ramp.
 """
 from __future__ import annotations
 
@@ -48,6 +52,15 @@ class Rule(IntEnum):
 class PaintKind(IntEnum):
     SOLID = 0
     IMAGE = 1
+    LINEAR = 2
+    RADIAL = 3
+
+
+class Spread(IntEnum):
+    """What a gradient paints beyond t in 0..1 (SVG's spreadMethod)."""
+    PAD = 0
+    REFLECT = 1
+    REPEAT = 2
 
 
 class ImageFilter(IntEnum):
@@ -66,6 +79,7 @@ DRAW_DTYPE = np.dtype([
 PAINT_DTYPE = np.dtype([
     ("kind", np.uint8), ("filter", np.uint8), ("color", np.float32, 4),
     ("image", np.int32), ("image_to_world", np.float64, 6),
+    ("spread", np.uint8), ("radial", np.float64, 3),
 ])
 
 
@@ -95,6 +109,8 @@ class CommandListBuilder:
         self._paints: list[tuple] = []
         self._paint_ids: dict = {}
         self._images: list[np.ndarray] = []
+        self._ramp_ids: dict = {}
+        self._ramps: list[np.ndarray] = []
         self._npoints = 0
         self._ntris = 0
         self._nsegs = 0
@@ -111,14 +127,30 @@ class CommandListBuilder:
         key = ("solid", tuple(float(v) for v in rgba))
         if key not in self._paint_ids:
             self._paint_ids[key] = len(self._paints)
-            self._paints.append((PaintKind.SOLID, 0, key[1], -1, (1, 0, 0, 1, 0, 0)))
+            self._paints.append((PaintKind.SOLID, 0, key[1], -1, (1, 0, 0, 1, 0, 0), 0,
+                                 (0, 0, 0)))
         return self._paint_ids[key]
 
     def image_paint(self, pixels: np.ndarray, image_to_world: Affine, opacity: float,
                     filter: ImageFilter) -> int:
         self._images.append(np.ascontiguousarray(pixels, dtype=np.uint8))
         self._paints.append((PaintKind.IMAGE, int(filter), (1.0, 1.0, 1.0, float(opacity)),
-                             len(self._images) - 1, tuple(image_to_world)))
+                             len(self._images) - 1, tuple(image_to_world), 0, (0, 0, 0)))
+        return len(self._paints) - 1
+
+    def gradient_paint(self, kind: PaintKind, ramp: np.ndarray, unit_to_world: Affine,
+                       radial: tuple[float, float, float], spread: Spread,
+                       opacity: float) -> int:
+        """A LINEAR or RADIAL paint; draws sharing a `ramp` array share one ramp image."""
+        if kind not in (PaintKind.LINEAR, PaintKind.RADIAL):
+            raise ValueError(f"not a gradient kind: {kind!r}")
+        img = self._ramp_ids.get(id(ramp))
+        if img is None:
+            self._images.append(np.ascontiguousarray(ramp, dtype=np.uint8))
+            img = self._ramp_ids[id(ramp)] = len(self._images) - 1
+            self._ramps.append(ramp)   # keeps id(ramp) unique while the builder lives
+        self._paints.append((int(kind), 0, (1.0, 1.0, 1.0, float(opacity)), img,
+                             tuple(unit_to_world), int(spread), tuple(radial)))
         return len(self._paints) - 1
 
     def fill(self, points: np.ndarray, triangles: np.ndarray, rule: Rule, paint: int,

@@ -16,9 +16,11 @@ Contract of a SetupScene:
 - `draw_*`: one entry per draw of the CommandList: op, rule, flags, premultiplied blend-space
   colour (hairline weight and opacity included), the layer opacity, the pixel bbox, and for
   image paints the screen -> texel affine, the first texture row and the level of detail
-  (see tilerast.images).
-- `tex_data` / `tex_info`: the mip levels this frame reads, premultiplied uint16 in the blend
-  space (tilerast.mipmap); `tex_info[r] = (offset, width, height, level)` into `tex_data`.
+  (see tilerast.images); for gradient paints the screen -> unit-space affine, the ramp's
+  row and `draw_grad` = (cx, cy, r0, spread) (see tilerast.gradient).
+- `tex_data` / `tex_info`: the mip levels and gradient ramps this frame reads, premultiplied
+  uint16 in the blend space (tilerast.mipmap); `tex_info[r] = (offset, width, height,
+  level)` into `tex_data`.
 """
 from __future__ import annotations
 
@@ -30,6 +32,7 @@ import numpy as np
 from . import color
 from .affine import Affine
 from .commands import CommandList, Op, Rule
+from .gradient import setup_gradients
 from .images import setup_images
 from .jit import njit
 from .limits import FIXED_ONE, GUARD_PX
@@ -54,6 +57,7 @@ class SetupScene(NamedTuple):
     draw_tex: np.ndarray
     draw_inv: np.ndarray
     draw_lod: np.ndarray
+    draw_grad: np.ndarray
     tex_data: np.ndarray
     tex_info: np.ndarray
 
@@ -349,6 +353,8 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_opacity = np.where(op == Op.POP_LAYER, cl.draws["alpha"], 1.0).astype(np.float32)
 
     im = setup_images(cl, m, op, kind, pidx, draw_bbox, color_space)
+    grad, tex_data, tex_info = setup_gradients(cl, m, op, kind, pidx, draw_bbox, color_space,
+                                               im.inv, im.tex, im.tex_data, im.tex_info)
 
     scene = SetupScene(
         tri_xy=np.ascontiguousarray(tri), tri_sign=sign, tri_draw=tri_draw,
@@ -360,8 +366,8 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
         draw_kind=np.ascontiguousarray(kind, dtype=np.uint8),
         draw_filter=np.ascontiguousarray(paints["filter"][pidx] if len(paints)
                                          else np.zeros(nd), dtype=np.uint8),
-        draw_tex=im.tex, draw_inv=im.inv, draw_lod=im.lod, tex_data=im.tex_data,
-        tex_info=im.tex_info)
+        draw_tex=im.tex, draw_inv=im.inv, draw_lod=im.lod, draw_grad=grad, tex_data=tex_data,
+        tex_info=tex_info)
     return scene, SetupStats(dropped + seg_dropped, clipped)
 
 

@@ -85,8 +85,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
             si += 1
         cover_draw(st, ts, depth, sc.draw_rule[d], sc.draw_kind[d], sc.draw_color[d],
                    sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
-                   sc.draw_lod[d],
-                   n, ox, oy, tw, th, pitch)
+                   sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, tw, th, pitch)
     resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out)
     counts[t, 0] = ndraws
     counts[t, 1] = npartial
