@@ -23,11 +23,13 @@ import math
 import numpy as np
 
 from tilerast.affine import Affine
-from tilerast.commands import ALIASED, CommandList, CommandListBuilder, ImageFilter, Rule
+from tilerast.commands import ALIASED, CommandList, CommandListBuilder, ImageFilter, PaintKind, \
+    Rule
+from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
 from .curves import Contours, flatten_path
-from .scene import FillRule, Group, Image, Scene, Shape
+from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
 from .stroke import stroke_triangles
 from .tessellate import fill_triangles
 from tilerast.limits import MAX_LAYER_DEPTH
@@ -60,13 +62,26 @@ class _Flattener:
         self.image_filter = image_filter
         self.warnings = warnings
         self.folded_deep = False
+        self.ramps: dict = {}
 
     def _tolerance(self, ctm: Affine) -> float:
         s = ctm.max_scale() * self.view_scale
         return self.tol_px / s if s > 0 and math.isfinite(s) else 1.0
 
-    def _paint(self, color, opacity: float) -> int:
-        return self.b.solid_paint((color.r, color.g, color.b, color.a * opacity))
+    def _paint(self, paint, opacity: float, ctm: Affine) -> int:
+        if isinstance(paint, Color):
+            return self.b.solid_paint((paint.r, paint.g, paint.b, paint.a * opacity))
+        if isinstance(paint, LinearGradient):
+            kind, geom = PaintKind.LINEAR, (paint.x1, paint.y1, paint.x2, paint.y2)
+        else:
+            kind = PaintKind.RADIAL
+            geom = (paint.fx, paint.fy, paint.fr, paint.cx, paint.cy, paint.r)
+        if paint.stops not in self.ramps:   # one ramp per distinct stop list
+            self.ramps[paint.stops] = gradient_ramp(
+                [(o, (c.r, c.g, c.b, c.a)) for o, c in paint.stops])
+        unit, radial = unit_space(kind, geom)
+        return self.b.gradient_paint(kind, self.ramps[paint.stops], ctm @ paint.transform @ unit,
+                                     radial, paint.spread, opacity)
 
     def _fill(self, points, tris, rule, paint, flags, clip):
         if clip is not None:
@@ -78,7 +93,7 @@ class _Flattener:
             if s.fill is not None:
                 pts = ctm.apply(s.path.points[:1])
                 if clip is None or len(clip_polygon(pts, clip)):
-                    self.b.point(pts, self._paint(s.fill.paint, s.fill.opacity * opacity))
+                    self.b.point(pts, self._paint(s.fill.paint, s.fill.opacity * opacity, ctm))
             return
         tol = self._tolerance(ctm)
         contours = flatten_path(s.path, tol)
@@ -90,7 +105,7 @@ class _Flattener:
             rule = Rule.EVENODD if s.fill.rule == FillRule.EVENODD else Rule.NONZERO
             if len(tris):
                 self._fill(ctm.apply(pts), tris, rule,
-                           self._paint(s.fill.paint, s.fill.opacity * opacity), flags, clip)
+                           self._paint(s.fill.paint, s.fill.opacity * opacity, ctm), flags, clip)
         if s.stroke is not None and s.stroke.width > 0:
             st = s.stroke
             paint_alpha = st.opacity * opacity
@@ -100,8 +115,8 @@ class _Flattener:
                 return
             pts, tris = stroke_triangles(contours, st.width, st.cap, st.join, st.miter_limit, tol)
             if len(tris):
-                self._fill(ctm.apply(pts), tris, Rule.UNION, self._paint(st.paint, paint_alpha),
-                           flags, clip)
+                self._fill(ctm.apply(pts), tris, Rule.UNION,
+                           self._paint(st.paint, paint_alpha, ctm), flags, clip)
 
     def _hairline(self, contours: Contours, ctm, st, alpha, weight, clip) -> None:
         segs = []
@@ -118,7 +133,7 @@ class _Flattener:
             seg = clip_segments(seg, clip)
         if len(seg):
             idx = np.arange(2 * len(seg)).reshape(-1, 2)
-            self.b.hairline(seg.reshape(-1, 2), idx, self._paint(st.paint, alpha), weight)
+            self.b.hairline(seg.reshape(-1, 2), idx, self._paint(st.paint, alpha, ctm), weight)
 
     def image(self, im: Image, ctm: Affine, opacity: float, clip) -> None:
         ih, iw = im.pixels.shape[:2]

@@ -13,9 +13,15 @@ What a Scene guarantees (so that the flattener never sees SVG syntax):
   canvas, whose size is `Scene.width` x `Scene.height` pixels at scale 1.
 - Paths hold only absolute MOVE / LINE / QUAD / CUBIC / CLOSE; arcs are cubics already;
   rect, circle, ellipse, line, polyline and polygon are paths.
-- Paint colours are straight (non-premultiplied) sRGB floats in 0..1, with the colour's own
-  alpha in `a`; `fill-opacity` / `stroke-opacity` are folded into `Fill.opacity` /
-  `Stroke.opacity`, `currentColor` and `inherit` are resolved.
+- A paint is a `Color`, a `LinearGradient` or a `RadialGradient`. Colours are straight
+  (non-premultiplied) sRGB floats in 0..1, with the colour's own alpha in `a`;
+  `fill-opacity` / `stroke-opacity` are folded into `Fill.opacity` / `Stroke.opacity`,
+  `currentColor` and `inherit` are resolved, url() references and their fallbacks too.
+- A gradient has at least two stops `(offset, Color)`, offsets in 0..1 and non-decreasing,
+  stop-opacity folded into the colour's alpha; its geometry is in gradient space and its
+  `transform` maps gradient space to the shape's user space (gradientTransform, and for
+  objectBoundingBox units the box of the shape's fill geometry). It is never degenerate: a
+  linear gradient has p1 != p2 and a radial one r > 0 (else it is the last stop's Color).
 - `opacity` on an element becomes a `Group` with that opacity around it (group opacity:
   composited as one layer), never a field of a shape.
 - A nested <svg> viewport that clips becomes a `Group` with `clip` set.
@@ -28,6 +34,7 @@ from enum import IntEnum
 import numpy as np
 
 from tilerast.affine import Affine
+from tilerast.commands import Spread
 
 
 class Verb(IntEnum):
@@ -83,15 +90,45 @@ class LineJoin(IntEnum):
 
 
 @dataclass(frozen=True)
+class LinearGradient:
+    """t runs from 0 at (x1, y1) to 1 at (x2, y2), constant across that direction."""
+    x1: float
+    y1: float
+    x2: float
+    y2: float
+    stops: tuple          # ((offset, Color), ...)
+    spread: Spread = Spread.PAD
+    transform: Affine = Affine()   # gradient space -> the shape's user space
+
+
+@dataclass(frozen=True)
+class RadialGradient:
+    """The two-circle gradient of SVG 2: t = 0 on the focal circle (fx, fy, fr), t = 1 on
+    the end circle (cx, cy, r), the circles in between interpolated."""
+    cx: float
+    cy: float
+    r: float
+    fx: float
+    fy: float
+    fr: float
+    stops: tuple
+    spread: Spread = Spread.PAD
+    transform: Affine = Affine()
+
+
+Paint = Color | LinearGradient | RadialGradient
+
+
+@dataclass(frozen=True)
 class Fill:
-    paint: Color
+    paint: Paint
     opacity: float = 1.0
     rule: FillRule = FillRule.NONZERO
 
 
 @dataclass(frozen=True)
 class Stroke:
-    paint: Color
+    paint: Paint
     width: float = 1.0
     opacity: float = 1.0
     cap: LineCap = LineCap.BUTT

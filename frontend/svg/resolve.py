@@ -13,14 +13,14 @@ already on the use chain, or that contains the <use>, is recursion and is skippe
 """
 from __future__ import annotations
 
-from frontend.scene import Color, Fill, Group, Image, Scene, Shape, Stroke
+from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
 from .image_source import load_image
+from .paint import PaintServers
 from .pathdata import SHAPES, shape_geometry
-from .style import CURRENT, INITIAL, MISSING, StyleSheet, UrlPaint, compute_style, \
-    stop_color
+from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
 from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, \
     view_box_transform
 from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
@@ -31,7 +31,6 @@ from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
 MAX_USE_NODES = 500_000
 MAX_USE_DEPTH = 64         # nested <use> expansions; real files stay in single digits
 CONTAINERS = {"g", "a", "switch"}
-PAINT_SERVERS = {"linearGradient", "radialGradient", "pattern"}
 
 
 def intrinsic_size(root) -> tuple[float, float, tuple | None]:
@@ -67,6 +66,7 @@ class _Resolver:
             if el.tag == "style" and (el.get("type") or "text/css").strip() == "text/css":
                 sheets.append("".join(el.itertext()))
         self.sheet = StyleSheet(sheets)
+        self.servers = PaintServers(self.ids, self.parent, self.sheet, self.warn)
         self.images = {}
         self.use_nodes = 0
         self.warned = set()
@@ -77,35 +77,13 @@ class _Resolver:
             self.warnings.append(msg)
 
     # ------------------------------------------------------------------ paint
-    def paint(self, value, style) -> Color | None:
+    def paint(self, value, style, path, vp):
+        """A style's paint as a scene paint (None: nothing); url() goes to the paint servers."""
         if value is CURRENT:
             return style["color"]
         if not isinstance(value, UrlPaint):
             return value
-        target = self.ids.get(value.ref)
-        if value.fallback is not MISSING:
-            return style["color"] if value.fallback is CURRENT else value.fallback
-        if target is not None and target.tag in PAINT_SERVERS:
-            self.warn("paint server '#%s' is not supported; drawn as its mean stop colour"
-                      % value.ref)
-            return self.mean_stop(target)
-        self.warn("paint reference '#%s' is missing or not a paint server" % value.ref)
-        return None
-
-    def mean_stop(self, el) -> Color | None:
-        """The average colour of a gradient's stops (following href to inherited stops)."""
-        seen = set()
-        while el is not None and id(el) not in seen:
-            seen.add(id(el))
-            stops = [s for s in el if s.tag == "stop"]
-            if stops:
-                cs = [stop_color(s, self.sheet) for s in stops]
-                n = float(len(cs))
-                return Color(sum(c.r for c in cs) / n, sum(c.g for c in cs) / n,
-                             sum(c.b for c in cs) / n, sum(c.a for c in cs) / n)
-            href = (el.get("href") or el.get("xlink:href") or "").strip()
-            el = self.ids.get(href[1:]) if href.startswith("#") else None
-        return None
+        return self.servers.paint(value, style, path, vp)
 
     # ------------------------------------------------------------------ elements
     def element_transform(self, el, style) -> Affine:
@@ -128,12 +106,12 @@ class _Resolver:
             self.warn("<%s id='%s'>: %s" % (el.tag, el.get("id", ""), msg))
         if path is None or style["visibility"] != "visible":
             return
-        fill_paint = self.paint(style["fill"], style)
+        fill_paint = self.paint(style["fill"], style, path, vp)
         fill = None
         if fill_paint is not None and el.tag != "line":
             fill = Fill(fill_paint, style["fill-opacity"], style["fill-rule"])
         stroke = None
-        stroke_paint = self.paint(style["stroke"], style)
+        stroke_paint = self.paint(style["stroke"], style, path, vp)
         width = to_user(style["stroke-width"], vp, "xy")
         if stroke_paint is not None and width > 0 and not point:
             stroke = Stroke(stroke_paint, width, style["stroke-opacity"],

@@ -76,8 +76,8 @@ def parse_paint(text: str):
     if m:
         rest = m.group(2).strip()
         fallback = MISSING if not rest else parse_paint(rest)
-        if isinstance(fallback, UrlPaint):
-            return MISSING
+        if isinstance(fallback, UrlPaint) or (rest and fallback is MISSING):
+            return MISSING   # an invalid fallback makes the whole value invalid, as in resvg
         return UrlPaint(m.group(1).strip(), fallback)
     c = parse_color(t)
     return MISSING if c is None else c
@@ -230,13 +230,3 @@ def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:
         if value is not MISSING:
             out[name] = value
     return out
-
-
-def stop_color(el, sheet: StyleSheet) -> Color:
-    """A gradient <stop>'s colour with stop-opacity folded into alpha (not inherited here)."""
-    decls = {k: v for k, v in el.attrib.items() if k in ("stop-color", "stop-opacity")}
-    for d in sheet.matching(el) + [parse_declarations(el.get("style") or "")]:
-        decls.update((k, v) for k, v in d.items() if k in ("stop-color", "stop-opacity"))
-    c = parse_color(decls.get("stop-color", "black")) or Color(0.0, 0.0, 0.0)
-    a = parse_opacity(decls.get("stop-opacity"))
-    return Color(c.r, c.g, c.b, c.a * (1.0 if a is None else a))
