@@ -155,6 +155,8 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
 
 def cmd_render(a) -> int:
     from tilerast.pool import TilePool
+
+    from .svg import SvgError
     from tilerast.render import RenderSettings
     settings = RenderSettings(sample_rate=a.sample_rate, tile_size=a.tile_size,
                               workers=a.workers, color_space=a.color_space,
@@ -166,7 +168,7 @@ def cmd_render(a) -> int:
         for src, dst in jobs:
             try:
                 _render_one(src, dst, a, settings, pool)
-            except (ValueError, OSError) as e:
+            except (SvgError, ValueError, OSError) as e:   # one bad file: say so, go on
                 if len(jobs) == 1:
                     raise
                 print(f"tilerast: error: {src}: {_one_line(e)}", file=sys.stderr)

@@ -199,13 +199,18 @@ class TilePool:
                 if r in pending:
                     try:
                         status, detail = r.recv()
-                    except (EOFError, OSError):
-                        status, detail = "error", "pipe closed"
+                    except (EOFError, OSError):   # its end closed: the worker is gone
+                        _raise_dead(pending[r], wait=1.0)
                     if status != "done":
                         raise WorkerError(f"a render worker failed: {detail}")
                     del pending[r]
             for c, p in list(pending.items()):
                 if not p.is_alive() and not c.poll():
-                    code = p.exitcode
-                    how = f"signal {-code}" if code is not None and code < 0 else f"exit {code}"
-                    raise WorkerError(f"render worker {p.name} died ({how})")
+                    _raise_dead(p, wait=0.0)
+
+
+def _raise_dead(p, wait: float) -> None:
+    p.join(timeout=wait)   # a killed worker's pipe closes a moment before it is reaped
+    code = p.exitcode
+    how = f"signal {-code}" if code is not None and code < 0 else f"exit {code}"
+    raise WorkerError(f"render worker {p.name} died ({how})")

@@ -42,6 +42,8 @@ def _decode(raw: bytes) -> tuple[np.ndarray | None, str | None]:
             return np.array(rgba, dtype=np.uint8).reshape(h, w, 4), None
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError,
             Image.DecompressionBombError) as exc:
+        if isinstance(exc, UnidentifiedImageError):   # its text names a Python object
+            return None, "image: cannot decode (not a known image format)"
         return None, "image: cannot decode (%s)" % str(exc).splitlines()[0][:80] \
             if str(exc) else "image: cannot decode"
 

@@ -26,9 +26,11 @@ from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, 
 from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
 
 # Elements visited inside <use> expansions. A document's own elements are bounded by its
-# size; copies are not (ten uses of ten uses of ... is exponential), so copies get a budget
-# about ten times the largest seed file (40,000 elements).
-MAX_USE_NODES = 500_000
+# size; copies are not (ten uses of ten uses of ... is exponential), so copies get a budget.
+# A copied element costs about 0.3 ms from parse to pixels (50,000 copies of a rect: 11 s of
+# CPU, measured), so 20,000 copies keep a hostile file to a few seconds; no seed file uses
+# <use> at all, and the conformance files use a handful.
+MAX_USE_NODES = 20_000
 MAX_USE_DEPTH = 64         # nested <use> expansions; real files stay in single digits
 CONTAINERS = {"g", "a", "switch"}
 

@@ -1,0 +1,161 @@
+"""Faults: a render worker killed mid-frame, Ctrl-C to the command, the command itself killed,
+and a PNG write that fails. In every case the command ends within seconds with one line and
+the right status, no process of its group is left, /dev/shm is as before, and an existing
+output file is untouched (the PNG goes to a temporary file that is renamed into place)."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from frontend import cli
+
+from .helpers import REPO
+
+OLD_BYTES = b"an existing output that a failed render must not touch"
+
+
+def _big_scene(path: Path) -> None:
+    """Enough translucent circles that a 2400 x 2400 frame at 8 x 8 samples takes seconds."""
+    rng = np.random.default_rng(3)
+    body = "".join('<circle cx="%.1f" cy="%.1f" r="%.1f" fill="#%06x" fill-opacity="0.4"/>'
+                   % (x, y, r, c) for x, y, r, c in zip(rng.uniform(0, 600, 3000),
+                                                        rng.uniform(0, 600, 3000),
+                                                        rng.uniform(5, 60, 3000),
+                                                        rng.integers(0, 1 << 24, 3000)))
+    path.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="600" height="600">%s</svg>'
+                    % body)
+
+
+def _group(pgid: int) -> list[int]:
+    """Pids of live (not zombie) processes in process group pgid."""
+    out = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            stat = Path("/proc", d, "stat").read_text()
+        except OSError:
+            continue
+        fields = stat.rsplit(")", 1)[1].split()
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            out.append(int(d))
+    return out
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+    except OSError:
+        return []
+    return [int(c) for c in text.split()]
+
+
+@pytest.fixture
+def job(tmp_path):
+    svg = tmp_path / "big.svg"
+    _big_scene(svg)
+    out = tmp_path / "out.png"
+    out.write_bytes(OLD_BYTES)
+    shm = sorted(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else []
+    proc = subprocess.Popen([sys.executable, "-m", "frontend.cli", "render", str(svg), "-o",
+                             str(out), "--width", "2400", "--sample-rate", "8", "--workers", "2"],
+                            cwd=REPO, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    yield proc, out, shm
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
+def _wait_for_workers(proc, count: int = 2, timeout: float = 60.0) -> list[int]:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        kids = _children(proc.pid)
+        if len(kids) >= count:
+            time.sleep(0.3)   # let them take their first tiles
+            return kids
+        if proc.poll() is not None:
+            break
+        time.sleep(0.05)
+    pytest.fail("the render finished or stalled before its workers started: %s"
+                % (proc.stderr.read() if proc.poll() is not None else "no workers"))
+
+
+def _finish(proc, out: Path, shm: list, seconds: float = 10.0) -> tuple[int, str, float]:
+    t = time.monotonic()
+    try:
+        _, err = proc.communicate(timeout=seconds)
+    except subprocess.TimeoutExpired:
+        pytest.fail("the command did not exit within %.0f s" % seconds)
+    took = time.monotonic() - t
+    time.sleep(0.2)   # PDEATHSIG delivery is asynchronous
+    assert _group(proc.pid) == [], "processes of the command are left behind"
+    assert (sorted(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else []) == shm
+    assert out.read_bytes() == OLD_BYTES
+    assert [p.name for p in out.parent.iterdir() if p.name.endswith(".tmp")] == []
+    assert "Traceback" not in err
+    return proc.returncode, err, took
+
+
+@pytest.mark.slow
+def test_killed_worker_fails_the_render_cleanly(job):
+    proc, out, shm = job
+    os.kill(_wait_for_workers(proc)[0], signal.SIGKILL)
+    code, err, took = _finish(proc, out, shm)
+    assert code == 1 and took < 5.0
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "worker" in lines[0] and "died" in lines[0], err
+
+
+@pytest.mark.slow
+def test_ctrl_c_exits_cleanly(job):
+    proc, out, shm = job
+    _wait_for_workers(proc)
+    os.killpg(proc.pid, signal.SIGINT)   # what a terminal sends: the whole foreground group
+    code, err, took = _finish(proc, out, shm)
+    assert code == 130 and took < 5.0
+    assert err.strip().splitlines() == ["tilerast: interrupted"]
+
+
+@pytest.mark.slow
+def test_killed_command_takes_its_workers_with_it(job):
+    proc, out, shm = job
+    _wait_for_workers(proc)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=5)
+    end = time.monotonic() + 5.0   # the workers get SIGKILL from the kernel (PDEATHSIG)
+    while time.monotonic() < end and _group(proc.pid):
+        time.sleep(0.05)
+    _finish(proc, out, shm, seconds=1.0)
+
+
+def test_failed_png_write_leaves_the_old_file(tmp_path, monkeypatch):
+    from PIL import Image
+    svg = tmp_path / "a.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="8" height="8">'
+                   '<rect width="8" height="8"/></svg>')
+    out = tmp_path / "a.png"
+    out.write_bytes(OLD_BYTES)
+
+    def broken_save(self, fp, *a, **k):
+        fp.write(b"\x89PNG half a file")
+        raise OSError("No space left on device")
+    monkeypatch.setattr(Image.Image, "save", broken_save)
+    assert cli.main(["render", str(svg), "-o", str(out), "--workers", "1"]) == 1
+    assert out.read_bytes() == OLD_BYTES
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png", "a.svg"]
+
+
+def test_failed_render_leaves_the_old_file(tmp_path):
+    svg = tmp_path / "bad.svg"
+    svg.write_text("<svg")
+    out = tmp_path / "bad.png"
+    out.write_bytes(OLD_BYTES)
+    assert cli.main(["render", str(svg), "-o", str(out)]) == 1
+    assert out.read_bytes() == OLD_BYTES and len(list(tmp_path.iterdir())) == 2
