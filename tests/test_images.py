@@ -196,6 +196,58 @@ def test_clamp_to_edge_far_outside():
 
 # ----------------------------------------------------------------------------- sources
 
+def _tree(root):
+    return [(e.tag, dict(e.attrib), e.text, e.tail) for e in root.iter()]
+
+
+def _plain_parse(doc: bytes):
+    """parse_document's result without lifting: defusedxml reads every byte."""
+    from frontend.svg import parse as parse_mod
+    root = parse_mod._fromstring(doc)
+    parse_mod._normalise(root)
+    return root
+
+
+@pytest.mark.parametrize("where", ["attribute", "comment", "cdata", "text", "entity-ref",
+                                   "gt", "forged", "two", "undeclared-xlink"])
+def test_huge_data_uri_attributes_parse_as_expat_reads_them(where):
+    """Huge data: values are lifted out of expat's way and put back with expat's whitespace
+    normalisation; anywhere else, or with bytes expat would decode, the tree is unchanged."""
+    from frontend.svg.parse import _LIFT_BYTES, _lift_values, parse_document
+    b64 = base64.b64encode(np.random.default_rng(1).bytes(_LIFT_BYTES)).decode()
+    body = "data:image/png;base64,\r\n  " + b64[:5000] + "\r" + b64[5000:9000] + "\n\t" + b64[9000:]
+    image = '<image width="2" height="2" xlink:href="%s"/>'
+    inner = {"attribute": image % body, "comment": "<!-- %s -->" % (image % body),
+             "cdata": "<style><![CDATA[ %s ]]></style>" % (image % body),
+             "text": '<desc>x="%s"</desc>' % body, "entity-ref": image % (body + "&amp;"),
+             "gt": image % (body + ">"), "forged": image % "data:tilerast-lifted-00-0",
+             "two": image % body + image % body[::-1].replace(":atad", "xdata"),
+             "undeclared-xlink": image % body}[where]
+    xlink = "" if where == "undeclared-xlink" else ' xmlns:xlink="http://www.w3.org/1999/xlink"'
+    doc = ('<svg xmlns="http://www.w3.org/2000/svg"%s>%s<rect width="1" height="1"/></svg>'
+           % (xlink, inner)).encode()
+    lifted = len(_lift_values(doc)[1])
+    assert lifted == (1 if where in ("attribute", "two", "undeclared-xlink") else 0)
+    root, _ = parse_document(doc)
+    if where != "undeclared-xlink":
+        assert _tree(root) == _tree(_plain_parse(doc))
+    hrefs = [e.attrib["xlink:href"] for e in root.iter() if "xlink:href" in e.attrib]
+    if where in ("attribute", "undeclared-xlink"):
+        assert hrefs == [body.replace("\r\n", " ").replace("\r", " ").replace("\n", " ")
+                         .replace("\t", " ")]
+        assert load_image(hrefs[0], None)[1] == "image: cannot decode (not a known image format)"
+
+
+def test_huge_data_uri_does_not_let_entities_through():
+    from frontend.svg.parse import _LIFT_BYTES, SvgError, parse_document
+    doc = ('<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY e "x">]><svg xmlns="http://www.w3.org/'
+           '2000/svg"><image href="data:image/png;base64,%s"/><desc>&e;</desc></svg>'
+           % ("A" * _LIFT_BYTES)).encode()
+    with pytest.raises(SvgError, match="entities"):
+        parse_document(doc)
+
+
+
 def _png(w=3, h=2, mode="RGBA"):
     buf = io.BytesIO()
     Image.new(mode, (w, h), (10, 200, 30, 255)[:len(mode)]).save(buf, format="PNG")

@@ -11,10 +11,21 @@ any entity declaration or external reference (defusedxml), or a root that is not
 Leniency, as browsers' error recovery for hand-written files: a document without the SVG
 `xmlns` is read as SVG; undeclared prefixes (`xlink:href` without `xmlns:xlink`, ...) are
 declared on the root tag and the parse is retried once.
+
+Huge attribute values: expat reads a 21 MB `href="data:..."` at about 30-90 ns a byte (0.7 to
+1.9 s), ten times slower than the same bytes as text. So before parsing, every attribute value
+that starts with `data:`, is at least `_LIFT_BYTES` long and holds only plain ASCII (no `<`,
+`>`, `&`: nothing expat would decode or that could end markup) is cut out and replaced by a
+short placeholder with a per-parse random nonce; after the parse each placeholder must be
+found as the whole value of one attribute and gets its text back, with the whitespace
+normalisation expat would have applied. A placeholder found anywhere else (the bytes were in
+a comment or CDATA after all) makes the document parse again as it is. defusedxml still
+reads every byte of markup, so the entity and DTD rules are unchanged.
 """
 from __future__ import annotations
 
 import re
+import secrets
 from xml.etree.ElementTree import ParseError
 
 import defusedxml.ElementTree as DET
@@ -68,6 +79,83 @@ def _fromstring(data: bytes):
                        "(%s)" % type(exc).__name__) from None
 
 
+_LIFT_BYTES = 1 << 16   # shorter values cost expat under a millisecond: not worth a lift
+_LIFT_BAD = (b"<", b">", b"&")
+# expat's attribute-value normalisation: line ends become one LF, then LF and TAB a space
+_ATTR_WS = bytes.maketrans(b"\r\n\t", b"   ")
+
+
+def _closed_before(data: bytes, start: int, end: int, opener: bytes, closer: bytes) -> bool:
+    """True when the last `opener` before `end` (if any) is closed before `start`."""
+    o = data.rfind(opener, 0, end)
+    return o < 0 or 0 <= data.find(closer, o + len(opener), start) < start
+
+
+def _lift_values(data: bytes) -> tuple[bytes, dict, str]:
+    """`data` with its huge plain `data:` attribute values replaced by placeholders, the
+    placeholder -> value map (empty when nothing was lifted; `data` is then returned as is)
+    and the placeholders' common prefix."""
+    lifted: dict = {}
+    parts = []
+    prefix = "data:tilerast-lifted-%s-" % secrets.token_hex(8)
+    pos = done = 0
+    while True:
+        at = data.find(b"data:", pos)
+        if at < 0:
+            break
+        pos = at + 5
+        q = at - 1
+        if q < 0 or data[q] not in b"\"'":
+            continue
+        k = q - 1
+        while k >= 0 and data[k] in b" \t\r\n":
+            k -= 1
+        end = data.find(data[q:q + 1], pos)
+        if k < 0 or data[k] != 0x3D or end - at < _LIFT_BYTES:   # 0x3D: "="
+            continue
+        run = data[at:end]
+        lt = data.rfind(b"<", 0, at)
+        if (not run.isascii() or any(b in run for b in _LIFT_BAD) or lt < 0
+                or b">" in data[lt:at] or not (data[lt + 1:lt + 2].isalpha()
+                                               or data[lt + 1:lt + 2] in (b"_", b":"))
+                or not _closed_before(data, lt, at, b"<!--", b"-->")
+                or not _closed_before(data, lt, at, b"<![CDATA[", b"]]>")):
+            continue
+        key = prefix + str(len(lifted))
+        lifted[key] = run.replace(b"\r\n", b"\n").translate(_ATTR_WS).decode("ascii")
+        parts += [data[done:at], key.encode("ascii")]
+        done = pos = end
+    if not lifted:
+        return data, lifted, prefix
+    parts.append(data[done:])
+    return b"".join(parts), lifted, prefix
+
+
+def _restore_values(root, lifted: dict, prefix: str) -> bool:
+    """Put the lifted values back; False if a placeholder is not exactly one whole value."""
+    found = 0
+    for el in root.iter():
+        for key, value in el.attrib.items():
+            if value.startswith(prefix):
+                if value not in lifted:
+                    return False
+                el.attrib[key] = lifted[value]
+                found += 1
+    return found == len(lifted)
+
+
+def _parse_lifted(data: bytes):
+    """`_fromstring(data)`, with huge data: values lifted out of expat's way."""
+    small, lifted, prefix = _lift_values(data)
+    if not lifted:
+        return _fromstring(data)
+    try:
+        root = _fromstring(small)
+    except ParseError:
+        return _fromstring(data)   # the original's own error, or its recovery, decides
+    return root if _restore_values(root, lifted, prefix) else _fromstring(data)
+
+
 def _local(name: str) -> tuple[str, str]:
     if name.startswith("{"):
         ns, _, local = name[1:].partition("}")
@@ -102,13 +190,13 @@ def parse_document(data: bytes):
     _check_bytes(data)
     warnings: list[str] = []
     try:
-        root = _fromstring(data)
+        root = _parse_lifted(data)
     except ParseError as exc:
         fixed = _declare_prefixes(data)
         if fixed is None:
             raise SvgError("not well-formed XML: %s" % exc) from None
         try:
-            root = _fromstring(fixed)
+            root = _parse_lifted(fixed)
         except ParseError as exc2:
             raise SvgError("not well-formed XML: %s" % exc2) from None
         warnings.append("undeclared namespace prefixes were declared to read the file")
