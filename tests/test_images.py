@@ -271,6 +271,18 @@ def test_data_uri_base64_and_percent_encoded_png_and_jpeg():
             assert px[..., 3].min() == 255
 
 
+@pytest.mark.parametrize("mode", ["RGB", "RGBA", "L", "LA", "P", "I;16", "CMYK"])
+def test_decoded_pixels_are_pillows_rgba_for_every_mode(mode):
+    """The copy-saving RGB path (Pillow's RGBX bytes) and the others give what convert gives."""
+    src = Image.fromarray(np.random.default_rng(2).integers(0, 256, (7, 9, 4), np.uint8), "RGBA")
+    buf = io.BytesIO()
+    src.convert(mode).save(buf, format="TIFF" if mode == "CMYK" else "PNG")
+    px, msg = load_image("data:;base64," + base64.b64encode(buf.getvalue()).decode(), None)
+    with Image.open(io.BytesIO(buf.getvalue())) as im:
+        assert msg is None and np.array_equal(px, np.array(im.convert("RGBA")))
+    assert px.shape == (7, 9, 4) and not px.flags.writeable
+
+
 def test_corrupt_and_truncated_images_are_warnings():
     raw = _png(40, 40)
     for bad in (raw[: len(raw) // 2], b"\x89PNG garbage", _jpeg()[:60]):

@@ -47,6 +47,18 @@ def test_chain_matches_naive_twin(cs, shape):
         expect = naive_box(expect) if lv.shape[:2] != (1, 1) else None
 
 
+def test_level_0_is_converted_only_when_read_and_once(monkeypatch):
+    """An image drawn smaller than its size never pays for its full-size texels."""
+    calls = []
+    real = mipmap._to_texels
+    monkeypatch.setattr(mipmap, "_to_texels", lambda *a: calls.append(1) or real(*a))
+    px = np.random.default_rng(4).integers(0, 256, (9, 14, 4), dtype=np.uint8)
+    chain = mipmap.build_mip_chain(px, "linear")
+    assert [lv.shape[:2] for lv in chain[1:]] == [(5, 7), (3, 4), (2, 2), (1, 1)] and not calls
+    assert np.array_equal(chain[0], naive_texels(px, "linear")) and calls == [1]
+    assert chain[0] is chain[0] and calls == [1] and not chain[0].flags.writeable
+
+
 def test_odd_sizes_round_up_and_clamp():
     assert mipmap.level_sizes(5, 3) == [(5, 3), (3, 2), (2, 1), (1, 1)]
     # a 3-wide row [a, b, c] -> [(a+b)/2, (c+c)/2]: the last box reads its edge texel twice

@@ -1,8 +1,9 @@
 """Mip chains: an image's texels in the blend space and its 2x2 box pyramid, built once.
 
 Input: an (h, w, 4) uint8 straight sRGB image (one of `CommandList.images`) and the colour
-space. Output: `mip_chain(pixels, color_space)` -> a tuple of (h_l, w_l, 4) uint16 levels,
-level 0 the image itself, each next level half the size (odd sizes rounded up), down to 1x1.
+space. Output: `mip_chain(pixels, color_space)` -> a `MipChain`, the sequence of (h_l, w_l, 4)
+uint16 levels, level 0 the image itself, each next level half the size (odd sizes rounded
+up), down to 1x1. Level 0 is converted when it is first read (see MipChain).
 
 Texel format: premultiplied RGBA in the blend space (linear light or sRGB-encoded) as uint16,
 `TEXEL_ONE` = 1.0. Eight bytes a texel instead of sixteen for float32: a 4096^2 image and its
@@ -23,6 +24,7 @@ same scene, never converts or filters an image again.
 from __future__ import annotations
 
 import weakref
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -73,6 +75,60 @@ def _box_down(src, out):
                 out[j, i, c] = np.uint16((s + 2) >> 2)   # +2: round half up
 
 
+@njit
+def _to_texels_down(pixels, table, out):
+    """out = the 2x2 box of the texels of `pixels` (level 1 straight from the image): the
+    same sums as _to_texels then _box_down, without writing level 0."""
+    h, w = pixels.shape[0], pixels.shape[1]
+    for j in range(out.shape[0]):
+        j0 = 2 * j
+        j1 = min(j0 + 1, h - 1)
+        for i in range(out.shape[1]):
+            i0 = 2 * i
+            i1 = min(i0 + 1, w - 1)
+            a00 = pixels[j0, i0, 3]
+            a10 = pixels[j0, i1, 3]
+            a01 = pixels[j1, i0, 3]
+            a11 = pixels[j1, i1, 3]
+            for c in range(3):
+                s = (np.int32(table[pixels[j0, i0, c], a00])
+                     + np.int32(table[pixels[j0, i1, c], a10])
+                     + np.int32(table[pixels[j1, i0, c], a01])
+                     + np.int32(table[pixels[j1, i1, c], a11]))
+                out[j, i, c] = np.uint16((s + 2) >> 2)
+            s = (np.int32(a00) + np.int32(a10) + np.int32(a01) + np.int32(a11)) * _ALPHA_STEP
+            out[j, i, 3] = np.uint16((s + 2) >> 2)
+
+
+class MipChain(Sequence):
+    """The levels of one image, level 0 first. Levels 1 and up are built at once (level 1
+    straight from the pixels); level 0, the full-size texels (8 bytes a pixel: 128 MB for a
+    4096^2 image), only when a draw first reads it, and then kept. An image drawn smaller
+    than its size never pays for it."""
+
+    def __init__(self, pixels: np.ndarray, table: np.ndarray, levels: list):
+        self._pixels = weakref.ref(pixels)   # the cache must not keep its image alive
+        self._table = table
+        self._levels = levels
+
+    def __len__(self) -> int:
+        return len(self._levels)
+
+    def __getitem__(self, level):
+        if isinstance(level, slice):
+            return [self[i] for i in range(*level.indices(len(self)))]
+        lv = self._levels[level]
+        if lv is None:
+            pixels = self._pixels()
+            if pixels is None:
+                raise ValueError("the image of this mip chain is gone")
+            lv = np.empty(pixels.shape, np.uint16)
+            _to_texels(pixels, self._table, lv)
+            lv.flags.writeable = False
+            self._levels[0] = lv
+        return lv
+
+
 def level_sizes(width: int, height: int) -> list[tuple[int, int]]:
     """(w, h) of every level, from the image down to 1x1."""
     sizes = [(width, height)]
@@ -82,23 +138,24 @@ def level_sizes(width: int, height: int) -> list[tuple[int, int]]:
     return sizes
 
 
-def build_mip_chain(pixels: np.ndarray, color_space: str) -> tuple[np.ndarray, ...]:
-    """Convert the image to texels and filter every level (no cache)."""
+def build_mip_chain(pixels: np.ndarray, color_space: str) -> MipChain:
+    """Filter every level but 0 (converted on first use), without the cache."""
     color.check_color_space(color_space)
     pixels = np.ascontiguousarray(pixels, dtype=np.uint8)
     if pixels.ndim != 3 or pixels.shape[2] != 4 or pixels.shape[0] == 0 or pixels.shape[1] == 0:
         raise ValueError(f"an image must be (h, w, 4) uint8 with h, w > 0, not {pixels.shape}")
     h, w = pixels.shape[:2]
-    base = np.empty((h, w, 4), np.uint16)
-    _to_texels(pixels, texel_table(color_space), base)
-    levels = [base]
+    table = texel_table(color_space)
+    levels: list = [None]
     for lw, lh in level_sizes(w, h)[1:]:
         nxt = np.empty((lh, lw, 4), np.uint16)
-        _box_down(levels[-1], nxt)
+        if len(levels) == 1:
+            _to_texels_down(pixels, table, nxt)
+        else:
+            _box_down(levels[-1], nxt)
+        nxt.flags.writeable = False  # shared by every frame that draws this image
         levels.append(nxt)
-    for lv in levels:
-        lv.flags.writeable = False  # shared by every frame that draws this image
-    return tuple(levels)
+    return MipChain(pixels, table, levels)
 
 
 def _forget(key, ref) -> None:
@@ -107,7 +164,7 @@ def _forget(key, ref) -> None:
         del _cache[key]
 
 
-def mip_chain(pixels: np.ndarray, color_space: str) -> tuple[np.ndarray, ...]:
+def mip_chain(pixels: np.ndarray, color_space: str) -> MipChain:
     """The image's chain, built on first use and reused while `pixels` is alive."""
     key = (id(pixels), color_space)
     entry = _cache.get(key)

@@ -2,7 +2,8 @@
 
 Input: the href string and the folder of the SVG file (None when the SVG came as bytes).
 Output: `load_image(href, base_dir)` -> (pixels, None) with pixels an (h, w, 4) uint8 straight
-RGBA array, or (None, warning) with a one-line reason. Never raises.
+RGBA array (read-only: every frame that draws it shares it), or (None, warning) with a
+one-line reason. Never raises.
 
 Safety rules: only `data:` URIs (base64 or percent-encoded) and relative paths that stay
 inside `base_dir` (no absolute paths, no `..` escapes, no symlink escapes, no URL schemes
@@ -29,6 +30,19 @@ _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
 _WHITESPACE = b" \t\n\r\f\v"
 
 
+def _rgba(im, w: int, h: int) -> np.ndarray:
+    """The decoded image as (h, w, 4) uint8 RGBA, read-only, with as few full-size copies as
+    Pillow allows (each fresh 64 MB buffer of a 4096^2 image costs 0.1-0.3 s in page faults):
+    Pillow keeps an RGB pixel in four bytes, the fourth 255, so an RGB image's bytes as RGBX
+    are its RGBA; the fourth byte is checked rather than assumed."""
+    if im.mode == "RGB":
+        px = np.frombuffer(im.tobytes("raw", "RGBX"), np.uint8).reshape(h, w, 4)
+        if px[..., 3].min() == 255:
+            return px
+    rgba = im if im.mode == "RGBA" else im.convert("RGBA")
+    return np.frombuffer(rgba.tobytes(), np.uint8).reshape(h, w, 4)
+
+
 def _decode(raw: bytes) -> tuple[np.ndarray | None, str | None]:
     try:
         with Image.open(io.BytesIO(raw)) as im:
@@ -38,8 +52,7 @@ def _decode(raw: bytes) -> tuple[np.ndarray | None, str | None]:
             if w == 0 or h == 0:
                 return None, "image: empty image"
             im.load()
-            rgba = im.convert("RGBA")
-            return np.array(rgba, dtype=np.uint8).reshape(h, w, 4), None
+            return _rgba(im, w, h), None
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError,
             Image.DecompressionBombError) as exc:
         if isinstance(exc, UnidentifiedImageError):   # its text names a Python object
