@@ -33,6 +33,14 @@ from tilerast.jit import njit
 # clips to the screen first), so the cap only bounds memory on pathological input.
 MAX_SEGMENT_STEPS = 1 << 16
 
+# Second differences below this fraction of the coordinates are float rounding (a line's
+# controls at thirds of 1e30 differ from collinear by ~1e14): about 4500 ulps of float64.
+ROUNDING = 1e-12
+
+# Far subdivision depth: enough to shrink a segment from 1e30 to screen size (2^100 ~ 1e30);
+# each level keeps at most a few pieces that still straddle the keep box.
+MAX_FAR_DEPTH = 100
+
 
 
 @dataclass(frozen=True)
@@ -93,7 +101,13 @@ def _steps(c, tolerance):
     d2 = bx * bx + by * by
     if np.isnan(d1) or np.isnan(d2):
         return 1
-    n = np.ceil(np.sqrt(0.75 * np.sqrt(max(d1, d2)) / tolerance))  # 3/4 = d(d-1)/8, d = 3
+    dd = np.sqrt(max(d1, d2))
+    scale = 0.0
+    for j in range(4):
+        scale = max(scale, abs(c[j, 0]), abs(c[j, 1]))
+    if dd <= ROUNDING * scale:
+        return 1  # a line written as a cubic: what is left is rounding, not curvature
+    n = np.ceil(np.sqrt(0.75 * dd / tolerance))  # 3/4 = d(d-1)/8, d = 3
     if not n >= 1.0:
         return 1
     return MAX_SEGMENT_STEPS if n > MAX_SEGMENT_STEPS else int(n)
@@ -160,10 +174,93 @@ def _controls(verbs, points, out):
     return m, owner, closed[:k + 1].copy()
 
 
+
 @njit
-def _flatten_kernel(verbs, points, tolerance):
+def _box_side(c, box):
+    """1: every control point inside the box; -1: all beyond one of its sides; 0: neither."""
+    inside = True
+    for side in range(4):
+        beyond = True
+        for j in range(4):
+            v = c[j, side & 1]
+            out = v < box[side & 1] if side < 2 else v > box[2 + (side & 1)]
+            if not out:
+                beyond = False
+            if out:
+                inside = False
+        if beyond:
+            return -1
+    return 1 if inside else 0
+
+
+@njit
+def _chord(c, out):
+    """The line from c's start to its end, as a cubic (one flattening step)."""
+    for d in range(2):
+        a, b = c[0, d], c[3, d]
+        out[0, d] = a
+        out[1, d] = a + (b - a) / 3.0
+        out[2, d] = a + (b - a) * (2.0 / 3.0)
+        out[3, d] = b
+
+
+@njit
+def _refine_far(ctrl, m, owner, box):
+    """Split segments that reach outside `box` (de Casteljau halves) until each piece is
+    inside it or wholly beyond one side; pieces beyond become chords. Off-box geometry
+    changes coverage only outside the box (a curve stays in its control hull), and a 1e30
+    control point no longer asks for 2^16 flattening steps."""
+    out = np.empty((m + 8, 4, 2))
+    own = np.empty(m + 8, np.int64)
+    stack = np.empty((4 * MAX_FAR_DEPTH + 8, 4, 2))
+    depth = np.empty(4 * MAX_FAR_DEPTH + 8, np.int64)
+    q = 0
+    for i in range(m):
+        top = 0
+        stack[0] = ctrl[i]
+        depth[0] = 0
+        top = 1
+        while top > 0:
+            top -= 1
+            c = stack[top].copy()
+            side = _box_side(c, box)
+            if side == 0 and depth[top] < MAX_FAR_DEPTH:
+                d = depth[top] + 1
+                l01 = (c[0] + c[1]) * 0.5
+                l12 = (c[1] + c[2]) * 0.5
+                l23 = (c[2] + c[3]) * 0.5
+                a = (l01 + l12) * 0.5
+                b = (l12 + l23) * 0.5
+                mid = (a + b) * 0.5
+                stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3] = mid, b, l23, c[3]
+                stack[top + 1, 0], stack[top + 1, 1] = c[0], l01
+                stack[top + 1, 2], stack[top + 1, 3] = a, mid
+                depth[top] = d
+                depth[top + 1] = d
+                top += 2                 # the left half is on top: pieces come out in order
+                continue
+            if q == out.shape[0]:
+                grown = np.empty((2 * q, 4, 2))
+                grown[:q] = out[:q]
+                out = grown
+                g2 = np.empty(2 * q, np.int64)
+                g2[:q] = own[:q]
+                own = g2
+            if side == 1:
+                out[q] = c
+            else:
+                _chord(c, out[q])
+            own[q] = owner[i]
+            q += 1
+    return out, q, own
+
+
+@njit
+def _flatten_kernel(verbs, points, tolerance, box):
     ctrl = np.empty((2 * len(verbs) + 1, 4, 2))
     m, owner, closed = _controls(verbs, points, ctrl)
+    if np.isfinite(box).any():
+        ctrl, m, owner = _refine_far(ctrl, m, owner, box)
     k = len(closed)
     steps = np.empty(m, np.int64)
     total = 0
@@ -203,13 +300,19 @@ def _flatten_kernel(verbs, points, tolerance):
     return out[:q].copy(), starts, closed
 
 
-def flatten_path(path: PathData, tolerance: float) -> Contours:
-    """Flatten every subpath of `path` into a polyline within `tolerance` of the curves."""
+def flatten_path(path: PathData, tolerance: float, keep_box=None) -> Contours:
+    """Flatten every subpath of `path` into a polyline within `tolerance` of the curves.
+
+    `keep_box` (x0, y0, x1, y1), in the path's units, is where accuracy matters (the flattener
+    passes the canvas plus the backend's guard band): curve pieces wholly beyond one side of
+    it become straight lines, which changes coverage only outside the box."""
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance}")
     verbs = np.asarray(path.verbs, np.uint8)
     if len(verbs) and verbs[0] != Verb.MOVE:
         raise ValueError("a path must start with MOVE")
     points = np.ascontiguousarray(np.asarray(path.points, np.float64).reshape(-1, 2))
-    out, starts, closed = _flatten_kernel(verbs, points, float(tolerance))
+    box = np.array(keep_box if keep_box is not None else (-np.inf, -np.inf, np.inf, np.inf),
+                   np.float64)
+    out, starts, closed = _flatten_kernel(verbs, points, float(tolerance), box)
     return Contours(out, starts, closed)

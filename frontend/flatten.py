@@ -32,7 +32,7 @@ from .curves import Contours, flatten_path
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
 from .stroke import stroke_triangles
 from .tessellate import fill_triangles
-from tilerast.limits import MAX_LAYER_DEPTH
+from tilerast.limits import GUARD_PX, MAX_LAYER_DEPTH
 
 DEFAULT_TOLERANCE_PX = 0.1
 _POP = object()
@@ -54,8 +54,13 @@ def _paint_count(node) -> int:
 
 class _Flattener:
     def __init__(self, view_scale: float, sample_rate: int, tolerance_px: float,
-                 image_filter: ImageFilter, warnings: list[str]):
+                 image_filter: ImageFilter, warnings: list[str], canvas_world: np.ndarray):
         self.b = CommandListBuilder()
+        # where curves must be accurate: the canvas plus the backend's guard band around it
+        margin = GUARD_PX / view_scale if view_scale > 0 else np.inf
+        lo, hi = canvas_world.min(axis=0) - margin, canvas_world.max(axis=0) + margin
+        self.keep_world = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]],
+                                    [lo[0], hi[1]]])
         self.view_scale = view_scale
         self.n = sample_rate
         self.tol_px = tolerance_px
@@ -63,6 +68,13 @@ class _Flattener:
         self.warnings = warnings
         self.folded_deep = False
         self.ramps: dict = {}
+
+    def _keep_box(self, ctm: Affine):
+        """The keep box in the shape's own units (the box of its preimage), or None."""
+        if not ctm.is_invertible() or not np.isfinite(self.keep_world).all():
+            return None
+        local = ctm.inverse().apply(self.keep_world)
+        return (*local.min(axis=0), *local.max(axis=0))
 
     def _tolerance(self, ctm: Affine) -> float:
         s = ctm.max_scale() * self.view_scale
@@ -96,7 +108,7 @@ class _Flattener:
                     self.b.point(pts, self._paint(s.fill.paint, s.fill.opacity * opacity, ctm))
             return
         tol = self._tolerance(ctm)
-        contours = flatten_path(s.path, tol)
+        contours = flatten_path(s.path, tol, self._keep_box(ctm))
         if len(contours) == 0:
             return
         flags = 0 if s.antialias else ALIASED
@@ -205,5 +217,6 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, sample_rate: int = 4,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
                   base: Affine = Affine()) -> CommandList:
     """`base` maps the scene's canvas to world space (identity: world = canvas)."""
-    f = _Flattener(view_scale, sample_rate, tolerance_px, image_filter, scene.warnings)
+    canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
+    f = _Flattener(view_scale, sample_rate, tolerance_px, image_filter, scene.warnings, canvas)
     return f.run(scene.root, base)

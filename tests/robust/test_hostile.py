@@ -39,6 +39,7 @@ CASES = [
     ("recursive-use.svg", 0, "recursive <use>"),
     ("overflow-to-inf.svg", 0, "non-finite"),
     ("zero-size.svg", 0, None),
+    ("huge-bezier-segments.svg", 0, None),
 ]
 SECONDS = 20.0        # generous on a loaded 2-core machine; a clean run takes 1..5 s
 MAX_RSS_MB = 1024     # the interpreter, numpy and numba are ~150 MB of it
