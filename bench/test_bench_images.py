@@ -6,7 +6,9 @@ Input: ../shared/bench-scenes/d_image8x.svg. Output: medians of
   with the default settings (4x4 samples, trilinear, a pool of one worker per CPU made for
   the frame), in-process through `frontend.api.render_file`; PNG encoding left out;
 - `tilerast_png`: the same plus writing the PNG, as the `tilerast render` command does;
-- `mips_only`: texel conversion and the whole mip chain of the decoded image;
+- `mips_only`: the mip chain of the decoded image as a minifying frame gets it (level 1
+  straight from the pixels, then the smaller levels; level 0, the full-size texels, is
+  converted only when a draw reads it, which this scene never does);
 - `resvg_cli`: `resvg -w 4096 -h 4096 in.svg out.png`, the whole process (decode, render,
   PNG encode), wall clock.
 The ratios (ours / resvg) are in `extra_info` and printed; compare only within one run.

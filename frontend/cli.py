@@ -91,7 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--color-space", choices=("linear", "srgb"), default="linear")
     r.add_argument("--background", type=_background, default=(0.0, 0.0, 0.0, 0.0))
     r.add_argument("--filter", choices=("nearest", "bilinear", "trilinear"), default="trilinear",
-                   help="image filter (default trilinear)")
+                   help="image filter (default trilinear: mip-mapped when minifying, "
+                        "bicubic when magnifying)")
     r.add_argument("--debug-tiles", action="store_true", help="draw the per-tile overlay")
     r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS)
     r.add_argument("--timings", action="store_true", help="print per-stage timings")

@@ -122,7 +122,9 @@ def _lift_values(data: bytes) -> tuple[bytes, dict, str]:
                 or not _closed_before(data, lt, at, b"<![CDATA[", b"]]>")):
             continue
         key = prefix + str(len(lifted))
-        lifted[key] = run.replace(b"\r\n", b"\n").translate(_ATTR_WS).decode("ascii")
+        if b"\r" in run or b"\n" in run or b"\t" in run:   # most payloads are one line
+            run = run.replace(b"\r\n", b"\n").translate(_ATTR_WS)
+        lifted[key] = run.decode("ascii")
         parts += [data[done:at], key.encode("ascii")]
         done = pos = end
     if not lifted:
