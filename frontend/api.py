@@ -55,8 +55,9 @@ def output_size(scene: Scene, width: int | None, height: int | None,
 
 def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings,
                  image_filter: ImageFilter = ImageFilter.TRILINEAR, pool: TilePool | None = None,
-                 timings: dict | None = None) -> RenderResult:
-    """Fit the scene's canvas into width x height (aspect kept, centred) and render it."""
+                 timings: dict | None = None, copy_frame: bool = True) -> RenderResult:
+    """Fit the scene's canvas into width x height (aspect kept, centred) and render it.
+    copy_frame=False: a frame from `pool` may stay in its arena until the pool's next frame."""
     timings = {} if timings is None else timings
     max_canvas_check(width, height, settings.max_pixels)   # before flattening allocates
     viewport = Viewport.fit(scene.width, scene.height, width, height)
@@ -64,19 +65,19 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     commands = flatten_scene(scene, viewport.scale, settings.sample_rate,
                              image_filter=image_filter)
     timings["flatten"] = time.perf_counter() - t0
-    return render_commands(commands, viewport, settings, pool, timings)
+    return render_commands(commands, viewport, settings, pool, timings, copy_frame)
 
 
 def render_file(source, *, width: int | None = None, height: int | None = None,
                 scale: float | None = None, settings: RenderSettings = RenderSettings(),
                 image_filter: ImageFilter = ImageFilter.TRILINEAR,
-                pool: TilePool | None = None) -> Rendered:
+                pool: TilePool | None = None, copy_frame: bool = True) -> Rendered:
     timings: dict = {}
     t0 = time.perf_counter()
     scene = load_scene(source)
     timings["parse"] = time.perf_counter() - t0
     w, h = output_size(scene, width, height, scale)
-    result = render_scene(scene, w, h, settings, image_filter, pool, timings)
+    result = render_scene(scene, w, h, settings, image_filter, pool, timings, copy_frame)
     return Rendered(result.image, result, list(scene.warnings) + result.warnings,
                     result.timings)
 

@@ -141,8 +141,9 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
 
     from .api import render_file
     filt = ImageFilter[a.filter.upper()]
+    # the frame is written out before the pool renders the next one: no copy needed
     r = render_file(src, width=a.width, height=a.height, scale=a.scale, settings=settings,
-                    image_filter=filt, pool=pool)
+                    image_filter=filt, pool=pool, copy_frame=False)
     for w in r.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     image = tile_overlay(r.image, r.result) if a.debug_tiles else r.image

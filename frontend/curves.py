@@ -300,6 +300,10 @@ def _flatten_kernel(verbs, points, tolerance, box):
     return out[:q].copy(), starts, closed
 
 
+_NO_BOX = np.array([-np.inf, -np.inf, np.inf, np.inf])
+_MOVE = int(Verb.MOVE)
+
+
 def flatten_path(path: PathData, tolerance: float, keep_box=None) -> Contours:
     """Flatten every subpath of `path` into a polyline within `tolerance` of the curves.
 
@@ -309,10 +313,9 @@ def flatten_path(path: PathData, tolerance: float, keep_box=None) -> Contours:
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance}")
     verbs = np.asarray(path.verbs, np.uint8)
-    if len(verbs) and verbs[0] != Verb.MOVE:
+    if len(verbs) and verbs[0] != _MOVE:
         raise ValueError("a path must start with MOVE")
     points = np.ascontiguousarray(np.asarray(path.points, np.float64).reshape(-1, 2))
-    box = np.array(keep_box if keep_box is not None else (-np.inf, -np.inf, np.inf, np.inf),
-                   np.float64)
+    box = _NO_BOX if keep_box is None else np.asarray(keep_box, np.float64)
     out, starts, closed = _flatten_kernel(verbs, points, float(tolerance), box)
     return Contours(out, starts, closed)

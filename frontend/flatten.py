@@ -68,17 +68,21 @@ class _Flattener:
         self.warnings = warnings
         self.folded_deep = False
         self.ramps: dict = {}
+        self._per_ctm: dict = {}
 
-    def _keep_box(self, ctm: Affine):
-        """The keep box in the shape's own units (the box of its preimage), or None."""
-        if not ctm.is_invertible() or not np.isfinite(self.keep_world).all():
-            return None
-        local = ctm.inverse().apply(self.keep_world)
-        return (*local.min(axis=0), *local.max(axis=0))
-
-    def _tolerance(self, ctm: Affine) -> float:
-        s = ctm.max_scale() * self.view_scale
-        return self.tol_px / s if s > 0 and math.isfinite(s) else 1.0
+    def _local(self, ctm: Affine):
+        """(tolerance, keep box) in the shape's own units, computed once per transform:
+        siblings share their parent's."""
+        got = self._per_ctm.get(ctm)
+        if got is None:
+            s = ctm.max_scale() * self.view_scale
+            tol = self.tol_px / s if s > 0 and math.isfinite(s) else 1.0
+            box = None
+            if ctm.is_invertible() and np.isfinite(self.keep_world).all():
+                local = ctm.inverse().apply(self.keep_world)
+                box = np.concatenate([local.min(axis=0), local.max(axis=0)])
+            got = self._per_ctm[ctm] = (tol, box)
+        return got
 
     def _paint(self, paint, opacity: float, ctm: Affine) -> int:
         if isinstance(paint, Color):
@@ -107,8 +111,8 @@ class _Flattener:
                 if clip is None or len(clip_polygon(pts, clip)):
                     self.b.point(pts, self._paint(s.fill.paint, s.fill.opacity * opacity, ctm))
             return
-        tol = self._tolerance(ctm)
-        contours = flatten_path(s.path, tol, self._keep_box(ctm))
+        tol, box = self._local(ctm)
+        contours = flatten_path(s.path, tol, box)
         if len(contours) == 0:
             return
         flags = 0 if s.antialias else ALIASED

@@ -178,3 +178,16 @@ def test_translucent_mesh_has_no_seams(n):
                            RenderSettings(sample_rate=n, tile_size=8)).image
     centre = fast[22:30, 22:30].reshape(-1, 4)
     assert (centre == centre[0]).all() and centre[0, 3] == 128
+
+
+def test_pool_frame_without_copy_outlives_the_pool(monkeypatch):
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)
+    rng = np.random.default_rng(12)
+    cl = _random_scene(rng, 40, 30, ntri=20)
+    vp = Viewport.fit(40, 30, 40, 30)
+    settings = RenderSettings(sample_rate=2, tile_size=8)
+    ref = render_commands(cl, vp, settings).image
+    with TilePool(2) as pool:
+        view = render_commands(cl, vp, settings, pool=pool, copy_frame=False).image
+        assert np.array_equal(view, ref)
+    assert np.array_equal(view, ref)  # still mapped after close: the frame holds the arena

@@ -15,6 +15,20 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .jit import njit
+
+
+@njit
+def _apply(p, a, b, c, d, e, f):
+    # one loop instead of eight numpy calls: shapes are small and many
+    out = np.empty_like(p)
+    for i in range(p.shape[0]):
+        x = p[i, 0]
+        y = p[i, 1]
+        out[i, 0] = a * x + c * y + e
+        out[i, 1] = b * x + d * y + f
+    return out
+
 
 class Affine(NamedTuple):
     a: float = 1.0
@@ -76,12 +90,9 @@ class Affine(NamedTuple):
         return Affine(ia, ib, ic, id_, -(ia * e + ic * f), -(ib * e + id_ * f))
 
     def apply(self, points: np.ndarray) -> np.ndarray:
-        """Transform an (n, 2) float64 array of points."""
-        p = np.asarray(points, dtype=np.float64)
-        out = np.empty_like(p)
-        out[:, 0] = self.a * p[:, 0] + self.c * p[:, 1] + self.e
-        out[:, 1] = self.b * p[:, 0] + self.d * p[:, 1] + self.f
-        return out
+        """Transform an (n, 2) float64 array of points (a new array)."""
+        p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        return _apply(p, *self)
 
     def apply_point(self, x: float, y: float) -> tuple[float, float]:
         return (self.a * x + self.c * y + self.e, self.b * x + self.d * y + self.f)

@@ -151,13 +151,18 @@ class TilePool:
             c.close()
         self._procs, self._conns = [], []
         if self._arena is not None:
-            self._arena.close()
+            try:
+                self._arena.close()
+            except BufferError:
+                pass  # frames handed out without a copy still use it: unmapped when they go
             self._arena = None
 
     def pids(self) -> list[int]:
         return [p.pid for p in self._procs]
 
-    def raster(self, job) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def raster(self, job, copy: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Render `job`; the frame and counters are copies, or with copy=False views of the
+        arena that stay valid until this pool's next frame (the pool may be closed)."""
         ntiles = len(job.bins.tri_off) - 1
         costs = tile_costs(job.bins, job.scene)
         arrays = {"sc." + k: getattr(job.scene, k) for k in SetupScene._fields}
@@ -188,7 +193,9 @@ class TilePool:
         except BaseException:
             self.close()  # a frame that did not finish leaves no worker behind
             raise
-        return v["image"].copy(), v["counts"].copy(), v["worker"].copy()
+        if copy:
+            return v["image"].copy(), v["counts"].copy(), v["worker"].copy()
+        return v["image"], v["counts"], v["worker"]
 
     def _wait(self) -> None:
         pending = {c: p for c, p in zip(self._conns, self._procs)}

@@ -112,9 +112,11 @@ def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> No
 
 def render_commands(cl: CommandList, viewport: Viewport,
                     settings: RenderSettings = RenderSettings(), pool=None,
-                    timings: dict | None = None) -> RenderResult:
+                    timings: dict | None = None, copy_frame: bool = True) -> RenderResult:
     """Render `cl` as seen through `viewport`: in-process, on `pool` (a TilePool), or on a pool
-    of `settings.workers` made for this frame only, when the frame repays forking one."""
+    of `settings.workers` made for this frame only, when the frame repays forking one.
+    copy_frame=False lets a frame from `pool` be a view of its arena, valid until the pool's
+    next frame (a pool made for this frame hands its frame over without a copy anyway)."""
     from .pool import TilePool  # the pool forks this module's kernels; import it on demand
 
     timings = {} if timings is None else timings
@@ -126,10 +128,10 @@ def render_commands(cl: CommandList, viewport: Viewport,
     workers = pool.workers if pool is not None else settings.worker_count
     if big and workers > 1:
         if pool is not None:
-            image, counts, worker = pool.raster(job)
+            image, counts, worker = pool.raster(job, copy=copy_frame)
         else:
             with TilePool(workers) as own:
-                image, counts, worker = own.raster(job)
+                image, counts, worker = own.raster(job, copy=False)
         used = workers
     else:
         image = np.zeros((job.height, job.width, 4), np.uint8)

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .blend import composite_layer, cover_draw, reset_layer
+from .blend import PAINT_SOLID, composite_layer, cover_draw, reset_layer
 from .clock import cycles
+from .direct import draw_triangle_direct
 from .jit import njit
 from .raster_line import raster_segment
 from .raster_tri import M_TILE_W, raster_triangle
@@ -22,6 +23,14 @@ from .resolve import resolve_tile
 
 OP_PUSH = 3
 BIG = np.iinfo(np.int32).max
+
+
+@njit
+def _lone_partial(sc, bins, ti, te, d):
+    """The draw's only entry in this tile is entry ti, and it covers the tile in part."""
+    if bins.tri_ids[ti] & 1:
+        return False
+    return ti + 1 >= te or sc.tri_draw[bins.tri_ids[ti + 1] >> 1] != d
 
 
 @njit
@@ -36,6 +45,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
     nn = n * n
     reset_layer(ts, 0, background[0], background[1], background[2], background[3])
     edges = np.empty((3, 3), np.int64)
+    mask = np.empty(nn, np.bool_)
     ti = bins.tri_off[t]
     te = bins.tri_off[t + 1]
     si = bins.seg_off[t]
@@ -64,6 +74,13 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
                 composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
             continue
         aliased = (sc.draw_flags[d] & 1) != 0
+        if d == dt and _lone_partial(sc, bins, ti, te, d) and sc.draw_kind[d] == PAINT_SOLID:
+            tri = bins.tri_ids[ti] >> 1
+            draw_triangle_direct(sc.tri_xy[tri], sc.tri_bbox[tri], aliased, n, ox, oy, tw, th,
+                                 pitch, edges, ts, depth, sc.draw_color[d], mask)
+            npartial += 1
+            ti += 1
+            continue
         while ti < te:
             e = bins.tri_ids[ti]
             tri = e >> 1
