@@ -150,12 +150,10 @@ class TilePool:
         for c in self._conns:
             c.close()
         self._procs, self._conns = [], []
-        if self._arena is not None:
-            try:
-                self._arena.close()
-            except BufferError:
-                pass  # frames handed out without a copy still use it: unmapped when they go
-            self._arena = None
+        # Dropped, not closed: frames handed out without a copy hold the mapping (numpy keeps
+        # the mmap as their base, without a buffer export that close() would see), and it is
+        # unmapped when the last of them goes.
+        self._arena = None
 
     def pids(self) -> list[int]:
         return [p.pid for p in self._procs]
