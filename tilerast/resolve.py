@@ -36,10 +36,13 @@ def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out):
     if ts.mode[0] == 0:
         c = ts.const[0]
         encode_pixel(float(c[0]), float(c[1]), float(c[2]), float(c[3]), lut, out, oy, ox)
+        v0, v1, v2, v3 = out[oy, ox, 0], out[oy, ox, 1], out[oy, ox, 2], out[oy, ox, 3]
         for y in range(oy, oy + th):
             for x in range(ox, ox + tw):
-                for k in range(4):
-                    out[y, x, k] = out[oy, ox, k]
+                out[y, x, 0] = v0
+                out[y, x, 1] = v1
+                out[y, x, 2] = v2
+                out[y, x, 3] = v3
         return
     for y in range(th):
         for x in range(tw):
