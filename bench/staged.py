@@ -30,7 +30,7 @@ def staged_render(svg: Path, size: int, n: int = 4, tile: int = 64, pool=None,
     timings["parse"] = time.perf_counter() - t0
     settings = RenderSettings(sample_rate=n, tile_size=tile, color_space=color_space,
                               workers=pool.workers if pool is not None else 1)
-    r = render_scene(scene, size, size, settings, pool=pool, timings=timings)
+    r = render_scene(scene, size, size, settings, pool=pool, timings=timings, copy_frame=False)
     if encode:
         from PIL import Image
         t0 = time.perf_counter()
