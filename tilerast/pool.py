@@ -60,6 +60,20 @@ def _views(arena, layout):
             for name, (dt, shape, off) in layout.items()}
 
 
+def _raster_views(v: dict, msg: dict, tiles: np.ndarray, scratch: dict) -> None:
+    """Run the tile kernel on `tiles` of the frame laid out in the arena views `v`."""
+    sc = SetupScene(**{k: v["sc." + k] for k in SetupScene._fields})
+    bins = Bins(**{k: v["bins." + k] for k in Bins._fields})
+    n, t, layers = msg["sample_rate"], msg["tile_size"], msg["layers"]
+    key = (t, n, layers)
+    if key not in scratch:
+        scratch.clear()
+        scratch[key] = (new_stencil(t, n), new_tile_state(layers, t, n))
+    st, ts = scratch[key]
+    raster_tiles(tiles, sc, bins, st, ts, n, t, msg["width"], msg["height"], v["background"],
+                 v["lut"], v["image"], v["counts"])
+
+
 def _worker_main(index: int, conn, arena, lock) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
@@ -76,14 +90,6 @@ def _worker_main(index: int, conn, arena, lock) -> None:
             os._exit(0)
         try:
             v = _views(arena, msg["layout"])
-            sc = SetupScene(**{k: v["sc." + k] for k in SetupScene._fields})
-            bins = Bins(**{k: v["bins." + k] for k in Bins._fields})
-            n, t, layers = msg["sample_rate"], msg["tile_size"], msg["layers"]
-            key = (t, n, layers)
-            if key not in scratch:
-                scratch.clear()
-                scratch[key] = (new_stencil(t, n), new_tile_state(layers, t, n))
-            st, ts = scratch[key]
             order, cuts, counter = v["order"], v["chunks"], v["counter"]
             nchunks = len(cuts) - 1
             while True:
@@ -93,8 +99,7 @@ def _worker_main(index: int, conn, arena, lock) -> None:
                 if c >= nchunks:
                     break
                 tiles = order[cuts[c]:cuts[c + 1]]
-                raster_tiles(tiles, sc, bins, st, ts, n, t, msg["width"], msg["height"],
-                             v["background"], v["lut"], v["image"], v["counts"])
+                _raster_views(v, msg, tiles, scratch)
                 v["worker"][tiles] = index
             conn.send(("done", index))
         except BaseException as e:  # report, never hang the parent
@@ -121,11 +126,13 @@ class TilePool:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def _start(self, capacity: int) -> None:
+    def _new_arena(self, capacity: int) -> None:
         self.close()
-        ctx = mp.get_context("fork")
         self._capacity = max(capacity, 1 << 20)
         self._arena = mmap.mmap(-1, self._capacity)
+
+    def _fork(self) -> None:
+        ctx = mp.get_context("fork")
         self._lock = ctx.Lock()
         for i in range(self.workers):
             parent, child = ctx.Pipe()
@@ -177,13 +184,19 @@ class TilePool:
         for name, (shape, dt) in outputs.items():
             layout[name] = (np.dtype(dt).str, shape, off)
             off += _aligned(int(np.prod(shape)) * np.dtype(dt).itemsize)
-        if off > self._capacity or not self._procs:
-            self._start(max(off, self._capacity * 2))
+        fresh = off > self._capacity or not self._procs
+        if fresh:
+            self._new_arena(max(off, self._capacity * 2))
         v = _views(self._arena, layout)
         for name, a in arrays.items():
             v[name][...] = a
         msg = {"layout": layout, "sample_rate": job.sample_rate, "tile_size": job.tile_size,
                "layers": job.layers, "width": job.width, "height": job.height}
+        if fresh:
+            # compile or load the kernel here, for exactly the array types the workers will
+            # see (views of this arena), on no tiles; then fork, and the workers start warm
+            _raster_views(v, msg, np.zeros(0, np.int32), {})
+            self._fork()
         try:
             for c in self._conns:
                 c.send(msg)

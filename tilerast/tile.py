@@ -22,6 +22,7 @@ from .raster_tri import M_TILE_W, raster_triangle
 from .resolve import resolve_tile
 
 OP_PUSH = 3
+FLAG_ALIASED = 1   # commands.ALIASED
 BIG = np.iinfo(np.int32).max
 
 
@@ -73,8 +74,9 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
                 depth -= 1
                 composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
             continue
-        aliased = (sc.draw_flags[d] & 1) != 0
-        if d == dt and _lone_partial(sc, bins, ti, te, d) and sc.draw_kind[d] == PAINT_SOLID:
+        aliased = (sc.draw_flags[d] & FLAG_ALIASED) != 0
+        if d == dt and sc.draw_kind[d] == PAINT_SOLID and _lone_partial(sc, bins, ti, te, d):
+            # one triangle cannot overlap itself: blend it directly, without the stencil
             tri = bins.tri_ids[ti] >> 1
             draw_triangle_direct(sc.tri_xy[tri], sc.tri_bbox[tri], aliased, n, ox, oy, tw, th,
                                  pitch, edges, ts, depth, sc.draw_color[d], mask)
