@@ -155,6 +155,20 @@ def _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, px, py
 
 
 @njit
+def _row_range(st, y, rx0, rx1):
+    """The pixels of row y the cover loop must visit, and the row's extent reset: the touched
+    ones, or the whole region when the draw covers the whole tile (rx0 = 0, rx1 = tw then).
+    A pixel outside both has no count at all, so it is not covered."""
+    lo = st.row_lo[y]
+    hi = st.row_hi[y]
+    st.row_lo[y] = st.row_lo.shape[0]
+    st.row_hi[y] = 0
+    if st.meta[M_TILE_W] != 0:
+        return rx0, rx1
+    return lo, max(lo, hi)
+
+
+@njit
 def _cover_split(st, ts, l, p, bk, w, rule, nn, paint, mask):
     """A pixel with per-sample counts: blend `paint` where its samples are covered."""
     cnt = 0
@@ -185,10 +199,11 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
     blk_of = st.blk_of
     rp = pitch + 1
     for y in range(ry0, ry1):
+        xs, xe = _row_range(st, y, rx0, rx1)
         run = 0
         q = y * rp
         p0 = y * pitch
-        for x in range(rx0, rx1):
+        for x in range(xs, xe):
             run += run_w[q + x]
             run_w[q + x] = 0
             p = p0 + x
@@ -210,7 +225,7 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
                     c1[p] = g + c1[p] * ia
                     c2[p] = b + c2[p] * ia
                     c3[p] = a + c3[p] * ia
-        run_w[q + rx1] = 0   # the end slot of a run that reaches the region's end
+        run_w[q + xe] = 0   # the end slot of a run that reaches the range's end
 
 
 @njit
@@ -219,8 +234,9 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
     """The region loop for an image or gradient paint: shaded once per covered pixel."""
     rp = pitch + 1
     for y in range(ry0, ry1):
+        xs, xe = _row_range(st, y, rx0, rx1)
         run = 0
-        for x in range(rx0, rx1):
+        for x in range(xs, xe):
             p = y * pitch + x
             run += st.run_w[y * rp + x]
             st.run_w[y * rp + x] = 0
@@ -235,7 +251,7 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
                 blend_pixel_full(ts, l, p, nn, paint)
             else:
                 _cover_split(st, ts, l, p, bk, w, rule, nn, paint, mask)
-        st.run_w[y * rp + rx1] = 0
+        st.run_w[y * rp + xe] = 0
 
 
 @njit

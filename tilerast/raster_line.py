@@ -14,7 +14,7 @@ result cannot depend on the tile size.
 from __future__ import annotations
 
 from .jit import njit
-from .raster_tri import add_sample, extend_region
+from .raster_tri import add_sample, extend_region, touch_row
 
 
 @njit
@@ -22,6 +22,7 @@ def _mark(st, gx, gy, n, ox, oy, pitch):
     px = gx // n
     py = gy // n
     p = (py - oy) * pitch + (px - ox)
+    touch_row(st, py - oy, px - ox, px - ox + 1)
     if n == 1:
         st.pix_w[p] += 1
     else:

@@ -38,6 +38,8 @@ class Stencil(NamedTuple):
     blk_of: np.ndarray   # (T*T,) int32, -1 or the sample block of the pixel
     samp_w: np.ndarray   # (T*T*N*N,) int32
     touched: np.ndarray  # (T*T,) int32, the pixel of each sample block
+    row_lo: np.ndarray   # (T,) int32: per tile row, the touched pixels [row_lo, row_hi);
+    row_hi: np.ndarray   # (T,) int32   cover visits only those (empty: lo = T, hi = 0)
     meta: np.ndarray     # (8,) int64
 
 
@@ -47,7 +49,8 @@ def new_stencil(tile_size: int, n: int) -> Stencil:
     meta[M_RX0] = meta[M_RY0] = 1 << 30
     return Stencil(np.zeros(tt, np.int32), np.zeros(tile_size * (tile_size + 1), np.int32),
                    np.full(tt, -1, np.int32),
-                   np.zeros(tt * n * n, np.int32), np.zeros(tt, np.int32), meta)
+                   np.zeros(tt * n * n, np.int32), np.zeros(tt, np.int32),
+                   np.full(tile_size, tile_size, np.int32), np.zeros(tile_size, np.int32), meta)
 
 
 @njit
@@ -101,6 +104,15 @@ def extend_region(meta, x0, y0, x1, y1):
         meta[M_RX1] = x1
     if y1 > meta[M_RY1]:
         meta[M_RY1] = y1
+
+
+@njit
+def touch_row(st, y, x0, x1):
+    """Tile-local row y had pixels [x0, x1) touched."""
+    if x0 < st.row_lo[y]:
+        st.row_lo[y] = x0
+    if x1 > st.row_hi[y]:
+        st.row_hi[y] = x1
 
 
 @njit
@@ -180,6 +192,7 @@ def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st
                 continue
             st.run_w[rrow + lo] += sign
             st.run_w[rrow + hi] -= sign
+            touch_row(st, y - oy, lo - ox, hi - ox)
             ux0 = min(ux0, lo)
             ux1 = max(ux1, hi)
             uy0 = min(uy0, y)
@@ -203,6 +216,7 @@ def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st
             a1 = max(a1, -((-hi) // n))
         if a0 >= a1:
             continue
+        touch_row(st, y - oy, a0 - ox, a1 - ox)
         ux0 = min(ux0, a0)
         ux1 = max(ux1, a1)
         uy0 = min(uy0, y)
