@@ -9,8 +9,9 @@ pop. On the way:
 - curves are flattened to `tolerance_px` device pixels at this view scale (0.1 px by default;
   the viewer re-flattens when the zoom has changed enough to need it);
 - fills become signed triangle fans (nonzero / evenodd per sample in the backend), strokes
-  become triangles whose union is the stroke; a stroke thinner than one sample (1/N px) is a
-  hairline instead, painted with its true weight (device width * N) as alpha;
+  become triangles whose union is the stroke; a stroke thinner than a device pixel is a
+  hairline instead (a one-pixel band on the sample grid) with its device width as alpha, as
+  browsers draw thin strokes;
 - a group with opacity becomes a layer, unless it holds a single paint (then the opacity is
   folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
   layers the opacity is folded too, with a warning;
@@ -126,8 +127,8 @@ class _Flattener:
             st = s.stroke
             paint_alpha = st.opacity * opacity
             device_w = st.width * math.sqrt(abs(ctm.determinant)) * self.view_scale
-            if device_w * self.n < 1.0 and s.antialias:
-                self._hairline(contours, ctm, st, paint_alpha, device_w * self.n, clip)
+            if device_w < 1.0 and s.antialias:
+                self._hairline(contours, ctm, st, paint_alpha, device_w, clip)
                 return
             pts, tris = stroke_triangles(contours, st.width, st.cap, st.join, st.miter_limit, tol)
             if len(tris):

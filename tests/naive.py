@@ -4,7 +4,7 @@ Input: a `SetupScene` (the snapped screen-space contract) and the render setting
 Output: what the fast kernels must produce, bit for bit:
 - `inside_samples`: per-sample point-in-triangle with the top-left rule, from first
   principles (orientation, edge functions, the (+eps, +eps^2) nudge);
-- `bresenham_cells`: the textbook error-accumulator loop;
+- `bresenham_cells`: the textbook error-accumulator loop, and `hairline_band` around it;
 - `naive_bins`: every (tile, triangle) pair tested sample by sample;
 - `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample;
 - `gradient_colors`: a gradient paint at pixel centres, solved per pixel in plain numpy.
@@ -77,6 +77,19 @@ def bresenham_cells(gx0: int, gy0: int, gx1: int, gy1: int) -> list[tuple[int, i
             else:
                 x += sx
     return cells
+
+
+def hairline_band(gx0: int, gy0: int, gx1: int, gy1: int, n: int, width: int, height: int):
+    """The cells of a hairline: each Bresenham cell and its band of N cells across the major
+    axis (offsets -N//2 .. N - 1 - N//2), inside the W*N x H*N sample grid."""
+    x_major = abs(gx1 - gx0) >= abs(gy1 - gy0)
+    out = []
+    for gx, gy in bresenham_cells(gx0, gy0, gx1, gy1):
+        for o in range(-(n // 2), n - n // 2):
+            cx, cy = (gx, gy + o) if x_major else (gx + o, gy)
+            if 0 <= cx < width * n and 0 <= cy < height * n:
+                out.append((cx, cy))
+    return out
 
 
 def naive_bins(sc, width: int, height: int, tile_size: int, n: int) -> list[list[int]]:
@@ -262,7 +275,7 @@ def naive_render(sc, width: int, height: int, n: int, color_space: str,
                 inside = inside_samples(sc.tri_xy[t], n, px, py)
             wind += inside * int(sc.tri_sign[t])
         for s in np.flatnonzero(sc.seg_draw == d):
-            for gx, gy in bresenham_cells(*[int(v) for v in sc.seg_cells[s]]):
+            for gx, gy in hairline_band(*[int(v) for v in sc.seg_cells[s]], n, width, height):
                 wind[gy, gx] += 1
         cov = (wind & 1) != 0 if sc.draw_rule[d] == Rule.EVENODD else wind != 0
         if sc.draw_kind[d] == PaintKind.IMAGE and sc.draw_tex[d] >= 0:

@@ -11,8 +11,9 @@ Contract:
   FILL        triangles[first:first+count], covered per sample by `rule`:
               NONZERO / EVENODD count each triangle +-1 by its orientation (a signed fan),
               UNION counts any cover (strokes: overlaps are painted once).
-  HAIRLINE    segments[first:first+count], one-sample-wide Bresenham lines on the sample grid,
-              painted with the paint's alpha times `alpha` (the weight of a thin stroke).
+  HAIRLINE    segments[first:first+count], Bresenham bands one pixel (N samples) thick on the
+              sample grid, painted with the paint's alpha times `alpha` (the stroke's width
+              in device pixels: a thin stroke keeps its weight).
   POINT       points[first:first+count], each filling the whole screen pixel it falls in.
   PUSH_LAYER  opens a transparent layer; `first` is the index of its POP_LAYER.
   POP_LAYER   composites the layer onto the one below with opacity `alpha`.

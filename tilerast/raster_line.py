@@ -1,9 +1,13 @@
-"""Hairlines: Bresenham lines on the sample grid, into a tile's stencil.
+"""Hairlines: Bresenham bands on the sample grid, into a tile's stencil.
 
 Input: a setup segment as sample-grid cells (gx0, gy0) -> (gx1, gy1) (N cells per pixel,
 already clipped to the screen), the tile rectangle and N. Output: +1 in the stencil for each
-sample the line visits inside the tile.
+sample the line's band covers inside the tile.
 
+A hairline is a band one pixel (N cells) thick across its major axis, centred on the cell
+Bresenham visits, drawn with the stroke's width as alpha: a stroke thinner than a pixel keeps
+its weight (w per pixel of major-axis run, as browsers' and resvg's hairlines do) instead of
+vanishing between samples. At N = 1 it is the assignment's one-pixel Bresenham line.
 The line is half-open (the end cell is not drawn, so polyline joints are drawn once) and
 covers every octant. Along the major axis step k = 0 .. |d_major| - 1 visits
     minor(k) = minor0 + s_minor * floor((2 |d_minor| k + |d_major|) / (2 |d_major|)),
@@ -56,24 +60,27 @@ def raster_segment(cells, n, ox, oy, tw, th, pitch, st):
     loy = oy * n
     hiy = (oy + th) * n
     hit = False
+    b0 = -(n // 2)  # the band: N cells across the major axis, around the line's cell
     if adx >= ady:
         k0, k1 = _k_range(gx0, sx, adx, lox, hix)
         for k in range(k0, k1):
             gy = gy0 + sy * ((2 * ady * k + adx) // (2 * adx))
-            if loy <= gy < hiy:
-                _mark(st, gx0 + sx * k, gy, n, ox, oy, pitch)
-                hit = True
+            for o in range(b0, b0 + n):
+                if loy <= gy + o < hiy:
+                    _mark(st, gx0 + sx * k, gy + o, n, ox, oy, pitch)
+                    hit = True
     else:
         k0, k1 = _k_range(gy0, sy, ady, loy, hiy)
         for k in range(k0, k1):
             gx = gx0 + sx * ((2 * adx * k + ady) // (2 * ady))
-            if lox <= gx < hix:
-                _mark(st, gx, gy0 + sy * k, n, ox, oy, pitch)
-                hit = True
+            for o in range(b0, b0 + n):
+                if lox <= gx + o < hix:
+                    _mark(st, gx + o, gy0 + sy * k, n, ox, oy, pitch)
+                    hit = True
     if hit:
-        # the segment's pixel box, clipped to the tile, bounds what it touched
-        bx0 = max(min(cells[0], cells[2]) // n, ox) - ox
-        by0 = max(min(cells[1], cells[3]) // n, oy) - oy
-        bx1 = min(max(cells[0], cells[2]) // n + 1, ox + tw) - ox
-        by1 = min(max(cells[1], cells[3]) // n + 1, oy + th) - oy
+        # the segment's pixel box grown by the band's pixel, clipped to the tile
+        bx0 = max(min(cells[0], cells[2]) // n - 1, ox) - ox
+        by0 = max(min(cells[1], cells[3]) // n - 1, oy) - oy
+        bx1 = min(max(cells[0], cells[2]) // n + 2, ox + tw) - ox
+        by1 = min(max(cells[1], cells[3]) // n + 2, oy + th) - oy
         extend_region(st.meta, bx0, by0, bx1, by1)

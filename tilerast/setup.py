@@ -330,9 +330,12 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
 
     seg, seg_draw, seg_dropped = _screen_segments(cl, m, width, height, sample_rate)
     n = sample_rate
-    seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // n, np.minimum(seg[:, 1], seg[:, 3]) // n,
-                         np.maximum(seg[:, 0], seg[:, 2]) // n + 1,
-                         np.maximum(seg[:, 1], seg[:, 3]) // n + 1], axis=1).astype(np.int32)
+    # pixel boxes grown by one pixel: the hairline band reaches half a pixel across the line
+    seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // n - 1,
+                         np.minimum(seg[:, 1], seg[:, 3]) // n - 1,
+                         np.maximum(seg[:, 0], seg[:, 2]) // n + 2,
+                         np.maximum(seg[:, 1], seg[:, 3]) // n + 2], axis=1)
+    seg_bbox = np.clip(seg_bbox, 0, [width, height, width, height]).astype(np.int32)
 
     draw_bbox = np.zeros((nd, 4), np.int32)
     draw_bbox[:, 0:2] = np.iinfo(np.int32).max

@@ -15,7 +15,7 @@ from tilerast.limits import FIXED_ONE
 from tilerast.raster_line import raster_segment
 from tilerast.raster_tri import new_stencil, raster_triangle
 
-from ..naive import bresenham_cells
+from ..naive import hairline_band
 
 T = 8          # tile edge in pixels: the whole test canvas is one tile
 # vertices within two pixels around the tile, in 1/FIXED_ONE px, so edges cross its border
@@ -124,8 +124,9 @@ cell = st.integers(-3, 4 * T + 3)
 @given(st.lists(cell, min_size=4, max_size=4), st.integers(1, 4),
        st.integers(0, T - 1), st.integers(0, T - 1))
 def test_line_visits_the_bresenham_cells_of_the_tile_only(cells, n, ox, oy):
-    """A tile of size T at (ox, oy) gets exactly the Bresenham cells inside it, so any
-    tiling of the screen adds up to the whole line."""
+    """A tile of size T at (ox, oy) gets exactly the hairline's cells (each Bresenham cell and
+    its band of N cells across the major axis) inside it, so any tiling of the screen adds up
+    to the whole line."""
     gx0, gy0, gx1, gy1 = [max(0, min(c, (2 * T) * n - 1)) for c in cells]   # screen-clipped
     if (gx0, gy0) == (gx1, gy1):
         return
@@ -133,9 +134,10 @@ def test_line_visits_the_bresenham_cells_of_the_tile_only(cells, n, ox, oy):
     raster_segment(np.array([gx0, gy0, gx1, gy1], np.int64), n, ox, oy, T, T, T, s)
     got = _coverage(s, n)
     want = np.zeros_like(got)
-    lo_x, lo_y = min(gx0, gx1) // n, min(gy0, gy1) // n
-    hi_x, hi_y = max(gx0, gx1) // n + 1, max(gy0, gy1) // n + 1
-    for gx, gy in bresenham_cells(gx0, gy0, gx1, gy1):
+    # the line's pixel box, grown by the band's one pixel
+    lo_x, lo_y = min(gx0, gx1) // n - 1, min(gy0, gy1) // n - 1
+    hi_x, hi_y = max(gx0, gx1) // n + 2, max(gy0, gy1) // n + 2
+    for gx, gy in hairline_band(gx0, gy0, gx1, gy1, n, 1 << 20, 1 << 20):
         lx, ly = gx - ox * n, gy - oy * n
         if 0 <= lx < T * n and 0 <= ly < T * n:
             want[ly, lx] += 1

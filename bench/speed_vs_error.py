@@ -1,0 +1,155 @@
+"""Speed against error: each scene at each sample rate, and resvg, timed and compared with a
+high-quality reference. Writes a Markdown table (stdout, or appended to bench/RESULTS.md with
+--results) and a log-log plot bench/speed_vs_error.png.
+
+Input: ../shared/bench-scenes and a seed illustration. Output: per scene and renderer the
+median render time (flatten + setup + bin + raster, one worker; resvg: its CLI's own
+"Rendering" time) and the error against the reference:
+- reference: this renderer at 16 x 16 samples per pixel in sRGB mode, made as 8 x 8 samples
+  at twice the size box-filtered 2 x 2 in premultiplied space, which puts samples exactly on
+  the 16 x 16 grid of each pixel; cross-checked against resvg (the row "resvg vs reference");
+- error: the conformance metric's mad (mean absolute difference of premultiplied RGBA,
+  0..255) and bad% (pixels off by more than 64).
+
+    pip install '.[test,peers,bench]' && python bench/speed_vs_error.py --results
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import io
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent))
+
+from peers import PEERS  # noqa: E402
+from staged import BENCH_SCENES, SEED_SVG  # noqa: E402
+
+from frontend.api import render_scene  # noqa: E402
+from frontend.svg import load_scene  # noqa: E402
+from tests.conformance import compare, premultiplied  # noqa: E402
+from tilerast.render import RenderSettings  # noqa: E402
+
+SIZE = 1024
+RATES = (1, 2, 4, 8)
+ROUNDS = 3
+SCENES = [BENCH_SCENES / f"{n}.svg" for n in ("b_tris10k", "c_strokes2k", "e_xform",
+                                              "f_tigerlike")]
+SCENES.append(SEED_SVG / "cmu462/illustration/05_lion.svg")
+
+
+def _render(scene, w, h, n):
+    t = {}
+    r = render_scene(scene, w, h, RenderSettings(sample_rate=n, workers=1, color_space="srgb"),
+                     timings=t)
+    return r.image, t["flatten"] + t["setup"] + t["bin"] + t["raster"]
+
+
+def reference(scene, w, h) -> np.ndarray:
+    """16 x 16 samples per pixel: 8 x 8 at 2x, then a 2 x 2 box in premultiplied space."""
+    big, _ = _render(scene, 2 * w, 2 * h, 8)
+    p = premultiplied(big).reshape(h, 2, w, 2, 4).mean(axis=(1, 3))
+    a = p[..., 3:4]
+    rgb = np.where(a > 0, p[..., :3] * 255.0 / np.maximum(a, 1e-9), 0.0)
+    return np.clip(np.round(np.concatenate([rgb, a], axis=-1)), 0, 255).astype(np.uint8)
+
+
+def resvg_image(svg: Path, w: int, h: int) -> np.ndarray:
+    import resvg_py
+    png = resvg_py.svg_to_bytes(svg_string=svg.read_text(), width=w, height=h, dpi=96.0)
+    return np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGBA"))
+
+
+def measure() -> list[dict]:
+    rows = []
+    for svg in SCENES:
+        if not svg.exists():
+            print(f"skip {svg}: absent", file=sys.stderr)
+            continue
+        scene = load_scene(svg)
+        w = SIZE if scene.width >= scene.height else round(SIZE * scene.width / scene.height)
+        h = round(w * scene.height / scene.width)
+        ref = reference(scene, w, h)
+        for n in RATES:
+            _render(scene, w, h, n)  # warm
+            times, img = [], None
+            for _ in range(ROUNDS):
+                img, dt = _render(scene, w, h, n)
+                times.append(dt)
+            mad, bad = compare(ref, img)
+            rows.append(dict(scene=svg.stem, renderer=f"tilerast {n}x{n}",
+                             ms=statistics.median(times) * 1e3, mad=mad, bad=bad))
+        if "resvg-cli" in PEERS and w == h:
+            ms = statistics.median(PEERS["resvg-cli"](svg, w) for _ in range(ROUNDS)) * 1e3
+            mad, bad = compare(ref, resvg_image(svg, w, h))
+            rows.append(dict(scene=svg.stem, renderer="resvg (its own AA)", ms=ms, mad=mad,
+                             bad=bad))
+        print(f"done {svg.stem}", file=sys.stderr)
+    return rows
+
+
+def table(rows: list[dict]) -> str:
+    head = ("| scene | renderer | render ms | mad vs reference | bad% vs reference |\n"
+            "|---|---|---|---|---|\n")
+    return head + "".join(f"| {r['scene']} | {r['renderer']} | {r['ms']:.0f} | {r['mad']:.3f} "
+                          f"| {r['bad']:.3f} |\n" for r in rows)
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    for i, scene in enumerate(dict.fromkeys(r["scene"] for r in rows)):
+        ours = [r for r in rows if r["scene"] == scene and r["renderer"].startswith("tilerast")]
+        line, = ax.plot([r["ms"] for r in ours], [max(r["mad"], 1e-3) for r in ours], "o-",
+                        label=scene)
+        for r in ours:
+            ax.annotate(r["renderer"].split()[1], (r["ms"], max(r["mad"], 1e-3)), fontsize=7,
+                        xytext=(3, 3), textcoords="offset points")
+        peer = [r for r in rows if r["scene"] == scene and r["renderer"].startswith("resvg")]
+        if peer:
+            ax.plot([peer[0]["ms"]], [max(peer[0]["mad"], 1e-3)], "s", color=line.get_color(),
+                    markerfacecolor="none", markersize=9)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("render time, ms (one worker; squares: resvg CLI)")
+    ax.set_ylabel("mad against the 16x16 reference (premultiplied, 0..255)")
+    ax.set_title(f"Speed against error at {SIZE} px (lower left is better)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--results", action="store_true", help="append to bench/RESULTS.md")
+    a = ap.parse_args()
+    load = open("/proc/loadavg").read().split()[:3] if os.path.exists("/proc/loadavg") else []
+    rows = measure()
+    plot(rows, HERE / "speed_vs_error.png")
+    text = (f"\n## Speed against error, {datetime.date.today()}, {platform.machine()} "
+            f"{os.cpu_count()} CPUs, loadavg before {' '.join(load)}\n\n"
+            f"`python bench/speed_vs_error.py`: {SIZE} px, sRGB blending, one worker; the "
+            "reference is this renderer at 16x16 samples (8x8 at 2x, box-filtered), with "
+            "resvg's own distance to it as the cross-check. Plot: "
+            "![speed against error](speed_vs_error.png)\n\n" + table(rows))
+    print(text)
+    if a.results:
+        with open(HERE / "RESULTS.md", "a") as f:
+            f.write(text)
+
+
+if __name__ == "__main__":
+    main()
