@@ -30,6 +30,15 @@ class Bins(NamedTuple):
 
 
 @njit
+def _allocate(counts, ntiles):
+    """After the counting pass: offsets from counts (in place), the id array, and a write
+    cursor per tile for the filling pass."""
+    for i in range(ntiles):
+        counts[i + 1] += counts[i]
+    return np.empty(counts[ntiles], np.int32), counts[:ntiles].copy()
+
+
+@njit
 def _bin_triangles(tri_xy, tri_bbox, n, tile_size, width, height, tiles_x, ntiles):
     counts = np.zeros(ntiles + 1, np.int64)
     ids = np.empty(0, np.int32)
@@ -38,10 +47,7 @@ def _bin_triangles(tri_xy, tri_bbox, n, tile_size, width, height, tiles_x, ntile
     nt = tri_xy.shape[0]
     for pass_ in range(2):
         if pass_ == 1:
-            for i in range(ntiles):
-                counts[i + 1] += counts[i]
-            ids = np.empty(counts[ntiles], np.int32)
-            cursor = counts[:ntiles].copy()
+            ids, cursor = _allocate(counts, ntiles)
         for t in range(nt):
             if not triangle_edges(tri_xy[t], n, edges):
                 continue
@@ -82,10 +88,7 @@ def _bin_boxes(bbox, keep, tile_size, tiles_x, ntiles):
     m = bbox.shape[0]
     for pass_ in range(2):
         if pass_ == 1:
-            for i in range(ntiles):
-                counts[i + 1] += counts[i]
-            ids = np.empty(counts[ntiles], np.int32)
-            cursor = counts[:ntiles].copy()
+            ids, cursor = _allocate(counts, ntiles)
         for i in range(m):
             if not keep[i] or bbox[i, 0] >= bbox[i, 2] or bbox[i, 1] >= bbox[i, 3]:
                 continue
