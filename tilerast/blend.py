@@ -184,7 +184,16 @@ def _cover_split(st, ts, l, p, bk, w, rule, nn, paint, mask):
 
 @njit
 def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, mask):
-    """The region loop for one colour: each touched row's run counts summed as it goes."""
+    """The region loop for one colour: planar rows, the colour's factors hoisted, and an
+    opaque colour stored instead of blended (src + dst * 0 is src: the same bits)."""
+    c0 = ts.col[l, 0]
+    c1 = ts.col[l, 1]
+    c2 = ts.col[l, 2]
+    c3 = ts.col[l, 3]
+    split = ts.split[l]
+    r, g, b, a = color[0], color[1], color[2], color[3]
+    ia = np.float32(1.0) - a
+    opaque = a == np.float32(1.0)
     run_w = st.run_w
     pix_w = st.pix_w
     blk_of = st.blk_of
@@ -204,7 +213,18 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
             if bk >= 0:
                 _cover_split(st, ts, l, p, bk, w, rule, nn, color, mask)
             elif _covered(w, rule):
-                blend_pixel_full(ts, l, p, nn, color)
+                if split[p] >= 0:
+                    blend_pixel_full(ts, l, p, nn, color)
+                elif opaque:
+                    c0[p] = r
+                    c1[p] = g
+                    c2[p] = b
+                    c3[p] = a
+                else:
+                    c0[p] = r + c0[p] * ia
+                    c1[p] = g + c1[p] * ia
+                    c2[p] = b + c2[p] * ia
+                    c3[p] = a + c3[p] * ia
         run_w[q + xe] = 0   # the end slot of a run that reaches the range's end
 
 

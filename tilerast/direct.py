@@ -6,9 +6,8 @@ into. Output: the layer's pixels and samples blended in place.
 
 A draw made of a single triangle cannot overlap itself, so its coverage is just "inside the
 triangle": there is nothing to count. The row spans are the same exact integer intervals
-the stencil path computes (`raster_tri.sample_row_spans`), whole pixels are blended as a
-run of the planar row and only the pixels at the ends of the spans are blended per sample,
-so the
+`raster_tri.raster_triangle` computes (`_span`), whole pixels are blended as a run of the
+planar row and only the pixels at the ends of the spans are blended per sample, so the
 result is bit for bit what stencil-then-cover gives, without writing, summing and clearing
 the stencil over the triangle's box (b_tris10k: most of each box is outside its triangle).
 """
@@ -19,14 +18,33 @@ import numpy as np
 from .blend import blend_pixel_full, blend_pixel_mask, materialize
 from .jit import njit
 from .limits import FIXED_ONE
-from .raster_tri import HALF, _span, sample_row_spans, triangle_edges
+from .raster_tri import HALF, _span, triangle_edges
 
 
 @njit
 def _blend_run(ts, l, p0, p1, nn, color):
     """Blend `color` over whole pixels [p0, p1) of a planar row."""
+    c0 = ts.col[l, 0]
+    c1 = ts.col[l, 1]
+    c2 = ts.col[l, 2]
+    c3 = ts.col[l, 3]
+    split = ts.split[l]
+    r, g, b, a = color[0], color[1], color[2], color[3]
+    ia = np.float32(1.0) - a
+    opaque = a == np.float32(1.0)
     for p in range(p0, p1):
-        blend_pixel_full(ts, l, p, nn, color)
+        if split[p] >= 0:
+            blend_pixel_full(ts, l, p, nn, color)
+        elif opaque:
+            c0[p] = r
+            c1[p] = g
+            c2[p] = b
+            c3[p] = a
+        else:
+            c0[p] = r + c0[p] * ia
+            c1[p] = g + c1[p] * ia
+            c2[p] = b + c2[p] * ia
+            c3[p] = a + c3[p] * ia
 
 
 @njit
@@ -71,9 +89,29 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
             if lo < hi:
                 _blend_run(ts, l, prow + lo, prow + hi, nn, color)
             continue
-        f0, f1, a0, a1 = sample_row_spans(edges, y, n, x0, x1, slo, shi)
+        # the same span loop as raster_tri.raster_triangle, written out here on purpose:
+        # as a shared helper it cost 10-15 % of b_tris10k's raster (measured)
+        f0 = x0
+        f1 = x1
+        a0 = x1
+        a1 = x0
+        for sy in range(n):
+            lo, hi = _span(edges, FIXED_ONE, HALF, y * step + FIXED_ONE * sy + HALF,
+                           x0 * n, x1 * n)
+            slo[sy] = lo
+            shi[sy] = hi
+            if lo >= hi:
+                f1 = f0
+                continue
+            f0 = max(f0, -((-lo) // n))
+            f1 = min(f1, hi // n)
+            a0 = min(a0, lo // n)
+            a1 = max(a1, -((-hi) // n))
         if a0 >= a1:
             continue
+        if f0 >= f1:
+            f0 = a1
+            f1 = a1
         _blend_edge_pixels(ts, l, prow, a0, f0, n, slo, shi, color, mask)
         _blend_run(ts, l, prow + f0, prow + f1, nn, color)
         _blend_edge_pixels(ts, l, prow, f1, a1, n, slo, shi, color, mask)

@@ -146,33 +146,6 @@ def _span(edges, stride, offset, py, k0, k1):
 
 
 @njit
-def sample_row_spans(edges, y, n, x0, x1, slo, shi):
-    """Pixel row y within [x0, x1): the N sample-row spans into slo/shi (sample columns), and
-    (f0, f1, a0, a1): the pixels [f0, f1) whose N*N samples are all inside, and [a0, a1) the
-    pixels with any sample inside (a0 >= a1: none; f0 == f1 == a1 when no pixel is whole)."""
-    step = FIXED_ONE * n
-    f0 = x0
-    f1 = x1
-    a0 = x1
-    a1 = x0
-    for sy in range(n):
-        lo, hi = _span(edges, FIXED_ONE, HALF, y * step + FIXED_ONE * sy + HALF, x0 * n, x1 * n)
-        slo[sy] = lo
-        shi[sy] = hi
-        if lo >= hi:
-            f1 = f0
-            continue
-        f0 = max(f0, -((-lo) // n))   # first pixel with all of this row's samples
-        f1 = min(f1, hi // n)
-        a0 = min(a0, lo // n)
-        a1 = max(a1, -((-hi) // n))
-    if f0 >= f1:
-        f0 = a1
-        f1 = a1
-    return f0, f1, a0, a1
-
-
-@njit
 def _edge_samples(st, prow, xa, xb, n, slo, shi, sign):
     """Per-sample counts for pixels [xa, xb) of a row, from the N sample-row spans."""
     nn = n * n
@@ -225,7 +198,22 @@ def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st
             uy0 = min(uy0, y)
             uy1 = y + 1
             continue
-        f0, f1, a0, a1 = sample_row_spans(edges, y, n, x0, x1, slo, shi)
+        f0 = x0
+        f1 = x1
+        a0 = x1
+        a1 = x0
+        for sy in range(n):
+            lo, hi = _span(edges, FIXED_ONE, HALF, y * step + FIXED_ONE * sy + HALF,
+                           x0 * n, x1 * n)
+            slo[sy] = lo
+            shi[sy] = hi
+            if lo >= hi:
+                f1 = f0
+                continue
+            f0 = max(f0, -((-lo) // n))   # first pixel with all of this row's samples
+            f1 = min(f1, hi // n)
+            a0 = min(a0, lo // n)
+            a1 = max(a1, -((-hi) // n))
         if a0 >= a1:
             continue
         touch_row(st, y - oy, a0 - ox, a1 - ox)
@@ -236,6 +224,9 @@ def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st
         if f0 < f1:
             st.run_w[rrow + f0] += sign
             st.run_w[rrow + f1] -= sign
+        else:
+            f0 = a1
+            f1 = a1
         prow = (y - oy) * pitch - ox
         _edge_samples(st, prow, a0, f0, n, slo, shi, sign)
         _edge_samples(st, prow, f1, a1, n, slo, shi, sign)
