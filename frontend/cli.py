@@ -102,6 +102,12 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_png_atomic(image, path: Path) -> None:
     from PIL import Image
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -112,6 +118,7 @@ def write_png_atomic(image, path: Path) -> None:
                 write_png(f, image)   # band by band: no second frame-sized buffer
             else:
                 Image.fromarray(image, "RGBA").save(f, format="PNG")
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it 0600; a new file gets the usual mode
         os.replace(tmp, path)
     except BaseException:
         try:

@@ -1,6 +1,7 @@
 """The `tilerast` command line and the Python API: outputs, sizes, options, exit statuses."""
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -22,6 +23,9 @@ def test_render_to_png_at_own_size_and_scaled(tmp_path):
     out = tmp_path / "a.png"
     assert main(["render", str(DEMO), "-o", str(out), "--workers", "1"]) == 0
     assert _png(out).shape == (320, 480, 4)
+    mask = os.umask(0)
+    os.umask(mask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~mask  # not the temporary file's 0600
     assert main(["render", str(DEMO), "-o", str(out), "--scale", "0.5", "--workers", "1"]) == 0
     assert _png(out).shape == (160, 240, 4)
     assert main(["render", str(DEMO), "-o", str(out), "--width", "96", "--workers", "1"]) == 0
