@@ -26,8 +26,10 @@ def _sources_hash() -> str:
     h = hashlib.sha256()
     for pkg in _PACKAGES:
         for f in sorted(pkg.glob("*.py")):
-            h.update(f.name.encode())
-            h.update(f.read_bytes())
+            text = f.read_bytes()
+            if b"njit" in text:  # only modules with kernels (or their helpers) count
+                h.update(f.name.encode())
+                h.update(text)
     return h.hexdigest()[:16]
 
 
