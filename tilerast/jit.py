@@ -27,7 +27,9 @@ def _sources_hash() -> str:
     for pkg in _PACKAGES:
         for f in sorted(pkg.glob("*.py")):
             text = f.read_bytes()
-            if b"njit" in text:  # only modules with kernels (or their helpers) count
+            # every backend module (kernels freeze their constants, e.g. limits.py) and the
+            # frontend modules that hold kernels
+            if pkg.name == "tilerast" or b"njit" in text:
                 h.update(f.name.encode())
                 h.update(text)
     return h.hexdigest()[:16]
