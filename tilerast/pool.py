@@ -27,7 +27,7 @@ import signal
 
 import numpy as np
 
-from .bin import Bins, tile_costs
+from .bin import Bins
 from .blend import new_tile_state
 from .raster_tri import new_stencil
 from .setup import SetupScene
@@ -169,10 +169,9 @@ class TilePool:
         """Render `job`; the frame and counters are copies, or with copy=False views of the
         arena that stay valid until this pool's next frame (the pool may be closed)."""
         ntiles = len(job.bins.tri_off) - 1
-        costs = tile_costs(job.bins, job.scene)
         arrays = {"sc." + k: getattr(job.scene, k) for k in SetupScene._fields}
         arrays.update({"bins." + k: getattr(job.bins, k) for k in Bins._fields})
-        arrays.update(order=job.order, chunks=_chunks(job.order, costs, self.workers),
+        arrays.update(order=job.order, chunks=_chunks(job.order, job.costs, self.workers),
                       background=job.background, lut=job.lut,
                       counter=np.zeros(1, np.int64))
         outputs = {"image": ((job.height, job.width, 4), np.uint8),

@@ -73,6 +73,7 @@ class RasterJob:
     scene: SetupScene
     bins: Bins
     order: np.ndarray        # tile ids, heaviest first
+    costs: np.ndarray        # estimated work per tile (bin.tile_costs), computed once
     background: np.ndarray   # (4,) float32 premultiplied blend space
     lut: np.ndarray
     sample_rate: int
@@ -94,13 +95,14 @@ def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
                         "coordinates (NaN or infinity) were skipped")
     t1 = time.perf_counter()
     bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate)
-    order = np.argsort(-tile_costs(bins, scene), kind="stable").astype(np.int32)
+    costs = tile_costs(bins, scene)
+    order = np.argsort(-costs, kind="stable").astype(np.int32)
     t2 = time.perf_counter()
     timings["setup"] = t1 - t0
     timings["bin"] = t2 - t1
     bg = color.to_blend_space(np.array([s.background]), s.color_space)[0]
-    return RasterJob(scene, bins, order, bg, color.encode_lut(s.color_space), s.sample_rate,
-                     s.tile_size, w, h, layer_depth(scene.draw_op) + 1)
+    return RasterJob(scene, bins, order, costs, bg, color.encode_lut(s.color_space),
+                     s.sample_rate, s.tile_size, w, h, layer_depth(scene.draw_op) + 1)
 
 
 def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> None:
@@ -124,7 +126,7 @@ def render_commands(cl: CommandList, viewport: Viewport,
     job = prepare(cl, viewport, settings, timings, warnings)
     tiles_x, tiles_y = tile_grid(job.width, job.height, job.tile_size)
     t0 = time.perf_counter()
-    big = float(tile_costs(job.bins, job.scene).sum()) >= IN_PROCESS_COST
+    big = float(job.costs.sum()) >= IN_PROCESS_COST
     workers = pool.workers if pool is not None else settings.worker_count
     if big and workers > 1:
         if pool is not None:

@@ -217,11 +217,11 @@ def _triangle_pass(pts, tris, draw, width, height):
     return xy[:m], bbox[:m], positive[:m], out_draw[:m], far[:nfar], dropped
 
 
-def _screen_triangles(cl: CommandList, m: Affine, width: int, height: int):
-    """FILL triangles in screen space: dropped, clipped and snapped by `_triangle_pass`."""
+def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
+    """FILL triangles in screen space (`pts`: the screen points): dropped, clipped and
+    snapped by `_triangle_pass`."""
     # the builder appends FILL triangles in draw order, so triangles[i] belongs to draw[i]
     _, draw = _draw_ranges(cl, Op.FILL)
-    pts = m.apply(cl.points)
     xy, bbox, pos, tdraw, far, dropped = _triangle_pass(pts, cl.triangles, draw, width, height)
     if len(far):
         coords = pts[cl.triangles[far]].reshape(-1, 6)
@@ -233,12 +233,12 @@ def _screen_triangles(cl: CommandList, m: Affine, width: int, height: int):
     return xy, bbox, pos, tdraw, dropped, len(far)
 
 
-def _point_triangles(cl: CommandList, m: Affine, width: int, height: int):
+def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
     """Each POINT becomes the two triangles of the screen pixel it falls in."""
     pid, draw = _draw_ranges(cl, Op.POINT)
     idx = np.concatenate([np.arange(f, f + c) for f, c in
                           zip(cl.draws["first"][pid], cl.draws["count"][pid])] + [[]])
-    p = np.floor(m.apply(cl.points[idx.astype(np.int64)]))
+    p = np.floor(pts[idx.astype(np.int64)])
     sq = np.stack([p, p + [1.0, 0.0], p + 1.0, p + [0.0, 1.0]], axis=1).reshape(-1, 2)
     base = 4 * np.arange(len(p))[:, None]
     tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]])
@@ -264,12 +264,12 @@ def _clip_segments(p: np.ndarray, width: int, height: int):
     return out, keep
 
 
-def _screen_segments(cl: CommandList, m: Affine, width: int, height: int, n: int):
+def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int, n: int):
     hid, draw = _draw_ranges(cl, Op.HAIRLINE)
     if len(hid) == 0:
         return np.zeros((0, 4), np.int64), np.zeros(0, np.int32), 0
     # as with triangles, segments are stored in draw order
-    p = m.apply(cl.points)[cl.segments].reshape(-1, 4)
+    p = pts[cl.segments].reshape(-1, 4)
     finite = np.isfinite(p).all(axis=1)
     dropped = int((~finite).sum())
     p, draw = p[finite], draw[finite]
@@ -317,18 +317,20 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     color.check_color_space(color_space)
     m = world_to_screen
     nd = len(cl.draws)
-    tri, bbox, positive, tri_draw, dropped, clipped = _screen_triangles(cl, m, width, height)
-    pts = _point_triangles(cl, m, width, height)
-    if len(pts[0]) or clipped:  # appended after the fills: restore draw order
+    screen = m.apply(cl.points)  # once, for triangles, points and hairlines alike
+    tri, bbox, positive, tri_draw, dropped, clipped = _screen_triangles(cl, screen, width,
+                                                                        height)
+    points = _point_triangles(cl, screen, width, height)
+    if len(points[0]) or clipped:  # appended after the fills: restore draw order
         tri, bbox, positive, tri_draw = (np.concatenate([u, v]) for u, v in
-                                         zip((tri, bbox, positive, tri_draw), pts))
+                                         zip((tri, bbox, positive, tri_draw), points))
         order = np.argsort(tri_draw, kind="stable")
         tri, bbox, positive, tri_draw = tri[order], bbox[order], positive[order], tri_draw[order]
     rule = cl.draws["rule"]
     sign = np.where(positive, 1, -1).astype(np.int8)
     sign[rule[tri_draw] == Rule.UNION] = 1
 
-    seg, seg_draw, seg_dropped = _screen_segments(cl, m, width, height, sample_rate)
+    seg, seg_draw, seg_dropped = _screen_segments(cl, screen, width, height, sample_rate)
     n = sample_rate
     # pixel boxes grown by one pixel: the hairline band reaches half a pixel across the line
     seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // n - 1,
