@@ -1,6 +1,6 @@
 """Colour spaces: the paint values the kernels blend, and the 8-bit encoding at the end.
 
-Inputs: straight sRGB colours in 0..1 (paints) or uint8 (images) and a colour space name.
+Inputs: straight sRGB colours in 0..1 (paints) and a colour space name.
 Outputs: premultiplied float32 colours in the blend space, and the lookup table that turns a
 straight blend-space value in 0..1 into an 8-bit sRGB code.
 
@@ -42,16 +42,6 @@ def to_blend_space(rgba: np.ndarray, color_space: str) -> np.ndarray:
     if color_space == "linear":
         rgb = srgb_to_linear(rgb)
     return np.concatenate([rgb * a, a], axis=1).astype(np.float32)
-
-
-def texels_to_blend_space(pixels: np.ndarray, color_space: str) -> np.ndarray:
-    """(h, w, 4) uint8 straight sRGB -> (h, w, 4) premultiplied float32 in the blend space."""
-    table = np.arange(256, dtype=np.float64) / 255.0
-    if color_space == "linear":
-        table = srgb_to_linear(table)
-    rgb = table[pixels[..., :3]]
-    a = pixels[..., 3:4].astype(np.float64) / 255.0
-    return np.concatenate([rgb * a, a], axis=-1).astype(np.float32)
 
 
 def encode_lut(color_space: str) -> np.ndarray:

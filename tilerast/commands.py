@@ -94,10 +94,6 @@ class CommandList:
     images: list = field(default_factory=list)
     bounds: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # world x0, y0, x1, y1
 
-    @property
-    def draw_count(self) -> int:
-        return len(self.draws)
-
 
 class CommandListBuilder:
     """Appends draws in order; `build()` concatenates everything once."""
