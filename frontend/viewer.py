@@ -5,8 +5,8 @@ asks). Output: a resizable window; PNGs of the view on `s`; an exit status from
 `run_viewer` (0 closed, 1 could not start, with one line on stderr).
 
 How a frame is made (`Viewer.render_if_needed`):
-- one `TilePool` serves the whole session; the kernels are warmed in-process before its
-  workers fork, so they start compiled;
+- one `TilePool` serves the whole session (it compiles or loads the kernels in this process
+  before its workers fork, so they start compiled);
 - a frame is rendered only when something changed (view, sample rate, colour space, file);
   help, inspector and cursor changes only recompose the last frame;
 - while the user drags or zooms, frames are rendered at 1x1; once input has been idle for
@@ -24,7 +24,6 @@ from __future__ import annotations
 import os
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -88,7 +87,6 @@ class Viewer:
         self.dragging = False
         self.last_input = -1e9
         self.message = ""
-        self._warm = False
         self.index = 0
         self.open(0)
 
@@ -249,13 +247,6 @@ class Viewer:
             self.flatten_ms = (time.perf_counter() - t0) * 1e3
         return got[1]
 
-    def _warm_up(self, cl, settings: RenderSettings) -> None:
-        """Compile (or load) the kernels in this process before the pool forks its workers."""
-        if not self._warm and self.pool is not None:
-            tiny = replace(self.viewport, width=16, height=16)
-            render_commands(cl, tiny, replace(settings, workers=1))
-        self._warm = True
-
     def refine_pending(self) -> bool:
         return self.frame is not None and self.frame_n != self.sample_rate
 
@@ -279,7 +270,6 @@ class Viewer:
         try:
             cl = self.commands(n, interactive)
             settings = self.settings(n)
-            self._warm_up(cl, settings)
             t0 = time.perf_counter()
             result = render_commands(cl, self.viewport, settings, pool=self.pool)
             self.frame_ms = (time.perf_counter() - t0) * 1e3
