@@ -10,8 +10,8 @@ pop. On the way:
   the viewer re-flattens when the zoom has changed enough to need it);
 - fills become signed triangle fans (nonzero / evenodd per sample in the backend), strokes
   become triangles whose union is the stroke; a stroke thinner than a device pixel is a
-  hairline instead (a one-pixel band on the sample grid) with its device width as alpha, as
-  browsers draw thin strokes;
+  hairline instead (a box-filtered line one pixel thick; Bresenham's with crispEdges) with
+  its device width as alpha, as browsers draw thin strokes;
 - a group with opacity becomes a layer, unless it holds a single paint (then the opacity is
   folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
   layers the opacity is folded too, with a warning;
@@ -127,15 +127,15 @@ class _Flattener:
             st = s.stroke
             paint_alpha = st.opacity * opacity
             device_w = st.width * math.sqrt(abs(ctm.determinant)) * self.view_scale
-            if device_w < 1.0 and s.antialias:
-                self._hairline(contours, ctm, st, paint_alpha, device_w, clip)
+            if device_w < 1.0:
+                self._hairline(contours, ctm, st, paint_alpha, device_w, flags, clip)
                 return
             pts, tris = stroke_triangles(contours, st.width, st.cap, st.join, st.miter_limit, tol)
             if len(tris):
                 self._fill(ctm.apply(pts), tris, Rule.UNION,
                            self._paint(st.paint, paint_alpha, ctm), flags, clip)
 
-    def _hairline(self, contours: Contours, ctm, st, alpha, weight, clip) -> None:
+    def _hairline(self, contours: Contours, ctm, st, alpha, weight, flags, clip) -> None:
         segs = []
         for i in range(len(contours)):
             c = contours.contour(i)
@@ -150,7 +150,8 @@ class _Flattener:
             seg = clip_segments(seg, clip)
         if len(seg):
             idx = np.arange(2 * len(seg)).reshape(-1, 2)
-            self.b.hairline(seg.reshape(-1, 2), idx, self._paint(st.paint, alpha, ctm), weight)
+            self.b.hairline(seg.reshape(-1, 2), idx, self._paint(st.paint, alpha, ctm), weight,
+                           flags)
 
     def image(self, im: Image, ctm: Affine, opacity: float, clip) -> None:
         ih, iw = im.pixels.shape[:2]

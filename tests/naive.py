@@ -4,12 +4,15 @@ Input: a `SetupScene` (the snapped screen-space contract) and the render setting
 Output: what the fast kernels must produce, bit for bit:
 - `inside_samples`: per-sample point-in-triangle with the top-left rule, from first
   principles (orientation, edge functions, the (+eps, +eps^2) nudge);
-- `bresenham_cells`: the textbook error-accumulator loop, and `hairline_band` around it;
+- `hairline_coverage`: a hairline's pixels from the exact line, column by column;
 - `naive_bins`: every (tile, triangle) pair tested sample by sample;
 - `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample;
 - `gradient_colors`: a gradient paint at pixel centres, solved per pixel in plain numpy.
 """
 from __future__ import annotations
+
+import math
+from fractions import Fraction
 
 import numpy as np
 
@@ -54,41 +57,36 @@ def inside_pixel_centres(xy: np.ndarray, n: int, width: int, height: int) -> np.
     return np.repeat(np.repeat(centre, n, axis=0), n, axis=1)
 
 
-def bresenham_cells(gx0: int, gy0: int, gx1: int, gy1: int) -> list[tuple[int, int]]:
-    """Half-open Bresenham with an error accumulator: every cell from start, end excluded."""
-    dx, dy = gx1 - gx0, gy1 - gy0
-    sx, sy = (1 if dx >= 0 else -1), (1 if dy >= 0 else -1)
-    adx, ady = abs(dx), abs(dy)
-    major, minor = (adx, ady) if adx >= ady else (ady, adx)
-    cells = []
-    x, y = gx0, gy0
-    err = major  # err = 2*minor*k + major - 2*major*(minor steps taken)
-    for _ in range(major):
-        cells.append((x, y))
-        err += 2 * minor
-        if adx >= ady:
-            x += sx
-        else:
-            y += sy
-        if err >= 2 * major:
-            err -= 2 * major
-            if adx >= ady:
-                y += sy
-            else:
-                x += sx
-    return cells
-
-
-def hairline_band(gx0: int, gy0: int, gx1: int, gy1: int, n: int, width: int, height: int):
-    """The cells of a hairline: each Bresenham cell and its band of N cells across the major
-    axis (offsets -N//2 .. N - 1 - N//2), inside the W*N x H*N sample grid."""
-    x_major = abs(gx1 - gx0) >= abs(gy1 - gy0)
+def hairline_coverage(seg, aliased: bool) -> list[tuple[int, int, float]]:
+    """The pixels one hairline segment (fixed point) covers, column by column from the exact
+    line: (x, y, coverage). Anti-aliased: the column's overlap with the segment split between
+    the two rows whose centres bracket the line at the column centre (Wu's box filter);
+    aliased: coverage 1 for the row the line crosses at each column centre inside [u0, u1)."""
+    x0, y0, x1, y1 = (int(v) for v in seg)
+    x_major = abs(x1 - x0) >= abs(y1 - y0)
+    u0, v0, u1, v1 = (x0, y0, x1, y1) if x_major else (y0, x0, y1, x1)
+    if u1 < u0:
+        u0, v0, u1, v1 = u1, v1, u0, v0
+    f1 = FIXED_ONE
     out = []
-    for gx, gy in bresenham_cells(gx0, gy0, gx1, gy1):
-        for o in range(-(n // 2), n - n // 2):
-            cx, cy = (gx, gy + o) if x_major else (gx + o, gy)
-            if 0 <= cx < width * n and 0 <= cy < height * n:
-                out.append((cx, cy))
+
+    def put(u, v, a):
+        out.append((u, v, a) if x_major else (v, u, a))
+
+    for i in range(u0 // f1 - 1, u1 // f1 + 2):   # every column near the segment
+        centre = Fraction(2 * i + 1, 2) * f1
+        v = v0 + Fraction(v1 - v0, u1 - u0) * (centre - u0)
+        if aliased:
+            if u0 <= centre < u1:
+                put(i, math.floor(v / f1), 1.0)
+            continue
+        h = max(0, min(u1, (i + 1) * f1) - max(u0, i * f1)) / f1
+        if h == 0:
+            continue
+        t = float(v / f1 - Fraction(1, 2))   # one rounding, as the kernel's division
+        j = math.floor(t)
+        put(i, j, h * (1.0 - (t - j)))
+        put(i, j + 1, h * (t - j))
     return out
 
 
@@ -254,6 +252,15 @@ def _over(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
     return (src + dst * (one - src[..., 3:4])).astype(np.float32)
 
 
+def _paint_samples(sc, d: int, width: int, height: int, n: int) -> np.ndarray:
+    """Draw d's paint at every sample (shaded at the pixel centre, as the kernels do)."""
+    if sc.draw_kind[d] == PaintKind.IMAGE and sc.draw_tex[d] >= 0:
+        return _image_paint(sc, d, width, height, n)
+    if sc.draw_kind[d] in (PaintKind.LINEAR, PaintKind.RADIAL) and sc.draw_tex[d] >= 0:
+        return np.repeat(np.repeat(gradient_colors(sc, d, width, height), n, axis=0), n, axis=1)
+    return np.broadcast_to(sc.draw_color[d], (height * n, width * n, 4))
+
+
 def naive_render(sc, width: int, height: int, n: int, color_space: str,
                  background=(0.0, 0.0, 0.0, 0.0)) -> np.ndarray:
     px, py = sample_lattice(width, height, n)
@@ -267,6 +274,18 @@ def naive_render(sc, width: int, height: int, n: int, color_space: str,
             src = (layers.pop() * sc.draw_opacity[d]).astype(np.float32)
             layers[-1] = _over(src, layers[-1])
             continue
+        paint = _paint_samples(sc, d, width, height, n)
+        top = layers[-1]
+        if op == Op.HAIRLINE:
+            cov = np.zeros((height, width), np.float32)
+            for s in np.flatnonzero(sc.seg_draw == d):
+                for x, y, a in hairline_coverage(sc.seg_fx[s], bool(sc.draw_flags[d] & 1)):
+                    if a > 0 and 0 <= x < width and 0 <= y < height:
+                        cov[y, x] = np.float32(cov[y, x] + np.float32(a))
+            alpha = np.repeat(np.repeat(np.minimum(cov, np.float32(1.0)), n, axis=0), n, axis=1)
+            hit = alpha > 0
+            top[hit] = _over((paint * alpha[..., None])[hit], top[hit])
+            continue
         wind = np.zeros((height * n, width * n), np.int64)
         for t in np.flatnonzero(sc.tri_draw == d):
             if sc.draw_flags[d] & 1:
@@ -274,18 +293,7 @@ def naive_render(sc, width: int, height: int, n: int, color_space: str,
             else:
                 inside = inside_samples(sc.tri_xy[t], n, px, py)
             wind += inside * int(sc.tri_sign[t])
-        for s in np.flatnonzero(sc.seg_draw == d):
-            for gx, gy in hairline_band(*[int(v) for v in sc.seg_cells[s]], n, width, height):
-                wind[gy, gx] += 1
         cov = (wind & 1) != 0 if sc.draw_rule[d] == Rule.EVENODD else wind != 0
-        if sc.draw_kind[d] == PaintKind.IMAGE and sc.draw_tex[d] >= 0:
-            paint = _image_paint(sc, d, width, height, n)
-        elif sc.draw_kind[d] in (PaintKind.LINEAR, PaintKind.RADIAL) and sc.draw_tex[d] >= 0:
-            paint = np.repeat(np.repeat(gradient_colors(sc, d, width, height), n, axis=0), n,
-                              axis=1)
-        else:
-            paint = np.broadcast_to(sc.draw_color[d], (height * n, width * n, 4))
-        top = layers[-1]
         top[cov] = _over(paint[cov], top[cov])
     return resolve(layers[0], width, height, n, color_space)
 

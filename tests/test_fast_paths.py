@@ -23,7 +23,7 @@ W, H = 37, 29
 
 def _check(cl, n, tiles=(8, 16, 64)):
     vp = Viewport.fit(W, H, W, H)
-    sc, _ = setup_commands(cl, vp.get_matrix(), W, H, n, "linear")
+    sc, _ = setup_commands(cl, vp.get_matrix(), W, H, "linear")
     slow = naive_render(sc, W, H, n, "linear")
     for t in tiles:
         fast = render_commands(cl, vp, RenderSettings(sample_rate=n, tile_size=t,

@@ -101,7 +101,7 @@ def _shade(kind, geom, spread, x, y, opacity=1.0):
     p = b.gradient_paint(kind, gradient_ramp([(0.0, (0, 0, 0, 1)), (1.0, (1, 1, 1, 1))]),
                          unit, radial, spread, opacity)
     b.fill([[0, 0], [64, 0], [0, 64]], [[0, 1, 2]], Rule.NONZERO, p)
-    sc, _ = setup_commands(b.build(), Affine(), 64, 64, 1, "srgb")
+    sc, _ = setup_commands(b.build(), Affine(), 64, 64, "srgb")
     out = np.zeros(4, np.float32)
     sample_gradient(sc.tex_data, sc.tex_info, sc.draw_tex[0], sc.draw_inv[0], sc.draw_grad[0],
                     sc.draw_kind[0], sc.draw_color[0, 3], x, y, out)
@@ -168,7 +168,7 @@ def test_singular_gradient_draw_is_skipped():
 def test_gradient_colors_twin_reads_every_pixel():
     kind, geom = GEOMETRIES["linear"]
     cl = _gradient_scene(kind, geom, Spread.PAD)
-    sc, _ = setup_commands(cl, Affine(), 24, 20, 1, "srgb")
+    sc, _ = setup_commands(cl, Affine(), 24, 20, "srgb")
     col = gradient_colors(sc, 0, 24, 20)
     # along the gradient axis the red channel falls and the alpha dips at the 0.4 stop
     assert col.shape == (20, 24, 4) and col[4, 3, 0] > col[4, 9, 0]

@@ -55,7 +55,7 @@ def _both(cl, w, h, n, tile, cs, pool=None):
     vp = Viewport.fit(w, h, w, h)
     fast = render_commands(cl, vp, RenderSettings(sample_rate=n, tile_size=tile, color_space=cs),
                            pool=pool).image
-    sc, _ = setup_commands(cl, vp.get_matrix(), w, h, n, cs)
+    sc, _ = setup_commands(cl, vp.get_matrix(), w, h, cs)
     return fast, naive_render(sc, w, h, n, cs), sc
 
 
@@ -100,7 +100,7 @@ def test_lod_is_clamped_to_the_chain_and_exact_levels_read_one_level():
     for scale, lod, rows in ((1 / 16, 4.0, 1), (1 / 1000, 4.0, 1), (0.5, 1.0, 1),
                              (1.0, 0.0, 1), (3.0, -np.log2(3.0), 1)):
         cl = _image_scene(tex, Affine.scale(scale), ImageFilter.TRILINEAR)
-        sc, _ = setup_commands(cl, Affine(), 40, 30, 1, "srgb")
+        sc, _ = setup_commands(cl, Affine(), 40, 30, "srgb")
         d = int(np.flatnonzero(sc.draw_tex >= 0)[0])
         assert sc.draw_lod[d] == pytest.approx(lod) and len(sc.tex_info) == rows
 

@@ -51,7 +51,7 @@ def _scene(seed: int):
 def _naive_samples(monkeypatch, cl, n, color_space, background):
     """naive_render's full-frame (H*n, W*n, 4) sample buffer, taken before its resolve."""
     monkeypatch.setattr(naive, "resolve", lambda samples, *args: samples)
-    sc, _ = setup_commands(cl, Viewport.fit(W, H, W, H).get_matrix(), W, H, n, color_space)
+    sc, _ = setup_commands(cl, Viewport.fit(W, H, W, H).get_matrix(), W, H, color_space)
     return naive.naive_render(sc, W, H, n, color_space, background)
 
 

@@ -14,14 +14,14 @@ from tilerast.render import RenderSettings, render_commands
 from tilerast.setup import setup_commands
 from tilerast.viewport import Viewport
 
-from .naive import bresenham_cells, inside_samples, naive_bins, naive_render, sample_lattice
+from .naive import hairline_coverage, inside_samples, naive_bins, naive_render, sample_lattice
 
 
 def _render_both(cl, w, h, n, tile, cs="linear", pool=None):
     vp = Viewport.fit(w, h, w, h)
     fast = render_commands(cl, vp, RenderSettings(sample_rate=n, tile_size=tile, color_space=cs),
                            pool=pool).image
-    sc, _ = setup_commands(cl, vp.get_matrix(), w, h, n, cs)
+    sc, _ = setup_commands(cl, vp.get_matrix(), w, h, cs)
     return fast, naive_render(sc, w, h, n, cs)
 
 
@@ -37,8 +37,9 @@ def _random_scene(rng, w, h, ntri=12, with_layers=True):
         if kind == 1:  # a signed fan with evenodd
             fan = rng.random((6, 2)) * [w, h]
             b.fill(fan, [[0, k, k + 1] for k in range(1, 5)], Rule.EVENODD, paint)
-        elif kind == 2:
-            b.hairline(pts, [[0, 1], [1, 2]], paint)
+        elif kind == 2:   # a polyline, then a reversal that overlaps itself (clamped to 1)
+            b.hairline(pts, [[0, 1], [1, 2], [2, 1]], paint, float(rng.random()),
+                       flags=(i // 6) % 2)
         elif kind == 3 and with_layers:
             b.push_layer()
             b.fill(pts, [[0, 1, 2]], Rule.NONZERO, paint)
@@ -80,7 +81,7 @@ def test_shared_edge_is_covered_exactly_once():
 def test_bins_match_brute_force(n):
     rng = np.random.default_rng(n)
     cl = _random_scene(rng, 37, 29, ntri=30, with_layers=False)
-    sc, _ = setup_commands(cl, Affine(), 37, 29, n, "linear")
+    sc, _ = setup_commands(cl, Affine(), 37, 29, "linear")
     for tile in (8, 16):
         bins = bin_commands(sc, 37, 29, tile, n)
         expect = naive_bins(sc, 37, 29, tile, n)
@@ -93,21 +94,49 @@ def test_bins_match_brute_force(n):
             assert all(x & 1 == 0 and (x | 1) not in e for x in extra)
 
 
-def test_bresenham_closed_form_equals_loop_all_octants():
+def _coverage_grid(seg_px, aliased, w=12, h=10):
+    seg = np.rint(np.array(seg_px, float) * 256).astype(np.int64)
+    out = np.zeros((h, w))
+    for x, y, a in hairline_coverage(seg, aliased):
+        if 0 <= x < w and 0 <= y < h:
+            out[y, x] += a
+    return out
+
+
+def test_hairline_twin_literal_grids():
+    # on a row of pixel centres: the row alone, whole columns; half-way between two rows: halves
+    g = _coverage_grid([2, 5.5, 6, 5.5], False)
+    assert (g[5, 2:6] == 1).all() and g.sum() == 4
+    g = _coverage_grid([2, 5, 6, 5], False)
+    assert (g[4, 2:6] == 0.5).all() and (g[5, 2:6] == 0.5).all() and g.sum() == 4
+    # a quarter of a pixel above a centre row: 3/4 and 1/4; the ends cover half a column
+    g = _coverage_grid([2.5, 5.25, 4.5, 5.25], False)
+    assert g[5, 2] == g[5, 4] == 0.375 and g[4, 2] == g[4, 4] == 0.125 and g[5, 3] == 0.75
+    # Bresenham: the diagonal through pixel centres visits (i, i), the end excluded
+    g = _coverage_grid([0.5, 0.5, 4.5, 4.5], True)
+    assert g.sum() == 4 and all(g[i, i] == 1 for i in range(4))
+    # steep: one pixel per row, the column nearest the line at the row's centre
+    g = _coverage_grid([1.5, 0.5, 3.5, 8.5], True)
+    assert g.sum() == 8 and (g.sum(axis=1)[:8] == 1).all()
+    assert [int(np.flatnonzero(g[y])[0]) for y in range(8)] == [1, 1, 2, 2, 2, 2, 3, 3]
+
+
+def test_hairline_twin_keeps_the_ink_in_every_octant():
+    """Anti-aliased coverage adds up to the major-axis length (1 per pixel of run); the aliased
+    line has one pixel per column centre in [u0, u1)."""
     rng = np.random.default_rng(7)
-    for _ in range(300):
-        x0, y0, x1, y1 = (int(v) for v in rng.integers(0, 40, 4))
-        cells = bresenham_cells(x0, y0, x1, y1)
-        adx, ady = abs(x1 - x0), abs(y1 - y0)
-        major = max(adx, ady)
-        assert len(cells) == major
-        for k, (gx, gy) in enumerate(cells):
-            if adx >= ady:
-                sy = 1 if y1 >= y0 else -1
-                assert gy == y0 + sy * ((2 * ady * k + adx) // (2 * adx))
-            else:
-                sx = 1 if x1 >= x0 else -1
-                assert gx == x0 + sx * ((2 * adx * k + ady) // (2 * ady))
+    for _ in range(200):
+        seg = np.rint(rng.random(4) * 40 * 256).astype(np.int64)
+        major = max(abs(seg[2] - seg[0]), abs(seg[3] - seg[1]))
+        if major == 0:
+            continue
+        aa = hairline_coverage(seg, False)
+        assert abs(sum(a for _, _, a in aa) - major / 256) < 1e-9
+        assert all(a >= 0 for _, _, a in aa)
+        u0, u1 = sorted((seg[0], seg[2]) if abs(seg[2] - seg[0]) >= abs(seg[3] - seg[1])
+                        else (seg[1], seg[3]))
+        centres = sum(1 for i in range(-1, 42) if u0 <= i * 256 + 128 < u1)
+        assert len(hairline_coverage(seg, True)) == centres
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4])

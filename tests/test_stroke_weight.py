@@ -15,7 +15,8 @@ def test_ink_across_a_line_equals_its_width(width, n):
            f'<path d="M0,7.3 L64,7.3" stroke="#000" stroke-width="{width}"/></svg>').encode()
     img = render_svg(svg, sample_rate=n, color_space="linear")
     ink = img[..., 3].astype(np.float64).sum(axis=0) / 255.0   # alpha summed down each column
-    # one sample row is 1/N px: a width below that is drawn one sample wide with alpha w*N
-    # (exact up to 8-bit rounding); a wider band covers floor or ceil of w*N sample rows
-    tolerance = 0.01 if width * n < 1 else 1.0 / n
+    # a stroke thinner than a pixel is a hairline: one pixel of coverage per column, with the
+    # width as alpha, at every N (exact up to 8-bit rounding of its two rows); a wider stroke
+    # covers floor or ceil of w*N sample rows
+    tolerance = 0.01 if width < 1 else 1.0 / n
     assert abs(np.median(ink) - width) < tolerance, (np.median(ink), width)

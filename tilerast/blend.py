@@ -1,7 +1,7 @@
 """Cover and blend: a draw's stencil becomes coverage, its paint is composited source-over.
 
-Input: the tile's `Stencil` after a draw's triangles or hairlines were rasterized, the fill
-rule and the paint. Output: the tile's `TileState` updated in place, then the stencil reset.
+Input: the tile's `Stencil` after a draw's triangles (winding counts) or hairlines (pixel
+coverage) were rasterized, the fill rule and the paint. Output: the tile's `TileState` updated in place, then the stencil reset.
 
 A tile state stores only what the scene needs:
 - `mode[l] == 0`: the whole layer is one colour `const[l]` (an empty tile, or a tile that
@@ -289,6 +289,38 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
         st.samp_w[i * nn:(i + 1) * nn] = 0
     meta[M_TOUCHED] = 0
     meta[M_TILE_W] = 0
+    meta[M_RX0] = meta[M_RY0] = 1 << 30
+    meta[M_RX1] = meta[M_RY1] = 0
+
+
+@njit
+def cover_hairline(st, ts, l, kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, n,
+                   ox, oy, pitch):
+    """Blend a hairline draw: each pixel it touched gets its paint at the accumulated coverage
+    (at most 1) over all its samples; then the coverage is cleared."""
+    nn = n * n
+    meta = st.meta
+    paint = np.empty(4, np.float32)
+    one = np.float32(1.0)
+    if meta[M_RY0] < meta[M_RY1]:
+        materialize(ts, l)
+    for y in range(meta[M_RY0], meta[M_RY1]):
+        xs = st.row_lo[y]
+        xe = st.row_hi[y]
+        st.row_lo[y] = st.row_lo.shape[0]
+        st.row_hi[y] = 0
+        for x in range(xs, xe):
+            p = y * pitch + x
+            a = st.pix_a[p]
+            if a == 0:   # between touched pixels of the row
+                continue
+            st.pix_a[p] = 0
+            a = min(a, one)
+            _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, ox + x,
+                      oy + y, paint)
+            for c in range(4):
+                paint[c] = paint[c] * a
+            blend_pixel_full(ts, l, p, nn, paint)
     meta[M_RX0] = meta[M_RY0] = 1 << 30
     meta[M_RX1] = meta[M_RY1] = 0
 

@@ -11,13 +11,15 @@ Contract:
   FILL        triangles[first:first+count], covered per sample by `rule`:
               NONZERO / EVENODD count each triangle +-1 by its orientation (a signed fan),
               UNION counts any cover (strokes: overlaps are painted once).
-  HAIRLINE    segments[first:first+count], Bresenham bands one pixel (N samples) thick on the
-              sample grid, painted with the paint's alpha times `alpha` (the stroke's width
-              in device pixels: a thin stroke keeps its weight).
+  HAIRLINE    segments[first:first+count], lines one pixel thick, box-filtered per pixel
+              (Bresenham's one-pixel line when ALIASED), painted with the paint's alpha
+              times `alpha` (the stroke's width in device pixels: a thin stroke keeps its
+              weight).
   POINT       points[first:first+count], each filling the whole screen pixel it falls in.
   PUSH_LAYER  opens a transparent layer; `first` is the index of its POP_LAYER.
   POP_LAYER   composites the layer onto the one below with opacity `alpha`.
-- `flags & ALIASED`: coverage is taken once at the pixel centre (shape-rendering crispEdges).
+- `flags & ALIASED`: coverage is taken once at the pixel centre (shape-rendering crispEdges);
+  a hairline is Bresenham's line.
 - `paints[paint]`: SOLID colour (straight sRGB, alpha includes every opacity) or IMAGE
   (`images[image]`, (h, w, 4) uint8 straight sRGB, placed by `image_to_world`, which maps
   texel coordinates (0..w, 0..h) to world space), or a gradient, LINEAR or RADIAL:
@@ -161,13 +163,13 @@ class CommandListBuilder:
         self._ntris += len(tris)
 
     def hairline(self, points: np.ndarray, segments: np.ndarray, paint: int,
-                 weight: float = 1.0) -> None:
+                 weight: float = 1.0, flags: int = 0) -> None:
         segs = np.asarray(segments, dtype=np.int64).reshape(-1, 2)
         if len(segs) == 0:
             return
         base = self._add_points(points)
         self._segs.append((segs + base).astype(np.int32))
-        self._draws.append((Op.HAIRLINE, 0, 0, self._nsegs, len(segs), paint, weight))
+        self._draws.append((Op.HAIRLINE, 0, flags, self._nsegs, len(segs), paint, weight))
         self._nsegs += len(segs)
 
     def point(self, points: np.ndarray, paint: int) -> None:

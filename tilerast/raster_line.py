@@ -1,86 +1,97 @@
-"""Hairlines: Bresenham bands on the sample grid, into a tile's stencil.
+"""Hairlines: strokes thinner than a pixel, as per-pixel coverage in a tile's stencil.
 
-Input: a setup segment as sample-grid cells (gx0, gy0) -> (gx1, gy1) (N cells per pixel,
-already clipped to the screen), the tile rectangle and N. Output: +1 in the stencil for each
-sample the line's band covers inside the tile.
+Input: a setup segment (x0, y0, x1, y1) in fixed point (1/FIXED_ONE px, clipped to the
+screen), whether the draw is aliased, and the tile rectangle. Output: coverage added to
+`Stencil.pix_a` for the tile's pixels the line touches, their rows marked for the cover loop.
 
-A hairline is a band one pixel (N cells) thick across its major axis, centred on the cell
-Bresenham visits, drawn with the stroke's width as alpha: a stroke thinner than a pixel keeps
-its weight (w per pixel of major-axis run, as browsers' and resvg's hairlines do) instead of
-vanishing between samples. At N = 1 it is the assignment's one-pixel Bresenham line.
-The line is half-open (the end cell is not drawn, so polyline joints are drawn once) and
-covers every octant. Along the major axis step k = 0 .. |d_major| - 1 visits
-    minor(k) = minor0 + s_minor * floor((2 |d_minor| k + |d_major|) / (2 |d_major|)),
-the closed form of Bresenham's error-accumulator loop (see tests/naive.py). The closed form
-lets a tile start at its own first column instead of walking the line from its start, so the
-result cannot depend on the tile size.
+An anti-aliased hairline is a line one pixel thick, box-filtered (Wu's algorithm, as Skia's
+and resvg's anti-aliased hairlines are): along the major axis, pixel column i gets the
+length h <= 1 of the segment inside it, and the line's height v at the column's centre splits
+h between the two rows whose centres bracket v: row j = floor(v - 1/2) gets h (1 - f) and row
+j + 1 gets h f, with f = v - 1/2 - j. The coverage per pixel of major-axis run is exactly 1,
+so the stroke's width, carried as the draw's alpha, keeps the ink of a thin stroke. Being a
+pixel-level filter it is the same at every sample rate: the cover blends the coverage over
+all N*N samples of the pixel.
+
+An aliased hairline is the assignment's Bresenham line: each column whose centre lies in the
+half-open [u0, u1) gets the one row nearest the line at that centre, coverage 1 (Bresenham's
+midpoint choice, in closed form). Half-open ends draw a polyline's joints once.
+
+Every column is computed from the segment's endpoints alone (exact integers and one float64
+division), so a tile computes the values any other tiling would: the result cannot depend
+on the tile size. A pixel gets at most one contribution per segment, added in float32 in the
+draw's segment order; the cover clamps the sum to 1.
 """
 from __future__ import annotations
 
+import numpy as np
+
 from .jit import njit
-from .raster_tri import add_sample, extend_region, touch_row
+from .limits import FIXED_ONE
+from .raster_tri import extend_region, touch_row
+
+F = FIXED_ONE
+HALF = FIXED_ONE // 2
 
 
 @njit
-def _mark(st, gx, gy, n, ox, oy, pitch):
-    px = gx // n
-    py = gy // n
-    p = (py - oy) * pitch + (px - ox)
-    touch_row(st, py - oy, px - ox, px - ox + 1)
-    if n == 1:
-        st.pix_w[p] += 1
-    else:
-        add_sample(st, p, (gy - py * n) * n + (gx - px * n), n * n, 1)
+def _add(st, u, v, a, swap, ox, oy, tw, th, pitch):
+    """Coverage a for the pixel at major u, minor v (screen pixels); True if it is in the tile."""
+    x, y = (v, u) if swap else (u, v)
+    lx = x - ox
+    ly = y - oy
+    if a <= 0.0 or lx < 0 or lx >= tw or ly < 0 or ly >= th:
+        return False
+    st.pix_a[ly * pitch + lx] += np.float32(a)
+    touch_row(st, ly, lx, lx + 1)
+    return True
 
 
 @njit
-def _k_range(start, sgn, length, lo, hi):
-    """Steps k in [0, length) whose coordinate start + sgn*k lies in [lo, hi)."""
-    if sgn > 0:
-        k0 = max(0, lo - start)
-        k1 = min(length, hi - start)
-    else:
-        k0 = max(0, start - hi + 1)
-        k1 = min(length, start - lo + 1)
-    return k0, k1
-
-
-@njit
-def raster_segment(cells, n, ox, oy, tw, th, pitch, st):
-    gx0 = cells[0]
-    gy0 = cells[1]
-    dx = cells[2] - gx0
-    dy = cells[3] - gy0
-    sx = 1 if dx >= 0 else -1
-    sy = 1 if dy >= 0 else -1
-    adx = abs(dx)
-    ady = abs(dy)
-    lox = ox * n
-    hix = (ox + tw) * n
-    loy = oy * n
-    hiy = (oy + th) * n
+def _span(u0, v0, u1, v1, swap, aliased, ox, oy, tw, th, pitch, st):
+    """The columns of a segment along its major axis u (|du| >= |dv|), left to right."""
+    if u1 < u0:
+        u0, v0, u1, v1 = u1, v1, u0, v0
+    du = u1 - u0
+    dv = v1 - v0
+    lo = oy if swap else ox
+    hi = lo + (th if swap else tw)
     hit = False
-    b0 = -(n // 2)  # the band: N cells across the major axis, around the line's cell
-    if adx >= ady:
-        k0, k1 = _k_range(gx0, sx, adx, lox, hix)
-        for k in range(k0, k1):
-            gy = gy0 + sy * ((2 * ady * k + adx) // (2 * adx))
-            for o in range(b0, b0 + n):
-                if loy <= gy + o < hiy:
-                    _mark(st, gx0 + sx * k, gy + o, n, ox, oy, pitch)
-                    hit = True
+    if aliased:   # the columns whose centre lies in [u0, u1)
+        i0 = (u0 - HALF + F - 1) // F
+        i1 = (u1 - HALF + F - 1) // F
+    else:         # the columns the segment overlaps
+        i0 = u0 // F
+        i1 = (u1 + F - 1) // F
+    for i in range(max(i0, lo), min(i1, hi)):
+        # twice du times the minor coordinate at the column centre, in fixed point: exact
+        c2 = 2 * v0 * du + dv * (2 * i * F + F - 2 * u0)
+        if aliased:
+            hit |= _add(st, i, c2 // (2 * du * F), 1.0, swap, ox, oy, tw, th, pitch)
+            continue
+        h = (min(u1, (i + 1) * F) - max(u0, i * F)) / F
+        t = (c2 - F * du) / (2.0 * du * F)   # v - 1/2 in pixels
+        j = int(np.floor(t))
+        f = t - j
+        hit |= _add(st, i, j, h * (1.0 - f), swap, ox, oy, tw, th, pitch)
+        hit |= _add(st, i, j + 1, h * f, swap, ox, oy, tw, th, pitch)
+    return hit
+
+
+@njit
+def raster_segment(seg, aliased, ox, oy, tw, th, pitch, st):
+    x0 = seg[0]
+    y0 = seg[1]
+    x1 = seg[2]
+    y1 = seg[3]
+    if abs(x1 - x0) >= abs(y1 - y0):
+        hit = _span(x0, y0, x1, y1, False, aliased, ox, oy, tw, th, pitch, st)
     else:
-        k0, k1 = _k_range(gy0, sy, ady, loy, hiy)
-        for k in range(k0, k1):
-            gx = gx0 + sx * ((2 * adx * k + ady) // (2 * ady))
-            for o in range(b0, b0 + n):
-                if lox <= gx + o < hix:
-                    _mark(st, gx + o, gy0 + sy * k, n, ox, oy, pitch)
-                    hit = True
+        hit = _span(y0, x0, y1, x1, True, aliased, ox, oy, tw, th, pitch, st)
     if hit:
-        # the segment's pixel box grown by the band's pixel, clipped to the tile
-        bx0 = max(min(cells[0], cells[2]) // n - 1, ox) - ox
-        by0 = max(min(cells[1], cells[3]) // n - 1, oy) - oy
-        bx1 = min(max(cells[0], cells[2]) // n + 2, ox + tw) - ox
-        by1 = min(max(cells[1], cells[3]) // n + 2, oy + th) - oy
+        # the segment's pixel box grown by the row the filter reaches across, in the tile
+        bx0 = max(min(x0, x1) // F - 1, ox) - ox
+        by0 = max(min(y0, y1) // F - 1, oy) - oy
+        bx1 = min(max(x0, x1) // F + 2, ox + tw) - ox
+        by1 = min(max(y0, y1) // F + 2, oy + th) - oy
         extend_region(st.meta, bx0, by0, bx1, by1)

@@ -41,6 +41,7 @@ class Stencil(NamedTuple):
     row_lo: np.ndarray   # (T,) int32: per tile row, the touched pixels [row_lo, row_hi);
     row_hi: np.ndarray   # (T,) int32   cover visits only those (empty: lo = T, hi = 0)
     meta: np.ndarray     # (8,) int64
+    pix_a: np.ndarray    # (T*T,) float32, a hairline draw's coverage per pixel
 
 
 def new_stencil(tile_size: int, n: int) -> Stencil:
@@ -50,7 +51,8 @@ def new_stencil(tile_size: int, n: int) -> Stencil:
     return Stencil(np.zeros(tt, np.int32), np.zeros(tile_size * (tile_size + 1), np.int32),
                    np.full(tt, -1, np.int32),
                    np.zeros(tt * n * n, np.int32), np.zeros(tt, np.int32),
-                   np.full(tile_size, tile_size, np.int32), np.zeros(tile_size, np.int32), meta)
+                   np.full(tile_size, tile_size, np.int32), np.zeros(tile_size, np.int32), meta,
+                   np.zeros(tt, np.float32))
 
 
 @njit

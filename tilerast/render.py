@@ -89,7 +89,7 @@ def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
     w, h = viewport.width, viewport.height
     max_canvas_check(w, h, s.max_pixels)
     t0 = time.perf_counter()
-    scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.sample_rate, s.color_space)
+    scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.color_space)
     if stats.dropped_nonfinite and warnings is not None:
         warnings.append(f"{stats.dropped_nonfinite} triangles or lines with non-finite "
                         "coordinates (NaN or infinity) were skipped")

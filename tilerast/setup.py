@@ -1,7 +1,7 @@
 """Setup: the CommandList in screen space, snapped to global fixed point.
 
-Input: a `CommandList`, the world -> screen `Affine`, the screen size, the sample rate and
-the colour space. Output: a `SetupScene` of flat arrays that the binner and the tile kernels
+Input: a `CommandList`, the world -> screen `Affine`, the screen size and the colour space
+(nothing here depends on the sample rate). Output: a `SetupScene` of flat arrays that the binner and the tile kernels
 read (and that travels to the workers through shared memory).
 
 Contract of a SetupScene:
@@ -10,9 +10,8 @@ Contract of a SetupScene:
   (`tri_draw`), degenerate and off-screen ones are gone, `tri_sign` is +1 / -1 by orientation
   (+1 for every triangle of a UNION draw), `tri_bbox` is the pixel box [x0, y0, x1, y1)
   clipped to the screen.
-- `seg_cells` (S, 4) int64: hairlines as (gx0, gy0, gx1, gy1) on the sample grid (N cells
-  per pixel), clipped to the screen; drawn half-open from the first cell; `seg_draw`,
-  `seg_bbox` as for triangles.
+- `seg_fx` (S, 4) int64: hairline segments as (x0, y0, x1, y1) in 1/FIXED_ONE px, clipped
+  to the screen, zero-length ones gone; `seg_draw`, `seg_bbox` as for triangles.
 - `draw_*`: one entry per draw of the CommandList: op, rule, flags, premultiplied blend-space
   colour (hairline weight and opacity included), the layer opacity, the pixel bbox, and for
   image paints the screen -> texel affine, the first texture row and the level of detail
@@ -43,7 +42,7 @@ class SetupScene(NamedTuple):
     tri_sign: np.ndarray
     tri_draw: np.ndarray
     tri_bbox: np.ndarray
-    seg_cells: np.ndarray
+    seg_fx: np.ndarray
     seg_draw: np.ndarray
     seg_bbox: np.ndarray
     draw_op: np.ndarray
@@ -264,7 +263,7 @@ def _clip_segments(p: np.ndarray, width: int, height: int):
     return out, keep
 
 
-def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int, n: int):
+def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int):
     hid, draw = _draw_ranges(cl, Op.HAIRLINE)
     if len(hid) == 0:
         return np.zeros((0, 4), np.int64), np.zeros(0, np.int32), 0
@@ -275,11 +274,9 @@ def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int, 
     p, draw = p[finite], draw[finite]
     p, keep = _clip_segments(p, width, height)
     p, draw = p[keep], draw[keep]
-    cells = np.floor(p * n).astype(np.int64)
-    cells[:, 0::2] = np.clip(cells[:, 0::2], 0, width * n - 1)
-    cells[:, 1::2] = np.clip(cells[:, 1::2], 0, height * n - 1)
-    moving = (cells[:, 0] != cells[:, 2]) | (cells[:, 1] != cells[:, 3])
-    return cells[moving], draw[moving], dropped
+    fx = np.rint(p * FIXED_ONE).astype(np.int64)
+    moving = (fx[:, 0] != fx[:, 2]) | (fx[:, 1] != fx[:, 3])
+    return fx[moving], draw[moving], dropped
 
 
 def _union_bbox(bbox: np.ndarray, owner: np.ndarray, out: np.ndarray) -> None:
@@ -313,7 +310,7 @@ def _layer_bboxes(op: np.ndarray, first: np.ndarray, bbox: np.ndarray) -> None:
 
 
 def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height: int,
-                   sample_rate: int, color_space: str) -> tuple[SetupScene, SetupStats]:
+                   color_space: str) -> tuple[SetupScene, SetupStats]:
     color.check_color_space(color_space)
     m = world_to_screen
     nd = len(cl.draws)
@@ -330,13 +327,12 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     sign = np.where(positive, 1, -1).astype(np.int8)
     sign[rule[tri_draw] == Rule.UNION] = 1
 
-    seg, seg_draw, seg_dropped = _screen_segments(cl, screen, width, height, sample_rate)
-    n = sample_rate
-    # pixel boxes grown by one pixel: the hairline band reaches half a pixel across the line
-    seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // n - 1,
-                         np.minimum(seg[:, 1], seg[:, 3]) // n - 1,
-                         np.maximum(seg[:, 0], seg[:, 2]) // n + 2,
-                         np.maximum(seg[:, 1], seg[:, 3]) // n + 2], axis=1)
+    seg, seg_draw, seg_dropped = _screen_segments(cl, screen, width, height)
+    # pixel boxes grown by one pixel: a hairline's filter reaches the row beyond its centre
+    seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // FIXED_ONE - 1,
+                         np.minimum(seg[:, 1], seg[:, 3]) // FIXED_ONE - 1,
+                         np.maximum(seg[:, 0], seg[:, 2]) // FIXED_ONE + 2,
+                         np.maximum(seg[:, 1], seg[:, 3]) // FIXED_ONE + 2], axis=1)
     seg_bbox = np.clip(seg_bbox, 0, [width, height, width, height]).astype(np.int32)
 
     draw_bbox = np.zeros((nd, 4), np.int32)
@@ -364,7 +360,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     scene = SetupScene(
         tri_xy=np.ascontiguousarray(tri), tri_sign=sign, tri_draw=tri_draw,
         tri_bbox=np.ascontiguousarray(bbox),
-        seg_cells=np.ascontiguousarray(seg), seg_draw=seg_draw.astype(np.int32),
+        seg_fx=np.ascontiguousarray(seg), seg_draw=seg_draw.astype(np.int32),
         seg_bbox=np.ascontiguousarray(seg_bbox),
         draw_op=op.copy(), draw_rule=rule.copy(), draw_flags=cl.draws["flags"].copy(),
         draw_color=draw_color, draw_opacity=draw_opacity, draw_bbox=draw_bbox,

@@ -6,14 +6,15 @@ Input: a tile id, the `SetupScene`, the `Bins`, this worker's scratch (`Stencil`
 
 The tile walks three sorted lists of its bin at once: triangle entries, segment entries and
 layer entries, always taking the lowest draw id next, so everything is drawn in the
-CommandList's order. A FILL or HAIRLINE draw first accumulates its winding in the stencil,
-then `cover_draw` blends it; PUSH_LAYER / POP_LAYER open and composite layers.
+CommandList's order. A FILL draw first accumulates its winding in the stencil, then
+`cover_draw` blends it; a HAIRLINE draw accumulates pixel coverage, then `cover_hairline`
+blends it; PUSH_LAYER / POP_LAYER open and composite layers.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .blend import PAINT_SOLID, composite_layer, cover_draw, reset_layer
+from .blend import PAINT_SOLID, composite_layer, cover_draw, cover_hairline, reset_layer
 from .clock import cycles
 from .direct import draw_triangle_direct
 from .jit import njit
@@ -75,6 +76,14 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
                 composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
             continue
         aliased = (sc.draw_flags[d] & FLAG_ALIASED) != 0
+        if d == ds:   # a hairline draw: pixel coverage, not winding
+            while si < se and sc.seg_draw[bins.seg_ids[si]] == d:
+                raster_segment(sc.seg_fx[bins.seg_ids[si]], aliased, ox, oy, tw, th, pitch, st)
+                si += 1
+            cover_hairline(st, ts, depth, sc.draw_kind[d], sc.draw_color[d], sc.tex_data,
+                           sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
+                           sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, pitch)
+            continue
         if d == dt and sc.draw_kind[d] == PAINT_SOLID and _lone_partial(sc, bins, ti, te, d):
             # one triangle cannot overlap itself: blend it directly, without the stencil
             tri = bins.tri_ids[ti] >> 1
@@ -96,12 +105,6 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
                                 n, ox, oy, tw, th, pitch, edges, st)
                 npartial += 1
             ti += 1
-        while si < se:
-            seg = bins.seg_ids[si]
-            if sc.seg_draw[seg] != d:
-                break
-            raster_segment(sc.seg_cells[seg], n, ox, oy, tw, th, pitch, st)
-            si += 1
         cover_draw(st, ts, depth, sc.draw_rule[d], sc.draw_kind[d], sc.draw_color[d],
                    sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
                    sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, tw, th, pitch)

@@ -39,7 +39,7 @@ def commands_and_setup(source, w: int, h: int, n: int, viewport: Viewport | None
     scene = load_scene(source)
     vp = viewport or Viewport.fit(scene.width, scene.height, w, h)
     cl = flatten_scene(scene, vp.scale, n)
-    sc, stats = setup_commands(cl, vp.get_matrix(), w, h, n, "linear")
+    sc, stats = setup_commands(cl, vp.get_matrix(), w, h, "linear")
     return cl, vp, sc, stats
 
 

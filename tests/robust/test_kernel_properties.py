@@ -1,8 +1,8 @@
 """Property-based tests (hypothesis) of the triangle and line kernels, called directly on one
 tile's stencil: nothing is written outside the primitive's pixel box, triangle coverage
 equals an exact rational inside test (fractions.Fraction, the top-left rule from first
-principles), and it does not depend on the order of the vertices; a line visits exactly the
-Bresenham cells inside the tile, whatever tile the line is cut into."""
+principles), and it does not depend on the order of the vertices; a hairline gives a tile exactly the
+twin's coverage of the tile's pixels, whatever tile the line is cut into."""
 from __future__ import annotations
 
 import itertools
@@ -15,7 +15,7 @@ from tilerast.limits import FIXED_ONE
 from tilerast.raster_line import raster_segment
 from tilerast.raster_tri import new_stencil, raster_triangle
 
-from ..naive import hairline_band
+from ..naive import hairline_coverage
 
 T = 8          # tile edge in pixels: the whole test canvas is one tile
 # vertices within two pixels around the tile, in 1/FIXED_ONE px, so edges cross its border
@@ -117,31 +117,27 @@ def test_triangle_coverage_does_not_depend_on_vertex_order(xy, n):
         assert np.array_equal(_coverage(_raster([c for p in perm for c in p], n), n), ref)
 
 
-cell = st.integers(-3, 4 * T + 3)
-
-
 @settings(max_examples=200, deadline=None)
-@given(st.lists(cell, min_size=4, max_size=4), st.integers(1, 4),
-       st.integers(0, T - 1), st.integers(0, T - 1))
-def test_line_visits_the_bresenham_cells_of_the_tile_only(cells, n, ox, oy):
-    """A tile of size T at (ox, oy) gets exactly the hairline's cells (each Bresenham cell and
-    its band of N cells across the major axis) inside it, so any tiling of the screen adds up
-    to the whole line."""
-    gx0, gy0, gx1, gy1 = [max(0, min(c, (2 * T) * n - 1)) for c in cells]   # screen-clipped
-    if (gx0, gy0) == (gx1, gy1):
+@given(st.lists(coord, min_size=4, max_size=4), st.booleans(),
+       st.integers(-T, T), st.integers(-T, T))
+def test_hairline_gives_each_tile_its_own_pixels_of_the_line(seg, aliased, ox, oy):
+    """A tile of size T at (ox, oy) gets exactly the twin's coverage of its pixels, so any
+    tiling of the screen adds up to the whole line, and nothing outside the line's box."""
+    if seg[:2] == seg[2:]:
         return
-    s = new_stencil(T, n)
-    raster_segment(np.array([gx0, gy0, gx1, gy1], np.int64), n, ox, oy, T, T, T, s)
-    got = _coverage(s, n)
-    want = np.zeros_like(got)
-    # the line's pixel box, grown by the band's one pixel
-    lo_x, lo_y = min(gx0, gx1) // n - 1, min(gy0, gy1) // n - 1
-    hi_x, hi_y = max(gx0, gx1) // n + 2, max(gy0, gy1) // n + 2
-    for gx, gy in hairline_band(gx0, gy0, gx1, gy1, n, 1 << 20, 1 << 20):
-        lx, ly = gx - ox * n, gy - oy * n
-        if 0 <= lx < T * n and 0 <= ly < T * n:
-            want[ly, lx] += 1
+    s = new_stencil(T, 1)
+    raster_segment(np.array(seg, np.int64), aliased, ox, oy, T, T, T, s)
+    got = s.pix_a.reshape(T, T)
+    want = np.zeros((T, T), np.float32)
+    for x, y, a in hairline_coverage(seg, aliased):
+        if a > 0 and 0 <= x - ox < T and 0 <= y - oy < T:
+            want[y - oy, x - ox] += np.float32(a)
     assert np.array_equal(got, want)
-    ys, xs = np.nonzero(got)          # tile-local samples written: all in the line's pixel box
-    assert ((xs // n + ox >= lo_x) & (xs // n + ox < hi_x)).all()
-    assert ((ys // n + oy >= lo_y) & (ys // n + oy < hi_y)).all()
+    lo_x, lo_y = min(seg[0], seg[2]) // FIXED_ONE - 1, min(seg[1], seg[3]) // FIXED_ONE - 1
+    hi_x, hi_y = max(seg[0], seg[2]) // FIXED_ONE + 2, max(seg[1], seg[3]) // FIXED_ONE + 2
+    ys, xs = np.nonzero(got)
+    assert ((xs + ox >= lo_x) & (xs + ox < hi_x) & (ys + oy >= lo_y) & (ys + oy < hi_y)).all()
+    for y in range(T):   # the cover loop visits every written pixel
+        row = np.flatnonzero(got[y])
+        if len(row):
+            assert s.row_lo[y] <= row[0] and row[-1] < s.row_hi[y]
