@@ -20,3 +20,18 @@ def test_ink_across_a_line_equals_its_width(width, n):
     # covers floor or ceil of w*N sample rows
     tolerance = 0.01 if width < 1 else 1.0 / n
     assert abs(np.median(ink) - width) < tolerance, (np.median(ink), width)
+
+
+@pytest.mark.parametrize("n", [1, 4])
+def test_crisp_thin_stroke_is_a_bresenham_line(n):
+    """shape-rendering="crispEdges" on a stroke thinner than a pixel: one pixel per column
+    (Bresenham's line), its width as alpha, nothing anti-aliased."""
+    svg = ('<svg xmlns="http://www.w3.org/2000/svg" width="40" height="16">'
+           '<path d="M0.5,2.5 L39.5,13.5" stroke="#000" stroke-width="0.5" '
+           'shape-rendering="crispEdges"/></svg>').encode()
+    alpha = render_svg(svg, sample_rate=n, color_space="linear")[..., 3]
+    assert set(np.unique(alpha)) == {0, 128}   # 0.5 * 255, rounded
+    per_column = (alpha > 0).sum(axis=0)
+    assert (per_column[:39] == 1).all() and per_column[39] == 0   # the end is not drawn
+    rows = np.argmax(alpha > 0, axis=0)[:39]
+    assert rows[0] == 2 and rows[-1] == 13 and (np.diff(rows) >= 0).all()
