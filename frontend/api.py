@@ -62,8 +62,8 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     max_canvas_check(width, height, settings.max_pixels)   # before flattening allocates
     viewport = Viewport.fit(scene.width, scene.height, width, height)
     t0 = time.perf_counter()
-    commands = flatten_scene(scene, viewport.scale, settings.sample_rate,
-                             image_filter=image_filter)
+    commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
+                             workers=settings.worker_count)
     timings["flatten"] = time.perf_counter() - t0
     return render_commands(commands, viewport, settings, pool, timings, copy_frame)
 

@@ -1,6 +1,6 @@
 """Flatten: the scene hierarchy becomes one CommandList in world space.
 
-Input: a `Scene`, the view scale (screen pixels per world unit) and the sample rate.
+Input: a `Scene` and the view scale (screen pixels per world unit).
 Output: a `tilerast.commands.CommandList` (world space = the canvas at scale 1).
 
 The walk is the assignment's transform stack, kept explicit so that 20,000 nested groups do
@@ -25,11 +25,12 @@ import numpy as np
 
 from tilerast.affine import Affine
 from tilerast.commands import ALIASED, CommandList, CommandListBuilder, ImageFilter, PaintKind, \
-    Rule
+    Rule, concat_commands
 from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
 from .curves import Contours, flatten_path
+from .flatten_parallel import flatten_in_parts
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
 from .stroke import stroke_triangles
 from .tessellate import fill_triangles
@@ -54,8 +55,8 @@ def _paint_count(node) -> int:
 
 
 class _Flattener:
-    def __init__(self, view_scale: float, sample_rate: int, tolerance_px: float,
-                 image_filter: ImageFilter, warnings: list[str], canvas_world: np.ndarray):
+    def __init__(self, view_scale: float, tolerance_px: float, image_filter: ImageFilter,
+                 warnings: list[str], canvas_world: np.ndarray):
         self.b = CommandListBuilder()
         # where curves must be accurate: the canvas plus the backend's guard band around it
         margin = GUARD_PX / view_scale if view_scale > 0 else np.inf
@@ -63,7 +64,6 @@ class _Flattener:
         self.keep_world = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]],
                                     [lo[0], hi[1]]])
         self.view_scale = view_scale
-        self.n = sample_rate
         self.tol_px = tolerance_px
         self.image_filter = image_filter
         self.warnings = warnings
@@ -172,9 +172,9 @@ class _Flattener:
         paint = self.b.image_paint(im.pixels, to_world, opacity, filt)
         self._fill(quad, np.array([[0, 1, 2], [0, 2, 3]]), Rule.NONZERO, paint, 0, clip)
 
-    def run(self, root: Group, base: Affine) -> CommandList:
-        # stack entries: (node, parent ctm, folded opacity, clip polygon, layer depth) or _POP
-        stack: list = [(root, base, 1.0, None, 0)]
+    def run(self, stack: list) -> CommandList:
+        """Walk `stack` (entries: (node, parent ctm, folded opacity, clip polygon, layer
+        depth), or _POP after a layer's opacity), last entry first."""
         while stack:
             item = stack.pop()
             if item is _POP:
@@ -212,17 +212,33 @@ class _Flattener:
                     depth += 1
             for child in reversed(node.children):
                 stack.append((child, ctm, child_opacity, clip, depth))
-        if self.folded_deep:
-            self.warnings.append(f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers "
-                                 "was applied to each element separately")
         return self.b.build()
 
 
-def flatten_scene(scene: Scene, view_scale: float = 1.0, sample_rate: int = 4,
+FOLDED_DEEP = (f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers was applied to "
+               "each element separately")
+
+
+def flatten_scene(scene: Scene, view_scale: float = 1.0,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
-                  base: Affine = Affine()) -> CommandList:
-    """`base` maps the scene's canvas to world space (identity: world = canvas)."""
+                  base: Affine = Affine(), workers: int = 1) -> CommandList:
+    """`base` maps the scene's canvas to world space (identity: world = canvas). With
+    workers > 1 a large scene is flattened in parts by forked processes
+    (frontend.flatten_parallel); the result renders the same."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
-    f = _Flattener(view_scale, sample_rate, tolerance_px, image_filter, scene.warnings, canvas)
-    return f.run(scene.root, base)
+
+    def flatten_part(stack: list) -> tuple[CommandList, list[str], bool]:
+        warnings: list[str] = []
+        f = _Flattener(view_scale, tolerance_px, image_filter, warnings, canvas)
+        return f.run(stack), warnings, f.folded_deep
+
+    if workers > 1:
+        parts = flatten_in_parts(scene.root, base, flatten_part, workers)
+    else:
+        parts = [flatten_part([(scene.root, base, 1.0, None, 0)])]
+    for _, warnings, _ in parts:
+        scene.warnings.extend(warnings)
+    if any(folded for _, _, folded in parts):
+        scene.warnings.append(FOLDED_DEEP)
+    return parts[0][0] if len(parts) == 1 else concat_commands([cl for cl, _, _ in parts])

@@ -242,7 +242,8 @@ class Viewer:
         if got is None or not interactive and max(scale / got[0],
                                                   got[0] / scale) > REFLATTEN_RATIO:
             t0 = time.perf_counter()
-            got = (scale, flatten_scene(self.scene, scale, n, image_filter=self.image_filter))
+            got = (scale, flatten_scene(self.scene, scale, image_filter=self.image_filter,
+                                        workers=self.settings(n).worker_count))
             self._flat[n] = got
             self.flatten_ms = (time.perf_counter() - t0) * 1e3
         return got[1]

@@ -94,7 +94,6 @@ class CommandList:
     draws: np.ndarray
     paints: np.ndarray
     images: list = field(default_factory=list)
-    bounds: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # world x0, y0, x1, y1
 
 
 class CommandListBuilder:
@@ -196,12 +195,6 @@ class CommandListBuilder:
         while self._open_layers:
             self.pop_layer(1.0)
         points = np.concatenate(self._points) if self._points else np.zeros((0, 2))
-        finite = points[np.isfinite(points).all(axis=1)]
-        if len(finite):
-            lo, hi = finite.min(axis=0), finite.max(axis=0)
-            bounds = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
-        else:
-            bounds = (0.0, 0.0, 0.0, 0.0)
         return CommandList(
             points=points,
             triangles=np.concatenate(self._tris) if self._tris else np.zeros((0, 3), np.int32),
@@ -209,5 +202,34 @@ class CommandListBuilder:
             draws=np.array(self._draws, dtype=DRAW_DTYPE),
             paints=np.array(self._paints, dtype=PAINT_DTYPE),
             images=list(self._images),
-            bounds=bounds,
         )
+
+
+def concat_commands(parts: list[CommandList]) -> CommandList:
+    """The CommandLists one after the other, as one: each part's indices (points, triangles,
+    segments, draws, paints, images) are moved past those of the parts before it."""
+    draws, paints = [], []
+    n_pts = n_tris = n_segs = n_draws = n_paints = n_images = 0
+    for cl in parts:
+        d = cl.draws.copy()
+        op = d["op"]
+        d["first"] += np.select([op == Op.FILL, op == Op.HAIRLINE, op == Op.POINT],
+                                [n_tris, n_segs, n_pts], n_draws)   # layers: their partner
+        d["paint"][d["paint"] >= 0] += n_paints
+        p = cl.paints.copy()
+        p["image"][p["image"] >= 0] += n_images
+        draws.append(d)
+        paints.append(p)
+        n_pts += len(cl.points)
+        n_tris += len(cl.triangles)
+        n_segs += len(cl.segments)
+        n_draws += len(cl.draws)
+        n_paints += len(cl.paints)
+        n_images += len(cl.images)
+    offsets = [int(o) for o in np.cumsum([0] + [len(cl.points) for cl in parts[:-1]])]
+    return CommandList(
+        points=np.concatenate([cl.points for cl in parts]),
+        triangles=np.concatenate([cl.triangles + o for cl, o in zip(parts, offsets)]),
+        segments=np.concatenate([cl.segments + o for cl, o in zip(parts, offsets)]),
+        draws=np.concatenate(draws), paints=np.concatenate(paints),
+        images=[im for cl in parts for im in cl.images])

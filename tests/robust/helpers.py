@@ -38,14 +38,14 @@ def commands_and_setup(source, w: int, h: int, n: int, viewport: Viewport | None
     """The CommandList of an SVG at w x h and its setup scene (for per-sample checks)."""
     scene = load_scene(source)
     vp = viewport or Viewport.fit(scene.width, scene.height, w, h)
-    cl = flatten_scene(scene, vp.scale, n)
+    cl = flatten_scene(scene, vp.scale)
     sc, stats = setup_commands(cl, vp.get_matrix(), w, h, "linear")
     return cl, vp, sc, stats
 
 
 def render_view(source, viewport: Viewport, n: int = 4) -> np.ndarray:
     scene = load_scene(source)
-    cl = flatten_scene(scene, viewport.scale, n)
+    cl = flatten_scene(scene, viewport.scale)
     return render_commands(cl, viewport, RenderSettings(sample_rate=n, workers=1)).image
 
 
