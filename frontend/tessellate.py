@@ -35,13 +35,6 @@ from frontend.curves import Contours
 from tilerast.jit import njit
 
 
-def fan_orientation(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    """Twice the signed area of each triangle: > 0 counter-clockwise in y-up axes."""
-    a, b, c = points[tris[:, 0]], points[tris[:, 1]], points[tris[:, 2]]
-    ab, ac = b - a, c - a
-    return ab[:, 0] * ac[:, 1] - ab[:, 1] * ac[:, 0]
-
-
 @njit
 def _fan_tree(points, starts):
     """The fan-tree triangles of every contour of 3+ points, level by level (one level's

@@ -2,6 +2,7 @@
 
 - `bezier_point`: de Casteljau, any degree.
 - `distance_to_polyline`: brute force over all segments.
+- `fan_orientation`: twice the signed area of each triangle.
 - `crossing_winding`: the winding number of closed polygons by signed ray crossings.
 - `triangle_winding` / `triangle_covered`: what the backend computes from triangles: the
   signed sum of strict insideness (fill), or whether any triangle contains the point (stroke).
@@ -42,6 +43,13 @@ def distance_to_polyline(q, poly, chunk=256):
         if d.shape[1]:
             out[i:i + chunk] = np.minimum(out[i:i + chunk], d.min(axis=1))
     return out
+
+
+def fan_orientation(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Twice the signed area of each triangle: > 0 counter-clockwise in y-up axes."""
+    a, b, c = points[tris[:, 0]], points[tris[:, 1]], points[tris[:, 2]]
+    ab, ac = b - a, c - a
+    return ab[:, 0] * ac[:, 1] - ab[:, 1] * ac[:, 0]
 
 
 def crossing_winding(polygons, q, chunk=16):

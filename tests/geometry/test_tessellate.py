@@ -3,9 +3,9 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from frontend.curves import Contours
-from frontend.tessellate import fan_orientation, fill_triangles
+from frontend.tessellate import fill_triangles
 
-from .naive_geometry import crossing_winding, triangle_winding
+from .naive_geometry import crossing_winding, fan_orientation, triangle_winding
 
 
 def check_winding(polygons, closed=None, samples=1500, seed=0, eps=1e-9):
