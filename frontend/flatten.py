@@ -25,12 +25,13 @@ import numpy as np
 
 from tilerast.affine import Affine
 from tilerast.commands import ALIASED, CommandList, CommandListBuilder, ImageFilter, PaintKind, \
-    Rule, concat_commands
+    Rule
 from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
 from .curves import Contours, flatten_path
 from .flatten_parallel import flatten_in_parts
+from .gc_pause import paused_gc
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
 from .stroke import stroke_triangles
 from .tessellate import fill_triangles
@@ -172,9 +173,9 @@ class _Flattener:
         paint = self.b.image_paint(im.pixels, to_world, opacity, filt)
         self._fill(quad, np.array([[0, 1, 2], [0, 2, 3]]), Rule.NONZERO, paint, 0, clip)
 
-    def run(self, stack: list) -> CommandList:
+    def run(self, stack: list) -> None:
         """Walk `stack` (entries: (node, parent ctm, folded opacity, clip polygon, layer
-        depth), or _POP after a layer's opacity), last entry first."""
+        depth), or _POP after a layer's opacity), last entry first, into the builder."""
         while stack:
             item = stack.pop()
             if item is _POP:
@@ -212,14 +213,13 @@ class _Flattener:
                     depth += 1
             for child in reversed(node.children):
                 stack.append((child, ctm, child_opacity, clip, depth))
-        return self.b.build()
 
 
 FOLDED_DEEP = (f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers was applied to "
                "each element separately")
 
 
-def flatten_scene(scene: Scene, view_scale: float = 1.0,
+def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
                   base: Affine = Affine(), workers: int = 1) -> CommandList:
@@ -227,18 +227,9 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0,
     workers > 1 a large scene is flattened in parts by forked processes
     (frontend.flatten_parallel); the result renders the same."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
-
-    def flatten_part(stack: list) -> tuple[CommandList, list[str], bool]:
-        warnings: list[str] = []
-        f = _Flattener(view_scale, tolerance_px, image_filter, warnings, canvas)
-        return f.run(stack), warnings, f.folded_deep
-
-    if workers > 1:
-        parts = flatten_in_parts(scene.root, base, flatten_part, workers)
-    else:
-        parts = [flatten_part([(scene.root, base, 1.0, None, 0)])]
-    for _, warnings, _ in parts:
-        scene.warnings.extend(warnings)
-    if any(folded for _, _, folded in parts):
+    f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas)
+    with paused_gc():
+        flatten_in_parts(f, scene.root, base, workers)
+    if f.folded_deep:
         scene.warnings.append(FOLDED_DEEP)
-    return parts[0][0] if len(parts) == 1 else concat_commands([cl for cl, _, _ in parts])
+    return f.b.build()

@@ -1,16 +1,18 @@
 """Flattening in parts on forked processes, for scenes large enough to repay a fork.
 
-Input: the scene's root group, the base transform, a `flatten_part(stack)` callback (it
-flattens the walk stack it is given and returns (CommandList, warnings, folded_deep)) and a
-process count. Output: the parts' results in draw order; their CommandLists concatenated
-(tilerast.commands.concat_commands) are the serial flatten's draws in the serial order.
+Input: a fresh flattener (frontend.flatten._Flattener: `run(stack)` walks a stack of
+(node, ctm, opacity, clip, depth) into its builder `b`, noting `warnings` and `folded_deep`),
+the scene's root group, the base transform and a process count. Output: the flattener's
+builder holds the whole scene's draws in the serial order, and its warnings the serial ones.
 
 The split is taken where the drawing fans out: below the root, through any chain of
 single-child groups without opacity or clip (a document's wrapper <g>), the children are
 cut into runs of about equal work (path points, plus a per-element overhead) in draw order.
-The parent flattens the first run while each forked child flattens one more and sends its
-result back: pickled through a pipe, its arrays through a shared memory file (memfd), which
-the parent maps without copying. A child that fails (or dies) has its run flattened
+The parent flattens the first run while each forked child flattens one more (on its copy
+of the still empty flattener) and sends its CommandList back: pickled through a pipe, its
+arrays through a shared memory file (memfd) the parent maps without copying; the parent's
+builder then takes them as they are (`CommandListBuilder.extend`), so the one copy is the
+final build's, as in a serial flatten. A child that fails (or dies) has its run flattened
 again by the parent, so errors surface as in a serial flatten. Scenes with images stay
 serial: an image's texels would travel back through the pipe for nothing.
 """
@@ -72,13 +74,14 @@ def _stack(run: list, ctm) -> list:
     return [(child, ctm, 1.0, None, 0) for child in reversed(run)]
 
 
-def _child(run, ctm, flatten_part, w: int, shm: int) -> None:
-    """In the forked child: flatten the run; its arrays go into the shared file `shm`
-    (pickle's out-of-band buffers, no copy through the pipe), the rest down the pipe; exit
-    without cleanup."""
+def _child(f, stack, w: int, shm: int) -> None:
+    """In the forked child: flatten the run; the CommandList's arrays go into the shared
+    file `shm` (pickle's out-of-band buffers), the rest down the pipe; exit without cleanup."""
     try:
+        seen = len(f.warnings)
+        f.run(stack)
         buffers: list = []
-        head = pickle.dumps(flatten_part(_stack(run, ctm)), protocol=5,
+        head = pickle.dumps((f.b.build(), f.warnings[seen:], f.folded_deep), protocol=5,
                             buffer_callback=buffers.append)
         sizes = [b.raw().nbytes for b in buffers]
         os.ftruncate(shm, max(sum(sizes), 1))
@@ -87,21 +90,22 @@ def _child(run, ctm, flatten_part, w: int, shm: int) -> None:
             for b, n in zip(buffers, sizes):
                 m[at:at + n] = b.raw()
                 at += n
-        with os.fdopen(w, "wb") as f:
-            f.write(pickle.dumps((sizes, head)))
+        with os.fdopen(w, "wb") as out:
+            out.write(pickle.dumps((sizes, head)))
     finally:
         os._exit(0)
 
 
 def _receive(pid: int, r: int, shm: int):
-    """The child's result, its arrays left in the shared file (views, not copies)."""
+    """The child's (CommandList, warnings, folded_deep), arrays as views of the shared file;
+    None if the child failed or died."""
     with os.fdopen(r, "rb") as f:
         data = f.read()
     os.waitpid(pid, 0)
     try:
         sizes, head = pickle.loads(data)
         m = mmap.mmap(shm, max(sum(sizes), 1))
-    except Exception:   # the child failed or died: no (complete) result
+    except Exception:
         return None
     finally:
         os.close(shm)
@@ -110,15 +114,17 @@ def _receive(pid: int, r: int, shm: int):
     return pickle.loads(head, buffers=[view[a:b] for a, b in zip(ends, ends[1:])])
 
 
-def flatten_in_parts(root: Group, base, flatten_part, workers: int) -> list:
+def flatten_in_parts(f, root: Group, base, workers: int) -> None:
     whole = [(root, base, 1.0, None, 0)]
-    fan = _fan_out(root, base)
-    if fan is None or workers < 2:
-        return [flatten_part(whole)]
+    fan = _fan_out(root, base) if workers > 1 else None
+    if fan is None:
+        f.run(whole)
+        return
     node, ctm = fan
     work = [_work(c) for c in node.children]
     if any(w is None for w in work) or sum(work) < MIN_PARALLEL_WORK:
-        return [flatten_part(whole)]
+        f.run(whole)
+        return
     runs = _runs(node.children, work, workers)
     children = []   # (pid, read end, shared file) of the children not yet received
     try:
@@ -128,14 +134,19 @@ def flatten_in_parts(root: Group, base, flatten_part, workers: int) -> list:
             pid = os.fork()
             if pid == 0:
                 os.close(r)
-                _child(run, ctm, flatten_part, w, shm)
+                _child(f, _stack(run, ctm), w, shm)
             os.close(w)
             children.append((pid, r, shm))
-        results = [flatten_part(_stack(runs[0], ctm))]
+        f.run(_stack(runs[0], ctm))
         for run in runs[1:]:
             got = _receive(*children.pop(0))
-            results.append(got if got is not None else flatten_part(_stack(run, ctm)))
-        return results
+            if got is None:   # flatten it here: an error surfaces as in a serial flatten
+                f.run(_stack(run, ctm))
+                continue
+            cl, warnings, folded = got
+            f.b.extend(cl)
+            f.warnings.extend(warnings)
+            f.folded_deep |= folded
     finally:
         for pid, r, shm in children:   # interrupted: leave no child behind
             os.close(r)

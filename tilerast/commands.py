@@ -191,6 +191,27 @@ class CommandListBuilder:
         self._draws[push] = (op, rule, flags, pop, count, paint, alpha)
         self._draws.append((Op.POP_LAYER, 0, 0, push, 0, -1, float(opacity)))
 
+    def extend(self, cl: CommandList) -> None:
+        """Append a built CommandList's draws after those so far: its indices (points,
+        triangles, segments, draws, paints, images) move past the builder's own."""
+        d = cl.draws.copy()
+        op = d["op"]
+        d["first"] += np.select([op == Op.FILL, op == Op.HAIRLINE, op == Op.POINT],
+                                [self._ntris, self._nsegs, self._npoints],
+                                len(self._draws))   # a layer's `first` is its partner draw
+        d["paint"][d["paint"] >= 0] += len(self._paints)
+        p = cl.paints.copy()
+        p["image"][p["image"] >= 0] += len(self._images)
+        self._points.append(cl.points)
+        self._tris.append(cl.triangles + self._npoints)
+        self._segs.append(cl.segments + self._npoints)
+        self._draws.extend(d.tolist())
+        self._paints.extend(p.tolist())
+        self._images.extend(cl.images)
+        self._npoints += len(cl.points)
+        self._ntris += len(cl.triangles)
+        self._nsegs += len(cl.segments)
+
     def build(self) -> CommandList:
         while self._open_layers:
             self.pop_layer(1.0)
@@ -204,32 +225,3 @@ class CommandListBuilder:
             images=list(self._images),
         )
 
-
-def concat_commands(parts: list[CommandList]) -> CommandList:
-    """The CommandLists one after the other, as one: each part's indices (points, triangles,
-    segments, draws, paints, images) are moved past those of the parts before it."""
-    draws, paints = [], []
-    n_pts = n_tris = n_segs = n_draws = n_paints = n_images = 0
-    for cl in parts:
-        d = cl.draws.copy()
-        op = d["op"]
-        d["first"] += np.select([op == Op.FILL, op == Op.HAIRLINE, op == Op.POINT],
-                                [n_tris, n_segs, n_pts], n_draws)   # layers: their partner
-        d["paint"][d["paint"] >= 0] += n_paints
-        p = cl.paints.copy()
-        p["image"][p["image"] >= 0] += n_images
-        draws.append(d)
-        paints.append(p)
-        n_pts += len(cl.points)
-        n_tris += len(cl.triangles)
-        n_segs += len(cl.segments)
-        n_draws += len(cl.draws)
-        n_paints += len(cl.paints)
-        n_images += len(cl.images)
-    offsets = [int(o) for o in np.cumsum([0] + [len(cl.points) for cl in parts[:-1]])]
-    return CommandList(
-        points=np.concatenate([cl.points for cl in parts]),
-        triangles=np.concatenate([cl.triangles + o for cl, o in zip(parts, offsets)]),
-        segments=np.concatenate([cl.segments + o for cl, o in zip(parts, offsets)]),
-        draws=np.concatenate(draws), paints=np.concatenate(paints),
-        images=[im for cl in parts for im in cl.images])

@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from frontend.gc_pause import paused_gc
 from frontend.scene import Scene
 
 from .parse import SvgError, parse_document
@@ -33,5 +34,7 @@ def load_scene(source: str | os.PathLike | bytes, *, base_dir: str | os.PathLike
             raise SvgError("cannot read %s: %s" % (path, exc.strerror or exc)) from None
         if base_dir is None:
             base_dir = path.resolve().parent
-    root, warnings = parse_document(data)
-    return resolve_document(root, None if base_dir is None else os.fspath(base_dir), warnings)
+    with paused_gc():
+        root, warnings = parse_document(data)
+        return resolve_document(root, None if base_dir is None else os.fspath(base_dir),
+                                warnings)
