@@ -24,7 +24,7 @@ from tilerast.mipmap import TEXEL_ONE
 from tilerast.pool import TilePool
 from tilerast.render import RenderSettings, render_commands
 from tilerast.setup import setup_commands
-from tilerast.texture import sample_image
+from tilerast.texture import sample_image, sample_image_row
 from tilerast.viewport import Viewport
 
 from .naive import naive_render
@@ -81,6 +81,28 @@ def test_trilinear_mixes_two_levels_and_pool_agrees(monkeypatch):
     lod = float(sc.draw_lod[d])
     assert 1 < lod < 2 and sc.tex_info[sc.draw_tex[d], 3] == 1   # levels 1 and 2 are read
     assert sc.tex_info[sc.draw_tex[d] + 1, 3] == 2
+
+
+@pytest.mark.parametrize("filt", list(ImageFilter))
+@pytest.mark.parametrize("name", list(TRANSFORMS) + ["exact level"])
+def test_row_sampler_is_the_point_sampler_bit_for_bit(filt, name):
+    """sample_image_row (whole tiles under an image) gives each pixel exactly what
+    sample_image gives at its centre: every filter, one and two mip levels, magnified."""
+    to_world = TRANSFORMS.get(name, Affine.translate(3.0, 2.0) @ Affine.scale(0.25))
+    tex = np.random.default_rng(int(filt)).integers(0, 256, (37, 51, 4), dtype=np.uint8)
+    sc, _ = setup_commands(_image_scene(tex, to_world, filt), Affine(), 40, 30, 1, "linear")
+    d = int(np.flatnonzero(sc.draw_tex >= 0)[0])
+    args = (sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
+            sc.draw_lod[d], np.float32(0.8))
+    if name == "exact level":
+        assert filt != ImageFilter.TRILINEAR or sc.draw_lod[d] == 2.0
+    row = np.zeros((4, 45), np.float32)
+    point = np.zeros(4, np.float32)
+    for y in range(-2, 33, 3):
+        sample_image_row(*args, -3, y, 45, row)
+        for i in range(45):
+            sample_image(*args, (i - 3) + 0.5, y + 0.5, point)
+            assert np.array_equal(row[:, i], point)
 
 
 def test_level_of_detail_from_the_jacobian():

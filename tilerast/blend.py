@@ -22,7 +22,7 @@ import numpy as np
 from .jit import njit
 from .raster_tri import M_RX0, M_RX1, M_RY0, M_RY1, M_TILE_W, M_TOUCHED
 from .gradient import sample_gradient
-from .texture import sample_image
+from .texture import sample_image, sample_image_row
 
 EVENODD = 1
 PAINT_SOLID = 0
@@ -255,6 +255,34 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
 
 
 @njit
+def _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn, ox, oy, tw,
+                      th, pitch, paint):
+    """An image over the whole tile: shaded a row at a time (texture.sample_image_row), then
+    composited like blend_pixel_full, with the planes hoisted as in _cover_solid."""
+    row = np.empty((4, tw), np.float32)
+    c0 = ts.col[l, 0]
+    c1 = ts.col[l, 1]
+    c2 = ts.col[l, 2]
+    c3 = ts.col[l, 3]
+    split = ts.split[l]
+    for y in range(th):
+        sample_image_row(tex_data, tex_info, tex, inv, filt, lod, color[3], ox, oy + y, tw, row)
+        p0 = y * pitch
+        for x in range(tw):
+            p = p0 + x
+            if split[p] >= 0:
+                for c in range(4):
+                    paint[c] = row[c, x]
+                blend_pixel_full(ts, l, p, nn, paint)
+                continue
+            ia = np.float32(1.0) - row[3, x]
+            c0[p] = row[0, x] + c0[p] * ia
+            c1[p] = row[1, x] + c1[p] * ia
+            c2[p] = row[2, x] + c2[p] * ia
+            c3[p] = row[3, x] + c3[p] * ia
+
+
+@njit
 def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
                n, ox, oy, tw, th, pitch):
     """Turn the stencil into coverage, blend the paint, and clear the stencil."""
@@ -265,7 +293,11 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
     paint = np.empty(4, np.float32)
     if rx0 >= rx1:  # no partial pixels: the tile is covered uniformly
         if tile_w != 0 and _covered(tile_w, rule):
-            if kind != PAINT_SOLID:
+            if kind == PAINT_IMAGE:
+                materialize(ts, l)
+                _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn,
+                                  ox, oy, tw, th, pitch, paint)
+            elif kind != PAINT_SOLID:
                 materialize(ts, l)
                 for y in range(th):
                     for x in range(tw):

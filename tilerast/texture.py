@@ -3,7 +3,9 @@
 Input: the frame's texture arena (`tex_data` rows of premultiplied uint16 RGBA in the blend
 space, see tilerast.mipmap; `tex_info[t] = (offset, width, height, level)` for one mip level
 of one image), the draw's screen -> level-0 texel affine, its filter, its level of detail and
-opacity, and a screen position. Output: a premultiplied float32 colour (r, g, b, a).
+opacity, and a screen position. Output: a premultiplied float32 colour (r, g, b, a)
+(`sample_image`), or the colours of a row of pixel centres (`sample_image_row`, for a tile
+the image covers whole: the same values, the filter chosen once per row).
 
 The assignment's inverse mapping: each shaded point goes through the inverse transform,
 computed once per image command in setup, to (u, v) in level-0 texels. Texel (i, j) has its
@@ -136,6 +138,18 @@ def _level(tex_data, tex_info, t, u, v):
 
 
 @njit
+def _trilinear(tex_data, tex_info, t, lod, u, v):
+    """Bilinear on level floor(lod) in row t, mixed with the next level by the fraction."""
+    c = _level(tex_data, tex_info, t, u, v)
+    f = lod - tex_info[t, 3]
+    if f > 0.0:
+        d = _level(tex_data, tex_info, t + 1, u, v)
+        c = (c[0] * (1.0 - f) + d[0] * f, c[1] * (1.0 - f) + d[1] * f,
+             c[2] * (1.0 - f) + d[2] * f, c[3] * (1.0 - f) + d[3] * f)
+    return c
+
+
+@njit
 def sample_image(tex_data, tex_info, t, inv, filt, lod, opacity, x, y, out):
     """Write the paint colour at screen point (x, y) into out[0:4]."""
     u = inv[0] * x + inv[2] * y + inv[4]
@@ -148,13 +162,80 @@ def sample_image(tex_data, tex_info, t, inv, filt, lod, opacity, x, y, out):
     elif lod < 0.0:   # magnifying: row t is level 0
         c = _bicubic(tex_data, tex_info[t, 0], tex_info[t, 1], tex_info[t, 2], u, v)
     else:
-        c = _level(tex_data, tex_info, t, u, v)
-        f = lod - tex_info[t, 3]
-        if f > 0.0:
-            d = _level(tex_data, tex_info, t + 1, u, v)
-            c = (c[0] * (1.0 - f) + d[0] * f, c[1] * (1.0 - f) + d[1] * f,
-                 c[2] * (1.0 - f) + d[2] * f, c[3] * (1.0 - f) + d[3] * f)
+        c = _trilinear(tex_data, tex_info, t, lod, u, v)
     out[0] = c[0] * k
     out[1] = c[1] * k
     out[2] = c[2] * k
     out[3] = c[3] * k
+
+
+@njit
+def sample_image_row(tex_data, tex_info, t, inv, filt, lod, opacity, x0, y, n, out):
+    """out[:, i] = the paint colour at the centre of pixel (x0 + i, y), for i < n: what
+    sample_image gives at (x0 + i + 0.5, y + 0.5), bit for bit. The filter is chosen once for
+    the row, and each row loop is its own function calling one sampler, which the compiler
+    then inlines: a loop that can reach two samplers ran 1.5-2x slower (measured: 37 and 48
+    against 24 ns a pixel for bilinear)."""
+    k = opacity * _INV_ONE
+    yc = y + 0.5
+    if filt == NEAREST:
+        _row_nearest(tex_data, tex_info, t, inv, k, x0, yc, n, out)
+    elif filt == BILINEAR:
+        _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out)
+    elif lod < 0.0:
+        _row_bicubic(tex_data, tex_info, t, inv, k, x0, yc, n, out)
+    elif lod - tex_info[t, 3] > 0.0:
+        _row_trilinear(tex_data, tex_info, t, inv, lod, k, x0, yc, n, out)
+    else:   # an exact level: _trilinear reads that level alone
+        _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out)
+
+
+@njit
+def _store(out, i, c, k):
+    out[0, i] = c[0] * k
+    out[1, i] = c[1] * k
+    out[2, i] = c[2] * k
+    out[3, i] = c[3] * k
+
+
+# The row loops: (u, v) computed as in sample_image, term by term in the same order.
+@njit
+def _row_nearest(tex_data, tex_info, t, inv, k, x0, yc, n, out):
+    uy = inv[2] * yc
+    vy = inv[3] * yc
+    off, w, h = tex_info[t, 0], tex_info[t, 1], tex_info[t, 2]
+    for i in range(n):
+        xc = (x0 + i) + 0.5
+        _store(out, i, _nearest(tex_data, off, w, h, inv[0] * xc + uy + inv[4],
+                                inv[1] * xc + vy + inv[5]), k)
+
+
+@njit
+def _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out):
+    uy = inv[2] * yc
+    vy = inv[3] * yc
+    for i in range(n):
+        xc = (x0 + i) + 0.5
+        _store(out, i, _level(tex_data, tex_info, t, inv[0] * xc + uy + inv[4],
+                              inv[1] * xc + vy + inv[5]), k)
+
+
+@njit
+def _row_bicubic(tex_data, tex_info, t, inv, k, x0, yc, n, out):
+    uy = inv[2] * yc
+    vy = inv[3] * yc
+    off, w, h = tex_info[t, 0], tex_info[t, 1], tex_info[t, 2]
+    for i in range(n):
+        xc = (x0 + i) + 0.5
+        _store(out, i, _bicubic(tex_data, off, w, h, inv[0] * xc + uy + inv[4],
+                                inv[1] * xc + vy + inv[5]), k)
+
+
+@njit
+def _row_trilinear(tex_data, tex_info, t, inv, lod, k, x0, yc, n, out):
+    uy = inv[2] * yc
+    vy = inv[3] * yc
+    for i in range(n):
+        xc = (x0 + i) + 0.5
+        _store(out, i, _trilinear(tex_data, tex_info, t, lod, inv[0] * xc + uy + inv[4],
+                                  inv[1] * xc + vy + inv[5]), k)
