@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tilerast import pool as pool_mod
 from tilerast import render as render_mod
 from tilerast.affine import Affine
 from tilerast.bin import bin_commands
@@ -140,6 +141,20 @@ def test_pool_output_identical_to_brute_force(monkeypatch):
     with TilePool(2) as pool:
         fast, slow = _render_both(cl, 50, 41, 4, 8, pool=pool)
     assert np.array_equal(fast, slow)
+
+
+def test_pool_inherits_the_first_frame_and_copies_later_ones(monkeypatch):
+    """The frame a pool is forked for reaches its workers by inheritance, the next frames
+    through the arena; both are exact, and the parent keeps no frame's arrays for them."""
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)
+    rng = np.random.default_rng(13)
+    with TilePool(2) as pool:
+        for ntri in (30, 10, 50):
+            fast, slow = _render_both(_random_scene(rng, 44, 37, ntri=ntri), 44, 37, 2, 8,
+                                      pool=pool)
+            assert np.array_equal(fast, slow)
+            assert pool_mod._inherited == {}
+        assert len(pool.pids()) == 2
 
 
 def test_degenerate_and_huge_triangles():

@@ -6,9 +6,12 @@ counters and the worker that drew each tile.
 How it is built:
 - The arena is one anonymous shared mapping (mmap MAP_SHARED | MAP_ANONYMOUS) made before the
   workers are forked, so parent and workers see the same pages and nothing is ever named in
-  /dev/shm: a killed process cannot leak a segment. Each frame the parent copies the job's
-  arrays into the arena and sends every worker only a small layout (names, dtypes, shapes,
-  offsets) through its pipe; the frame is written by the workers straight into the arena.
+  /dev/shm: a killed process cannot leak a segment. Each frame the parent sends every worker
+  only a small layout (names, dtypes, shapes, offsets) through its pipe; the frame is written
+  by the workers straight into the arena.
+- The job's input arrays reach the workers without a copy on the frame the workers are forked
+  for: they exist before the fork, so the workers inherit them (copy-on-write pages that
+  nobody writes). Later frames on the same workers copy their inputs into the arena.
 - Workers are forked after the kernels are compiled or loaded in the parent, so they start
   warm. If a frame needs a bigger arena, the pool forks a new set of workers around one.
 - Tiles are handed out heaviest first in cost-balanced chunks through a counter in the arena
@@ -55,9 +58,22 @@ def _chunks(order: np.ndarray, costs: np.ndarray, workers: int) -> np.ndarray:
     return np.unique(np.concatenate([[0], cuts, [len(order)]])).astype(np.int64)
 
 
+# The job's arrays while a fresh set of workers is forked (each worker keeps its copy of this
+# name as it was at its fork); empty otherwise, so the parent holds no frame's arrays.
+_inherited: dict = {}
+
+
 def _views(arena, layout):
-    return {name: np.ndarray(shape, dtype=np.dtype(dt), buffer=arena, offset=off)
+    """The frame's arrays: arena views, or (offset None) the arrays inherited at the fork."""
+    return {name: _inherited[name] if off is None else
+            np.ndarray(shape, dtype=np.dtype(dt), buffer=arena, offset=off)
             for name, (dt, shape, off) in layout.items()}
+
+
+def _inheritable(a: np.ndarray) -> bool:
+    """An array the kernels see with the same type as an arena view (numba compiles one
+    version per array type; the warm-up before the fork compiles exactly these)."""
+    return a.flags.c_contiguous and a.flags.writeable and a.flags.aligned
 
 
 def _raster_views(v: dict, msg: dict, tiles: np.ndarray, scratch: dict) -> None:
@@ -101,6 +117,7 @@ def _worker_main(index: int, conn, arena, lock) -> None:
                 tiles = order[cuts[c]:cuts[c + 1]]
                 _raster_views(v, msg, tiles, scratch)
                 v["worker"][tiles] = index
+            _inherited.clear()   # only the frame this worker was forked for reads them
             conn.send(("done", index))
         except BaseException as e:  # report, never hang the parent
             try:
@@ -176,26 +193,40 @@ class TilePool:
                       counter=np.zeros(1, np.int64))
         outputs = {"image": ((job.height, job.width, 4), np.uint8),
                    "counts": ((ntiles, 5), np.int64), "worker": ((ntiles,), np.int16)}
-        layout, off = {}, 0
+        offsets, off = {}, 0   # room for every input too: later frames copy theirs in
         for name, a in arrays.items():
-            layout[name] = (a.dtype.str, a.shape, off)
+            offsets[name] = off
             off += _aligned(a.nbytes)
         for name, (shape, dt) in outputs.items():
-            layout[name] = (np.dtype(dt).str, shape, off)
+            offsets[name] = off
             off += _aligned(int(np.prod(shape)) * np.dtype(dt).itemsize)
         fresh = off > self._capacity or not self._procs
         if fresh:
             self._new_arena(max(off, self._capacity * 2))
-        v = _views(self._arena, layout)
-        for name, a in arrays.items():
-            v[name][...] = a
+        # the counter is written by the workers: it is shared, never inherited
+        inherited = {name: a for name, a in arrays.items()
+                     if fresh and name != "counter" and _inheritable(a)}
+        layout = {name: (a.dtype.str, a.shape, None if name in inherited else offsets[name])
+                  for name, a in arrays.items()}
+        layout.update({name: (np.dtype(dt).str, shape, offsets[name])
+                       for name, (shape, dt) in outputs.items()})
         msg = {"layout": layout, "sample_rate": job.sample_rate, "tile_size": job.tile_size,
                "layers": job.layers, "width": job.width, "height": job.height}
-        if fresh:
-            # compile or load the kernel here, for exactly the array types the workers will
-            # see (views of this arena), on no tiles; then fork, and the workers start warm
-            _raster_views(v, msg, np.zeros(0, np.int32), {})
-            self._fork()
+        global _inherited
+        _inherited = inherited
+        try:
+            v = _views(self._arena, layout)
+            for name, a in arrays.items():
+                if name not in inherited:
+                    v[name][...] = a
+            if fresh:
+                # compile or load the kernel here, for exactly the array types the workers
+                # will see (arena views and inherited arrays), on no tiles; then fork, and the
+                # workers start warm
+                _raster_views(v, msg, np.zeros(0, np.int32), {})
+                self._fork()
+        finally:
+            _inherited = {}
         try:
             for c in self._conns:
                 c.send(msg)
