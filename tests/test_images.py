@@ -4,6 +4,7 @@ the naive twin under any affine transform, the level of detail, bicubic against 
 from __future__ import annotations
 
 import base64
+import gc
 import io
 import struct
 import zlib
@@ -15,6 +16,7 @@ from PIL import Image
 
 from frontend.api import render_svg
 from frontend.cli import build_parser
+from frontend.svg import image_source, pillow_pixels
 from frontend.svg.image_source import MAX_PIXELS, load_image
 from tilerast import render as render_mod
 from tilerast.affine import Affine
@@ -293,9 +295,13 @@ def test_data_uri_base64_and_percent_encoded_png_and_jpeg():
             assert px[..., 3].min() == 255
 
 
+@pytest.mark.parametrize("view", [True, False])
 @pytest.mark.parametrize("mode", ["RGB", "RGBA", "L", "LA", "P", "I;16", "CMYK"])
-def test_decoded_pixels_are_pillows_rgba_for_every_mode(mode):
-    """The copy-saving RGB path (Pillow's RGBX bytes) and the others give what convert gives."""
+def test_decoded_pixels_are_pillows_rgba_for_every_mode(mode, view, monkeypatch):
+    """Pillow's storage seen without a copy (RGB as RGBX), and the copies where a Pillow
+    cannot export it, give what convert gives."""
+    if not view:
+        monkeypatch.setattr(image_source, "pixels_view", lambda im: None)
     src = Image.fromarray(np.random.default_rng(2).integers(0, 256, (7, 9, 4), np.uint8), "RGBA")
     buf = io.BytesIO()
     src.convert(mode).save(buf, format="TIFF" if mode == "CMYK" else "PNG")
@@ -303,6 +309,23 @@ def test_decoded_pixels_are_pillows_rgba_for_every_mode(mode):
     with Image.open(io.BytesIO(buf.getvalue())) as im:
         assert msg is None and np.array_equal(px, np.array(im.convert("RGBA")))
     assert px.shape == (7, 9, 4) and not px.flags.writeable
+
+
+def test_pixels_view_outlives_its_image_and_restores_pillows_allocator():
+    rgb = np.random.default_rng(4).integers(0, 256, (300, 200, 3), np.uint8)
+    buf = io.BytesIO()
+    Image.fromarray(rgb, "RGB").save(buf, format="PNG")
+    before = Image.core.get_use_block_allocator() if pillow_pixels._SUPPORTED else None
+    px, msg = load_image("data:;base64," + base64.b64encode(buf.getvalue()).decode(), None)
+    gc.collect()
+    churn = [np.full(1 << 20, i, np.uint8) for i in range(32)]   # reuse any freed memory
+    assert msg is None and np.array_equal(px[..., :3], rgb) and (px[..., 3] == 255).all()
+    del churn
+    if pillow_pixels._SUPPORTED:
+        assert Image.core.get_use_block_allocator() == before
+        with pillow_pixels.one_block(), Image.open(buf) as im:
+            im.load()
+            assert pillow_pixels.pixels_view(im) is not None   # the no-copy path is taken
 
 
 def test_corrupt_and_truncated_images_are_warnings():

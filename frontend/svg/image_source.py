@@ -22,6 +22,8 @@ from urllib.parse import unquote, unquote_to_bytes
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from .pillow_pixels import one_block, pixels_view
+
 MAX_PIXELS = 2 ** 26          # 64 Mpx: 256 MiB of RGBA, far above any sane SVG image
 MAX_FILE_BYTES = 256 << 20    # a compressed image larger than this is refused unread
 
@@ -33,14 +35,20 @@ _WHITESPACE = b" \t\n\r\f\v"
 def _rgba(im, w: int, h: int) -> np.ndarray:
     """The decoded image as (h, w, 4) uint8 RGBA, read-only, with as few full-size copies as
     Pillow allows (each fresh 64 MB buffer of a 4096^2 image costs 0.1-0.3 s in page faults):
-    Pillow keeps an RGB pixel in four bytes, the fourth 255, so an RGB image's bytes as RGBX
-    are its RGBA; the fourth byte is checked rather than assumed."""
+    Pillow's own storage where it can export it (pillow_pixels), else one copy. Pillow keeps
+    an RGB pixel in four bytes, the fourth 255, so an RGB image's storage is its RGBA; the
+    fourth byte is checked rather than assumed."""
     if im.mode == "RGB":
-        px = np.frombuffer(im.tobytes("raw", "RGBX"), np.uint8).reshape(h, w, 4)
+        px = pixels_view(im)
+        if px is None:
+            px = np.frombuffer(im.tobytes("raw", "RGBX"), np.uint8).reshape(h, w, 4)
         if px[..., 3].min() == 255:
             return px
-    rgba = im if im.mode == "RGBA" else im.convert("RGBA")
-    return np.frombuffer(rgba.tobytes(), np.uint8).reshape(h, w, 4)
+    if im.mode != "RGBA":
+        with one_block():
+            im = im.convert("RGBA")
+    px = pixels_view(im)
+    return px if px is not None else np.frombuffer(im.tobytes(), np.uint8).reshape(h, w, 4)
 
 
 def _decode(raw: bytes) -> tuple[np.ndarray | None, str | None]:
@@ -51,7 +59,8 @@ def _decode(raw: bytes) -> tuple[np.ndarray | None, str | None]:
                 return None, "image: %dx%d is over the %d-pixel limit" % (w, h, MAX_PIXELS)
             if w == 0 or h == 0:
                 return None, "image: empty image"
-            im.load()
+            with one_block():
+                im.load()
             return _rgba(im, w, h), None
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError,
             Image.DecompressionBombError) as exc:
