@@ -20,6 +20,7 @@ from frontend.svg import image_source, pillow_pixels
 from frontend.svg.image_source import MAX_PIXELS, load_image
 from tilerast import render as render_mod
 from tilerast.affine import Affine
+from tilerast.bin import bin_commands, tile_costs
 from tilerast.commands import CommandListBuilder, ImageFilter, Rule
 from tilerast.images import level_of_detail
 from tilerast.mipmap import TEXEL_ONE
@@ -105,6 +106,20 @@ def test_row_sampler_is_the_point_sampler_bit_for_bit(filt, name):
         for i in range(45):
             sample_image(*args, (i - 3) + 0.5, y + 0.5, point)
             assert np.array_equal(row[:, i], point)
+
+
+def test_tile_costs_weigh_the_pixels_an_image_shades():
+    """Each tile an image draw meets costs its pixels once (not once per triangle)."""
+    tex = np.full((64, 64, 4), 200, np.uint8)
+    cl = _image_scene(tex, Affine.translate(3, 2) @ Affine.scale(0.5), ImageFilter.TRILINEAR)
+    sc, _ = setup_commands(cl, Affine(), 40, 30, 1, "srgb")
+    bins = bin_commands(sc, 40, 30, 16, 1)
+    solid = sc._replace(draw_kind=np.zeros_like(sc.draw_kind))
+    extra = tile_costs(bins, sc, 16) - tile_costs(bins, solid, 16)
+    image_draw = int(np.flatnonzero(sc.draw_tex >= 0)[0])
+    meets = [image_draw in sc.tri_draw[bins.tri_ids[bins.tri_off[t]:bins.tri_off[t + 1]] >> 1]
+             for t in range(len(extra))]
+    assert any(meets) and np.allclose(extra, np.where(meets, 16 * 16 / 90, 0.0))
 
 
 def test_level_of_detail_from_the_jacobian():

@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .commands import Op
+from .commands import Op, PaintKind
 from .jit import njit
 from .raster_tri import classify_triangle_tile, triangle_edges
 
@@ -119,12 +119,26 @@ def bin_commands(sc, width: int, height: int, tile_size: int, n: int) -> Bins:
     return Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids)
 
 
-def tile_costs(bins: Bins, sc) -> np.ndarray:
-    """A cost estimate per tile for scheduling heaviest first: partial triangles weigh most."""
+# A pixel shaded by an image or gradient paint (once per covered pixel, see blend.py) takes
+# about 45 ns; a unit of the estimate is about 4 us (a tile's resolve, or a full triangle
+# entry, measured on a_rect and d_image8x): a shaded pixel weighs 1/90 of a unit.
+_SHADED_PIXEL = 1.0 / 90.0
+
+
+def tile_costs(bins: Bins, sc, tile_size: int) -> np.ndarray:
+    """A cost estimate per tile for scheduling heaviest first: partial triangles weigh most,
+    and a draw with an image or gradient paint weighs the pixels of the tile it shades."""
+    ntiles = len(bins.tri_off) - 1
     tris = bins.tri_ids
     partial = (tris & 1) == 0
-    tile_of = np.repeat(np.arange(len(bins.tri_off) - 1), np.diff(bins.tri_off))
+    tile_of = np.repeat(np.arange(ntiles), np.diff(bins.tri_off))
     cost = np.bincount(tile_of, weights=np.where(partial, 4.0, 1.0),
-                       minlength=len(bins.tri_off) - 1).astype(np.float64)
+                       minlength=ntiles).astype(np.float64)
     cost += np.diff(bins.seg_off) * 2.0 + np.diff(bins.layer_off) * 8.0 + 1.0
+    draw = sc.tri_draw[tris >> 1].astype(np.int64)
+    shaded = sc.draw_kind[draw] != PaintKind.SOLID
+    if shaded.any():   # each (tile, draw) pair once, however many triangles the draw has
+        pairs = np.unique(tile_of[shaded] * len(sc.draw_kind) + draw[shaded])
+        cost += np.bincount(pairs // len(sc.draw_kind), minlength=ntiles) \
+            * (tile_size * tile_size * _SHADED_PIXEL)
     return cost

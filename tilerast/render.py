@@ -95,7 +95,7 @@ def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
                         "coordinates (NaN or infinity) were skipped")
     t1 = time.perf_counter()
     bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate)
-    costs = tile_costs(bins, scene)
+    costs = tile_costs(bins, scene, s.tile_size)
     order = np.argsort(-costs, kind="stable").astype(np.int32)
     t2 = time.perf_counter()
     timings["setup"] = t1 - t0
