@@ -3,8 +3,10 @@ against resvg's command-line renderer in the same run (pytest-benchmark, not a t
 
 Input: ../shared/bench-scenes/d_image8x.svg. Output: medians of
 - `tilerast_total`: parse, base64 and PNG decode, texel conversion and mips, setup, raster
-  with the default settings (4x4 samples, trilinear, a pool of one worker per CPU made for
-  the frame), in-process through `frontend.api.render_file`; PNG encoding left out;
+  with the default settings (4x4 samples, trilinear, one worker per CPU), through
+  `frontend.api.render_file`; PNG encoding left out. This frame's estimated work (about
+  56,000 units, 0.2 s) is below what repays forking a pool for it (render.OWN_POOL_COST), so
+  it rasterizes in the calling process (`workers_used` in `extra_info`);
 - `tilerast_png`: the same plus writing the PNG, as the `tilerast render` command does;
 - `mips_only`: the mip chain of the decoded image as a minifying frame gets it (level 1
   straight from the pixels, then the smaller levels; level 0, the full-size texels, is
@@ -58,6 +60,7 @@ def test_tilerast_total(benchmark):
     r = benchmark.pedantic(lambda: render_file(SCENE, width=SIZE, height=SIZE), rounds=ROUNDS,
                            warmup_rounds=1)
     benchmark.extra_info.update({k: round(v, 4) for k, v in r.timings.items()})
+    benchmark.extra_info["workers_used"] = r.result.workers_used
     _record(benchmark, "tilerast_total")
 
 

@@ -172,7 +172,10 @@ def cmd_render(a) -> int:
                               background=a.background, max_pixels=a.max_pixels).validated()
     jobs = _jobs(Path(a.input), Path(a.output))
     failed = 0
-    pool = TilePool(settings.worker_count) if settings.worker_count > 1 else None
+    # one pool for a batch, so that its workers serve every file; a single file gets one made
+    # for its frame only if the frame repays forking it (tilerast.render.OWN_POOL_COST)
+    pool = TilePool(settings.worker_count) if settings.worker_count > 1 and len(jobs) > 1 \
+        else None
     try:
         for src, dst in jobs:
             try:

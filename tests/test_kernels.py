@@ -157,6 +157,19 @@ def test_pool_inherits_the_first_frame_and_copies_later_ones(monkeypatch):
         assert len(pool.pids()) == 2
 
 
+def test_a_pool_is_made_for_a_frame_only_when_the_frame_repays_forking_it(monkeypatch):
+    cl = _random_scene(np.random.default_rng(14), 40, 30, ntri=20)
+    vp = Viewport.fit(40, 30, 40, 30)
+    two = RenderSettings(sample_rate=2, tile_size=8, workers=2)
+    ref = render_commands(cl, vp, RenderSettings(sample_rate=2, tile_size=8, workers=1)).image
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)   # a running pool would be used
+    small = render_commands(cl, vp, two)
+    assert small.workers_used == 1 and np.array_equal(small.image, ref)
+    monkeypatch.setattr(render_mod, "OWN_POOL_COST", 0.0)
+    made = render_commands(cl, vp, two)
+    assert made.workers_used == 2 and np.array_equal(made.image, ref)
+
+
 def test_degenerate_and_huge_triangles():
     b = CommandListBuilder()
     p = b.solid_paint((0.9, 0.1, 0.1, 0.6))

@@ -24,9 +24,17 @@ from .setup import SetupScene, layer_depth, max_canvas_check, setup_commands
 from .tile import raster_tiles
 from .viewport import Viewport
 
-# Below this estimated work (bin entries, see bin.tile_costs) a render stays in-process: the
+# Below this estimated work (bin.tile_costs: about 4 us a unit) a render stays in-process: the
 # pool's dispatch costs a few milliseconds, more than such a frame takes.
 IN_PROCESS_COST = 4000.0
+# A pool made for one frame also forks its workers, they take their copy-on-write page faults,
+# and it tears them down: about 0.1 s of CPU on 2 CPUs, some 25,000 units. Two workers save
+# half the work at best (when the other CPU is idle), so it pays from about twice that, and
+# loses when the CPUs are shared. Measured: d_image8x at 4096^2 (56,000 units, 0.2 s of work)
+# took 0.16-0.19 s on such a pool with an idle CPU beside it against 0.2 s in-process, and
+# 1.2-1.5x the in-process time on a loaded machine; b_tris10k at 1024^2 (62,000 units) was
+# 0.22 s against 0.18 s in-process.
+OWN_POOL_COST = 100_000.0
 
 
 @dataclass(frozen=True)
@@ -126,9 +134,9 @@ def render_commands(cl: CommandList, viewport: Viewport,
     job = prepare(cl, viewport, settings, timings, warnings)
     tiles_x, tiles_y = tile_grid(job.width, job.height, job.tile_size)
     t0 = time.perf_counter()
-    big = float(job.costs.sum()) >= IN_PROCESS_COST
+    cost = float(job.costs.sum())
     workers = pool.workers if pool is not None else settings.worker_count
-    if big and workers > 1:
+    if workers > 1 and cost >= (IN_PROCESS_COST if pool is not None else OWN_POOL_COST):
         if pool is not None:
             image, counts, worker = pool.raster(job, copy=copy_frame)
         else:
