@@ -40,6 +40,9 @@ TRANSFORMS = {
     "tiny": Affine.translate(5.5, 5.5) @ Affine.scale(0.03, 0.05),
     # bicubic: 7x larger, mirrored and skewed, so that its 4x4 taps clamp at every edge
     "zoomed": Affine.translate(37.0, -20.0) @ Affine.skew_y(-15) @ Affine.scale(-7.1, 5.3),
+    # on the pixel grid, 1:1 and 2:1: every pixel centre is a texel centre of the level read
+    "aligned": Affine.translate(-5.0, -4.0),
+    "aligned half": Affine.translate(3.0, 2.0) @ Affine.scale(0.5),
 }
 
 

@@ -80,6 +80,12 @@ def _bilinear(tex_data, off, w, h, u, v):
     j0 = min(max(jb, 0), h - 1)
     j1 = min(max(jb + 1, 0), h - 1)
     r0 = off + j0 * w
+    if tx == 0.0 and ty == 0.0:
+        # on a texel centre (an image drawn 1:1 or 2**-l:1 on the pixel grid): the lerps
+        # below give this texel, bit for bit (t * 1.0 + t' * 0.0 is t), in a third the time
+        k = r0 + i0
+        return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
+                float(tex_data[k, 3]))
     r1 = off + j1 * w
     a, b, c, d = r0 + i0, r0 + i1, r1 + i0, r1 + i1
     return (_lerp2(tex_data, a, b, c, d, 0, tx, ty), _lerp2(tex_data, a, b, c, d, 1, tx, ty),
