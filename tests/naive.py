@@ -7,7 +7,8 @@ Output: what the fast kernels must produce, bit for bit:
 - `bresenham_cells`: the textbook error-accumulator loop, and `hairline_band` around it;
 - `naive_bins`: every (tile, triangle) pair tested sample by sample;
 - `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample;
-- `gradient_colors`: a gradient paint at pixel centres, solved per pixel in plain numpy.
+- `gradient_colors`: a gradient paint at pixel centres, solved per pixel in plain numpy;
+- `plain_base64`: base64 text read six bits a character, or None where it is not plain.
 """
 from __future__ import annotations
 
@@ -307,3 +308,18 @@ def resolve(samples: np.ndarray, width: int, height: int, n: int, color_space: s
     out[..., :3] = np.where(ok[..., None], rgb, 0)
     out[..., 3] = np.where(ok, (np.minimum(a, 1.0) * 255.0 + 0.5).astype(np.int64), 0)
     return out
+
+
+def plain_base64(text: bytes) -> bytes | None:
+    """The bits of the alphabet characters, whitespace skipped, then whole bytes; None for any
+    other character, '=' before the end, or a length or padding that base64 does not allow."""
+    alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/"
+    body = bytes(c for c in text if c not in b" \t\n\r\f\v")
+    data = body.rstrip(b"=")
+    pads = len(body) - len(data)
+    if any(c not in alphabet for c in data) or len(data) % 4 == 1:
+        return None
+    if pads > {0: 0, 2: 2, 3: 1}[len(data) % 4]:
+        return None
+    bits = "".join(format(alphabet.index(c), "06b") for c in data)
+    return bytes(int(bits[i:i + 8], 2) for i in range(0, len(bits) - 7, 8))

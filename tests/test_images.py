@@ -17,6 +17,7 @@ from PIL import Image
 from frontend.api import render_svg
 from frontend.cli import build_parser
 from frontend.svg import image_source, pillow_pixels
+from frontend.svg.b64decode import decode_plain
 from frontend.svg.image_source import MAX_PIXELS, load_image
 from tilerast import render as render_mod
 from tilerast.affine import Affine
@@ -30,7 +31,7 @@ from tilerast.setup import setup_commands
 from tilerast.texture import sample_image, sample_image_row
 from tilerast.viewport import Viewport
 
-from .naive import naive_render
+from .naive import naive_render, plain_base64
 
 TRANSFORMS = {
     "rotated": Affine.translate(12.3, 3.1) @ Affine.rotate(31) @ Affine.scale(0.61, 0.43),
@@ -300,6 +301,39 @@ def _jpeg():
     buf = io.BytesIO()
     Image.new("RGB", (8, 4), (200, 40, 40)).save(buf, format="JPEG", quality=95)
     return buf.getvalue()
+
+
+def _lenient_base64(text: bytes) -> bytes | None:
+    """What image_source does with text that is not plain base64."""
+    text = text.translate(None, b" \t\n\r\f\v")
+    try:
+        return base64.b64decode(text + b"=" * (-len(text) % 4), validate=False)
+    except ValueError:
+        return None
+
+
+def test_base64_kernel_against_its_twin_and_the_lenient_decoder():
+    rng = np.random.default_rng(6)
+    texts = [b"", b"=", b"QQ", b"QQ=", b"QQ==", b"QQ===", b"QUI", b"QUI=", b"QUI==", b"Q",
+             b"QUJD", b"QUJD=", b"QQ==QQ==", b"Q Q\n=\t=", b"QU=I", b"QUJD!", b"\xffQUJD"]
+    for _ in range(300):
+        raw = rng.integers(0, 256, int(rng.integers(0, 40)), np.uint8).tobytes()
+        t = bytearray(base64.b64encode(raw))
+        for _ in range(int(rng.integers(0, 4))):   # wrap it in whitespace
+            t.insert(int(rng.integers(0, len(t) + 1)), b" \t\n\r\f\v"[int(rng.integers(6))])
+        if rng.random() < 0.3:
+            t = t.rstrip(b"=")
+        if rng.random() < 0.2:   # a stray character: not plain any more
+            t.insert(int(rng.integers(0, len(t) + 1)), b"=-*_."[int(rng.integers(5))])
+        texts.append(bytes(t))
+    plain = 0
+    for t in texts:
+        got = decode_plain(t)
+        assert got == plain_base64(t), t
+        if got is not None:
+            assert got == _lenient_base64(t), t
+            plain += 1
+    assert 200 < plain < len(texts)
 
 
 def test_data_uri_base64_and_percent_encoded_png_and_jpeg():

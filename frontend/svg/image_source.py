@@ -22,6 +22,7 @@ from urllib.parse import unquote, unquote_to_bytes
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from .b64decode import decode_plain
 from .pillow_pixels import one_block, pixels_view
 
 MAX_PIXELS = 2 ** 26          # 64 Mpx: 256 MiB of RGBA, far above any sane SVG image
@@ -75,15 +76,16 @@ def _data_uri(meta: str, payload: str) -> tuple[np.ndarray | None, str | None]:
     if "svg" in meta_l:
         return None, "image: SVG images are not supported"
     if meta_l.rstrip().endswith(";base64"):
-        # bytes.translate drops whitespace at memory speed (a 16 MB image is 21 MB of text);
         # percent-escapes inside base64 are rare, so unquote only when there is one
         text = (unquote(payload) if "%" in payload else payload).encode("latin-1", "replace")
-        text = text.translate(None, _WHITESPACE)
-        text += b"=" * (-len(text) % 4)   # tolerate missing padding, as browsers do
-        try:
-            raw = base64.b64decode(text, validate=False)
-        except (binascii.Error, ValueError):
-            return None, "image: invalid base64 data"
+        raw = decode_plain(text)
+        if raw is None:   # not plain base64: decoded leniently, as browsers do
+            text = text.translate(None, _WHITESPACE)
+            text += b"=" * (-len(text) % 4)   # tolerate missing padding
+            try:
+                raw = base64.b64decode(text, validate=False)
+            except (binascii.Error, ValueError):
+                return None, "image: invalid base64 data"
     else:
         raw = unquote_to_bytes(payload)
     return _decode(raw)

@@ -47,7 +47,7 @@ _PREFIX_DECL = re.compile(rb"xmlns:([A-Za-z_][\w.-]*)\s*=")
 
 
 def _check_bytes(data: bytes) -> None:
-    if not data or not data.strip():
+    if not data or data.isspace():   # stops at the first mark; strip() would copy 21 MB
         raise SvgError("the document is empty")
     head = data[:4096]
     if b"\x00" in head and not head.startswith((b"\xff\xfe", b"\xfe\xff")):
