@@ -5,8 +5,8 @@ Input: ../shared/bench-scenes/d_image8x.svg. Output: medians of
 - `tilerast_total`: parse, base64 and PNG decode, texel conversion and mips, setup, raster
   with the default settings (4x4 samples, trilinear, one worker per CPU), through
   `frontend.api.render_file`; PNG encoding left out. This frame's estimated work (about
-  56,000 units, 0.2 s) is below what repays forking a pool for it (render.OWN_POOL_COST), so
-  it rasterizes in the calling process (`workers_used` in `extra_info`);
+  56,000 units, 0.15 s) is below what repays forking a pool for it (render.OWN_POOL_COST),
+  so it rasterizes in the calling process (`workers_used` in `extra_info`);
 - `tilerast_png`: the same plus writing the PNG, as the `tilerast render` command does;
 - `mips_only`: the mip chain of the decoded image as a minifying frame gets it (level 1
   straight from the pixels, then the smaller levels; level 0, the full-size texels, is

@@ -30,10 +30,10 @@ IN_PROCESS_COST = 4000.0
 # A pool made for one frame also forks its workers, they take their copy-on-write page faults,
 # and it tears them down: about 0.1 s of CPU on 2 CPUs, some 25,000 units. Two workers save
 # half the work at best (when the other CPU is idle), so it pays from about twice that, and
-# loses when the CPUs are shared. Measured: d_image8x at 4096^2 (56,000 units, 0.2 s of work)
-# took 0.16-0.19 s on such a pool with an idle CPU beside it against 0.2 s in-process, and
-# 1.2-1.5x the in-process time on a loaded machine; b_tris10k at 1024^2 (62,000 units) was
-# 0.22 s against 0.18 s in-process.
+# loses when the CPUs are shared. Measured on 2 CPUs: d_image8x at 4096^2 (56,000 units)
+# rasterized in 0.14-0.19 s in-process against 0.31-0.41 s on such a pool while another
+# process kept one CPU busy (and 0.16-0.19 s against 0.2 s when both were idle, before the
+# texel-centre shortcut); b_tris10k at 1024^2 (62,000 units): 0.18 s against 0.22 s.
 OWN_POOL_COST = 100_000.0
 
 
