@@ -4,6 +4,7 @@ the naive twin under any affine transform, the level of detail, bicubic against 
 from __future__ import annotations
 
 import base64
+import gc
 import io
 import struct
 import zlib
@@ -15,19 +16,22 @@ from PIL import Image
 
 from frontend.api import render_svg
 from frontend.cli import build_parser
+from frontend.svg import image_source, pillow_pixels
+from frontend.svg.b64decode import decode_plain
 from frontend.svg.image_source import MAX_PIXELS, load_image
 from tilerast import render as render_mod
 from tilerast.affine import Affine
+from tilerast.bin import bin_commands, tile_costs
 from tilerast.commands import CommandListBuilder, ImageFilter, Rule
 from tilerast.images import level_of_detail
 from tilerast.mipmap import TEXEL_ONE
 from tilerast.pool import TilePool
 from tilerast.render import RenderSettings, render_commands
 from tilerast.setup import setup_commands
-from tilerast.texture import sample_image
+from tilerast.texture import sample_image, sample_image_row
 from tilerast.viewport import Viewport
 
-from .naive import naive_render
+from .naive import naive_render, plain_base64
 
 TRANSFORMS = {
     "rotated": Affine.translate(12.3, 3.1) @ Affine.rotate(31) @ Affine.scale(0.61, 0.43),
@@ -37,6 +41,9 @@ TRANSFORMS = {
     "tiny": Affine.translate(5.5, 5.5) @ Affine.scale(0.03, 0.05),
     # bicubic: 7x larger, mirrored and skewed, so that its 4x4 taps clamp at every edge
     "zoomed": Affine.translate(37.0, -20.0) @ Affine.skew_y(-15) @ Affine.scale(-7.1, 5.3),
+    # on the pixel grid, 1:1 and 2:1: every pixel centre is a texel centre of the level read
+    "aligned": Affine.translate(-5.0, -4.0),
+    "aligned half": Affine.translate(3.0, 2.0) @ Affine.scale(0.5),
 }
 
 
@@ -81,6 +88,42 @@ def test_trilinear_mixes_two_levels_and_pool_agrees(monkeypatch):
     lod = float(sc.draw_lod[d])
     assert 1 < lod < 2 and sc.tex_info[sc.draw_tex[d], 3] == 1   # levels 1 and 2 are read
     assert sc.tex_info[sc.draw_tex[d] + 1, 3] == 2
+
+
+@pytest.mark.parametrize("filt", list(ImageFilter))
+@pytest.mark.parametrize("name", list(TRANSFORMS) + ["exact level"])
+def test_row_sampler_is_the_point_sampler_bit_for_bit(filt, name):
+    """sample_image_row (whole tiles under an image) gives each pixel exactly what
+    sample_image gives at its centre: every filter, one and two mip levels, magnified."""
+    to_world = TRANSFORMS.get(name, Affine.translate(3.0, 2.0) @ Affine.scale(0.25))
+    tex = np.random.default_rng(int(filt)).integers(0, 256, (37, 51, 4), dtype=np.uint8)
+    sc, _ = setup_commands(_image_scene(tex, to_world, filt), Affine(), 40, 30, 1, "linear")
+    d = int(np.flatnonzero(sc.draw_tex >= 0)[0])
+    args = (sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
+            sc.draw_lod[d], np.float32(0.8))
+    if name == "exact level":
+        assert filt != ImageFilter.TRILINEAR or sc.draw_lod[d] == 2.0
+    row = np.zeros((4, 45), np.float32)
+    point = np.zeros(4, np.float32)
+    for y in range(-2, 33, 3):
+        sample_image_row(*args, -3, y, 45, row)
+        for i in range(45):
+            sample_image(*args, (i - 3) + 0.5, y + 0.5, point)
+            assert np.array_equal(row[:, i], point)
+
+
+def test_tile_costs_weigh_the_pixels_an_image_shades():
+    """Each tile an image draw meets costs its pixels once (not once per triangle)."""
+    tex = np.full((64, 64, 4), 200, np.uint8)
+    cl = _image_scene(tex, Affine.translate(3, 2) @ Affine.scale(0.5), ImageFilter.TRILINEAR)
+    sc, _ = setup_commands(cl, Affine(), 40, 30, 1, "srgb")
+    bins = bin_commands(sc, 40, 30, 16, 1)
+    solid = sc._replace(draw_kind=np.zeros_like(sc.draw_kind))
+    extra = tile_costs(bins, sc, 16) - tile_costs(bins, solid, 16)
+    image_draw = int(np.flatnonzero(sc.draw_tex >= 0)[0])
+    meets = [image_draw in sc.tri_draw[bins.tri_ids[bins.tri_off[t]:bins.tri_off[t + 1]] >> 1]
+             for t in range(len(extra))]
+    assert any(meets) and np.allclose(extra, np.where(meets, 16 * 16 / 90, 0.0))
 
 
 def test_level_of_detail_from_the_jacobian():
@@ -260,6 +303,39 @@ def _jpeg():
     return buf.getvalue()
 
 
+def _lenient_base64(text: bytes) -> bytes | None:
+    """What image_source does with text that is not plain base64."""
+    text = text.translate(None, b" \t\n\r\f\v")
+    try:
+        return base64.b64decode(text + b"=" * (-len(text) % 4), validate=False)
+    except ValueError:
+        return None
+
+
+def test_base64_kernel_against_its_twin_and_the_lenient_decoder():
+    rng = np.random.default_rng(6)
+    texts = [b"", b"=", b"QQ", b"QQ=", b"QQ==", b"QQ===", b"QUI", b"QUI=", b"QUI==", b"Q",
+             b"QUJD", b"QUJD=", b"QQ==QQ==", b"Q Q\n=\t=", b"QU=I", b"QUJD!", b"\xffQUJD"]
+    for _ in range(300):
+        raw = rng.integers(0, 256, int(rng.integers(0, 40)), np.uint8).tobytes()
+        t = bytearray(base64.b64encode(raw))
+        for _ in range(int(rng.integers(0, 4))):   # wrap it in whitespace
+            t.insert(int(rng.integers(0, len(t) + 1)), b" \t\n\r\f\v"[int(rng.integers(6))])
+        if rng.random() < 0.3:
+            t = t.rstrip(b"=")
+        if rng.random() < 0.2:   # a stray character: not plain any more
+            t.insert(int(rng.integers(0, len(t) + 1)), b"=-*_."[int(rng.integers(5))])
+        texts.append(bytes(t))
+    plain = 0
+    for t in texts:
+        got = decode_plain(t)
+        assert got == plain_base64(t), t
+        if got is not None:
+            assert got == _lenient_base64(t), t
+            plain += 1
+    assert 200 < plain < len(texts)
+
+
 def test_data_uri_base64_and_percent_encoded_png_and_jpeg():
     for raw, mime in ((_png(), "image/png"), (_jpeg(), "image/jpeg")):
         b64 = base64.b64encode(raw).decode()
@@ -271,9 +347,13 @@ def test_data_uri_base64_and_percent_encoded_png_and_jpeg():
             assert px[..., 3].min() == 255
 
 
+@pytest.mark.parametrize("view", [True, False])
 @pytest.mark.parametrize("mode", ["RGB", "RGBA", "L", "LA", "P", "I;16", "CMYK"])
-def test_decoded_pixels_are_pillows_rgba_for_every_mode(mode):
-    """The copy-saving RGB path (Pillow's RGBX bytes) and the others give what convert gives."""
+def test_decoded_pixels_are_pillows_rgba_for_every_mode(mode, view, monkeypatch):
+    """Pillow's storage seen without a copy (RGB as RGBX), and the copies where a Pillow
+    cannot export it, give what convert gives."""
+    if not view:
+        monkeypatch.setattr(image_source, "pixels_view", lambda im: None)
     src = Image.fromarray(np.random.default_rng(2).integers(0, 256, (7, 9, 4), np.uint8), "RGBA")
     buf = io.BytesIO()
     src.convert(mode).save(buf, format="TIFF" if mode == "CMYK" else "PNG")
@@ -281,6 +361,23 @@ def test_decoded_pixels_are_pillows_rgba_for_every_mode(mode):
     with Image.open(io.BytesIO(buf.getvalue())) as im:
         assert msg is None and np.array_equal(px, np.array(im.convert("RGBA")))
     assert px.shape == (7, 9, 4) and not px.flags.writeable
+
+
+def test_pixels_view_outlives_its_image_and_restores_pillows_allocator():
+    rgb = np.random.default_rng(4).integers(0, 256, (300, 200, 3), np.uint8)
+    buf = io.BytesIO()
+    Image.fromarray(rgb, "RGB").save(buf, format="PNG")
+    before = Image.core.get_use_block_allocator() if pillow_pixels._SUPPORTED else None
+    px, msg = load_image("data:;base64," + base64.b64encode(buf.getvalue()).decode(), None)
+    gc.collect()
+    churn = [np.full(1 << 20, i, np.uint8) for i in range(32)]   # reuse any freed memory
+    assert msg is None and np.array_equal(px[..., :3], rgb) and (px[..., 3] == 255).all()
+    del churn
+    if pillow_pixels._SUPPORTED:
+        assert Image.core.get_use_block_allocator() == before
+        with pillow_pixels.one_block(), Image.open(buf) as im:
+            im.load()
+            assert pillow_pixels.pixels_view(im) is not None   # the no-copy path is taken
 
 
 def test_corrupt_and_truncated_images_are_warnings():

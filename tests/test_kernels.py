@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tilerast import pool as pool_mod
 from tilerast import render as render_mod
 from tilerast.affine import Affine
 from tilerast.bin import bin_commands
@@ -169,6 +170,33 @@ def test_pool_output_identical_to_brute_force(monkeypatch):
     with TilePool(2) as pool:
         fast, slow = _render_both(cl, 50, 41, 4, 8, pool=pool)
     assert np.array_equal(fast, slow)
+
+
+def test_pool_inherits_the_first_frame_and_copies_later_ones(monkeypatch):
+    """The frame a pool is forked for reaches its workers by inheritance, the next frames
+    through the arena; both are exact, and the parent keeps no frame's arrays for them."""
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)
+    rng = np.random.default_rng(13)
+    with TilePool(2) as pool:
+        for ntri in (30, 10, 50):
+            fast, slow = _render_both(_random_scene(rng, 44, 37, ntri=ntri), 44, 37, 2, 8,
+                                      pool=pool)
+            assert np.array_equal(fast, slow)
+            assert pool_mod._inherited == {}
+        assert len(pool.pids()) == 2
+
+
+def test_a_pool_is_made_for_a_frame_only_when_the_frame_repays_forking_it(monkeypatch):
+    cl = _random_scene(np.random.default_rng(14), 40, 30, ntri=20)
+    vp = Viewport.fit(40, 30, 40, 30)
+    two = RenderSettings(sample_rate=2, tile_size=8, workers=2)
+    ref = render_commands(cl, vp, RenderSettings(sample_rate=2, tile_size=8, workers=1)).image
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)   # a running pool would be used
+    small = render_commands(cl, vp, two)
+    assert small.workers_used == 1 and np.array_equal(small.image, ref)
+    monkeypatch.setattr(render_mod, "OWN_POOL_COST", 0.0)
+    made = render_commands(cl, vp, two)
+    assert made.workers_used == 2 and np.array_equal(made.image, ref)
 
 
 def test_degenerate_and_huge_triangles():
