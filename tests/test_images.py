@@ -97,7 +97,7 @@ def test_row_sampler_is_the_point_sampler_bit_for_bit(filt, name):
     sample_image gives at its centre: every filter, one and two mip levels, magnified."""
     to_world = TRANSFORMS.get(name, Affine.translate(3.0, 2.0) @ Affine.scale(0.25))
     tex = np.random.default_rng(int(filt)).integers(0, 256, (37, 51, 4), dtype=np.uint8)
-    sc, _ = setup_commands(_image_scene(tex, to_world, filt), Affine(), 40, 30, 1, "linear")
+    sc, _ = setup_commands(_image_scene(tex, to_world, filt), Affine(), 40, 30, "linear")
     d = int(np.flatnonzero(sc.draw_tex >= 0)[0])
     args = (sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
             sc.draw_lod[d], np.float32(0.8))
