@@ -17,6 +17,8 @@ failed render never leaves half a file nor destroys an existing one.
 from __future__ import annotations
 
 import argparse
+import atexit
+import gc
 import os
 import sys
 import tempfile
@@ -199,6 +201,11 @@ def main(argv: list[str] | None = None) -> int:
     # numpy's overflow and invalid-value RuntimeWarnings are two lines each and say nothing
     # to a user; what they lead to (skipped geometry) is reported as one warning line
     warnings.simplefilter("ignore", RuntimeWarning)
+    # At exit the interpreter runs cycle collections over every object left, numba's typing
+    # and target registries above all (~100k objects, 0.1-0.2 s: a fifth of a small render).
+    # Freezing them first skips that walk; the memory goes back with the process anyway.
+    atexit.unregister(gc.freeze)   # registered once, however often main runs in a process
+    atexit.register(gc.freeze)
     try:
         a = build_parser().parse_args(argv)
         if a.command == "render":
