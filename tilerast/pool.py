@@ -162,6 +162,11 @@ class TilePool:
         # unmapped when the last of them goes.
         self._arena = None
 
+    @property
+    def started(self) -> bool:
+        """Whether the workers are forked (the next frame pays no fork)."""
+        return bool(self._procs)
+
     def pids(self) -> list[int]:
         return [p.pid for p in self._procs]
 

@@ -27,6 +27,10 @@ from .viewport import Viewport
 # Below this estimated work (bin entries, see bin.tile_costs) a render stays in-process: the
 # pool's dispatch costs a few milliseconds, more than such a frame takes.
 IN_PROCESS_COST = 4000.0
+# A pool that has not forked yet (the CLI's, a one-frame pool) first pays its fork, 30-50 ms
+# for a parent with numba loaded. In-process a unit takes about 1.4 us, so k workers save
+# 1.4 us * (1 - 1/k) per unit and repay the fork from 30000 units (16 workers) to 60000 (2).
+COLD_POOL_FACTOR = 10.0
 
 
 @dataclass(frozen=True)
@@ -126,7 +130,8 @@ def render_commands(cl: CommandList, viewport: Viewport,
     job = prepare(cl, viewport, settings, timings, warnings)
     tiles_x, tiles_y = tile_grid(job.width, job.height, job.tile_size)
     t0 = time.perf_counter()
-    big = float(job.costs.sum()) >= IN_PROCESS_COST
+    warm = pool is not None and pool.started
+    big = float(job.costs.sum()) >= IN_PROCESS_COST * (1.0 if warm else COLD_POOL_FACTOR)
     workers = pool.workers if pool is not None else settings.worker_count
     if big and workers > 1:
         if pool is not None:
