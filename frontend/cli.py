@@ -146,8 +146,6 @@ def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
 
 
 def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
-    from tilerast.debug import tile_overlay
-
     from .api import render_file
     filt = ImageFilter[a.filter.upper()]
     # the frame is written out before the pool renders the next one: no copy needed
@@ -155,7 +153,10 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
                     image_filter=filt, pool=pool, copy_frame=False)
     for w in r.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
-    image = tile_overlay(r.image, r.result) if a.debug_tiles else r.image
+    image = r.image
+    if a.debug_tiles:
+        from tilerast.debug import tile_overlay   # draws text: imports PIL.ImageDraw, ImageFont
+        image = tile_overlay(r.image, r.result)
     t0 = time.perf_counter()
     write_png_atomic(image, dst)
     r.timings["encode"] = time.perf_counter() - t0
