@@ -42,3 +42,19 @@ def test_identical_for_every_worker_count_and_tile_size(name, n, pool, monkeypat
             assert np.array_equal(r.image, ref), f"tile {tile}, pool {p is not None}"
             if p is not None:
                 assert r.result.workers_used == 2 and set(np.unique(r.result.tile_worker)) <= {0, 1}
+
+
+def test_a_pool_forks_only_for_a_frame_that_repays_the_fork(monkeypatch):
+    demo = REPO / "svg/samples/tilerast-demo.svg"
+    settings = RenderSettings(workers=2)
+    with TilePool(2) as p:
+        # the demo costs more than IN_PROCESS_COST (see below), less than the fork
+        r = render_file(demo, settings=settings, pool=p)
+        assert r.result.workers_used == 1 and not p.started
+        with monkeypatch.context() as m:
+            m.setattr(render_mod, "IN_PROCESS_COST", 0.0)
+            assert render_file(demo, settings=settings, pool=p).result.workers_used == 2
+        assert p.started
+        # forked, the pool takes the frame: its cost is above a warm pool's threshold
+        warm = render_file(demo, settings=settings, pool=p)
+        assert warm.result.workers_used == 2 and np.array_equal(warm.image, r.image)
