@@ -17,7 +17,6 @@ failed render never leaves half a file nor destroys an existing one.
 from __future__ import annotations
 
 import argparse
-import atexit
 import gc
 import os
 import sys
@@ -26,9 +25,8 @@ import time
 import warnings
 from pathlib import Path
 
-from tilerast.commands import ImageFilter
+# numpy, numba and the kernels are imported by main, not here: see there why
 from tilerast.limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE
-from tilerast.png import write_png
 
 EXIT_FAILED = 1
 EXIT_USAGE = 2
@@ -112,6 +110,8 @@ def _umask() -> int:
 
 def write_png_atomic(image, path: Path) -> None:
     from PIL import Image
+
+    from tilerast.png import write_png
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -146,6 +146,8 @@ def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
 
 
 def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
+    from tilerast.commands import ImageFilter
+
     from .api import render_file
     filt = ImageFilter[a.filter.upper()]
     # the frame is written out before the pool renders the next one: no copy needed
@@ -165,7 +167,7 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
         print(f"tilerast: {src.name}: {parts} workers={r.result.workers_used}", file=sys.stderr)
 
 
-def cmd_render(a) -> int:
+def cmd_render(a, startup_done=lambda: None) -> int:
     from tilerast.pool import TilePool
 
     from .svg import SvgError
@@ -177,7 +179,7 @@ def cmd_render(a) -> int:
     failed = 0
     pool = TilePool(settings.worker_count) if settings.worker_count > 1 else None
     try:
-        for src, dst in jobs:
+        for i, (src, dst) in enumerate(jobs):
             try:
                 _render_one(src, dst, a, settings, pool)
             except (SvgError, ValueError, OSError) as e:   # one bad file: say so, go on
@@ -185,6 +187,8 @@ def cmd_render(a) -> int:
                     raise
                 print(f"tilerast: error: {src}: {_one_line(e)}", file=sys.stderr)
                 failed += 1
+            if i == 0 and len(jobs) > 1:
+                startup_done()   # the kernels are in: the next files collect their garbage
     finally:
         if pool is not None:
             pool.close()
@@ -197,22 +201,40 @@ def _one_line(e: BaseException) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line argv; None: this process's own (sys.argv), and the process ends
+    when main returns (the `tilerast` script, `python -m frontend.cli`)."""
+    # Start-up (numpy's and numba's imports, numba's set-up on the first kernel call, the
+    # kernels' loading) makes some 100k objects that live as long as the process. The cycle
+    # collector would walk them again and again while they are made (~60 ms of a small
+    # render), so it stays off until the first of several files is rendered or the viewer
+    # starts; pool workers forked meanwhile keep it off, and their frame loop makes no
+    # cycles. At exit the interpreter's own collections would walk them all once more
+    # (0.1-0.2 s): a process that ends with main freezes them first, as nothing needs them
+    # collected (the memory goes back with the process).
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        return _main(argv, gc.enable if collecting else lambda: None)
+    finally:
+        if argv is None:
+            gc.freeze()
+        if collecting:
+            gc.enable()
+
+
+def _main(argv: list[str] | None, startup_done) -> int:
     from .svg import SvgError
     from tilerast.pool import WorkerError
     # numpy's overflow and invalid-value RuntimeWarnings are two lines each and say nothing
     # to a user; what they lead to (skipped geometry) is reported as one warning line
     warnings.simplefilter("ignore", RuntimeWarning)
-    # At exit the interpreter runs cycle collections over every object left, numba's typing
-    # and target registries above all (~100k objects, 0.1-0.2 s: a fifth of a small render).
-    # Freezing them first skips that walk; the memory goes back with the process anyway.
-    atexit.unregister(gc.freeze)   # registered once, however often main runs in a process
-    atexit.register(gc.freeze)
     try:
         a = build_parser().parse_args(argv)
         if a.command == "render":
-            return cmd_render(a)
+            return cmd_render(a, startup_done)
         if a.command == "view":
             from .viewer import run_viewer
+            startup_done()
             return run_viewer(a.path, workers=a.workers)
         raise UsageError("choose a command: render or view (see tilerast --help)")
     except UsageError as e:

@@ -1,6 +1,7 @@
 """The `tilerast` command line and the Python API: outputs, sizes, options, exit statuses."""
 from __future__ import annotations
 
+import gc
 import os
 import subprocess
 import sys
@@ -61,6 +62,23 @@ def test_directory_renders_every_svg(tmp_path):
     (src / "sub" / "two.svg").write_bytes(DEMO.read_bytes())
     assert main(["render", str(src), "-o", str(tmp_path / "out"), "--scale", "0.25"]) == 0
     assert (tmp_path / "out/one.png").exists() and (tmp_path / "out/sub/two.png").exists()
+
+
+def test_main_called_in_process_gives_the_cycle_collector_back(tmp_path):
+    src = tmp_path / "in"
+    src.mkdir()
+    for name in ("one.svg", "two.svg"):
+        (src / name).write_bytes(DEMO.read_bytes())
+    assert gc.isenabled()
+    assert main(["render", str(src), "-o", str(tmp_path / "out"), "--scale", "0.25"]) == 0
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        assert main(["render", str(DEMO), "-o", str(tmp_path / "a.png"), "--scale", "0.25"]) == 0
+        assert main(["render", str(src), "-o", str(tmp_path / "out"), "--scale", "0.25"]) == 0
+        assert not gc.isenabled()   # a caller's choice is kept
+    finally:
+        gc.enable()
 
 
 def test_debug_tiles_overlay_changes_the_output(tmp_path):
