@@ -158,7 +158,8 @@ def _draw_ranges(cl: CommandList, op: Op) -> tuple[np.ndarray, np.ndarray]:
 @njit
 def _triangle_pass(pts, tris, draw, width, height):
     """One pass over triangles given as (pts, tris): drop non-finite, off-screen, degenerate
-    and empty-box ones; list those beyond the guard box for clipping; snap the rest.
+    and empty-box ones; list those beyond the guard box for clipping; snap the rest. Every
+    caller passes tris as int32 (as a CommandList holds them): one compiled specialization.
 
     Returns (xy, bbox, positive, draw, far, dropped): snapped vertices (1/FIXED_ONE px),
     pixel boxes [x0, y0, x1, y1) clipped to the screen, area > 0, the kept triangles' draws,
@@ -225,7 +226,8 @@ def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int)
     if len(far):
         coords = pts[cl.triangles[far]].reshape(-1, 6)
         cc, cd = _clip_triangles(coords, draw[far], float(GUARD_PX - 1))
-        extra = _triangle_pass(cc.reshape(-1, 2), np.arange(3 * len(cc)).reshape(-1, 3), cd,
+        extra = _triangle_pass(cc.reshape(-1, 2),
+                               np.arange(3 * len(cc), dtype=np.int32).reshape(-1, 3), cd,
                                width, height)
         xy, bbox, pos, tdraw = (np.concatenate([u, v]) for u, v in
                                 zip((xy, bbox, pos, tdraw), extra[:4]))
@@ -240,7 +242,7 @@ def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
     p = np.floor(pts[idx.astype(np.int64)])
     sq = np.stack([p, p + [1.0, 0.0], p + 1.0, p + [0.0, 1.0]], axis=1).reshape(-1, 2)
     base = 4 * np.arange(len(p))[:, None]
-    tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]])
+    tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]]).astype(np.int32)
     return _triangle_pass(sq, tris, np.concatenate([draw, draw]), width, height)[:4]
 
 
