@@ -1,0 +1,34 @@
+"""A warm `tilerast render` of a small SVG, whole process (pytest-benchmark, not in the test run).
+
+Input: svg/samples/tilerast-demo.svg (480x320) with default settings, the numba cache warmed
+by an untimed first run. Output: the wall time of the whole process `python -m frontend.cli
+render tilerast-demo.svg -o OUT.png` (the same `main` as the `tilerast` script): interpreter
+start, the numpy and numba imports, numba's set-up on the first kernel call, loading the
+cached kernels, the render, the PNG and the exit. Target: a median under 0.8 s.
+
+    python -m pytest bench/test_bench_cli.py --benchmark-columns=median,min,max
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+DEMO = REPO / "svg/samples/tilerast-demo.svg"
+ROUNDS = 9   # one process per round; the median of 9 is steady on a shared, loaded machine
+
+
+def test_warm_cli_render_of_the_demo(benchmark, tmp_path):
+    out = tmp_path / "demo.png"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(REPO)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    argv = [sys.executable, "-m", "frontend.cli", "render", str(DEMO), "-o", str(out)]
+
+    def render():
+        subprocess.run(argv, env=env, check=True, timeout=600)
+
+    render()   # warms the kernel cache, untimed
+    benchmark.pedantic(render, rounds=ROUNDS, iterations=1)
+    assert out.stat().st_size > 0
