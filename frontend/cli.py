@@ -207,10 +207,11 @@ def main(argv: list[str] | None = None) -> int:
     # kernels' loading) makes some 100k objects that live as long as the process. The cycle
     # collector would walk them again and again while they are made (~60 ms of a small
     # render), so it stays off until the first of several files is rendered or the viewer
-    # starts; pool workers forked meanwhile keep it off, and their frame loop makes no
-    # cycles. At exit the interpreter's own collections would walk them all once more
-    # (0.1-0.2 s): a process that ends with main freezes them first, as nothing needs them
-    # collected (the memory goes back with the process).
+    # starts. Processes forked meanwhile keep it off: a pool worker's frame loop makes no
+    # cycles, and a child flattening part of a scene ends after its part. At exit the
+    # interpreter's own collections would walk them all once more (0.1-0.2 s): a process
+    # that ends with main freezes them first, as nothing needs them collected (the memory
+    # goes back with the process).
     collecting = gc.isenabled()
     gc.disable()
     try:
