@@ -27,6 +27,10 @@ from .viewport import Viewport
 # Below this estimated work (bin.tile_costs: about 4 us a unit) a render stays in-process: the
 # pool's dispatch costs a few milliseconds, more than such a frame takes.
 IN_PROCESS_COST = 4000.0
+# A pool that has not forked yet (a batch's, before its first frame) first pays its fork,
+# 30-50 ms for a parent with numba loaded; ten times the in-process threshold (40,000 units,
+# about 0.16 s of work at 4 us a unit) is where two workers' saving repays it.
+COLD_POOL_FACTOR = 10.0
 # A pool made for one frame also forks its workers, they take their copy-on-write page faults,
 # and it tears them down: about 0.1 s of CPU on 2 CPUs, some 25,000 units. Two workers save
 # half the work at best (when the other CPU is idle), so it pays from about twice that, and
@@ -135,8 +139,11 @@ def render_commands(cl: CommandList, viewport: Viewport,
     tiles_x, tiles_y = tile_grid(job.width, job.height, job.tile_size)
     t0 = time.perf_counter()
     cost = float(job.costs.sum())
+    warm = pool is not None and pool.started
+    need = IN_PROCESS_COST if warm else (IN_PROCESS_COST * COLD_POOL_FACTOR if pool is not None
+                                         else OWN_POOL_COST)
     workers = pool.workers if pool is not None else settings.worker_count
-    if workers > 1 and cost >= (IN_PROCESS_COST if pool is not None else OWN_POOL_COST):
+    if workers > 1 and cost >= need:
         if pool is not None:
             image, counts, worker = pool.raster(job, copy=copy_frame)
         else:
