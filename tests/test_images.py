@@ -116,7 +116,7 @@ def test_tile_costs_weigh_the_pixels_an_image_shades():
     """Each tile an image draw meets costs its pixels once (not once per triangle)."""
     tex = np.full((64, 64, 4), 200, np.uint8)
     cl = _image_scene(tex, Affine.translate(3, 2) @ Affine.scale(0.5), ImageFilter.TRILINEAR)
-    sc, _ = setup_commands(cl, Affine(), 40, 30, 1, "srgb")
+    sc, _ = setup_commands(cl, Affine(), 40, 30, "srgb")
     bins = bin_commands(sc, 40, 30, 16, 1)
     solid = sc._replace(draw_kind=np.zeros_like(sc.draw_kind))
     extra = tile_costs(bins, sc, 16) - tile_costs(bins, solid, 16)
