@@ -7,7 +7,7 @@ builder holds the whole scene's draws in the serial order, and its warnings the 
 
 The split is taken where the drawing fans out: below the root, through any chain of
 single-child groups without opacity or clip (a document's wrapper <g>), the children are
-cut into runs of about equal work (path points, plus a per-element overhead) in draw order.
+cut into runs of about equal numbers of elements, in draw order.
 The parent flattens the first run while each forked child flattens one more (on its copy
 of the still empty flattener) and sends its CommandList back: pickled through a pipe, its
 arrays through a shared memory file (memfd) the parent maps without copying; the parent's
@@ -26,11 +26,14 @@ import numpy as np
 
 from .scene import Group, Image, Shape
 
-# Forking a child, and pickling its CommandList back, costs a few ms; flattening costs about
-# 1 us per unit of work below (measured: 10,000 three-point polygons are 190,000 units and
-# take 190 ms), so below this much work a second process cannot pay for itself.
-MIN_PARALLEL_WORK = 30_000
-ELEMENT_WORK = 16   # an element's fixed cost (paint, builder, kernel calls) in point units
+# A part costs a fork, the copy-on-write faults of the objects the child walks, and the
+# transfer of its arrays (memfd mapping, then the final build's copy); flattening costs about
+# 20 us an element. Measured on 2 CPUs (serial -> 2 parts): 10,000 polygons 195 -> 147 ms,
+# 2,000 polylines 56 -> 52 ms, 1,500 curved paths with 4.6 M triangles 215 -> 351 ms: below
+# a few thousand elements the fixed and per-triangle costs win.
+MIN_PARALLEL_ELEMENTS = 4000
+# A split this lopsided (one run with most of the work) saves too little to pay for a fork.
+MAX_RUN_SHARE = 0.75
 
 
 def _fan_out(root: Group, base):
@@ -46,28 +49,26 @@ def _fan_out(root: Group, base):
         node = node.children[0]
 
 
-def _work(node) -> int | None:
-    """Flattening work of a subtree, None if it holds an image."""
+def _elements(node) -> int | None:
+    """Elements (shapes) of a subtree, None if it holds an image."""
     total, stack = 0, [node]
     while stack:
         n = stack.pop()
         if isinstance(n, Shape):
-            total += ELEMENT_WORK + len(n.path.points)
+            total += 1
         elif isinstance(n, Image):
             return None
         else:
-            total += 1
             stack.extend(n.children)
     return total
 
 
-def _runs(children: list, work: list[int], parts: int) -> list[list]:
-    """Cut children into `parts` consecutive runs of about equal work."""
+def _runs(work: list[int], parts: int) -> list[tuple[int, int]]:
+    """Cut the children into `parts` consecutive runs [a, b) of about equal work."""
     cum = np.cumsum(work)
     cuts = np.searchsorted(cum, cum[-1] * np.arange(1, parts) / parts)
-    bounds = [0, *sorted(set(int(c) + 1 for c in cuts if 0 <= c < len(children) - 1)),
-              len(children)]
-    return [children[a:b] for a, b in zip(bounds, bounds[1:])]
+    bounds = [0, *sorted(set(int(c) + 1 for c in cuts if 0 <= c < len(work) - 1)), len(work)]
+    return list(zip(bounds, bounds[1:]))
 
 
 def _stack(run: list, ctm) -> list:
@@ -121,11 +122,15 @@ def flatten_in_parts(f, root: Group, base, workers: int) -> None:
         f.run(whole)
         return
     node, ctm = fan
-    work = [_work(c) for c in node.children]
-    if any(w is None for w in work) or sum(work) < MIN_PARALLEL_WORK:
+    work = [_elements(c) for c in node.children]
+    if any(w is None for w in work) or sum(work) < MIN_PARALLEL_ELEMENTS:
         f.run(whole)
         return
-    runs = _runs(node.children, work, workers)
+    bounds = _runs(work, workers)
+    if max(sum(work[a:b]) for a, b in bounds) > MAX_RUN_SHARE * sum(work):
+        f.run(whole)
+        return
+    runs = [node.children[a:b] for a, b in bounds]
     children = []   # (pid, read end, shared file) of the children not yet received
     try:
         for run in runs[1:]:

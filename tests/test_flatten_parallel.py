@@ -1,7 +1,8 @@
 """Flattening in parts on forked processes (frontend.flatten_parallel) gives the serial
 flatten's CommandList: the same points, triangles, segments and draws in the same order, each
 draw with the same paint, and the same warnings; a failing child's part is flattened again by
-the parent; scenes with images, or too small to repay a fork, are not split."""
+the parent; scenes with images, too few elements to repay a fork, or no even split are not
+split."""
 from __future__ import annotations
 
 import os
@@ -72,6 +73,7 @@ def test_parts_give_the_serial_command_list(workers, monkeypatch):
         return pid
 
     monkeypatch.setattr(fp.os, "fork", fork)
+    monkeypatch.setattr(fp, "MIN_PARALLEL_ELEMENTS", 100)   # a quick scene, split all the same
     svg = _scene_svg()
     serial_scene, parallel_scene = load_scene(svg), load_scene(svg)
     serial = flatten_scene(serial_scene, 2.0)
@@ -91,13 +93,18 @@ def test_a_failing_child_is_flattened_again_by_the_parent(monkeypatch):
         return real(*a, **k)
 
     monkeypatch.setattr(fp.pickle, "dumps", dumps_in_parent_only)
+    monkeypatch.setattr(fp, "MIN_PARALLEL_ELEMENTS", 100)
     svg = _scene_svg()
     _same(flatten_scene(load_scene(svg), 2.0), flatten_scene(load_scene(svg), 2.0, workers=2))
 
 
-def test_small_scenes_and_images_stay_serial(monkeypatch):
+def test_small_lopsided_and_image_scenes_stay_serial(monkeypatch):
     monkeypatch.setattr(fp.os, "fork", lambda: pytest.fail("forked"))
-    flatten_scene(load_scene(_scene_svg(40)), 2.0, workers=2)     # too little work
+    flatten_scene(load_scene(_scene_svg()), 2.0, workers=2)     # too few elements to repay it
+    monkeypatch.setattr(fp, "MIN_PARALLEL_ELEMENTS", 100)
+    lopsided = _scene_svg().replace(b'scale(0.99)">', b'scale(0.99)"><circle r="3"/><g>')
+    flatten_scene(load_scene(lopsided.replace(b"</g></svg>", b"</g></g></svg>")), 2.0,
+                  workers=2)   # a dot, then a group with everything else
     png = ("iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJ"
            "RU5ErkJggg==")
     with_image = _scene_svg().replace(b"</g></svg>", f'<image width="9" height="9" href="data:'
