@@ -1,8 +1,8 @@
 """pytest set-up for the benchmarks: `python -m pytest bench/` runs them; the default run
 (`python -m pytest` from the repository root, testpaths = tests) never collects them.
 
-Fixtures: `pools` gives one persistent TilePool per worker count (forked once, after the
-kernels are loaded, as the CLI and viewer do), `stage_record` attaches a per-stage split to
+Fixtures: `pools` gives one persistent TilePool per worker count, its workers forked up
+front (after the kernels are loaded, as a running viewer's or batch's pool is), `stage_record` attaches a per-stage split to
 the pytest-benchmark entry (extra_info), so `--benchmark-json` carries it to bench/report.py.
 """
 from __future__ import annotations
@@ -27,6 +27,20 @@ def pytest_collection_modifyitems(config, items):
                 item.add_marker(skip)
 
 
+def _started(pool):
+    """The pool with its workers forked: a tiny frame straight through TilePool.raster (a
+    render would keep so small a frame in-process), so every measured frame is a warm pool's,
+    as in a running viewer or batch, whatever its size."""
+    from tilerast.commands import CommandListBuilder
+    from tilerast.render import RenderSettings, prepare
+    from tilerast.viewport import Viewport
+    b = CommandListBuilder()
+    b.fill([[0, 0], [8, 0], [0, 8]], [[0, 1, 2]], 0, b.solid_paint((0, 0, 0, 1)))
+    pool.raster(prepare(b.build(), Viewport.fit(8, 8, 8, 8), RenderSettings(), {}))
+    assert pool.started
+    return pool
+
+
 @pytest.fixture(scope="session")
 def pools():
     from tilerast.pool import TilePool
@@ -36,7 +50,7 @@ def pools():
         if workers <= 1:
             return None
         if workers not in made:
-            made[workers] = TilePool(workers)
+            made[workers] = _started(TilePool(workers))
         return made[workers]
 
     yield get
