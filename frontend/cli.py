@@ -111,7 +111,7 @@ def _umask() -> int:
 def write_png_atomic(image, path: Path) -> None:
     from PIL import Image
 
-    from tilerast.png import write_png
+    from tilerast.png import ZLIB_LEVEL, write_png
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -119,7 +119,7 @@ def write_png_atomic(image, path: Path) -> None:
             if image.shape[0] * image.shape[1] > STREAM_PNG_PIXELS:
                 write_png(f, image)   # band by band: no second frame-sized buffer
             else:
-                Image.fromarray(image, "RGBA").save(f, format="PNG")
+                Image.fromarray(image, "RGBA").save(f, format="PNG", compress_level=ZLIB_LEVEL)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it 0600; a new file gets the usual mode
         os.replace(tmp, path)
     except BaseException:

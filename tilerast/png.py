@@ -19,8 +19,11 @@ import numpy as np
 # 64 rows of a 16384-wide frame are 4 MiB per band: small next to the frame, large enough
 # that zlib and the chunk headers see big buffers.
 BAND_ROWS = 64
-# zlib level 6 is its default and Pillow's: the usual balance of time against size.
-ZLIB_LEVEL = 6
+# zlib level 3, not zlib's and Pillow's default 6: on 4096^2 frames of the bench scenes it
+# encodes 1.9-2.6x faster for files 7-14 % larger (measured with Pillow: d_image8x 1.49 s
+# 4.2 MB -> 0.58 s 4.8 MB, f_tigerlike 1.41 s 8.3 MB -> 0.76 s 9.3 MB; level 1 saves another
+# 0.1 s for 6 % more). The CLI writes every PNG at this level.
+ZLIB_LEVEL = 3
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _FILTER_SUB = 1
 
