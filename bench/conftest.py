@@ -27,20 +27,6 @@ def pytest_collection_modifyitems(config, items):
                 item.add_marker(skip)
 
 
-def _started(pool):
-    """The pool with its workers forked: a tiny frame straight through TilePool.raster (a
-    render would keep so small a frame in-process), so every measured frame is a warm pool's,
-    as in a running viewer or batch, whatever its size."""
-    from tilerast.commands import CommandListBuilder
-    from tilerast.render import RenderSettings, prepare
-    from tilerast.viewport import Viewport
-    b = CommandListBuilder()
-    b.fill([[0, 0], [8, 0], [0, 8]], [[0, 1, 2]], 0, b.solid_paint((0, 0, 0, 1)))
-    pool.raster(prepare(b.build(), Viewport.fit(8, 8, 8, 8), RenderSettings(), {}))
-    assert pool.started
-    return pool
-
-
 @pytest.fixture(scope="session")
 def pools():
     from tilerast.pool import TilePool
@@ -50,7 +36,7 @@ def pools():
         if workers <= 1:
             return None
         if workers not in made:
-            made[workers] = _started(TilePool(workers))
+            made[workers] = TilePool(workers).start()
         return made[workers]
 
     yield get

@@ -73,7 +73,8 @@ class Viewer:
                  save_dir: Path | None = None, clock=time.monotonic) -> None:
         self.files = files
         self.workers = RenderSettings(workers=workers).validated().worker_count
-        self.pool = TilePool(self.workers) if self.workers > 1 else None
+        # forked up front: every frame of the session is then worth both workers
+        self.pool = TilePool(self.workers).start() if self.workers > 1 else None
         self.sample_rate = sample_rate
         self.color_space = "linear"
         self.image_filter = ImageFilter.TRILINEAR

@@ -58,3 +58,15 @@ def test_a_pool_forks_only_for_a_frame_that_repays_the_fork(monkeypatch):
         # forked, the pool takes the frame: its cost is above a warm pool's threshold
         warm = render_file(demo, settings=settings, pool=p)
         assert warm.result.workers_used == 2 and np.array_equal(warm.image, r.image)
+
+
+def test_a_started_pool_takes_every_frame_worth_a_warm_pool():
+    """TilePool.start() forks up front (as the viewer does), so a frame the unforked pool
+    would keep in-process goes to the workers, with the same pixels."""
+    demo = REPO / "svg/samples/tilerast-demo.svg"
+    settings = RenderSettings(workers=2)
+    alone = render_file(demo, settings=RenderSettings(workers=1))
+    with TilePool(2).start() as p:
+        assert p.started
+        r = render_file(demo, settings=settings, pool=p)
+        assert r.result.workers_used == 2 and np.array_equal(r.image, alone.image)

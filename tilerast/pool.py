@@ -179,6 +179,19 @@ class TilePool:
         # unmapped when the last of them goes.
         self._arena = None
 
+    def start(self) -> "TilePool":
+        """Fork the workers now, through a tiny frame, rather than at the first frame that
+        repays a fork (a render keeps smaller ones in-process until then): for a pool that
+        will serve many frames, such as an interactive viewer's."""
+        if not self._procs:
+            from .commands import CommandListBuilder
+            from .render import RenderSettings, prepare
+            from .viewport import Viewport
+            b = CommandListBuilder()
+            b.fill([[0, 0], [8, 0], [0, 8]], [[0, 1, 2]], 0, b.solid_paint((0, 0, 0, 1)))
+            self.raster(prepare(b.build(), Viewport.fit(8, 8, 8, 8), RenderSettings(), {}))
+        return self
+
     @property
     def started(self) -> bool:
         """Whether the workers are forked (the next frame pays no fork)."""
