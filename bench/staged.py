@@ -2,7 +2,8 @@
 
 Input: an SVG path, the output size, sample rate, tile size and a pool (or None for one
 worker). Output: `staged_render` returns the image and a dict of seconds per stage:
-parse, flatten, setup, bin, raster (raster + resolve), encode (PNG), and render = flatten +
+parse, flatten, setup, bin, raster (raster + resolve), encode (PNG, at the CLI's zlib level),
+and render = flatten +
 setup + bin + raster, the figure compared with the peers' render times (parse and encode are
 left out on both sides).
 """
@@ -14,6 +15,7 @@ from pathlib import Path
 
 from frontend.api import render_scene
 from frontend.svg import load_scene
+from tilerast.png import ZLIB_LEVEL
 from tilerast.render import RenderSettings
 
 REPO = Path(__file__).resolve().parents[1]
@@ -34,7 +36,8 @@ def staged_render(svg: Path, size: int, n: int = 4, tile: int = 64, pool=None,
     if encode:
         from PIL import Image
         t0 = time.perf_counter()
-        Image.fromarray(r.image, "RGBA").save(io.BytesIO(), format="PNG")
+        Image.fromarray(r.image, "RGBA").save(io.BytesIO(), format="PNG",
+                                              compress_level=ZLIB_LEVEL)   # as the CLI writes
         timings["encode"] = time.perf_counter() - t0
     timings["render"] = sum(timings[k] for k in ("flatten", "setup", "bin", "raster"))
     return r, timings
