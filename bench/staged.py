@@ -3,9 +3,8 @@
 Input: an SVG path, the output size, sample rate, tile size and a pool (or None for one
 worker). Output: `staged_render` returns the image and a dict of seconds per stage:
 parse, flatten, setup, bin, raster (raster + resolve), encode (PNG, at the CLI's zlib level),
-and render = flatten +
-setup + bin + raster, the figure compared with the peers' render times (parse and encode are
-left out on both sides).
+and render = flatten + setup + bin + raster, the figure compared with the peers' render
+times (parse and encode are left out on both sides).
 """
 from __future__ import annotations
 
