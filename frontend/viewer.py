@@ -11,11 +11,11 @@ How a frame is made (`Viewer.render_if_needed`):
   help, inspector and cursor changes only recompose the last frame;
 - while the user drags or zooms, frames are rendered at 1x1; once input has been idle for
   REFINE_DELAY the frame is rendered again at the chosen N x N;
-- the scene is flattened once per sample rate (the hairline decision depends on N) and again
+- the scene is flattened once (one CommandList serves 1x1 and N x N frames alike) and again
   only when the view scale has moved more than REFLATTEN_RATIO from the scale it was
-  flattened at, and only for a refined frame: flattening can take longer than a frame
-  (a quarter second for the lion), so interactive frames reuse what there is; a pan always
-  reuses the CommandList with a new Viewport.
+  flattened at, and only for a refined frame: flattening can take longer than a frame, so
+  interactive frames reuse what there is; a pan always reuses the CommandList with a new
+  Viewport.
 `Viewer.handle(event)` and `render_if_needed()` are the whole event loop, so tests drive
 the viewer with posted events on SDL's dummy driver; `run()` is the real loop around them.
 """
@@ -96,7 +96,7 @@ class Viewer:
         """Show file `index`; a file that cannot be read becomes an error panel."""
         self.index = index % len(self.files)
         self.scene, self.error, self.frame = None, None, None
-        self._flat: dict[int, tuple[float, object]] = {}
+        self._flat: tuple[float, object] | None = None   # (view scale, CommandList)
         self.need_render = self.need_draw = True
         path = self.files[self.index]
         pygame.display.set_caption(f"tilerast - {path.name}")
@@ -224,7 +224,7 @@ class Viewer:
             self.need_render = True
         elif key == pygame.K_f:
             self.image_filter = _NEXT_FILTER[self.image_filter]
-            self._flat.clear()  # the filter is part of each image paint: flatten again
+            self._flat = None  # the filter is part of each image paint: flatten again
             self.need_render = True
         elif key == pygame.K_s:
             self.save()
@@ -234,18 +234,18 @@ class Viewer:
         return RenderSettings(sample_rate=n, workers=self.workers, color_space=self.color_space,
                               background=_BACKGROUND)
 
-    def commands(self, n: int, interactive: bool = False):
-        """The CommandList for sample rate n, flattened again when the view scale has moved
-        more than REFLATTEN_RATIO away from the scale it was flattened at (not while the user
-        is still moving: the refined frame will do it)."""
+    def commands(self, interactive: bool = False):
+        """The CommandList for the next frame (one list serves every sample rate), flattened
+        again when the view scale has moved more than REFLATTEN_RATIO away from the scale it
+        was flattened at (not while the user is still moving: the refined frame will do it)."""
         scale = self.viewport.scale
-        got = self._flat.get(n)
+        got = self._flat
         if got is None or not interactive and max(scale / got[0],
                                                   got[0] / scale) > REFLATTEN_RATIO:
             t0 = time.perf_counter()
             got = (scale, flatten_scene(self.scene, scale, image_filter=self.image_filter,
-                                        workers=self.settings(n).worker_count))
-            self._flat[n] = got
+                                        workers=self.workers))
+            self._flat = got
             self.flatten_ms = (time.perf_counter() - t0) * 1e3
         return got[1]
 
@@ -270,7 +270,7 @@ class Viewer:
         self.flatten_ms = 0.0
         self.error = None
         try:
-            cl = self.commands(n, interactive)
+            cl = self.commands(interactive)
             settings = self.settings(n)
             t0 = time.perf_counter()
             result = render_commands(cl, self.viewport, settings, pool=self.pool)

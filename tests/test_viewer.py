@@ -307,7 +307,7 @@ def test_pan_reuses_the_commands_and_a_big_zoom_flattens_again(make):
     v.clock_.idle()
     v.pump()
     assert v.frame_n == 4 and v.frame_cl is not cl and v.flatten_ms > 0
-    assert v.frame_cl is v.commands(4)                 # and the new list is kept
+    assert v.frame_cl is v.commands()                # and the new list is kept
 
 
 def test_one_persistent_pool_with_the_same_pixels(make, monkeypatch):
