@@ -13,7 +13,8 @@ of the still empty flattener) and sends its CommandList back: pickled through a 
 arrays through a shared memory file (memfd) the parent maps without copying; the parent's
 builder then takes them as they are (`CommandListBuilder.extend`), so the one copy is the
 final build's, as in a serial flatten. A child that fails (or dies) has its run flattened
-again by the parent, so errors surface as in a serial flatten. Scenes with images stay
+again by the parent, so errors surface as in a serial flatten; where no process or shared
+file can be had, the parent flattens the runs left itself. Scenes with images stay
 serial: an image's texels would travel back through the pipe for nothing.
 """
 from __future__ import annotations
@@ -134,9 +135,17 @@ def flatten_in_parts(f, root: Group, base, workers: int) -> None:
     children = []   # (pid, read end, shared file) of the children not yet received
     try:
         for run in runs[1:]:
+            try:
+                shm = os.memfd_create("tilerast-flatten")
+            except OSError:   # no memory or descriptors to spare: the parent does the rest
+                break
             r, w = os.pipe()
-            shm = os.memfd_create("tilerast-flatten")
-            pid = os.fork()
+            try:
+                pid = os.fork()
+            except OSError:
+                for fd in (r, w, shm):
+                    os.close(fd)
+                break
             if pid == 0:
                 os.close(r)
                 _child(f, _stack(run, ctm), w, shm)
@@ -144,7 +153,7 @@ def flatten_in_parts(f, root: Group, base, workers: int) -> None:
             children.append((pid, r, shm))
         f.run(_stack(runs[0], ctm))
         for run in runs[1:]:
-            got = _receive(*children.pop(0))
+            got = _receive(*children.pop(0)) if children else None
             if got is None:   # flatten it here: an error surfaces as in a serial flatten
                 f.run(_stack(run, ctm))
                 continue

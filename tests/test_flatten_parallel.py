@@ -1,8 +1,8 @@
 """Flattening in parts on forked processes (frontend.flatten_parallel) gives the serial
 flatten's CommandList: the same points, triangles, segments and draws in the same order, each
-draw with the same paint, and the same warnings; a failing child's part is flattened again by
-the parent; scenes with images, too few elements to repay a fork, or no even split are not
-split."""
+draw with the same paint, and the same warnings; a failing child's part, or one no process
+could be forked for, is flattened by the parent; scenes with images, too few elements to
+repay a fork, or no even split are not split."""
 from __future__ import annotations
 
 import os
@@ -96,6 +96,16 @@ def test_a_failing_child_is_flattened_again_by_the_parent(monkeypatch):
     monkeypatch.setattr(fp, "MIN_PARALLEL_ELEMENTS", 100)
     svg = _scene_svg()
     _same(flatten_scene(load_scene(svg), 2.0), flatten_scene(load_scene(svg), 2.0, workers=2))
+
+
+def test_no_process_to_spare_means_the_parent_flattens_the_rest(monkeypatch):
+    def fork():
+        raise OSError(11, "Resource temporarily unavailable")
+
+    monkeypatch.setattr(fp.os, "fork", fork)
+    monkeypatch.setattr(fp, "MIN_PARALLEL_ELEMENTS", 100)
+    svg = _scene_svg()
+    _same(flatten_scene(load_scene(svg), 2.0), flatten_scene(load_scene(svg), 2.0, workers=3))
 
 
 def test_small_lopsided_and_image_scenes_stay_serial(monkeypatch):
