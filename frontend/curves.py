@@ -257,13 +257,10 @@ def _refine_far(ctrl, m, owner, box):
 
 @njit
 def _all_inside(ctrl, m, box):
-    """Every control point of the m cubics inside the box, as _box_side counts it."""
+    """Every one of the m cubics wholly inside the box."""
     for i in range(m):
-        for j in range(4):
-            for d in range(2):
-                v = ctrl[i, j, d]
-                if v < box[d] or v > box[2 + d]:
-                    return False
+        if _box_side(ctrl[i], box) != 1:
+            return False
     return True
 
 

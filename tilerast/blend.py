@@ -337,10 +337,7 @@ def cover_hairline(st, ts, l, kind, color, tex_data, tex_info, tex, inv, filt, l
     if meta[M_RY0] < meta[M_RY1]:
         materialize(ts, l)
     for y in range(meta[M_RY0], meta[M_RY1]):
-        xs = st.row_lo[y]
-        xe = st.row_hi[y]
-        st.row_lo[y] = st.row_lo.shape[0]
-        st.row_hi[y] = 0
+        xs, xe = _row_range(st, y, 0, 0)   # a hairline draw adds no whole-tile winding
         for x in range(xs, xe):
             p = y * pitch + x
             a = st.pix_a[p]
