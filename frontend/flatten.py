@@ -8,8 +8,9 @@ not recurse: push (current = current @ node.transform), draw the node, visit the
 pop. On the way:
 - curves are flattened to `tolerance_px` device pixels at this view scale (0.1 px by default;
   the viewer re-flattens when the zoom has changed enough to need it);
-- fills become signed triangle fans (nonzero / evenodd per sample in the backend), strokes
-  become triangles whose union is the stroke; a stroke thinner than a device pixel is a
+- fills become PATH draws, their contours' directed edges (winding numbers per sample by
+  sparse scanlines in the backend); a lone triangle (blended directly) and a clipped fill
+  stay a signed triangle fan (FILL); strokes become triangles whose union is the stroke; a stroke thinner than a device pixel is a
   hairline instead (a box-filtered line one pixel thick; Bresenham's with crispEdges) with
   its device width as alpha, as browsers draw thin strokes;
 - a group with opacity becomes a layer, unless it holds a single paint (then the opacity is
@@ -34,7 +35,7 @@ from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
 from .stroke import stroke_triangles
-from .tessellate import fill_triangles
+from .tessellate import fill_edges, fill_triangles
 from tilerast.limits import GUARD_PX, MAX_LAYER_DEPTH
 
 DEFAULT_TOLERANCE_PX = 0.1
@@ -119,11 +120,18 @@ class _Flattener:
             return
         flags = 0 if s.antialias else ALIASED
         if s.fill is not None:
-            pts, tris = fill_triangles(contours)
             rule = Rule.EVENODD if s.fill.rule == FillRule.EVENODD else Rule.NONZERO
-            if len(tris):
-                self._fill(ctm.apply(pts), tris, rule,
-                           self._paint(s.fill.paint, s.fill.opacity * opacity, ctm), flags, clip)
+            if clip is None and len(contours.points) > 3:
+                edges = fill_edges(contours)
+                if len(edges):
+                    self.b.path(ctm.apply(contours.points), edges, rule,
+                                self._paint(s.fill.paint, s.fill.opacity * opacity, ctm), flags)
+            else:
+                pts, tris = fill_triangles(contours)
+                if len(tris):
+                    self._fill(ctm.apply(pts), tris, rule,
+                               self._paint(s.fill.paint, s.fill.opacity * opacity, ctm), flags,
+                               clip)
         if s.stroke is not None and s.stroke.width > 0:
             st = s.stroke
             paint_alpha = st.opacity * opacity

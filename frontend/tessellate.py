@@ -1,4 +1,9 @@
-"""Fill tessellation: `Contours` in, signed fan-tree triangles out (stencil-then-cover input).
+"""Fill tessellation: `Contours` in, signed fan-tree triangles or contour edges out.
+
+`fill_edges(contours)` gives the directed edges of every contour of 3+ points, closed:
+(m, 2) int32 pairs of point indices, the input of a PATH draw (tilerast.raster_path, sparse
+scanlines). `fill_triangles` gives the same winding numbers as triangles, for the FILL draws
+that stay triangles (single triangles, which blend directly, and clipped fills).
 
 Input: `fill_triangles(contours)` takes the polylines from `frontend.curves.flatten_path`
 (user space, float64). Every contour is closed for filling, whether or not it ended with
@@ -79,6 +84,19 @@ def _fan_tree(points, starts):
                     m += 1
         lo, hi, cnt = nlo, nhi, m
     return tris[:t].copy()
+
+
+def fill_edges(contours: Contours) -> np.ndarray:
+    """(m, 2) int32: each contour of 3+ points as its edges p_i -> p_i+1, the last back to
+    its first point."""
+    starts = np.asarray(contours.starts, np.int64)
+    sizes = np.diff(starts)
+    keep = np.repeat(sizes >= 3, sizes)
+    idx = np.arange(starts[-1], dtype=np.int64)
+    nxt = idx + 1
+    ends = starts[1:] - 1
+    nxt[ends[sizes >= 1]] = starts[:-1][sizes >= 1]
+    return np.stack([idx[keep], nxt[keep]], axis=1).astype(np.int32)
 
 
 def fill_triangles(contours: Contours) -> tuple[np.ndarray, np.ndarray]:

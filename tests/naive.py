@@ -4,6 +4,8 @@ Input: a `SetupScene` (the snapped screen-space contract) and the render setting
 Output: what the fast kernels must produce, bit for bit:
 - `inside_samples`: per-sample point-in-triangle with the top-left rule, from first
   principles (orientation, edge functions, the (+eps, +eps^2) nudge);
+- `edge_winding`: per-sample winding numbers of PATH edges, by counting each edge's
+  crossing of the sample's row at or left of it (rows half-open [top, bottom));
 - `hairline_coverage`: a hairline's pixels from the exact line, column by column;
 - `naive_bins`: every (tile, triangle) pair tested sample by sample;
 - `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample;
@@ -56,6 +58,25 @@ def inside_pixel_centres(xy: np.ndarray, n: int, width: int, height: int) -> np.
     px, py = sample_lattice(width, height, 1)  # pixel centres in 1/FIXED_ONE px
     centre = inside_samples(xy, n, px * n, py * n)
     return np.repeat(np.repeat(centre, n, axis=0), n, axis=1)
+
+
+def edge_winding(edge_fx: np.ndarray, n: int, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """Winding number at every lattice point from directed edges (x0, y0, x1, y1), fixed
+    point: an edge counts +1 (downwards) or -1 (upwards) where the point's row lies in
+    [top, bottom) of the edge and the edge crosses that row at or left of the point. Exact
+    integers: x_cross <= x  <=>  x0*dy + (y - y0)*dx <= x*dy with dy > 0."""
+    wind = np.zeros(px.shape, np.int64)
+    for x0, y0, x1, y1 in (np.asarray(edge_fx, np.int64) * n).tolist():
+        sign = 1
+        if y0 > y1:
+            x0, y0, x1, y1, sign = x1, y1, x0, y0, -1
+        if y0 == y1:
+            continue
+        rows = (py >= y0) & (py < y1)
+        dx, dy = x1 - x0, y1 - y0
+        left = x0 * dy + (py - y0) * dx <= px * dy
+        wind += np.where(rows & left, sign, 0)
+    return wind
 
 
 def hairline_coverage(seg, aliased: bool) -> list[tuple[int, int, float]]:
@@ -288,6 +309,14 @@ def naive_render(sc, width: int, height: int, n: int, color_space: str,
             top[hit] = _over((paint * alpha[..., None])[hit], top[hit])
             continue
         wind = np.zeros((height * n, width * n), np.int64)
+        if op == Op.PATH:
+            edges = sc.edge_fx[sc.edge_draw == d]
+            if sc.draw_flags[d] & 1:   # aliased: the pixel centre decides for all samples
+                cx, cy = sample_lattice(width, height, 1)
+                centre = edge_winding(edges, 1, cx, cy)
+                wind = np.repeat(np.repeat(centre, n, axis=0), n, axis=1)
+            else:
+                wind = edge_winding(edges, n, px, py)
         for t in np.flatnonzero(sc.tri_draw == d):
             if sc.draw_flags[d] & 1:
                 inside = inside_pixel_centres(sc.tri_xy[t], n, width, height)

@@ -48,15 +48,15 @@ def test_a_pool_forks_only_for_a_frame_that_repays_the_fork(monkeypatch):
     demo = REPO / "svg/samples/tilerast-demo.svg"
     settings = RenderSettings(workers=2)
     with TilePool(2) as p:
-        # the demo costs more than IN_PROCESS_COST (see below), less than the fork
-        r = render_file(demo, settings=settings, pool=p)
+        # the demo 1600 px wide costs more than IN_PROCESS_COST (see below), less than the fork
+        r = render_file(demo, width=1600, settings=settings, pool=p)
         assert r.result.workers_used == 1 and not p.started
         with monkeypatch.context() as m:
             m.setattr(render_mod, "IN_PROCESS_COST", 0.0)
             assert render_file(demo, settings=settings, pool=p).result.workers_used == 2
         assert p.started
         # forked, the pool takes the frame: its cost is above a warm pool's threshold
-        warm = render_file(demo, settings=settings, pool=p)
+        warm = render_file(demo, width=1600, settings=settings, pool=p)
         assert warm.result.workers_used == 2 and np.array_equal(warm.image, r.image)
 
 
@@ -65,8 +65,8 @@ def test_a_started_pool_takes_every_frame_worth_a_warm_pool():
     would keep in-process goes to the workers, with the same pixels."""
     demo = REPO / "svg/samples/tilerast-demo.svg"
     settings = RenderSettings(workers=2)
-    alone = render_file(demo, settings=RenderSettings(workers=1))
+    alone = render_file(demo, width=1600, settings=RenderSettings(workers=1))
     with TilePool(2).start() as p:
         assert p.started
-        r = render_file(demo, settings=settings, pool=p)
+        r = render_file(demo, width=1600, settings=settings, pool=p)
         assert r.result.workers_used == 2 and np.array_equal(r.image, alone.image)

@@ -1,6 +1,6 @@
 """Flattening in parts on forked processes (frontend.flatten_parallel) gives the serial
-flatten's CommandList: the same points, triangles, segments and draws in the same order, each
-draw with the same paint, and the same warnings; a failing child's part, or one no process
+flatten's CommandList: the same points, triangles, segments, edges and draws in the same
+order, each draw with the same paint, and the same warnings; a failing child's part, or one no process
 could be forked for, is flattened by the parent; scenes with images, too few elements to
 repay a fork, or no even split are not split."""
 from __future__ import annotations
@@ -52,7 +52,7 @@ def _paint_rows(cl):
 
 
 def _same(a, b):
-    for f in ("points", "triangles", "segments"):
+    for f in ("points", "triangles", "segments", "edges"):
         assert np.array_equal(getattr(a, f), getattr(b, f)), f
     for f in ("op", "rule", "flags", "first", "count", "alpha"):
         assert np.array_equal(a.draws[f], b.draws[f]), f

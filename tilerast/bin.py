@@ -7,6 +7,7 @@ three CSR lists over tiles (row-major tile ids, `tiles_x = ceil(W / T)`):
   without touching pixels). Triangles that miss all samples of a tile are not listed.
 - `seg_off` / `seg_ids`: hairline segments whose pixel box meets the tile.
 - `layer_off` / `layer_ids`: PUSH_LAYER / POP_LAYER draw ids whose group box meets the tile.
+- `path_off` / `path_ent` and the `ent_*` arrays: PATH draws' entries (tilerast.bin_path).
 A tile with no entry costs nothing but its resolve of the background.
 """
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .bin_path import bin_paths
 from .commands import Op, PaintKind
 from .jit import njit
 from .raster_tri import classify_triangle_tile, triangle_edges
@@ -27,6 +29,12 @@ class Bins(NamedTuple):
     seg_ids: np.ndarray
     layer_off: np.ndarray
     layer_ids: np.ndarray
+    path_off: np.ndarray
+    path_ent: np.ndarray
+    ent_draw: np.ndarray
+    ent_backdrop: np.ndarray
+    ent_eoff: np.ndarray
+    ent_edges: np.ndarray
 
 
 @njit
@@ -116,7 +124,8 @@ def bin_commands(sc, width: int, height: int, tile_size: int, n: int) -> Bins:
                                   tiles_x, ntiles)
     is_layer = (sc.draw_op == Op.PUSH_LAYER) | (sc.draw_op == Op.POP_LAYER)
     layer_off, layer_ids = _bin_boxes(sc.draw_bbox, is_layer, tile_size, tiles_x, ntiles)
-    return Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids)
+    return Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids,
+                *bin_paths(sc, tiles_x, tiles_y, tile_size, n))
 
 
 # A pixel shaded by an image or gradient paint (once per covered pixel, see blend.py) takes
@@ -126,8 +135,9 @@ _SHADED_PIXEL = 1.0 / 90.0
 
 
 def tile_costs(bins: Bins, sc, tile_size: int) -> np.ndarray:
-    """A cost estimate per tile for scheduling heaviest first: partial triangles weigh most,
-    and a draw with an image or gradient paint weighs the pixels of the tile it shades."""
+    """A cost estimate per tile for scheduling heaviest first: partial triangles and path
+    entries weigh most, and a draw with an image or gradient paint weighs the pixels of the
+    tile it shades."""
     ntiles = len(bins.tri_off) - 1
     tris = bins.tri_ids
     partial = (tris & 1) == 0
@@ -135,7 +145,15 @@ def tile_costs(bins: Bins, sc, tile_size: int) -> np.ndarray:
     cost = np.bincount(tile_of, weights=np.where(partial, 4.0, 1.0),
                        minlength=ntiles).astype(np.float64)
     cost += np.diff(bins.seg_off) * 2.0 + np.diff(bins.layer_off) * 8.0 + 1.0
-    draw = sc.tri_draw[tris >> 1].astype(np.int64)
+    # a PATH entry walks the tile's rows and blends what it covers, about 4 units, plus its
+    # edges' crossings; a whole-tile entry weighs what a full triangle does
+    ent = bins.path_ent
+    edges = np.diff(bins.ent_eoff)[ent]
+    path_tile = np.repeat(np.arange(ntiles), np.diff(bins.path_off))
+    cost += np.bincount(path_tile, weights=np.where(edges > 0, 4.0 + 0.4 * edges, 1.0),
+                        minlength=ntiles)
+    draw = np.concatenate([sc.tri_draw[tris >> 1], bins.ent_draw[ent]]).astype(np.int64)
+    tile_of = np.concatenate([tile_of, path_tile])
     shaded = sc.draw_kind[draw] != PaintKind.SOLID
     if shaded.any():   # each (tile, draw) pair once, however many triangles the draw has
         pairs = np.unique(tile_of[shaded] * len(sc.draw_kind) + draw[shaded])

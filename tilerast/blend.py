@@ -123,6 +123,32 @@ def blend_pixel_mask(ts, l, p, nn, color, mask):
 
 
 @njit
+def blend_run(ts, l, p0, p1, nn, color):
+    """Blend `color` over whole pixels [p0, p1) of a planar row."""
+    c0 = ts.col[l, 0]
+    c1 = ts.col[l, 1]
+    c2 = ts.col[l, 2]
+    c3 = ts.col[l, 3]
+    split = ts.split[l]
+    r, g, b, a = color[0], color[1], color[2], color[3]
+    ia = np.float32(1.0) - a
+    opaque = a == np.float32(1.0)
+    for p in range(p0, p1):
+        if split[p] >= 0:
+            blend_pixel_full(ts, l, p, nn, color)
+        elif opaque:
+            c0[p] = r
+            c1[p] = g
+            c2[p] = b
+            c3[p] = a
+        else:
+            c0[p] = r + c0[p] * ia
+            c1[p] = g + c1[p] * ia
+            c2[p] = b + c2[p] * ia
+            c3[p] = a + c3[p] * ia
+
+
+@njit
 def blend_whole_layer(ts, l, tw, th, pitch, nn, color):
     """`color` over every sample of the layer (a shape covering the tile)."""
     a = color[3]
@@ -131,8 +157,7 @@ def blend_whole_layer(ts, l, tw, th, pitch, nn, color):
             ts.const[l, c] = _over(color[c], a, ts.const[l, c])
         return
     for y in range(th):
-        for x in range(tw):
-            blend_pixel_full(ts, l, y * pitch + x, nn, color)
+        blend_run(ts, l, y * pitch, y * pitch + tw, nn, color)
 
 
 @njit

@@ -4,13 +4,17 @@ Input: calls of `CommandListBuilder` (from a frontend). Output: a frozen `Comman
 read by `tilerast.setup`.
 
 Contract:
-- `points` (P, 2) float64 world coordinates; `triangles` (T, 3) int32 and `segments` (S, 2)
-  int32 index into it. World space is the drawing's canvas at scale 1; the viewport maps it
-  to the screen.
+- `points` (P, 2) float64 world coordinates; `triangles` (T, 3) int32, `segments` (S, 2)
+  int32 and `edges` (E, 2) int32 index into it. World space is the drawing's canvas at
+  scale 1; the viewport maps it to the screen.
 - `draws` is the draw order. Each record is one of
   FILL        triangles[first:first+count], covered per sample by `rule`:
               NONZERO / EVENODD count each triangle +-1 by its orientation (a signed fan),
               UNION counts any cover (strokes: overlaps are painted once).
+  PATH        edges[first:first+count], the directed edges of closed contours, covered per
+              sample by `rule` (NONZERO / EVENODD) on the contours' winding numbers: the
+              same coverage as the FILL of their signed fan, found by sparse scanlines
+              (tilerast.raster_path) instead of per triangle.
   HAIRLINE    segments[first:first+count], lines one pixel thick, box-filtered per pixel
               (Bresenham's one-pixel line when ALIASED), painted with the paint's alpha
               times `alpha` (the stroke's width in device pixels: a thin stroke keeps its
@@ -44,6 +48,7 @@ class Op(IntEnum):
     POINT = 2
     PUSH_LAYER = 3
     POP_LAYER = 4
+    PATH = 5
 
 
 class Rule(IntEnum):
@@ -94,6 +99,7 @@ class CommandList:
     draws: np.ndarray
     paints: np.ndarray
     images: list = field(default_factory=list)
+    edges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), np.int32))
 
 
 class CommandListBuilder:
@@ -103,6 +109,7 @@ class CommandListBuilder:
         self._points: list[np.ndarray] = []
         self._tris: list[np.ndarray] = []
         self._segs: list[np.ndarray] = []
+        self._edges: list[np.ndarray] = []
         self._draws: list[tuple] = []
         self._paints: list[tuple] = []
         self._paint_ids: dict = {}
@@ -112,6 +119,7 @@ class CommandListBuilder:
         self._npoints = 0
         self._ntris = 0
         self._nsegs = 0
+        self._nedges = 0
         self._open_layers: list[int] = []
 
     def _add_points(self, pts: np.ndarray) -> int:
@@ -161,6 +169,17 @@ class CommandListBuilder:
         self._draws.append((Op.FILL, rule, flags, self._ntris, len(tris), paint, 1.0))
         self._ntris += len(tris)
 
+    def path(self, points: np.ndarray, edges: np.ndarray, rule: Rule, paint: int,
+             flags: int = 0) -> None:
+        """A fill given by the directed edges (pairs of point indices) of closed contours."""
+        e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+        if len(e) == 0:
+            return
+        base = self._add_points(points)
+        self._edges.append((e + base).astype(np.int32))
+        self._draws.append((Op.PATH, rule, flags, self._nedges, len(e), paint, 1.0))
+        self._nedges += len(e)
+
     def hairline(self, points: np.ndarray, segments: np.ndarray, paint: int,
                  weight: float = 1.0, flags: int = 0) -> None:
         segs = np.asarray(segments, dtype=np.int64).reshape(-1, 2)
@@ -193,11 +212,12 @@ class CommandListBuilder:
 
     def extend(self, cl: CommandList) -> None:
         """Append a built CommandList's draws after those so far: its indices (points,
-        triangles, segments, draws, paints, images) move past the builder's own."""
+        triangles, segments, edges, draws, paints, images) move past the builder's own."""
         d = cl.draws.copy()
         op = d["op"]
-        d["first"] += np.select([op == Op.FILL, op == Op.HAIRLINE, op == Op.POINT],
-                                [self._ntris, self._nsegs, self._npoints],
+        d["first"] += np.select([op == Op.FILL, op == Op.HAIRLINE, op == Op.POINT,
+                                 op == Op.PATH],
+                                [self._ntris, self._nsegs, self._npoints, self._nedges],
                                 len(self._draws))   # a layer's `first` is its partner draw
         d["paint"][d["paint"] >= 0] += len(self._paints)
         p = cl.paints.copy()
@@ -205,12 +225,14 @@ class CommandListBuilder:
         self._points.append(cl.points)
         self._tris.append(cl.triangles + self._npoints)
         self._segs.append(cl.segments + self._npoints)
+        self._edges.append(cl.edges + self._npoints)
         self._draws.extend(d.tolist())
         self._paints.extend(p.tolist())
         self._images.extend(cl.images)
         self._npoints += len(cl.points)
         self._ntris += len(cl.triangles)
         self._nsegs += len(cl.segments)
+        self._nedges += len(cl.edges)
 
     def build(self) -> CommandList:
         while self._open_layers:
@@ -223,5 +245,6 @@ class CommandListBuilder:
             draws=np.array(self._draws, dtype=DRAW_DTYPE),
             paints=np.array(self._paints, dtype=PAINT_DTYPE),
             images=list(self._images),
+            edges=np.concatenate(self._edges) if self._edges else np.zeros((0, 2), np.int32),
         )
 

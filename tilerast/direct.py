@@ -15,36 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .blend import blend_pixel_full, blend_pixel_mask, materialize
+from .blend import blend_pixel_full, blend_pixel_mask, blend_run, materialize
 from .jit import njit
 from .limits import FIXED_ONE
 from .raster_tri import HALF, _span, triangle_edges
-
-
-@njit
-def _blend_run(ts, l, p0, p1, nn, color):
-    """Blend `color` over whole pixels [p0, p1) of a planar row."""
-    c0 = ts.col[l, 0]
-    c1 = ts.col[l, 1]
-    c2 = ts.col[l, 2]
-    c3 = ts.col[l, 3]
-    split = ts.split[l]
-    r, g, b, a = color[0], color[1], color[2], color[3]
-    ia = np.float32(1.0) - a
-    opaque = a == np.float32(1.0)
-    for p in range(p0, p1):
-        if split[p] >= 0:
-            blend_pixel_full(ts, l, p, nn, color)
-        elif opaque:
-            c0[p] = r
-            c1[p] = g
-            c2[p] = b
-            c3[p] = a
-        else:
-            c0[p] = r + c0[p] * ia
-            c1[p] = g + c1[p] * ia
-            c2[p] = b + c2[p] * ia
-            c3[p] = a + c3[p] * ia
 
 
 @njit
@@ -87,7 +61,7 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
         if aliased:  # the pixel centre decides for all N*N samples
             lo, hi = _span(edges, step, HALF * n, y * step + HALF * n, x0, x1)
             if lo < hi:
-                _blend_run(ts, l, prow + lo, prow + hi, nn, color)
+                blend_run(ts, l, prow + lo, prow + hi, nn, color)
             continue
         # the same span loop as raster_tri.raster_triangle, written out here on purpose:
         # as a shared helper it cost 10-15 % of b_tris10k's raster (measured)
@@ -113,5 +87,5 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
             f0 = a1
             f1 = a1
         _blend_edge_pixels(ts, l, prow, a0, f0, n, slo, shi, color, mask)
-        _blend_run(ts, l, prow + f0, prow + f1, nn, color)
+        blend_run(ts, l, prow + f0, prow + f1, nn, color)
         _blend_edge_pixels(ts, l, prow, f1, a1, n, slo, shi, color, mask)

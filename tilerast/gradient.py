@@ -90,7 +90,7 @@ def setup_gradients(cl, m: Affine, op: np.ndarray, kind: np.ndarray, pidx: np.nd
     and append their ramps to the arena. Returns (draw_grad (D, 4) float64 = (cx, cy, r0,
     spread), tex_data, tex_info). A draw whose paint is singular on screen gets an empty box."""
     grad = np.zeros((len(kind), 4))
-    painted = (op == Op.FILL) | (op == Op.HAIRLINE) | (op == Op.POINT)
+    painted = (op == Op.FILL) | (op == Op.PATH) | (op == Op.HAIRLINE) | (op == Op.POINT)
     draws = np.flatnonzero(painted & ((kind == PaintKind.LINEAR) | (kind == PaintKind.RADIAL)))
     if len(draws) == 0:
         return grad, tex_data, tex_info

@@ -68,7 +68,7 @@ def setup_images(cl, m: Affine, op: np.ndarray, kind: np.ndarray, pidx: np.ndarr
     lod_all = np.zeros(nd, np.float32)
     uses = []  # (draw, image, first level, last level)
     span: dict = {}  # image -> (lowest level, highest level) read this frame
-    for d in np.flatnonzero((kind == PaintKind.IMAGE) & (op == Op.FILL)):
+    for d in np.flatnonzero((kind == PaintKind.IMAGE) & ((op == Op.FILL) | (op == Op.PATH))):
         p = cl.paints[pidx[d]]
         to_screen = m @ Affine(*p["image_to_world"])
         if not to_screen.is_invertible():

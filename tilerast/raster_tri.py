@@ -42,17 +42,27 @@ class Stencil(NamedTuple):
     row_hi: np.ndarray   # (T,) int32   cover visits only those (empty: lo = T, hi = 0)
     meta: np.ndarray     # (8,) int64
     pix_a: np.ndarray    # (T*T,) float32, a hairline draw's coverage per pixel
+    # scanline scratch of a PATH draw (tilerast.raster_path), all zero between draws
+    acc: np.ndarray      # (T*N * (T*N + 1),) int32, crossings per sample row and column
+    row_start: np.ndarray  # (T*N,) int32, crossings left of the row's first sample
+    ray: np.ndarray      # (T*N,) int32, winding steps carried down the tile's left side
+    dirty: np.ndarray    # (T*T,) uint8, pixels with a crossing inside
+    dlist: np.ndarray    # (T*T,) int32, per pixel row the dirty pixels' x, unsorted
+    dcount: np.ndarray   # (T,) int32, how many of them
 
 
 def new_stencil(tile_size: int, n: int) -> Stencil:
     tt = tile_size * tile_size
+    rows = tile_size * n
     meta = np.zeros(8, np.int64)
     meta[M_RX0] = meta[M_RY0] = 1 << 30
     return Stencil(np.zeros(tt, np.int32), np.zeros(tile_size * (tile_size + 1), np.int32),
                    np.full(tt, -1, np.int32),
                    np.zeros(tt * n * n, np.int32), np.zeros(tt, np.int32),
                    np.full(tile_size, tile_size, np.int32), np.zeros(tile_size, np.int32), meta,
-                   np.zeros(tt, np.float32))
+                   np.zeros(tt, np.float32), np.zeros(rows * (rows + 1), np.int32),
+                   np.zeros(rows, np.int32), np.zeros(rows, np.int32), np.zeros(tt, np.uint8),
+                   np.zeros(tt, np.int32), np.zeros(tile_size, np.int32))
 
 
 @njit

@@ -10,6 +10,13 @@ Contract of a SetupScene:
   (`tri_draw`), degenerate and off-screen ones are gone, `tri_sign` is +1 / -1 by orientation
   (+1 for every triangle of a UNION draw), `tri_bbox` is the pixel box [x0, y0, x1, y1)
   clipped to the screen.
+- `edge_fx` (E, 4) int64: PATH edges (x0, y0, x1, y1) in 1/FIXED_ONE px in their contour's
+  direction, sorted by draw (`edge_draw`). Edges wholly above, below or right of the screen
+  are dropped; geometry beyond the guard box is cut at its sides and projected onto them (a
+  piece left of it runs down its left side, a piece above, below or right of it is
+  dropped): no sample row's crossings left of any sample change, so every winding number on
+  screen is kept. Horizontal edges stay: they cross no sample
+  row, but one that crosses a tile's left side changes the winding down that side.
 - `seg_fx` (S, 4) int64: hairline segments as (x0, y0, x1, y1) in 1/FIXED_ONE px, clipped
   to the screen, zero-length ones gone; `seg_draw`, `seg_bbox` as for triangles.
 - `draw_*`: one entry per draw of the CommandList: op, rule, flags, premultiplied blend-space
@@ -42,6 +49,8 @@ class SetupScene(NamedTuple):
     tri_sign: np.ndarray
     tri_draw: np.ndarray
     tri_bbox: np.ndarray
+    edge_fx: np.ndarray
+    edge_draw: np.ndarray
     seg_fx: np.ndarray
     seg_draw: np.ndarray
     seg_bbox: np.ndarray
@@ -234,6 +243,114 @@ def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int)
     return xy, bbox, pos, tdraw, dropped, len(far)
 
 
+@njit
+def _put_edge(out, out_draw, m, x0, y0, x1, y1, d):
+    """Snap and append one edge unless it snaps to a point."""
+    out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE))
+    out[m, 1] = np.int64(np.rint(y0 * FIXED_ONE))
+    out[m, 2] = np.int64(np.rint(x1 * FIXED_ONE))
+    out[m, 3] = np.int64(np.rint(y1 * FIXED_ONE))
+    if out[m, 0] == out[m, 2] and out[m, 1] == out[m, 3]:
+        return m
+    out_draw[m] = d
+    return m + 1
+
+
+@njit
+def _edge_pass(pts, edges, draw, width, height):
+    """PATH edges on screen (see SetupScene): those wholly above, below or right of the
+    screen dropped, the rest snapped; an edge reaching beyond the guard box is cut where it
+    crosses its sides first, the part above, below or right of it dropped and the part left
+    of it moved onto its left side. A cut point is computed once and ends both pieces, so
+    consecutive pieces stay joined. Returns (edge_fx, draw, dropped, cut, right): right[d]
+    when a piece of draw d was dropped right of the screen (its area may reach the screen's
+    right side although no kept edge does)."""
+    n = edges.shape[0]
+    out = np.empty((3 * n, 4), np.int64)
+    out_draw = np.empty(3 * n, np.int32)
+    g = GUARD_PX - 1.0
+    xl = -g
+    xr = g
+    yt = -g
+    yb = g
+    px = np.empty(4)
+    py = np.empty(4)
+    m = 0
+    dropped = 0
+    cut = 0
+    right = np.zeros(draw.max() + 1, np.bool_)   # the caller passes at least one edge
+    for e in range(n):
+        x0 = pts[edges[e, 0], 0]
+        y0 = pts[edges[e, 0], 1]
+        x1 = pts[edges[e, 1], 0]
+        y1 = pts[edges[e, 1], 1]
+        if not (np.isfinite(x0) and np.isfinite(y0) and np.isfinite(x1) and np.isfinite(y1)):
+            dropped += 1
+            continue
+        if min(y0, y1) >= height or max(y0, y1) <= 0.0:
+            continue   # no sample row crossed, no vertex beside a tile
+        if min(x0, x1) >= width:
+            right[draw[e]] = True   # no row crossed left of a sample, no vertex left of a tile
+            continue
+        if max(max(abs(x0), abs(x1)), max(abs(y0), abs(y1))) < g:
+            m = _put_edge(out, out_draw, m, x0, y0, x1, y1, draw[e])
+            continue
+        cut += 1
+        # the part inside yt <= y <= yb (Liang-Barsky in y), cut points exactly on the lines
+        dy = y1 - y0
+        if dy == 0.0:   # horizontal, and inside the box's rows
+            dy = 1.0
+        ta = max(0.0, ((yt if dy > 0 else yb) - y0) / dy)
+        tb = min(1.0, ((yb if dy > 0 else yt) - y0) / dy)
+        if ta > 0.0 or tb < 1.0:
+            cx0 = x0 + ta * (x1 - x0)
+            cx1 = x0 + tb * (x1 - x0)
+            cy0 = (yt if dy > 0 else yb) if ta > 0.0 else y0
+            cy1 = (yb if dy > 0 else yt) if tb < 1.0 else y1
+            x0, y0, x1, y1 = cx0, cy0, cx1, cy1
+        # cut at the box's left and right sides; left pieces move onto x = xl
+        k = 1
+        px[0] = x0
+        py[0] = y0
+        ts = (xl, xr) if x1 >= x0 else (xr, xl)
+        for lim in ts:
+            if (x0 < lim) != (x1 < lim):
+                t = (lim - x0) / (x1 - x0)
+                px[k] = lim
+                py[k] = y0 + t * (y1 - y0)
+                k += 1
+        px[k] = x1
+        py[k] = y1
+        for i in range(k):
+            ax = px[i]
+            bx = px[i + 1]
+            if max(ax, bx) > xr or (ax == xr and bx == xr):
+                right[draw[e]] = True
+                continue
+            if min(ax, bx) < xl or (ax == xl and bx == xl):
+                ax = xl
+                bx = xl
+            m = _put_edge(out, out_draw, m, ax, py[i], bx, py[i + 1], draw[e])
+    return out[:m].copy(), out_draw[:m].copy(), dropped, cut, right
+
+
+def _screen_edges(cl: CommandList, pts: np.ndarray, width: int, height: int):
+    """PATH edges on screen: (edge_fx, edge_draw, pixel boxes, dropped, cut). A draw with a
+    piece dropped right of the screen gets boxes reaching the screen's right side."""
+    _, draw = _draw_ranges(cl, Op.PATH)
+    if len(draw) == 0:
+        return (np.zeros((0, 4), np.int64), np.zeros(0, np.int32), np.zeros((0, 4), np.int32),
+                0, 0)
+    fx, edraw, dropped, cut, right = _edge_pass(pts, cl.edges, draw, width, height)
+    box = np.stack([np.minimum(fx[:, 0], fx[:, 2]) // FIXED_ONE,
+                    np.minimum(fx[:, 1], fx[:, 3]) // FIXED_ONE,
+                    np.maximum(fx[:, 0], fx[:, 2]) // FIXED_ONE + 1,
+                    np.maximum(fx[:, 1], fx[:, 3]) // FIXED_ONE + 1], axis=1)
+    box = np.clip(box, 0, [width, height, width, height]).astype(np.int32)
+    box[right[edraw], 2] = width
+    return fx, edraw, box, dropped, cut
+
+
 def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
     """Each POINT becomes the two triangles of the screen pixel it falls in."""
     pid, draw = _draw_ranges(cl, Op.POINT)
@@ -330,6 +447,8 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     sign[rule[tri_draw] == Rule.UNION] = 1
 
     seg, seg_draw, seg_dropped = _screen_segments(cl, screen, width, height)
+    edge_fx, edge_draw, edge_box, edge_dropped, edge_cut = _screen_edges(cl, screen, width,
+                                                                         height)
     # pixel boxes grown by one pixel: a hairline's filter reaches the row beyond its centre
     seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // FIXED_ONE - 1,
                          np.minimum(seg[:, 1], seg[:, 3]) // FIXED_ONE - 1,
@@ -341,6 +460,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_bbox[:, 0:2] = np.iinfo(np.int32).max
     _union_bbox(bbox, tri_draw, draw_bbox)
     _union_bbox(seg_bbox, seg_draw, draw_bbox)
+    _union_bbox(edge_box, edge_draw, draw_bbox)
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
     op = cl.draws["op"]
@@ -362,6 +482,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     scene = SetupScene(
         tri_xy=np.ascontiguousarray(tri), tri_sign=sign, tri_draw=tri_draw,
         tri_bbox=np.ascontiguousarray(bbox),
+        edge_fx=np.ascontiguousarray(edge_fx), edge_draw=edge_draw,
         seg_fx=np.ascontiguousarray(seg), seg_draw=seg_draw.astype(np.int32),
         seg_bbox=np.ascontiguousarray(seg_bbox),
         draw_op=op.copy(), draw_rule=rule.copy(), draw_flags=cl.draws["flags"].copy(),
@@ -371,7 +492,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
                                          else np.zeros(nd), dtype=np.uint8),
         draw_tex=im.tex, draw_inv=im.inv, draw_lod=im.lod, draw_grad=grad, tex_data=tex_data,
         tex_info=tex_info)
-    return scene, SetupStats(dropped + seg_dropped, clipped)
+    return scene, SetupStats(dropped + seg_dropped + edge_dropped, clipped + edge_cut)
 
 
 def layer_depth(draw_op: np.ndarray) -> int:

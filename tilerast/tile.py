@@ -4,10 +4,10 @@ Input: a tile id, the `SetupScene`, the `Bins`, this worker's scratch (`Stencil`
 `TileState`) and the output frame. Output: the tile's pixels in the frame and its counters
 (`counts[t] = draws touched, partial triangles, full triangles, segments, CPU cycles`).
 
-The tile walks three sorted lists of its bin at once: triangle entries, segment entries and
-layer entries, always taking the lowest draw id next, so everything is drawn in the
-CommandList's order. A FILL draw first accumulates its winding in the stencil, then
-`cover_draw` blends it; a HAIRLINE draw accumulates pixel coverage, then `cover_hairline`
+The tile walks four sorted lists of its bin at once: triangle entries, segment entries, path
+entries and layer entries, always taking the lowest draw id next, so everything is drawn in
+the CommandList's order. A FILL draw first accumulates its winding in the stencil (a PATH
+draw its edges' winding, tilerast.raster_path), then `cover_draw` blends it; a HAIRLINE draw accumulates pixel coverage, then `cover_hairline`
 blends it; PUSH_LAYER / POP_LAYER open and composite layers.
 """
 from __future__ import annotations
@@ -19,6 +19,7 @@ from .clock import cycles
 from .direct import draw_triangle_direct
 from .jit import njit
 from .raster_line import raster_segment
+from .raster_path import raster_path
 from .raster_tri import M_TILE_W, raster_triangle
 from .resolve import resolve_tile
 
@@ -48,12 +49,16 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
     reset_layer(ts, 0, background[0], background[1], background[2], background[3])
     edges = np.empty((3, 3), np.int64)
     mask = np.empty(nn, np.bool_)
+    wrow = np.empty(n, np.int64)
+    wvals = np.empty(nn, np.int64)
     ti = bins.tri_off[t]
     te = bins.tri_off[t + 1]
     si = bins.seg_off[t]
     se = bins.seg_off[t + 1]
     li = bins.layer_off[t]
     le = bins.layer_off[t + 1]
+    pi = bins.path_off[t]
+    pe = bins.path_off[t + 1]
     depth = 0
     ndraws = 0
     npartial = 0
@@ -62,7 +67,8 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
         dt = sc.tri_draw[bins.tri_ids[ti] >> 1] if ti < te else BIG
         ds = sc.seg_draw[bins.seg_ids[si]] if si < se else BIG
         dl = bins.layer_ids[li] if li < le else BIG
-        d = min(dt, min(ds, dl))
+        dp = bins.ent_draw[bins.path_ent[pi]] if pi < pe else BIG
+        d = min(min(dt, dp), min(ds, dl))
         if d == BIG:
             break
         ndraws += 1
@@ -92,6 +98,23 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
             npartial += 1
             ti += 1
             continue
+        if d == dp:
+            k = bins.path_ent[pi]
+            pi += 1
+            e0 = bins.ent_eoff[k]
+            e1 = bins.ent_eoff[k + 1]
+            if e0 == e1:   # no edge in the tile: inside all over
+                st.meta[M_TILE_W] += bins.ent_backdrop[k]
+                nfull += 1
+            else:
+                # a solid paint is blended as the scanlines are walked; others need cover_draw
+                solid = sc.draw_kind[d] == PAINT_SOLID
+                raster_path(sc.edge_fx, bins.ent_edges, e0, e1, bins.ent_backdrop[k], aliased,
+                            n, ox, oy, tw, th, pitch, st, wrow, wvals, solid, ts, depth,
+                            sc.draw_rule[d], sc.draw_color[d], mask)
+                npartial += 1
+                if solid:
+                    continue
         while ti < te:
             e = bins.tri_ids[ti]
             tri = e >> 1

@@ -116,8 +116,9 @@ def test_coordinates_of_1e30_are_clipped_before_fixed_point():
     svg = doc('<path d="M-1e30 -1e30 L1e30 -1e30 L0 1e30 Z" fill="#0f0"/>'
               '<path d="M-1e30 20 L1e30 20.5 L1e30 21 Z" fill="#f00"/>')
     _, _, sc, stats = commands_and_setup(svg, W, W, 8)
-    assert stats.clipped >= 2 and len(sc.tri_xy)
-    assert np.abs(sc.tri_xy).max() < GUARD_PX * FIXED_ONE   # int64 edge functions cannot overflow
+    assert stats.clipped >= 2 and len(sc.tri_xy) + len(sc.edge_fx)
+    for fixed in (sc.tri_xy, sc.edge_fx):   # int64 edge functions cannot overflow
+        assert len(fixed) == 0 or np.abs(fixed).max() < GUARD_PX * FIXED_ONE
     img = _matches_naive(svg, n=8)
     assert (img[..., 3] == 255).all()
 

@@ -1,0 +1,173 @@
+"""Binning of PATH draws: per tile, the draw's edges that touch it and its backdrop.
+
+Input: the SetupScene's `edge_fx` / `edge_draw` (sorted by draw), the draws' flags, rules
+and pixel boxes, the screen size, tile size and sample rate. Output: the path fields of
+`tilerast.bin.Bins`:
+- `ent_draw`, `ent_backdrop`, `ent_eoff` / `ent_edges`: one entry per (tile, draw) that
+  the draw paints, in draw order: its edge ids (CSR) and the backdrop, the winding number
+  of the tile's first sample row just right of the tile's left side;
+- `path_off` / `path_ent`: per tile (CSR) its entries, ascending, so in draw order.
+A tile an edge touches gets an entry; a tile no edge touches gets one only when its
+backdrop is inside by the draw's rule, and then with no edges (the whole tile is covered).
+
+Which tiles an edge touches: those whose column range meets the edge's x extent within
+the tile row (rounded outwards): tilerast.raster_path needs every edge that is not wholly
+left or wholly right of the tile within its rows. The backdrop of tile (c, r) counts every
+edge crossing row r's first sample row at or left of the tile's left side x = c * T: per
+edge one crossing per tile row, added at the first column right of it, then summed along
+the row (Vello's backdrop prefix sum).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .jit import njit
+from .limits import FIXED_ONE
+
+HALF = FIXED_ONE // 2
+EVENODD = 1
+FLAG_ALIASED = 1
+
+
+@njit
+def _grow(a, need):
+    if need <= a.shape[0]:
+        return a
+    b = np.empty(max(need, 2 * a.shape[0]), a.dtype)
+    b[:a.shape[0]] = a
+    return b
+
+
+@njit
+def _x_at(x0, y0, dx, dy, y):
+    """floor and ceil of the edge's x at lattice row y (y0 <= y <= y0 + dy, dy > 0)."""
+    num = x0 * dy + (y - y0) * dx
+    return num // dy, -((-num) // dy)
+
+
+@njit
+def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_size, tiles_x,
+               tiles_y):
+    ne = edge_fx.shape[0]
+    ent_draw = np.empty(16, np.int32)
+    ent_bd = np.empty(16, np.int32)
+    ent_tile = np.empty(16, np.int32)
+    ent_eoff = np.zeros(17, np.int64)
+    ent_edges = np.empty(64, np.int32)
+    nent = 0
+    nref = 0
+    pair_tile = np.empty(64, np.int32)
+    pair_edge = np.empty(64, np.int32)
+    e = 0
+    while e < ne:
+        d = edge_draw[e]
+        e_end = e
+        while e_end < ne and edge_draw[e_end] == d:
+            e_end += 1
+        m = 1 if (draw_flags[d] & FLAG_ALIASED) else n
+        band = tile_size * FIXED_ONE * m          # lattice units per tile
+        tx0 = draw_bbox[d, 0] // tile_size
+        ty0 = draw_bbox[d, 1] // tile_size
+        tx1 = (draw_bbox[d, 2] - 1) // tile_size + 1
+        ty1 = (draw_bbox[d, 3] - 1) // tile_size + 1
+        if draw_bbox[d, 0] >= draw_bbox[d, 2] or draw_bbox[d, 1] >= draw_bbox[d, 3]:
+            e = e_end
+            continue
+        bw = tx1 - tx0
+        bh = ty1 - ty0
+        backdrop = np.zeros(bh * (bw + 1), np.int32)
+        count = np.zeros(bh * bw + 1, np.int64)
+        npair = 0
+        for k in range(e, e_end):
+            x0 = edge_fx[k, 0] * m
+            y0 = edge_fx[k, 1] * m
+            x1 = edge_fx[k, 2] * m
+            y1 = edge_fx[k, 3] * m
+            d_ = 1
+            if y0 > y1:
+                x0, y0, x1, y1 = x1, y1, x0, y0
+                d_ = -1
+            dx = x1 - x0
+            dy = y1 - y0
+            if dy == 0:   # no crossings; it goes to the tiles it passes for its endpoints
+                r0 = y0 // band
+                r1 = r0 + 1 if (y0 % band != 0 and ty0 <= r0 < ty1) else r0
+            else:
+                r0 = max(y0 // band, ty0)
+                r1 = min((y1 - 1) // band + 1, ty1)
+            for r in range(r0, r1):
+                ys = r * band + HALF                   # the band's first sample row
+                if y0 <= ys < y1:
+                    num = x0 * dy + (ys - y0) * dx
+                    c = -((-num) // (band * dy))       # first tile side at or right of it
+                    c = min(max(c, tx0), tx1) - tx0
+                    backdrop[(r - ty0) * (bw + 1) + c] += d_
+                if dy == 0:
+                    fa, ca, fb, cb = x0, x0, x1, x1
+                else:
+                    fa, ca = _x_at(x0, y0, dx, dy, max(y0, r * band))
+                    fb, cb = _x_at(x0, y0, dx, dy, min(y1, (r + 1) * band))
+                c0 = max(min(fa, fb) // band, tx0)
+                c1 = min(max(ca, cb) // band + 1, tx1)
+                if c0 >= c1:
+                    continue
+                pair_tile = _grow(pair_tile, npair + c1 - c0)
+                pair_edge = _grow(pair_edge, npair + c1 - c0)
+                for c in range(c0, c1):
+                    t = (r - ty0) * bw + (c - tx0)
+                    pair_tile[npair] = t
+                    pair_edge[npair] = k
+                    npair += 1
+                    count[t + 1] += 1
+        for t in range(bh * bw):
+            count[t + 1] += count[t]
+        cursor = count[:bh * bw].copy()
+        order = np.empty(npair, np.int32)
+        for i in range(npair):
+            t = pair_tile[i]
+            order[cursor[t]] = pair_edge[i]
+            cursor[t] += 1
+        ent_draw = _grow(ent_draw, nent + bh * bw)
+        ent_bd = _grow(ent_bd, nent + bh * bw)
+        ent_tile = _grow(ent_tile, nent + bh * bw)
+        ent_eoff = _grow(ent_eoff, nent + bh * bw + 1)
+        ent_edges = _grow(ent_edges, nref + npair)
+        for r in range(bh):
+            b = 0
+            for c in range(bw):
+                b += backdrop[r * (bw + 1) + c]
+                t = r * bw + c
+                k0 = count[t]
+                k1 = count[t + 1]
+                if k0 == k1:
+                    inside = (b & 1) != 0 if draw_rule[d] == EVENODD else b != 0
+                    if not inside:
+                        continue
+                ent_draw[nent] = d
+                ent_bd[nent] = b
+                ent_tile[nent] = (ty0 + r) * tiles_x + tx0 + c
+                for i in range(k0, k1):
+                    ent_edges[nref] = order[i]
+                    nref += 1
+                nent += 1
+                ent_eoff[nent] = nref
+        e = e_end
+    ntiles = tiles_x * tiles_y
+    off = np.zeros(ntiles + 1, np.int64)
+    for i in range(nent):
+        off[ent_tile[i] + 1] += 1
+    for t in range(ntiles):
+        off[t + 1] += off[t]
+    cur = off[:ntiles].copy()
+    ent = np.empty(nent, np.int32)
+    for i in range(nent):
+        ent[cur[ent_tile[i]]] = i
+        cur[ent_tile[i]] += 1
+    return (off, ent, ent_draw[:nent].copy(), ent_bd[:nent].copy(), ent_eoff[:nent + 1].copy(),
+            ent_edges[:nref].copy())
+
+
+def bin_paths(sc, tiles_x: int, tiles_y: int, tile_size: int, n: int) -> tuple:
+    """(path_off, path_ent, ent_draw, ent_backdrop, ent_eoff, ent_edges)."""
+    return _bin_paths(sc.edge_fx, sc.edge_draw, sc.draw_flags, sc.draw_rule, sc.draw_bbox, n,
+                      tile_size, tiles_x, tiles_y)

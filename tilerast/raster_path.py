@@ -1,0 +1,258 @@
+"""PATH rasterization into a tile's stencil: sparse scanlines over a contour's edges.
+
+Input: the edges of one PATH draw that the binner gave this tile (`edge_fx` rows, fixed
+point, in contour direction), the tile's backdrop (the winding number at the tile's first
+sample row just right of its left side, tilerast.bin_path), the tile rectangle and the
+sample rate N. Output: the draw's winding numbers in the `Stencil` in the form the triangle
+path leaves them for `blend.cover_draw`: whole-pixel runs in `run_w` (pixels whose N*N
+samples share one winding number), per-pixel counts in `pix_w` and per-sample counts only
+for pixels whose samples differ.
+
+Crossing rule: an edge counts for a sample when the sample row lies in [y_top, y_bottom) of
+the edge and the edge crosses that row at or left of the sample. That is the top-left rule
+(a sample on an edge belongs to the area to its right or below), so the winding numbers
+equal those of the contours' signed fan on the triangle path, sample for sample.
+
+Winding at a sample = backdrop (all edges' crossings of the first row left of the tile)
++ how the winding along the tile's left side changes down the tile + this row's crossings
+inside the tile up to the sample. An edge not in this tile's list lies, within the tile's
+rows, wholly left or wholly right of it; along a chain of such edges the left crossings
+telescope to steps at the chain's ends, which are endpoints of listed edges. So a listed
+edge adds, besides its crossings (those left of the tile at the row's start), a step down
+the left side at each endpoint left of the tile: +1 from its end point, -1 from its start
+point ("rays"). The values at the first row are subtracted again, since the backdrop
+already holds them.
+
+Cost: one division per edge per sample row it crosses, N*N work per pixel that an edge
+crosses, and runs for the rest; the interior of a large shape costs its rows, not its area.
+"""
+from __future__ import annotations
+
+from .blend import _covered, blend_pixel_full, blend_pixel_mask, blend_run, materialize
+from .jit import njit
+from .limits import FIXED_ONE
+from .raster_tri import add_sample, extend_region, touch_row
+
+HALF = FIXED_ONE // 2
+
+
+@njit
+def _ceil_div(a, b):
+    return -((-a) // b)
+
+
+@njit
+def _ray(st, vy, top, rows, sign):
+    """A step of `sign` down the left side from the first sample row at or below vy;
+    returns what it adds to the first row."""
+    j = _ceil_div(vy - top - HALF, FIXED_ONE)
+    if j >= rows:
+        return 0
+    if j < 0:
+        j = 0
+    st.ray[j] += sign
+    return sign if j == 0 else 0
+
+
+@njit
+def _crossings(st, x0, y0, x1, y1, left, top, rows, cols, m, pitch):
+    """Add one edge's crossings of the tile's sample rows; returns its left crossing of the
+    first row (+-1 or 0)."""
+    d = 1
+    if y0 > y1:
+        x0, y0, x1, y1 = x1, y1, x0, y0
+        d = -1
+    dy = y1 - y0
+    dx = x1 - x0
+    j0 = max(_ceil_div(y0 - top - HALF, FIXED_ONE), 0)
+    j1 = min(_ceil_div(y1 - top - HALF, FIXED_ONE), rows)
+    if j0 >= j1:
+        return 0
+    first = 0
+    step = FIXED_ONE * dy
+    apitch = cols + 1
+    # the crossing at row j is at or left of sample column k iff num <= k * step
+    ys = top + j0 * FIXED_ONE + HALF
+    num = (x0 - left - HALF) * dy + (ys - y0) * dx
+    if j0 == 0 and (x0 - left) * dy + (ys - y0) * dx <= 0:
+        first = d
+    for j in range(j0, j1):
+        k = _ceil_div(num, step)
+        num += FIXED_ONE * dx
+        if k <= 0:
+            st.row_start[j] += d
+        elif k < cols:
+            st.acc[j * apitch + k] += d
+            y = j // m
+            p = y * pitch + k // m
+            if st.dirty[p] == 0:
+                st.dirty[p] = 1
+                st.dlist[y * pitch + st.dcount[y]] = k // m
+                st.dcount[y] += 1
+    return first
+
+
+@njit
+def _sort_row(st, y, pitch):
+    """The dirty pixels of row y in ascending x (insertion sort: a few per row)."""
+    base = y * pitch
+    c = st.dcount[y]
+    for i in range(1, c):
+        v = st.dlist[base + i]
+        j = i - 1
+        while j >= 0 and st.dlist[base + j] > v:
+            st.dlist[base + j + 1] = st.dlist[base + j]
+            j -= 1
+        st.dlist[base + j + 1] = v
+    return c
+
+
+@njit
+def _uniform(w, m):
+    for s in range(1, m):
+        if w[s] != w[0]:
+            return False
+    return True
+
+
+@njit
+def _stretch(st, ts, l, rule, color, mask, direct, prow, rrow, x, xd, w, n):
+    """Pixels [x, xd) of a row, with no crossing inside: sample row s has winding w[s]
+    throughout. Returns whether anything was written."""
+    nn = n * n
+    if _uniform(w, n):
+        if w[0] == 0:
+            return False
+        if direct:
+            if _covered(w[0], rule):
+                blend_run(ts, l, prow + x, prow + xd, nn, color)
+        else:
+            st.run_w[rrow + x] += w[0]
+            st.run_w[rrow + xd] -= w[0]
+        return True
+    for xp in range(x, xd):   # rows differ (an edge passed between them, further left)
+        if direct:
+            cnt = 0
+            for k in range(nn):
+                cov = _covered(w[k // n], rule)
+                mask[k] = cov
+                cnt += cov
+            if cnt:
+                blend_pixel_mask(ts, l, prow + xp, nn, color, mask)
+        else:
+            for k in range(nn):
+                if w[k // n] != 0:
+                    add_sample(st, prow + xp, k, nn, w[k // n])
+    return True
+
+
+@njit
+def _pixel(st, ts, l, rule, color, mask, direct, p, vals, same, nn):
+    """One pixel with a crossing inside, its samples' windings in vals."""
+    if direct:
+        if same:
+            if _covered(vals[0], rule):
+                blend_run(ts, l, p, p + 1, nn, color)
+            return
+        cnt = 0
+        for k in range(nn):
+            cov = _covered(vals[k], rule)
+            mask[k] = cov
+            cnt += cov
+        if cnt == nn:
+            blend_pixel_full(ts, l, p, nn, color)
+        elif cnt:
+            blend_pixel_mask(ts, l, p, nn, color, mask)
+    elif same:
+        st.pix_w[p] += vals[0]
+    else:
+        for k in range(nn):
+            if vals[k] != 0:
+                add_sample(st, p, k, nn, vals[k])
+
+
+@njit
+def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th, pitch, st,
+                w, vals, direct, ts, l, rule, color, mask):
+    """The draw's edges edge_ids[lo:hi] in this tile (see the module docstring): their
+    winding numbers into the stencil, or with `direct` (a solid paint) the paint blended
+    into layer l of the tile state right away, as cover_draw would blend that stencil, bit
+    for bit, without writing it. `w` (N,) and `vals` (N*N,) int64 are scratch. Aliased
+    draws take one sample at the pixel centre, as on the triangle path."""
+    m = 1 if aliased else n
+    nn = n * n
+    rows = th * m
+    cols = tw * m
+    left = ox * m * FIXED_ONE
+    top = oy * m * FIXED_ONE
+    first = 0
+    for i in range(lo, hi):
+        e = edge_ids[i]
+        x0 = edge_fx[e, 0] * m
+        y0 = edge_fx[e, 1] * m
+        x1 = edge_fx[e, 2] * m
+        y1 = edge_fx[e, 3] * m
+        first += _crossings(st, x0, y0, x1, y1, left, top, rows, cols, m, pitch)
+        if x0 <= left:
+            first += _ray(st, y0, top, rows, -1)
+        if x1 <= left:
+            first += _ray(st, y1, top, rows, 1)
+    carry = backdrop - first
+    for j in range(rows):
+        carry += st.ray[j]
+        st.ray[j] = 0
+        st.row_start[j] += carry
+    if direct:
+        materialize(ts, l)
+    apitch = cols + 1
+    rp = pitch + 1
+    ux0 = tw
+    ux1 = 0
+    uy0 = th
+    uy1 = 0
+    for y in range(th):
+        for s in range(n):   # an aliased draw's one sample row stands for all N
+            w[s] = st.row_start[y * m + s * m // n]
+        for s in range(m):
+            st.row_start[y * m + s] = 0
+        nd = _sort_row(st, y, pitch)
+        rrow = y * rp
+        prow = y * pitch
+        x = 0
+        rx0 = tw
+        rx1 = 0
+        for i in range(nd + 1):
+            xd = st.dlist[prow + i] if i < nd else tw
+            if x < xd and _stretch(st, ts, l, rule, color, mask, direct, prow, rrow, x, xd, w,
+                                   n):
+                rx0 = min(rx0, x)
+                rx1 = xd
+            if i == nd:
+                break
+            p = prow + xd
+            st.dirty[p] = 0
+            same = True
+            for sx in range(m):
+                for sy in range(m):
+                    a = (y * m + sy) * apitch + xd * m + sx
+                    w[sy] += st.acc[a]
+                    st.acc[a] = 0
+                    vals[sy * m + sx] = w[sy]
+                    if w[sy] != vals[0]:
+                        same = False
+            if m < n:   # aliased: the centre's winding is every sample's
+                for s in range(1, n):
+                    w[s] = w[0]
+            _pixel(st, ts, l, rule, color, mask, direct, p, vals, same, nn)
+            rx0 = min(rx0, xd)
+            rx1 = xd + 1
+            x = xd + 1
+        st.dcount[y] = 0
+        if rx0 < rx1 and not direct:
+            touch_row(st, y, rx0, rx1)
+            ux0 = min(ux0, rx0)
+            ux1 = max(ux1, rx1)
+            uy0 = min(uy0, y)
+            uy1 = y + 1
+    if ux0 < ux1:
+        extend_region(st.meta, ux0, uy0, ux1, uy1)
