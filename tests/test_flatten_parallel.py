@@ -1,8 +1,8 @@
 """Flattening in parts on forked processes (frontend.flatten_parallel) gives the serial
 flatten's CommandList: the same points, triangles, segments, edges and draws in the same
-order, each draw with the same paint, and the same warnings; a failing child's part, or one no process
-could be forked for, is flattened by the parent; scenes with images, too few elements to
-repay a fork, or no even split are not split."""
+order, each draw with the same paint, and the same warnings; a failing child's part, or
+one no process could be forked for, is flattened by the parent; scenes with images, too
+few elements to repay a fork, or no even split are not split."""
 from __future__ import annotations
 
 import os
