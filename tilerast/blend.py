@@ -71,71 +71,74 @@ def _over(src, src_a, dst):
     return src + dst * (np.float32(1.0) - src_a)
 
 
+# The per-pixel helpers take one layer's arrays (col = ts.col[l], split = ts.split[l],
+# samp = ts.samp[l]), hoisted by the caller, not the TileState: with them so, the cover loops
+# of c_strokes2k (4096^2, 4x4) went from 2.5 to 1.9 s (measured).
+
 @njit
-def blend_pixel_full(ts, l, p, nn, color):
+def blend_pixel_full(col, split, samp, p, nn, color):
     """All N*N samples of pixel p get `color` composited over them."""
-    s = ts.split[l, p]
+    s = split[p]
     a = color[3]
     if s >= 0:
         if a == np.float32(1.0):
             for c in range(4):
-                ts.col[l, c, p] = color[c]
-            ts.split[l, p] = -(s + 2)  # uniform again; keep the block for reuse
+                col[c, p] = color[c]
+            split[p] = -(s + 2)  # uniform again; keep the block for reuse
         else:
             base = s * nn
             for c in range(4):
                 for k in range(nn):
-                    ts.samp[l, c, base + k] = _over(color[c], a, ts.samp[l, c, base + k])
+                    samp[c, base + k] = _over(color[c], a, samp[c, base + k])
     else:
         for c in range(4):
-            ts.col[l, c, p] = _over(color[c], a, ts.col[l, c, p])
+            col[c, p] = _over(color[c], a, col[c, p])
 
 
 @njit
-def split_pixel(ts, l, p, nn):
+def split_pixel(col, split, samp, nblk, l, p, nn):
     """Give pixel p its own N*N samples (copies of its colour); return the block."""
-    s = ts.split[l, p]
+    s = split[p]
     if s >= 0:
         return s
     if s <= -2:
         b = -(s + 2)
     else:
-        b = ts.nblk[l]
-        ts.nblk[l] = b + 1
+        b = nblk[l]
+        nblk[l] = b + 1
     base = b * nn
     for c in range(4):
-        v = ts.col[l, c, p]
+        v = col[c, p]
         for k in range(nn):
-            ts.samp[l, c, base + k] = v
-    ts.split[l, p] = b
+            samp[c, base + k] = v
+    split[p] = b
     return b
 
 
 @njit
-def blend_pixel_mask(ts, l, p, nn, color, mask):
-    b = split_pixel(ts, l, p, nn)
+def blend_pixel_mask(col, split, samp, nblk, l, p, nn, color, mask):
+    b = split_pixel(col, split, samp, nblk, l, p, nn)
     base = b * nn
     a = color[3]
     for k in range(nn):
         if mask[k]:
             for c in range(4):
-                ts.samp[l, c, base + k] = _over(color[c], a, ts.samp[l, c, base + k])
+                samp[c, base + k] = _over(color[c], a, samp[c, base + k])
 
 
 @njit
-def blend_run(ts, l, p0, p1, nn, color):
+def blend_run(col, split, samp, p0, p1, nn, color):
     """Blend `color` over whole pixels [p0, p1) of a planar row."""
-    c0 = ts.col[l, 0]
-    c1 = ts.col[l, 1]
-    c2 = ts.col[l, 2]
-    c3 = ts.col[l, 3]
-    split = ts.split[l]
+    c0 = col[0]
+    c1 = col[1]
+    c2 = col[2]
+    c3 = col[3]
     r, g, b, a = color[0], color[1], color[2], color[3]
     ia = np.float32(1.0) - a
     opaque = a == np.float32(1.0)
     for p in range(p0, p1):
         if split[p] >= 0:
-            blend_pixel_full(ts, l, p, nn, color)
+            blend_pixel_full(col, split, samp, p, nn, color)
         elif opaque:
             c0[p] = r
             c1[p] = g
@@ -156,8 +159,11 @@ def blend_whole_layer(ts, l, tw, th, pitch, nn, color):
         for c in range(4):
             ts.const[l, c] = _over(color[c], a, ts.const[l, c])
         return
+    col = ts.col[l]
+    split = ts.split[l]
+    samp = ts.samp[l]
     for y in range(th):
-        blend_run(ts, l, y * pitch, y * pitch + tw, nn, color)
+        blend_run(col, split, samp, y * pitch, y * pitch + tw, nn, color)
 
 
 @njit
@@ -180,51 +186,57 @@ def _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, px, py
 
 
 @njit
-def _row_range(st, y, rx0, rx1):
+def _row_range(row_lo, row_hi, tile_w, y, rx0, rx1):
     """The pixels of row y the cover loop must visit, and the row's extent reset: the touched
     ones, or the whole region when the draw covers the whole tile (rx0 = 0, rx1 = tw then).
     A pixel outside both has no count at all, so it is not covered."""
-    lo = st.row_lo[y]
-    hi = st.row_hi[y]
-    st.row_lo[y] = st.row_lo.shape[0]
-    st.row_hi[y] = 0
-    if st.meta[M_TILE_W] != 0:
+    lo = row_lo[y]
+    hi = row_hi[y]
+    row_lo[y] = row_lo.shape[0]
+    row_hi[y] = 0
+    if tile_w != 0:
         return rx0, rx1
     return lo, max(lo, hi)
 
 
 @njit
-def _cover_split(st, ts, l, p, bk, w, rule, nn, paint, mask):
+def _cover_split(samp_w, col, split, samp, nblk, l, p, bk, w, rule, nn, paint, mask):
     """A pixel with per-sample counts: blend `paint` where its samples are covered."""
     cnt = 0
     for k in range(nn):
-        cov = _covered(w + st.samp_w[bk * nn + k], rule)
+        cov = _covered(w + samp_w[bk * nn + k], rule)
         mask[k] = cov
         cnt += cov
     if cnt == nn:
-        blend_pixel_full(ts, l, p, nn, paint)
+        blend_pixel_full(col, split, samp, p, nn, paint)
     elif cnt:
-        blend_pixel_mask(ts, l, p, nn, paint, mask)
+        blend_pixel_mask(col, split, samp, nblk, l, p, nn, paint, mask)
 
 
 @njit
 def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, mask):
     """The region loop for one colour: planar rows, the colour's factors hoisted, and an
     opaque colour stored instead of blended (src + dst * 0 is src: the same bits)."""
-    c0 = ts.col[l, 0]
-    c1 = ts.col[l, 1]
-    c2 = ts.col[l, 2]
-    c3 = ts.col[l, 3]
+    col = ts.col[l]
+    c0 = col[0]
+    c1 = col[1]
+    c2 = col[2]
+    c3 = col[3]
     split = ts.split[l]
+    samp = ts.samp[l]
+    nblk = ts.nblk
     r, g, b, a = color[0], color[1], color[2], color[3]
     ia = np.float32(1.0) - a
     opaque = a == np.float32(1.0)
     run_w = st.run_w
     pix_w = st.pix_w
     blk_of = st.blk_of
+    samp_w = st.samp_w
+    row_lo = st.row_lo
+    row_hi = st.row_hi
     rp = pitch + 1
     for y in range(ry0, ry1):
-        xs, xe = _row_range(st, y, rx0, rx1)
+        xs, xe = _row_range(row_lo, row_hi, tile_w, y, rx0, rx1)
         run = 0
         q = y * rp
         p0 = y * pitch
@@ -236,10 +248,10 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
             pix_w[p] = 0
             bk = blk_of[p]
             if bk >= 0:
-                _cover_split(st, ts, l, p, bk, w, rule, nn, color, mask)
+                _cover_split(samp_w, col, split, samp, nblk, l, p, bk, w, rule, nn, color, mask)
             elif _covered(w, rule):
                 if split[p] >= 0:
-                    blend_pixel_full(ts, l, p, nn, color)
+                    blend_pixel_full(col, split, samp, p, nn, color)
                 elif opaque:
                     c0[p] = r
                     c1[p] = g
@@ -258,8 +270,11 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
                  nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, mask):
     """The region loop for an image or gradient paint: shaded once per covered pixel."""
     rp = pitch + 1
+    col = ts.col[l]
+    split = ts.split[l]
+    samp = ts.samp[l]
     for y in range(ry0, ry1):
-        xs, xe = _row_range(st, y, rx0, rx1)
+        xs, xe = _row_range(st.row_lo, st.row_hi, tile_w, y, rx0, rx1)
         run = 0
         for x in range(xs, xe):
             p = y * pitch + x
@@ -273,9 +288,10 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
             _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, ox + x,
                       oy + y, paint)
             if bk < 0:
-                blend_pixel_full(ts, l, p, nn, paint)
+                blend_pixel_full(col, split, samp, p, nn, paint)
             else:
-                _cover_split(st, ts, l, p, bk, w, rule, nn, paint, mask)
+                _cover_split(st.samp_w, col, split, samp, ts.nblk, l, p, bk, w, rule, nn, paint,
+                             mask)
         st.run_w[y * rp + xe] = 0
 
 
@@ -285,11 +301,13 @@ def _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn,
     """An image over the whole tile: shaded a row at a time (texture.sample_image_row), then
     composited like blend_pixel_full, with the planes hoisted as in _cover_solid."""
     row = np.empty((4, tw), np.float32)
-    c0 = ts.col[l, 0]
-    c1 = ts.col[l, 1]
-    c2 = ts.col[l, 2]
-    c3 = ts.col[l, 3]
+    col = ts.col[l]
+    c0 = col[0]
+    c1 = col[1]
+    c2 = col[2]
+    c3 = col[3]
     split = ts.split[l]
+    samp = ts.samp[l]
     for y in range(th):
         sample_image_row(tex_data, tex_info, tex, inv, filt, lod, color[3], ox, oy + y, tw, row)
         p0 = y * pitch
@@ -298,7 +316,7 @@ def _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn,
             if split[p] >= 0:
                 for c in range(4):
                     paint[c] = row[c, x]
-                blend_pixel_full(ts, l, p, nn, paint)
+                blend_pixel_full(col, split, samp, p, nn, paint)
                 continue
             ia = np.float32(1.0) - row[3, x]
             c0[p] = row[0, x] + c0[p] * ia
@@ -324,11 +342,14 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
                                   ox, oy, tw, th, pitch, paint)
             elif kind != PAINT_SOLID:
                 materialize(ts, l)
+                col = ts.col[l]
+                split = ts.split[l]
+                samp = ts.samp[l]
                 for y in range(th):
                     for x in range(tw):
                         _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
                                   ox + x, oy + y, paint)
-                        blend_pixel_full(ts, l, y * pitch + x, nn, paint)
+                        blend_pixel_full(col, split, samp, y * pitch + x, nn, paint)
             else:
                 blend_whole_layer(ts, l, tw, th, pitch, nn, color)
     else:
@@ -361,8 +382,12 @@ def cover_hairline(st, ts, l, kind, color, tex_data, tex_info, tex, inv, filt, l
     one = np.float32(1.0)
     if meta[M_RY0] < meta[M_RY1]:
         materialize(ts, l)
+    col = ts.col[l]
+    split = ts.split[l]
+    samp = ts.samp[l]
     for y in range(meta[M_RY0], meta[M_RY1]):
-        xs, xe = _row_range(st, y, 0, 0)   # a hairline draw adds no whole-tile winding
+        # a hairline draw adds no whole-tile winding
+        xs, xe = _row_range(st.row_lo, st.row_hi, 0, y, 0, 0)
         for x in range(xs, xe):
             p = y * pitch + x
             a = st.pix_a[p]
@@ -374,7 +399,7 @@ def cover_hairline(st, ts, l, kind, color, tex_data, tex_info, tex, inv, filt, l
                       oy + y, paint)
             for c in range(4):
                 paint[c] = paint[c] * a
-            blend_pixel_full(ts, l, p, nn, paint)
+            blend_pixel_full(col, split, samp, p, nn, paint)
     meta[M_RX0] = meta[M_RY0] = 1 << 30
     meta[M_RX1] = meta[M_RY1] = 0
 
@@ -391,6 +416,9 @@ def composite_layer(ts, l, opacity, tw, th, pitch, nn):
             blend_whole_layer(ts, l, tw, th, pitch, nn, color)
         return
     materialize(ts, l)
+    col = ts.col[l]
+    split = ts.split[l]
+    samp = ts.samp[l]
     for y in range(th):
         for x in range(tw):
             p = y * pitch + x
@@ -399,11 +427,11 @@ def composite_layer(ts, l, opacity, tw, th, pitch, nn):
                 for c in range(4):
                     color[c] = ts.col[s, c, p] * opacity
                 if color[3] != 0 or color[0] != 0 or color[1] != 0 or color[2] != 0:
-                    blend_pixel_full(ts, l, p, nn, color)
+                    blend_pixel_full(col, split, samp, p, nn, color)
                 continue
-            db = split_pixel(ts, l, p, nn)
+            db = split_pixel(col, split, samp, ts.nblk, l, p, nn)
             for k in range(nn):
                 a = ts.samp[s, 3, sb * nn + k] * opacity
                 for c in range(4):
                     v = ts.samp[s, c, sb * nn + k] * opacity
-                    ts.samp[l, c, db * nn + k] = _over(v, a, ts.samp[l, c, db * nn + k])
+                    samp[c, db * nn + k] = _over(v, a, samp[c, db * nn + k])

@@ -22,7 +22,7 @@ from .raster_tri import HALF, _span, triangle_edges
 
 
 @njit
-def _blend_edge_pixels(ts, l, prow, xa, xb, n, slo, shi, color, mask):
+def _blend_edge_pixels(col, split, samp, nblk, l, prow, xa, xb, n, slo, shi, color, mask):
     """Pixels [xa, xb) of a row, each covered by the samples within the N row spans."""
     nn = n * n
     for x in range(xa, xb):
@@ -35,9 +35,9 @@ def _blend_edge_pixels(ts, l, prow, xa, xb, n, slo, shi, color, mask):
                 mask[sy * n + sx] = cov
                 cnt += cov
         if cnt == nn:
-            blend_pixel_full(ts, l, prow + x, nn, color)
+            blend_pixel_full(col, split, samp, prow + x, nn, color)
         elif cnt:
-            blend_pixel_mask(ts, l, prow + x, nn, color, mask)
+            blend_pixel_mask(col, split, samp, nblk, l, prow + x, nn, color, mask)
 
 
 @njit
@@ -52,6 +52,10 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
     if x0 >= x1 or y0 >= y1:
         return
     materialize(ts, l)
+    col = ts.col[l]
+    split = ts.split[l]
+    samp = ts.samp[l]
+    nblk = ts.nblk
     nn = n * n
     step = FIXED_ONE * n
     slo = np.empty(n, np.int64)
@@ -61,7 +65,7 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
         if aliased:  # the pixel centre decides for all N*N samples
             lo, hi = _span(edges, step, HALF * n, y * step + HALF * n, x0, x1)
             if lo < hi:
-                blend_run(ts, l, prow + lo, prow + hi, nn, color)
+                blend_run(col, split, samp, prow + lo, prow + hi, nn, color)
             continue
         # the same span loop as raster_tri.raster_triangle, written out here on purpose:
         # as a shared helper it cost 10-15 % of b_tris10k's raster (measured)
@@ -86,6 +90,6 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
         if f0 >= f1:
             f0 = a1
             f1 = a1
-        _blend_edge_pixels(ts, l, prow, a0, f0, n, slo, shi, color, mask)
-        blend_run(ts, l, prow + f0, prow + f1, nn, color)
-        _blend_edge_pixels(ts, l, prow, f1, a1, n, slo, shi, color, mask)
+        _blend_edge_pixels(col, split, samp, nblk, l, prow, a0, f0, n, slo, shi, color, mask)
+        blend_run(col, split, samp, prow + f0, prow + f1, nn, color)
+        _blend_edge_pixels(col, split, samp, nblk, l, prow, f1, a1, n, slo, shi, color, mask)
