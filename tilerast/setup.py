@@ -8,14 +8,15 @@ Contract of a SetupScene:
 - `tri_xy` (T, 6) int64: triangle vertices in 1/FIXED_ONE px, every |coordinate| below
   GUARD_PX (geometry beyond it was clipped in float64 first). Triangles are sorted by draw
   (`tri_draw`), degenerate and off-screen ones are gone, `tri_sign` is +1 / -1 by orientation
-  (+1 for every triangle of a UNION draw), `tri_bbox` is the pixel box [x0, y0, x1, y1)
-  clipped to the screen.
+  (UNION draws have no triangles left: they are PATH draws of edges, see `edge_fx`),
+  `tri_bbox` is the pixel box [x0, y0, x1, y1) clipped to the screen.
 - `edge_fx` (E, 4) int64: PATH edges (x0, y0, x1, y1) in 1/FIXED_ONE px in their contour's
   direction, sorted by draw (`edge_draw`). Edges wholly above, below or right of the screen
   are dropped; geometry beyond the guard box is cut at its sides and projected onto them (a
   piece left of it runs down its left side, a piece above, below or right of it is
   dropped): no sample row's crossings left of any sample change, so every winding number on
-  screen is kept. Horizontal edges stay: they cross no sample
+  screen is kept. The triangles of UNION fills (strokes) are edges here too, and their draws
+  PATH draws (tilerast.union_edges). Horizontal edges stay: they cross no sample
   row, but one that crosses a tile's left side changes the winding down that side.
 - `seg_fx` (S, 4) int64: hairline segments as (x0, y0, x1, y1) in 1/FIXED_ONE px, clipped
   to the screen, zero-length ones gone; `seg_draw`, `seg_bbox` as for triangles.
@@ -42,6 +43,7 @@ from .gradient import setup_gradients
 from .images import setup_images
 from .jit import njit
 from .limits import FIXED_ONE, GUARD_PX
+from .union_edges import merge_by_draw, union_edges
 
 
 class SetupScene(NamedTuple):
@@ -444,7 +446,6 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
         tri, bbox, positive, tri_draw = tri[order], bbox[order], positive[order], tri_draw[order]
     rule = cl.draws["rule"]
     sign = np.where(positive, 1, -1).astype(np.int8)
-    sign[rule[tri_draw] == Rule.UNION] = 1
 
     seg, seg_draw, seg_dropped = _screen_segments(cl, screen, width, height)
     edge_fx, edge_draw, edge_box, edge_dropped, edge_cut = _screen_edges(cl, screen, width,
@@ -479,13 +480,20 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     grad, tex_data, tex_info = setup_gradients(cl, m, op, kind, pidx, draw_bbox, color_space,
                                                im.inv, im.tex, im.tex_data, im.tex_info)
 
+    # strokes: their triangles' edges, one PATH draw each (tilerast.union_edges)
+    union = (rule == Rule.UNION) & (op == Op.FILL)
+    if union.any():
+        u_fx, u_draw, keep = union_edges(tri, positive, tri_draw, union)
+        tri, sign, tri_draw, bbox = tri[keep], sign[keep], tri_draw[keep], bbox[keep]
+        edge_fx, edge_draw = merge_by_draw(edge_fx, edge_draw.astype(np.int32), u_fx, u_draw)
+        op = np.where(union, np.uint8(Op.PATH), op).astype(op.dtype)
     scene = SetupScene(
         tri_xy=np.ascontiguousarray(tri), tri_sign=sign, tri_draw=tri_draw,
         tri_bbox=np.ascontiguousarray(bbox),
         edge_fx=np.ascontiguousarray(edge_fx), edge_draw=edge_draw,
         seg_fx=np.ascontiguousarray(seg), seg_draw=seg_draw.astype(np.int32),
         seg_bbox=np.ascontiguousarray(seg_bbox),
-        draw_op=op.copy(), draw_rule=rule.copy(), draw_flags=cl.draws["flags"].copy(),
+        draw_op=np.array(op), draw_rule=rule.copy(), draw_flags=cl.draws["flags"].copy(),
         draw_color=draw_color, draw_opacity=draw_opacity, draw_bbox=draw_bbox,
         draw_kind=np.ascontiguousarray(kind, dtype=np.uint8),
         draw_filter=np.ascontiguousarray(paints["filter"][pidx] if len(paints)
