@@ -79,10 +79,10 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
         count = np.zeros(bh * bw + 1, np.int64)
         npair = 0
         for k in range(e, e_end):
-            x0 = edge_fx[k, 0] * m
-            y0 = edge_fx[k, 1] * m
-            x1 = edge_fx[k, 2] * m
-            y1 = edge_fx[k, 3] * m
+            x0 = np.int64(edge_fx[k, 0]) * m
+            y0 = np.int64(edge_fx[k, 1]) * m
+            x1 = np.int64(edge_fx[k, 2]) * m
+            y1 = np.int64(edge_fx[k, 3]) * m
             d_ = 1
             if y0 > y1:
                 x0, y0, x1, y1 = x1, y1, x0, y0
@@ -102,11 +102,12 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
                     c = -((-num) // (band * dy))       # first tile side at or right of it
                     c = min(max(c, tx0), tx1) - tx0
                     backdrop[(r - ty0) * (bw + 1) + c] += d_
-                if dy == 0:
-                    fa, ca, fb, cb = x0, x0, x1, x1
-                else:
-                    fa, ca = _x_at(x0, y0, dx, dy, max(y0, r * band))
-                    fb, cb = _x_at(x0, y0, dx, dy, min(y1, (r + 1) * band))
+                # the edge's x where it enters and leaves the band (its ends when inside)
+                fa, ca, fb, cb = x0, x0, x1, x1
+                if y0 < r * band:
+                    fa, ca = _x_at(x0, y0, dx, dy, r * band)
+                if y1 > (r + 1) * band:
+                    fb, cb = _x_at(x0, y0, dx, dy, (r + 1) * band)
                 c0 = max(min(fa, fb) // band, tx0)
                 c1 = min(max(ca, cb) // band + 1, tx1)
                 if c0 >= c1:

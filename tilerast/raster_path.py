@@ -28,6 +28,8 @@ crosses, and runs for the rest; the interior of a large shape costs its rows, no
 """
 from __future__ import annotations
 
+import numpy as np
+
 from .blend import _covered, blend_pixel_full, blend_pixel_mask, blend_run, materialize
 from .jit import njit
 from .limits import FIXED_ONE
@@ -141,10 +143,10 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
     first = 0
     for i in range(lo, hi):
         e = edge_ids[i]
-        x0 = edge_fx[e, 0] * m
-        y0 = edge_fx[e, 1] * m
-        x1 = edge_fx[e, 2] * m
-        y1 = edge_fx[e, 3] * m
+        x0 = np.int64(edge_fx[e, 0]) * m
+        y0 = np.int64(edge_fx[e, 1]) * m
+        x1 = np.int64(edge_fx[e, 2]) * m
+        y1 = np.int64(edge_fx[e, 3]) * m
         first += _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top,
                             rows, cols, m, pitch)
         if x0 <= left:

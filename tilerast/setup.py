@@ -10,8 +10,9 @@ Contract of a SetupScene:
   (`tri_draw`), degenerate and off-screen ones are gone, `tri_sign` is +1 / -1 by orientation
   (UNION draws have no triangles left: they are PATH draws of edges, see `edge_fx`),
   `tri_bbox` is the pixel box [x0, y0, x1, y1) clipped to the screen.
-- `edge_fx` (E, 4) int64: PATH edges (x0, y0, x1, y1) in 1/FIXED_ONE px in their contour's
-  direction, sorted by draw (`edge_draw`). Edges wholly above, below or right of the screen
+- `edge_fx` (E, 4) int32: PATH edges (x0, y0, x1, y1) in 1/FIXED_ONE px in their contour's
+  direction, sorted by draw (`edge_draw`); |coordinate| < GUARD_PX * FIXED_ONE = 2**25, so
+  int32 holds them in half the bytes of int64 (to write, bin, copy to workers and read). Edges wholly above, below or right of the screen
   are dropped; geometry beyond the guard box is cut at its sides and projected onto them (a
   piece left of it runs down its left side, a piece above, below or right of it is
   dropped): no sample row's crossings left of any sample change, so every winding number on
@@ -268,7 +269,7 @@ def _edge_pass(pts, edges, draw, width, height):
     when a piece of draw d was dropped right of the screen (its area may reach the screen's
     right side although no kept edge does)."""
     n = edges.shape[0]
-    out = np.empty((3 * n, 4), np.int64)
+    out = np.empty((3 * n, 4), np.int32)
     out_draw = np.empty(3 * n, np.int32)
     g = GUARD_PX - 1.0
     xl = -g
@@ -341,7 +342,7 @@ def _screen_edges(cl: CommandList, pts: np.ndarray, width: int, height: int):
     piece dropped right of the screen gets boxes reaching the screen's right side."""
     _, draw = _draw_ranges(cl, Op.PATH)
     if len(draw) == 0:
-        return (np.zeros((0, 4), np.int64), np.zeros(0, np.int32), np.zeros((0, 4), np.int32),
+        return (np.zeros((0, 4), np.int32), np.zeros(0, np.int32), np.zeros((0, 4), np.int32),
                 0, 0)
     fx, edraw, dropped, cut, right = _edge_pass(pts, cl.edges, draw, width, height)
     box = np.stack([np.minimum(fx[:, 0], fx[:, 2]) // FIXED_ONE,

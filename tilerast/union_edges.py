@@ -90,9 +90,9 @@ def union_edges(tri_xy, positive, tri_draw, union_draw):
     keep = np.empty(tri_xy.shape[0], np.bool_)
     for t in range(tri_xy.shape[0]):
         keep[t] = not union_draw[tri_draw[t]]
-    none = np.empty((0, 4), np.int64)
+    none = np.empty((0, 4), np.int32)
     m = _walk(tri_xy, positive, tri_draw, union_draw, none, np.empty(0, np.int32), False)
-    out = np.empty((m, 4), np.int64)
+    out = np.empty((m, 4), np.int32)
     out_draw = np.empty(m, np.int32)
     _walk(tri_xy, positive, tri_draw, union_draw, out, out_draw, True)
     return out, out_draw, keep
@@ -102,7 +102,7 @@ def union_edges(tri_xy, positive, tri_draw, union_draw):
 def merge_by_draw(a_fx, a_draw, b_fx, b_draw):
     """Two edge lists, each sorted by draw, as one (a's edges first within a draw)."""
     n = a_fx.shape[0] + b_fx.shape[0]
-    fx = np.empty((n, 4), np.int64)
+    fx = np.empty((n, 4), np.int32)
     draw = np.empty(n, np.int32)
     i = 0
     j = 0
