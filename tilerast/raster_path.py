@@ -6,7 +6,9 @@ sample row just right of its left side, tilerast.bin_path), the tile rectangle a
 sample rate N. Output: the draw's winding numbers in the `Stencil` in the form the triangle
 path leaves them for `blend.cover_draw`: whole-pixel runs in `run_w` (pixels whose N*N
 samples share one winding number), per-pixel counts in `pix_w` and per-sample counts only
-for pixels whose samples differ.
+for pixels whose samples differ; or, for a solid paint, that coverage blended straight into
+the tile state as the rows are walked (what cover_draw would make of the stencil, bit for
+bit).
 
 Crossing rule: an edge counts for a sample when the sample row lies in [y_top, y_bottom) of
 the edge and the edge crosses that row at or left of the sample. That is the top-left rule
