@@ -102,14 +102,30 @@ class CommandList:
     edges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), np.int32))
 
 
+class _IndexRows:
+    """Rows of point indices (triangles, segments or edges) as a builder appends them."""
+
+    def __init__(self, width: int) -> None:
+        self.width = width
+        self.parts: list[np.ndarray] = []
+        self.count = 0
+
+    def append(self, rows: np.ndarray) -> None:
+        self.parts.append(rows.astype(np.int32, copy=False))
+        self.count += len(rows)
+
+    def array(self) -> np.ndarray:
+        return (np.concatenate(self.parts) if self.parts
+                else np.zeros((0, self.width), np.int32))
+
+
 class CommandListBuilder:
     """Appends draws in order; `build()` concatenates everything once."""
 
     def __init__(self) -> None:
         self._points: list[np.ndarray] = []
-        self._tris: list[np.ndarray] = []
-        self._segs: list[np.ndarray] = []
-        self._edges: list[np.ndarray] = []
+        # FILL triangles, HAIRLINE segments and PATH edges, each draw's a run of rows
+        self._rows = {Op.FILL: _IndexRows(3), Op.HAIRLINE: _IndexRows(2), Op.PATH: _IndexRows(2)}
         self._draws: list[tuple] = []
         self._paints: list[tuple] = []
         self._paint_ids: dict = {}
@@ -117,9 +133,6 @@ class CommandListBuilder:
         self._ramp_ids: dict = {}
         self._ramps: list[np.ndarray] = []
         self._npoints = 0
-        self._ntris = 0
-        self._nsegs = 0
-        self._nedges = 0
         self._open_layers: list[int] = []
 
     def _add_points(self, pts: np.ndarray) -> int:
@@ -159,36 +172,29 @@ class CommandListBuilder:
                              tuple(unit_to_world), int(spread), tuple(radial)))
         return len(self._paints) - 1
 
-    def fill(self, points: np.ndarray, triangles: np.ndarray, rule: Rule, paint: int,
-             flags: int = 0) -> None:
-        tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
-        if len(tris) == 0:
+    def _indexed_draw(self, op: Op, points: np.ndarray, indices: np.ndarray, rule: int,
+                      flags: int, paint: int, alpha: float) -> None:
+        """A draw over rows of indices into `points` (nothing for no rows)."""
+        store = self._rows[op]
+        rows = np.asarray(indices, dtype=np.int64).reshape(-1, store.width)
+        if len(rows) == 0:
             return
         base = self._add_points(points)
-        self._tris.append((tris + base).astype(np.int32))
-        self._draws.append((Op.FILL, rule, flags, self._ntris, len(tris), paint, 1.0))
-        self._ntris += len(tris)
+        self._draws.append((op, rule, flags, store.count, len(rows), paint, alpha))
+        store.append(rows + base)
+
+    def fill(self, points: np.ndarray, triangles: np.ndarray, rule: Rule, paint: int,
+             flags: int = 0) -> None:
+        self._indexed_draw(Op.FILL, points, triangles, rule, flags, paint, 1.0)
 
     def path(self, points: np.ndarray, edges: np.ndarray, rule: Rule, paint: int,
              flags: int = 0) -> None:
         """A fill given by the directed edges (pairs of point indices) of closed contours."""
-        e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-        if len(e) == 0:
-            return
-        base = self._add_points(points)
-        self._edges.append((e + base).astype(np.int32))
-        self._draws.append((Op.PATH, rule, flags, self._nedges, len(e), paint, 1.0))
-        self._nedges += len(e)
+        self._indexed_draw(Op.PATH, points, edges, rule, flags, paint, 1.0)
 
     def hairline(self, points: np.ndarray, segments: np.ndarray, paint: int,
                  weight: float = 1.0, flags: int = 0) -> None:
-        segs = np.asarray(segments, dtype=np.int64).reshape(-1, 2)
-        if len(segs) == 0:
-            return
-        base = self._add_points(points)
-        self._segs.append((segs + base).astype(np.int32))
-        self._draws.append((Op.HAIRLINE, 0, flags, self._nsegs, len(segs), paint, weight))
-        self._nsegs += len(segs)
+        self._indexed_draw(Op.HAIRLINE, points, segments, 0, flags, paint, weight)
 
     def point(self, points: np.ndarray, paint: int) -> None:
         base = self._add_points(points)
@@ -215,24 +221,22 @@ class CommandListBuilder:
         triangles, segments, edges, draws, paints, images) move past the builder's own."""
         d = cl.draws.copy()
         op = d["op"]
+        rows = self._rows
         d["first"] += np.select([op == Op.FILL, op == Op.HAIRLINE, op == Op.POINT,
                                  op == Op.PATH],
-                                [self._ntris, self._nsegs, self._npoints, self._nedges],
+                                [rows[Op.FILL].count, rows[Op.HAIRLINE].count, self._npoints,
+                                 rows[Op.PATH].count],
                                 len(self._draws))   # a layer's `first` is its partner draw
         d["paint"][d["paint"] >= 0] += len(self._paints)
         p = cl.paints.copy()
         p["image"][p["image"] >= 0] += len(self._images)
         self._points.append(cl.points)
-        self._tris.append(cl.triangles + self._npoints)
-        self._segs.append(cl.segments + self._npoints)
-        self._edges.append(cl.edges + self._npoints)
+        for o, a in ((Op.FILL, cl.triangles), (Op.HAIRLINE, cl.segments), (Op.PATH, cl.edges)):
+            rows[o].append(a + self._npoints)
         self._draws.extend(d.tolist())
         self._paints.extend(p.tolist())
         self._images.extend(cl.images)
         self._npoints += len(cl.points)
-        self._ntris += len(cl.triangles)
-        self._nsegs += len(cl.segments)
-        self._nedges += len(cl.edges)
 
     def build(self) -> CommandList:
         while self._open_layers:
@@ -240,11 +244,11 @@ class CommandListBuilder:
         points = np.concatenate(self._points) if self._points else np.zeros((0, 2))
         return CommandList(
             points=points,
-            triangles=np.concatenate(self._tris) if self._tris else np.zeros((0, 3), np.int32),
-            segments=np.concatenate(self._segs) if self._segs else np.zeros((0, 2), np.int32),
+            triangles=self._rows[Op.FILL].array(),
+            segments=self._rows[Op.HAIRLINE].array(),
             draws=np.array(self._draws, dtype=DRAW_DTYPE),
             paints=np.array(self._paints, dtype=PAINT_DTYPE),
             images=list(self._images),
-            edges=np.concatenate(self._edges) if self._edges else np.zeros((0, 2), np.int32),
+            edges=self._rows[Op.PATH].array(),
         )
 
