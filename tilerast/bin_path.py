@@ -23,8 +23,9 @@ import numpy as np
 
 from .jit import njit
 from .limits import FIXED_ONE
+from .raster_path import ceil_div, downward
+from .raster_tri import HALF
 
-HALF = FIXED_ONE // 2
 EVENODD = 1
 FLAG_ALIASED = 1
 
@@ -42,7 +43,7 @@ def _grow(a, need):
 def _x_at(x0, y0, dx, dy, y):
     """floor and ceil of the edge's x at lattice row y (y0 <= y <= y0 + dy, dy > 0)."""
     num = x0 * dy + (y - y0) * dx
-    return num // dy, -((-num) // dy)
+    return num // dy, ceil_div(num, dy)
 
 
 @njit
@@ -83,10 +84,7 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
             y0 = np.int64(edge_fx[k, 1]) * m
             x1 = np.int64(edge_fx[k, 2]) * m
             y1 = np.int64(edge_fx[k, 3]) * m
-            d_ = 1
-            if y0 > y1:
-                x0, y0, x1, y1 = x1, y1, x0, y0
-                d_ = -1
+            x0, y0, x1, y1, d_ = downward(x0, y0, x1, y1)
             dx = x1 - x0
             dy = y1 - y0
             if dy == 0:   # no crossings; it goes to the tiles it passes for its endpoints
@@ -99,7 +97,7 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
                 ys = r * band + HALF                   # the band's first sample row
                 if y0 <= ys < y1:
                     num = x0 * dy + (ys - y0) * dx
-                    c = -((-num) // (band * dy))       # first tile side at or right of it
+                    c = ceil_div(num, band * dy)       # first tile side at or right of it
                     c = min(max(c, tx0), tx1) - tx0
                     backdrop[(r - ty0) * (bw + 1) + c] += d_
                 # the edge's x where it enters and leaves the band (its ends when inside)

@@ -35,21 +35,27 @@ import numpy as np
 from .blend import _covered, blend_pixel_full, blend_pixel_mask, blend_run, materialize
 from .jit import njit
 from .limits import FIXED_ONE
-from .raster_tri import add_sample, extend_region, touch_row
-
-HALF = FIXED_ONE // 2
+from .raster_tri import HALF, add_sample, extend_region, touch_row
 
 
 @njit
-def _ceil_div(a, b):
+def ceil_div(a, b):
     return -((-a) // b)
+
+
+@njit
+def downward(x0, y0, x1, y1):
+    """The edge with y growing from its first point, and +1 if it ran so, -1 if it ran up."""
+    if y0 > y1:
+        return x1, y1, x0, y0, -1
+    return x0, y0, x1, y1, 1
 
 
 @njit
 def _ray(ray, vy, top, rows, sign):
     """A step of `sign` down the left side from the first sample row at or below vy;
     returns what it adds to the first row."""
-    j = _ceil_div(vy - top - HALF, FIXED_ONE)
+    j = ceil_div(vy - top - HALF, FIXED_ONE)
     if j >= rows:
         return 0
     if j < 0:
@@ -63,14 +69,11 @@ def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, 
                m, pitch):
     """Add one edge's crossings of the tile's sample rows; returns its left crossing of the
     first row (+-1 or 0)."""
-    d = 1
-    if y0 > y1:
-        x0, y0, x1, y1 = x1, y1, x0, y0
-        d = -1
+    x0, y0, x1, y1, d = downward(x0, y0, x1, y1)
     dy = y1 - y0
     dx = x1 - x0
-    j0 = max(_ceil_div(y0 - top - HALF, FIXED_ONE), 0)
-    j1 = min(_ceil_div(y1 - top - HALF, FIXED_ONE), rows)
+    j0 = max(ceil_div(y0 - top - HALF, FIXED_ONE), 0)
+    j1 = min(ceil_div(y1 - top - HALF, FIXED_ONE), rows)
     if j0 >= j1:
         return 0
     first = 0
@@ -82,7 +85,7 @@ def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, 
     if j0 == 0 and (x0 - left) * dy + (ys - y0) * dx <= 0:
         first = d
     for j in range(j0, j1):
-        k = _ceil_div(num, step)
+        k = ceil_div(num, step)
         num += FIXED_ONE * dx
         if k <= 0:
             row_start[j] += d
