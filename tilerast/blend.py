@@ -215,19 +215,12 @@ def _cover_split(samp_w, col, split, samp, nblk, l, p, bk, w, rule, nn, paint, m
 
 @njit
 def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, mask):
-    """The region loop for one colour: planar rows, the colour's factors hoisted, and an
-    opaque colour stored instead of blended (src + dst * 0 is src: the same bits)."""
+    """The region loop for one colour: runs of covered pixels without per-sample counts are
+    blended by blend_run (planar, an opaque colour stored), the others sample by sample."""
     col = ts.col[l]
-    c0 = col[0]
-    c1 = col[1]
-    c2 = col[2]
-    c3 = col[3]
     split = ts.split[l]
     samp = ts.samp[l]
     nblk = ts.nblk
-    r, g, b, a = color[0], color[1], color[2], color[3]
-    ia = np.float32(1.0) - a
-    opaque = a == np.float32(1.0)
     run_w = st.run_w
     pix_w = st.pix_w
     blk_of = st.blk_of
@@ -240,6 +233,7 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
         run = 0
         q = y * rp
         p0 = y * pitch
+        start = -1   # first pixel of the current run of covered whole pixels
         for x in range(xs, xe):
             run += run_w[q + x]
             run_w[q + x] = 0
@@ -247,21 +241,17 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
             w = tile_w + pix_w[p] + run
             pix_w[p] = 0
             bk = blk_of[p]
+            if bk < 0 and _covered(w, rule):
+                if start < 0:
+                    start = p
+                continue
+            if start >= 0:
+                blend_run(col, split, samp, start, p, nn, color)
+                start = -1
             if bk >= 0:
                 _cover_split(samp_w, col, split, samp, nblk, l, p, bk, w, rule, nn, color, mask)
-            elif _covered(w, rule):
-                if split[p] >= 0:
-                    blend_pixel_full(col, split, samp, p, nn, color)
-                elif opaque:
-                    c0[p] = r
-                    c1[p] = g
-                    c2[p] = b
-                    c3[p] = a
-                else:
-                    c0[p] = r + c0[p] * ia
-                    c1[p] = g + c1[p] * ia
-                    c2[p] = b + c2[p] * ia
-                    c3[p] = a + c3[p] * ia
+        if start >= 0:
+            blend_run(col, split, samp, start, p0 + xe, nn, color)
         run_w[q + xe] = 0   # the end slot of a run that reaches the range's end
 
 
