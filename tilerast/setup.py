@@ -299,12 +299,11 @@ def _edge_pass(pts, edges, draw, width, height):
             m = _put_edge(out, out_draw, m, x0, y0, x1, y1, draw[e])
             continue
         cut += 1
-        # the part inside yt <= y <= yb (Liang-Barsky in y), cut points exactly on the lines
+        # the part inside yt <= y <= yb (Liang-Barsky in y), cut points exactly on the lines;
+        # a horizontal edge here lies on screen rows, so inside
         dy = y1 - y0
-        if dy == 0.0:   # horizontal, and inside the box's rows
-            dy = 1.0
-        ta = max(0.0, ((yt if dy > 0 else yb) - y0) / dy)
-        tb = min(1.0, ((yb if dy > 0 else yt) - y0) / dy)
+        ta = max(0.0, ((yt if dy > 0 else yb) - y0) / dy) if dy != 0.0 else 0.0
+        tb = min(1.0, ((yb if dy > 0 else yt) - y0) / dy) if dy != 0.0 else 1.0
         if ta > 0.0 or tb < 1.0:
             cx0 = x0 + ta * (x1 - x0)
             cx1 = x0 + tb * (x1 - x0)
