@@ -83,3 +83,56 @@ def test_aliased_spans(n):
     b.fill([[4.0, 20.0], [30.0, 20.0], [17.0, 2.0]], [[0, 1, 2]], Rule.NONZERO,
            b.solid_paint((0.9, 0.1, 0.4, 1.0)), flags=1)
     _check(b.build(), n)
+
+
+def _expand(ts, nn):
+    """Layer 0 of a tile state as explicit samples: (4, pixels, N*N)."""
+    col, split, samp = ts.col[0], ts.split[0], ts.samp[0]
+    out = np.repeat(col[:, :, None], nn, axis=2)
+    for p in np.nonzero(split >= 0)[0]:
+        b = split[p]
+        out[:, p, :] = samp[:, b * nn:(b + 1) * nn]
+    return out
+
+
+@pytest.mark.parametrize("n", [1, 2, 4, 8])
+def test_blend_pixels_and_runs_against_per_sample_blending(n):
+    """blend_run and blend_pixels (the row loops' batched blends) against source-over done
+    sample by sample on the expanded tile, for translucent and opaque colours, pixels that
+    are split already, uniform ones, and uniform ones that kept a block."""
+    from tilerast.blend import blend_pixels, blend_run, full_bits, materialize, new_tile_state
+    nn = n * n
+    rng = np.random.default_rng(n)
+    ts = new_tile_state(1, 8, n)
+    ts.const[0] = (0.1, 0.2, 0.3, 0.5)
+    materialize(ts, 0)
+    ref = _expand(ts, nn)
+    kept_block = False
+    one = np.float32(1.0)
+    pix = np.empty(8, np.int32)
+    bits = np.empty(8, np.uint64)
+    for step in range(60):
+        a = np.float32(1.0 if step % 5 == 0 else rng.uniform(0.1, 0.9))
+        color = (rng.uniform(0, 1, 4).astype(np.float32) * a)
+        color[3] = a
+        row = int(rng.integers(8)) * 8
+        if step % 2:
+            p0 = row + int(rng.integers(8))
+            p1 = p0 + int(rng.integers(0, row + 8 - p0 + 1))
+            blend_run(ts.col[0], ts.split[0], ts.samp[0], p0, p1, nn, color)
+            ref[:, p0:p1, :] = color[:, None, None] + ref[:, p0:p1, :] * (one - a)
+        else:
+            count = int(rng.integers(1, 9))
+            pix[:count] = row + rng.permutation(8)[:count]
+            for i in range(count):
+                m = int(rng.integers(1, 1 << nn)) if nn < 64 else int(rng.integers(1, 1 << 62))
+                bits[i] = np.uint64(m) & full_bits(nn)
+                for k in range(nn):
+                    if (m >> k) & 1:
+                        p = pix[i]
+                        ref[:, p, k] = color + ref[:, p, k] * (one - a)
+            blend_pixels(ts.col[0], ts.split[0], ts.samp[0], ts.nblk, 0, nn, color, pix, bits,
+                         count)
+        assert np.array_equal(_expand(ts, nn), ref), f"step {step}"
+        kept_block |= bool((ts.split[0] <= -2).any())
+    assert kept_block   # an opaque run made split pixels uniform again

@@ -71,28 +71,16 @@ def _over(src, src_a, dst):
     return src + dst * (np.float32(1.0) - src_a)
 
 
-# The per-pixel helpers take one layer's arrays (col = ts.col[l], split = ts.split[l],
-# samp = ts.samp[l]), hoisted by the caller, not the TileState: with them so, the cover loops
-# of c_strokes2k (4096^2, 4x4) went from 2.5 to 1.9 s (measured).
+# The pixel helpers take one layer's arrays (col = ts.col[l], split = ts.split[l],
+# samp = ts.samp[l]), hoisted by the caller, and work on a run or a batch of pixels per call:
+# each call of a compiled helper that takes arrays costs about 15 ns in reference counting
+# (measured: a loop calling a one-pixel blend helper ran at 13-20 ns a pixel, written out at
+# 1.7 ns), so per-pixel calls are what the row loops avoid.
 
 @njit
-def blend_pixel_full(col, split, samp, p, nn, color):
-    """All N*N samples of pixel p get `color` composited over them."""
-    s = split[p]
-    a = color[3]
-    if s >= 0:
-        if a == np.float32(1.0):
-            for c in range(4):
-                col[c, p] = color[c]
-            split[p] = -(s + 2)  # uniform again; keep the block for reuse
-        else:
-            base = s * nn
-            for c in range(4):
-                for k in range(nn):
-                    samp[c, base + k] = _over(color[c], a, samp[c, base + k])
-    else:
-        for c in range(4):
-            col[c, p] = _over(color[c], a, col[c, p])
+def full_bits(nn):
+    """The coverage mask with all N*N sample bits set (N*N <= 64)."""
+    return np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - nn)
 
 
 @njit
@@ -116,39 +104,69 @@ def split_pixel(col, split, samp, nblk, l, p, nn):
 
 
 @njit
-def blend_pixel_mask(col, split, samp, nblk, l, p, nn, color, mask):
-    b = split_pixel(col, split, samp, nblk, l, p, nn)
-    base = b * nn
-    a = color[3]
-    for k in range(nn):
-        if mask[k]:
-            for c in range(4):
-                samp[c, base + k] = _over(color[c], a, samp[c, base + k])
-
-
-@njit
 def blend_run(col, split, samp, p0, p1, nn, color):
-    """Blend `color` over whole pixels [p0, p1) of a planar row."""
-    c0 = col[0]
-    c1 = col[1]
-    c2 = col[2]
-    c3 = col[3]
+    """Blend `color` over all N*N samples of whole pixels [p0, p1) of a planar row."""
+    # col[c, p], not views col[c]: a view is a reference count taken and dropped
     r, g, b, a = color[0], color[1], color[2], color[3]
     ia = np.float32(1.0) - a
     opaque = a == np.float32(1.0)
     for p in range(p0, p1):
-        if split[p] >= 0:
-            blend_pixel_full(col, split, samp, p, nn, color)
-        elif opaque:
-            c0[p] = r
-            c1[p] = g
-            c2[p] = b
-            c3[p] = a
+        s = split[p]
+        if s < 0:
+            if opaque:
+                col[0, p] = r
+                col[1, p] = g
+                col[2, p] = b
+                col[3, p] = a
+            else:
+                col[0, p] = r + col[0, p] * ia
+                col[1, p] = g + col[1, p] * ia
+                col[2, p] = b + col[2, p] * ia
+                col[3, p] = a + col[3, p] * ia
+        elif opaque:   # covered all over: uniform again; the block is kept for reuse
+            col[0, p] = r
+            col[1, p] = g
+            col[2, p] = b
+            col[3, p] = a
+            split[p] = -(s + 2)
         else:
-            c0[p] = r + c0[p] * ia
-            c1[p] = g + c1[p] * ia
-            c2[p] = b + c2[p] * ia
-            c3[p] = a + c3[p] * ia
+            for k in range(s * nn, s * nn + nn):
+                samp[0, k] = r + samp[0, k] * ia
+                samp[1, k] = g + samp[1, k] * ia
+                samp[2, k] = b + samp[2, k] * ia
+                samp[3, k] = a + samp[3, k] * ia
+
+
+@njit
+def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
+    """Blend `color` over part of pixels pix[:count]: over the samples k of pixel pix[i]
+    whose bit (bits[i] >> k) & 1 is set. Each pixel gets its own N*N samples first, as
+    split_pixel gives them (written out here: a call per pixel cost more than the copy)."""
+    r, g, b, a = color[0], color[1], color[2], color[3]
+    ia = np.float32(1.0) - a
+    for i in range(count):
+        p = pix[i]
+        m = bits[i]
+        s = split[p]
+        if s < 0:
+            if s <= -2:
+                s = -(s + 2)
+            else:
+                s = nblk[l]
+                nblk[l] = s + 1
+            for k in range(s * nn, s * nn + nn):
+                samp[0, k] = col[0, p]
+                samp[1, k] = col[1, p]
+                samp[2, k] = col[2, p]
+                samp[3, k] = col[3, p]
+            split[p] = s
+        base = s * nn
+        for k in range(nn):
+            if (m >> np.uint64(k)) & np.uint64(1):
+                samp[0, base + k] = r + samp[0, base + k] * ia
+                samp[1, base + k] = g + samp[1, base + k] * ia
+                samp[2, base + k] = b + samp[2, base + k] * ia
+                samp[3, base + k] = a + samp[3, base + k] * ia
 
 
 @njit
@@ -200,23 +218,19 @@ def _row_range(row_lo, row_hi, tile_w, y, rx0, rx1):
 
 
 @njit
-def _cover_split(samp_w, col, split, samp, nblk, l, p, bk, w, rule, nn, paint, mask):
-    """A pixel with per-sample counts: blend `paint` where its samples are covered."""
-    cnt = 0
+def _split_bits(samp_w, bk, w, rule, nn):
+    """The covered samples of a pixel with per-sample counts (block bk), as a bit mask."""
+    m = np.uint64(0)
     for k in range(nn):
-        cov = _covered(w + samp_w[bk * nn + k], rule)
-        mask[k] = cov
-        cnt += cov
-    if cnt == nn:
-        blend_pixel_full(col, split, samp, p, nn, paint)
-    elif cnt:
-        blend_pixel_mask(col, split, samp, nblk, l, p, nn, paint, mask)
+        if _covered(w + samp_w[bk * nn + k], rule):
+            m |= np.uint64(1) << np.uint64(k)
+    return m
 
 
 @njit
-def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, mask):
-    """The region loop for one colour: runs of covered pixels without per-sample counts are
-    blended by blend_run (planar, an opaque colour stored), the others sample by sample."""
+def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, pix, bits):
+    """The region loop for one colour: runs of covered whole pixels are blended by blend_run
+    (planar, an opaque colour stored), a row's partly covered pixels by blend_pixels."""
     col = ts.col[l]
     split = ts.split[l]
     samp = ts.samp[l]
@@ -228,12 +242,14 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
     row_lo = st.row_lo
     row_hi = st.row_hi
     rp = pitch + 1
+    full = full_bits(nn)
     for y in range(ry0, ry1):
         xs, xe = _row_range(row_lo, row_hi, tile_w, y, rx0, rx1)
         run = 0
         q = y * rp
         p0 = y * pitch
         start = -1   # first pixel of the current run of covered whole pixels
+        nb = 0       # partly covered pixels of the row, in pix / bits
         for x in range(xs, xe):
             run += run_w[q + x]
             run_w[q + x] = 0
@@ -241,23 +257,28 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
             w = tile_w + pix_w[p] + run
             pix_w[p] = 0
             bk = blk_of[p]
-            if bk < 0 and _covered(w, rule):
+            m = _split_bits(samp_w, bk, w, rule, nn) if bk >= 0 else (
+                full if _covered(w, rule) else np.uint64(0))
+            if m == full:
                 if start < 0:
                     start = p
                 continue
             if start >= 0:
                 blend_run(col, split, samp, start, p, nn, color)
                 start = -1
-            if bk >= 0:
-                _cover_split(samp_w, col, split, samp, nblk, l, p, bk, w, rule, nn, color, mask)
+            if m:
+                pix[nb] = p
+                bits[nb] = m
+                nb += 1
         if start >= 0:
             blend_run(col, split, samp, start, p0 + xe, nn, color)
+        blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, nb)
         run_w[q + xe] = 0   # the end slot of a run that reaches the range's end
 
 
 @njit
 def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
-                 nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, mask):
+                 nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, pix, bits):
     """The region loop for an image or gradient paint: shaded once per covered pixel."""
     rp = pitch + 1
     col = ts.col[l]
@@ -277,11 +298,13 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
                 continue
             _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, ox + x,
                       oy + y, paint)
-            if bk < 0:
-                blend_pixel_full(col, split, samp, p, nn, paint)
+            m = full_bits(nn) if bk < 0 else _split_bits(st.samp_w, bk, w, rule, nn)
+            if m == full_bits(nn):
+                blend_run(col, split, samp, p, p + 1, nn, paint)
             else:
-                _cover_split(st.samp_w, col, split, samp, ts.nblk, l, p, bk, w, rule, nn, paint,
-                             mask)
+                pix[0] = p
+                bits[0] = m
+                blend_pixels(col, split, samp, ts.nblk, l, nn, paint, pix, bits, 1)
         st.run_w[y * rp + xe] = 0
 
 
@@ -289,7 +312,7 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
 def _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn, ox, oy, tw,
                       th, pitch, paint):
     """An image over the whole tile: shaded a row at a time (texture.sample_image_row), then
-    composited like blend_pixel_full, with the planes hoisted as in _cover_solid."""
+    composited like blend_run, with the planes hoisted as in _cover_solid."""
     row = np.empty((4, tw), np.float32)
     col = ts.col[l]
     c0 = col[0]
@@ -306,7 +329,7 @@ def _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn,
             if split[p] >= 0:
                 for c in range(4):
                     paint[c] = row[c, x]
-                blend_pixel_full(col, split, samp, p, nn, paint)
+                blend_run(col, split, samp, p, p + 1, nn, paint)
                 continue
             ia = np.float32(1.0) - row[3, x]
             c0[p] = row[0, x] + c0[p] * ia
@@ -339,19 +362,22 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
                     for x in range(tw):
                         _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
                                   ox + x, oy + y, paint)
-                        blend_pixel_full(col, split, samp, y * pitch + x, nn, paint)
+                        blend_run(col, split, samp, y * pitch + x, y * pitch + x + 1, nn,
+                                  paint)
             else:
                 blend_whole_layer(ts, l, tw, th, pitch, nn, color)
     else:
         if tile_w != 0:
             rx0, ry0, rx1, ry1 = 0, 0, tw, th
         materialize(ts, l)
-        mask = np.empty(nn, np.bool_)
+        pix = np.empty(rx1, np.int32)
+        bits = np.empty(rx1, np.uint64)
         if kind != PAINT_SOLID:
             _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod,
-                         grad, nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, mask)
+                         grad, nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, pix, bits)
         else:
-            _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, mask)
+            _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, pix,
+                         bits)
     for i in range(meta[M_TOUCHED]):
         st.blk_of[st.touched[i]] = -1
         st.samp_w[i * nn:(i + 1) * nn] = 0
@@ -389,7 +415,7 @@ def cover_hairline(st, ts, l, kind, color, tex_data, tex_info, tex, inv, filt, l
                       oy + y, paint)
             for c in range(4):
                 paint[c] = paint[c] * a
-            blend_pixel_full(col, split, samp, p, nn, paint)
+            blend_run(col, split, samp, p, p + 1, nn, paint)
     meta[M_RX0] = meta[M_RY0] = 1 << 30
     meta[M_RX1] = meta[M_RY1] = 0
 
@@ -417,7 +443,7 @@ def composite_layer(ts, l, opacity, tw, th, pitch, nn):
                 for c in range(4):
                     color[c] = ts.col[s, c, p] * opacity
                 if color[3] != 0 or color[0] != 0 or color[1] != 0 or color[2] != 0:
-                    blend_pixel_full(col, split, samp, p, nn, color)
+                    blend_run(col, split, samp, p, p + 1, nn, color)
                 continue
             db = split_pixel(col, split, samp, ts.nblk, l, p, nn)
             for k in range(nn):

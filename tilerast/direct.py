@@ -15,34 +15,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from .blend import blend_pixel_full, blend_pixel_mask, blend_run, materialize
+from .blend import blend_pixels, blend_run, materialize
 from .jit import njit
 from .limits import FIXED_ONE
 from .raster_tri import HALF, _span, triangle_edges
 
 
 @njit
-def _blend_edge_pixels(col, split, samp, nblk, l, prow, xa, xb, n, slo, shi, color, mask):
-    """Pixels [xa, xb) of a row, each covered by the samples within the N row spans."""
-    nn = n * n
-    for x in range(xa, xb):
-        cnt = 0
-        for sy in range(n):
-            g0 = max(slo[sy], x * n)
-            g1 = min(shi[sy], x * n + n)
-            for sx in range(n):
-                cov = g0 <= x * n + sx < g1
-                mask[sy * n + sx] = cov
-                cnt += cov
-        if cnt == nn:
-            blend_pixel_full(col, split, samp, prow + x, nn, color)
-        elif cnt:
-            blend_pixel_mask(col, split, samp, nblk, l, prow + x, nn, color, mask)
-
-
-@njit
 def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts, l, color,
-                         mask):
+                         pix, bits):
+    """`pix` (T,) int32 and `bits` (T,) uint64 are scratch for a row's edge pixels."""
     if not triangle_edges(xy, n, edges):
         return
     x0 = max(bbox[0], ox)
@@ -90,6 +72,22 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
         if f0 >= f1:
             f0 = a1
             f1 = a1
-        _blend_edge_pixels(col, split, samp, nblk, l, prow, a0, f0, n, slo, shi, color, mask)
         blend_run(col, split, samp, prow + f0, prow + f1, nn, color)
-        _blend_edge_pixels(col, split, samp, nblk, l, prow, f1, a1, n, slo, shi, color, mask)
+        # the pixels at the span ends, [a0, f0) and [f1, a1): none has all N*N samples
+        nb = 0
+        x = a0
+        while x < a1:
+            if x == f0:
+                x = f1
+                if x >= a1:
+                    break
+            m = np.uint64(0)
+            for sy in range(n):
+                for g in range(max(slo[sy], x * n), min(shi[sy], x * n + n)):
+                    m |= np.uint64(1) << np.uint64(sy * n + g - x * n)
+            if m:
+                pix[nb] = prow + x
+                bits[nb] = m
+                nb += 1
+            x += 1
+        blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, nb)

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .blend import _covered, blend_pixel_full, blend_pixel_mask, blend_run, materialize
+from .blend import _covered, blend_pixels, blend_run, full_bits, materialize
 from .jit import njit
 from .limits import FIXED_ONE
 from .raster_tri import HALF, add_sample, extend_region, touch_row
@@ -122,11 +122,12 @@ def _uniform(w, m):
 
 @njit
 def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th, pitch, st,
-                w, vals, direct, ts, l, rule, color, mask):
+                w, vals, direct, ts, l, rule, color, pix, bits):
     """The draw's edges edge_ids[lo:hi] in this tile (see the module docstring): their
     winding numbers into the stencil, or with `direct` (a solid paint) the paint blended
     into layer l of the tile state right away, as cover_draw would blend that stencil, bit
-    for bit, without writing it. `w` (N,) and `vals` (N*N,) int64 are scratch. Aliased
+    for bit, without writing it. `w` (N,) and `vals` (N*N,) int64, `pix` (T,) int32 and
+    `bits` (T,) uint64 are scratch. Aliased
     draws take one sample at the pixel centre, as on the triangle path."""
     m = 1 if aliased else n
     nn = n * n
@@ -171,6 +172,7 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
     nblk = ts.nblk
     apitch = cols + 1
     rp = pitch + 1
+    full = full_bits(nn)
     ux0 = tw
     ux1 = 0
     uy0 = th
@@ -187,38 +189,45 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
         x = 0
         rx0 = tw
         rx1 = 0
+        run0 = -1   # direct: the first pixel of the current run of covered whole pixels
+        nb = 0      # direct: the row's partly covered pixels, in pix / bits
         for i in range(nd + 1):
             xd = dlist[prow + i] if i < nd else tw
             if x < xd:   # pixels without a crossing: each sample row keeps its winding
                 if _uniform(w, n):
+                    cb = full if _covered(w[0], rule) else np.uint64(0)
                     if w[0] != 0:
                         if not direct:
                             run_w[rrow + x] += w[0]
                             run_w[rrow + xd] -= w[0]
-                        elif _covered(w[0], rule):
-                            blend_run(col, split, samp, prow + x, prow + xd, nn, color)
                         rx0 = min(rx0, x)
                         rx1 = xd
                 else:   # the rows differ (an edge passed between them, further left)
-                    cnt = 0
-                    for k in range(nn):
-                        cov = _covered(w[k // n], rule)
-                        mask[k] = cov
-                        cnt += cov
-                    for xp in range(x, xd):
-                        if direct:
-                            if cnt == nn:
-                                blend_pixel_full(col, split, samp, prow + xp, nn, color)
-                            elif cnt:
-                                blend_pixel_mask(col, split, samp, nblk, l, prow + xp, nn,
-                                                 color, mask)
-                        else:
+                    cb = np.uint64(0)
+                    if direct:
+                        for k in range(nn):
+                            if _covered(w[k // n], rule):
+                                cb |= np.uint64(1) << np.uint64(k)
+                    else:
+                        for xp in range(x, xd):
                             for k in range(nn):
                                 if w[k // n] != 0:
-                                    add_sample(st, prow + xp, k, nn,
-                                               w[k // n])
+                                    add_sample(st, prow + xp, k, nn, w[k // n])
                     rx0 = min(rx0, x)
                     rx1 = xd
+                if direct:
+                    if cb == full:
+                        if run0 < 0:
+                            run0 = x
+                    else:
+                        if run0 >= 0:
+                            blend_run(col, split, samp, prow + run0, prow + x, nn, color)
+                            run0 = -1
+                        if cb:
+                            for xp in range(x, xd):
+                                pix[nb] = prow + xp
+                                bits[nb] = cb
+                                nb += 1
             if i == nd:
                 break
             p = prow + xd
@@ -242,22 +251,32 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
                     for k in range(nn):
                         if vals[k] != 0:
                             add_sample(st, p, k, nn, vals[k])
-            elif same:
-                if _covered(vals[0], rule):
-                    blend_run(col, split, samp, p, p + 1, nn, color)
             else:
-                cnt = 0
-                for k in range(nn):
-                    cov = _covered(vals[k], rule)
-                    mask[k] = cov
-                    cnt += cov
-                if cnt == nn:
-                    blend_pixel_full(col, split, samp, p, nn, color)
-                elif cnt:
-                    blend_pixel_mask(col, split, samp, nblk, l, p, nn, color, mask)
+                if same:
+                    cb = full if _covered(vals[0], rule) else np.uint64(0)
+                else:
+                    cb = np.uint64(0)
+                    for k in range(nn):
+                        if _covered(vals[k], rule):
+                            cb |= np.uint64(1) << np.uint64(k)
+                if cb == full:
+                    if run0 < 0:
+                        run0 = xd
+                else:
+                    if run0 >= 0:
+                        blend_run(col, split, samp, prow + run0, p, nn, color)
+                        run0 = -1
+                    if cb:
+                        pix[nb] = p
+                        bits[nb] = cb
+                        nb += 1
             rx0 = min(rx0, xd)
             rx1 = xd + 1
             x = xd + 1
+        if direct:
+            if run0 >= 0:
+                blend_run(col, split, samp, prow + run0, prow + tw, nn, color)
+            blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, nb)
         dcount[y] = 0
         if rx0 < rx1 and not direct:
             touch_row(st, y, rx0, rx1)

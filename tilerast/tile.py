@@ -48,7 +48,8 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
     nn = n * n
     reset_layer(ts, 0, background[0], background[1], background[2], background[3])
     edges = np.empty((3, 3), np.int64)
-    mask = np.empty(nn, np.bool_)
+    pix = np.empty(tile_size, np.int32)       # a row's partly covered pixels (blend_pixels)
+    bits = np.empty(tile_size, np.uint64)
     wrow = np.empty(n, np.int64)
     wvals = np.empty(nn, np.int64)
     ti = bins.tri_off[t]
@@ -94,7 +95,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
             # one triangle cannot overlap itself: blend it directly, without the stencil
             tri = bins.tri_ids[ti] >> 1
             draw_triangle_direct(sc.tri_xy[tri], sc.tri_bbox[tri], aliased, n, ox, oy, tw, th,
-                                 pitch, edges, ts, depth, sc.draw_color[d], mask)
+                                 pitch, edges, ts, depth, sc.draw_color[d], pix, bits)
             npartial += 1
             ti += 1
             continue
@@ -111,7 +112,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
                 solid = sc.draw_kind[d] == PAINT_SOLID
                 raster_path(sc.edge_fx, bins.ent_edges, e0, e1, bins.ent_backdrop[k], aliased,
                             n, ox, oy, tw, th, pitch, st, wrow, wvals, solid, ts, depth,
-                            sc.draw_rule[d], sc.draw_color[d], mask)
+                            sc.draw_rule[d], sc.draw_color[d], pix, bits)
                 npartial += 1
                 if solid:
                     continue
