@@ -31,6 +31,7 @@ from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
 from .curves import Contours, flatten_path
+from .fill_batch import flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
@@ -183,15 +184,30 @@ class _Flattener:
 
     def run(self, stack: list) -> None:
         """Walk `stack` (entries: (node, parent ctm, folded opacity, clip polygon, layer
-        depth), or _POP after a layer's opacity), last entry first, into the builder."""
+        depth), or _POP after a layer's opacity), last entry first, into the builder.
+        Consecutive plain fills under one transform and opacity are drawn in bulk
+        (frontend.fill_batch), before anything that follows them."""
+        batch: list = []
+        batch_key = None
         while stack:
             item = stack.pop()
+            if item is not _POP:
+                node, parent, opacity, clip, depth = item
+                ctm = parent @ node.transform
+                if type(node) is Shape and clip is None and is_plain_fill(node):
+                    if batch and batch_key != (ctm, opacity):
+                        flush_fills(self, batch, *batch_key)
+                        batch = []
+                    batch.append(node)
+                    batch_key = (ctm, opacity)
+                    continue
+            if batch:
+                flush_fills(self, batch, *batch_key)
+                batch = []
             if item is _POP:
                 op = stack.pop()
                 self.b.pop_layer(op)
                 continue
-            node, parent, opacity, clip, depth = item
-            ctm = parent @ node.transform
             if isinstance(node, Shape):
                 self.shape(node, ctm, opacity, clip)
                 continue
@@ -221,6 +237,8 @@ class _Flattener:
                     depth += 1
             for child in reversed(node.children):
                 stack.append((child, ctm, child_opacity, clip, depth))
+        if batch:
+            flush_fills(self, batch, *batch_key)
 
 
 FOLDED_DEEP = (f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers was applied to "

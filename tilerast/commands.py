@@ -183,6 +183,26 @@ class CommandListBuilder:
         self._draws.append((op, rule, flags, store.count, len(rows), paint, alpha))
         store.append(rows + base)
 
+    def indexed_draws(self, ops: np.ndarray, points: np.ndarray, npts: np.ndarray,
+                      nrows: np.ndarray, edges: np.ndarray, triangles: np.ndarray, rules: list,
+                      flags: list, paints: list) -> None:
+        """Many FILL and PATH draws at once, the same as fill() and path() called for each
+        in turn: draw i has the next npts[i] > 0 rows of `points` and the next nrows[i] > 0
+        rows of `triangles` (ops[i] == FILL) or `edges` (PATH), indices into its own points."""
+        if len(ops) == 0:
+            return
+        base = self._npoints + np.cumsum(npts) - npts
+        self._add_points(points)
+        first = np.empty(len(ops), np.int64)
+        for op, rows in ((Op.FILL, triangles), (Op.PATH, edges)):
+            store = self._rows[op]
+            sel = ops == op
+            first[sel] = store.count + np.cumsum(nrows[sel]) - nrows[sel]
+            if sel.any():
+                store.append(rows + np.repeat(base[sel], nrows[sel])[:, None])
+        self._draws.extend(zip(ops.tolist(), rules, flags, first.tolist(), nrows.tolist(),
+                               paints, [1.0] * len(ops)))
+
     def fill(self, points: np.ndarray, triangles: np.ndarray, rule: Rule, paint: int,
              flags: int = 0) -> None:
         self._indexed_draw(Op.FILL, points, triangles, rule, flags, paint, 1.0)

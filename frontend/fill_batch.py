@@ -1,0 +1,139 @@
+"""Plain fills in bulk: a run of sibling shapes that are only filled with a colour, at once.
+
+Input: `flush_fills(flattener, shapes, ctm, opacity)` takes the flattener (frontend.flatten
+`_Flattener`: its builder `b`, `_local(ctm)` and `_paint`), shapes that `is_plain_fill`
+accepts, in draw order, all under the transform `ctm` and the folded group opacity, with no
+clip. Output: their draws appended to the builder, exactly the draws `_Flattener.shape`
+would append one shape at a time (tests/test_fill_batch.py compares the CommandLists).
+
+Why: a scene of many small filled shapes (b_tris10k: 10,000 triangles) spent ~21 us a shape
+in Python around four small kernel calls (flatten, tessellate, transform, builder); here one
+kernel walks every shape, by the same code (`curves._flatten_kernel`, `tessellate._fan_tree`,
+the transform's arithmetic), and the builder takes all the draws in one call.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba.typed import List
+
+from tilerast.affine import _apply
+from tilerast.commands import ALIASED, Op, Rule
+from tilerast.jit import njit
+
+from .curves import _MOVE, _NO_BOX, _flatten_kernel
+from .scene import Color, FillRule, Shape
+from .tessellate import _fan_tree
+
+
+_PATH = np.uint8(Op.PATH)
+_FILL = np.uint8(Op.FILL)
+_NONE = np.uint8(255)
+
+
+def is_plain_fill(s: Shape) -> bool:
+    """Filled with a colour, not stroked (or with a zero width), not a point, a path that
+    starts with MOVE (flatten_path's own check stays on the one-shape path)."""
+    return (s.fill is not None and type(s.fill.paint) is Color and not s.point
+            and (s.stroke is None or not s.stroke.width > 0)
+            and len(s.path.verbs) > 0 and s.path.verbs[0] == _MOVE)
+
+
+@njit
+def _ring_edges(starts):
+    """tessellate.fill_edges over contour offsets: each contour of 3+ points as its edges."""
+    total = 0
+    for i in range(len(starts) - 1):
+        if starts[i + 1] - starts[i] >= 3:
+            total += starts[i + 1] - starts[i]
+    edges = np.empty((total, 2), np.int32)
+    m = 0
+    for i in range(len(starts) - 1):
+        s, e = starts[i], starts[i + 1]
+        if e - s < 3:
+            continue
+        for j in range(s, e):
+            edges[m, 0] = j
+            edges[m, 1] = j + 1 if j + 1 < e else s
+            m += 1
+    return edges
+
+
+@njit
+def _fills(verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
+    """Per shape i: its op (_NONE: nothing to draw), point and row counts; and all shapes'
+    transformed points, PATH edges and FILL triangles, in shape order."""
+    k = len(vstart) - 1
+    op = np.full(k, _NONE, np.uint8)
+    npts = np.zeros(k, np.int64)
+    nrows = np.zeros(k, np.int64)
+    pts_parts = List()
+    edge_parts = List()
+    tri_parts = List()
+    for i in range(k):
+        out, starts, closed = _flatten_kernel(verbs[vstart[i]:vstart[i + 1]],
+                                              points[pstart[i]:pstart[i + 1]], tol, box)
+        if len(closed) == 0:
+            continue
+        if out.shape[0] > 3:    # as _Flattener.shape: a PATH draw of the contours' edges
+            edges = _ring_edges(starts)
+            if edges.shape[0] == 0:
+                continue
+            op[i] = _PATH
+            nrows[i] = edges.shape[0]
+            edge_parts.append(edges)
+        else:                   # a lone triangle (or nothing): a FILL draw
+            tris = _fan_tree(out, starts)
+            if tris.shape[0] == 0:
+                continue
+            op[i] = _FILL
+            nrows[i] = tris.shape[0]
+            tri_parts.append(tris)
+        npts[i] = out.shape[0]
+        pts_parts.append(_apply(out, a, b, c, d, e, f))
+    return op, npts, nrows, _stack(pts_parts, 2, np.float64), _stack(edge_parts, 2, np.int32), \
+        _stack(tri_parts, 3, np.int32)
+
+
+@njit
+def _stack(parts, width, dtype):
+    n = 0
+    for p in parts:
+        n += p.shape[0]
+    out = np.empty((n, width), dtype)
+    q = 0
+    for p in parts:
+        out[q:q + p.shape[0]] = p
+        q += p.shape[0]
+    return out
+
+
+# Below this many shapes a batch's fixed cost (the kernel's lists, concatenations, the
+# builder's arrays) exceeds what it saves; measured on e_xform (groups of a few shapes, each
+# under its own transform), which took 1.5x as long batched one by one.
+MIN_BATCH = 16
+
+
+def flush_fills(fl, shapes: list, ctm, opacity: float) -> None:
+    if len(shapes) < MIN_BATCH:
+        for s in shapes:
+            fl.shape(s, ctm, opacity, None)
+        return
+    tol, box = fl._local(ctm)
+    verbs = [s.path.verbs for s in shapes]
+    pts = [s.path.points for s in shapes]
+    vstart = np.zeros(len(shapes) + 1, np.int64)
+    np.cumsum([len(v) for v in verbs], out=vstart[1:])
+    pstart = np.zeros(len(shapes) + 1, np.int64)
+    np.cumsum([len(p) for p in pts], out=pstart[1:])
+    op, npts, nrows, points, edges, tris = _fills(
+        np.concatenate(verbs).astype(np.uint8, copy=False),
+        vstart, np.ascontiguousarray(np.concatenate(pts), np.float64).reshape(-1, 2), pstart,
+        float(tol), _NO_BOX if box is None else np.asarray(box, np.float64), *ctm)
+    keep = np.nonzero(op != _NONE)[0]
+    rules = [Rule.EVENODD if shapes[i].fill.rule == FillRule.EVENODD else Rule.NONZERO
+             for i in keep]
+    flags = [0 if shapes[i].antialias else ALIASED for i in keep]
+    paints = [fl._paint(shapes[i].fill.paint, shapes[i].fill.opacity * opacity, ctm)
+              for i in keep]
+    fl.b.indexed_draws(op[keep], points, npts[keep], nrows[keep], edges, tris, rules, flags,
+                       paints)
