@@ -25,6 +25,7 @@ import pickle
 
 import numpy as np
 
+from .fill_batch import is_plain_fill
 from .scene import Group, Image, Shape
 
 # A part costs a fork, the copy-on-write faults of the objects the child walks, and the
@@ -33,6 +34,9 @@ from .scene import Group, Image, Shape
 # 2,000 polylines 56 -> 52 ms, 1,500 curved paths with 4.6 M triangles 215 -> 351 ms: below
 # a few thousand elements the fixed and per-triangle costs win.
 MIN_PARALLEL_ELEMENTS = 4000
+# A plain colour fill, drawn in bulk with its siblings (frontend.fill_batch), costs about a
+# third of that: 10,000 polygons flatten in 63-90 ms serially, in 105 ms in two parts.
+PLAIN_FILL_WORK = 0.3
 # A split this lopsided (one run with most of the work) saves too little to pay for a fork.
 MAX_RUN_SHARE = 0.75
 
@@ -50,13 +54,14 @@ def _fan_out(root: Group, base):
         node = node.children[0]
 
 
-def _elements(node) -> int | None:
-    """Elements (shapes) of a subtree, None if it holds an image."""
-    total, stack = 0, [node]
+def _elements(node) -> float | None:
+    """The flattening work of a subtree in elements (shapes; a plain fill counts
+    PLAIN_FILL_WORK), None if it holds an image."""
+    total, stack = 0.0, [node]
     while stack:
         n = stack.pop()
         if isinstance(n, Shape):
-            total += 1
+            total += PLAIN_FILL_WORK if is_plain_fill(n) else 1.0
         elif isinstance(n, Image):
             return None
         else:
@@ -64,7 +69,7 @@ def _elements(node) -> int | None:
     return total
 
 
-def _runs(work: list[int], parts: int) -> list[tuple[int, int]]:
+def _runs(work: list[float], parts: int) -> list[tuple[int, int]]:
     """Cut the children into `parts` consecutive runs [a, b) of about equal work."""
     cum = np.cumsum(work)
     cuts = np.searchsorted(cum, cum[-1] * np.arange(1, parts) / parts)
