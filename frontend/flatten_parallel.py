@@ -25,7 +25,7 @@ import pickle
 
 import numpy as np
 
-from .fill_batch import is_plain_fill
+from .fill_batch import MIN_BATCH, is_plain_fill
 from .scene import Group, Image, Shape
 
 # A part costs a fork, the copy-on-write faults of the objects the child walks, and the
@@ -34,7 +34,7 @@ from .scene import Group, Image, Shape
 # 2,000 polylines 56 -> 52 ms, 1,500 curved paths with 4.6 M triangles 215 -> 351 ms: below
 # a few thousand elements the fixed and per-triangle costs win.
 MIN_PARALLEL_ELEMENTS = 4000
-# A plain colour fill, drawn in bulk with its siblings (frontend.fill_batch), costs about a
+# A plain colour fill drawn in bulk with its siblings (frontend.fill_batch) costs about a
 # third of that: 10,000 polygons flatten in 63-90 ms serially, in 105 ms in two parts.
 PLAIN_FILL_WORK = 0.3
 # A split this lopsided (one run with most of the work) saves too little to pay for a fork.
@@ -54,19 +54,37 @@ def _fan_out(root: Group, base):
         node = node.children[0]
 
 
-def _elements(node) -> float | None:
-    """The flattening work of a subtree in elements (shapes; a plain fill counts
-    PLAIN_FILL_WORK), None if it holds an image."""
-    total, stack = 0.0, [node]
-    while stack:
-        n = stack.pop()
-        if isinstance(n, Shape):
-            total += PLAIN_FILL_WORK if is_plain_fill(n) else 1.0
-        elif isinstance(n, Image):
+def _shape_work(siblings) -> float:
+    """What a plain fill among these siblings costs: less in a batch (frontend.fill_batch)."""
+    plain = sum(1 for c in siblings if isinstance(c, Shape) and is_plain_fill(c))
+    return PLAIN_FILL_WORK if plain >= MIN_BATCH else 1.0
+
+
+def _work(children) -> list[float] | None:
+    """The flattening work of each of these siblings in elements (shapes; a plain fill
+    among at least MIN_BATCH siblings counts PLAIN_FILL_WORK), None if any holds an image.
+    The subtrees are walked, not recursed into: groups nest 20,000 deep."""
+    cheap = _shape_work(children)
+    work = []
+    for top in children:
+        if isinstance(top, Image):
             return None
-        else:
-            stack.extend(n.children)
-    return total
+        if isinstance(top, Shape):
+            work.append(cheap if is_plain_fill(top) else 1.0)
+            continue
+        total, stack = 0.0, [top.children]
+        while stack:
+            level = stack.pop()
+            fill = _shape_work(level)
+            for c in level:
+                if isinstance(c, Shape):
+                    total += fill if is_plain_fill(c) else 1.0
+                elif isinstance(c, Image):
+                    return None
+                else:
+                    stack.append(c.children)
+        work.append(total)
+    return work
 
 
 def _runs(work: list[float], parts: int) -> list[tuple[int, int]]:
@@ -128,8 +146,8 @@ def flatten_in_parts(f, root: Group, base, workers: int) -> None:
         f.run(whole)
         return
     node, ctm = fan
-    work = [_elements(c) for c in node.children]
-    if any(w is None for w in work) or sum(work) < MIN_PARALLEL_ELEMENTS:
+    work = _work(node.children)
+    if work is None or sum(work) < MIN_PARALLEL_ELEMENTS:
         f.run(whole)
         return
     bounds = _runs(work, workers)

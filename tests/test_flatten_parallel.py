@@ -120,3 +120,18 @@ def test_small_lopsided_and_image_scenes_stay_serial(monkeypatch):
     with_image = _scene_svg().replace(b"</g></svg>", f'<image width="9" height="9" href="data:'
                                       f'image/png;base64,{png}"/></g></svg>'.encode())
     flatten_scene(load_scene(with_image), 2.0, workers=2)
+
+
+def test_work_weighs_batched_plain_fills_less():
+    """A plain fill among MIN_BATCH or more siblings is drawn in bulk and weighs
+    PLAIN_FILL_WORK; alone, or beside a stroke, it weighs a whole element."""
+    from frontend.fill_batch import MIN_BATCH
+    from frontend.scene import Color, Fill, Group, PathData, Shape, Stroke
+    tri = PathData(np.array([0, 1, 1, 4], np.uint8), np.array([[0, 0], [4, 0], [0, 4]], float))
+    fill = Shape(tri, fill=Fill(Color(1, 0, 0)))
+    stroke = Shape(tri, stroke=Stroke(Color(0, 0, 1)))
+    many = Group(children=[fill] * MIN_BATCH + [stroke])
+    few = Group(children=[fill, stroke])
+    work = fp._work([many, few, fill])
+    assert work == pytest.approx([MIN_BATCH * fp.PLAIN_FILL_WORK + 1.0, 2.0, 1.0])
+    assert fp._work([fill] * MIN_BATCH) == pytest.approx([fp.PLAIN_FILL_WORK] * MIN_BATCH)
