@@ -22,7 +22,7 @@ from tilerast.jit import njit
 
 from .curves import _MOVE, _NO_BOX, _flatten_kernel
 from .scene import Color, FillRule, Shape
-from .tessellate import _fan_tree
+from .tessellate import _fan_tree, ring_edges
 
 
 _PATH = np.uint8(Op.PATH)
@@ -36,26 +36,6 @@ def is_plain_fill(s: Shape) -> bool:
     return (s.fill is not None and type(s.fill.paint) is Color and not s.point
             and (s.stroke is None or not s.stroke.width > 0)
             and len(s.path.verbs) > 0 and s.path.verbs[0] == _MOVE)
-
-
-@njit
-def _ring_edges(starts):
-    """tessellate.fill_edges over contour offsets: each contour of 3+ points as its edges."""
-    total = 0
-    for i in range(len(starts) - 1):
-        if starts[i + 1] - starts[i] >= 3:
-            total += starts[i + 1] - starts[i]
-    edges = np.empty((total, 2), np.int32)
-    m = 0
-    for i in range(len(starts) - 1):
-        s, e = starts[i], starts[i + 1]
-        if e - s < 3:
-            continue
-        for j in range(s, e):
-            edges[m, 0] = j
-            edges[m, 1] = j + 1 if j + 1 < e else s
-            m += 1
-    return edges
 
 
 @njit
@@ -75,7 +55,7 @@ def _fills(verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
         if len(closed) == 0:
             continue
         if out.shape[0] > 3:    # as _Flattener.shape: a PATH draw of the contours' edges
-            edges = _ring_edges(starts)
+            edges = ring_edges(starts)
             if edges.shape[0] == 0:
                 continue
             op[i] = _PATH

@@ -57,6 +57,15 @@ def _paint_count(node) -> int:
     return count
 
 
+def _nan_min(v) -> float:
+    """min as numpy takes it: NaN if any value is."""
+    return math.nan if any(x != x for x in v) else min(v)
+
+
+def _nan_max(v) -> float:
+    return math.nan if any(x != x for x in v) else max(v)
+
+
 class _Flattener:
     def __init__(self, view_scale: float, tolerance_px: float, image_filter: ImageFilter,
                  warnings: list[str], canvas_world: np.ndarray):
@@ -66,6 +75,8 @@ class _Flattener:
         lo, hi = canvas_world.min(axis=0) - margin, canvas_world.max(axis=0) + margin
         self.keep_world = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]],
                                     [lo[0], hi[1]]])
+        self._keep_corners = [tuple(map(float, p)) for p in self.keep_world] \
+            if np.isfinite(self.keep_world).all() else None
         self.view_scale = view_scale
         self.tol_px = tolerance_px
         self.image_filter = image_filter
@@ -82,9 +93,13 @@ class _Flattener:
             s = ctm.max_scale() * self.view_scale
             tol = self.tol_px / s if s > 0 and math.isfinite(s) else 1.0
             box = None
-            if ctm.is_invertible() and np.isfinite(self.keep_world).all():
-                local = ctm.inverse().apply(self.keep_world)
-                box = np.concatenate([local.min(axis=0), local.max(axis=0)])
+            if self._keep_corners is not None and ctm.is_invertible():
+                # the keep box's corners in the shape's units, in Python floats: the same
+                # arithmetic as Affine.apply, without its numpy calls (a deep hierarchy has
+                # a transform per group: e_xform spent 28 us a shape here)
+                inv = ctm.inverse()
+                xs, ys = zip(*(inv.apply_point(x, y) for x, y in self._keep_corners))
+                box = np.array([_nan_min(xs), _nan_min(ys), _nan_max(xs), _nan_max(ys)])
             got = self._per_ctm[ctm] = (tol, box)
         return got
 

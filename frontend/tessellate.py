@@ -86,17 +86,31 @@ def _fan_tree(points, starts):
     return tris[:t].copy()
 
 
+@njit
+def ring_edges(starts):
+    """The edges of every contour of 3+ points (contour i is points starts[i]:starts[i+1]):
+    p_j -> p_j+1, the last back to the first; (m, 2) int32."""
+    total = 0
+    for i in range(len(starts) - 1):
+        if starts[i + 1] - starts[i] >= 3:
+            total += starts[i + 1] - starts[i]
+    edges = np.empty((total, 2), np.int32)
+    m = 0
+    for i in range(len(starts) - 1):
+        s, e = starts[i], starts[i + 1]
+        if e - s < 3:
+            continue
+        for j in range(s, e):
+            edges[m, 0] = j
+            edges[m, 1] = j + 1 if j + 1 < e else s
+            m += 1
+    return edges
+
+
 def fill_edges(contours: Contours) -> np.ndarray:
     """(m, 2) int32: each contour of 3+ points as its edges p_i -> p_i+1, the last back to
     its first point."""
-    starts = np.asarray(contours.starts, np.int64)
-    sizes = np.diff(starts)
-    keep = np.repeat(sizes >= 3, sizes)
-    idx = np.arange(starts[-1], dtype=np.int64)
-    nxt = idx + 1
-    ends = starts[1:] - 1
-    nxt[ends[sizes >= 1]] = starts[:-1][sizes >= 1]
-    return np.stack([idx[keep], nxt[keep]], axis=1).astype(np.int32)
+    return ring_edges(np.asarray(contours.starts, np.int64))
 
 
 def fill_triangles(contours: Contours) -> tuple[np.ndarray, np.ndarray]:
