@@ -1,7 +1,8 @@
 """Cover and blend: a draw's stencil becomes coverage, its paint is composited source-over.
 
 Input: the tile's `Stencil` after a draw's triangles (winding counts) or hairlines (pixel
-coverage) were rasterized, the fill rule and the paint. Output: the tile's `TileState` updated in place, then the stencil reset.
+coverage) were rasterized, the fill rule and the paint. Output: the tile's `TileState`
+updated in place, then the stencil reset.
 
 A tile state stores only what the scene needs:
 - `mode[l] == 0`: the whole layer is one colour `const[l]` (an empty tile, or a tile that
@@ -112,23 +113,18 @@ def blend_run(col, split, samp, p0, p1, nn, color):
     opaque = a == np.float32(1.0)
     for p in range(p0, p1):
         s = split[p]
-        if s < 0:
-            if opaque:
-                col[0, p] = r
-                col[1, p] = g
-                col[2, p] = b
-                col[3, p] = a
-            else:
-                col[0, p] = r + col[0, p] * ia
-                col[1, p] = g + col[1, p] * ia
-                col[2, p] = b + col[2, p] * ia
-                col[3, p] = a + col[3, p] * ia
-        elif opaque:   # covered all over: uniform again; the block is kept for reuse
+        if opaque:
             col[0, p] = r
             col[1, p] = g
             col[2, p] = b
             col[3, p] = a
-            split[p] = -(s + 2)
+            if s >= 0:   # covered all over: uniform again; the block is kept for reuse
+                split[p] = -(s + 2)
+        elif s < 0:
+            col[0, p] = r + col[0, p] * ia
+            col[1, p] = g + col[1, p] * ia
+            col[2, p] = b + col[2, p] * ia
+            col[3, p] = a + col[3, p] * ia
         else:
             for k in range(s * nn, s * nn + nn):
                 samp[0, k] = r + samp[0, k] * ia
@@ -284,6 +280,7 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
     col = ts.col[l]
     split = ts.split[l]
     samp = ts.samp[l]
+    full = full_bits(nn)
     for y in range(ry0, ry1):
         xs, xe = _row_range(st.row_lo, st.row_hi, tile_w, y, rx0, rx1)
         run = 0
@@ -298,8 +295,8 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
                 continue
             _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, ox + x,
                       oy + y, paint)
-            m = full_bits(nn) if bk < 0 else _split_bits(st.samp_w, bk, w, rule, nn)
-            if m == full_bits(nn):
+            m = full if bk < 0 else _split_bits(st.samp_w, bk, w, rule, nn)
+            if m == full:
                 blend_run(col, split, samp, p, p + 1, nn, paint)
             else:
                 pix[0] = p
