@@ -10,9 +10,10 @@ pop. On the way:
   the viewer re-flattens when the zoom has changed enough to need it);
 - fills become PATH draws, their contours' directed edges (winding numbers per sample by
   sparse scanlines in the backend); a lone triangle (blended directly) and a clipped fill
-  stay a signed triangle fan (FILL); strokes become triangles whose union is the stroke; a stroke thinner than a device pixel is a
-  hairline instead (a box-filtered line one pixel thick; Bresenham's with crispEdges) with
-  its device width as alpha, as browsers draw thin strokes;
+  stay a signed triangle fan (FILL); strokes become triangles whose union is the stroke; a
+  stroke thinner than a device pixel is a hairline instead (a box-filtered line one pixel
+  thick; Bresenham's with crispEdges) with its device width as alpha, as browsers draw thin
+  strokes;
 - a group with opacity becomes a layer, unless it holds a single paint (then the opacity is
   folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
   layers the opacity is folded too, with a warning;

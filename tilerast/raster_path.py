@@ -127,8 +127,8 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
     winding numbers into the stencil, or with `direct` (a solid paint) the paint blended
     into layer l of the tile state right away, as cover_draw would blend that stencil, bit
     for bit, without writing it. `w` (N,) and `vals` (N*N,) int64, `pix` (T,) int32 and
-    `bits` (T,) uint64 are scratch. Aliased
-    draws take one sample at the pixel centre, as on the triangle path."""
+    `bits` (T,) uint64 are scratch. Aliased draws take one sample at the pixel centre, as
+    on the triangle path."""
     m = 1 if aliased else n
     nn = n * n
     rows = th * m

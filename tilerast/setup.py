@@ -1,8 +1,8 @@
 """Setup: the CommandList in screen space, snapped to global fixed point.
 
 Input: a `CommandList`, the world -> screen `Affine`, the screen size and the colour space
-(nothing here depends on the sample rate). Output: a `SetupScene` of flat arrays that the binner and the tile kernels
-read (and that travels to the workers through shared memory).
+(nothing here depends on the sample rate). Output: a `SetupScene` of flat arrays that the
+binner and the tile kernels read (and that travels to the workers through shared memory).
 
 Contract of a SetupScene:
 - `tri_xy` (T, 6) int64: triangle vertices in 1/FIXED_ONE px, every |coordinate| below
@@ -12,13 +12,14 @@ Contract of a SetupScene:
   `tri_bbox` is the pixel box [x0, y0, x1, y1) clipped to the screen.
 - `edge_fx` (E, 4) int32: PATH edges (x0, y0, x1, y1) in 1/FIXED_ONE px in their contour's
   direction, sorted by draw (`edge_draw`); |coordinate| < GUARD_PX * FIXED_ONE = 2**25, so
-  int32 holds them in half the bytes of int64 (to write, bin, copy to workers and read). Edges wholly above, below or right of the screen
-  are dropped; geometry beyond the guard box is cut at its sides and projected onto them (a
-  piece left of it runs down its left side, a piece above, below or right of it is
-  dropped): no sample row's crossings left of any sample change, so every winding number on
-  screen is kept. The triangles of UNION fills (strokes) are edges here too, and their draws
-  PATH draws (tilerast.union_edges). Horizontal edges stay: they cross no sample
-  row, but one that crosses a tile's left side changes the winding down that side.
+  int32 holds them in half the bytes of int64 (to write, bin, copy to workers and read).
+  Edges wholly above, below or right of the screen are dropped; geometry beyond the guard
+  box is cut at its sides and projected onto them (a piece left of it runs down its left
+  side, a piece above, below or right of it is dropped): no sample row's crossings left of
+  any sample change, so every winding number on screen is kept. The triangles of UNION fills
+  (strokes) are edges here too, and their draws PATH draws (tilerast.union_edges).
+  Horizontal edges stay: they cross no sample row, but one that crosses a tile's left side
+  changes the winding down that side.
 - `seg_fx` (S, 4) int64: hairline segments as (x0, y0, x1, y1) in 1/FIXED_ONE px, clipped
   to the screen, zero-length ones gone; `seg_draw`, `seg_bbox` as for triangles.
 - `draw_*`: one entry per draw of the CommandList: op, rule, flags, premultiplied blend-space

@@ -7,8 +7,9 @@ Input: a tile id, the `SetupScene`, the `Bins`, this worker's scratch (`Stencil`
 The tile walks four sorted lists of its bin at once: triangle entries, segment entries, path
 entries and layer entries, always taking the lowest draw id next, so everything is drawn in
 the CommandList's order. A FILL draw first accumulates its winding in the stencil (a PATH
-draw its edges' winding, tilerast.raster_path), then `cover_draw` blends it; a HAIRLINE draw accumulates pixel coverage, then `cover_hairline`
-blends it; PUSH_LAYER / POP_LAYER open and composite layers.
+draw its edges' winding, tilerast.raster_path), then `cover_draw` blends it; a HAIRLINE
+draw accumulates pixel coverage, then `cover_hairline` blends it; PUSH_LAYER / POP_LAYER
+open and composite layers.
 """
 from __future__ import annotations
 
