@@ -10,10 +10,11 @@ pop. On the way:
   the viewer re-flattens when the zoom has changed enough to need it);
 - fills become PATH draws, their contours' directed edges (winding numbers per sample by
   sparse scanlines in the backend); a lone triangle (blended directly) and a clipped fill
-  stay a signed triangle fan (FILL); strokes become triangles whose union is the stroke; a
-  stroke thinner than a device pixel is a hairline instead (a box-filtered line one pixel
-  thick; Bresenham's with crispEdges) with its device width as alpha, as browsers draw thin
-  strokes;
+  stay a signed triangle fan (FILL); a stroke becomes the loops of its outline, a PATH draw
+  with the nonzero rule (frontend.stroke_outline), clipped, the triangles whose union is the
+  stroke (frontend.stroke, a UNION fill); a stroke thinner than a device pixel is a hairline
+  instead (a box-filtered line one pixel thick; Bresenham's with crispEdges) with its device
+  width as alpha, as browsers draw thin strokes;
 - a group with opacity becomes a layer, unless it holds a single paint (then the opacity is
   folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
   layers the opacity is folded too, with a warning;
@@ -37,7 +38,8 @@ from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
 from .stroke import stroke_triangles
-from .tessellate import fill_edges, fill_triangles
+from .stroke_outline import stroke_outline
+from .tessellate import fill_edges, fill_triangles, ring_edges
 from tilerast.limits import GUARD_PX, MAX_LAYER_DEPTH
 
 DEFAULT_TOLERANCE_PX = 0.1
@@ -155,6 +157,14 @@ class _Flattener:
             device_w = st.width * math.sqrt(abs(ctm.determinant)) * self.view_scale
             if device_w < 1.0:
                 self._hairline(contours, ctm, st, paint_alpha, device_w, flags, clip)
+                return
+            if clip is None:
+                pts, loops = stroke_outline(contours, st.width, st.cap, st.join,
+                                            st.miter_limit, tol)
+                edges = ring_edges(loops)
+                if len(edges):
+                    self.b.path(ctm.apply(pts), edges, Rule.NONZERO,
+                                self._paint(st.paint, paint_alpha, ctm), flags)
                 return
             pts, tris = stroke_triangles(contours, st.width, st.cap, st.join, st.miter_limit, tol)
             if len(tris):

@@ -7,10 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from frontend.api import render_file
+from frontend.api import output_size, render_file
+from frontend.flatten import flatten_scene
+from frontend.svg import load_scene
 from tilerast import render as render_mod
 from tilerast.pool import TilePool
 from tilerast.render import RenderSettings
+from tilerast.viewport import Viewport
 
 from .shared_data import SEED_SVG, require
 
@@ -21,6 +24,17 @@ SCENES = [
     "stanford-cs248/alpha/04_tree.svg",       # images with alpha
     "cmu462/hardcore/01_degenerate_square1.svg",  # slivers sharing a vertex
 ]
+# The demo this wide is a middle-sized frame: worth a warm pool, not worth forking one
+# (its estimated work lies between the two thresholds; checked by the tests that use it).
+MIDDLE_WIDTH = 2400
+
+
+def _middle_frame_cost(demo: Path) -> float:
+    scene = load_scene(demo)
+    w, h = output_size(scene, MIDDLE_WIDTH, None, None)
+    viewport = Viewport.fit(scene.width, scene.height, w, h)
+    job = render_mod.prepare(flatten_scene(scene, viewport.scale), viewport, RenderSettings(), {})
+    return float(job.costs.sum())
 
 
 @pytest.fixture(scope="module")
@@ -48,15 +62,17 @@ def test_a_pool_forks_only_for_a_frame_that_repays_the_fork(monkeypatch):
     demo = REPO / "svg/samples/tilerast-demo.svg"
     settings = RenderSettings(workers=2)
     with TilePool(2) as p:
-        # the demo 1600 px wide costs more than IN_PROCESS_COST (see below), less than the fork
-        r = render_file(demo, width=1600, settings=settings, pool=p)
+        cost = _middle_frame_cost(demo)
+        assert render_mod.IN_PROCESS_COST <= cost < \
+            render_mod.IN_PROCESS_COST * render_mod.COLD_POOL_FACTOR
+        r = render_file(demo, width=MIDDLE_WIDTH, settings=settings, pool=p)
         assert r.result.workers_used == 1 and not p.started
         with monkeypatch.context() as m:
             m.setattr(render_mod, "IN_PROCESS_COST", 0.0)
             assert render_file(demo, settings=settings, pool=p).result.workers_used == 2
         assert p.started
         # forked, the pool takes the frame: its cost is above a warm pool's threshold
-        warm = render_file(demo, width=1600, settings=settings, pool=p)
+        warm = render_file(demo, width=MIDDLE_WIDTH, settings=settings, pool=p)
         assert warm.result.workers_used == 2 and np.array_equal(warm.image, r.image)
 
 
@@ -65,8 +81,8 @@ def test_a_started_pool_takes_every_frame_worth_a_warm_pool():
     would keep in-process goes to the workers, with the same pixels."""
     demo = REPO / "svg/samples/tilerast-demo.svg"
     settings = RenderSettings(workers=2)
-    alone = render_file(demo, width=1600, settings=RenderSettings(workers=1))
+    alone = render_file(demo, width=MIDDLE_WIDTH, settings=RenderSettings(workers=1))
     with TilePool(2).start() as p:
         assert p.started
-        r = render_file(demo, width=1600, settings=settings, pool=p)
+        r = render_file(demo, width=MIDDLE_WIDTH, settings=settings, pool=p)
         assert r.result.workers_used == 2 and np.array_equal(r.image, alone.image)

@@ -10,7 +10,7 @@ Contract:
 - `draws` is the draw order. Each record is one of
   FILL        triangles[first:first+count], covered per sample by `rule`:
               NONZERO / EVENODD count each triangle +-1 by its orientation (a signed fan),
-              UNION counts any cover (strokes: overlaps are painted once).
+              UNION counts any cover (clipped strokes: overlaps paint once).
   PATH        edges[first:first+count], the directed edges of closed contours, covered per
               sample by `rule` (NONZERO / EVENODD) on the contours' winding numbers: the
               same coverage as the FILL of their signed fan, found by sparse scanlines

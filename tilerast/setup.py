@@ -17,7 +17,7 @@ Contract of a SetupScene:
   box is cut at its sides and projected onto them (a piece left of it runs down its left
   side, a piece above, below or right of it is dropped): no sample row's crossings left of
   any sample change, so every winding number on screen is kept. The triangles of UNION fills
-  (strokes) are edges here too, and their draws PATH draws (tilerast.union_edges).
+  (clipped strokes) are edges here too, and their draws PATH draws (tilerast.union_edges).
   Horizontal edges stay: they cross no sample row, but one that crosses a tile's left side
   changes the winding down that side.
 - `seg_fx` (S, 4) int64: hairline segments as (x0, y0, x1, y1) in 1/FIXED_ONE px, clipped
@@ -481,7 +481,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     grad, tex_data, tex_info = setup_gradients(cl, m, op, kind, pidx, draw_bbox, color_space,
                                                im.inv, im.tex, im.tex_data, im.tex_info)
 
-    # strokes: their triangles' edges, one PATH draw each (tilerast.union_edges)
+    # clipped strokes: their triangles' edges, one PATH draw each (tilerast.union_edges)
     union = (rule == Rule.UNION) & (op == Op.FILL)
     if union.any():
         u_fx, u_draw, keep = union_edges(tri, positive, tri_draw, union)

@@ -1,4 +1,4 @@
-"""UNION fills (strokes) as PATH edges: snapped triangles in, directed edges out.
+"""UNION fills (clipped strokes) as PATH edges: snapped triangles in, directed edges out.
 
 Input: setup's snapped triangles (`tri_xy` (T, 6) int64, their orientation `positive`, their
 draw, sorted by draw) and which draws are UNION fills. Output: `(edge_fx, edge_draw, keep)`:
