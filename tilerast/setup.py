@@ -261,18 +261,24 @@ def _put_edge(out, out_draw, m, x0, y0, x1, y1, d):
 
 
 @njit
-def _edge_pass(pts, edges, draw, width, height):
+def _edge_pass(pts, edges, draw, width, height, draw_bbox):
     """PATH edges on screen (see SetupScene): those wholly above, below or right of the
     screen dropped, the rest snapped; an edge reaching beyond the guard box is cut where it
     crosses its sides first, the part above, below or right of it dropped and the part left
     of it moved onto its left side. A cut point is computed once and ends both pieces, so
-    consecutive pieces stay joined. Returns (edge_fx, draw, dropped, cut, right): right[d]
-    when a piece of draw d was dropped right of the screen (its area may reach the screen's
-    right side although no kept edge does)."""
+    consecutive pieces stay joined. Grows draw_bbox[d] by the pixel box of every kept edge,
+    to the screen's right side for a draw with a piece dropped right of the screen (its area
+    may reach that side although no kept edge does). Returns (edge_fx, draw, dropped, cut)."""
     n = edges.shape[0]
-    out = np.empty((3 * n, 4), np.int32)
-    out_draw = np.empty(3 * n, np.int32)
     g = GUARD_PX - 1.0
+    far = 0
+    for e in range(n):
+        for k in range(2):
+            if not (abs(pts[edges[e, k], 0]) < g and abs(pts[edges[e, k], 1]) < g):
+                far += 1   # (NaN too) such an edge may come out in three pieces
+                break
+    out = np.empty((n + 2 * far, 4), np.int32)
+    out_draw = np.empty(n + 2 * far, np.int32)
     xl = -g
     xr = g
     yt = -g
@@ -282,7 +288,7 @@ def _edge_pass(pts, edges, draw, width, height):
     m = 0
     dropped = 0
     cut = 0
-    right = np.zeros(draw.max() + 1, np.bool_)   # the caller passes at least one edge
+    right = np.zeros(draw_bbox.shape[0], np.bool_)
     for e in range(n):
         x0 = pts[edges[e, 0], 0]
         y0 = pts[edges[e, 0], 1]
@@ -334,24 +340,31 @@ def _edge_pass(pts, edges, draw, width, height):
                 ax = xl
                 bx = xl
             m = _put_edge(out, out_draw, m, ax, py[i], bx, py[i + 1], draw[e])
-    return out[:m].copy(), out_draw[:m].copy(), dropped, cut, right
+    kept = np.zeros(draw_bbox.shape[0], np.bool_)
+    for e in range(m):
+        d = out_draw[e]
+        kept[d] = True
+        bx0 = min(max(min(out[e, 0], out[e, 2]) // FIXED_ONE, 0), width)
+        by0 = min(max(min(out[e, 1], out[e, 3]) // FIXED_ONE, 0), height)
+        bx1 = min(max(max(out[e, 0], out[e, 2]) // FIXED_ONE + 1, 0), width)
+        by1 = min(max(max(out[e, 1], out[e, 3]) // FIXED_ONE + 1, 0), height)
+        draw_bbox[d, 0] = min(draw_bbox[d, 0], bx0)
+        draw_bbox[d, 1] = min(draw_bbox[d, 1], by0)
+        draw_bbox[d, 2] = max(draw_bbox[d, 2], bx1)
+        draw_bbox[d, 3] = max(draw_bbox[d, 3], by1)
+    for d in range(draw_bbox.shape[0]):
+        if kept[d] and right[d]:
+            draw_bbox[d, 2] = width
+    return out[:m], out_draw[:m], dropped, cut
 
 
-def _screen_edges(cl: CommandList, pts: np.ndarray, width: int, height: int):
-    """PATH edges on screen: (edge_fx, edge_draw, pixel boxes, dropped, cut). A draw with a
-    piece dropped right of the screen gets boxes reaching the screen's right side."""
+def _screen_edges(cl: CommandList, pts: np.ndarray, width: int, height: int,
+                  draw_bbox: np.ndarray):
+    """PATH edges on screen: (edge_fx, edge_draw, dropped, cut); grows draw_bbox by them."""
     _, draw = _draw_ranges(cl, Op.PATH)
     if len(draw) == 0:
-        return (np.zeros((0, 4), np.int32), np.zeros(0, np.int32), np.zeros((0, 4), np.int32),
-                0, 0)
-    fx, edraw, dropped, cut, right = _edge_pass(pts, cl.edges, draw, width, height)
-    box = np.stack([np.minimum(fx[:, 0], fx[:, 2]) // FIXED_ONE,
-                    np.minimum(fx[:, 1], fx[:, 3]) // FIXED_ONE,
-                    np.maximum(fx[:, 0], fx[:, 2]) // FIXED_ONE + 1,
-                    np.maximum(fx[:, 1], fx[:, 3]) // FIXED_ONE + 1], axis=1)
-    box = np.clip(box, 0, [width, height, width, height]).astype(np.int32)
-    box[right[edraw], 2] = width
-    return fx, edraw, box, dropped, cut
+        return np.zeros((0, 4), np.int32), np.zeros(0, np.int32), 0, 0
+    return _edge_pass(pts, cl.edges, draw, width, height, draw_bbox)
 
 
 def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
@@ -449,8 +462,6 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     sign = np.where(positive, 1, -1).astype(np.int8)
 
     seg, seg_draw, seg_dropped = _screen_segments(cl, screen, width, height)
-    edge_fx, edge_draw, edge_box, edge_dropped, edge_cut = _screen_edges(cl, screen, width,
-                                                                         height)
     # pixel boxes grown by one pixel: a hairline's filter reaches the row beyond its centre
     seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // FIXED_ONE - 1,
                          np.minimum(seg[:, 1], seg[:, 3]) // FIXED_ONE - 1,
@@ -462,7 +473,8 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_bbox[:, 0:2] = np.iinfo(np.int32).max
     _union_bbox(bbox, tri_draw, draw_bbox)
     _union_bbox(seg_bbox, seg_draw, draw_bbox)
-    _union_bbox(edge_box, edge_draw, draw_bbox)
+    edge_fx, edge_draw, edge_dropped, edge_cut = _screen_edges(cl, screen, width, height,
+                                                               draw_bbox)
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
     op = cl.draws["op"]
