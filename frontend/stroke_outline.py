@@ -44,28 +44,11 @@ _MITER, _MITER_CLIP = int(LineJoin.MITER), int(LineJoin.MITER_CLIP)
 
 
 @njit
-def _put(points, p, x, y, write):
-    if write:
-        points[p, 0] = x
-        points[p, 1] = y
-    return p + 1
-
-
-@njit
-def _arc_inside(points, p, write, cx, cy, vx, vy, sweep, n):
-    """The arc's points strictly between centre + v and centre + v rotated by sweep."""
-    for i in range(1, n):
-        angle = sweep * float(i) / float(n)
-        cs, sn = math.cos(angle), math.sin(angle)
-        p = _put(points, p, cx + (vx * cs - vy * sn), cy + (vx * sn + vy * cs), write)
-    return p
-
-
-@njit
-def _vertex_side(points, p, write, vx, vy, d0x, d0y, d1x, d1y, dot, turn, s, h, join, limit,
-                 step, len0, len1):
-    """The points that side s (+1 left of the direction, -1 right) takes at the vertex V
-    between the unit directions d0 and d1 (see the module docstring)."""
+def _vertex(vx, vy, d0x, d0y, d1x, d1y, cross, dot, turn, s, h, join, limit, len0, len1):
+    """What side s (+1 left of the direction, -1 right) takes at the vertex V between the
+    unit directions d0 and d1 (see the module docstring), as (how, a, b, c, d): how = 1 is
+    the one point a; 2 the points a, b; 3 a, c, b; 4 a, c, d, b; 5 a, the round join's arc,
+    b. Scalars only: a helper taking arrays costs a reference count per call."""
     n0x, n0y, n1x, n1y = -d0y * h, d0x * h, -d1y * h, d1x * h
     ax, ay = vx + s * n0x, vy + s * n0y
     bx, by = vx + s * n1x, vy + s * n1y
@@ -73,90 +56,130 @@ def _vertex_side(points, p, write, vx, vy, d0x, d0y, d1x, d1y, dot, turn, s, h, 
     if turn == 0.0:
         tip = True                        # straight on: both sides meet at one point
     elif inner:
-        tip = dot >= 0.0 and 2.0 * h * abs(math.sin(turn)) <= min(len0, len1)
+        tip = dot >= 0.0 and 2.0 * h * abs(cross) <= min(len0, len1)
     else:
         # (miter length / width)^2 = 2 / (1 + dot); SVG bevels only when it EXCEEDS limit^2
         tip = (join == _MITER or join == _MITER_CLIP) and limit * limit * (1.0 + dot) >= 2.0
     if tip:
-        return _put(points, p, vx + s * (n0x + n1x) / (1.0 + dot),
-                    vy + s * (n0y + n1y) / (1.0 + dot), write)
-    p = _put(points, p, ax, ay, write)
+        return (1, vx + s * (n0x + n1x) / (1.0 + dot), vy + s * (n0y + n1y) / (1.0 + dot),
+                0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     if inner:
-        p = _put(points, p, vx, vy, write)
-    elif join == _ROUND_JOIN:
-        p = _arc_inside(points, p, write, vx, vy, s * n0x, s * n0y, turn, _chords(turn, step))
-    elif join == _MITER_CLIP:
+        return 3, ax, ay, bx, by, vx, vy, 0.0, 0.0
+    if join == _ROUND_JOIN:
+        return 5, ax, ay, bx, by, 0.0, 0.0, 0.0, 0.0
+    if join == _MITER_CLIP:
         # both offset lines out to the clip line at limit * h along the outward bisector
         mx, my = d0x - d1x, d0y - d1y
         ln = math.sqrt(mx * mx + my * my)
         mx, my = mx / ln, my / ln
         reach = (ax - vx) * mx + (ay - vy) * my
         t = (limit * h - reach) / (d0x * mx + d0y * my)
-        p = _put(points, p, ax + t * d0x, ay + t * d0y, write)
-        p = _put(points, p, bx - t * d1x, by - t * d1y, write)
-    return _put(points, p, bx, by, write)
+        return 4, ax, ay, bx, by, ax + t * d0x, ay + t * d0y, bx - t * d1x, by - t * d1y
+    return 2, ax, ay, bx, by, 0.0, 0.0, 0.0, 0.0
 
 
 @njit
-def _cap(points, p, write, px, py, ex, ey, h, cap, n):
+def _arc_inside(points, p, cx, cy, vx, vy, sweep, n):
+    """The arc's points strictly between centre + v and centre + v rotated by sweep."""
+    for i in range(1, n):
+        angle = sweep * float(i) / float(n)
+        cs, sn = math.cos(angle), math.sin(angle)
+        points[p, 0] = cx + (vx * cs - vy * sn)
+        points[p, 1] = cy + (vx * sn + vy * cs)
+        p += 1
+    return p
+
+
+@njit
+def _cap(points, p, px, py, ex, ey, h, cap, n):
     """What a cap at P facing the unit direction e adds between P + r and P - r, where r is
     e turned left (h long): nothing for butt, two corners for square, an arc for round."""
     rx, ry = -ey * h, ex * h
     if cap == _ROUND_CAP:
-        return _arc_inside(points, p, write, px, py, rx, ry, -math.pi, n)
+        return _arc_inside(points, p, px, py, rx, ry, -math.pi, n)
     if cap == _SQUARE:
-        p = _put(points, p, px + rx + ex * h, py + ry + ey * h, write)
-        p = _put(points, p, px - rx + ex * h, py - ry + ey * h, write)
+        points[p, 0], points[p, 1] = px + rx + ex * h, py + ry + ey * h
+        points[p + 1, 0], points[p + 1, 1] = px - rx + ex * h, py - ry + ey * h
+        p += 2
     return p
 
 
 @njit
-def _reverse(points, a, b, write):
-    if write:
-        for i in range((b - a) // 2):
-            for c in range(2):
-                t = points[a + i, c]
-                points[a + i, c] = points[b - 1 - i, c]
-                points[b - 1 - i, c] = t
-
-
-@njit
-def _side(points, p, write, pts, seg, u, seglen, joins_of, turn, dot, s, h, join, limit,
+def _side(points, p, pts, seg, u, seglen, joins_of, cross, turn, dot, s, h, join, limit,
           step, first, ns, closed):
     """One side of a contour in its direction: from the first segment's start (open) or
     the closing vertex (closed) through every vertex to the last segment's end."""
-    if closed:
-        q = joins_of[ns - 1]
-        p = _vertex(points, p, write, pts, seg, u, seglen, turn, dot, q, first + ns - 1, first,
-                    s, h, join, limit, step)
-    else:
+    if not closed:
         a = seg[first, 0]
-        p = _put(points, p, pts[a, 0] - s * u[first, 1] * h, pts[a, 1] + s * u[first, 0] * h,
-                 write)
-    for k in range(ns - 1):
-        p = _vertex(points, p, write, pts, seg, u, seglen, turn, dot, joins_of[k], first + k,
-                    first + k + 1, s, h, join, limit, step)
+        points[p, 0] = pts[a, 0] - s * u[first, 1] * h
+        points[p, 1] = pts[a, 1] + s * u[first, 0] * h
+        p += 1
+    for k in range(-1 if closed else 0, ns - 1):
+        s0 = first + (k if k >= 0 else ns - 1)
+        s1 = first + k + 1
+        q = joins_of[k if k >= 0 else ns - 1]
+        v = seg[s0, 1]
+        vx, vy = pts[v, 0], pts[v, 1]
+        how, ax, ay, bx, by, cx, cy, dx, dy = _vertex(
+            vx, vy, u[s0, 0], u[s0, 1], u[s1, 0], u[s1, 1], cross[q], dot[q], turn[q], s, h,
+            join, limit, seglen[s0], seglen[s1])
+        points[p, 0], points[p, 1] = ax, ay
+        p += 1
+        if how == 1:
+            continue
+        if how == 5:
+            p = _arc_inside(points, p, vx, vy, s * (-u[s0, 1] * h), s * (u[s0, 0] * h),
+                            turn[q], _chords(turn[q], step))
+        elif how >= 3:
+            points[p, 0], points[p, 1] = cx, cy
+            p += 1
+            if how == 4:
+                points[p, 0], points[p, 1] = dx, dy
+                p += 1
+        points[p, 0], points[p, 1] = bx, by
+        p += 1
     if not closed:
         last = first + ns - 1
         b = seg[last, 1]
-        p = _put(points, p, pts[b, 0] - s * u[last, 1] * h, pts[b, 1] + s * u[last, 0] * h,
-                 write)
+        points[p, 0] = pts[b, 0] - s * u[last, 1] * h
+        points[p, 1] = pts[b, 1] + s * u[last, 0] * h
+        p += 1
     return p
 
 
 @njit
-def _vertex(points, p, write, pts, seg, u, seglen, turn, dot, q, s0, s1, s, h, join, limit,
-            step):
-    v = seg[s0, 1]
-    return _vertex_side(points, p, write, pts[v, 0], pts[v, 1], u[s0, 0], u[s0, 1], u[s1, 0],
-                        u[s1, 1], dot[q], turn[q], s, h, join, limit, step, seglen[s0],
-                        seglen[s1])
+def _reverse(points, a, b):
+    for i in range((b - a) // 2):
+        for c in range(2):
+            t = points[a + i, c]
+            points[a + i, c] = points[b - 1 - i, c]
+            points[b - 1 - i, c] = t
 
 
 @njit
-def _emit(points, loops, write, pts, starts, closed, seg, u, turn, dot, h, cap, join, limit,
-          step):
-    """Writes (when `write`) every loop; returns (points, loops) used."""
+def _size(starts, closed, n_seg, turn, cap, join, step):
+    """An upper bound of the points: per segment end and side one, per vertex and side at
+    most four (a clipped miter) or a round join's arc, the caps and dots."""
+    npts = 4 * n_seg
+    for q in range(len(turn)):
+        npts += 8
+        if join == _ROUND_JOIN:
+            npts += _chords(turn[q], step)
+    n_cap, n_dot = _chords(math.pi, step), _chords(2.0 * math.pi, step)
+    for i in range(len(closed)):
+        c = starts[i + 1] - starts[i]
+        if c == 1:
+            npts += n_dot + 4
+        elif c >= 2 and not closed[i]:
+            npts += 2 * (n_cap + 2)
+    return npts
+
+
+@njit
+def _emit(pts, starts, closed, seg, u, cross, turn, dot, h, cap, join, limit, step):
+    """Every loop's points and the loops' starts (the point count appended)."""
+    points = np.empty((_size(starts, closed, len(seg), turn, cap, join, step), 2))
+    loops = np.empty(2 * len(closed) + 1, np.int64)
     seglen = np.empty(len(seg))
     for k in range(len(seg)):
         a, b = seg[k, 0], seg[k, 1]
@@ -175,19 +198,17 @@ def _emit(points, loops, write, pts, starts, closed, seg, u, turn, dot, h, cap, 
         c = e - a
         if c == 1:
             if cap == _ROUND_CAP or cap == _SQUARE:
-                if write:
-                    loops[nl] = p
+                loops[nl] = p
                 nl += 1
                 x, y = pts[a, 0], pts[a, 1]
                 if cap == _ROUND_CAP:    # the disk, turning as the rectangles do
-                    p = _put(points, p, x + 0.0, y + h, write)
-                    p = _arc_inside(points, p, write, x, y, 0.0, h, -2.0 * math.pi,
+                    points[p, 0], points[p, 1] = x + 0.0, y + h
+                    p = _arc_inside(points, p + 1, x, y, 0.0, h, -2.0 * math.pi,
                                     _chords(2.0 * math.pi, step))
                 else:
-                    p = _put(points, p, x - h, y + h, write)
-                    p = _put(points, p, x + h, y + h, write)
-                    p = _put(points, p, x + h, y - h, write)
-                    p = _put(points, p, x - h, y - h, write)
+                    for dx, dy in ((-h, h), (h, h), (h, -h), (-h, -h)):
+                        points[p, 0], points[p, 1] = x + dx, y + dy
+                        p += 1
             continue
         if c < 2:
             continue
@@ -198,30 +219,27 @@ def _emit(points, loops, write, pts, starts, closed, seg, u, turn, dot, h, cap, 
         if closed[i]:
             joins_of[ns - 1] = inner + loop
             loop += 1
-        if write:
-            loops[nl] = p
+        loops[nl] = p
         nl += 1
-        p = _side(points, p, write, pts, seg, u, seglen, joins_of, turn, dot, 1.0, h, join,
+        p = _side(points, p, pts, seg, u, seglen, joins_of, cross, turn, dot, 1.0, h, join,
                   limit, step, s, ns, closed[i])
         if closed[i]:
-            if write:
-                loops[nl] = p
+            loops[nl] = p
             nl += 1
         else:
             last = s + ns - 1
             b = seg[last, 1]
-            p = _cap(points, p, write, pts[b, 0], pts[b, 1], u[last, 0], u[last, 1], h, cap,
-                     n_cap)
+            p = _cap(points, p, pts[b, 0], pts[b, 1], u[last, 0], u[last, 1], h, cap, n_cap)
         r = p
-        p = _side(points, p, write, pts, seg, u, seglen, joins_of, turn, dot, -1.0, h, join,
+        p = _side(points, p, pts, seg, u, seglen, joins_of, cross, turn, dot, -1.0, h, join,
                   limit, step, s, ns, closed[i])
-        _reverse(points, r, p, write)
+        _reverse(points, r, p)
         if not closed[i]:
             a0 = seg[s, 0]
-            p = _cap(points, p, write, pts[a0, 0], pts[a0, 1], -u[s, 0], -u[s, 1], h, cap,
-                     n_cap)
+            p = _cap(points, p, pts[a0, 0], pts[a0, 1], -u[s, 0], -u[s, 1], h, cap, n_cap)
         s += ns
-    return p, nl
+    loops[nl] = p
+    return points[:p], loops[:nl + 1]
 
 
 def stroke_outline(contours: Contours, width: float, cap: LineCap, join: LineJoin,
@@ -238,12 +256,5 @@ def stroke_outline(contours: Contours, width: float, cap: LineCap, join: LineJoi
     starts = np.asarray(contours.starts, np.int64)
     closed = np.asarray(contours.closed, np.bool_)
     seg, u, joins, cross, dot = _segments(pts, starts, closed)
-    args = (pts, starts, closed, seg, u, np.arctan2(cross, dot), dot, float(h), int(cap),
-            int(join), float(miter_limit), arc_step(h, tolerance))
-    none = np.empty((0, 2))
-    npts, nloops = _emit(none, np.empty(0, np.int64), False, *args)
-    points = np.empty((npts, 2))
-    loops = np.empty(nloops + 1, np.int64)
-    _emit(points, loops, True, *args)
-    loops[nloops] = npts
-    return points, loops
+    return _emit(pts, starts, closed, seg, u, cross, np.arctan2(cross, dot), dot, float(h),
+                 int(cap), int(join), float(miter_limit), arc_step(h, tolerance))
