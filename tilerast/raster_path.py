@@ -232,33 +232,37 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
                 break
             p = prow + xd
             dirty[p] = 0
-            same = True
-            for sx in range(m):
-                for sy in range(m):
-                    a = (y * m + sy) * apitch + xd * m + sx
-                    w[sy] += acc[a]
-                    acc[a] = 0
-                    vals[sy * m + sx] = w[sy]
-                    if w[sy] != vals[0]:
-                        same = False
-            if m < n:   # aliased: the centre's winding is every sample's
-                for s in range(1, n):
-                    w[s] = w[0]
             if not direct:
+                same = True
+                for sx in range(m):
+                    for sy in range(m):
+                        a = (y * m + sy) * apitch + xd * m + sx
+                        w[sy] += acc[a]
+                        acc[a] = 0
+                        vals[sy * m + sx] = w[sy]
+                        if w[sy] != vals[0]:
+                            same = False
                 if same:
                     pix_w[p] += vals[0]
                 else:
                     for k in range(nn):
                         if vals[k] != 0:
                             add_sample(st, p, k, nn, vals[k])
-            else:
-                if same:
-                    cb = full if _covered(vals[0], rule) else np.uint64(0)
-                else:
-                    cb = np.uint64(0)
-                    for k in range(nn):
-                        if _covered(vals[k], rule):
-                            cb |= np.uint64(1) << np.uint64(k)
+            else:   # only which samples are covered matters: their bits, straight away
+                cb = np.uint64(0)
+                for sx in range(m):
+                    for sy in range(m):
+                        a = (y * m + sy) * apitch + xd * m + sx
+                        w[sy] += acc[a]
+                        acc[a] = 0
+                        if _covered(w[sy], rule):
+                            cb |= np.uint64(1) << np.uint64(sy * m + sx)
+                if m < n and cb:   # aliased: the centre's coverage is every sample's
+                    cb = full
+            if m < n:   # aliased: the centre's winding is every sample's
+                for s in range(1, n):
+                    w[s] = w[0]
+            if direct:
                 if cb == full:
                     if run0 < 0:
                         run0 = xd
