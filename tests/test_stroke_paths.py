@@ -1,7 +1,11 @@
 """A stroke drawn as its outline (frontend.stroke_outline, a nonzero PATH draw) covers the
 samples that the union of its pieces (frontend.stroke's triangles, the UNION draw a clipped
-stroke still is) covers. The two differ only where the outline's merged corners round
-differently: at samples within a hair (a few 1/FIXED_ONE px) of one of the outline's edges."""
+stroke still is) covers. The two differ only within a hair (a few 1/FIXED_ONE px) of an edge:
+a sample the union covers and the outline does not lies by an outline edge (its merged
+corners round differently); one the outline covers and the union does not lies by one of the
+union's edges (where a rectangle's end runs straight from corner to corner and the join's
+side through the snapped vertex, the union has a crack up to a hair wide inside the stroke;
+the outline, whose sides through the vertex cancel, has none)."""
 from __future__ import annotations
 
 import numpy as np
@@ -61,8 +65,10 @@ def _check(polyline, width, cap, join, closed, n, fewer=False):
     want = edge_winding(union, n, px, py) != 0
     wind = edge_winding(outline, n, px, py)
     assert (wind >= 0).all() or (wind <= 0).all()
-    differ = want != (wind != 0)
-    assert (_distance_to_edges(outline, n, px[differ], py[differ]) <= HAIR).all()
+    lost = want & (wind == 0)
+    assert (_distance_to_edges(outline, n, px[lost], py[lost]) <= HAIR).all()
+    gained = ~want & (wind != 0)
+    assert (_distance_to_edges(union, n, px[gained], py[gained]) <= HAIR).all()
     if fewer:   # a polyline with joins: its pieces' edges inside the outline are gone
         assert len(outline) < len(union)
     return len(outline), len(union)
