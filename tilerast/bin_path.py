@@ -110,8 +110,9 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
                 c1 = min(max(ca, cb) // band + 1, tx1)
                 if c0 >= c1:
                     continue
-                pair_tile = _grow(pair_tile, npair + c1 - c0)
-                pair_edge = _grow(pair_edge, npair + c1 - c0)
+                if npair + c1 - c0 > pair_tile.shape[0]:   # (not a call an edge: refcounts)
+                    pair_tile = _grow(pair_tile, npair + c1 - c0)
+                    pair_edge = _grow(pair_edge, npair + c1 - c0)
                 for c in range(c0, c1):
                     t = (r - ty0) * bw + (c - tx0)
                     pair_tile[npair] = t

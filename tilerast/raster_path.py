@@ -113,14 +113,6 @@ def _sort_row(dlist, c, base):
 
 
 @njit
-def _uniform(w, m):
-    for s in range(1, m):
-        if w[s] != w[0]:
-            return False
-    return True
-
-
-@njit
 def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th, pitch, st,
                 w, vals, direct, ts, l, rule, color, pix, bits):
     """The draw's edges edge_ids[lo:hi] in this tile (see the module docstring): their
@@ -184,7 +176,8 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
             row_start[y * m + s] = 0
         prow = y * pitch
         nd = dcount[y]
-        _sort_row(dlist, nd, prow)
+        if nd > 1:   # (a call taking arrays costs reference counts: not for every row)
+            _sort_row(dlist, nd, prow)
         rrow = y * rp
         x = 0
         rx0 = tw
@@ -194,7 +187,11 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
         for i in range(nd + 1):
             xd = dlist[prow + i] if i < nd else tw
             if x < xd:   # pixels without a crossing: each sample row keeps its winding
-                if _uniform(w, n):
+                uniform = True
+                for s in range(1, n):
+                    if w[s] != w[0]:
+                        uniform = False
+                if uniform:
                     cb = full if _covered(w[0], rule) else np.uint64(0)
                     if w[0] != 0:
                         if not direct:
@@ -280,7 +277,8 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
         if direct:
             if run0 >= 0:
                 blend_run(col, split, samp, prow + run0, prow + tw, nn, color)
-            blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, nb)
+            if nb:
+                blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, nb)
         dcount[y] = 0
         if rx0 < rx1 and not direct:
             touch_row(st, y, rx0, rx1)
