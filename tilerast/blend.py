@@ -126,11 +126,15 @@ def blend_run(col, split, samp, p0, p1, nn, color):
             col[2, p] = b + col[2, p] * ia
             col[3, p] = a + col[3, p] * ia
         else:
-            for k in range(s * nn, s * nn + nn):
-                samp[0, k] = r + samp[0, k] * ia
-                samp[1, k] = g + samp[1, k] * ia
-                samp[2, k] = b + samp[2, k] * ia
-                samp[3, k] = a + samp[3, k] * ia
+            # unsigned indices: no negative-index wrap-around, so the loops vectorize (the
+            # same products and sums, lane by lane: the same bits)
+            k0 = np.uint64(s) * np.uint64(nn)
+            for c in range(4):
+                v = color[c]
+                cu = np.uint64(c)
+                for j in range(nn):
+                    k = k0 + np.uint64(j)
+                    samp[cu, k] = v + samp[cu, k] * ia
 
 
 @njit
@@ -138,8 +142,7 @@ def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
     """Blend `color` over part of pixels pix[:count]: over the samples k of pixel pix[i]
     whose bit (bits[i] >> k) & 1 is set. Each pixel gets its own N*N samples first, as
     split_pixel gives them (written out here: a call per pixel cost more than the copy)."""
-    r, g, b, a = color[0], color[1], color[2], color[3]
-    ia = np.float32(1.0) - a
+    ia = np.float32(1.0) - color[3]
     for i in range(count):
         p = pix[i]
         m = bits[i]
@@ -150,19 +153,23 @@ def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
             else:
                 s = nblk[l]
                 nblk[l] = s + 1
-            for k in range(s * nn, s * nn + nn):
-                samp[0, k] = col[0, p]
-                samp[1, k] = col[1, p]
-                samp[2, k] = col[2, p]
-                samp[3, k] = col[3, p]
+            k0 = np.uint64(s) * np.uint64(nn)
+            for c in range(4):
+                v = col[c, p]
+                cu = np.uint64(c)
+                for j in range(nn):
+                    samp[cu, k0 + np.uint64(j)] = v
             split[p] = s
-        base = s * nn
-        for k in range(nn):
-            if (m >> np.uint64(k)) & np.uint64(1):
-                samp[0, base + k] = r + samp[0, base + k] * ia
-                samp[1, base + k] = g + samp[1, base + k] * ia
-                samp[2, base + k] = b + samp[2, base + k] * ia
-                samp[3, base + k] = a + samp[3, base + k] * ia
+        # a select per sample and unsigned indices, so the loops vectorize (as in blend_run)
+        k0 = np.uint64(s) * np.uint64(nn)
+        for c in range(4):
+            v = color[c]
+            cu = np.uint64(c)
+            for j in range(nn):
+                k = k0 + np.uint64(j)
+                old = samp[cu, k]
+                new = v + old * ia
+                samp[cu, k] = new if (m >> np.uint64(j)) & np.uint64(1) else old
 
 
 @njit
