@@ -8,7 +8,8 @@ A tile state stores only what the scene needs:
 - `mode[l] == 0`: the whole layer is one colour `const[l]` (an empty tile, or a tile that
   shapes only ever covered whole);
 - `mode[l] == 1`: planar colour planes `col[l, c, p]`, one colour per pixel, plus N*N
-  samples in `samp` only for pixels whose samples differ (`split[l, p] >= 0` is the block).
+  samples in `samp` only for pixels whose samples differ (`split[l, p] >= 0` is the block;
+  such a pixel's `col` is not read, and blend_run blends it along with its neighbours').
   `split[l, p] <= -2` is a uniform pixel that keeps block -(split + 2) for reuse.
 Colours are premultiplied float32 in the blend space. Every sample of a uniform pixel holds
 the same value, and blending one value gives one result, so this is exactly what per-sample
@@ -107,34 +108,33 @@ def split_pixel(col, split, samp, nblk, l, p, nn):
 @njit
 def blend_run(col, split, samp, p0, p1, nn, color):
     """Blend `color` over all N*N samples of whole pixels [p0, p1) of a planar row."""
-    # col[c, p], not views col[c]: a view is a reference count taken and dropped
-    r, g, b, a = color[0], color[1], color[2], color[3]
+    # col[c, p], not views col[c]: a view is a reference count taken and dropped. Indices
+    # are unsigned: without the negative-index wrap-around the loops vectorize (the same
+    # products and sums, lane by lane: the same bits).
+    a = color[3]
     ia = np.float32(1.0) - a
     opaque = a == np.float32(1.0)
+    # every pixel's colour first, in one vector pass per plane: a split pixel's colour is
+    # never read (its samples are), so blending it too is harmless and saves a branch
+    for c in range(4):
+        v = color[c]
+        cu = np.uint64(c)
+        for p in range(np.uint64(p0), np.uint64(p1)):
+            col[cu, p] = v if opaque else v + col[cu, p] * ia
     for p in range(p0, p1):
         s = split[p]
-        if opaque:
-            col[0, p] = r
-            col[1, p] = g
-            col[2, p] = b
-            col[3, p] = a
-            if s >= 0:   # covered all over: uniform again; the block is kept for reuse
-                split[p] = -(s + 2)
-        elif s < 0:
-            col[0, p] = r + col[0, p] * ia
-            col[1, p] = g + col[1, p] * ia
-            col[2, p] = b + col[2, p] * ia
-            col[3, p] = a + col[3, p] * ia
-        else:
-            # unsigned indices: no negative-index wrap-around, so the loops vectorize (the
-            # same products and sums, lane by lane: the same bits)
-            k0 = np.uint64(s) * np.uint64(nn)
-            for c in range(4):
-                v = color[c]
-                cu = np.uint64(c)
-                for j in range(nn):
-                    k = k0 + np.uint64(j)
-                    samp[cu, k] = v + samp[cu, k] * ia
+        if s < 0:
+            continue
+        if opaque:   # covered all over: uniform again; the block is kept for reuse
+            split[p] = -(s + 2)
+            continue
+        k0 = np.uint64(s) * np.uint64(nn)
+        for c in range(4):
+            v = color[c]
+            cu = np.uint64(c)
+            for j in range(nn):
+                k = k0 + np.uint64(j)
+                samp[cu, k] = v + samp[cu, k] * ia
 
 
 @njit
