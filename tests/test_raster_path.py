@@ -20,6 +20,7 @@ from frontend.tessellate import fill_edges, fill_triangles
 from tilerast.commands import ALIASED, CommandListBuilder, PaintKind, Rule, Spread
 from tilerast.affine import Affine
 from tilerast.gradient import gradient_ramp
+from tilerast.raster_path import floor_div, log2_or_minus1
 from tilerast.render import RenderSettings, render_commands
 from tilerast.setup import setup_commands
 from tilerast.viewport import Viewport
@@ -147,3 +148,13 @@ def test_random_polygons_any_tiling_and_zoom(pts, n, tile, rule, zoom):
     img = _render(path, n, tile, view)
     assert np.array_equal(img, naive_render(sc, W, H, n, "linear"))
     assert np.array_equal(img, _render(fan, n, tile, view))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(-2**40, 2**40), st.sampled_from([1, 2, 3, 4, 5, 8, 48, 64, 96, 2**16, 3 * 2**14,
+                                                    2**20]))
+def test_floor_div_by_shift_is_floor_division(a, b):
+    """The shift taken for a power-of-two divisor floors as // does, negative numbers too."""
+    shift = log2_or_minus1(b)
+    assert (shift >= 0) == (b & (b - 1) == 0) and (shift < 0 or 1 << shift == b)
+    assert floor_div(a, b, shift) == a // b

@@ -23,7 +23,7 @@ import numpy as np
 
 from .jit import njit
 from .limits import FIXED_ONE
-from .raster_path import ceil_div, downward
+from .raster_path import ceil_div, downward, floor_div, log2_or_minus1
 from .raster_tri import HALF
 
 EVENODD = 1
@@ -67,6 +67,7 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
             e_end += 1
         m = 1 if (draw_flags[d] & FLAG_ALIASED) else n
         band = tile_size * FIXED_ONE * m          # lattice units per tile
+        bshift = log2_or_minus1(band)
         tx0 = draw_bbox[d, 0] // tile_size
         ty0 = draw_bbox[d, 1] // tile_size
         tx1 = (draw_bbox[d, 2] - 1) // tile_size + 1
@@ -88,11 +89,11 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
             dx = x1 - x0
             dy = y1 - y0
             if dy == 0:   # no crossings; it goes to the tiles it passes for its endpoints
-                r0 = y0 // band
-                r1 = r0 + 1 if (y0 % band != 0 and ty0 <= r0 < ty1) else r0
+                r0 = floor_div(y0, band, bshift)
+                r1 = r0 + 1 if (y0 != r0 * band and ty0 <= r0 < ty1) else r0
             else:
-                r0 = max(y0 // band, ty0)
-                r1 = min((y1 - 1) // band + 1, ty1)
+                r0 = max(floor_div(y0, band, bshift), ty0)
+                r1 = min(floor_div(y1 - 1, band, bshift) + 1, ty1)
             for r in range(r0, r1):
                 ys = r * band + HALF                   # the band's first sample row
                 if y0 <= ys < y1:
@@ -106,8 +107,8 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
                     fa, ca = _x_at(x0, y0, dx, dy, r * band)
                 if y1 > (r + 1) * band:
                     fb, cb = _x_at(x0, y0, dx, dy, (r + 1) * band)
-                c0 = max(min(fa, fb) // band, tx0)
-                c1 = min(max(ca, cb) // band + 1, tx1)
+                c0 = max(floor_div(min(fa, fb), band, bshift), tx0)
+                c1 = min(floor_div(max(ca, cb), band, bshift) + 1, tx1)
                 if c0 >= c1:
                     continue
                 if npair + c1 - c0 > pair_tile.shape[0]:   # (not a call an edge: refcounts)

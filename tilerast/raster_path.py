@@ -65,10 +65,28 @@ def _ray(ray, vy, top, rows, sign):
 
 
 @njit
+def floor_div(a, b, shift):
+    """a // b, by a shift when b = 2**shift (shift >= 0; -1 otherwise): a division by a
+    number known only at run time costs tens of cycles, a shift one."""
+    return a >> shift if shift >= 0 else a // b
+
+
+@njit
+def log2_or_minus1(b):
+    """shift with b == 2**shift, or -1 when b is not a power of two."""
+    if b <= 0 or (b & (b - 1)) != 0:
+        return -1
+    shift = 0
+    while (1 << shift) < b:
+        shift += 1
+    return shift
+
+
+@njit
 def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, rows, cols,
-               m, pitch):
+               m, mshift, pitch):
     """Add one edge's crossings of the tile's sample rows; returns its left crossing of the
-    first row (+-1 or 0)."""
+    first row (+-1 or 0). mshift: log2_or_minus1(m)."""
     x0, y0, x1, y1, d = downward(x0, y0, x1, y1)
     dy = y1 - y0
     dx = x1 - x0
@@ -91,11 +109,12 @@ def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, 
             row_start[j] += d
         elif k < cols:
             acc[j * apitch + k] += d
-            y = j // m
-            p = y * pitch + k // m
+            y = floor_div(j, m, mshift)
+            x = floor_div(k, m, mshift)
+            p = y * pitch + x
             if dirty[p] == 0:
                 dirty[p] = 1
-                dlist[y * pitch + dcount[y]] = k // m
+                dlist[y * pitch + dcount[y]] = x
                 dcount[y] += 1
     return first
 
@@ -122,6 +141,7 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
     `bits` (T,) uint64 are scratch. Aliased draws take one sample at the pixel centre, as
     on the triangle path."""
     m = 1 if aliased else n
+    mshift = log2_or_minus1(m)
     nn = n * n
     rows = th * m
     cols = tw * m
@@ -146,7 +166,7 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
         x1 = np.int64(edge_fx[e, 2]) * m
         y1 = np.int64(edge_fx[e, 3]) * m
         first += _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top,
-                            rows, cols, m, pitch)
+                            rows, cols, m, mshift, pitch)
         if x0 <= left:
             first += _ray(ray, y0, top, rows, -1)
         if x1 <= left:
