@@ -120,6 +120,20 @@ def test_beyond_the_guard_box_covers_the_screen():
     assert alpha[20, 60] < 153
 
 
+def test_many_edges_cut_at_the_guard_box():
+    """A star whose 60 spikes reach 1e7 px, far beyond the guard box: every spike's edges
+    are cut (setup's edge buffer grows past its first size), and the screen shows the
+    star's core and the spikes' roots as the signed fan of the same polygon draws them."""
+    a = np.arange(120) * np.pi / 60
+    r = np.where(np.arange(120) % 2 == 0, 1e7, 12.0)
+    star = np.stack([35 + r * np.sin(a), 25 - r * np.cos(a)], axis=1)
+    path, _ = _lists([star], Rule.NONZERO)
+    sc, stats = setup_commands(path, Viewport.fit(W, H, W, H).get_matrix(), W, H, "linear")
+    assert stats.clipped >= 100 and len(sc.edge_fx) > len(path.edges) + 16
+    img = _check([star], Rule.NONZERO, 2, 16)
+    assert (img[25, 37:46, 3] == 153).all()   # the core, right of the opaque corner triangle
+
+
 @pytest.mark.parametrize("n", [1, 4, 8])
 def test_shared_edges_cancel_exactly(n):
     """A grid of squares as one path, each square its own contour: the inner edges run both

@@ -248,6 +248,13 @@ def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int)
 
 
 @njit
+def _grown(a, rows):
+    b = np.empty((rows,) + a.shape[1:], a.dtype)
+    b[:a.shape[0]] = a
+    return b
+
+
+@njit
 def _put_edge(out, out_draw, m, x0, y0, x1, y1, d):
     """Snap and append one edge unless it snaps to a point."""
     out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE))
@@ -261,24 +268,20 @@ def _put_edge(out, out_draw, m, x0, y0, x1, y1, d):
 
 
 @njit
-def _edge_pass(pts, edges, draw, width, height, draw_bbox):
-    """PATH edges on screen (see SetupScene): those wholly above, below or right of the
-    screen dropped, the rest snapped; an edge reaching beyond the guard box is cut where it
-    crosses its sides first, the part above, below or right of it dropped and the part left
-    of it moved onto its left side. A cut point is computed once and ends both pieces, so
-    consecutive pieces stay joined. Grows draw_bbox[d] by the pixel box of every kept edge,
-    to the screen's right side for a draw with a piece dropped right of the screen (its area
-    may reach that side although no kept edge does). Returns (edge_fx, draw, dropped, cut)."""
+def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbox):
+    """PATH edges on screen (see SetupScene), from the world points `pts` and the world ->
+    screen affine (ma .. mf, applied here as Affine.apply does, the same arithmetic): those
+    wholly above, below or right of the screen dropped, the rest snapped; an edge reaching
+    beyond the guard box is cut where it crosses its sides first, the part above, below or
+    right of it dropped and the part left of it moved onto its left side. A cut point is
+    computed once and ends both pieces, so consecutive pieces stay joined. Grows
+    draw_bbox[d] by the pixel box of every kept edge, to the screen's right side for a draw
+    with a piece dropped right of the screen (its area may reach that side although no kept
+    edge does). Returns (edge_fx, draw, dropped, cut)."""
     n = edges.shape[0]
     g = GUARD_PX - 1.0
-    far = 0
-    for e in range(n):
-        for k in range(2):
-            if not (abs(pts[edges[e, k], 0]) < g and abs(pts[edges[e, k], 1]) < g):
-                far += 1   # (NaN too) such an edge may come out in three pieces
-                break
-    out = np.empty((n + 2 * far, 4), np.int32)
-    out_draw = np.empty(n + 2 * far, np.int32)
+    out = np.empty((n + 16, 4), np.int32)   # a cut edge may come out in three pieces: grown
+    out_draw = np.empty(n + 16, np.int32)
     xl = -g
     xr = g
     yt = -g
@@ -290,10 +293,17 @@ def _edge_pass(pts, edges, draw, width, height, draw_bbox):
     cut = 0
     right = np.zeros(draw_bbox.shape[0], np.bool_)
     for e in range(n):
-        x0 = pts[edges[e, 0], 0]
-        y0 = pts[edges[e, 0], 1]
-        x1 = pts[edges[e, 1], 0]
-        y1 = pts[edges[e, 1], 1]
+        if m + 3 > out.shape[0]:
+            out = _grown(out, 2 * out.shape[0])
+            out_draw = _grown(out_draw, 2 * out_draw.shape[0])
+        wx = pts[edges[e, 0], 0]
+        wy = pts[edges[e, 0], 1]
+        x0 = ma * wx + mc * wy + me
+        y0 = mb * wx + md * wy + mf
+        wx = pts[edges[e, 1], 0]
+        wy = pts[edges[e, 1], 1]
+        x1 = ma * wx + mc * wy + me
+        y1 = mb * wx + md * wy + mf
         if not (np.isfinite(x0) and np.isfinite(y0) and np.isfinite(x1) and np.isfinite(y1)):
             dropped += 1
             continue
@@ -303,7 +313,14 @@ def _edge_pass(pts, edges, draw, width, height, draw_bbox):
             right[draw[e]] = True   # no row crossed left of a sample, no vertex left of a tile
             continue
         if max(max(abs(x0), abs(x1)), max(abs(y0), abs(y1))) < g:
-            m = _put_edge(out, out_draw, m, x0, y0, x1, y1, draw[e])
+            # _put_edge written out: a call per edge taking arrays costs reference counts
+            out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE))
+            out[m, 1] = np.int64(np.rint(y0 * FIXED_ONE))
+            out[m, 2] = np.int64(np.rint(x1 * FIXED_ONE))
+            out[m, 3] = np.int64(np.rint(y1 * FIXED_ONE))
+            if out[m, 0] != out[m, 2] or out[m, 1] != out[m, 3]:
+                out_draw[m] = draw[e]
+                m += 1
             continue
         cut += 1
         # the part inside yt <= y <= yb (Liang-Barsky in y), cut points exactly on the lines;
@@ -358,13 +375,14 @@ def _edge_pass(pts, edges, draw, width, height, draw_bbox):
     return out[:m], out_draw[:m], dropped, cut
 
 
-def _screen_edges(cl: CommandList, pts: np.ndarray, width: int, height: int,
+def _screen_edges(cl: CommandList, m: Affine, width: int, height: int,
                   draw_bbox: np.ndarray):
     """PATH edges on screen: (edge_fx, edge_draw, dropped, cut); grows draw_bbox by them."""
     _, draw = _draw_ranges(cl, Op.PATH)
     if len(draw) == 0:
         return np.zeros((0, 4), np.int32), np.zeros(0, np.int32), 0, 0
-    return _edge_pass(pts, cl.edges, draw, width, height, draw_bbox)
+    return _edge_pass(cl.points, *(float(v) for v in m), cl.edges, draw, width, height,
+                      draw_bbox)
 
 
 def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
@@ -449,7 +467,9 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     color.check_color_space(color_space)
     m = world_to_screen
     nd = len(cl.draws)
-    screen = m.apply(cl.points)  # once, for triangles, points and hairlines alike
+    # once, for triangles, points and hairlines alike; PATH edges map their own points
+    others = np.isin(cl.draws["op"], (Op.FILL, Op.POINT, Op.HAIRLINE)).any()
+    screen = m.apply(cl.points) if others else np.zeros((0, 2))
     tri, bbox, positive, tri_draw, dropped, clipped = _screen_triangles(cl, screen, width,
                                                                         height)
     points = _point_triangles(cl, screen, width, height)
@@ -473,7 +493,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_bbox[:, 0:2] = np.iinfo(np.int32).max
     _union_bbox(bbox, tri_draw, draw_bbox)
     _union_bbox(seg_bbox, seg_draw, draw_bbox)
-    edge_fx, edge_draw, edge_dropped, edge_cut = _screen_edges(cl, screen, width, height,
+    edge_fx, edge_draw, edge_dropped, edge_cut = _screen_edges(cl, m, width, height,
                                                                draw_bbox)
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
