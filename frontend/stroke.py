@@ -275,18 +275,29 @@ def _emit(pts, starts, closed, seg, u, joins, turn, dot, h, cap, join, limit, st
     return points[:p], tris[:t]
 
 
-def stroke_triangles(contours: Contours, width: float, cap: LineCap, join: LineJoin,
-                     miter_limit: float, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
-    """Triangles whose union is the stroke of `contours` (see the module docstring)."""
+def stroke_geometry(contours: Contours, width: float, miter_limit: float, tolerance: float):
+    """What both strokers start from: None when there is nothing to stroke, else (pts,
+    starts, closed, seg, u, joins, cross, dot, turn, h, miter limit, arc step)."""
     h = 0.5 * width
     miter_limit = max(miter_limit, 1.0)   # SVG: a limit below 1 is an error; 1 bevels every join
     pts = np.ascontiguousarray(contours.points, np.float64)
     if not h > 0 or len(pts) == 0:
-        return np.zeros((0, 2), np.float64), np.zeros((0, 3), np.int32)
+        return None
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance}")
     starts = np.asarray(contours.starts, np.int64)
     closed = np.asarray(contours.closed, np.bool_)
     seg, u, joins, cross, dot = _segments(pts, starts, closed)
-    return _emit(pts, starts, closed, seg, u, joins, np.arctan2(cross, dot), dot, float(h),
-                 int(cap), int(join), float(miter_limit), arc_step(h, tolerance))
+    return (pts, starts, closed, seg, u, joins, cross, dot, np.arctan2(cross, dot), float(h),
+            float(miter_limit), arc_step(h, tolerance))
+
+
+def stroke_triangles(contours: Contours, width: float, cap: LineCap, join: LineJoin,
+                     miter_limit: float, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles whose union is the stroke of `contours` (see the module docstring)."""
+    g = stroke_geometry(contours, width, miter_limit, tolerance)
+    if g is None:
+        return np.zeros((0, 2), np.float64), np.zeros((0, 3), np.int32)
+    pts, starts, closed, seg, u, joins, _, dot, turn, h, limit, step = g
+    return _emit(pts, starts, closed, seg, u, joins, turn, dot, h, int(cap), int(join), limit,
+                 step)

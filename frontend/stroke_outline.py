@@ -35,7 +35,7 @@ import numpy as np
 
 from frontend.curves import Contours
 from frontend.scene import LineCap, LineJoin
-from frontend.stroke import _chords, _segments, arc_step
+from frontend.stroke import _chords, stroke_geometry
 from tilerast.jit import njit
 
 _ROUND_CAP, _SQUARE = int(LineCap.ROUND), int(LineCap.SQUARE)
@@ -246,15 +246,9 @@ def stroke_outline(contours: Contours, width: float, cap: LineCap, join: LineJoi
                    miter_limit: float, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
     """Closed loops whose nonzero area is the stroke of `contours` (see the module
     docstring): (points, loop starts with the point count appended)."""
-    h = 0.5 * width
-    miter_limit = max(miter_limit, 1.0)   # SVG: a limit below 1 is an error; 1 bevels every join
-    pts = np.ascontiguousarray(contours.points, np.float64)
-    if not h > 0 or len(pts) == 0:
+    g = stroke_geometry(contours, width, miter_limit, tolerance)
+    if g is None:
         return np.zeros((0, 2), np.float64), np.zeros(1, np.int64)
-    if not tolerance > 0:
-        raise ValueError(f"tolerance must be positive, got {tolerance}")
-    starts = np.asarray(contours.starts, np.int64)
-    closed = np.asarray(contours.closed, np.bool_)
-    seg, u, joins, cross, dot = _segments(pts, starts, closed)
-    return _emit(pts, starts, closed, seg, u, cross, np.arctan2(cross, dot), dot, float(h),
-                 int(cap), int(join), float(miter_limit), arc_step(h, tolerance))
+    pts, starts, closed, seg, u, _, cross, dot, turn, h, limit, step = g
+    return _emit(pts, starts, closed, seg, u, cross, turn, dot, h, int(cap), int(join), limit,
+                 step)
