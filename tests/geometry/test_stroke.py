@@ -34,18 +34,24 @@ def probe(poly, width, reach, samples, seed):
     return np.concatenate([near, rng.uniform(lo, hi, (samples // 2, 2))])
 
 
-def check_stroke(poly, closed, width, cap, join, limit=4.0, tol=1e-3, samples=1500, seed=0):
-    """Deep inside the SVG stroke => covered; clearly outside it => not covered."""
-    ring, points, tris = stroke(poly, closed, width, cap, join, limit, tol)
+def check_against_pieces(ring, closed, width, cap, join, limit, tol, samples, seed, covers):
+    """Deep inside the SVG stroke => covered; clearly outside it => not covered, where
+    `covers(q)` says which of the points q a stroker's output covers."""
     regions = stroke_primitives(ring, closed, width, cap, join, limit)
     h = width / 2
     q = probe(ring, width, h * (limit + 1.5), samples, seed)
-    covered = triangle_covered(points, tris, q)
+    covered = covers(q)
     inside = stroke_depth(regions, q) >= tol + 1e-9 * h   # round pieces sit within tol inside
     outside = stroke_gap(regions, q) >= 1e-9 * h
     assert covered[inside].all(), q[inside & ~covered][:5]
     assert not covered[outside].any(), q[outside & covered][:5]
     return q, covered
+
+
+def check_stroke(poly, closed, width, cap, join, limit=4.0, tol=1e-3, samples=1500, seed=0):
+    ring, points, tris = stroke(poly, closed, width, cap, join, limit, tol)
+    return check_against_pieces(ring, closed, width, cap, join, limit, tol, samples, seed,
+                                lambda q: triangle_covered(points, tris, q))
 
 
 ZIGZAG = [(0, 0), (30, 0), (35, 20), (10, 22), (40, 40), (41, 0), (60, 10), (20, 10.5)]

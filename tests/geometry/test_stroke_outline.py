@@ -11,9 +11,8 @@ from frontend.curves import Contours, flatten_path
 from frontend.scene import LineCap, LineJoin, PathData, Verb
 from frontend.stroke_outline import stroke_outline
 
-from .naive_geometry import crossing_winding, distance_to_polyline, stroke_depth, stroke_gap, \
-    stroke_primitives
-from .test_stroke import ZIGZAG, probe
+from .naive_geometry import crossing_winding, distance_to_polyline
+from .test_stroke import ZIGZAG, check_against_pieces, probe
 
 CAPS, JOINS = list(LineCap), list(LineJoin)
 
@@ -28,15 +27,8 @@ def winding(contours, width, cap, join, limit, tol, q):
 
 def check_outline(poly, closed, width, cap, join, limit=4.0, tol=1e-3, samples=1500, seed=0):
     contours = Contours.from_polylines([np.asarray(poly, float)], [closed])
-    ring = contours.contour(0)
-    regions = stroke_primitives(ring, closed, width, cap, join, limit)
-    h = width / 2
-    q = probe(ring, width, h * (limit + 1.5), samples, seed)
-    covered = winding(contours, width, cap, join, limit, tol, q) != 0
-    inside = stroke_depth(regions, q) >= tol + 1e-9 * h   # round pieces sit within tol inside
-    outside = stroke_gap(regions, q) >= 1e-9 * h
-    assert covered[inside].all(), q[inside & ~covered][:5]
-    assert not covered[outside].any(), q[outside & covered][:5]
+    check_against_pieces(contours.contour(0), closed, width, cap, join, limit, tol, samples,
+                         seed, lambda q: winding(contours, width, cap, join, limit, tol, q) != 0)
 
 
 @pytest.mark.parametrize("cap", CAPS)
