@@ -201,9 +201,11 @@ def _emit(pts, starts, closed, seg, u, cross, turn, dot, h, cap, join, limit, st
                 loops[nl] = p
                 nl += 1
                 x, y = pts[a, 0], pts[a, 1]
-                if cap == _ROUND_CAP:    # the disk, turning as the rectangles do
-                    points[p, 0], points[p, 1] = x + 0.0, y + h
-                    p = _arc_inside(points, p + 1, x, y, 0.0, h, -2.0 * math.pi,
+                if cap == _ROUND_CAP:
+                    # the disk, turning as the rectangles do, on the corners the triangle
+                    # stroker's dot has (from +x; the other way round)
+                    points[p, 0], points[p, 1] = x + h, y + 0.0
+                    p = _arc_inside(points, p + 1, x, y, h, 0.0, -2.0 * math.pi,
                                     _chords(2.0 * math.pi, step))
                 else:
                     for dx, dy in ((-h, h), (h, h), (h, -h), (-h, -h)):

@@ -86,6 +86,8 @@ def test_outline_covers_what_the_pieces_cover(n, join, cap):
                             2.5, cap, join, False, n, True)
     if join == LineJoin.MITER:    # two edges a segment instead of a rectangle and a join
         assert outline < 0.5 * union
+    for dot in ([[30.3, 20.6]], [[1.25, 1.25], [1.25, 1.25]]):   # a round dot: the same corners
+        _check(dot, 7.3 if len(dot) == 1 else 2.0, cap, join, False, n)
 
 
 @settings(max_examples=25, deadline=None)
