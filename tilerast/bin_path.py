@@ -31,10 +31,12 @@ FLAG_ALIASED = 1
 
 
 @njit
-def _grow(a, need):
+def grow(a, need):
+    """`a` with room for at least `need` rows (twice as many as before, or need), its rows
+    copied; `a` itself when it has the room."""
     if need <= a.shape[0]:
         return a
-    b = np.empty(max(need, 2 * a.shape[0]), a.dtype)
+    b = np.empty((max(need, 2 * a.shape[0]),) + a.shape[1:], a.dtype)
     b[:a.shape[0]] = a
     return b
 
@@ -112,8 +114,8 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
                 if c0 >= c1:
                     continue
                 if npair + c1 - c0 > pair_tile.shape[0]:   # (not a call an edge: refcounts)
-                    pair_tile = _grow(pair_tile, npair + c1 - c0)
-                    pair_edge = _grow(pair_edge, npair + c1 - c0)
+                    pair_tile = grow(pair_tile, npair + c1 - c0)
+                    pair_edge = grow(pair_edge, npair + c1 - c0)
                 for c in range(c0, c1):
                     t = (r - ty0) * bw + (c - tx0)
                     pair_tile[npair] = t
@@ -128,11 +130,11 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
             t = pair_tile[i]
             order[cursor[t]] = pair_edge[i]
             cursor[t] += 1
-        ent_draw = _grow(ent_draw, nent + bh * bw)
-        ent_bd = _grow(ent_bd, nent + bh * bw)
-        ent_tile = _grow(ent_tile, nent + bh * bw)
-        ent_eoff = _grow(ent_eoff, nent + bh * bw + 1)
-        ent_edges = _grow(ent_edges, nref + npair)
+        ent_draw = grow(ent_draw, nent + bh * bw)
+        ent_bd = grow(ent_bd, nent + bh * bw)
+        ent_tile = grow(ent_tile, nent + bh * bw)
+        ent_eoff = grow(ent_eoff, nent + bh * bw + 1)
+        ent_edges = grow(ent_edges, nref + npair)
         for r in range(bh):
             b = 0
             for c in range(bw):

@@ -40,6 +40,7 @@ import numpy as np
 
 from . import color
 from .affine import Affine
+from .bin_path import grow
 from .commands import CommandList, Op, Rule
 from .gradient import setup_gradients
 from .images import setup_images
@@ -248,13 +249,6 @@ def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int)
 
 
 @njit
-def _grown(a, rows):
-    b = np.empty((rows,) + a.shape[1:], a.dtype)
-    b[:a.shape[0]] = a
-    return b
-
-
-@njit
 def _put_edge(out, out_draw, m, x0, y0, x1, y1, d):
     """Snap and append one edge unless it snaps to a point."""
     out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE))
@@ -293,9 +287,9 @@ def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbo
     cut = 0
     right = np.zeros(draw_bbox.shape[0], np.bool_)
     for e in range(n):
-        if m + 3 > out.shape[0]:
-            out = _grown(out, 2 * out.shape[0])
-            out_draw = _grown(out_draw, 2 * out_draw.shape[0])
+        if m + 3 > out.shape[0]:   # (checked here, not in a call per edge: refcounts)
+            out = grow(out, m + 3)
+            out_draw = grow(out_draw, m + 3)
         wx = pts[edges[e, 0], 0]
         wy = pts[edges[e, 0], 1]
         x0 = ma * wx + mc * wy + me
