@@ -115,7 +115,8 @@ def tile_grid(width: int, height: int, tile_size: int) -> tuple[int, int]:
     return (width + tile_size - 1) // tile_size, (height + tile_size - 1) // tile_size
 
 
-def bin_commands(sc, width: int, height: int, tile_size: int, n: int) -> Bins:
+def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: int = 1) -> Bins:
+    """The Bins of `sc`; its PATH draws on up to `threads` threads (bin_path.bin_paths)."""
     tiles_x, tiles_y = tile_grid(width, height, tile_size)
     ntiles = tiles_x * tiles_y
     tri_off, tri_ids = _bin_triangles(sc.tri_xy, sc.tri_bbox, n, tile_size, width, height,
@@ -125,7 +126,7 @@ def bin_commands(sc, width: int, height: int, tile_size: int, n: int) -> Bins:
     is_layer = (sc.draw_op == Op.PUSH_LAYER) | (sc.draw_op == Op.POP_LAYER)
     layer_off, layer_ids = _bin_boxes(sc.draw_bbox, is_layer, tile_size, tiles_x, ntiles)
     return Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids,
-                *bin_paths(sc, tiles_x, tiles_y, tile_size, n))
+                *bin_paths(sc, tiles_x, tiles_y, tile_size, n, threads))
 
 
 # A pixel shaded by an image or gradient paint (once per covered pixel, see blend.py) takes

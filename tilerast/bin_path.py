@@ -25,9 +25,13 @@ from .jit import njit
 from .limits import FIXED_ONE
 from .raster_path import ceil_div, downward, floor_div, log2_or_minus1
 from .raster_tri import HALF
+from .threads import draw_parts, run_all
 
 EVENODD = 1
 FLAG_ALIASED = 1
+# Room for the edge lists to start with, in entries per edge: most edges touch one or two
+# tiles (f_tigerlike at 4096^2 has 1.06 entries an edge, c_strokes2k 1.5)
+ENTRIES_PER_EDGE = 2
 
 
 @njit
@@ -49,19 +53,20 @@ def _x_at(x0, y0, dx, dy, y):
 
 
 @njit
-def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_size, tiles_x,
-               tiles_y):
-    ne = edge_fx.shape[0]
+def _bin_paths(edge_fx, edge_draw, e_start, e_stop, draw_flags, draw_rule, draw_bbox, n,
+               tile_size, tiles_x, tiles_y, ent_edges):
+    """The path fields of Bins for the draws of edges e_start .. e_stop (whole draws);
+    the edge lists go into `ent_edges`, grown here when they need more room."""
+    ne = e_stop
     ent_draw = np.empty(16, np.int32)
     ent_bd = np.empty(16, np.int32)
     ent_tile = np.empty(16, np.int32)
     ent_eoff = np.zeros(17, np.int64)
-    ent_edges = np.empty(64, np.int32)
     nent = 0
     nref = 0
     pair_tile = np.empty(64, np.int32)
     pair_edge = np.empty(64, np.int32)
-    e = 0
+    e = e_start
     while e < ne:
         d = edge_draw[e]
         e_end = e
@@ -166,11 +171,56 @@ def _bin_paths(edge_fx, edge_draw, draw_flags, draw_rule, draw_bbox, n, tile_siz
     for i in range(nent):
         ent[cur[ent_tile[i]]] = i
         cur[ent_tile[i]] += 1
-    return (off, ent, ent_draw[:nent].copy(), ent_bd[:nent].copy(), ent_eoff[:nent + 1].copy(),
-            ent_edges[:nref].copy())
+    return off, ent, ent_draw[:nent], ent_bd[:nent], ent_eoff[:nent + 1], ent_edges[:nref]
 
 
-def bin_paths(sc, tiles_x: int, tiles_y: int, tile_size: int, n: int) -> tuple:
-    """(path_off, path_ent, ent_draw, ent_backdrop, ent_eoff, ent_edges)."""
-    return _bin_paths(sc.edge_fx, sc.edge_draw, sc.draw_flags, sc.draw_rule, sc.draw_bbox, n,
-                      tile_size, tiles_x, tiles_y)
+@njit
+def _merge_tile_lists(offs, ents, first_ent):
+    """One tile CSR from the runs' ones: offs (runs, tiles + 1) their offsets, ents their
+    entry lists end to end, first_ent (runs + 1) where each run's entries start in the
+    merged entry arrays (and its list in `ents`). Per tile, run 0's entries come first, then
+    run 1's and so on, each shifted by its run's first_ent: ascending, as one run's."""
+    k = offs.shape[0]
+    ntiles = offs.shape[1] - 1
+    off = np.zeros(ntiles + 1, np.int64)
+    for t in range(ntiles):
+        c = 0
+        for i in range(k):
+            c += offs[i, t + 1] - offs[i, t]
+        off[t + 1] = off[t] + c
+    out = np.empty(off[ntiles], np.int32)
+    w = 0
+    for t in range(ntiles):
+        for i in range(k):
+            for j in range(offs[i, t], offs[i, t + 1]):
+                out[w] = ents[first_ent[i] + j] + first_ent[i]
+                w += 1
+    return off, out
+
+
+def bin_paths(sc, tiles_x: int, tiles_y: int, tile_size: int, n: int,
+              threads: int = 1) -> tuple:
+    """(path_off, path_ent, ent_draw, ent_backdrop, ent_eoff, ent_edges), the runs of whole
+    draws binned on up to `threads` threads (tilerast.threads): the same arrays for any
+    count, since a draw's entries depend on its own edges only."""
+    cuts = draw_parts(sc.edge_draw, threads)
+    # the edge lists' buffer comes from numpy, which asks for huge pages for big arrays:
+    # fewer page faults than the kernel's own allocation
+    parts = run_all([lambda a=a, b=b: _bin_paths(sc.edge_fx, sc.edge_draw, a, b, sc.draw_flags,
+                                                 sc.draw_rule, sc.draw_bbox, n, tile_size,
+                                                 tiles_x, tiles_y,
+                                                 np.empty(ENTRIES_PER_EDGE * (b - a) + 64,
+                                                          np.int32))
+                     for a, b in zip(cuts[:-1], cuts[1:])])
+    if len(parts) == 1:
+        return parts[0]
+    nents = np.array([len(p[2]) for p in parts], np.int64)
+    first_ent = np.concatenate([[0], np.cumsum(nents)])
+    nrefs = np.array([len(p[5]) for p in parts], np.int64)
+    first_ref = np.concatenate([[0], np.cumsum(nrefs)])
+    off, ent = _merge_tile_lists(np.stack([p[0] for p in parts]),
+                                 np.concatenate([p[1] for p in parts]), first_ent)
+    eoff = np.concatenate([p[4][:-1] + r for p, r in zip(parts, first_ref)] + [first_ref[-1:]])
+    return (off, ent, np.concatenate([p[2] for p in parts]),
+            np.concatenate([p[3] for p in parts]), eoff,
+            np.concatenate([p[5] for p in parts]))

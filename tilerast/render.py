@@ -101,12 +101,13 @@ def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
     w, h = viewport.width, viewport.height
     max_canvas_check(w, h, s.max_pixels)
     t0 = time.perf_counter()
-    scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.color_space)
+    scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.color_space,
+                                  s.worker_count)
     if stats.dropped_nonfinite and warnings is not None:
         warnings.append(f"{stats.dropped_nonfinite} triangles or lines with non-finite "
                         "coordinates (NaN or infinity) were skipped")
     t1 = time.perf_counter()
-    bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate)
+    bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate, s.worker_count)
     costs = tile_costs(bins, scene, s.tile_size)
     order = np.argsort(-costs, kind="stable").astype(np.int32)
     t2 = time.perf_counter()

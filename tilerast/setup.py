@@ -46,6 +46,7 @@ from .gradient import setup_gradients
 from .images import setup_images
 from .jit import njit
 from .limits import FIXED_ONE, GUARD_PX
+from .threads import draw_parts, run_all
 from .union_edges import merge_by_draw, union_edges
 
 
@@ -262,7 +263,8 @@ def _put_edge(out, out_draw, m, x0, y0, x1, y1, d):
 
 
 @njit
-def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbox):
+def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbox, out,
+               out_draw):
     """PATH edges on screen (see SetupScene), from the world points `pts` and the world ->
     screen affine (ma .. mf, applied here as Affine.apply does, the same arithmetic): those
     wholly above, below or right of the screen dropped, the rest snapped; an edge reaching
@@ -271,11 +273,10 @@ def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbo
     computed once and ends both pieces, so consecutive pieces stay joined. Grows
     draw_bbox[d] by the pixel box of every kept edge, to the screen's right side for a draw
     with a piece dropped right of the screen (its area may reach that side although no kept
-    edge does). Returns (edge_fx, draw, dropped, cut)."""
+    edge does). Writes into `out` / `out_draw` (grown here when cut edges need more rows).
+    Returns (edge_fx, draw, dropped, cut)."""
     n = edges.shape[0]
     g = GUARD_PX - 1.0
-    out = np.empty((n + 16, 4), np.int32)   # a cut edge may come out in three pieces: grown
-    out_draw = np.empty(n + 16, np.int32)
     xl = -g
     xr = g
     yt = -g
@@ -370,13 +371,26 @@ def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbo
 
 
 def _screen_edges(cl: CommandList, m: Affine, width: int, height: int,
-                  draw_bbox: np.ndarray):
-    """PATH edges on screen: (edge_fx, edge_draw, dropped, cut); grows draw_bbox by them."""
+                  draw_bbox: np.ndarray, threads: int):
+    """PATH edges on screen: (edge_fx, edge_draw, dropped, cut); grows draw_bbox by them.
+    Runs of whole draws go through the edge pass on up to `threads` threads: a draw's rows
+    of draw_bbox are written by its run's pass only."""
     _, draw = _draw_ranges(cl, Op.PATH)
     if len(draw) == 0:
         return np.zeros((0, 4), np.int32), np.zeros(0, np.int32), 0, 0
-    return _edge_pass(cl.points, *(float(v) for v in m), cl.edges, draw, width, height,
-                      draw_bbox)
+    ma = tuple(float(v) for v in m)
+    cuts = draw_parts(draw, threads)
+    # numpy allocates the outputs, not the kernel: numpy asks for huge pages for big arrays
+    # (madvise), so writing f_tigerlike's 45 MB of edges takes far fewer page faults
+    parts = run_all([lambda a=a, b=b: _edge_pass(cl.points, *ma, cl.edges[a:b], draw[a:b],
+                                                 width, height, draw_bbox,
+                                                 np.empty((b - a + 16, 4), np.int32),
+                                                 np.empty(b - a + 16, np.int32))
+                     for a, b in zip(cuts[:-1], cuts[1:])])
+    if len(parts) == 1:
+        return parts[0]
+    return (np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]),
+            sum(p[2] for p in parts), sum(p[3] for p in parts))
 
 
 def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
@@ -457,7 +471,9 @@ def _layer_bboxes(op: np.ndarray, first: np.ndarray, bbox: np.ndarray) -> None:
 
 
 def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height: int,
-                   color_space: str) -> tuple[SetupScene, SetupStats]:
+                   color_space: str, threads: int = 1) -> tuple[SetupScene, SetupStats]:
+    """The SetupScene of `cl`; its PATH edges on up to `threads` threads (tilerast.threads),
+    with the same result for any count."""
     color.check_color_space(color_space)
     m = world_to_screen
     nd = len(cl.draws)
@@ -488,7 +504,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     _union_bbox(bbox, tri_draw, draw_bbox)
     _union_bbox(seg_bbox, seg_draw, draw_bbox)
     edge_fx, edge_draw, edge_dropped, edge_cut = _screen_edges(cl, m, width, height,
-                                                               draw_bbox)
+                                                               draw_bbox, threads)
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
     op = cl.draws["op"]
