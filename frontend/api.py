@@ -9,12 +9,14 @@ Input: an SVG path or bytes and render options. Output: `render_svg` returns the
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from tilerast.commands import ImageFilter
+from tilerast.path_stream import PathStream
 from tilerast.pool import TilePool
 from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.setup import max_canvas_check
@@ -23,6 +25,13 @@ from tilerast.viewport import Viewport
 from .flatten import flatten_scene
 from .scene import Scene
 from .svg import load_scene
+
+
+# While PATH draws are set up on a second thread during the flatten, the GIL changes hands
+# every 0.5 ms instead of 5: that thread holds it only for short steps between its kernels,
+# and each step waited up to a whole interval. f_tigerlike at 4096^2: flatten with the
+# stream 205-264 ms, then 17-21 ms of its tail, at 5 ms; 153-175 ms, then 30-36, at 0.5 ms.
+STREAM_SWITCH_INTERVAL = 0.0005
 
 
 @dataclass
@@ -59,13 +68,28 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     """Fit the scene's canvas into width x height (aspect kept, centred) and render it.
     copy_frame=False: a frame from `pool` may stay in its arena until the pool's next frame."""
     timings = {} if timings is None else timings
+    settings = settings.validated()
     max_canvas_check(width, height, settings.max_pixels)   # before flattening allocates
     viewport = Viewport.fit(scene.width, scene.height, width, height)
+    # with more than one worker, PATH draws are set up and binned on a second thread while
+    # the rest of the scene is flattened (tilerast.path_stream)
+    stream = (PathStream(viewport.get_matrix(), width, height, settings.sample_rate,
+                         settings.tile_size) if settings.worker_count > 1 else None)
     t0 = time.perf_counter()
-    commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
-                             workers=settings.worker_count)
+    switch = sys.getswitchinterval()
+    try:
+        if stream is not None:
+            sys.setswitchinterval(STREAM_SWITCH_INTERVAL)
+        commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
+                                 workers=settings.worker_count, on_paths=stream)
+    except BaseException:
+        if stream is not None:
+            stream.close()
+        raise
+    finally:
+        sys.setswitchinterval(switch)
     timings["flatten"] = time.perf_counter() - t0
-    return render_commands(commands, viewport, settings, pool, timings, copy_frame)
+    return render_commands(commands, viewport, settings, pool, timings, copy_frame, stream)
 
 
 def render_file(source, *, width: int | None = None, height: int | None = None,

@@ -71,8 +71,8 @@ def _nan_max(v) -> float:
 
 class _Flattener:
     def __init__(self, view_scale: float, tolerance_px: float, image_filter: ImageFilter,
-                 warnings: list[str], canvas_world: np.ndarray):
-        self.b = CommandListBuilder()
+                 warnings: list[str], canvas_world: np.ndarray, on_paths=None):
+        self.b = CommandListBuilder(on_paths)
         # where curves must be accurate: the canvas plus the backend's guard band around it
         margin = GUARD_PX / view_scale if view_scale > 0 else np.inf
         lo, hi = canvas_world.min(axis=0) - margin, canvas_world.max(axis=0) + margin
@@ -274,12 +274,13 @@ FOLDED_DEEP = (f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers was a
 def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
-                  base: Affine = Affine(), workers: int = 1) -> CommandList:
+                  base: Affine = Affine(), workers: int = 1, on_paths=None) -> CommandList:
     """`base` maps the scene's canvas to world space (identity: world = canvas). With
     workers > 1 a large scene is flattened in parts by forked processes
-    (frontend.flatten_parallel); the result renders the same."""
+    (frontend.flatten_parallel); the result renders the same. `on_paths` is handed the
+    draws as they are made (tilerast.commands.CommandListBuilder)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
-    f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas)
+    f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
     with paused_gc():
         flatten_in_parts(f, scene.root, base, workers)
     if f.folded_deep:

@@ -25,6 +25,8 @@ import pickle
 
 import numpy as np
 
+from tilerast.commands import CommandListBuilder
+
 from .fill_batch import MIN_BATCH, is_plain_fill
 from .scene import Group, Image, Shape
 
@@ -104,6 +106,7 @@ def _child(f, stack, w: int, shm: int) -> None:
     file `shm` (pickle's out-of-band buffers), the rest down the pipe; exit without cleanup."""
     try:
         seen = len(f.warnings)
+        f.b = CommandListBuilder()   # the parent's (empty) builder hands draws on in the parent
         f.run(stack)
         buffers: list = []
         head = pickle.dumps((f.b.build(), f.warnings[seen:], f.folded_deep), protocol=5,

@@ -115,9 +115,16 @@ def tile_grid(width: int, height: int, tile_size: int) -> tuple[int, int]:
     return (width + tile_size - 1) // tile_size, (height + tile_size - 1) // tile_size
 
 
-def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: int = 1) -> Bins:
-    """The Bins of `sc`; its PATH draws on up to `threads` threads (bin_path.bin_paths)."""
+def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: int = 1,
+                 paths=None) -> Bins:
+    """The Bins of `sc`; its PATH draws on up to `threads` threads (bin_path.bin_paths), or
+    taken from `paths` (a path_stream.PathSetup) where it binned exactly sc's PATH edges and
+    boxes for this frame."""
     tiles_x, tiles_y = tile_grid(width, height, tile_size)
+    if paths is not None and _streamed(paths, sc, width, height, tile_size, n):
+        path_fields = paths.bins
+    else:
+        path_fields = bin_paths(sc, tiles_x, tiles_y, tile_size, n, threads)
     ntiles = tiles_x * tiles_y
     tri_off, tri_ids = _bin_triangles(sc.tri_xy, sc.tri_bbox, n, tile_size, width, height,
                                       tiles_x, ntiles)
@@ -126,7 +133,20 @@ def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: i
     is_layer = (sc.draw_op == Op.PUSH_LAYER) | (sc.draw_op == Op.POP_LAYER)
     layer_off, layer_ids = _bin_boxes(sc.draw_bbox, is_layer, tile_size, tiles_x, ntiles)
     return Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids,
-                *bin_paths(sc, tiles_x, tiles_y, tile_size, n, threads))
+                *path_fields)
+
+
+def _streamed(paths, sc, width: int, height: int, tile_size: int, n: int) -> bool:
+    """Whether `paths` binned sc's PATH draws: the frame it was made for, the very edge
+    array setup took from it (clipped strokes' edges merged in make a new one), and the
+    same boxes (setup zeroes those of draws whose paint it drops)."""
+    if paths.frame[1:] != (width, height, n, tile_size) or paths.edge_fx is not sc.edge_fx:
+        return False
+    k = len(paths.bbox)
+    rows = sc.draw_op[:k] == Op.PATH
+    box = paths.bbox[rows]
+    box[(box[:, 0] >= box[:, 2]) | (box[:, 1] >= box[:, 3])] = 0
+    return bool((sc.draw_op[k:] != Op.PATH).all() and np.array_equal(box, sc.draw_bbox[:k][rows]))
 
 
 # A pixel shaded by an image or gradient paint (once per covered pixel, see blend.py) takes

@@ -212,8 +212,16 @@ def bin_paths(sc, tiles_x: int, tiles_y: int, tile_size: int, n: int,
                                                  np.empty(ENTRIES_PER_EDGE * (b - a) + 64,
                                                           np.int32))
                      for a, b in zip(cuts[:-1], cuts[1:])])
-    if len(parts) == 1:
-        return parts[0]
+    return parts[0] if len(parts) == 1 else merge_runs(parts)
+
+
+def merge_runs(parts: list, edge_base=None, draw_base=None) -> tuple:
+    """The path fields of Bins from those of consecutive runs of draws, in draw order: each
+    run's edge ids shifted by its edge_base and its draw ids by its draw_base (zeros when
+    the runs binned the whole list's edges and draws)."""
+    k = len(parts)
+    edge_base = np.zeros(k, np.int64) if edge_base is None else edge_base
+    draw_base = np.zeros(k, np.int64) if draw_base is None else draw_base
     nents = np.array([len(p[2]) for p in parts], np.int64)
     first_ent = np.concatenate([[0], np.cumsum(nents)])
     nrefs = np.array([len(p[5]) for p in parts], np.int64)
@@ -221,6 +229,7 @@ def bin_paths(sc, tiles_x: int, tiles_y: int, tile_size: int, n: int,
     off, ent = _merge_tile_lists(np.stack([p[0] for p in parts]),
                                  np.concatenate([p[1] for p in parts]), first_ent)
     eoff = np.concatenate([p[4][:-1] + r for p, r in zip(parts, first_ref)] + [first_ref[-1:]])
-    return (off, ent, np.concatenate([p[2] for p in parts]),
+    return (off, ent,
+            np.concatenate([p[2] + np.int32(b) for p, b in zip(parts, draw_base)]),
             np.concatenate([p[3] for p in parts]), eoff,
-            np.concatenate([p[5] for p in parts]))
+            np.concatenate([p[5] + np.int32(b) for p, b in zip(parts, edge_base)]))

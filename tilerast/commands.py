@@ -78,6 +78,10 @@ class ImageFilter(IntEnum):
 
 
 ALIASED = 1
+# PATH edges a run handed to on_paths holds at least: about 5 ms of setup and binning (at
+# about 50 ns an edge), small beside a thread hand-over, and f_tigerlike's 2.8 M edges at
+# 4096^2 come in 28 runs, so the last run's work after the list is built is short.
+PATH_CHUNK = 100_000
 
 DRAW_DTYPE = np.dtype([
     ("op", np.uint8), ("rule", np.uint8), ("flags", np.uint8),
@@ -120,9 +124,17 @@ class _IndexRows:
 
 
 class CommandListBuilder:
-    """Appends draws in order; `build()` concatenates everything once."""
+    """Appends draws in order; `build()` concatenates everything once.
 
-    def __init__(self) -> None:
+    `on_paths`, if given, is handed the draws as they are appended, in runs of at least
+    PATH_CHUNK PATH edges (and the rest at build()), so that their setup can start before
+    the list is complete (tilerast.path_stream): on_paths(first_draw, draws, point_parts,
+    first_point, edge_parts), the draws as (op, rule, flags, first, count, paint, alpha)
+    tuples, the arrays their points and PATH edges were appended in (the edges index the
+    whole list's points; the parts' first point is `first_point`). A run ends only where
+    no layer is open (a layer's records change until it closes)."""
+
+    def __init__(self, on_paths=None) -> None:
         self._points: list[np.ndarray] = []
         # FILL triangles, HAIRLINE segments and PATH edges, each draw's a run of rows
         self._rows = {Op.FILL: _IndexRows(3), Op.HAIRLINE: _IndexRows(2), Op.PATH: _IndexRows(2)}
@@ -134,6 +146,20 @@ class CommandListBuilder:
         self._ramps: list[np.ndarray] = []
         self._npoints = 0
         self._open_layers: list[int] = []
+        self._on_paths = on_paths
+        # what was handed on: draws, point parts, PATH edge parts, points, edges
+        self._sent = (0, 0, 0, 0, 0)
+
+    def _hand_on(self, final: bool = False) -> None:
+        if self._on_paths is None or self._open_layers:
+            return
+        store = self._rows[Op.PATH]
+        d0, p0, e0, np0, ne0 = self._sent
+        if store.count == ne0 or (not final and store.count - ne0 < PATH_CHUNK):
+            return
+        self._on_paths(d0, self._draws[d0:], self._points[p0:], np0, store.parts[e0:])
+        self._sent = (len(self._draws), len(self._points), len(store.parts), self._npoints,
+                      store.count)
 
     def _add_points(self, pts: np.ndarray) -> int:
         pts = np.ascontiguousarray(pts, dtype=np.float64).reshape(-1, 2)
@@ -182,6 +208,8 @@ class CommandListBuilder:
         base = self._add_points(points)
         self._draws.append((op, rule, flags, store.count, len(rows), paint, alpha))
         store.append(rows + base)
+        if op == Op.PATH:
+            self._hand_on()
 
     def indexed_draws(self, ops: np.ndarray, points: np.ndarray, npts: np.ndarray,
                       nrows: np.ndarray, edges: np.ndarray, triangles: np.ndarray, rules: list,
@@ -202,6 +230,7 @@ class CommandListBuilder:
                 store.append(rows + np.repeat(base[sel], nrows[sel])[:, None])
         self._draws.extend(zip(ops.tolist(), rules, flags, first.tolist(), nrows.tolist(),
                                paints, [1.0] * len(ops)))
+        self._hand_on()
 
     def fill(self, points: np.ndarray, triangles: np.ndarray, rule: Rule, paint: int,
              flags: int = 0) -> None:
@@ -257,10 +286,12 @@ class CommandListBuilder:
         self._paints.extend(p.tolist())
         self._images.extend(cl.images)
         self._npoints += len(cl.points)
+        self._hand_on()
 
     def build(self) -> CommandList:
         while self._open_layers:
             self.pop_layer(1.0)
+        self._hand_on(final=True)
         points = np.concatenate(self._points) if self._points else np.zeros((0, 2))
         return CommandList(
             points=points,

@@ -96,18 +96,21 @@ class RasterJob:
 
 
 def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
-            timings: dict, warnings: list | None = None) -> RasterJob:
+            timings: dict, warnings: list | None = None, paths=None) -> RasterJob:
+    """Setup and binning; `paths`: a path_stream.PathStream that cl's builder fed, whose
+    PATH setup is taken where it was made for this frame."""
     s = settings.validated()
     w, h = viewport.width, viewport.height
     max_canvas_check(w, h, s.max_pixels)
     t0 = time.perf_counter()
+    paths = paths.result(cl) if paths is not None else None
     scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.color_space,
-                                  s.worker_count)
+                                  s.worker_count, paths)
     if stats.dropped_nonfinite and warnings is not None:
         warnings.append(f"{stats.dropped_nonfinite} triangles or lines with non-finite "
                         "coordinates (NaN or infinity) were skipped")
     t1 = time.perf_counter()
-    bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate, s.worker_count)
+    bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate, s.worker_count, paths)
     costs = tile_costs(bins, scene, s.tile_size)
     order = np.argsort(-costs, kind="stable").astype(np.int32)
     t2 = time.perf_counter()
@@ -127,16 +130,18 @@ def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> No
 
 def render_commands(cl: CommandList, viewport: Viewport,
                     settings: RenderSettings = RenderSettings(), pool=None,
-                    timings: dict | None = None, copy_frame: bool = True) -> RenderResult:
+                    timings: dict | None = None, copy_frame: bool = True,
+                    paths=None) -> RenderResult:
     """Render `cl` as seen through `viewport`: in-process, on `pool` (a TilePool), or on a pool
     of `settings.workers` made for this frame only, when the frame repays forking one.
     copy_frame=False lets a frame from `pool` be a view of its arena, valid until the pool's
-    next frame (a pool made for this frame hands its frame over without a copy anyway)."""
+    next frame (a pool made for this frame hands its frame over without a copy anyway).
+    `paths`: the path_stream.PathStream cl's builder fed, if any (see prepare)."""
     from .pool import TilePool  # the pool forks this module's kernels; import it on demand
 
     timings = {} if timings is None else timings
     warnings: list = []
-    job = prepare(cl, viewport, settings, timings, warnings)
+    job = prepare(cl, viewport, settings, timings, warnings, paths)
     tiles_x, tiles_y = tile_grid(job.width, job.height, job.tile_size)
     t0 = time.perf_counter()
     cost = float(job.costs.sum())

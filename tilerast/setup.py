@@ -471,9 +471,11 @@ def _layer_bboxes(op: np.ndarray, first: np.ndarray, bbox: np.ndarray) -> None:
 
 
 def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height: int,
-                   color_space: str, threads: int = 1) -> tuple[SetupScene, SetupStats]:
+                   color_space: str, threads: int = 1,
+                   paths=None) -> tuple[SetupScene, SetupStats]:
     """The SetupScene of `cl`; its PATH edges on up to `threads` threads (tilerast.threads),
-    with the same result for any count."""
+    with the same result for any count, or taken from `paths` (a path_stream.PathSetup of
+    cl made for this affine and screen)."""
     color.check_color_space(color_space)
     m = world_to_screen
     nd = len(cl.draws)
@@ -503,8 +505,14 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_bbox[:, 0:2] = np.iinfo(np.int32).max
     _union_bbox(bbox, tri_draw, draw_bbox)
     _union_bbox(seg_bbox, seg_draw, draw_bbox)
-    edge_fx, edge_draw, edge_dropped, edge_cut = _screen_edges(cl, m, width, height,
-                                                               draw_bbox, threads)
+    if paths is not None and paths.frame[:3] == (tuple(float(v) for v in m), width, height):
+        edge_fx, edge_draw, edge_dropped, edge_cut = (paths.edge_fx, paths.edge_draw,
+                                                      paths.dropped, paths.cut)
+        rows = np.flatnonzero(cl.draws["op"][:len(paths.bbox)] == Op.PATH)
+        draw_bbox[rows] = paths.bbox[rows]   # a PATH draw's box grows by its edges only
+    else:
+        edge_fx, edge_draw, edge_dropped, edge_cut = _screen_edges(cl, m, width, height,
+                                                                   draw_bbox, threads)
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
     op = cl.draws["op"]

@@ -1,0 +1,115 @@
+"""PATH draws set up and binned while their CommandList is still being built.
+
+Input: the frame's world -> screen affine, screen size, sample rate and tile size, then the
+runs of draws a CommandListBuilder hands on (its `on_paths`). Output: `result(cl)` gives
+the built list's PATH edges on screen and their bins as a `PathSetup`, the arrays that
+setup_commands and bin_commands would compute, or None when `cl` is not the list streamed.
+
+Each run goes through setup's edge pass and the path binner on one background thread while
+the frontend goes on flattening (the kernels release the GIL), so with two workers these
+two stages overlap the flatten instead of following it. A run of whole draws gives the
+rows the whole list gives for those draws (see tilerast.threads); result() puts the runs
+end to end. setup_commands and bin_commands take the result only for the frame it was
+made for and where nothing after it changed what it covers (tilerast.setup, tilerast.bin).
+"""
+from __future__ import annotations
+
+import queue
+import threading
+from typing import NamedTuple
+
+import numpy as np
+
+from .bin import tile_grid
+from .bin_path import ENTRIES_PER_EDGE, _bin_paths, merge_runs
+from .commands import CommandList, Op
+from .setup import _edge_pass
+
+
+class PathSetup(NamedTuple):
+    frame: tuple            # (affine, width, height, sample rate, tile size) it was made for
+    edge_fx: np.ndarray     # as SetupScene.edge_fx / edge_draw
+    edge_draw: np.ndarray
+    bbox: np.ndarray        # (draws streamed, 4): PATH draws' boxes grown by their edges
+    dropped: int
+    cut: int
+    bins: tuple             # the path fields of Bins (bin_path.bin_paths)
+
+
+class PathStream:
+    """Give it as a CommandListBuilder's on_paths; call result() once the list is built."""
+
+    def __init__(self, world_to_screen, width: int, height: int, sample_rate: int,
+                 tile_size: int) -> None:
+        self.frame = (tuple(float(v) for v in world_to_screen), int(width), int(height),
+                      int(sample_rate), int(tile_size))
+        self._jobs: queue.Queue = queue.Queue()
+        self._runs: list = []
+        self._error: BaseException | None = None
+        self._thread: threading.Thread | None = None
+
+    def __call__(self, first_draw, draws, point_parts, first_point, edge_parts) -> None:
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._work, daemon=True,
+                                            name="tilerast-path-setup")
+            self._thread.start()
+        self._jobs.put((first_draw, draws, point_parts, first_point, edge_parts))
+
+    def _work(self) -> None:
+        while (job := self._jobs.get()) is not None:
+            if self._error is None:
+                try:
+                    self._runs.append(self._run(*job))
+                except BaseException as e:   # raised by result(), never lost with the thread
+                    self._error = e
+
+    def _run(self, first_draw, draws, point_parts, first_point, edge_parts):
+        m, w, h, n, tile = self.frame
+        pts = np.concatenate(point_parts)
+        edges = np.concatenate(edge_parts) - np.int32(first_point)
+        op = np.array([d[0] for d in draws])
+        count = np.array([d[4] for d in draws], np.int64)
+        rule = np.array([d[1] for d in draws], np.uint8)
+        flags = np.array([d[2] for d in draws], np.uint8)
+        path = op == Op.PATH
+        draw = np.repeat(np.flatnonzero(path).astype(np.int32), count[path])   # run's own ids
+        bbox = np.zeros((len(draws), 4), np.int32)
+        bbox[:, 0:2] = np.iinfo(np.int32).max    # as setup starts a PATH draw's box
+        ne = len(edges)
+        fx, fx_draw, dropped, cut = _edge_pass(pts, *m, edges, draw, w, h, bbox,
+                                               np.empty((ne + 16, 4), np.int32),
+                                               np.empty(ne + 16, np.int32))
+        binned = bbox.copy()   # empty boxes are zero by the time setup's boxes are binned
+        binned[(binned[:, 0] >= binned[:, 2]) | (binned[:, 1] >= binned[:, 3])] = 0
+        tiles_x, tiles_y = tile_grid(w, h, tile)
+        bins = _bin_paths(fx, fx_draw, 0, len(fx), flags, rule, binned, n, tile, tiles_x,
+                          tiles_y, np.empty(ENTRIES_PER_EDGE * len(fx) + 64, np.int32))
+        return first_draw, len(draws), ne, fx, fx_draw, dropped, cut, bbox, bins
+
+    def close(self) -> None:
+        """End the background thread (result() does this too)."""
+        if self._thread is not None:
+            self._jobs.put(None)
+            self._thread.join()
+            self._thread = None
+
+    def result(self, cl: CommandList) -> PathSetup | None:
+        """The streamed runs put together, None unless they are exactly cl's PATH draws."""
+        self.close()
+        if self._error is not None:
+            raise self._error
+        runs = self._runs
+        ndraws = sum(r[1] for r in runs)
+        op = cl.draws["op"]
+        if (not runs or [r[0] for r in runs] != list(np.cumsum([0] + [r[1] for r in runs[:-1]]))
+                or ndraws > len(op) or sum(r[2] for r in runs) != len(cl.edges)
+                or (op[ndraws:] == Op.PATH).any()):
+            return None
+        edge_base = np.cumsum([0] + [len(r[3]) for r in runs[:-1]])
+        draw_base = [r[0] for r in runs]
+        return PathSetup(
+            self.frame, np.concatenate([r[3] for r in runs]),
+            np.concatenate([r[4] + np.int32(b) for r, b in zip(runs, draw_base)]),
+            np.concatenate([r[7] for r in runs]), sum(r[5] for r in runs),
+            sum(r[6] for r in runs),
+            merge_runs([r[8] for r in runs], edge_base, draw_base))
