@@ -89,8 +89,8 @@ def test_a_stream_for_another_frame_or_list_is_not_taken(monkeypatch):
 
 def test_an_error_on_the_stream_thread_reaches_the_caller():
     stream = PathStream((1, 0, 0, 1, 0, 0), 10, 10, N, TILE)
-    stream(0, [(5, 0, 0, 0, 1, 0, 1.0)], [], 0, [np.array([[0, 0]], np.int32)])   # no points
-    with pytest.raises(ValueError):
+    stream(0, [(5, 0, 0, 0, 1, 0, 1.0)], np.zeros((1, 2)), 0, None)   # no edges
+    with pytest.raises(TypeError):
         stream.result(commands.CommandListBuilder().build())
 
 

@@ -128,11 +128,11 @@ class CommandListBuilder:
 
     `on_paths`, if given, is handed the draws as they are appended, in runs of at least
     PATH_CHUNK PATH edges (and the rest at build()), so that their setup can start before
-    the list is complete (tilerast.path_stream): on_paths(first_draw, draws, point_parts,
-    first_point, edge_parts), the draws as (op, rule, flags, first, count, paint, alpha)
-    tuples, the arrays their points and PATH edges were appended in (the edges index the
-    whole list's points; the parts' first point is `first_point`). A run ends only where
-    no layer is open (a layer's records change until it closes)."""
+    the list is complete (tilerast.path_stream): on_paths(first_draw, draws, points,
+    first_point, edges), the draws as (op, rule, flags, first, count, paint, alpha)
+    tuples, their points (the list's from `first_point` on) and their PATH edges (indices
+    into the whole list's points). A run ends only where no layer is open (a layer's
+    records change until it closes)."""
 
     def __init__(self, on_paths=None) -> None:
         self._points: list[np.ndarray] = []
@@ -157,7 +157,14 @@ class CommandListBuilder:
         d0, p0, e0, np0, ne0 = self._sent
         if store.count == ne0 or (not final and store.count - ne0 < PATH_CHUNK):
             return
-        self._on_paths(d0, self._draws[d0:], self._points[p0:], np0, store.parts[e0:])
+        # joined here, where the GIL is held anyway, and kept joined for build(): the same
+        # bytes are copied there once more, as they would have been; joined on the setup
+        # thread instead, the copies held the GIL for 36-56 ms of f_tigerlike's flatten
+        pts = np.concatenate(self._points[p0:])
+        edges = np.concatenate(store.parts[e0:])
+        self._points[p0:] = [pts]
+        store.parts[e0:] = [edges]
+        self._on_paths(d0, self._draws[d0:], pts, np0, edges)
         self._sent = (len(self._draws), len(self._points), len(store.parts), self._npoints,
                       store.count)
 

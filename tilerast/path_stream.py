@@ -48,25 +48,41 @@ class PathStream:
         self._error: BaseException | None = None
         self._thread: threading.Thread | None = None
 
-    def __call__(self, first_draw, draws, point_parts, first_point, edge_parts) -> None:
+    def __call__(self, first_draw, draws, points, first_point, edges) -> None:
         if self._thread is None:
             self._thread = threading.Thread(target=self._work, daemon=True,
                                             name="tilerast-path-setup")
             self._thread.start()
-        self._jobs.put((first_draw, draws, point_parts, first_point, edge_parts))
+        self._runs.append(None)   # its place, before a thread can fill it
+        self._jobs.put((len(self._runs) - 1, first_draw, draws, points, first_point, edges))
 
     def _work(self) -> None:
         while (job := self._jobs.get()) is not None:
-            if self._error is None:
-                try:
-                    self._runs.append(self._run(*job))
-                except BaseException as e:   # raised by result(), never lost with the thread
-                    self._error = e
+            self._do(job)
 
-    def _run(self, first_draw, draws, point_parts, first_point, edge_parts):
+    def _do(self, job) -> None:
+        if self._error is None:
+            try:
+                self._runs[job[0]] = self._run(*job[1:])
+            except BaseException as e:   # raised by result(), never lost with a thread
+                self._error = e
+
+    def _help(self) -> None:
+        """Run the runs still queued on this thread too, beside the stream's own, until the
+        end mark (put back for the stream's thread)."""
+        while True:
+            try:
+                job = self._jobs.get_nowait()
+            except queue.Empty:   # the stream's thread took the end mark: nothing is left
+                return
+            if job is None:
+                self._jobs.put(None)
+                return
+            self._do(job)
+
+    def _run(self, first_draw, draws, pts, first_point, edges):
         m, w, h, n, tile = self.frame
-        pts = np.concatenate(point_parts)
-        edges = np.concatenate(edge_parts) - np.int32(first_point)
+        edges = edges - np.int32(first_point)
         op = np.array([d[0] for d in draws])
         count = np.array([d[4] for d in draws], np.int64)
         rule = np.array([d[1] for d in draws], np.uint8)
@@ -86,16 +102,20 @@ class PathStream:
                           tiles_y, np.empty(ENTRIES_PER_EDGE * len(fx) + 64, np.int32))
         return first_draw, len(draws), ne, fx, fx_draw, dropped, cut, bbox, bins
 
-    def close(self) -> None:
-        """End the background thread (result() does this too)."""
+    def close(self, help: bool = False) -> None:
+        """End the background thread, once the runs queued are done (on this thread too
+        with help=True); result() does this too."""
         if self._thread is not None:
             self._jobs.put(None)
+            if help:
+                self._help()
             self._thread.join()
             self._thread = None
 
     def result(self, cl: CommandList) -> PathSetup | None:
-        """The streamed runs put together, None unless they are exactly cl's PATH draws."""
-        self.close()
+        """The streamed runs put together, None unless they are exactly cl's PATH draws.
+        The runs still queued when the list is built are shared with this thread."""
+        self.close(help=True)
         if self._error is not None:
             raise self._error
         runs = self._runs
