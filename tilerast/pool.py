@@ -205,6 +205,9 @@ class TilePool:
         arena that stay valid until this pool's next frame (the pool may be closed)."""
         ntiles = len(job.bins.tri_off) - 1
         arrays = {"sc." + k: getattr(job.scene, k) for k in SetupScene._fields}
+        # the tile kernels never read the draw of each PATH edge (the bins' entries carry
+        # it): an empty array of its type, not f_tigerlike's 11 MB at 4096^2, goes across
+        arrays["sc.edge_draw"] = np.zeros(0, job.scene.edge_draw.dtype)
         arrays.update({"bins." + k: getattr(job.bins, k) for k in Bins._fields})
         arrays.update(order=job.order, chunks=_chunks(job.order, job.costs, self.workers),
                       background=job.background, lut=job.lut,
