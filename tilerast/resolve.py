@@ -10,6 +10,8 @@ value, the same as averaging N*N copies of it. Then un-premultiply, clamp, and e
 """
 from __future__ import annotations
 
+import numpy as np
+
 from .jit import njit
 
 
@@ -36,13 +38,14 @@ def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out):
     if ts.mode[0] == 0:
         c = ts.const[0]
         encode_pixel(float(c[0]), float(c[1]), float(c[2]), float(c[3]), lut, out, oy, ox)
-        v0, v1, v2, v3 = out[oy, ox, 0], out[oy, ox, 1], out[oy, ox, 2], out[oy, ox, 3]
+        # the pixel's four bytes as one word, stored a row at a time: a fill LLVM turns into
+        # wide stores (a 4096^2 frame of one colour: 16 ms byte by byte, 8 ms so)
+        px = np.empty(4, np.uint8)
+        px[:] = out[oy, ox]
+        word = px.view(np.uint32)[0]
+        rows = out.reshape(out.shape[0], out.shape[1] * 4).view(np.uint32)
         for y in range(oy, oy + th):
-            for x in range(ox, ox + tw):
-                out[y, x, 0] = v0
-                out[y, x, 1] = v1
-                out[y, x, 2] = v2
-                out[y, x, 3] = v3
+            rows[y, ox:ox + tw] = word
         return
     for y in range(th):
         for x in range(tw):
