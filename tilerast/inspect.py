@@ -23,7 +23,7 @@ from .commands import CommandList
 from .raster_tri import new_stencil
 from .render import RenderSettings, prepare
 from .resolve import encode_pixel
-from .tile import raster_tile
+from .tile import raster_tile, tile_scratch
 from .viewport import Viewport
 
 
@@ -62,7 +62,7 @@ def inspect_pixel(cl: CommandList, viewport: Viewport, settings: RenderSettings,
     frame = np.zeros((job.height, job.width, 4), np.uint8)
     counts = np.zeros((tiles_x * tiles_y, 5), np.int64)
     raster_tile(tile, job.scene, job.bins, st, ts, n, t, job.width, job.height,
-                job.background, job.lut, frame, counts)
+                job.background, job.lut, frame, counts, tile_scratch(t, n))
     nn = n * n
     p = (y % t) * t + x % t   # the tile's planes have a row pitch of tile_size
     if ts.mode[0] == 0:

@@ -38,7 +38,17 @@ def _lone_partial(sc, bins, ti, te, d):
 
 
 @njit
-def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lut, out, counts):
+def tile_scratch(tile_size, n):
+    """A tile's scratch arrays, made once per run of tiles (allocations per tile cost a
+    microsecond a tile): edge functions, a row's partly covered pixels and their coverage
+    bits (blend_pixels), a sample row's and a pixel's winding numbers."""
+    return (np.empty((3, 3), np.int64), np.empty(tile_size, np.int32),
+            np.empty(tile_size, np.uint64), np.empty(n, np.int64), np.empty(n * n, np.int64))
+
+
+@njit
+def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lut, out, counts,
+                scratch):
     start = cycles()
     tiles_x = (width + tile_size - 1) // tile_size
     ox = (t % tiles_x) * tile_size
@@ -48,11 +58,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
     pitch = tile_size
     nn = n * n
     reset_layer(ts, 0, background[0], background[1], background[2], background[3])
-    edges = np.empty((3, 3), np.int64)
-    pix = np.empty(tile_size, np.int32)       # a row's partly covered pixels (blend_pixels)
-    bits = np.empty(tile_size, np.uint64)
-    wrow = np.empty(n, np.int64)
-    wvals = np.empty(nn, np.int64)
+    edges, pix, bits, wrow, wvals = scratch
     ti = bins.tri_off[t]
     te = bins.tri_off[t + 1]
     si = bins.seg_off[t]
@@ -144,6 +150,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
 @njit
 def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
                  counts):
+    scratch = tile_scratch(tile_size, n)
     for i in range(tiles.shape[0]):
         raster_tile(tiles[i], sc, bins, st, ts, n, tile_size, width, height, background, lut,
-                    out, counts)
+                    out, counts, scratch)
