@@ -44,6 +44,7 @@ from tilerast.limits import GUARD_PX, MAX_LAYER_DEPTH
 
 DEFAULT_TOLERANCE_PX = 0.1
 _POP = object()
+_IDENTITY = Affine()
 
 
 def _paint_count(node) -> int:
@@ -219,7 +220,8 @@ class _Flattener:
             item = stack.pop()
             if item is not _POP:
                 node, parent, opacity, clip, depth = item
-                ctm = parent @ node.transform
+                # most nodes have no transform of their own: the product is the parent's
+                ctm = parent if node.transform == _IDENTITY else parent @ node.transform
                 if type(node) is Shape and clip is None and is_plain_fill(node):
                     if batch and batch_key != (ctm, opacity):
                         flush_fills(self, batch, *batch_key)

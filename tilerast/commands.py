@@ -176,7 +176,8 @@ class CommandListBuilder:
         return base
 
     def solid_paint(self, rgba: tuple[float, float, float, float]) -> int:
-        key = ("solid", tuple(float(v) for v in rgba))
+        r, g, b, a = rgba   # unpacked, not a generator: b_tris10k makes 10,000 paints
+        key = ("solid", (float(r), float(g), float(b), float(a)))
         if key not in self._paint_ids:
             self._paint_ids[key] = len(self._paints)
             self._paints.append((PaintKind.SOLID, 0, key[1], -1, (1, 0, 0, 1, 0, 0), 0,
