@@ -82,6 +82,8 @@ ALIASED = 1
 # about 50 ns an edge), small beside a thread hand-over, and f_tigerlike's 2.8 M edges at
 # 4096^2 come in 28 runs, so the last run's work after the list is built is short.
 PATH_CHUNK = 100_000
+# Indices into the points are int32
+MAX_POINTS = 2**31 - 1
 
 DRAW_DTYPE = np.dtype([
     ("op", np.uint8), ("rule", np.uint8), ("flags", np.uint8),
@@ -171,6 +173,8 @@ class CommandListBuilder:
     def _add_points(self, pts: np.ndarray) -> int:
         pts = np.ascontiguousarray(pts, dtype=np.float64).reshape(-1, 2)
         base = self._npoints
+        if base + len(pts) > MAX_POINTS:
+            raise ValueError(f"a command list holds at most {MAX_POINTS} points")
         self._points.append(pts)
         self._npoints += len(pts)
         return base
@@ -210,7 +214,10 @@ class CommandListBuilder:
                       flags: int, paint: int, alpha: float) -> None:
         """A draw over rows of indices into `points` (nothing for no rows)."""
         store = self._rows[op]
-        rows = np.asarray(indices, dtype=np.int64).reshape(-1, store.width)
+        rows = np.asarray(indices)
+        if rows.dtype != np.int32:   # int32 rows (the kernels') are offset without a widening
+            rows = rows.astype(np.int64)
+        rows = rows.reshape(-1, store.width)
         if len(rows) == 0:
             return
         base = self._add_points(points)

@@ -145,3 +145,13 @@ def test_a_directory_run_reports_each_bad_file_and_goes_on(tmp_path):
     rendered = {name for name, status, _ in CASES if not status}
     assert all((out / n.replace(".svg", ".png")).exists() for n in rendered)
     assert resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024 < MAX_RSS_MB
+
+
+def test_more_points_than_int32_indices_reach_is_refused(monkeypatch):
+    from tilerast import commands
+    monkeypatch.setattr(commands, "MAX_POINTS", 10)
+    b = commands.CommandListBuilder()
+    paint = b.solid_paint((0.0, 0.0, 0.0, 1.0))
+    b.fill(np.zeros((6, 2)), [[0, 1, 2]], commands.Rule.NONZERO, paint)
+    with pytest.raises(ValueError, match="at most 10 points"):
+        b.fill(np.zeros((6, 2)), [[0, 1, 2]], commands.Rule.NONZERO, paint)
