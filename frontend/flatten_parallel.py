@@ -56,34 +56,34 @@ def _fan_out(root: Group, base):
         node = node.children[0]
 
 
-def _shape_work(siblings) -> float:
-    """What a plain fill among these siblings costs: less in a batch (frontend.fill_batch)."""
-    plain = sum(1 for c in siblings if isinstance(c, Shape) and is_plain_fill(c))
-    return PLAIN_FILL_WORK if plain >= MIN_BATCH else 1.0
+def _shape_work(siblings) -> list[float]:
+    """What each of these siblings costs if it is a plain fill (less in a batch,
+    frontend.fill_batch), 1.0 if it is another shape, 0.0 otherwise; each classified once."""
+    plain = [isinstance(c, Shape) and is_plain_fill(c) for c in siblings]
+    cheap = PLAIN_FILL_WORK if sum(plain) >= MIN_BATCH else 1.0
+    return [cheap if p else 1.0 if isinstance(c, Shape) else 0.0
+            for c, p in zip(siblings, plain)]
 
 
 def _work(children) -> list[float] | None:
     """The flattening work of each of these siblings in elements (shapes; a plain fill
     among at least MIN_BATCH siblings counts PLAIN_FILL_WORK), None if any holds an image.
     The subtrees are walked, not recursed into: groups nest 20,000 deep."""
-    cheap = _shape_work(children)
     work = []
-    for top in children:
+    for top, w in zip(children, _shape_work(children)):
         if isinstance(top, Image):
             return None
         if isinstance(top, Shape):
-            work.append(cheap if is_plain_fill(top) else 1.0)
+            work.append(w)
             continue
         total, stack = 0.0, [top.children]
         while stack:
             level = stack.pop()
-            fill = _shape_work(level)
-            for c in level:
-                if isinstance(c, Shape):
-                    total += fill if is_plain_fill(c) else 1.0
-                elif isinstance(c, Image):
+            for c, cw in zip(level, _shape_work(level)):
+                if isinstance(c, Image):
                     return None
-                else:
+                total += cw
+                if not isinstance(c, Shape):
                     stack.append(c.children)
         work.append(total)
     return work
