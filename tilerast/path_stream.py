@@ -125,6 +125,9 @@ class PathStream:
                 or ndraws > len(op) or sum(r[2] for r in runs) != len(cl.edges)
                 or (op[ndraws:] == Op.PATH).any()):
             return None
+        if len(runs) == 1:   # a small list: its one run is the result as it is
+            _, _, _, fx, fx_draw, dropped, cut, bbox, bins = runs[0]
+            return PathSetup(self.frame, fx, fx_draw, bbox, dropped, cut, bins)
         edge_base = np.cumsum([0] + [len(r[3]) for r in runs[:-1]])
         draw_base = [r[0] for r in runs]
         return PathSetup(
