@@ -126,8 +126,11 @@ def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: i
     else:
         path_fields = bin_paths(sc, tiles_x, tiles_y, tile_size, n, threads)
     ntiles = tiles_x * tiles_y
-    tri_off, tri_ids = _bin_triangles(sc.tri_xy, sc.tri_bbox, n, tile_size, width, height,
-                                      tiles_x, ntiles)
+    if len(sc.tri_xy):
+        tri_off, tri_ids = _bin_triangles(sc.tri_xy, sc.tri_bbox, n, tile_size, width, height,
+                                          tiles_x, ntiles)
+    else:   # no kernel call, not even its load from the cache (a few ms)
+        tri_off, tri_ids = np.zeros(ntiles + 1, np.int64), np.zeros(0, np.int32)
     seg_off, seg_ids = _bin_boxes(sc.seg_bbox, np.ones(len(sc.seg_bbox), np.bool_), tile_size,
                                   tiles_x, ntiles)
     is_layer = (sc.draw_op == Op.PUSH_LAYER) | (sc.draw_op == Op.POP_LAYER)

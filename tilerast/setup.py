@@ -232,11 +232,18 @@ def _triangle_pass(pts, tris, draw, width, height):
     return xy[:m], bbox[:m], positive[:m], out_draw[:m], far[:nfar], dropped
 
 
+# _triangle_pass's (xy, bbox, positive, draw) when there is no triangle
+_NO_TRIANGLES = (np.zeros((0, 6), np.int64), np.zeros((0, 4), np.int32), np.zeros(0, np.bool_),
+                 np.zeros(0, np.int32))
+
+
 def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
     """FILL triangles in screen space (`pts`: the screen points): dropped, clipped and
     snapped by `_triangle_pass`."""
     # the builder appends FILL triangles in draw order, so triangles[i] belongs to draw[i]
     _, draw = _draw_ranges(cl, Op.FILL)
+    if len(draw) == 0:   # no kernel call, not even its load from the cache (a few ms)
+        return _NO_TRIANGLES[:4] + (0, 0)
     xy, bbox, pos, tdraw, far, dropped = _triangle_pass(pts, cl.triangles, draw, width, height)
     if len(far):
         coords = pts[cl.triangles[far]].reshape(-1, 6)
@@ -396,6 +403,8 @@ def _screen_edges(cl: CommandList, m: Affine, width: int, height: int,
 def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
     """Each POINT becomes the two triangles of the screen pixel it falls in."""
     pid, draw = _draw_ranges(cl, Op.POINT)
+    if len(pid) == 0:
+        return _NO_TRIANGLES[:4]
     idx = np.concatenate([np.arange(f, f + c) for f, c in
                           zip(cl.draws["first"][pid], cl.draws["count"][pid])] + [[]])
     p = np.floor(pts[idx.astype(np.int64)])
