@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -27,7 +28,15 @@ def test_warm_cli_render_of_the_demo(benchmark, tmp_path):
     argv = [sys.executable, "-m", "frontend.cli", "render", str(DEMO), "-o", str(out)]
 
     def render():
-        subprocess.run(argv, env=env, check=True, timeout=600)
+        # wait() without a timeout blocks in waitpid; with one, subprocess polls with sleeps
+        # growing to 50 ms, which added up to 50 ms to every round; a timer kills a hang
+        p = subprocess.Popen(argv, env=env)
+        watchdog = threading.Timer(600, p.kill)
+        watchdog.start()
+        try:
+            assert p.wait() == 0
+        finally:
+            watchdog.cancel()
 
     render()   # warms the kernel cache, untimed
     benchmark.pedantic(render, rounds=ROUNDS, iterations=1)
