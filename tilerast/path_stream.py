@@ -102,12 +102,12 @@ class PathStream:
                           tiles_y, np.empty(ENTRIES_PER_EDGE * len(fx) + 64, np.int32))
         return first_draw, len(draws), ne, fx, fx_draw, dropped, cut, bbox, bins
 
-    def close(self, help: bool = False) -> None:
+    def close(self, share: bool = False) -> None:
         """End the background thread, once the runs queued are done (on this thread too
-        with help=True); result() does this too."""
+        with share=True); result() does this too."""
         if self._thread is not None:
             self._jobs.put(None)
-            if help:
+            if share:
                 self._help()
             self._thread.join()
             self._thread = None
@@ -115,7 +115,7 @@ class PathStream:
     def result(self, cl: CommandList) -> PathSetup | None:
         """The streamed runs put together, None unless they are exactly cl's PATH draws.
         The runs still queued when the list is built are shared with this thread."""
-        self.close(help=True)
+        self.close(share=True)
         if self._error is not None:
             raise self._error
         runs = self._runs
