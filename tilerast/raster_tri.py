@@ -18,6 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .intdiv import floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
 
@@ -142,16 +143,44 @@ def add_sample(st, p, s, nn, v):
 def _span(edges, stride, offset, py, k0, k1):
     """The integers k in [k0, k1) whose lattice point (k * stride + offset, py) is inside all
     three edges: a half-open interval [lo, hi), empty when lo >= hi. Exact integer bounds of
-    A * (k * stride + offset) + B * py + C >= 0, so it agrees with the per-sample test."""
+    A * (k * stride + offset) + B * py + C >= 0, so it agrees with the per-sample test.
+
+    Each bound is a quotient, estimated in float64 and made exact in integers: an int64
+    division costs 20-45 cycles (12 ns on this 2-core EPYC, against 2 for the float one),
+    and b_tris10k takes several million of them. The estimate is within 0.5 of the quotient
+    while that is below 2**50 (edge functions are below 2**60, limits.GUARD_PX); a bound more
+    than 2 beyond [k0, k1) decides the span without an exact quotient."""
     lo = k0
     hi = k1
     for i in range(3):
         a = edges[i, 0]
         r = a * offset + edges[i, 1] * py + edges[i, 2]
-        if a > 0:
-            lo = max(lo, -(r // (a * stride)))         # k >= ceil(-r / (a * stride))
-        elif a < 0:
-            hi = min(hi, r // (-a * stride) + 1)       # k <= floor(r / (-a * stride))
+        if a > 0:        # k >= ceil(-r / d)
+            d = a * stride
+            q = -r / d
+            if q <= lo - 2:
+                continue
+            if q >= hi + 2:
+                return lo, lo
+            k = np.int64(np.ceil(q))
+            while (k - 1) * d >= -r:
+                k -= 1
+            while k * d < -r:
+                k += 1
+            lo = max(lo, k)
+        elif a < 0:      # k <= floor(r / d)
+            d = -a * stride
+            q = r / d
+            if q >= hi + 1:
+                continue
+            if q <= lo - 2:
+                return lo, lo
+            k = np.int64(np.floor(q))
+            while k * d > r:
+                k -= 1
+            while (k + 1) * d <= r:
+                k += 1
+            hi = min(hi, k + 1)
         elif r < 0:
             return lo, lo
     return lo, hi
@@ -189,6 +218,7 @@ def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st
     if x0 >= x1 or y0 >= y1:
         return
     step = FIXED_ONE * n             # lattice units per pixel
+    nshift = log2_or_minus1(n)
     rp = pitch + 1                   # run_w rows hold one end slot past the tile
     slo = np.empty(n, np.int64)
     shi = np.empty(n, np.int64)
@@ -222,10 +252,10 @@ def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st
             if lo >= hi:
                 f1 = f0
                 continue
-            f0 = max(f0, -((-lo) // n))   # first pixel with all of this row's samples
-            f1 = min(f1, hi // n)
-            a0 = min(a0, lo // n)
-            a1 = max(a1, -((-hi) // n))
+            f0 = max(f0, -floor_div(-lo, n, nshift))   # first pixel with all of this row's
+            f1 = min(f1, floor_div(hi, n, nshift))     # samples
+            a0 = min(a0, floor_div(lo, n, nshift))
+            a1 = max(a1, -floor_div(-hi, n, nshift))
         if a0 >= a1:
             continue
         touch_row(st, y - oy, a0 - ox, a1 - ox)
