@@ -20,7 +20,7 @@ from frontend.tessellate import fill_edges, fill_triangles
 from tilerast.commands import ALIASED, CommandListBuilder, PaintKind, Rule, Spread
 from tilerast.affine import Affine
 from tilerast.gradient import gradient_ramp
-from tilerast.raster_path import floor_div, log2_or_minus1
+from tilerast.intdiv import floor_div, log2_or_minus1
 from tilerast.render import RenderSettings, render_commands
 from tilerast.setup import setup_commands
 from tilerast.viewport import Viewport

@@ -21,9 +21,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .intdiv import ceil_div, floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
-from .raster_path import ceil_div, downward, floor_div, log2_or_minus1
+from .raster_path import downward
 from .raster_tri import HALF
 from .threads import draw_parts, run_all
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .blend import blend_pixels, blend_run, materialize
+from .intdiv import floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
 from .raster_tri import HALF, _span, triangle_edges
@@ -40,6 +41,7 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
     nblk = ts.nblk
     nn = n * n
     step = FIXED_ONE * n
+    nshift = log2_or_minus1(n)
     slo = np.empty(n, np.int64)
     shi = np.empty(n, np.int64)
     for y in range(y0, y1):
@@ -63,10 +65,10 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
             if lo >= hi:
                 f1 = f0
                 continue
-            f0 = max(f0, -((-lo) // n))
-            f1 = min(f1, hi // n)
-            a0 = min(a0, lo // n)
-            a1 = max(a1, -((-hi) // n))
+            f0 = max(f0, -floor_div(-lo, n, nshift))
+            f1 = min(f1, floor_div(hi, n, nshift))
+            a0 = min(a0, floor_div(lo, n, nshift))
+            a1 = max(a1, -floor_div(-hi, n, nshift))
         if a0 >= a1:
             continue
         if f0 >= f1:

@@ -33,14 +33,10 @@ from __future__ import annotations
 import numpy as np
 
 from .blend import _covered, blend_pixels, blend_run, full_bits, materialize
+from .intdiv import ceil_div, floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
 from .raster_tri import HALF, add_sample, extend_region, touch_row
-
-
-@njit
-def ceil_div(a, b):
-    return -((-a) // b)
 
 
 @njit
@@ -62,24 +58,6 @@ def _ray(ray, vy, top, rows, sign):
         j = 0
     ray[j] += sign
     return sign if j == 0 else 0
-
-
-@njit
-def floor_div(a, b, shift):
-    """a // b, by a shift when b = 2**shift (shift >= 0; -1 otherwise): a division by a
-    number known only at run time costs tens of cycles, a shift one."""
-    return a >> shift if shift >= 0 else a // b
-
-
-@njit
-def log2_or_minus1(b):
-    """shift with b == 2**shift, or -1 when b is not a power of two."""
-    if b <= 0 or (b & (b - 1)) != 0:
-        return -1
-    shift = 0
-    while (1 << shift) < b:
-        shift += 1
-    return shift
 
 
 @njit
