@@ -34,7 +34,8 @@ def encode_pixel(r, g, b, a, lut, out, y, x):
 
 
 @njit
-def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out):
+def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, rgba, codes):
+    """`rgba` (4, T) float64 and `codes` (4, T) int32 are scratch for a row."""
     if ts.mode[0] == 0:
         c = ts.const[0]
         encode_pixel(float(c[0]), float(c[1]), float(c[2]), float(c[3]), lut, out, oy, ox)
@@ -47,23 +48,59 @@ def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out):
         for y in range(oy, oy + th):
             rows[y, ox:ox + tw] = word
         return
+    # Row by row: the pixels' premultiplied colours in float64 (a split pixel's the mean of
+    # its samples), then the arithmetic of encode_pixel lane by lane in one pass LLVM
+    # vectorizes (int32 codes: AVX2 converts doubles to int32 in vectors, not to int64),
+    # then the table lookups. 16-17 ns a pixel pixel by pixel, 9-10 ns so (2-core EPYC).
+    top = lut.shape[0] - 1
+    col = ts.col[0]
+    split = ts.split[0]
+    samp = ts.samp[0]
+    nnu = np.uint64(nn)
+    twu = np.uint64(tw)
     for y in range(th):
-        for x in range(tw):
-            p = y * pitch + x
-            b = ts.split[0, p]
+        prow = np.uint64(y * pitch)
+        for c in range(4):
+            cu = np.uint64(c)
+            for x in range(twu):
+                rgba[cu, x] = col[cu, prow + x]
+        for x in range(twu):
+            b = split[prow + x]
             if b >= 0:
                 acc0 = 0.0
                 acc1 = 0.0
                 acc2 = 0.0
                 acc3 = 0.0
-                base = b * nn
-                for k in range(nn):
-                    acc0 += ts.samp[0, 0, base + k]
-                    acc1 += ts.samp[0, 1, base + k]
-                    acc2 += ts.samp[0, 2, base + k]
-                    acc3 += ts.samp[0, 3, base + k]
-                encode_pixel(acc0 / nn, acc1 / nn, acc2 / nn, acc3 / nn, lut, out, oy + y, ox + x)
+                base = np.uint64(b) * nnu
+                for k in range(base, base + nnu):
+                    acc0 += samp[0, k]
+                    acc1 += samp[1, k]
+                    acc2 += samp[2, k]
+                    acc3 += samp[3, k]
+                rgba[0, x] = acc0 / nn
+                rgba[1, x] = acc1 / nn
+                rgba[2, x] = acc2 / nn
+                rgba[3, x] = acc3 / nn
+        for x in range(twu):
+            a = rgba[3, x]
+            inv = 1.0 / a if a > 0.0 else 0.0   # a pixel with no alpha is written as zeros
+            for c in range(3):
+                cu = np.uint64(c)
+                v = rgba[cu, x] * inv
+                v = 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
+                codes[cu, x] = np.int32(v * top + 0.5)
+            aa = 1.0 if a > 1.0 else a
+            codes[3, x] = np.int32(aa * 255.0 + 0.5) if a > 0.0 else np.int32(0)
+        orow = out[oy + y]
+        for x in range(twu):
+            o = np.uint64(ox) + x
+            if rgba[3, x] > 0.0:
+                orow[o, 0] = lut[codes[0, x]]
+                orow[o, 1] = lut[codes[1, x]]
+                orow[o, 2] = lut[codes[2, x]]
+                orow[o, 3] = codes[3, x]
             else:
-                encode_pixel(float(ts.col[0, 0, p]), float(ts.col[0, 1, p]),
-                             float(ts.col[0, 2, p]), float(ts.col[0, 3, p]), lut, out,
-                             oy + y, ox + x)
+                orow[o, 0] = 0
+                orow[o, 1] = 0
+                orow[o, 2] = 0
+                orow[o, 3] = 0

@@ -41,9 +41,11 @@ def _lone_partial(sc, bins, ti, te, d):
 def tile_scratch(tile_size, n):
     """A tile's scratch arrays, made once per run of tiles (allocations per tile cost a
     microsecond a tile): edge functions, a row's partly covered pixels and their coverage
-    bits (blend_pixels), a sample row's and a pixel's winding numbers."""
+    bits (blend_pixels), a sample row's and a pixel's winding numbers, and a row's colours
+    and codes (resolve_tile)."""
     return (np.empty((3, 3), np.int64), np.empty(tile_size, np.int32),
-            np.empty(tile_size, np.uint64), np.empty(n, np.int64), np.empty(n * n, np.int64))
+            np.empty(tile_size, np.uint64), np.empty(n, np.int64), np.empty(n * n, np.int64),
+            np.empty((4, tile_size), np.float64), np.empty((4, tile_size), np.int32))
 
 
 @njit
@@ -58,7 +60,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
     pitch = tile_size
     nn = n * n
     reset_layer(ts, 0, background[0], background[1], background[2], background[3])
-    edges, pix, bits, wrow, wvals = scratch
+    edges, pix, bits, wrow, wvals, rgba, codes = scratch
     ti = bins.tri_off[t]
     te = bins.tri_off[t + 1]
     si = bins.seg_off[t]
@@ -139,7 +141,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
         cover_draw(st, ts, depth, sc.draw_rule[d], sc.draw_kind[d], sc.draw_color[d],
                    sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
                    sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, tw, th, pitch)
-    resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out)
+    resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, rgba, codes)
     counts[t, 0] = ndraws
     counts[t, 1] = npartial
     counts[t, 2] = nfull
