@@ -143,6 +143,8 @@ def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
     whose bit (bits[i] >> k) & 1 is set. Each pixel gets its own N*N samples first, as
     split_pixel gives them (written out here: a call per pixel cost more than the copy)."""
     ia = np.float32(1.0) - color[3]
+    one = np.float32(1.0)
+    zero = np.float32(0.0)
     for i in range(count):
         p = pix[i]
         m = bits[i]
@@ -160,16 +162,18 @@ def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
                 for j in range(nn):
                     samp[cu, k0 + np.uint64(j)] = v
             split[p] = s
-        # a select per sample and unsigned indices, so the loops vectorize (as in blend_run)
+        # A sample outside the mask gets 0 + old * 1, which is old (a colour is never -0):
+        # arithmetic, not `new if bit else old`, which LLVM makes a masked store (vmaskmovps,
+        # microcoded on AMD's first Zen: 100 ns a pixel so, 58 this way). Unsigned indices,
+        # so the loops vectorize (as in blend_run).
         k0 = np.uint64(s) * np.uint64(nn)
         for c in range(4):
             v = color[c]
             cu = np.uint64(c)
             for j in range(nn):
                 k = k0 + np.uint64(j)
-                old = samp[cu, k]
-                new = v + old * ia
-                samp[cu, k] = new if (m >> np.uint64(j)) & np.uint64(1) else old
+                on = (m >> np.uint64(j)) & np.uint64(1)
+                samp[cu, k] = (v if on else zero) + samp[cu, k] * (ia if on else one)
 
 
 @njit
