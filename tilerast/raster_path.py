@@ -75,14 +75,25 @@ def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, 
     first = 0
     step = FIXED_ONE * dy
     apitch = cols + 1
-    # the crossing at row j is at or left of sample column k iff num <= k * step
+    # the crossing at row j is at or left of sample column k iff num <= k * step, so the
+    # row's column is k = ceil(num / step) = -floor(t / step), t = -num; t falls by
+    # FIXED_ONE * dx a row, so its quotient q and remainder r are stepped exactly, as a DDA:
+    # two divisions an edge, not one a row (each 20-45 cycles)
     ys = top + j0 * FIXED_ONE + HALF
     num = (x0 - left - HALF) * dy + (ys - y0) * dx
     if j0 == 0 and (x0 - left) * dy + (ys - y0) * dx <= 0:
         first = d
+    q = (-num) // step
+    r = -num - q * step
+    dq = (-FIXED_ONE * dx) // step
+    dr = -FIXED_ONE * dx - dq * step
     for j in range(j0, j1):
-        k = ceil_div(num, step)
-        num += FIXED_ONE * dx
+        k = -q
+        q += dq
+        r += dr
+        if r >= step:
+            r -= step
+            q += 1
         if k <= 0:
             row_start[j] += d
         elif k < cols:
@@ -169,7 +180,7 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
     uy1 = 0
     for y in range(th):
         for s in range(n):   # an aliased draw's one sample row stands for all N
-            w[s] = row_start[y * m + s * m // n]
+            w[s] = row_start[y * m + (s if m == n else 0)]
         for s in range(m):
             row_start[y * m + s] = 0
         prow = y * pitch
@@ -200,14 +211,16 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
                 else:   # the rows differ (an edge passed between them, further left)
                     cb = np.uint64(0)
                     if direct:
-                        for k in range(nn):
-                            if _covered(w[k // n], rule):
-                                cb |= np.uint64(1) << np.uint64(k)
+                        for sy in range(n):
+                            if _covered(w[sy], rule):
+                                cb |= ((np.uint64(1) << np.uint64(n)) - np.uint64(1)) << \
+                                    np.uint64(sy * n)
                     else:
                         for xp in range(x, xd):
-                            for k in range(nn):
-                                if w[k // n] != 0:
-                                    add_sample(st, prow + xp, k, nn, w[k // n])
+                            for sy in range(n):
+                                if w[sy] != 0:
+                                    for sx in range(n):
+                                        add_sample(st, prow + xp, sy * n + sx, nn, w[sy])
                     rx0 = min(rx0, x)
                     rx1 = xd
                 if direct:
