@@ -121,6 +121,13 @@ def blend_run(col, split, samp, p0, p1, nn, color):
         cu = np.uint64(c)
         for p in range(np.uint64(p0), np.uint64(p1)):
             col[cu, p] = v if opaque else v + col[cu, p] * ia
+    # then the split pixels' samples; a run without one (most of a shape's inside) is told
+    # by one vector pass over its split entries, not a branch per pixel
+    top = np.int32(-1)
+    for p in range(np.uint64(p0), np.uint64(p1)):
+        top = max(top, split[p])
+    if top < 0:
+        return
     for p in range(p0, p1):
         s = split[p]
         if s < 0:
