@@ -36,6 +36,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import IntEnum
+from itertools import chain
 
 import numpy as np
 
@@ -97,6 +98,21 @@ PAINT_DTYPE = np.dtype([
 ])
 
 
+def _records(rows: list, dtype: np.dtype) -> np.ndarray:
+    """np.array(rows, dtype) for a list of tuples in the fields' order, built field by field:
+    numpy converts a structured record a field at a time, 1.5-2 us a record (10,000 draws and
+    paints: 37 ms), a column of numbers at tens of ns a value (20 ms)."""
+    out = np.empty(len(rows), dtype)
+    for name, column in zip(dtype.names, zip(*rows)):
+        base, shape = dtype[name].subdtype or (dtype[name], ())
+        if shape:
+            values = np.fromiter(chain.from_iterable(column), base, len(column) * shape[0])
+            out[name] = values.reshape(len(column), *shape)
+        else:
+            out[name] = np.fromiter(column, base, len(column))
+    return out
+
+
 @dataclass(frozen=True)
 class CommandList:
     points: np.ndarray
@@ -142,7 +158,7 @@ class CommandListBuilder:
         self._rows = {Op.FILL: _IndexRows(3), Op.HAIRLINE: _IndexRows(2), Op.PATH: _IndexRows(2)}
         self._draws: list[tuple] = []
         self._paints: list[tuple] = []
-        self._paint_ids: dict = {}
+        self._solid_ids: dict = {}   # (r, g, b, a) -> paint
         self._images: list[np.ndarray] = []
         self._ramp_ids: dict = {}
         self._ramps: list[np.ndarray] = []
@@ -181,12 +197,12 @@ class CommandListBuilder:
 
     def solid_paint(self, rgba: tuple[float, float, float, float]) -> int:
         r, g, b, a = rgba   # unpacked, not a generator: b_tris10k makes 10,000 paints
-        key = ("solid", (float(r), float(g), float(b), float(a)))
-        if key not in self._paint_ids:
-            self._paint_ids[key] = len(self._paints)
-            self._paints.append((PaintKind.SOLID, 0, key[1], -1, (1, 0, 0, 1, 0, 0), 0,
-                                 (0, 0, 0)))
-        return self._paint_ids[key]
+        key = (float(r), float(g), float(b), float(a))
+        paint = self._solid_ids.get(key)
+        if paint is None:
+            paint = self._solid_ids[key] = len(self._paints)
+            self._paints.append((PaintKind.SOLID, 0, key, -1, (1, 0, 0, 1, 0, 0), 0, (0, 0, 0)))
+        return paint
 
     def image_paint(self, pixels: np.ndarray, image_to_world: Affine, opacity: float,
                     filter: ImageFilter) -> int:
@@ -312,8 +328,8 @@ class CommandListBuilder:
             points=points,
             triangles=self._rows[Op.FILL].array(),
             segments=self._rows[Op.HAIRLINE].array(),
-            draws=np.array(self._draws, dtype=DRAW_DTYPE),
-            paints=np.array(self._paints, dtype=PAINT_DTYPE),
+            draws=_records(self._draws, DRAW_DTYPE),
+            paints=_records(self._paints, PAINT_DTYPE),
             images=list(self._images),
             edges=self._rows[Op.PATH].array(),
         )
