@@ -283,8 +283,9 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
     draws as they are made (tilerast.commands.CommandListBuilder)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
     f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
-    with paused_gc():
+    with paused_gc():   # the build too: it turns tens of thousands of tuples into arrays
         flatten_in_parts(f, scene.root, base, workers)
+        commands = f.b.build()
     if f.folded_deep:
         scene.warnings.append(FOLDED_DEEP)
-    return f.b.build()
+    return commands
