@@ -84,9 +84,12 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
                 if x >= a1:
                     break
             m = np.uint64(0)
-            for sy in range(n):
-                for g in range(max(slo[sy], x * n), min(shi[sy], x * n + n)):
-                    m |= np.uint64(1) << np.uint64(sy * n + g - x * n)
+            for sy in range(n):   # the row's samples [g0, g1) of the pixel, as a run of bits
+                g0 = max(slo[sy], x * n)
+                g1 = min(shi[sy], x * n + n)
+                if g0 < g1:
+                    m |= ((np.uint64(1) << np.uint64(g1 - g0)) - np.uint64(1)) << \
+                        np.uint64(sy * n + g0 - x * n)
             if m:
                 pix[nb] = prow + x
                 bits[nb] = m
