@@ -355,20 +355,22 @@ def _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn,
 
 @njit
 def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
-               n, ox, oy, tw, th, pitch):
-    """Turn the stencil into coverage, blend the paint, and clear the stencil."""
+               n, ox, oy, tw, th, pitch, pix, bits):
+    """Turn the stencil into coverage, blend the paint, and clear the stencil. `pix` (T,)
+    int32 and `bits` (T,) uint64 are scratch (the tile's: an allocation a call cost more
+    than a solid tile's blend)."""
     nn = n * n
     meta = st.meta
     tile_w = meta[M_TILE_W]
     rx0, ry0, rx1, ry1 = meta[M_RX0], meta[M_RY0], meta[M_RX1], meta[M_RY1]
-    paint = np.empty(4, np.float32)
     if rx0 >= rx1:  # no partial pixels: the tile is covered uniformly
         if tile_w != 0 and _covered(tile_w, rule):
             if kind == PAINT_IMAGE:
                 materialize(ts, l)
                 _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn,
-                                  ox, oy, tw, th, pitch, paint)
+                                  ox, oy, tw, th, pitch, np.empty(4, np.float32))
             elif kind != PAINT_SOLID:
+                paint = np.empty(4, np.float32)
                 materialize(ts, l)
                 col = ts.col[l]
                 split = ts.split[l]
@@ -385,11 +387,10 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
         if tile_w != 0:
             rx0, ry0, rx1, ry1 = 0, 0, tw, th
         materialize(ts, l)
-        pix = np.empty(rx1, np.int32)
-        bits = np.empty(rx1, np.uint64)
         if kind != PAINT_SOLID:
             _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod,
-                         grad, nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, pix, bits)
+                         grad, nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch,
+                         np.empty(4, np.float32), pix, bits)
         else:
             _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, pix,
                          bits)

@@ -34,19 +34,20 @@ def encode_pixel(r, g, b, a, lut, out, y, x):
 
 
 @njit
-def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, rgba, codes):
-    """`rgba` (4, T) float64 and `codes` (4, T) int32 are scratch for a row."""
+def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes):
+    """`words` is `out` seen as (H, W) uint32 (frame_words); `rgba` (4, T) float64 and
+    `codes` (4, T) int32 are scratch for a row."""
     if ts.mode[0] == 0:
-        c = ts.const[0]
-        encode_pixel(float(c[0]), float(c[1]), float(c[2]), float(c[3]), lut, out, oy, ox)
+        encode_pixel(float(ts.const[0, 0]), float(ts.const[0, 1]), float(ts.const[0, 2]),
+                     float(ts.const[0, 3]), lut, out, oy, ox)
         # the pixel's four bytes as one word, stored a row at a time: a fill LLVM turns into
-        # wide stores (a 4096^2 frame of one colour: 16 ms byte by byte, 8 ms so)
-        px = np.empty(4, np.uint8)
-        px[:] = out[oy, ox]
-        word = px.view(np.uint32)[0]
-        rows = out.reshape(out.shape[0], out.shape[1] * 4).view(np.uint32)
-        for y in range(oy, oy + th):
-            rows[y, ox:ox + tw] = word
+        # wide stores (a 4096^2 frame of one colour: 16 ms byte by byte, 8 ms so); the views
+        # made once a run, not once a tile (a_rect: their allocations and reference counts
+        # took as long as its fill)
+        word = words[oy, ox]
+        for y in range(np.uint64(oy), np.uint64(oy + th)):
+            for x in range(np.uint64(ox), np.uint64(ox + tw)):
+                words[y, x] = word
         return
     # Row by row: the pixels' premultiplied colours in float64 (a split pixel's the mean of
     # its samples), then the arithmetic of encode_pixel lane by lane in one pass LLVM
@@ -91,16 +92,22 @@ def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, rgba, codes):
                 codes[cu, x] = np.int32(v * top + 0.5)
             aa = 1.0 if a > 1.0 else a
             codes[3, x] = np.int32(aa * 255.0 + 0.5) if a > 0.0 else np.int32(0)
-        orow = out[oy + y]
+        oyu = np.uint64(oy + y)
         for x in range(twu):
             o = np.uint64(ox) + x
             if rgba[3, x] > 0.0:
-                orow[o, 0] = lut[codes[0, x]]
-                orow[o, 1] = lut[codes[1, x]]
-                orow[o, 2] = lut[codes[2, x]]
-                orow[o, 3] = codes[3, x]
+                out[oyu, o, 0] = lut[codes[0, x]]
+                out[oyu, o, 1] = lut[codes[1, x]]
+                out[oyu, o, 2] = lut[codes[2, x]]
+                out[oyu, o, 3] = codes[3, x]
             else:
-                orow[o, 0] = 0
-                orow[o, 1] = 0
-                orow[o, 2] = 0
-                orow[o, 3] = 0
+                out[oyu, o, 0] = 0
+                out[oyu, o, 1] = 0
+                out[oyu, o, 2] = 0
+                out[oyu, o, 3] = 0
+
+
+@njit
+def frame_words(out):
+    """The (H, W, 4) uint8 frame as (H, W) uint32 words, one a pixel (a view)."""
+    return out.reshape(out.shape[0], out.shape[1] * 4).view(np.uint32)

@@ -22,7 +22,7 @@ from .jit import njit
 from .raster_line import raster_segment
 from .raster_path import raster_path
 from .raster_tri import M_TILE_W, raster_triangle
-from .resolve import resolve_tile
+from .resolve import frame_words, resolve_tile
 
 OP_PUSH = 3
 FLAG_ALIASED = 1   # commands.ALIASED
@@ -38,14 +38,15 @@ def _lone_partial(sc, bins, ti, te, d):
 
 
 @njit
-def tile_scratch(tile_size, n):
+def tile_scratch(tile_size, n, out):
     """A tile's scratch arrays, made once per run of tiles (allocations per tile cost a
     microsecond a tile): edge functions, a row's partly covered pixels and their coverage
-    bits (blend_pixels), a sample row's and a pixel's winding numbers, and a row's colours
-    and codes (resolve_tile)."""
+    bits (blend_pixels), a sample row's and a pixel's winding numbers, a row's colours and
+    codes, and the frame `out` as words (resolve_tile)."""
     return (np.empty((3, 3), np.int64), np.empty(tile_size, np.int32),
             np.empty(tile_size, np.uint64), np.empty(n, np.int64), np.empty(n * n, np.int64),
-            np.empty((4, tile_size), np.float64), np.empty((4, tile_size), np.int32))
+            np.empty((4, tile_size), np.float64), np.empty((4, tile_size), np.int32),
+            frame_words(out))
 
 
 @njit
@@ -60,7 +61,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
     pitch = tile_size
     nn = n * n
     reset_layer(ts, 0, background[0], background[1], background[2], background[3])
-    edges, pix, bits, wrow, wvals, rgba, codes = scratch
+    edges, pix, bits, wrow, wvals, rgba, codes, words = scratch
     ti = bins.tri_off[t]
     te = bins.tri_off[t + 1]
     si = bins.seg_off[t]
@@ -140,8 +141,8 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
             ti += 1
         cover_draw(st, ts, depth, sc.draw_rule[d], sc.draw_kind[d], sc.draw_color[d],
                    sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
-                   sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, tw, th, pitch)
-    resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, rgba, codes)
+                   sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, tw, th, pitch, pix, bits)
+    resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes)
     counts[t, 0] = ndraws
     counts[t, 1] = npartial
     counts[t, 2] = nfull
@@ -152,7 +153,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
 @njit
 def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
                  counts):
-    scratch = tile_scratch(tile_size, n)
+    scratch = tile_scratch(tile_size, n, out)
     for i in range(tiles.shape[0]):
         raster_tile(tiles[i], sc, bins, st, ts, n, tile_size, width, height, background, lut,
                     out, counts, scratch)
