@@ -27,8 +27,6 @@ def span_twin(edges, stride, offset, py, k0, k1):
     return lo, hi
 
 
-# vertices on half pixels put samples exactly on edges: a quotient that is a whole number,
-# which a float estimate alone can put one off
 def assert_same_span(got, want):
     """The same interval, or both empty (an empty one's ends mean nothing)."""
     if want[1] <= want[0]:
@@ -37,6 +35,8 @@ def assert_same_span(got, want):
         assert got == want
 
 
+# vertices on half pixels put samples exactly on edges: a quotient that is a whole number,
+# which a float estimate alone can put one off
 coord = st.one_of(st.integers(-LATTICE, LATTICE), st.integers(-4096, 4096),
                   st.integers(-64, 64).map(lambda v: v * HALF))
 

@@ -86,6 +86,12 @@ def full_bits(nn):
 
 
 @njit
+def bit_run(first, count):
+    """The coverage mask with samples [first, first + count) set (count <= 8: a sample row)."""
+    return ((np.uint64(1) << np.uint64(count)) - np.uint64(1)) << np.uint64(first)
+
+
+@njit
 def split_pixel(col, split, samp, nblk, l, p, nn):
     """Give pixel p its own N*N samples (copies of its colour); return the block."""
     s = split[p]

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .blend import blend_pixels, blend_run, materialize
+from .blend import bit_run, blend_pixels, blend_run, materialize
 from .intdiv import floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
@@ -88,8 +88,7 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
                 g0 = max(slo[sy], x * n)
                 g1 = min(shi[sy], x * n + n)
                 if g0 < g1:
-                    m |= ((np.uint64(1) << np.uint64(g1 - g0)) - np.uint64(1)) << \
-                        np.uint64(sy * n + g0 - x * n)
+                    m |= bit_run(sy * n + g0 - x * n, g1 - g0)
             if m:
                 pix[nb] = prow + x
                 bits[nb] = m

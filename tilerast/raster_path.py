@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .blend import _covered, blend_pixels, blend_run, full_bits, materialize
+from .blend import _covered, bit_run, blend_pixels, blend_run, full_bits, materialize
 from .intdiv import ceil_div, floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
@@ -213,8 +213,7 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th,
                     if direct:
                         for sy in range(n):
                             if _covered(w[sy], rule):
-                                cb |= ((np.uint64(1) << np.uint64(n)) - np.uint64(1)) << \
-                                    np.uint64(sy * n)
+                                cb |= bit_run(sy * n, n)
                     else:
                         for xp in range(x, xd):
                             for sy in range(n):
