@@ -38,6 +38,7 @@ from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
 from .stroke import stroke_triangles
+from .stroke_batch import device_width, flush_strokes, is_plain_stroke
 from .stroke_outline import stroke_outline
 from .tessellate import fill_edges, fill_triangles, ring_edges
 from tilerast.limits import GUARD_PX, MAX_LAYER_DEPTH
@@ -155,7 +156,7 @@ class _Flattener:
         if s.stroke is not None and s.stroke.width > 0:
             st = s.stroke
             paint_alpha = st.opacity * opacity
-            device_w = st.width * math.sqrt(abs(ctm.determinant)) * self.view_scale
+            device_w = device_width(s, ctm, self.view_scale)
             if device_w < 1.0:
                 self._hairline(contours, ctm, st, paint_alpha, device_w, flags, clip)
                 return
@@ -212,25 +213,33 @@ class _Flattener:
     def run(self, stack: list) -> None:
         """Walk `stack` (entries: (node, parent ctm, folded opacity, clip polygon, layer
         depth), or _POP after a layer's opacity), last entry first, into the builder.
-        Consecutive plain fills under one transform and opacity are drawn in bulk
-        (frontend.fill_batch), before anything that follows them."""
+        Consecutive plain fills, or plain strokes, under one transform and opacity are drawn
+        in bulk (frontend.fill_batch, frontend.stroke_batch), before anything that follows
+        them."""
         batch: list = []
-        batch_key = None
+        batch_key = None   # (flush_fills or flush_strokes, ctm, opacity)
         while stack:
             item = stack.pop()
             if item is not _POP:
                 node, parent, opacity, clip, depth = item
                 # most nodes have no transform of their own: the product is the parent's
                 ctm = parent if node.transform == _IDENTITY else parent @ node.transform
-                if type(node) is Shape and clip is None and is_plain_fill(node):
-                    if batch and batch_key != (ctm, opacity):
-                        flush_fills(self, batch, *batch_key)
-                        batch = []
-                    batch.append(node)
-                    batch_key = (ctm, opacity)
-                    continue
+                if type(node) is Shape and clip is None:
+                    if is_plain_fill(node):
+                        key = (flush_fills, ctm, opacity)
+                    elif is_plain_stroke(node, ctm, self.view_scale):
+                        key = (flush_strokes, ctm, opacity)
+                    else:
+                        key = None
+                    if key is not None:
+                        if batch and batch_key != key:
+                            batch_key[0](self, batch, *batch_key[1:])
+                            batch = []
+                        batch.append(node)
+                        batch_key = key
+                        continue
             if batch:
-                flush_fills(self, batch, *batch_key)
+                batch_key[0](self, batch, *batch_key[1:])
                 batch = []
             if item is _POP:
                 op = stack.pop()
@@ -266,7 +275,7 @@ class _Flattener:
             for child in reversed(node.children):
                 stack.append((child, ctm, child_opacity, clip, depth))
         if batch:
-            flush_fills(self, batch, *batch_key)
+            batch_key[0](self, batch, *batch_key[1:])
 
 
 FOLDED_DEEP = (f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers was applied to "

@@ -1,0 +1,116 @@
+"""Plain fills and plain strokes drawn in bulk (frontend.fill_batch, frontend.stroke_batch)
+give the CommandList of one shape at a time.
+
+Every SVG shipped in the repository (svg/, the robustness corpus) and the seed and bench SVGs
+of ../shared are flattened twice, at two view scales: with the batch (its minimum size set to
+1, so that every run of plain shapes takes it) and with no shape taken for it. Every array of
+the two CommandLists must be the same, byte for byte, and the batch must have drawn shapes.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import frontend.fill_batch as fill_batch
+import frontend.flatten as flatten
+import frontend.stroke_batch as stroke_batch
+from frontend.svg import SvgError, load_scene
+from tilerast.affine import Affine
+
+from .shared_data import BENCH_SCENES, seed_files
+
+REPO = Path(__file__).resolve().parents[1]
+OWN = sorted((REPO / "svg").rglob("*.svg")) + sorted((REPO / "tests").rglob("*.svg"))
+FIELDS = ("points", "triangles", "segments", "edges", "draws", "paints")
+# batch: (its module, the test that admits a shape, the flush that draws a run)
+BATCHES = {"fills": (fill_batch, "is_plain_fill", "flush_fills"),
+           "strokes": (stroke_batch, "is_plain_stroke", "flush_strokes")}
+
+
+def _both(scene, scale, batch, monkeypatch):
+    module, admits, flush = BATCHES[batch]
+    monkeypatch.setattr(module, "MIN_BATCH", 1)
+    drawn = []
+    real_flush = getattr(flatten, flush)
+
+    def counted(fl, shapes, *args):
+        drawn.append(len(shapes))
+        real_flush(fl, shapes, *args)
+
+    with monkeypatch.context() as m:
+        m.setattr(flatten, flush, counted)
+        batched = flatten.flatten_scene(scene, scale)
+    with monkeypatch.context() as m:
+        m.setattr(flatten, admits, lambda *a: False)
+        single = flatten.flatten_scene(scene, scale)
+    return batched, single, sum(drawn)
+
+
+def _same(files, batch, monkeypatch):
+    checked = shapes = 0
+    for f in files:
+        try:
+            scene = load_scene(f)
+        except SvgError:
+            continue   # the corpus holds files that are meant to fail
+        for scale in (1.0, 3.7):
+            a, b, drawn = _both(scene, scale, batch, monkeypatch)
+            for name in FIELDS:
+                x, y = getattr(a, name), getattr(b, name)
+                assert x.dtype == y.dtype and x.shape == y.shape, (f, scale, name)
+                assert x.tobytes() == y.tobytes(), (f, scale, name)
+            checked += 1
+            shapes += drawn
+    return checked, shapes
+
+
+@pytest.mark.parametrize("batch", sorted(BATCHES))
+def test_batched_shapes_equal_one_by_one_on_the_repository_svgs(batch, monkeypatch):
+    checked, shapes = _same(OWN, batch, monkeypatch)
+    assert checked > 50 and shapes >= 30   # the repository's SVGs hold few plain strokes
+
+
+@pytest.mark.parametrize("batch", sorted(BATCHES))
+def test_batched_shapes_equal_one_by_one_on_the_seed_and_bench_svgs(batch, monkeypatch):
+    files = seed_files() + (sorted(BENCH_SCENES.glob("*.svg")) if BENCH_SCENES.exists() else [])
+    if not files:
+        pytest.skip("../shared is absent (the seed and bench SVGs live beside the project)")
+    checked, shapes = _same(files, batch, monkeypatch)
+    assert checked >= len(files) and shapes > 1000
+
+
+def test_a_fill_batch_takes_the_plain_fills_only():
+    """The batch's test, shape by shape: coloured fills only, no stroke, no dot."""
+    from frontend.scene import Color, Fill, LinearGradient, PathData, Shape, Stroke
+    tri = PathData(np.array([0, 1, 1, 4], np.uint8),
+                   np.array([[0, 0], [4, 0], [0, 4]], np.float64))
+    red = Color(1, 0, 0)
+    assert fill_batch.is_plain_fill(Shape(tri, fill=Fill(red)))
+    assert fill_batch.is_plain_fill(Shape(tri, fill=Fill(red), stroke=Stroke(red, width=0.0)))
+    assert not fill_batch.is_plain_fill(Shape(tri, fill=Fill(red), stroke=Stroke(red)))
+    assert not fill_batch.is_plain_fill(Shape(tri, stroke=Stroke(red)))
+    assert not fill_batch.is_plain_fill(Shape(tri, fill=Fill(red), point=True))
+    assert not fill_batch.is_plain_fill(Shape(PathData.empty(), fill=Fill(red)))
+    grad = LinearGradient(0.0, 0.0, 1.0, 0.0, stops=((0.0, red), (1.0, red)))
+    assert not fill_batch.is_plain_fill(Shape(tri, fill=Fill(grad)))
+
+
+def test_a_stroke_batch_takes_the_plain_strokes_of_a_pixel_or_more_only():
+    """Coloured strokes at least a pixel wide on screen, no fill, no dot; a thinner stroke
+    is a hairline, drawn one shape at a time."""
+    from frontend.scene import Color, Fill, LinearGradient, PathData, Shape, Stroke
+    line = PathData(np.array([0, 1], np.uint8), np.array([[0, 0], [4, 0]], np.float64))
+    red = Color(1, 0, 0)
+    one, half = Affine(), Affine.scale(0.5, 0.5)
+    plain = stroke_batch.is_plain_stroke
+    assert plain(Shape(line, stroke=Stroke(red, width=1.0)), one, 1.0)
+    assert plain(Shape(line, stroke=Stroke(red, width=1.0)), half, 2.0)
+    assert not plain(Shape(line, stroke=Stroke(red, width=1.0)), half, 1.0)   # 0.5 px
+    assert not plain(Shape(line, stroke=Stroke(red, width=0.0)), one, 1.0)
+    assert not plain(Shape(line, fill=Fill(red), stroke=Stroke(red)), one, 1.0)
+    assert not plain(Shape(line, stroke=Stroke(red), point=True), one, 1.0)
+    assert not plain(Shape(PathData.empty(), stroke=Stroke(red)), one, 1.0)
+    grad = LinearGradient(0.0, 0.0, 1.0, 0.0, stops=((0.0, red), (1.0, red)))
+    assert not plain(Shape(line, stroke=Stroke(grad)), one, 1.0)
