@@ -4,7 +4,7 @@ Input: `flush_fills(flattener, shapes, ctm, opacity)` takes the flattener (front
 `_Flattener`: its builder `b`, `_local(ctm)` and `_paint`), shapes that `is_plain_fill`
 accepts, in draw order, all under the transform `ctm` and the folded group opacity, with no
 clip. Output: their draws appended to the builder, exactly the draws `_Flattener.shape`
-would append one shape at a time (tests/test_fill_batch.py compares the CommandLists).
+would append one shape at a time (tests/test_batches.py compares the CommandLists).
 
 Why: a scene of many small filled shapes (b_tris10k: 10,000 triangles) spent ~21 us a shape
 in Python around four small kernel calls (flatten, tessellate, transform, builder); here one
