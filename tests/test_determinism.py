@@ -86,3 +86,21 @@ def test_a_started_pool_takes_every_frame_worth_a_warm_pool():
         assert p.started
         r = render_file(demo, width=MIDDLE_WIDTH, settings=settings, pool=p)
         assert r.result.workers_used == 2 and np.array_equal(r.image, alone.image)
+
+
+@pytest.mark.parametrize("workers", [1, 2, 16])
+def test_chunks_cover_the_tile_order_once_and_shrink(workers):
+    """Every tile in exactly one chunk, in the order given; the chunks' estimated cost falls
+    from a share of the whole to at most 1/_TAIL of a worker's share (the last one: what is
+    left), so that workers finish close together."""
+    from tilerast import pool as pool_mod
+    costs = np.random.default_rng(7).exponential(1.0, 4096)
+    order = np.argsort(-costs, kind="stable").astype(np.int32)
+    cuts = pool_mod._chunks(order, costs, workers)
+    assert cuts[0] == 0 and cuts[-1] == len(order) and np.all(np.diff(cuts) > 0)
+    share = [costs[order[a:b]].sum() for a, b in zip(cuts[:-1], cuts[1:])]
+    total, smallest = costs.sum(), costs.sum() / (workers * pool_mod._TAIL)
+    assert share[0] <= total / (pool_mod._SHARE * workers) + costs.max()
+    assert share[0] > 4 * share[-2] and share[-2] <= smallest + costs.max()
+    assert len(cuts) - 1 <= workers * pool_mod._TAIL
+    assert list(pool_mod._chunks(order[:0], costs[:0], workers)) == [0]

@@ -14,7 +14,7 @@ How it is built:
   nobody writes). Later frames on the same workers copy their inputs into the arena.
 - Workers are forked after the kernels are compiled or loaded in the parent, so they start
   warm. If a frame needs a bigger arena, the pool forks a new set of workers around one.
-- Tiles are handed out heaviest first in cost-balanced chunks through a counter in the arena
+- Tiles are handed out heaviest first in chunks of shrinking cost through a counter in the arena
   under a lock, so a worker that finishes early takes the next chunk.
 - A worker that dies fails the frame with `WorkerError` within a second; workers ignore SIGINT
   (the parent handles Ctrl-C) and are killed by the kernel if the parent dies (PDEATHSIG).
@@ -38,8 +38,13 @@ from .tile import raster_tiles
 
 _ALIGN = 64
 _PR_SET_PDEATHSIG = 1
-# Chunks per worker: enough that the last chunks are small and the workers finish together.
-_CHUNKS_PER_WORKER = 24
+# Chunks, guided: each takes 1/(_SHARE * workers) of the estimated cost not yet handed out,
+# and no chunk less than 1/_TAIL of a worker's share of the whole, so the first chunks are
+# large (few rounds of the lock) and the last small, and the workers finish within a small
+# chunk of each other. With 24 chunks of equal cost a worker, b_tris10k's two workers ended
+# 8-12 ms apart at 4096^2, a chunk being ~27 ms of work.
+_SHARE = 4
+_TAIL = 100
 
 
 class WorkerError(RuntimeError):
@@ -51,10 +56,16 @@ def _aligned(n: int) -> int:
 
 
 def _chunks(order: np.ndarray, costs: np.ndarray, workers: int) -> np.ndarray:
-    """Split the heaviest-first tile order into runs of about equal cost."""
+    """Cut the heaviest-first tile order into runs of shrinking estimated cost: the first
+    tile of each run (and len(order) at the end)."""
     c = np.cumsum(costs[order])
-    target = c[-1] / (workers * _CHUNKS_PER_WORKER) if len(c) else 1.0
-    cuts = np.searchsorted(c, np.arange(1, workers * _CHUNKS_PER_WORKER) * target, side="right")
+    total = float(c[-1]) if len(c) else 0.0
+    smallest = total / (workers * _TAIL)
+    ends, done = [], 0.0
+    while smallest > 0 and done < total:   # at most workers * _TAIL rounds
+        done += max((total - done) / (_SHARE * workers), smallest)
+        ends.append(done)
+    cuts = np.searchsorted(c, ends[:-1], side="right")
     return np.unique(np.concatenate([[0], cuts, [len(order)]])).astype(np.int64)
 
 
