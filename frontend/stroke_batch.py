@@ -1,20 +1,21 @@
-"""Plain strokes in bulk: a run of sibling shapes that are only stroked with a colour, at once.
+"""Plain strokes in bulk: a run of sibling shapes stroked with a colour (and filled with a
+colour, or not filled), at once.
 
 Input: `flush_strokes(flattener, shapes, ctm, opacity)` takes the flattener (frontend.flatten
 `_Flattener`: its builder `b`, `_local(ctm)` and `_paint`), shapes that `is_plain_stroke`
 accepts under `ctm`, in draw order, all under that transform and the folded group opacity,
-with no clip. Output: their draws appended to the builder, exactly the draws
-`_Flattener.shape` would append one shape at a time (tests/test_stroke_batch.py compares the
-CommandLists).
+with no clip. Output: their draws (each shape's fill, then its stroke) appended to the
+builder, exactly the draws `_Flattener.shape` would append one shape at a time
+(tests/test_batches.py compares the CommandLists).
 
 Why: c_strokes2k (2,000 stroked polylines) spent ~62 us a shape in Python around five small
-kernel calls (flatten, segments, outline, edges, transform) and the builder; here two kernels
-walk every shape by the same code (`curves._flatten_kernel`, `stroke._segments`,
-`stroke_outline._emit`, `tessellate.ring_edges`, `affine._apply`), and the builder takes all
-the draws in one call. The joins' turn angles are one np.arctan2 call between the two
-kernels, as stroke_geometry takes them (numpy's atan2 and numba's differ in the last bit,
-and round joins follow the angle; numpy gives each element the same bits wherever it sits
-in the array).
+kernel calls (flatten, segments, outline, edges, transform) and the builder, f_tigerlike
+(1,500 filled and stroked curves) more; here two kernels walk every shape by the same code
+(`curves._flatten_kernel`, `tessellate.ring_edges` and `_fan_tree`, `stroke._segments`,
+`stroke_outline._emit`, `affine._apply`), and the builder takes all the draws in one call.
+The joins' turn angles are one np.arctan2 call between the two kernels, as stroke_geometry
+takes them (numpy's atan2 and numba's differ in the last bit, and round joins follow the
+angle; numpy gives each element the same bits wherever it sits in the array).
 """
 from __future__ import annotations
 
@@ -29,12 +30,13 @@ from tilerast.jit import njit
 
 from .curves import _MOVE, _NO_BOX, _flatten_kernel
 from .fill_batch import MIN_BATCH, _stack
-from .scene import Color, Shape
+from .scene import Color, FillRule, Shape
 from .stroke import _segments, arc_step
 from .stroke_outline import _emit
-from .tessellate import ring_edges
+from .tessellate import _fan_tree, ring_edges
 
 _PATH = np.uint8(Op.PATH)
+_FILL = np.uint8(Op.FILL)
 _NONE = np.uint8(255)
 
 
@@ -45,10 +47,12 @@ def device_width(s: Shape, ctm, view_scale: float) -> float:
 
 
 def is_plain_stroke(s: Shape, ctm, view_scale: float) -> bool:
-    """Stroked with a colour at a pixel or more, not filled, not a point, a path that starts
-    with MOVE (flatten_path's own check stays on the one-shape path)."""
+    """Stroked with a colour at a pixel or more, filled with a colour or not at all, not a
+    point, a path that starts with MOVE (flatten_path's own check stays on the one-shape
+    path)."""
     st = s.stroke
-    return (s.fill is None and st is not None and type(st.paint) is Color and not s.point
+    return ((s.fill is None or type(s.fill.paint) is Color)
+            and st is not None and type(st.paint) is Color and not s.point
             and st.width > 0 and len(s.path.verbs) > 0 and s.path.verbs[0] == _MOVE
             and device_width(s, ctm, view_scale) >= 1.0)
 
@@ -67,11 +71,19 @@ def _cat(parts):
 
 
 @njit
-def _geometry(verbs, vstart, points, pstart, tol, box):
-    """Per shape i: its slot in the lists (-1: nothing to stroke); the flattened contours
-    and their segments (stroke_geometry's arrays), with every join's cross and dot products
+def _geometry(verbs, vstart, points, pstart, filled, tol, box, a, b, c, d, e, f):
+    """Per shape i: its fill as _Flattener.shape draws it (op, _NONE for none; point and row
+    counts; transformed points and PATH edges or FILL triangles in lists, in shape order);
+    its slot in the stroke lists (-1: nothing to stroke), the flattened contours and their
+    segments (stroke_geometry's arrays), with every join's cross and dot products
     concatenated in shape order and the shapes' first join in them."""
     k = len(vstart) - 1
+    fop = np.full(k, _NONE, np.uint8)
+    fnpts = np.zeros(k, np.int64)
+    fnrows = np.zeros(k, np.int64)
+    fpts_l = List()
+    fedge_l = List()
+    ftri_l = List()
     slot = np.full(k, -1, np.int64)
     joff = np.zeros(k + 1, np.int64)
     pts_l = List()
@@ -85,7 +97,25 @@ def _geometry(verbs, vstart, points, pstart, tol, box):
         joff[i + 1] = joff[i]
         out, starts, closed = _flatten_kernel(verbs[vstart[i]:vstart[i + 1]],
                                               points[pstart[i]:pstart[i + 1]], tol, box)
-        if len(closed) == 0 or out.shape[0] == 0:
+        if len(closed) == 0:
+            continue
+        if filled[i]:
+            if out.shape[0] > 3:    # as _Flattener.shape: a PATH draw of the contours' edges
+                edges = ring_edges(starts)
+                if edges.shape[0] > 0:
+                    fop[i] = _PATH
+                    fnrows[i] = edges.shape[0]
+                    fedge_l.append(edges)
+            else:                   # a lone triangle (or nothing): a FILL draw
+                tris = _fan_tree(out, starts)
+                if tris.shape[0] > 0:
+                    fop[i] = _FILL
+                    fnrows[i] = tris.shape[0]
+                    ftri_l.append(tris)
+            if fop[i] != _NONE:
+                fnpts[i] = out.shape[0]
+                fpts_l.append(_apply(out, a, b, c, d, e, f))
+        if out.shape[0] == 0:
             continue
         seg, u, _, cross, dot = _segments(out, starts, closed)
         slot[i] = len(pts_l)
@@ -97,21 +127,36 @@ def _geometry(verbs, vstart, points, pstart, tol, box):
         u_l.append(u)
         cross_l.append(cross)
         dot_l.append(dot)
-    return slot, joff, pts_l, starts_l, closed_l, seg_l, u_l, _cat(cross_l), _cat(dot_l)
+    return (fop, fnpts, fnrows, fpts_l, fedge_l, ftri_l, slot, joff, pts_l, starts_l, closed_l,
+            seg_l, u_l, _cat(cross_l), _cat(dot_l))
 
 
 @njit
-def _outlines(slot, joff, pts_l, starts_l, closed_l, seg_l, u_l, cross, dot, turn, h, cap,
-              join, limit, step, a, b, c, d, e, f):
-    """Per shape i: its op (_NONE: nothing to draw), point and edge counts; and all shapes'
-    transformed outline points and PATH edges, in shape order."""
+def _outlines(fop, fnpts, fnrows, fpts_l, fedge_l, ftri_l, slot, joff, pts_l, starts_l,
+              closed_l, seg_l, u_l, cross, dot, turn, h, cap, join, limit, step, a, b, c, d, e,
+              f):
+    """Per shape i, draws 2i (its fill, from _geometry) and 2i + 1 (its stroke): op (_NONE:
+    nothing to draw), point and row counts; and all draws' transformed points, PATH edges
+    and FILL triangles, in draw order."""
     k = len(slot)
-    op = np.full(k, _NONE, np.uint8)
-    npts = np.zeros(k, np.int64)
-    nrows = np.zeros(k, np.int64)
+    op = np.full(2 * k, _NONE, np.uint8)
+    npts = np.zeros(2 * k, np.int64)
+    nrows = np.zeros(2 * k, np.int64)
     pts_parts = List()
     edge_parts = List()
+    tri_parts = List()
+    fp = fe = ft = 0
     for i in range(k):
+        if fop[i] != _NONE:
+            op[2 * i], npts[2 * i], nrows[2 * i] = fop[i], fnpts[i], fnrows[i]
+            pts_parts.append(fpts_l[fp])
+            fp += 1
+            if fop[i] == _PATH:
+                edge_parts.append(fedge_l[fe])
+                fe += 1
+            else:
+                tri_parts.append(ftri_l[ft])
+                ft += 1
         j = slot[i]
         if j < 0 or not h[i] > 0:
             continue
@@ -121,12 +166,13 @@ def _outlines(slot, joff, pts_l, starts_l, closed_l, seg_l, u_l, cross, dot, tur
         edges = ring_edges(loops)
         if edges.shape[0] == 0:
             continue
-        op[i] = _PATH
-        npts[i] = out.shape[0]
-        nrows[i] = edges.shape[0]
+        op[2 * i + 1] = _PATH
+        npts[2 * i + 1] = out.shape[0]
+        nrows[2 * i + 1] = edges.shape[0]
         edge_parts.append(edges)
         pts_parts.append(_apply(out, a, b, c, d, e, f))
-    return op, npts, nrows, _stack(pts_parts, 2, np.float64), _stack(edge_parts, 2, np.int32)
+    return op, npts, nrows, _stack(pts_parts, 2, np.float64), _stack(edge_parts, 2, np.int32), \
+        _stack(tri_parts, 3, np.int32)
 
 
 def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:
@@ -141,21 +187,31 @@ def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:
     np.cumsum([len(v) for v in verbs], out=vstart[1:])
     pstart = np.zeros(len(shapes) + 1, np.int64)
     np.cumsum([len(p) for p in pts], out=pstart[1:])
-    slot, joff, *geometry, cross, dot = _geometry(
+    fills = [s.fill for s in shapes]
+    *geometry, cross, dot = _geometry(
         np.concatenate(verbs).astype(np.uint8, copy=False),
         vstart, np.ascontiguousarray(np.concatenate(pts), np.float64).reshape(-1, 2), pstart,
-        float(tol), _NO_BOX if box is None else np.asarray(box, np.float64))
+        np.array([fi is not None for fi in fills], np.bool_), float(tol),
+        _NO_BOX if box is None else np.asarray(box, np.float64), *ctm)
     strokes = [s.stroke for s in shapes]
     # as stroke_geometry: half the width, a miter limit of at least 1, the round arcs' step
     h = np.array([0.5 * st.width for st in strokes], np.float64)
     step = np.array([arc_step(hi, tol) if hi > 0 else 1.0 for hi in h.tolist()], np.float64)
-    op, npts, nrows, points, edges = _outlines(
-        slot, joff, *geometry, cross, dot, np.arctan2(cross, dot), h,
+    op, npts, nrows, points, edges, tris = _outlines(
+        *geometry, cross, dot, np.arctan2(cross, dot), h,
         np.array([int(st.cap) for st in strokes], np.int64),
         np.array([int(st.join) for st in strokes], np.int64),
         np.array([max(st.miter_limit, 1.0) for st in strokes], np.float64), step, *ctm)
     keep = np.nonzero(op != _NONE)[0]
-    flags = [0 if shapes[i].antialias else ALIASED for i in keep]
-    paints = [fl._paint(strokes[i].paint, strokes[i].opacity * opacity, ctm) for i in keep]
-    fl.b.indexed_draws(op[keep], points, npts[keep], nrows[keep], edges,
-                       np.zeros((0, 3), np.int32), [Rule.NONZERO] * len(keep), flags, paints)
+    rules, flags, paints = [], [], []
+    for q in keep.tolist():   # draw 2i: shape i's fill, 2i + 1: its stroke (paints in order)
+        s = shapes[q >> 1]
+        flags.append(0 if s.antialias else ALIASED)
+        if q & 1:
+            rules.append(Rule.NONZERO)
+            paints.append(fl._paint(s.stroke.paint, s.stroke.opacity * opacity, ctm))
+        else:
+            rules.append(Rule.EVENODD if s.fill.rule == FillRule.EVENODD else Rule.NONZERO)
+            paints.append(fl._paint(s.fill.paint, s.fill.opacity * opacity, ctm))
+    fl.b.indexed_draws(op[keep], points, npts[keep], nrows[keep], edges, tris, rules, flags,
+                       paints)

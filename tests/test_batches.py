@@ -98,8 +98,8 @@ def test_a_fill_batch_takes_the_plain_fills_only():
 
 
 def test_a_stroke_batch_takes_the_plain_strokes_of_a_pixel_or_more_only():
-    """Coloured strokes at least a pixel wide on screen, no fill, no dot; a thinner stroke
-    is a hairline, drawn one shape at a time."""
+    """Coloured strokes at least a pixel wide on screen, with a coloured fill or none, no
+    dot; a thinner stroke is a hairline, drawn one shape at a time."""
     from frontend.scene import Color, Fill, LinearGradient, PathData, Shape, Stroke
     line = PathData(np.array([0, 1], np.uint8), np.array([[0, 0], [4, 0]], np.float64))
     red = Color(1, 0, 0)
@@ -109,8 +109,9 @@ def test_a_stroke_batch_takes_the_plain_strokes_of_a_pixel_or_more_only():
     assert plain(Shape(line, stroke=Stroke(red, width=1.0)), half, 2.0)
     assert not plain(Shape(line, stroke=Stroke(red, width=1.0)), half, 1.0)   # 0.5 px
     assert not plain(Shape(line, stroke=Stroke(red, width=0.0)), one, 1.0)
-    assert not plain(Shape(line, fill=Fill(red), stroke=Stroke(red)), one, 1.0)
+    assert plain(Shape(line, fill=Fill(red), stroke=Stroke(red)), one, 1.0)
     assert not plain(Shape(line, stroke=Stroke(red), point=True), one, 1.0)
     assert not plain(Shape(PathData.empty(), stroke=Stroke(red)), one, 1.0)
     grad = LinearGradient(0.0, 0.0, 1.0, 0.0, stops=((0.0, red), (1.0, red)))
     assert not plain(Shape(line, stroke=Stroke(grad)), one, 1.0)
+    assert not plain(Shape(line, fill=Fill(grad), stroke=Stroke(red)), one, 1.0)
