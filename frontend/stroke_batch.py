@@ -25,7 +25,7 @@ import numpy as np
 from numba.typed import List
 
 from tilerast.affine import _apply
-from tilerast.commands import ALIASED, Op, Rule
+from tilerast.commands import ALIASED, PATH_CHUNK, Op, Rule
 from tilerast.jit import njit
 
 from .curves import _MOVE, _NO_BOX, _flatten_kernel
@@ -38,6 +38,12 @@ from .tessellate import _fan_tree, ring_edges
 _PATH = np.uint8(Op.PATH)
 _FILL = np.uint8(Op.FILL)
 _NONE = np.uint8(255)
+# While the builder streams PATH draws to their setup (tilerast.path_stream), a run goes to it
+# in slices of about PATH_CHUNK edges, so that the setup overlaps the rest of the run's
+# flatten instead of following it (f_tigerlike, 1,500 shapes in one run, at 4096^2 with two
+# workers: flatten + setup + bin 566 ms in one slice); the first slice, this many shapes,
+# measures the edges a shape makes.
+FIRST_SLICE = 64
 
 
 def device_width(s: Shape, ctm, view_scale: float) -> float:
@@ -181,6 +187,19 @@ def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:
         for s in shapes:
             fl.shape(s, ctm, opacity, None)
         return
+    if not fl.b.streaming:
+        _draw(fl, shapes, ctm, opacity, tol, box)
+        return
+    i, n = 0, FIRST_SLICE
+    while i < len(shapes):
+        part = shapes[i:i + n]
+        i += len(part)
+        edges = _draw(fl, part, ctm, opacity, tol, box)
+        n = max(MIN_BATCH, int(PATH_CHUNK * len(part) / max(edges, 1)))
+
+
+def _draw(fl, shapes: list, ctm, opacity: float, tol: float, box) -> int:
+    """Draw the shapes into fl's builder; the PATH edges they made."""
     verbs = [s.path.verbs for s in shapes]
     pts = [s.path.points for s in shapes]
     vstart = np.zeros(len(shapes) + 1, np.int64)
@@ -215,3 +234,4 @@ def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:
             paints.append(fl._paint(s.fill.paint, s.fill.opacity * opacity, ctm))
     fl.b.indexed_draws(op[keep], points, npts[keep], nrows[keep], edges, tris, rules, flags,
                        paints)
+    return len(edges)

@@ -2,9 +2,10 @@
 give the CommandList of one shape at a time.
 
 Every SVG shipped in the repository (svg/, the robustness corpus) and the seed and bench SVGs
-of ../shared are flattened twice, at two view scales: with the batch (its minimum size set to
-1, so that every run of plain shapes takes it) and with no shape taken for it. Every array of
-the two CommandLists must be the same, byte for byte, and the batch must have drawn shapes.
+of ../shared is flattened at two view scales with the batch (its minimum size set to 1, so
+that every run of plain shapes takes it; strokes also in slices, as a builder that streams
+its paths takes them) and with no shape taken for it. Every array of the CommandLists must
+be the same, byte for byte, and the batch must have drawn shapes.
 """
 from __future__ import annotations
 
@@ -29,7 +30,10 @@ BATCHES = {"fills": (fill_batch, "is_plain_fill", "flush_fills"),
            "strokes": (stroke_batch, "is_plain_stroke", "flush_strokes")}
 
 
-def _both(scene, scale, batch, monkeypatch):
+def _variants(scene, scale, batch, monkeypatch):
+    """The CommandList one shape at a time; the batched ones (for strokes also with a
+    streaming builder, which takes a run in slices: here of a shape or a few); the shapes
+    the batch drew."""
     module, admits, flush = BATCHES[batch]
     monkeypatch.setattr(module, "MIN_BATCH", 1)
     drawn = []
@@ -41,11 +45,15 @@ def _both(scene, scale, batch, monkeypatch):
 
     with monkeypatch.context() as m:
         m.setattr(flatten, flush, counted)
-        batched = flatten.flatten_scene(scene, scale)
+        batched = [flatten.flatten_scene(scene, scale)]
+        if batch == "strokes":
+            m.setattr(stroke_batch, "FIRST_SLICE", 1)
+            m.setattr(stroke_batch, "PATH_CHUNK", 40)
+            batched.append(flatten.flatten_scene(scene, scale, on_paths=lambda *a: None))
     with monkeypatch.context() as m:
         m.setattr(flatten, admits, lambda *a: False)
         single = flatten.flatten_scene(scene, scale)
-    return batched, single, sum(drawn)
+    return single, batched, sum(drawn)
 
 
 def _same(files, batch, monkeypatch):
@@ -56,11 +64,12 @@ def _same(files, batch, monkeypatch):
         except SvgError:
             continue   # the corpus holds files that are meant to fail
         for scale in (1.0, 3.7):
-            a, b, drawn = _both(scene, scale, batch, monkeypatch)
-            for name in FIELDS:
-                x, y = getattr(a, name), getattr(b, name)
-                assert x.dtype == y.dtype and x.shape == y.shape, (f, scale, name)
-                assert x.tobytes() == y.tobytes(), (f, scale, name)
+            single, batched, drawn = _variants(scene, scale, batch, monkeypatch)
+            for a in batched:
+                for name in FIELDS:
+                    x, y = getattr(a, name), getattr(single, name)
+                    assert x.dtype == y.dtype and x.shape == y.shape, (f, scale, name)
+                    assert x.tobytes() == y.tobytes(), (f, scale, name)
             checked += 1
             shapes += drawn
     return checked, shapes

@@ -168,6 +168,12 @@ class CommandListBuilder:
         # what was handed on: draws, point parts, PATH edge parts, points, edges
         self._sent = (0, 0, 0, 0, 0)
 
+    @property
+    def streaming(self) -> bool:
+        """Whether PATH draws are handed on as they come (an on_paths was given): a caller
+        that draws many at once should hand them over in runs of about PATH_CHUNK edges."""
+        return self._on_paths is not None
+
     def _hand_on(self, final: bool = False) -> None:
         if self._on_paths is None or self._open_layers:
             return
