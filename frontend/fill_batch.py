@@ -39,6 +39,18 @@ def is_plain_fill(s: Shape) -> bool:
 
 
 @njit
+def fill_rows(out, starts):
+    """A filled shape's draw as _Flattener.shape makes it from its flattened contours (points
+    `out`, contour `starts`): (op, PATH edges, FILL triangles), the rows of the other op
+    empty; op _NONE when there is nothing to fill."""
+    if out.shape[0] > 3:        # a PATH draw of the contours' edges
+        edges = ring_edges(starts)
+        return (_PATH if edges.shape[0] > 0 else _NONE), edges, np.empty((0, 3), np.int32)
+    tris = _fan_tree(out, starts)   # a lone triangle (or nothing): a FILL draw
+    return (_FILL if tris.shape[0] > 0 else _NONE), np.empty((0, 2), np.int32), tris
+
+
+@njit
 def _fills(verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
     """Per shape i: its op (_NONE: nothing to draw), point and row counts; and all shapes'
     transformed points, PATH edges and FILL triangles, in shape order."""
@@ -54,20 +66,12 @@ def _fills(verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
                                               points[pstart[i]:pstart[i + 1]], tol, box)
         if len(closed) == 0:
             continue
-        if out.shape[0] > 3:    # as _Flattener.shape: a PATH draw of the contours' edges
-            edges = ring_edges(starts)
-            if edges.shape[0] == 0:
-                continue
-            op[i] = _PATH
-            nrows[i] = edges.shape[0]
-            edge_parts.append(edges)
-        else:                   # a lone triangle (or nothing): a FILL draw
-            tris = _fan_tree(out, starts)
-            if tris.shape[0] == 0:
-                continue
-            op[i] = _FILL
-            nrows[i] = tris.shape[0]
-            tri_parts.append(tris)
+        op[i], edges, tris = fill_rows(out, starts)
+        if op[i] == _NONE:
+            continue
+        nrows[i] = edges.shape[0] + tris.shape[0]
+        edge_parts.append(edges)
+        tri_parts.append(tris)
         npts[i] = out.shape[0]
         pts_parts.append(_apply(out, a, b, c, d, e, f))
     return op, npts, nrows, _stack(pts_parts, 2, np.float64), _stack(edge_parts, 2, np.int32), \

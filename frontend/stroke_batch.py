@@ -29,14 +29,13 @@ from tilerast.commands import ALIASED, PATH_CHUNK, Op, Rule
 from tilerast.jit import njit
 
 from .curves import _MOVE, _NO_BOX, _flatten_kernel
-from .fill_batch import MIN_BATCH, _stack
+from .fill_batch import MIN_BATCH, _stack, fill_rows
 from .scene import Color, FillRule, Shape
 from .stroke import _segments, arc_step
 from .stroke_outline import _emit
-from .tessellate import _fan_tree, ring_edges
+from .tessellate import ring_edges
 
 _PATH = np.uint8(Op.PATH)
-_FILL = np.uint8(Op.FILL)
 _NONE = np.uint8(255)
 # While the builder streams PATH draws to their setup (tilerast.path_stream), a run goes to it
 # in slices of about PATH_CHUNK edges, so that the setup overlaps the rest of the run's
@@ -64,25 +63,12 @@ def is_plain_stroke(s: Shape, ctm, view_scale: float) -> bool:
 
 
 @njit
-def _cat(parts):
-    n = 0
-    for p in parts:
-        n += p.shape[0]
-    out = np.empty(n)
-    q = 0
-    for p in parts:
-        out[q:q + p.shape[0]] = p
-        q += p.shape[0]
-    return out
-
-
-@njit
 def _geometry(verbs, vstart, points, pstart, filled, tol, box, a, b, c, d, e, f):
     """Per shape i: its fill as _Flattener.shape draws it (op, _NONE for none; point and row
     counts; transformed points and PATH edges or FILL triangles in lists, in shape order);
     its slot in the stroke lists (-1: nothing to stroke), the flattened contours and their
     segments (stroke_geometry's arrays), with every join's cross and dot products
-    concatenated in shape order and the shapes' first join in them."""
+    concatenated in shape order (as (n, 1) columns) and the shapes' first join in them."""
     k = len(vstart) - 1
     fop = np.full(k, _NONE, np.uint8)
     fnpts = np.zeros(k, np.int64)
@@ -106,19 +92,11 @@ def _geometry(verbs, vstart, points, pstart, filled, tol, box, a, b, c, d, e, f)
         if len(closed) == 0:
             continue
         if filled[i]:
-            if out.shape[0] > 3:    # as _Flattener.shape: a PATH draw of the contours' edges
-                edges = ring_edges(starts)
-                if edges.shape[0] > 0:
-                    fop[i] = _PATH
-                    fnrows[i] = edges.shape[0]
-                    fedge_l.append(edges)
-            else:                   # a lone triangle (or nothing): a FILL draw
-                tris = _fan_tree(out, starts)
-                if tris.shape[0] > 0:
-                    fop[i] = _FILL
-                    fnrows[i] = tris.shape[0]
-                    ftri_l.append(tris)
+            fop[i], edges, tris = fill_rows(out, starts)
             if fop[i] != _NONE:
+                fnrows[i] = edges.shape[0] + tris.shape[0]
+                fedge_l.append(edges)
+                ftri_l.append(tris)
                 fnpts[i] = out.shape[0]
                 fpts_l.append(_apply(out, a, b, c, d, e, f))
         if out.shape[0] == 0:
@@ -131,10 +109,10 @@ def _geometry(verbs, vstart, points, pstart, filled, tol, box, a, b, c, d, e, f)
         closed_l.append(closed)
         seg_l.append(seg)
         u_l.append(u)
-        cross_l.append(cross)
-        dot_l.append(dot)
+        cross_l.append(cross.reshape(-1, 1))   # as columns, which _stack concatenates
+        dot_l.append(dot.reshape(-1, 1))
     return (fop, fnpts, fnrows, fpts_l, fedge_l, ftri_l, slot, joff, pts_l, starts_l, closed_l,
-            seg_l, u_l, _cat(cross_l), _cat(dot_l))
+            seg_l, u_l, _stack(cross_l, 1, np.float64), _stack(dot_l, 1, np.float64))
 
 
 @njit
@@ -151,18 +129,14 @@ def _outlines(fop, fnpts, fnrows, fpts_l, fedge_l, ftri_l, slot, joff, pts_l, st
     pts_parts = List()
     edge_parts = List()
     tri_parts = List()
-    fp = fe = ft = 0
+    fp = 0
     for i in range(k):
         if fop[i] != _NONE:
             op[2 * i], npts[2 * i], nrows[2 * i] = fop[i], fnpts[i], fnrows[i]
             pts_parts.append(fpts_l[fp])
+            edge_parts.append(fedge_l[fp])   # one of the two is empty
+            tri_parts.append(ftri_l[fp])
             fp += 1
-            if fop[i] == _PATH:
-                edge_parts.append(fedge_l[fe])
-                fe += 1
-            else:
-                tri_parts.append(ftri_l[ft])
-                ft += 1
         j = slot[i]
         if j < 0 or not h[i] > 0:
             continue
@@ -207,11 +181,12 @@ def _draw(fl, shapes: list, ctm, opacity: float, tol: float, box) -> int:
     pstart = np.zeros(len(shapes) + 1, np.int64)
     np.cumsum([len(p) for p in pts], out=pstart[1:])
     fills = [s.fill for s in shapes]
-    *geometry, cross, dot = _geometry(
+    *geometry, cross_column, dot_column = _geometry(
         np.concatenate(verbs).astype(np.uint8, copy=False),
         vstart, np.ascontiguousarray(np.concatenate(pts), np.float64).reshape(-1, 2), pstart,
         np.array([fi is not None for fi in fills], np.bool_), float(tol),
         _NO_BOX if box is None else np.asarray(box, np.float64), *ctm)
+    cross, dot = cross_column[:, 0], dot_column[:, 0]   # contiguous: a column of width 1
     strokes = [s.stroke for s in shapes]
     # as stroke_geometry: half the width, a miter limit of at least 1, the round arcs' step
     h = np.array([0.5 * st.width for st in strokes], np.float64)
