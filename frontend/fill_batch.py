@@ -69,9 +69,11 @@ def _fills(verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
         op[i], edges, tris = fill_rows(out, starts)
         if op[i] == _NONE:
             continue
+        if op[i] == _PATH:   # only the rows drawn go in a list (b_tris10k: 10,000 shapes)
+            edge_parts.append(edges)
+        else:
+            tri_parts.append(tris)
         nrows[i] = edges.shape[0] + tris.shape[0]
-        edge_parts.append(edges)
-        tri_parts.append(tris)
         npts[i] = out.shape[0]
         pts_parts.append(_apply(out, a, b, c, d, e, f))
     return op, npts, nrows, _stack(pts_parts, 2, np.float64), _stack(edge_parts, 2, np.int32), \

@@ -95,8 +95,10 @@ def _geometry(verbs, vstart, points, pstart, filled, tol, box, a, b, c, d, e, f)
             fop[i], edges, tris = fill_rows(out, starts)
             if fop[i] != _NONE:
                 fnrows[i] = edges.shape[0] + tris.shape[0]
-                fedge_l.append(edges)
-                ftri_l.append(tris)
+                if fop[i] == _PATH:
+                    fedge_l.append(edges)
+                else:
+                    ftri_l.append(tris)
                 fnpts[i] = out.shape[0]
                 fpts_l.append(_apply(out, a, b, c, d, e, f))
         if out.shape[0] == 0:
@@ -129,14 +131,18 @@ def _outlines(fop, fnpts, fnrows, fpts_l, fedge_l, ftri_l, slot, joff, pts_l, st
     pts_parts = List()
     edge_parts = List()
     tri_parts = List()
-    fp = 0
+    fp = fe = ft = 0
     for i in range(k):
         if fop[i] != _NONE:
             op[2 * i], npts[2 * i], nrows[2 * i] = fop[i], fnpts[i], fnrows[i]
             pts_parts.append(fpts_l[fp])
-            edge_parts.append(fedge_l[fp])   # one of the two is empty
-            tri_parts.append(ftri_l[fp])
             fp += 1
+            if fop[i] == _PATH:
+                edge_parts.append(fedge_l[fe])
+                fe += 1
+            else:
+                tri_parts.append(ftri_l[ft])
+                ft += 1
         j = slot[i]
         if j < 0 or not h[i] > 0:
             continue
