@@ -99,22 +99,28 @@ def _stack(parts, width, dtype):
 MIN_BATCH = 16
 
 
-def flush_fills(fl, shapes: list, ctm, opacity: float) -> None:
-    if len(shapes) < MIN_BATCH:
-        for s in shapes:
-            fl.shape(s, ctm, opacity, None)
-        return
-    tol, box = fl._local(ctm)
+def flatten_args(shapes: list, tol: float, box) -> tuple:
+    """What a batch kernel flattens the shapes' paths from: their verbs and points end to
+    end, each with the shapes' first (and the total at the end), the tolerance and the keep
+    box (_Flattener._local's, or none)."""
     verbs = [s.path.verbs for s in shapes]
     pts = [s.path.points for s in shapes]
     vstart = np.zeros(len(shapes) + 1, np.int64)
     np.cumsum([len(v) for v in verbs], out=vstart[1:])
     pstart = np.zeros(len(shapes) + 1, np.int64)
     np.cumsum([len(p) for p in pts], out=pstart[1:])
-    op, npts, nrows, points, edges, tris = _fills(
-        np.concatenate(verbs).astype(np.uint8, copy=False),
-        vstart, np.ascontiguousarray(np.concatenate(pts), np.float64).reshape(-1, 2), pstart,
-        float(tol), _NO_BOX if box is None else np.asarray(box, np.float64), *ctm)
+    return (np.concatenate(verbs).astype(np.uint8, copy=False), vstart,
+            np.ascontiguousarray(np.concatenate(pts), np.float64).reshape(-1, 2), pstart,
+            float(tol), _NO_BOX if box is None else np.asarray(box, np.float64))
+
+
+def flush_fills(fl, shapes: list, ctm, opacity: float) -> None:
+    if len(shapes) < MIN_BATCH:
+        for s in shapes:
+            fl.shape(s, ctm, opacity, None)
+        return
+    op, npts, nrows, points, edges, tris = _fills(*flatten_args(shapes, *fl._local(ctm)),
+                                                  *ctm)
     keep = np.nonzero(op != _NONE)[0]
     rules = [Rule.EVENODD if shapes[i].fill.rule == FillRule.EVENODD else Rule.NONZERO
              for i in keep]

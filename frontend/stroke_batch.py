@@ -28,8 +28,8 @@ from tilerast.affine import _apply
 from tilerast.commands import ALIASED, PATH_CHUNK, Op, Rule
 from tilerast.jit import njit
 
-from .curves import _MOVE, _NO_BOX, _flatten_kernel
-from .fill_batch import MIN_BATCH, _stack, fill_rows
+from .curves import _MOVE, _flatten_kernel
+from .fill_batch import MIN_BATCH, _stack, fill_rows, flatten_args
 from .scene import Color, FillRule, Shape
 from .stroke import _segments, arc_step
 from .stroke_outline import _emit
@@ -63,7 +63,7 @@ def is_plain_stroke(s: Shape, ctm, view_scale: float) -> bool:
 
 
 @njit
-def _geometry(verbs, vstart, points, pstart, filled, tol, box, a, b, c, d, e, f):
+def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
     """Per shape i: its fill as _Flattener.shape draws it (op, _NONE for none; point and row
     counts; transformed points and PATH edges or FILL triangles in lists, in shape order);
     its slot in the stroke lists (-1: nothing to stroke), the flattened contours and their
@@ -180,18 +180,9 @@ def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:
 
 def _draw(fl, shapes: list, ctm, opacity: float, tol: float, box) -> int:
     """Draw the shapes into fl's builder; the PATH edges they made."""
-    verbs = [s.path.verbs for s in shapes]
-    pts = [s.path.points for s in shapes]
-    vstart = np.zeros(len(shapes) + 1, np.int64)
-    np.cumsum([len(v) for v in verbs], out=vstart[1:])
-    pstart = np.zeros(len(shapes) + 1, np.int64)
-    np.cumsum([len(p) for p in pts], out=pstart[1:])
-    fills = [s.fill for s in shapes]
     *geometry, cross_column, dot_column = _geometry(
-        np.concatenate(verbs).astype(np.uint8, copy=False),
-        vstart, np.ascontiguousarray(np.concatenate(pts), np.float64).reshape(-1, 2), pstart,
-        np.array([fi is not None for fi in fills], np.bool_), float(tol),
-        _NO_BOX if box is None else np.asarray(box, np.float64), *ctm)
+        np.array([s.fill is not None for s in shapes], np.bool_),
+        *flatten_args(shapes, tol, box), *ctm)
     cross, dot = cross_column[:, 0], dot_column[:, 0]   # contiguous: a column of width 1
     strokes = [s.stroke for s in shapes]
     # as stroke_geometry: half the width, a miter limit of at least 1, the round arcs' step

@@ -14,8 +14,8 @@ How it is built:
   nobody writes). Later frames on the same workers copy their inputs into the arena.
 - Workers are forked after the kernels are compiled or loaded in the parent, so they start
   warm. If a frame needs a bigger arena, the pool forks a new set of workers around one.
-- Tiles are handed out heaviest first in chunks of shrinking cost through a counter in the arena
-  under a lock, so a worker that finishes early takes the next chunk.
+- Tiles are handed out heaviest first in chunks of shrinking cost through a counter in the
+  arena under a lock, so a worker that finishes early takes the next chunk.
 - A worker that dies fails the frame with `WorkerError` within a second; workers ignore SIGINT
   (the parent handles Ctrl-C) and are killed by the kernel if the parent dies (PDEATHSIG).
 """
