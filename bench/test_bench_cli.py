@@ -1,11 +1,13 @@
 """A warm `tilerast render` of a small SVG, whole process (pytest-benchmark, not in the test run).
 
-Input: svg/samples/tilerast-demo.svg (480x320) with default settings, the numba cache and
-Python's bytecode cache warmed by an untimed first run. Output: the wall time of the whole
-process `python -m frontend.cli render tilerast-demo.svg -o OUT.png` (the same `main` as the
-`tilerast` script): interpreter start, the numpy and numba imports, numba's set-up on the
-first kernel call, loading the cached kernels, the render, the PNG and the exit. Target: a
-median under 0.8 s.
+Input: svg/samples/tilerast-demo.svg (480x320) with default settings, Python's bytecode
+cache and the kernels warmed by untimed runs: [jit] numba's cache (TILERAST_AOT=0), [compiled]
+the kernels compiled ahead of time (`tilerast compile`, run first if they are not built for
+these sources). Output: the wall time of the whole process `python -m frontend.cli render
+tilerast-demo.svg -o OUT.png` (the same `main` as the `tilerast` script): interpreter start,
+the imports (numba's too on the JIT, with its set-up on the first kernel call and the
+loading of the cached kernels), the render, the PNG and the exit. Target: a median under
+0.8 s.
 
     python -m pytest bench/test_bench_cli.py --benchmark-columns=median,min,max
 """
@@ -17,12 +19,15 @@ import sys
 import threading
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[1]
 DEMO = REPO / "svg/samples/tilerast-demo.svg"
 ROUNDS = 9   # one process per round; the median of 9 is steady on a shared, loaded machine
 
 
-def test_warm_cli_render_of_the_demo(benchmark, tmp_path):
+@pytest.mark.parametrize("kernels", ["jit", "compiled"])
+def test_warm_cli_render_of_the_demo(benchmark, tmp_path, kernels):
     out = tmp_path / "demo.png"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(REPO)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
@@ -31,6 +36,10 @@ def test_warm_cli_render_of_the_demo(benchmark, tmp_path):
     # sources, ~0.1 s; the warm-up run writes it here, away from the source tree
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     env["PYTHONPYCACHEPREFIX"] = str(tmp_path / "pycache")
+    env["TILERAST_AOT"] = "0" if kernels == "jit" else "1"
+    if kernels == "compiled":
+        subprocess.run([sys.executable, "-m", "frontend.cli", "compile"], env=env, check=True,
+                       timeout=1800)   # returns at once, not rebuilding, when they are built
     argv = [sys.executable, "-m", "frontend.cli", "render", str(DEMO), "-o", str(out)]
 
     def render():

@@ -10,6 +10,7 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
         [--debug-tiles] [--max-pixels P] [--timings]
     tilerast render IN_DIR -o OUT_DIR ...      every *.svg below IN_DIR, same relative paths
     tilerast view [PATH]
+    tilerast compile [--force]     the kernels, ahead of time: renders then start faster
 
 A PNG is written to a temporary file beside its destination and renamed into place, so a
 failed render never leaves half a file nor destroys an existing one.
@@ -99,6 +100,9 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("view", help="open the interactive viewer")
     v.add_argument("path", nargs="?", help="an .svg file or a directory (default: ask)")
     v.add_argument("--workers", type=_positive_int)
+    c = sub.add_parser("compile", help="compile the kernels ahead of time (a few minutes), so "
+                                       "that a render starts without numba")
+    c.add_argument("--force", action="store_true", help="even if they are compiled already")
     return p
 
 
@@ -240,7 +244,10 @@ def _main(argv: list[str] | None, startup_done) -> int:
             from .viewer import run_viewer
             startup_done()
             return run_viewer(a.path, workers=a.workers)
-        raise UsageError("choose a command: render or view (see tilerast --help)")
+        if a.command == "compile":
+            from tilerast.aot import build
+            return build(force=a.force)
+        raise UsageError("choose a command: render, view or compile (see tilerast --help)")
     except UsageError as e:
         print(f"tilerast: error: {e}", file=sys.stderr)
         return EXIT_USAGE

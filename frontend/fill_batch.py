@@ -14,15 +14,17 @@ the transform's arithmetic), and the builder takes all the draws in one call.
 from __future__ import annotations
 
 import numpy as np
-from numba.typed import List
 
 from tilerast.affine import _apply
 from tilerast.commands import ALIASED, Op, Rule
-from tilerast.jit import njit
+from tilerast.jit import bind_typed_list, njit
 
 from .curves import _MOVE, _NO_BOX, _flatten_kernel
 from .scene import Color, FillRule, Shape
 from .tessellate import _fan_tree, ring_edges
+
+List = None   # numba.typed.List for the kernels, bound when numba loads
+bind_typed_list(globals())
 
 
 _PATH = np.uint8(Op.PATH)
@@ -86,10 +88,12 @@ def _stack(parts, width, dtype):
     for p in parts:
         n += p.shape[0]
     out = np.empty((n, width), dtype)
+    flat = out.reshape(-1)   # a 1-d copy per part is a plain loop; a 2-d slice's took longer
     q = 0
     for p in parts:
-        out[q:q + p.shape[0]] = p
-        q += p.shape[0]
+        m = p.shape[0] * width
+        flat[q:q + m] = p.reshape(-1)
+        q += m
     return out
 
 

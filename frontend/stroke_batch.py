@@ -22,11 +22,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba.typed import List
 
 from tilerast.affine import _apply
 from tilerast.commands import ALIASED, PATH_CHUNK, Op, Rule
-from tilerast.jit import njit
+from tilerast.jit import bind_typed_list, njit
 
 from .curves import _MOVE, _flatten_kernel
 from .fill_batch import MIN_BATCH, _stack, fill_rows, flatten_args
@@ -34,6 +33,9 @@ from .scene import Color, FillRule, Shape
 from .stroke import _segments, arc_step
 from .stroke_outline import _emit
 from .tessellate import ring_edges
+
+List = None   # numba.typed.List for the kernels, bound when numba loads
+bind_typed_list(globals())
 
 _PATH = np.uint8(Op.PATH)
 _NONE = np.uint8(255)
@@ -65,10 +67,13 @@ def is_plain_stroke(s: Shape, ctm, view_scale: float) -> bool:
 @njit
 def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
     """Per shape i: its fill as _Flattener.shape draws it (op, _NONE for none; point and row
-    counts; transformed points and PATH edges or FILL triangles in lists, in shape order);
-    its slot in the stroke lists (-1: nothing to stroke), the flattened contours and their
-    segments (stroke_geometry's arrays), with every join's cross and dot products
-    concatenated in shape order (as (n, 1) columns) and the shapes' first join in them."""
+    counts; transformed points and PATH edges or FILL triangles, in shape order); its slot
+    in the stroke arrays (-1: nothing to stroke); per slot, its flattened contours and their
+    segments (stroke_geometry's arrays), end to end, with where each slot's start in them
+    (`soff` columns: points, contour starts, contours, segments); every join's cross and
+    dot products, in shape order (as (n, 1) columns), and the shapes' first join in them.
+    Arrays, not lists, so that a kernel compiled ahead of time (tilerast.jit) can hand
+    them to Python."""
     k = len(vstart) - 1
     fop = np.full(k, _NONE, np.uint8)
     fnpts = np.zeros(k, np.int64)
@@ -78,6 +83,7 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
     ftri_l = List()
     slot = np.full(k, -1, np.int64)
     joff = np.zeros(k + 1, np.int64)
+    soff = np.zeros((k + 1, 4), np.int64)
     pts_l = List()
     starts_l = List()
     closed_l = List()
@@ -104,22 +110,29 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
         if out.shape[0] == 0:
             continue
         seg, u, _, cross, dot = _segments(out, starts, closed)
-        slot[i] = len(pts_l)
+        j = slot[i] = len(pts_l)
         joff[i + 1] = joff[i] + len(cross)
+        soff[j + 1, 0] = soff[j, 0] + out.shape[0]
+        soff[j + 1, 1] = soff[j, 1] + starts.shape[0]
+        soff[j + 1, 2] = soff[j, 2] + closed.shape[0]
+        soff[j + 1, 3] = soff[j, 3] + seg.shape[0]
         pts_l.append(out)
-        starts_l.append(starts)
-        closed_l.append(closed)
+        starts_l.append(starts.reshape(-1, 1))   # as columns, which _stack concatenates
+        closed_l.append(closed.reshape(-1, 1))
         seg_l.append(seg)
         u_l.append(u)
-        cross_l.append(cross.reshape(-1, 1))   # as columns, which _stack concatenates
+        cross_l.append(cross.reshape(-1, 1))
         dot_l.append(dot.reshape(-1, 1))
-    return (fop, fnpts, fnrows, fpts_l, fedge_l, ftri_l, slot, joff, pts_l, starts_l, closed_l,
-            seg_l, u_l, _stack(cross_l, 1, np.float64), _stack(dot_l, 1, np.float64))
+    return (fop, fnpts, fnrows, _stack(fpts_l, 2, np.float64), _stack(fedge_l, 2, np.int32),
+            _stack(ftri_l, 3, np.int32), slot, joff, soff, _stack(pts_l, 2, np.float64),
+            _stack(starts_l, 1, np.int64).reshape(-1), _stack(closed_l, 1, np.bool_).reshape(-1),
+            _stack(seg_l, 2, np.int64), _stack(u_l, 2, np.float64),
+            _stack(cross_l, 1, np.float64), _stack(dot_l, 1, np.float64))
 
 
 @njit
-def _outlines(fop, fnpts, fnrows, fpts_l, fedge_l, ftri_l, slot, joff, pts_l, starts_l,
-              closed_l, seg_l, u_l, cross, dot, turn, h, cap, join, limit, step, a, b, c, d, e,
+def _outlines(fop, fnpts, fnrows, fpts, fedges, ftris, slot, joff, soff, spts, sstarts,
+              sclosed, sseg, su, cross, dot, turn, h, cap, join, limit, step, a, b, c, d, e,
               f):
     """Per shape i, draws 2i (its fill, from _geometry) and 2i + 1 (its stroke): op (_NONE:
     nothing to draw), point and row counts; and all draws' transformed points, PATH edges
@@ -135,20 +148,22 @@ def _outlines(fop, fnpts, fnrows, fpts_l, fedge_l, ftri_l, slot, joff, pts_l, st
     for i in range(k):
         if fop[i] != _NONE:
             op[2 * i], npts[2 * i], nrows[2 * i] = fop[i], fnpts[i], fnrows[i]
-            pts_parts.append(fpts_l[fp])
-            fp += 1
+            pts_parts.append(fpts[fp:fp + fnpts[i]])
+            fp += fnpts[i]
             if fop[i] == _PATH:
-                edge_parts.append(fedge_l[fe])
-                fe += 1
+                edge_parts.append(fedges[fe:fe + fnrows[i]])
+                fe += fnrows[i]
             else:
-                tri_parts.append(ftri_l[ft])
-                ft += 1
+                tri_parts.append(ftris[ft:ft + fnrows[i]])
+                ft += fnrows[i]
         j = slot[i]
         if j < 0 or not h[i] > 0:
             continue
         j0, j1 = joff[i], joff[i + 1]
-        out, loops = _emit(pts_l[j], starts_l[j], closed_l[j], seg_l[j], u_l[j], cross[j0:j1],
-                           turn[j0:j1], dot[j0:j1], h[i], cap[i], join[i], limit[i], step[i])
+        p, q = soff[j], soff[j + 1]
+        out, loops = _emit(spts[p[0]:q[0]], sstarts[p[1]:q[1]], sclosed[p[2]:q[2]],
+                           sseg[p[3]:q[3]], su[p[3]:q[3]], cross[j0:j1], turn[j0:j1],
+                           dot[j0:j1], h[i], cap[i], join[i], limit[i], step[i])
         edges = ring_edges(loops)
         if edges.shape[0] == 0:
             continue

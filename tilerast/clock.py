@@ -9,20 +9,29 @@ from __future__ import annotations
 import functools
 import time
 
-from llvmlite import ir
-from numba import types
-from numba.core.extending import intrinsic
+from .jit import njit, when_numba_loads
 
-from .jit import njit
+_readcyclecounter = None   # the intrinsic, defined once numba is loaded
 
 
-@intrinsic
-def _readcyclecounter(typingctx):
-    def codegen(context, builder, signature, args):
-        fnty = ir.FunctionType(ir.IntType(64), [])
-        fn = builder.module.declare_intrinsic("llvm.readcyclecounter", fnty=fnty)
-        return builder.call(fn, [])
-    return types.int64(), codegen
+def _define_intrinsic() -> None:
+    global _readcyclecounter
+    from llvmlite import ir
+    from numba import types
+    from numba.core.extending import intrinsic
+
+    @intrinsic
+    def readcyclecounter(typingctx):
+        def codegen(context, builder, signature, args):
+            fnty = ir.FunctionType(ir.IntType(64), [])
+            fn = builder.module.declare_intrinsic("llvm.readcyclecounter", fnty=fnty)
+            return builder.call(fn, [])
+        return types.int64(), codegen
+
+    _readcyclecounter = readcyclecounter
+
+
+when_numba_loads(_define_intrinsic)
 
 
 @njit

@@ -1,4 +1,7 @@
-"""The one JIT decorator every kernel uses, and where its compiled code is cached.
+"""The one JIT decorator every kernel uses, where its compiled code is cached, and the kernels
+compiled ahead of time that let a render start without numba.
+
+Input: `@njit` on a kernel. Output: a callable that runs the kernel's machine code.
 
 Kernels are compiled with numba, cached on disk (`cache=True`) and release the GIL. fastmath
 stays off: the renderer promises byte-identical output for every tile size and worker count,
@@ -8,18 +11,32 @@ The cache lives in a folder named after a hash of the kernel sources, under NUMB
 when it is set, else under the user's cache folder (~/.cache/tilerast). numba checks only
 the timestamp of a kernel's own file, so a kernel that inlines a changed function from
 another module would otherwise keep running the old code; a new hash starts a fresh cache.
+
+Ahead of time (tilerast.aot, `tilerast compile`): importing numba and loading even cached
+kernels costs a process about 0.7 s, more than a small render. When that folder holds an
+extension module of the kernels compiled for the argument types the pipeline passes them
+(the same numba options, so the same bytes), `@njit` gives a `Kernel` that calls it, and
+numba is imported only if a call's argument types have no compiled entry: that call, and
+any after it with such types, go to the numba dispatcher as before. TILERAST_AOT=0 turns the
+module off (numba from the start, as without one).
 """
 from __future__ import annotations
 
 import hashlib
+import importlib.machinery
+import importlib.util
+import json
 import os
+import platform
+import sys
 import tempfile
 from pathlib import Path
 
-import numba
-from numba.core import config
+import numpy as np
 
+OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
 _PACKAGES = (Path(__file__).resolve().parent, Path(__file__).resolve().parent.parent / "frontend")
+AOT_ENV = "TILERAST_AOT"   # "0": no ahead-of-time kernels; "record": tilerast.aot's harvest
 
 
 def _sources_hash() -> str:
@@ -35,18 +52,189 @@ def _sources_hash() -> str:
     return h.hexdigest()[:16]
 
 
+SOURCES_HASH = _sources_hash()
+
+
 def _cache_dir() -> str:
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "tilerast")
-    path = os.path.join(base, "kernels-" + _sources_hash())
+    path = os.path.join(base, "kernels-" + SOURCES_HASH)
     try:
         os.makedirs(path, exist_ok=True)
     except OSError:
-        path = os.path.join(tempfile.gettempdir(), "tilerast-kernels-" + _sources_hash())
+        path = os.path.join(tempfile.gettempdir(), "tilerast-kernels-" + SOURCES_HASH)
         os.makedirs(path, exist_ok=True)
     return path
 
 
-config.CACHE_DIR = _cache_dir()
+CACHE_DIR = _cache_dir()
+AOT_MODULE = "tilerast_kernels_" + SOURCES_HASH
+AOT_MANIFEST = os.path.join(CACHE_DIR, AOT_MODULE + ".json")
 
-njit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+
+def build_tag() -> str:
+    """What a compiled module is good for: this Python, this numpy's C API and this CPU's
+    instruction set (it is compiled for the CPU it is built on)."""
+    cpu = platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = next((line for line in f if line.startswith("flags")), "")
+        cpu += "-" + hashlib.sha256(flags.encode()).hexdigest()[:12]
+    except OSError:
+        cpu += "-" + platform.processor()
+    numpy_version = ".".join(np.__version__.split(".")[:2])
+    return f"py{sys.version_info[0]}.{sys.version_info[1]}-numpy{numpy_version}-{cpu}"
+
+
+def type_key(v) -> str:
+    """The numba type a Python value passes to a kernel as, as text (numba's typeof for the
+    values kernels take: arrays, scalars, tuples and named tuples of them); "?" for any other
+    value, which has no compiled entry."""
+    t = type(v)
+    if t is np.ndarray:
+        f = v.flags
+        layout = "C" if f.c_contiguous else "F" if f.f_contiguous else "A"
+        return f"{v.dtype.str}{v.ndim}{layout}{'w' if f.writeable else 'r'}" \
+               f"{'' if f.aligned else 'u'}"
+    if t is float:
+        return "<f8"
+    if t is bool:
+        return "|b1"
+    if t is int:   # numba types an int as int64 when it fits, else as uint64
+        return "<i8" if -(1 << 63) <= v < (1 << 63) else "?"
+    if isinstance(v, np.generic):
+        return v.dtype.str
+    if v is None:
+        return "none"
+    if isinstance(v, tuple):
+        inner = ",".join(map(type_key, v))
+        if hasattr(t, "_fields"):
+            return f"{t.__module__}.{t.__qualname__}({inner})"
+        return f"({inner})"
+    return "?"
+
+
+def args_key(args: tuple) -> str:
+    return "|".join(map(type_key, args))
+
+
+_numba = None
+_on_numba_load: list = []
+RECORDED: dict | None = {} if os.environ.get(AOT_ENV) == "record" else None
+MISSED: list = []   # "kernel id(args key)" of the calls that went to numba, first of each
+
+
+def when_numba_loads(fn) -> None:
+    """Run fn once numba is imported (now, if it is): what a kernel module defines with numba
+    itself (an intrinsic, typed lists), which a process on compiled kernels does not need."""
+    if _numba is None:
+        _on_numba_load.append(fn)
+    else:
+        fn()
+
+
+def bind_typed_list(namespace: dict) -> None:
+    """Bind `List` (numba.typed.List) in a kernel module's namespace once numba loads: its
+    kernels build typed lists, which a process on compiled kernels never has to type."""
+    def bind():
+        from numba.typed import List
+        namespace["List"] = List
+    when_numba_loads(bind)
+
+
+def load_numba():
+    global _numba
+    if _numba is None:
+        import numba
+        from numba.core import config, types
+        from numba.extending import typeof_impl
+        config.CACHE_DIR = CACHE_DIR
+
+        @typeof_impl.register(Kernel)
+        def _typeof_kernel(val, c):   # a kernel calling a Kernel calls its dispatcher
+            return types.Dispatcher(val.dispatcher)
+
+        _numba = numba
+        for fn in _on_numba_load:
+            fn()
+        _on_numba_load.clear()
+    return _numba
+
+
+class Kernel:
+    """A kernel run from its compiled entries (`entries`: args_key -> function) and, for other
+    argument types, from its numba dispatcher, made on first use."""
+
+    def __init__(self, py_func, entries: dict):
+        self.py_func = py_func
+        self.entries = entries
+        self._dispatcher = None
+        self.missed: set = set()
+        self.__name__, self.__qualname__ = py_func.__name__, py_func.__qualname__
+        self.__module__, self.__doc__ = py_func.__module__, py_func.__doc__
+
+    @property
+    def dispatcher(self):
+        if self._dispatcher is None:
+            self._dispatcher = load_numba().njit(**OPTIONS)(self.py_func)
+        return self._dispatcher
+
+    def __call__(self, *args):
+        key = args_key(args)
+        f = self.entries.get(key)
+        if f is not None:
+            return f(*args)
+        if RECORDED is not None:   # the types now: a caller may change a flag after the call
+            RECORDED.setdefault(self, {})[key] = tuple(map(self.dispatcher.typeof_pyval, args))
+        elif key not in self.missed:
+            self.missed.add(key)
+            MISSED.append(f"{kernel_id(self.py_func)}({key})")
+        return self.dispatcher(*args)
+
+
+def kernel_id(py_func) -> str:
+    return f"{py_func.__module__}.{py_func.__qualname__}"
+
+
+def aot_built() -> bool:
+    """Whether the compiled module for these sources and this machine is in the cache."""
+    try:
+        with open(AOT_MANIFEST) as f:
+            return json.load(f)["build"] == build_tag()
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
+
+
+def _load_aot():
+    """The compiled module's entries by kernel id, or None (none built for these sources or
+    for this machine, turned off, or it will not load)."""
+    if os.environ.get(AOT_ENV) in ("0", "record"):
+        return None
+    try:
+        with open(AOT_MANIFEST) as f:
+            manifest = json.load(f)
+        if manifest["build"] != build_tag():
+            return None
+        path = os.path.join(CACHE_DIR, manifest["file"])
+        loader = importlib.machinery.ExtensionFileLoader(AOT_MODULE, path)
+        spec = importlib.util.spec_from_file_location(AOT_MODULE, path, loader=loader)
+        module = importlib.util.module_from_spec(spec)
+        loader.exec_module(module)
+        return {kid: {key: getattr(module, name) for key, name in entries.items()}
+                for kid, entries in manifest["kernels"].items()}
+    except (OSError, ImportError, ValueError, KeyError, AttributeError):
+        return None
+
+
+_AOT = _load_aot()
+AOT_LOADED = _AOT is not None
+
+
+def njit(py_func):
+    if _AOT is not None or RECORDED is not None:
+        return Kernel(py_func, (_AOT or {}).get(kernel_id(py_func), {}))
+    return load_numba().njit(**OPTIONS)(py_func)
+
+
+if _AOT is None and RECORDED is None:
+    load_numba()

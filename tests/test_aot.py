@@ -1,0 +1,167 @@
+"""Kernels compiled ahead of time (tilerast.aot) against numba's JIT (tilerast.jit).
+
+- type_key, which picks a compiled entry for a call, tells values apart exactly as numba's
+  typeof does, so that no call runs an entry compiled for other types;
+- built for this checkout, the module renders every sample, seed and bench scene to the same
+  bytes as the JIT, without importing numba;
+- a call with argument types the module has no entry for goes to numba, also from inside a
+  kernel that numba has to compile then (a kernel calling other kernels).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import sys
+from collections import namedtuple
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from numba import typeof
+
+from tilerast import jit
+
+from .shared_data import BENCH_SCENES, seed_files
+
+REPO = Path(__file__).resolve().parents[1]
+Pair = namedtuple("Pair", "a b")
+
+
+def _readonly(a):
+    a = a.copy()
+    a.flags.writeable = False
+    return a
+
+
+SCALARS = [1.0, 2, True, np.float32(1), np.float64(1), np.int32(3), np.int64(3), np.uint8(1),
+           np.uint64(1), np.bool_(True), None, (1.0, 2.0), (1, 2.0), (np.zeros(2), 1),
+           Pair(np.zeros(2), 1), Pair(1.0, 2.0), ((1, 2), 3.0), np.zeros(3), np.zeros(3, np.int32),
+           np.zeros((2, 3)), np.zeros((3, 2)).T, np.zeros((4, 4))[:, ::2], _readonly(np.zeros(3)),
+           np.zeros((2, 2, 4), np.uint8), np.zeros(0)]
+
+
+def _agree(a, b) -> None:
+    ka, kb = jit.type_key(a), jit.type_key(b)
+    assert "?" not in ka and "?" not in kb
+    assert (ka == kb) == (typeof(a) == typeof(b)), (a, b, ka, kb)
+
+
+def test_type_key_tells_values_apart_as_numba_types_them():
+    for a in SCALARS:
+        for b in SCALARS:
+            _agree(a, b)
+    # no entry for what numba would type as uint64, or anything else unforeseen
+    assert jit.type_key(1 << 63) == "?" and jit.type_key("text") == "?"
+
+
+arrays = st.builds(
+    lambda dtype, shape, view, writeable: _view(np.zeros(shape, dtype), view, writeable),
+    st.sampled_from([np.float64, np.float32, np.int64, np.int32, np.uint16, np.uint8, np.bool_]),
+    st.lists(st.integers(1, 4), min_size=1, max_size=3).map(tuple),
+    st.sampled_from(["whole", "transpose", "step", "row"]), st.booleans())
+
+
+def _view(a, view, writeable):
+    a = {"whole": a, "transpose": a.T, "step": a[..., ::2], "row": a[:1]}[view]
+    a.flags.writeable = writeable
+    return a
+
+
+@settings(max_examples=200, deadline=None)
+@given(arrays, arrays)
+def test_type_key_of_arrays_agrees_with_numba(a, b):
+    _agree(a, b)
+
+
+def _run(script: str, aot: bool) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    env["TILERAST_AOT"] = "1" if aot else "0"
+    r = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                       text=True, timeout=1800)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+@pytest.fixture(scope="module")
+def compiled():
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    env.pop("TILERAST_AOT")
+    r = subprocess.run([sys.executable, "-m", "frontend.cli", "compile"], env=env,
+                       capture_output=True, text=True, timeout=1800)
+    if r.returncode != 0 and "could not compile the kernels" in r.stderr:
+        pytest.skip(r.stderr.strip())   # e.g. no C compiler on this machine
+    assert r.returncode == 0, r.stderr[-3000:]
+
+
+def _jobs() -> list[tuple[str, int, int, int]]:
+    """(file, size, sample rate, workers)."""
+    jobs = [(str(p), 240, 4, 1) for p in sorted((REPO / "svg").rglob("*.svg"))]
+    jobs += [(str(p), 160, n, 1) for p in seed_files() for n in (1, 4)]
+    if BENCH_SCENES.exists():
+        jobs += [(str(p), 256, 4, w) for p in sorted(BENCH_SCENES.glob("*.svg")) for w in (1, 2)]
+    return jobs
+
+
+RENDER = """
+import hashlib, json, sys
+from frontend.api import render_svg
+from tilerast import jit
+out = {}
+for path, size, n, workers in JOBS:
+    image = render_svg(path, size, size, sample_rate=n, workers=workers)
+    out[f"{path} {size} {n} {workers}"] = hashlib.sha256(image.tobytes()).hexdigest()
+print(json.dumps({"aot": jit.AOT_LOADED, "numba": "numba" in sys.modules, "missed": jit.MISSED,
+                  "frames": out}))
+"""
+
+
+def test_compiled_kernels_render_the_same_bytes_without_numba(compiled):
+    jobs = _jobs()
+    script = f"JOBS = {jobs!r}\n" + RENDER
+    got = _run(script, aot=True)
+    assert got["aot"], "the compiled module did not load"
+    from frontend.api import render_svg
+    for path, size, n, workers in jobs:
+        image = render_svg(path, size, size, sample_rate=n, workers=workers)
+        assert got["frames"][f"{path} {size} {n} {workers}"] == \
+            hashlib.sha256(image.tobytes()).hexdigest(), (path, size, n, workers)
+    # every one of these scenes ran on compiled entries alone
+    assert not got["numba"], f"tilerast.aot's corpus lacks the calls {got['missed']}"
+
+
+FALLBACK = """
+import json, sys
+import numpy as np
+from tilerast import jit
+from tilerast.affine import _apply
+from frontend.fill_batch import _fills
+from frontend.curves import _NO_BOX
+before = "numba" in sys.modules
+pts = np.arange(12.0).reshape(6, 2)
+compiled = _apply(pts, 2.0, 0.5, 0.0, 3.0, 1.0, -1.0)
+after_entry = "numba" in sys.modules
+strided = _apply(np.repeat(pts, 2, axis=0)[::2], 2.0, 0.5, 0.0, 3.0, 1.0, -1.0)
+# two squares as one batch: the kernel calls four others, which numba types from the Kernels
+verbs = np.array([0, 1, 1, 1, 4] * 2, np.uint8)
+square = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], np.float64)
+points = np.vstack([square, square + 5])
+starts = (np.array([0, 5, 10]), np.array([0, 4, 8]))
+args = (verbs, starts[0], points, starts[1], 0.1, _NO_BOX, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+a = _fills(*args)
+b = _fills(verbs, starts[0], np.repeat(points, 2, axis=0)[::2], *args[3:])
+print(json.dumps({"aot": jit.AOT_LOADED, "before": before, "after_entry": after_entry,
+                  "after": "numba" in sys.modules,
+                  "apply": bool(np.array_equal(compiled, strided)),
+                  "fills": all(np.array_equal(x, y) for x, y in zip(a, b)),
+                  "drew": int((a[0] != 255).sum())}))
+"""
+
+
+def test_a_call_with_types_it_was_not_compiled_for_goes_to_numba(compiled):
+    got = _run(FALLBACK, aot=True)
+    assert got["aot"] and not got["before"] and not got["after_entry"]
+    assert got["after"], "the strided call should have needed numba"
+    assert got["apply"] and got["fills"] and got["drew"] == 2
