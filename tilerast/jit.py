@@ -39,14 +39,19 @@ _PACKAGES = (Path(__file__).resolve().parent, Path(__file__).resolve().parent.pa
 AOT_ENV = "TILERAST_AOT"   # "0": no ahead-of-time kernels; "record": tilerast.aot's harvest
 
 
+# the modules that make and load the compiled module, not kernels: a change to them is a new
+# compiled module (build_tag), not a new numba cache
+_TOOLING = ("jit.py", "aot.py")
+
+
 def _sources_hash() -> str:
-    h = hashlib.sha256()
+    h = hashlib.sha256(repr(sorted(OPTIONS.items())).encode())
     for pkg in _PACKAGES:
         for f in sorted(pkg.glob("*.py")):
             text = f.read_bytes()
             # every backend module (kernels freeze their constants, e.g. limits.py) and the
             # frontend modules that hold kernels
-            if pkg.name == "tilerast" or b"njit" in text:
+            if (pkg.name == "tilerast" and f.name not in _TOOLING) or b"njit" in text:
                 h.update(f.name.encode())
                 h.update(text)
     return h.hexdigest()[:16]
@@ -73,8 +78,10 @@ AOT_MANIFEST = os.path.join(CACHE_DIR, AOT_MODULE + ".json")
 
 
 def build_tag() -> str:
-    """What a compiled module is good for: this Python, this numpy's C API and this CPU's
-    instruction set (it is compiled for the CPU it is built on)."""
+    """What a compiled module is good for: this Python, this numpy's C API, this CPU's
+    instruction set (it is compiled for the CPU it is built on), and this module's and
+    tilerast.aot's code (the keys of its entries, the corpus that chose them)."""
+    tooling = hashlib.sha256(b"".join((_PACKAGES[0] / f).read_bytes() for f in _TOOLING))
     cpu = platform.machine()
     try:
         with open("/proc/cpuinfo") as f:
@@ -83,7 +90,11 @@ def build_tag() -> str:
     except OSError:
         cpu += "-" + platform.processor()
     numpy_version = ".".join(np.__version__.split(".")[:2])
-    return f"py{sys.version_info[0]}.{sys.version_info[1]}-numpy{numpy_version}-{cpu}"
+    return f"py{sys.version_info[0]}.{sys.version_info[1]}-numpy{numpy_version}-{cpu}-" \
+           f"{tooling.hexdigest()[:12]}"
+
+
+_ARRAY_KEYS: dict = {}
 
 
 def type_key(v) -> str:
@@ -92,10 +103,16 @@ def type_key(v) -> str:
     value, which has no compiled entry."""
     t = type(v)
     if t is np.ndarray:
-        f = v.flags
-        layout = "C" if f.c_contiguous else "F" if f.f_contiguous else "A"
-        return f"{v.dtype.str}{v.ndim}{layout}{'w' if f.writeable else 'r'}" \
-               f"{'' if f.aligned else 'u'}"
+        # remembered by dtype, rank and flag bits: formatting it took 1.6 us, a lookup 0.6,
+        # and a scene of small groups (e_xform) calls kernels some 60,000 times
+        memo = (v.dtype, v.ndim, v.flags.num)
+        key = _ARRAY_KEYS.get(memo)
+        if key is None:
+            f = v.flags
+            layout = "C" if f.c_contiguous else "F" if f.f_contiguous else "A"
+            key = _ARRAY_KEYS[memo] = f"{v.dtype.str}{v.ndim}{layout}" \
+                                      f"{'w' if f.writeable else 'r'}{'' if f.aligned else 'u'}"
+        return key
     if t is float:
         return "<f8"
     if t is bool:
@@ -115,7 +132,17 @@ def type_key(v) -> str:
 
 
 def args_key(args: tuple) -> str:
-    return "|".join(map(type_key, args))
+    keys = []
+    for v in args:   # the common cases inline: every call from Python costs this loop
+        t = type(v)
+        if t is float:
+            keys.append("<f8")
+        elif t is np.ndarray:
+            key = _ARRAY_KEYS.get((v.dtype, v.ndim, v.flags.num))
+            keys.append(key if key is not None else type_key(v))
+        else:
+            keys.append(type_key(v))
+    return "|".join(keys)
 
 
 _numba = None
