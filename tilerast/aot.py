@@ -161,11 +161,10 @@ def _entries() -> tuple[list, dict, list]:
     todo, manifest, left = [], {}, []
     by_id = sorted(jit.RECORDED.items(), key=lambda kv: jit.kernel_id(kv[0].py_func))
     for kernel, calls in by_id:
-        d = kernel.dispatcher
+        d, kid = kernel.dispatcher, jit.kernel_id(kernel.py_func)
         for key, argtypes in sorted(calls.items()):
             cres = d.overloads.get(argtypes)
             sig = None if cres is None else cres.signature
-            kid = jit.kernel_id(kernel.py_func)
             if sig is None or not (all(_exportable(t, False) for t in sig.args)
                                    and _exportable(sig.return_type, True)):
                 left.append(f"{kid}({sig.args if sig else key})")

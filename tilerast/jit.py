@@ -223,25 +223,28 @@ def kernel_id(py_func) -> str:
     return f"{py_func.__module__}.{py_func.__qualname__}"
 
 
-def aot_built() -> bool:
-    """Whether the compiled module for these sources and this machine is in the cache."""
+def _manifest() -> dict | None:
+    """The compiled module's manifest, if one was built for these sources and this machine."""
     try:
         with open(AOT_MANIFEST) as f:
-            return json.load(f)["build"] == build_tag()
+            manifest = json.load(f)
+        return manifest if manifest["build"] == build_tag() else None
     except (OSError, ValueError, KeyError, TypeError):
-        return False
+        return None
+
+
+def aot_built() -> bool:
+    """Whether the compiled module for these sources and this machine is in the cache."""
+    return _manifest() is not None
 
 
 def _load_aot():
     """The compiled module's entries by kernel id, or None (none built for these sources or
     for this machine, turned off, or it will not load)."""
-    if os.environ.get(AOT_ENV) in ("0", "record"):
+    manifest = None if os.environ.get(AOT_ENV) in ("0", "record") else _manifest()
+    if manifest is None:
         return None
     try:
-        with open(AOT_MANIFEST) as f:
-            manifest = json.load(f)
-        if manifest["build"] != build_tag():
-            return None
         path = os.path.join(CACHE_DIR, manifest["file"])
         loader = importlib.machinery.ExtensionFileLoader(AOT_MODULE, path)
         spec = importlib.util.spec_from_file_location(AOT_MODULE, path, loader=loader)
