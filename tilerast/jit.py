@@ -48,10 +48,12 @@ def _sources_hash() -> str:
     h = hashlib.sha256(repr(sorted(OPTIONS.items())).encode())
     for pkg in _PACKAGES:
         for f in sorted(pkg.glob("*.py")):
+            if pkg == _PACKAGES[0] and f.name in _TOOLING:
+                continue
             text = f.read_bytes()
             # every backend module (kernels freeze their constants, e.g. limits.py) and the
             # frontend modules that hold kernels
-            if (pkg.name == "tilerast" and f.name not in _TOOLING) or b"njit" in text:
+            if pkg.name == "tilerast" or b"njit" in text:
                 h.update(f.name.encode())
                 h.update(text)
     return h.hexdigest()[:16]
