@@ -114,12 +114,11 @@ def _steps(c, tolerance):
 
 
 @njit
-def _controls(verbs, points, out):
+def _controls(verbs, points, out, owner, closed):
     """Cubic control points (v, 4, 2) of every verb but CLOSE, in path order, with SVG's
     implicit MOVE to the subpath start where drawing goes on after a CLOSE (a CLOSE after a
-    CLOSE is dropped). Returns the cubics used, their contour ids and the closed flags."""
-    owner = np.empty(out.shape[0], np.int64)
-    closed = np.zeros(out.shape[0], np.bool_)
+    CLOSE is dropped), into `out`, their contour ids into `owner` and the contours' closed
+    flags into `closed` (each 2 * len(verbs) + 1 long). Returns the cubics and contours."""
     m = 0
     k = -1
     pi = 0
@@ -133,6 +132,7 @@ def _controls(verbs, points, out):
             continue
         if prev == 4 and v != 0:         # drawing after CLOSE: an explicit MOVE first
             k += 1
+            closed[k] = False
             for j in range(4):
                 out[m, j, 0] = sx
                 out[m, j, 1] = sy
@@ -144,6 +144,7 @@ def _controls(verbs, points, out):
         c[0, 0], c[0, 1] = cx, cy
         if v == 0:                       # MOVE: a cubic collapsed onto its point
             k += 1
+            closed[k] = False
             cx, cy = points[pi, 0], points[pi, 1]
             sx, sy = cx, cy
             pi += 1
@@ -171,7 +172,7 @@ def _controls(verbs, points, out):
             cx, cy = c[3, 0], c[3, 1]
         owner[m] = k
         m += 1
-    return m, owner, closed[:k + 1].copy()
+    return m, k + 1
 
 
 
@@ -266,20 +267,48 @@ def _all_inside(ctrl, m, box):
 
 @njit
 def _flatten_kernel(verbs, points, tolerance, box):
-    ctrl = np.empty((2 * len(verbs) + 1, 4, 2))
-    m, owner, closed = _controls(verbs, points, ctrl)
+    """flatten_path's kernel: (points, contour starts, closed flags)."""
+    n = 2 * len(verbs) + 1
+    ctrl, owner, closed, steps = _scratch(n)
+    ctrl, owner, m, k, total, steps = _pieces(verbs, points, tolerance, box, ctrl, owner,
+                                              closed, steps)
+    out = np.empty((total, 2))
+    starts = np.zeros(k + 1, np.int64)
+    q = _evaluate(ctrl, owner, closed, m, k, steps, out, starts)
+    return out[:q].copy(), starts, closed[:k].copy()
+
+
+@njit
+def _scratch(n):
+    """Room for _pieces on a path of up to (n - 1) / 2 verbs: its cubics, their owners, the
+    contours' closed flags, the cubics' steps."""
+    return (np.empty((n, 4, 2)), np.empty(n, np.int64), np.empty(n, np.bool_),
+            np.empty(n, np.int64))
+
+
+@njit
+def _pieces(verbs, points, tolerance, box, ctrl, owner, closed, steps):
+    """A path's cubics (into the scratch arrays of _scratch, or new ones where the keep box
+    splits them into more), their steps, and how many cubics, contours and points there
+    are: (ctrl, owner, m, k, total, steps)."""
+    m, k = _controls(verbs, points, ctrl, owner, closed)
     # a path wholly inside the box (nearly every path) has nothing to refine: _refine_far
     # would copy it piece by piece (7 of a small polygon's 9 us, measured)
     if np.isfinite(box).any() and not _all_inside(ctrl, m, box):
         ctrl, m, owner = _refine_far(ctrl, m, owner, box)
-    k = len(closed)
-    steps = np.empty(m, np.int64)
+        steps = np.empty(m, np.int64)
     total = 0
     for i in range(m):
         steps[i] = _steps(ctrl[i], tolerance)
         total += steps[i]
-    out = np.empty((total, 2))
-    starts = np.zeros(k + 1, np.int64)
+    return ctrl, owner, m, k, total, steps
+
+
+@njit
+def _evaluate(ctrl, owner, closed, m, k, steps, out, starts):
+    """The points of _pieces' cubics into `out` (at least `total` rows), the k contours'
+    starts into starts[:k + 1]; returns how many points were written."""
+    starts[0] = 0
     q = 0
     for i in range(m):
         c = ctrl[i]
@@ -308,7 +337,7 @@ def _flatten_kernel(verbs, points, tolerance, box):
                     and out[q - 1, 1] == out[f, 1]:
                 q -= 1                   # a closed contour does not repeat its first point
                 starts[owner[i] + 1] = q
-    return out[:q].copy(), starts, closed
+    return q
 
 
 _NO_BOX = np.array([-np.inf, -np.inf, np.inf, np.inf])

@@ -8,24 +8,22 @@ would append one shape at a time (tests/test_batches.py compares the CommandList
 
 Why: a scene of many small filled shapes (b_tris10k: 10,000 triangles) spent ~21 us a shape
 in Python around four small kernel calls (flatten, tessellate, transform, builder); here one
-kernel walks every shape, by the same code (`curves._flatten_kernel`, `tessellate._fan_tree`,
-the transform's arithmetic), and the builder takes all the draws in one call.
+kernel walks every shape, by the same code (the pieces of `curves._flatten_kernel`,
+`tessellate.ring_edges`, `_fan_tree`'s test for a lone triangle, the transform's
+arithmetic), writing into arrays it hands back whole, and the builder takes all the draws in
+one call.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from tilerast.affine import _apply
+from tilerast.affine import _apply_into
 from tilerast.commands import ALIASED, Op, Rule
-from tilerast.jit import bind_typed_list, njit
+from tilerast.jit import njit
 
-from .curves import _MOVE, _NO_BOX, _flatten_kernel
+from .curves import _MOVE, _NO_BOX, _evaluate, _pieces, _scratch
 from .scene import Color, FillRule, Shape
-from .tessellate import _fan_tree, ring_edges
-
-List = None   # numba.typed.List for the kernels, bound when numba loads
-bind_typed_list(globals())
-
+from .tessellate import ring_edge_count, ring_edges_into
 
 _PATH = np.uint8(Op.PATH)
 _FILL = np.uint8(Op.FILL)
@@ -33,67 +31,90 @@ _NONE = np.uint8(255)
 
 
 def is_plain_fill(s: Shape) -> bool:
-    """Filled with a colour, not stroked (or with a zero width), not a point, a path that
-    starts with MOVE (flatten_path's own check stays on the one-shape path)."""
-    return (s.fill is not None and type(s.fill.paint) is Color and not s.point
-            and (s.stroke is None or not s.stroke.width > 0)
-            and len(s.path.verbs) > 0 and s.path.verbs[0] == _MOVE)
+    """Filled with a colour, not stroked (or with a zero width), not a point, not empty.
+    (That the path starts with MOVE, flatten_path's own check, flush_fills checks for the
+    whole run at once: indexing a shape's verbs took half of this test's time.)"""
+    f = s.fill
+    return (f is not None and type(f.paint) is Color and not s.point
+            and (s.stroke is None or not s.stroke.width > 0) and len(s.path.verbs) > 0)
 
 
 @njit
-def fill_rows(out, starts):
+def fill_into(shape, starts, edges, ne, tris, nt):
     """A filled shape's draw as _Flattener.shape makes it from its flattened contours (points
-    `out`, contour `starts`): (op, PATH edges, FILL triangles), the rows of the other op
-    empty; op _NONE when there is nothing to fill."""
-    if out.shape[0] > 3:        # a PATH draw of the contours' edges
-        edges = ring_edges(starts)
-        return (_PATH if edges.shape[0] > 0 else _NONE), edges, np.empty((0, 3), np.int32)
-    tris = _fan_tree(out, starts)   # a lone triangle (or nothing): a FILL draw
-    return (_FILL if tris.shape[0] > 0 else _NONE), np.empty((0, 2), np.int32), tris
+    `shape`, contour starts `starts`), appended to the PATH edges edges[:ne] or the FILL
+    triangles tris[:nt], which grow as needed: (op, rows, edges, ne, tris, nt), op _NONE
+    when there is nothing to fill."""
+    n = shape.shape[0]
+    if n > 3:   # a PATH draw of the contours' edges
+        rows = ring_edge_count(starts)
+        if rows == 0:
+            return _NONE, 0, edges, ne, tris, nt
+        if ne + rows > len(edges):
+            edges = _grown(edges, ne, ne + rows)
+        ring_edges_into(starts, edges[ne:ne + rows])
+        return _PATH, rows, edges, ne + rows, tris, nt
+    # a FILL draw of _fan_tree's triangles: at most 3 points hold one, when they are one
+    # contour and enclose area
+    if len(starts) != 2 or n != 3 or _area2(shape) == 0.0:
+        return _NONE, 0, edges, ne, tris, nt
+    if nt == len(tris):
+        tris = _grown(tris, nt, nt + 1)
+    tris[nt, 0], tris[nt, 1], tris[nt, 2] = 0, 1, 2
+    return _FILL, 1, edges, ne, tris, nt + 1
 
 
 @njit
 def _fills(verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
     """Per shape i: its op (_NONE: nothing to draw), point and row counts; and all shapes'
-    transformed points, PATH edges and FILL triangles, in shape order."""
+    transformed points, PATH edges and FILL triangles, in shape order. Each shape is
+    flattened in place into the arrays that are handed back (grown as they fill): b_tris10k's
+    10,000 triangles spent most of this kernel's time allocating a dozen small arrays each."""
     k = len(vstart) - 1
     op = np.full(k, _NONE, np.uint8)
     npts = np.zeros(k, np.int64)
     nrows = np.zeros(k, np.int64)
-    pts_parts = List()
-    edge_parts = List()
-    tri_parts = List()
+    longest = 0
     for i in range(k):
-        out, starts, closed = _flatten_kernel(verbs[vstart[i]:vstart[i + 1]],
-                                              points[pstart[i]:pstart[i + 1]], tol, box)
-        if len(closed) == 0:
+        longest = max(longest, vstart[i + 1] - vstart[i])
+    ctrl0, owner0, closed, steps0 = _scratch(2 * longest + 1)
+    starts = np.empty(2 * longest + 2, np.int64)
+    pts = np.empty((len(points) + 16, 2))   # a polygon keeps its points; curves grow it
+    edges = np.empty((len(points) + 16, 2), np.int32)
+    tris = np.empty((k + 16, 3), np.int32)
+    q = ne = nt = 0
+    for i in range(k):
+        ctrl, owner, m, nc, total, steps = _pieces(verbs[vstart[i]:vstart[i + 1]],
+                                                   points[pstart[i]:pstart[i + 1]], tol, box,
+                                                   ctrl0, owner0, closed, steps0)
+        if nc == 0:
             continue
-        op[i], edges, tris = fill_rows(out, starts)
+        if q + total > len(pts):
+            pts = _grown(pts, q, q + total)
+        st = starts[:nc + 1]
+        n = _evaluate(ctrl, owner, closed, m, nc, steps, pts[q:], st)
+        shape = pts[q:q + n]
+        op[i], rows, edges, ne, tris, nt = fill_into(shape, st, edges, ne, tris, nt)
         if op[i] == _NONE:
             continue
-        if op[i] == _PATH:   # only the rows drawn go in a list (b_tris10k: 10,000 shapes)
-            edge_parts.append(edges)
-        else:
-            tri_parts.append(tris)
-        nrows[i] = edges.shape[0] + tris.shape[0]
-        npts[i] = out.shape[0]
-        pts_parts.append(_apply(out, a, b, c, d, e, f))
-    return op, npts, nrows, _stack(pts_parts, 2, np.float64), _stack(edge_parts, 2, np.int32), \
-        _stack(tri_parts, 3, np.int32)
+        nrows[i] = rows
+        npts[i] = n
+        _apply_into(shape, shape, a, b, c, d, e, f)
+        q += n
+    return op, npts, nrows, pts[:q], edges[:ne], tris[:nt]
 
 
 @njit
-def _stack(parts, width, dtype):
-    n = 0
-    for p in parts:
-        n += p.shape[0]
-    out = np.empty((n, width), dtype)
-    flat = out.reshape(-1)   # a 1-d copy per part is a plain loop; a 2-d slice's took longer
-    q = 0
-    for p in parts:
-        m = p.shape[0] * width
-        flat[q:q + m] = p.reshape(-1)
-        q += m
+def _area2(p):
+    """Twice the signed area of the triangle p[0], p[1], p[2], as _fan_tree computes it."""
+    return (p[1, 0] - p[0, 0]) * (p[2, 1] - p[0, 1]) - (p[1, 1] - p[0, 1]) * (p[2, 0] - p[0, 0])
+
+
+@njit
+def _grown(a, used, need):
+    """`a` with room for at least `need` rows, its first `used` rows kept."""
+    out = np.empty((max(need, 2 * a.shape[0]),) + a.shape[1:], a.dtype)
+    out[:used] = a[:used]
     return out
 
 
@@ -107,29 +128,40 @@ def flatten_args(shapes: list, tol: float, box) -> tuple:
     """What a batch kernel flattens the shapes' paths from: their verbs and points end to
     end, each with the shapes' first (and the total at the end), the tolerance and the keep
     box (_Flattener._local's, or none)."""
-    verbs = [s.path.verbs for s in shapes]
-    pts = [s.path.points for s in shapes]
+    paths = [s.path for s in shapes]
+    verbs = [p.verbs for p in paths]
+    pts = [p.points for p in paths]
     vstart = np.zeros(len(shapes) + 1, np.int64)
-    np.cumsum([len(v) for v in verbs], out=vstart[1:])
+    np.cumsum(np.fromiter(map(len, verbs), np.int64, len(verbs)), out=vstart[1:])
     pstart = np.zeros(len(shapes) + 1, np.int64)
-    np.cumsum([len(p) for p in pts], out=pstart[1:])
+    np.cumsum(np.fromiter(map(len, pts), np.int64, len(pts)), out=pstart[1:])
     return (np.concatenate(verbs).astype(np.uint8, copy=False), vstart,
             np.ascontiguousarray(np.concatenate(pts), np.float64).reshape(-1, 2), pstart,
             float(tol), _NO_BOX if box is None else np.asarray(box, np.float64))
 
 
 def flush_fills(fl, shapes: list, ctm, opacity: float) -> None:
-    if len(shapes) < MIN_BATCH:
-        for s in shapes:
-            fl.shape(s, ctm, opacity, None)
-        return
-    op, npts, nrows, points, edges, tris = _fills(*flatten_args(shapes, *fl._local(ctm)),
-                                                  *ctm)
-    keep = np.nonzero(op != _NONE)[0]
-    rules = [Rule.EVENODD if shapes[i].fill.rule == FillRule.EVENODD else Rule.NONZERO
-             for i in keep]
-    flags = [0 if shapes[i].antialias else ALIASED for i in keep]
-    paints = [fl._paint(shapes[i].fill.paint, shapes[i].fill.opacity * opacity, ctm)
-              for i in keep]
+    if len(shapes) >= MIN_BATCH:
+        args = flatten_args(shapes, *fl._local(ctm))
+        verbs, vstart = args[:2]
+        if np.all(verbs[vstart[:-1]] == _MOVE):   # else one by one: flatten_path raises
+            _draw_fills(fl, shapes, args, ctm, opacity)
+            return
+    for s in shapes:
+        fl.shape(s, ctm, opacity, None)
+
+
+def _draw_fills(fl, shapes: list, args: tuple, ctm, opacity: float) -> None:
+    op, npts, nrows, points, edges, tris = _fills(*args, *ctm)
+    keep = np.flatnonzero(op != _NONE)
+    kept = shapes if len(keep) == len(shapes) else [shapes[i] for i in keep.tolist()]
+    fills = [s.fill for s in kept]
+    # plain ints, not Rule's members: the draws' records convert an int faster
+    evenodd, even, nonzero = FillRule.EVENODD, int(Rule.EVENODD), int(Rule.NONZERO)
+    rules = [even if f.rule == evenodd else nonzero for f in fills]
+    flags = [0 if s.antialias else ALIASED for s in kept]
+    # _Flattener._paint's colour: the paint's alpha times (fill opacity times group opacity)
+    paints = fl.b.solid_paints([(f.paint.r, f.paint.g, f.paint.b,
+                                 f.paint.a * (f.opacity * opacity)) for f in fills])
     fl.b.indexed_draws(op[keep], points, npts[keep], nrows[keep], edges, tris, rules, flags,
                        paints)

@@ -33,7 +33,7 @@ from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
 from .curves import Contours, flatten_path
-from .fill_batch import flush_fills, is_plain_fill
+from .fill_batch import MIN_BATCH, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
@@ -212,7 +212,8 @@ class _Flattener:
 
     def run(self, stack: list) -> None:
         """Walk `stack` (entries: (node, parent ctm, folded opacity, clip polygon, layer
-        depth), or _POP after a layer's opacity), last entry first, into the builder.
+        depth), the node possibly a list of plain fills (_push_children), or _POP after a
+        layer's opacity), last entry first, into the builder.
         Consecutive plain fills, or plain strokes, under one transform and opacity are drawn
         in bulk (frontend.fill_batch, frontend.stroke_batch), before anything that follows
         them."""
@@ -222,6 +223,14 @@ class _Flattener:
             item = stack.pop()
             if item is not _POP:
                 node, parent, opacity, clip, depth = item
+                if type(node) is list:   # a run of plain fills, under `parent` itself
+                    key = (flush_fills, parent, opacity)
+                    if batch and batch_key != key:
+                        batch_key[0](self, batch, *batch_key[1:])
+                        batch = []
+                    batch.extend(node)
+                    batch_key = key
+                    continue
                 # most nodes have no transform of their own: the product is the parent's
                 ctm = parent if node.transform == _IDENTITY else parent @ node.transform
                 if type(node) is Shape and clip is None:
@@ -272,10 +281,29 @@ class _Flattener:
                     stack.append(node.opacity)
                     stack.append(_POP)
                     depth += 1
-            for child in reversed(node.children):
-                stack.append((child, ctm, child_opacity, clip, depth))
+            _push_children(stack, node.children, ctm, child_opacity, clip, depth)
         if batch:
             batch_key[0](self, batch, *batch_key[1:])
+
+
+def _push_children(stack: list, children: list, ctm, opacity: float, clip, depth: int) -> None:
+    """Push a group's children for _Flattener.run, the first on top. A stretch of plain
+    fills with no transform of their own (no clip) goes as one entry, its list of shapes:
+    they would join one batch anyway, and b_tris10k's 10,000 polygons spent 13 ms as
+    entries of their own."""
+    if clip is not None or len(children) < MIN_BATCH:
+        for child in reversed(children):
+            stack.append((child, ctm, opacity, clip, depth))
+        return
+    plain = np.array([type(c) is Shape and c.transform == _IDENTITY and is_plain_fill(c)
+                      for c in children])
+    bounds = [0, *(np.flatnonzero(plain[1:] != plain[:-1]) + 1).tolist(), len(children)]
+    for a, b in zip(reversed(bounds[:-1]), reversed(bounds[1:])):
+        if plain[a]:
+            stack.append((children[a:b], ctm, opacity, None, depth))
+            continue
+        for child in reversed(children[a:b]):
+            stack.append((child, ctm, opacity, clip, depth))
 
 
 FOLDED_DEEP = (f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers was applied to "

@@ -23,12 +23,12 @@ import math
 
 import numpy as np
 
-from tilerast.affine import _apply
+from tilerast.affine import _apply, _apply_into
 from tilerast.commands import ALIASED, PATH_CHUNK, Op, Rule
 from tilerast.jit import bind_typed_list, njit
 
 from .curves import _MOVE, _flatten_kernel
-from .fill_batch import MIN_BATCH, _stack, fill_rows, flatten_args
+from .fill_batch import MIN_BATCH, _grown, fill_into, flatten_args
 from .scene import Color, FillRule, Shape
 from .stroke import _segments, arc_step
 from .stroke_outline import _emit
@@ -78,9 +78,10 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
     fop = np.full(k, _NONE, np.uint8)
     fnpts = np.zeros(k, np.int64)
     fnrows = np.zeros(k, np.int64)
-    fpts_l = List()
-    fedge_l = List()
-    ftri_l = List()
+    fpts = np.empty((len(points) + 16, 2))
+    fedges = np.empty((len(points) + 16, 2), np.int32)
+    ftris = np.empty((16, 3), np.int32)
+    fq = fne = fnt = 0
     slot = np.full(k, -1, np.int64)
     joff = np.zeros(k + 1, np.int64)
     soff = np.zeros((k + 1, 4), np.int64)
@@ -98,15 +99,14 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
         if len(closed) == 0:
             continue
         if filled[i]:
-            fop[i], edges, tris = fill_rows(out, starts)
+            fop[i], fnrows[i], fedges, fne, ftris, fnt = fill_into(out, starts, fedges, fne,
+                                                                    ftris, fnt)
             if fop[i] != _NONE:
-                fnrows[i] = edges.shape[0] + tris.shape[0]
-                if fop[i] == _PATH:
-                    fedge_l.append(edges)
-                else:
-                    ftri_l.append(tris)
-                fnpts[i] = out.shape[0]
-                fpts_l.append(_apply(out, a, b, c, d, e, f))
+                fnpts[i] = n = out.shape[0]
+                if fq + n > len(fpts):
+                    fpts = _grown(fpts, fq, fq + n)
+                _apply_into(out, fpts[fq:fq + n], a, b, c, d, e, f)
+                fq += n
         if out.shape[0] == 0:
             continue
         seg, u, _, cross, dot = _segments(out, starts, closed)
@@ -123,8 +123,7 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
         u_l.append(u)
         cross_l.append(cross.reshape(-1, 1))
         dot_l.append(dot.reshape(-1, 1))
-    return (fop, fnpts, fnrows, _stack(fpts_l, 2, np.float64), _stack(fedge_l, 2, np.int32),
-            _stack(ftri_l, 3, np.int32), slot, joff, soff, _stack(pts_l, 2, np.float64),
+    return (fop, fnpts, fnrows, fpts[:fq], fedges[:fne], ftris[:fnt], slot, joff, soff, _stack(pts_l, 2, np.float64),
             _stack(starts_l, 1, np.int64).reshape(-1), _stack(closed_l, 1, np.bool_).reshape(-1),
             _stack(seg_l, 2, np.int64), _stack(u_l, 2, np.float64),
             _stack(cross_l, 1, np.float64), _stack(dot_l, 1, np.float64))
@@ -174,6 +173,21 @@ def _outlines(fop, fnpts, fnrows, fpts, fedges, ftris, slot, joff, soff, spts, s
         pts_parts.append(_apply(out, a, b, c, d, e, f))
     return op, npts, nrows, _stack(pts_parts, 2, np.float64), _stack(edge_parts, 2, np.int32), \
         _stack(tri_parts, 3, np.int32)
+
+
+@njit
+def _stack(parts, width, dtype):
+    n = 0
+    for p in parts:
+        n += p.shape[0]
+    out = np.empty((n, width), dtype)
+    flat = out.reshape(-1)   # a 1-d copy per part is a plain loop; a 2-d slice's took longer
+    q = 0
+    for p in parts:
+        m = p.shape[0] * width
+        flat[q:q + m] = p.reshape(-1)
+        q += m
+    return out
 
 
 def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:

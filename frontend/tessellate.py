@@ -90,11 +90,23 @@ def _fan_tree(points, starts):
 def ring_edges(starts):
     """The edges of every contour of 3+ points (contour i is points starts[i]:starts[i+1]):
     p_j -> p_j+1, the last back to the first; (m, 2) int32."""
+    edges = np.empty((ring_edge_count(starts), 2), np.int32)
+    ring_edges_into(starts, edges)
+    return edges
+
+
+@njit
+def ring_edge_count(starts):
     total = 0
     for i in range(len(starts) - 1):
         if starts[i + 1] - starts[i] >= 3:
             total += starts[i + 1] - starts[i]
-    edges = np.empty((total, 2), np.int32)
+    return total
+
+
+@njit
+def ring_edges_into(starts, edges):
+    """ring_edges into `edges` (ring_edge_count rows)."""
     m = 0
     for i in range(len(starts) - 1):
         s, e = starts[i], starts[i + 1]
@@ -104,7 +116,6 @@ def ring_edges(starts):
             edges[m, 0] = j
             edges[m, 1] = j + 1 if j + 1 < e else s
             m += 1
-    return edges
 
 
 def fill_edges(contours: Contours) -> np.ndarray:

@@ -22,12 +22,18 @@ from .jit import njit
 def _apply(p, a, b, c, d, e, f):
     # one loop instead of eight numpy calls: shapes are small and many
     out = np.empty_like(p)
+    _apply_into(p, out, a, b, c, d, e, f)
+    return out
+
+
+@njit
+def _apply_into(p, out, a, b, c, d, e, f):
+    """_apply's points written into `out`, which may be `p` itself."""
     for i in range(p.shape[0]):
         x = p[i, 0]
         y = p[i, 1]
         out[i, 0] = a * x + c * y + e
         out[i, 1] = b * x + d * y + f
-    return out
 
 
 class Affine(NamedTuple):
