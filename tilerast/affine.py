@@ -107,7 +107,10 @@ class Affine(NamedTuple):
         """Largest factor by which the linear part stretches a vector (its top singular value)."""
         a, b, c, d = self.a, self.b, self.c, self.d
         s = (a * a + b * b + c * c + d * d) / 2.0
-        q = math.sqrt(max(((a * a + b * b - c * c - d * d) / 2.0) ** 2 + (a * c + b * d) ** 2, 0.0))
+        h = (a * a + b * b - c * c - d * d) / 2.0
+        g = a * c + b * d
+        # h * h, not h ** 2: the same value, but infinity where ** raises OverflowError
+        q = math.sqrt(max(h * h + g * g, 0.0))
         return math.sqrt(s + q)
 
     def min_scale(self) -> float:

@@ -153,6 +153,14 @@ def test_svg_overflowing_to_infinity_renders_the_rest_and_warns():
     assert any("non-finite" in w for w in warnings)
 
 
+def test_a_scale_of_1e100_along_one_axis_renders_the_rest():
+    # the transform's stretch squared overflows: once an OverflowError from Affine.max_scale
+    svg = doc('<g transform="scale(1e100, 1)"><rect width="1e-99" height="5"/></g>'
+              '<rect x="10" y="10" width="20" height="20"/>')
+    img, _ = render(svg)
+    assert img[20, 20, 3] == 255
+
+
 CIRCLE = doc('<circle cx="50" cy="50" r="40" fill="#000"/>', 'width="100" height="100"')
 
 
