@@ -1,17 +1,20 @@
-"""Plain fills in bulk: a run of sibling shapes that are only filled with a colour, at once.
+"""Plain fills in bulk: a run of shapes that are only filled with a colour, at once.
 
-Input: `flush_fills(flattener, shapes, ctm, opacity)` takes the flattener (frontend.flatten
+Input: `flush_fills(flattener, shapes, ctms, opacity)` takes the flattener (frontend.flatten
 `_Flattener`: its builder `b`, `_local(ctm)` and `_paint`), shapes that `is_plain_fill`
-accepts, in draw order, all under the transform `ctm` and the folded group opacity, with no
-clip. Output: their draws appended to the builder, exactly the draws `_Flattener.shape`
-would append one shape at a time (tests/test_batches.py compares the CommandLists).
+accepts, in draw order, under the transforms of `ctms` ([ctm, count] per stretch of them,
+`add_to_run`), all under one folded group opacity, with no clip. Output: their draws
+appended to the builder, exactly the draws `_Flattener.shape` would append one shape at a
+time (tests/test_batches.py compares the CommandLists).
 
 Why: a scene of many small filled shapes (b_tris10k: 10,000 triangles) spent ~21 us a shape
 in Python around four small kernel calls (flatten, tessellate, transform, builder); here one
 kernel walks every shape, by the same code (the pieces of `curves._flatten_kernel`,
 `tessellate.ring_edges`, `_fan_tree`'s test for a lone triangle, the transform's
 arithmetic), writing into arrays it hands back whole, and the builder takes all the draws in
-one call.
+one call. Each shape has its own tolerance, keep box and transform, so a batch runs on
+through groups (e_xform: 5,462 shapes, each in a group with a transform of its own, flatten
+in one batch).
 """
 from __future__ import annotations
 
@@ -65,8 +68,9 @@ def fill_into(shape, starts, edges, ne, tris, nt):
 
 
 @njit
-def _fills(verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
-    """Per shape i: its op (_NONE: nothing to draw), point and row counts; and all shapes'
+def _fills(verbs, vstart, points, pstart, tol, box, xform):
+    """Per shape i (flattened within tol[i], keep box box[i], transformed by the Affine
+    xform[i]): its op (_NONE: nothing to draw), point and row counts; and all shapes'
     transformed points, PATH edges and FILL triangles, in shape order. Each shape is
     flattened in place into the arrays that are handed back (grown as they fill): b_tris10k's
     10,000 triangles spent most of this kernel's time allocating a dozen small arrays each."""
@@ -85,8 +89,8 @@ def _fills(verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
     q = ne = nt = 0
     for i in range(k):
         ctrl, owner, m, nc, total, steps = _pieces(verbs[vstart[i]:vstart[i + 1]],
-                                                   points[pstart[i]:pstart[i + 1]], tol, box,
-                                                   ctrl0, owner0, closed, steps0)
+                                                   points[pstart[i]:pstart[i + 1]], tol[i],
+                                                   box[i], ctrl0, owner0, closed, steps0)
         if nc == 0:
             continue
         if q + total > len(pts):
@@ -99,7 +103,8 @@ def _fills(verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
             continue
         nrows[i] = rows
         npts[i] = n
-        _apply_into(shape, shape, a, b, c, d, e, f)
+        t = xform[i]
+        _apply_into(shape, shape, t[0], t[1], t[2], t[3], t[4], t[5])
         q += n
     return op, npts, nrows, pts[:q], edges[:ne], tris[:nt]
 
@@ -118,16 +123,15 @@ def _grown(a, used, need):
     return out
 
 
-# Below this many shapes a batch's fixed cost (the kernel's lists, concatenations, the
-# builder's arrays) exceeds what it saves; measured on e_xform (groups of a few shapes, each
-# under its own transform), which took 1.5x as long batched one by one.
+# Below this many shapes a batch's fixed cost (its arrays, the builder's) exceeds what it
+# saves; measured when a batch took one transform only, on e_xform's groups of a few shapes,
+# which took 1.5x as long batched.
 MIN_BATCH = 16
 
 
-def flatten_args(shapes: list, tol: float, box) -> tuple:
+def path_arrays(shapes: list) -> tuple:
     """What a batch kernel flattens the shapes' paths from: their verbs and points end to
-    end, each with the shapes' first (and the total at the end), the tolerance and the keep
-    box (_Flattener._local's, or none)."""
+    end, each with the shapes' first (and the total at the end)."""
     paths = [s.path for s in shapes]
     verbs = [p.verbs for p in paths]
     pts = [p.points for p in paths]
@@ -136,23 +140,45 @@ def flatten_args(shapes: list, tol: float, box) -> tuple:
     pstart = np.zeros(len(shapes) + 1, np.int64)
     np.cumsum(np.fromiter(map(len, pts), np.int64, len(pts)), out=pstart[1:])
     return (np.concatenate(verbs).astype(np.uint8, copy=False), vstart,
-            np.ascontiguousarray(np.concatenate(pts), np.float64).reshape(-1, 2), pstart,
-            float(tol), _NO_BOX if box is None else np.asarray(box, np.float64))
+            np.ascontiguousarray(np.concatenate(pts), np.float64).reshape(-1, 2), pstart)
 
 
-def flush_fills(fl, shapes: list, ctm, opacity: float) -> None:
+def add_to_run(ctms: list, ctm, count: int) -> None:
+    """Note `count` more shapes of a fill batch under `ctm`: `ctms` holds [ctm, count] per
+    stretch of the batch under one transform."""
+    if ctms and ctms[-1][0] is ctm:
+        ctms[-1][1] += count
+    else:
+        ctms.append([ctm, count])
+
+
+def _per_shape(fl, ctms: list) -> tuple:
+    """Each shape's tolerance, keep box and transform (rows of 1, 4 and 6), from the
+    stretches of `ctms` (_Flattener.local_many, for each stretch's transform)."""
+    xform = np.array([c for c, _ in ctms], np.float64).reshape(-1, 6)
+    tol, box = fl.local_many(xform)
+    counts = np.array([n for _, n in ctms], np.int64)
+    return (np.repeat(tol, counts), np.repeat(box, counts, axis=0),
+            np.repeat(xform, counts, axis=0))
+
+
+def flush_fills(fl, shapes: list, ctms: list, opacity: float) -> None:
+    """Draw the batch; `ctms` as add_to_run keeps it."""
     if len(shapes) >= MIN_BATCH:
-        args = flatten_args(shapes, *fl._local(ctm))
-        verbs, vstart = args[:2]
+        paths = path_arrays(shapes)
+        verbs, vstart = paths[:2]
         if np.all(verbs[vstart[:-1]] == _MOVE):   # else one by one: flatten_path raises
-            _draw_fills(fl, shapes, args, ctm, opacity)
+            _draw_fills(fl, shapes, (*paths, *_per_shape(fl, ctms)), opacity)
             return
-    for s in shapes:
-        fl.shape(s, ctm, opacity, None)
+    i = 0
+    for ctm, n in ctms:
+        for s in shapes[i:i + n]:
+            fl.shape(s, ctm, opacity, None)
+        i += n
 
 
-def _draw_fills(fl, shapes: list, args: tuple, ctm, opacity: float) -> None:
-    op, npts, nrows, points, edges, tris = _fills(*args, *ctm)
+def _draw_fills(fl, shapes: list, args: tuple, opacity: float) -> None:
+    op, npts, nrows, points, edges, tris = _fills(*args)
     keep = np.flatnonzero(op != _NONE)
     kept = shapes if len(keep) == len(shapes) else [shapes[i] for i in keep.tolist()]
     fills = [s.fill for s in kept]

@@ -18,7 +18,10 @@ pop. On the way:
 - a group with opacity becomes a layer, unless it holds a single paint (then the opacity is
   folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
   layers the opacity is folded too, with a warning;
-- a clipping viewport (nested <svg>) clips the triangles geometrically, in world space.
+- a clipping viewport (nested <svg>) clips the triangles geometrically, in world space;
+- consecutive plain colour fills (frontend.fill_batch), under any transforms, and plain
+  strokes under one transform (frontend.stroke_batch) are drawn in bulk, to the same
+  CommandList as one at a time.
 """
 from __future__ import annotations
 
@@ -32,8 +35,8 @@ from tilerast.commands import ALIASED, CommandList, CommandListBuilder, ImageFil
 from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
-from .curves import Contours, flatten_path
-from .fill_batch import MIN_BATCH, flush_fills, is_plain_fill
+from .curves import _NO_BOX, Contours, flatten_path
+from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
@@ -107,6 +110,32 @@ class _Flattener:
                 box = np.array([_nan_min(xs), _nan_min(ys), _nan_max(xs), _nan_max(ys)])
             got = self._per_ctm[ctm] = (tol, box)
         return got
+
+    def local_many(self, xform: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """_local for many transforms at once, rows (a, b, c, d, e, f) of `xform`: their
+        tolerances and keep boxes (rows of 4; infinite where _local's is None), by the same
+        arithmetic in numpy (tests/test_batches.py checks them against _local). A fill
+        batch's shapes may each have a transform of their own: e_xform's 5,462 took 100 ms
+        through _local."""
+        a, b, c, d, e, f = (np.ascontiguousarray(col) for col in xform.T)
+        with np.errstate(all="ignore"):   # overflow, inf - inf: as Python's floats do
+            half = (a * a + b * b + c * c + d * d) / 2.0   # Affine.max_scale
+            h = (a * a + b * b - c * c - d * d) / 2.0
+            g = a * c + b * d
+            s = np.sqrt(half + np.sqrt(np.maximum(h * h + g * g, 0.0))) * self.view_scale
+            tol = np.where((s > 0) & np.isfinite(s), self.tol_px / s, 1.0)
+            box = np.tile(_NO_BOX, (len(xform), 1))
+            det = a * d - b * c   # Affine.is_invertible, Affine.inverse, Affine.apply_point
+            ok = np.isfinite(det) & (det != 0.0) & np.isfinite(xform).all(axis=1)
+            if self._keep_corners is None or not ok.any():
+                return tol, box
+            ia, ib, ic, id_ = d / det, -b / det, -c / det, a / det
+            ie, if_ = -(ia * e + ic * f), -(ib * e + id_ * f)
+            xs = np.stack([ia * x + ic * y + ie for x, y in self._keep_corners], axis=1)
+            ys = np.stack([ib * x + id_ * y + if_ for x, y in self._keep_corners], axis=1)
+            box[ok] = np.stack([xs.min(axis=1), ys.min(axis=1), xs.max(axis=1),
+                                ys.max(axis=1)], axis=1)[ok]
+        return tol, box
 
     def _paint(self, paint, opacity: float, ctm: Affine) -> int:
         if isinstance(paint, Color):
@@ -214,42 +243,50 @@ class _Flattener:
         """Walk `stack` (entries: (node, parent ctm, folded opacity, clip polygon, layer
         depth), the node possibly a list of plain fills (_push_children), or _POP after a
         layer's opacity), last entry first, into the builder.
-        Consecutive plain fills, or plain strokes, under one transform and opacity are drawn
-        in bulk (frontend.fill_batch, frontend.stroke_batch), before anything that follows
-        them."""
+        Consecutive plain fills under one opacity, or plain strokes under one transform
+        and opacity, are drawn in bulk (frontend.fill_batch, frontend.stroke_batch), before
+        anything drawn after them: groups in between, which draw nothing, do not end a
+        batch (e_xform: 5,462 shapes, each in a group with a transform of its own)."""
         batch: list = []
-        batch_key = None   # (flush_fills or flush_strokes, ctm, opacity)
+        # (flush_strokes, ctm, opacity), or (flush_fills, None, opacity): a fill batch takes
+        # shapes under any transforms, noted in `ctms` (fill_batch.add_to_run)
+        batch_key = None
+        ctms: list = []
         while stack:
             item = stack.pop()
             if item is not _POP:
                 node, parent, opacity, clip, depth = item
                 if type(node) is list:   # a run of plain fills, under `parent` itself
-                    key = (flush_fills, parent, opacity)
+                    key = (flush_fills, None, opacity)
                     if batch and batch_key != key:
-                        batch_key[0](self, batch, *batch_key[1:])
-                        batch = []
+                        self._flush(batch, batch_key, ctms)
+                        batch, ctms = [], []
                     batch.extend(node)
+                    add_to_run(ctms, parent, len(node))
                     batch_key = key
                     continue
                 # most nodes have no transform of their own: the product is the parent's
                 ctm = parent if node.transform == _IDENTITY else parent @ node.transform
                 if type(node) is Shape and clip is None:
                     if is_plain_fill(node):
-                        key = (flush_fills, ctm, opacity)
+                        key = (flush_fills, None, opacity)
                     elif is_plain_stroke(node, ctm, self.view_scale):
                         key = (flush_strokes, ctm, opacity)
                     else:
                         key = None
                     if key is not None:
                         if batch and batch_key != key:
-                            batch_key[0](self, batch, *batch_key[1:])
-                            batch = []
+                            self._flush(batch, batch_key, ctms)
+                            batch, ctms = [], []
                         batch.append(node)
+                        if key[1] is None:
+                            add_to_run(ctms, ctm, 1)
                         batch_key = key
                         continue
-            if batch:
-                batch_key[0](self, batch, *batch_key[1:])
-                batch = []
+            # what draws ends a batch; a group only pushes its children (a layer aside)
+            if batch and (item is _POP or not isinstance(node, Group)):
+                self._flush(batch, batch_key, ctms)
+                batch, ctms = [], []
             if item is _POP:
                 op = stack.pop()
                 self.b.pop_layer(op)
@@ -277,13 +314,20 @@ class _Flattener:
                     child_opacity = opacity * node.opacity
                     self.folded_deep = True
                 else:
+                    if batch:
+                        self._flush(batch, batch_key, ctms)
+                        batch, ctms = [], []
                     self.b.push_layer()
                     stack.append(node.opacity)
                     stack.append(_POP)
                     depth += 1
             _push_children(stack, node.children, ctm, child_opacity, clip, depth)
         if batch:
-            batch_key[0](self, batch, *batch_key[1:])
+            self._flush(batch, batch_key, ctms)
+
+    def _flush(self, batch: list, key: tuple, ctms: list) -> None:
+        flush, ctm, opacity = key
+        flush(self, batch, ctms if ctm is None else ctm, opacity)
 
 
 def _push_children(stack: list, children: list, ctm, opacity: float, clip, depth: int) -> None:

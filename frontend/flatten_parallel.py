@@ -27,7 +27,7 @@ import numpy as np
 
 from tilerast.commands import CommandListBuilder
 
-from .fill_batch import MIN_BATCH, is_plain_fill
+from .fill_batch import is_plain_fill
 from .scene import Group, Image, Shape
 
 # A part costs a fork, the copy-on-write faults of the objects the child walks, and the
@@ -36,8 +36,8 @@ from .scene import Group, Image, Shape
 # 2,000 polylines 56 -> 52 ms, 1,500 curved paths with 4.6 M triangles 215 -> 351 ms: below
 # a few thousand elements the fixed and per-triangle costs win.
 MIN_PARALLEL_ELEMENTS = 4000
-# A plain colour fill drawn in bulk with its siblings (frontend.fill_batch) costs about a
-# third of that: 10,000 polygons flatten in 63-90 ms serially, in 105 ms in two parts.
+# A plain colour fill, drawn in bulk with the plain fills around it (frontend.fill_batch)
+# costs a fraction of that: 10,000 polygons flatten in 52-93 ms serially.
 PLAIN_FILL_WORK = 0.3
 # A split this lopsided (one run with most of the work) saves too little to pay for a fork.
 MAX_RUN_SHARE = 0.75
@@ -57,17 +57,16 @@ def _fan_out(root: Group, base):
 
 
 def _shape_work(siblings) -> list[float]:
-    """What each of these siblings costs if it is a plain fill (less in a batch,
-    frontend.fill_batch), 1.0 if it is another shape, 0.0 otherwise; each classified once."""
-    plain = [isinstance(c, Shape) and is_plain_fill(c) for c in siblings]
-    cheap = PLAIN_FILL_WORK if sum(plain) >= MIN_BATCH else 1.0
-    return [cheap if p else 1.0 if isinstance(c, Shape) else 0.0
-            for c, p in zip(siblings, plain)]
+    """What each of these siblings costs: PLAIN_FILL_WORK if it is a plain fill (drawn in a
+    batch, frontend.fill_batch, with those before and after it, whatever groups lie
+    between), 1.0 if it is another shape, 0.0 otherwise."""
+    return [(PLAIN_FILL_WORK if is_plain_fill(c) else 1.0) if isinstance(c, Shape) else 0.0
+            for c in siblings]
 
 
 def _work(children) -> list[float] | None:
     """The flattening work of each of these siblings in elements (shapes; a plain fill
-    among at least MIN_BATCH siblings counts PLAIN_FILL_WORK), None if any holds an image.
+    counts PLAIN_FILL_WORK), None if any holds an image.
     The subtrees are walked, not recursed into: groups nest 20,000 deep."""
     work = []
     for top, w in zip(children, _shape_work(children)):

@@ -27,8 +27,8 @@ from tilerast.affine import _apply, _apply_into
 from tilerast.commands import ALIASED, PATH_CHUNK, Op, Rule
 from tilerast.jit import bind_typed_list, njit
 
-from .curves import _MOVE, _flatten_kernel
-from .fill_batch import MIN_BATCH, _grown, fill_into, flatten_args
+from .curves import _MOVE, _NO_BOX, _flatten_kernel
+from .fill_batch import MIN_BATCH, _grown, fill_into, path_arrays
 from .scene import Color, FillRule, Shape
 from .stroke import _segments, arc_step
 from .stroke_outline import _emit
@@ -209,9 +209,10 @@ def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:
 
 def _draw(fl, shapes: list, ctm, opacity: float, tol: float, box) -> int:
     """Draw the shapes into fl's builder; the PATH edges they made."""
+    keep_box = _NO_BOX if box is None else np.asarray(box, np.float64)
     *geometry, cross_column, dot_column = _geometry(
-        np.array([s.fill is not None for s in shapes], np.bool_),
-        *flatten_args(shapes, tol, box), *ctm)
+        np.array([s.fill is not None for s in shapes], np.bool_), *path_arrays(shapes),
+        float(tol), keep_box, *ctm)
     cross, dot = cross_column[:, 0], dot_column[:, 0]   # contiguous: a column of width 1
     strokes = [s.stroke for s in shapes]
     # as stroke_geometry: half the width, a miter limit of at least 1, the round arcs' step

@@ -144,12 +144,13 @@ pts = np.arange(12.0).reshape(6, 2)
 compiled = _apply(pts, 2.0, 0.5, 0.0, 3.0, 1.0, -1.0)
 after_entry = "numba" in sys.modules
 strided = _apply(np.repeat(pts, 2, axis=0)[::2], 2.0, 0.5, 0.0, 3.0, 1.0, -1.0)
-# two squares as one batch: the kernel calls four others, which numba types from the Kernels
+# two squares as one batch: the kernel calls others, which numba types from the Kernels
 verbs = np.array([0, 1, 1, 1, 4] * 2, np.uint8)
 square = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], np.float64)
 points = np.vstack([square, square + 5])
 starts = (np.array([0, 5, 10]), np.array([0, 4, 8]))
-args = (verbs, starts[0], points, starts[1], 0.1, _NO_BOX, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+args = (verbs, starts[0], points, starts[1], np.full(2, 0.1), np.tile(_NO_BOX, (2, 1)),
+        np.tile([1.0, 0.0, 0.0, 1.0, 0.0, 0.0], (2, 1)))
 a = _fills(*args)
 b = _fills(verbs, starts[0], np.repeat(points, 2, axis=0)[::2], *args[3:])
 print(json.dumps({"aot": jit.AOT_LOADED, "before": before, "after_entry": after_entry,

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import frontend.fill_batch as fill_batch
 import frontend.flatten as flatten
@@ -124,3 +126,24 @@ def test_a_stroke_batch_takes_the_plain_strokes_of_a_pixel_or_more_only():
     grad = LinearGradient(0.0, 0.0, 1.0, 0.0, stops=((0.0, red), (1.0, red)))
     assert not plain(Shape(line, stroke=Stroke(grad)), one, 1.0)
     assert not plain(Shape(line, fill=Fill(grad), stroke=Stroke(red)), one, 1.0)
+
+
+_ENTRIES = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
+                     st.sampled_from([0.0, -0.0, 1.0, -1.0, 1e-300, 1e100, 1e200, 1e308]))
+
+
+@pytest.mark.parametrize("view_scale", [1.0, 3.7, 0.0])
+@given(xforms=st.lists(st.tuples(*[_ENTRIES] * 6), min_size=1, max_size=8))
+@settings(max_examples=150, deadline=None)
+def test_many_transforms_get_the_tolerance_and_keep_box_of_one_at_a_time(view_scale, xforms):
+    """_Flattener.local_many, what a fill batch under many transforms takes, against
+    _local, which the one-shape path takes: the same numbers, an infinite box for none."""
+    canvas = np.array([[0.0, 0.0], [300.0, 200.0]])
+    fl = flatten._Flattener(view_scale, 0.25, flatten.ImageFilter.TRILINEAR, [], canvas)
+    xforms += [tuple(Affine.rotate(33.0) @ Affine.scale(2.0, 0.5)), (1, 0, 0, 1, 0, 0)]
+    tol, box = fl.local_many(np.array(xforms, np.float64))
+    for i, t in enumerate(xforms):
+        one_tol, one_box = fl._local(Affine(*t))
+        assert tol[i] == one_tol
+        want = fill_batch._NO_BOX if one_box is None else one_box
+        assert np.array_equal(box[i], want, equal_nan=True), (t, box[i], want)

@@ -122,16 +122,15 @@ def test_small_lopsided_and_image_scenes_stay_serial(monkeypatch):
     flatten_scene(load_scene(with_image), 2.0, workers=2)
 
 
-def test_work_weighs_batched_plain_fills_less():
-    """A plain fill among MIN_BATCH or more siblings is drawn in bulk and weighs
-    PLAIN_FILL_WORK; alone, or beside a stroke, it weighs a whole element."""
-    from frontend.fill_batch import MIN_BATCH
+def test_work_weighs_plain_fills_less():
+    """A plain fill is drawn in bulk with the plain fills before and after it, in whatever
+    groups, and weighs PLAIN_FILL_WORK; any other shape a whole element, a group nothing."""
     from frontend.scene import Color, Fill, Group, PathData, Shape, Stroke
     tri = PathData(np.array([0, 1, 1, 4], np.uint8), np.array([[0, 0], [4, 0], [0, 4]], float))
     fill = Shape(tri, fill=Fill(Color(1, 0, 0)))
     stroke = Shape(tri, stroke=Stroke(Color(0, 0, 1)))
-    many = Group(children=[fill] * MIN_BATCH + [stroke])
-    few = Group(children=[fill, stroke])
-    work = fp._work([many, few, fill])
-    assert work == pytest.approx([MIN_BATCH * fp.PLAIN_FILL_WORK + 1.0, 2.0, 1.0])
-    assert fp._work([fill] * MIN_BATCH) == pytest.approx([fp.PLAIN_FILL_WORK] * MIN_BATCH)
+    many = Group(children=[fill] * 20 + [stroke])
+    nested = Group(children=[Group(children=[fill]), Group(children=[fill, stroke])])
+    work = fp._work([many, nested, fill, stroke])
+    assert work == pytest.approx([20 * fp.PLAIN_FILL_WORK + 1.0, 2 * fp.PLAIN_FILL_WORK + 1.0,
+                                  fp.PLAIN_FILL_WORK, 1.0])
