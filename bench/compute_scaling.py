@@ -11,11 +11,12 @@ CPUs share host cores, or run slower when both are busy, shows less.
 """
 from __future__ import annotations
 
-import multiprocessing as mp
 import time
 
+from at_once import at_once
+
 ROUNDS = 9
-LOOP = 2_000_000   # 0.2-0.25 s a round in CPython 3.11 on this machine
+LOOP = 2_000_000   # 0.2-0.4 s a round in CPython 3.11 on this machine, as fast as it ran
 
 
 def _spin() -> None:
@@ -33,22 +34,9 @@ def _median_spin() -> float:
     return sorted(times)[ROUNDS // 2]
 
 
-def _worker(start, results) -> None:
-    start.wait()
-    results.put(_median_spin())
-
-
 def main() -> None:
     one = _median_spin()
-    ctx = mp.get_context("fork")
-    results, start = ctx.Queue(), ctx.Event()
-    procs = [ctx.Process(target=_worker, args=(start, results)) for _ in range(2)]
-    for p in procs:
-        p.start()
-    start.set()
-    two = sorted(results.get() for _ in procs)
-    for p in procs:
-        p.join()
+    two = sorted(at_once(_median_spin, [(), ()]))
     print(f"one process {one * 1e3:.0f} ms a round; two at once {two[0] * 1e3:.0f} and "
           f"{two[1] * 1e3:.0f} ms; throughput 2 * one / slower = {2 * one / two[1]:.2f}x")
 

@@ -10,10 +10,11 @@ same time, and their ratio. numpy's fill is a plain store loop, as the resolve's
 from __future__ import annotations
 
 import mmap
-import multiprocessing as mp
 import time
 
 import numpy as np
+
+from at_once import at_once
 
 PIXELS = 4096 * 4096
 ROUNDS = 15
@@ -28,10 +29,9 @@ def _median_fill(frame: np.ndarray) -> float:
     return sorted(times)[ROUNDS // 2]
 
 
-def _half(frame, index, start, results) -> None:
-    start.wait()
+def _half(frame, index) -> float:
     half = len(frame) // 2
-    results.put(_median_fill(frame[index * half:(index + 1) * half]))
+    return _median_fill(frame[index * half:(index + 1) * half])
 
 
 def main() -> None:
@@ -39,15 +39,7 @@ def main() -> None:
     frame = np.ndarray(PIXELS, np.uint32, buffer=arena)
     frame.fill(1)   # every page mapped before timing
     one = _median_fill(frame)
-    ctx = mp.get_context("fork")
-    results, start = ctx.Queue(), ctx.Event()
-    procs = [ctx.Process(target=_half, args=(frame, i, start, results)) for i in range(2)]
-    for p in procs:
-        p.start()
-    start.set()
-    two = max(results.get() for _ in procs)
-    for p in procs:
-        p.join()
+    two = max(at_once(_half, [(frame, 0), (frame, 1)]))
     print(f"one process, whole frame: {one * 1e3:.1f} ms; two processes, half each at once: "
           f"{two * 1e3:.1f} ms; speed-up {one / two:.2f}")
 
