@@ -28,11 +28,10 @@ REPO = Path(__file__).resolve().parents[1]
 N, TILE = 4, 16
 
 
-def _svgs():
-    yield REPO / "svg/samples/tilerast-demo.svg"
-    for name in ("cmu462/illustration/05_lion.svg", "cmu462/illustration/08_monkeytree.svg",
-                 "cmu462/alpha/04_scotty.svg"):
-        yield require(SEED_SVG) / name
+SVGS = [REPO / "svg/samples/tilerast-demo.svg"] + [
+    SEED_SVG / name for name in ("cmu462/illustration/05_lion.svg",
+                                 "cmu462/illustration/08_monkeytree.svg",
+                                 "cmu462/alpha/04_scotty.svg")]
 
 
 def _both(cl, view, stream):
@@ -47,8 +46,9 @@ def _both(cl, view, stream):
     return paths, paths is not None and _streamed(paths, sc1, w, h, TILE, N)
 
 
-@pytest.mark.parametrize("svg", list(_svgs()), ids=lambda p: p.name)
+@pytest.mark.parametrize("svg", SVGS, ids=lambda p: p.name)
 def test_streamed_setup_is_the_setup_of_the_whole_list(svg, monkeypatch):
+    require(svg)   # a seed file is skipped where ../shared is absent
     monkeypatch.setattr(commands, "PATH_CHUNK", 50)
     scene = load_scene(svg)
     view = Viewport.fit(scene.width, scene.height, 300, 300)
