@@ -256,33 +256,27 @@ class _Flattener:
             item = stack.pop()
             if item is not _POP:
                 node, parent, opacity, clip, depth = item
+                key = None
                 if type(node) is list:   # a run of plain fills, under `parent` itself
-                    key = (flush_fills, None, opacity)
+                    shapes, ctm, key = node, parent, (flush_fills, None, opacity)
+                else:
+                    # most nodes have no transform of their own: the product is the parent's
+                    ctm = parent if node.transform == _IDENTITY else parent @ node.transform
+                    if type(node) is Shape and clip is None:
+                        shapes = (node,)
+                        if is_plain_fill(node):
+                            key = (flush_fills, None, opacity)
+                        elif is_plain_stroke(node, ctm, self.view_scale):
+                            key = (flush_strokes, ctm, opacity)
+                if key is not None:
                     if batch and batch_key != key:
                         self._flush(batch, batch_key, ctms)
                         batch, ctms = [], []
-                    batch.extend(node)
-                    add_to_run(ctms, parent, len(node))
+                    batch.extend(shapes)
+                    if key[1] is None:
+                        add_to_run(ctms, ctm, len(shapes))
                     batch_key = key
                     continue
-                # most nodes have no transform of their own: the product is the parent's
-                ctm = parent if node.transform == _IDENTITY else parent @ node.transform
-                if type(node) is Shape and clip is None:
-                    if is_plain_fill(node):
-                        key = (flush_fills, None, opacity)
-                    elif is_plain_stroke(node, ctm, self.view_scale):
-                        key = (flush_strokes, ctm, opacity)
-                    else:
-                        key = None
-                    if key is not None:
-                        if batch and batch_key != key:
-                            self._flush(batch, batch_key, ctms)
-                            batch, ctms = [], []
-                        batch.append(node)
-                        if key[1] is None:
-                            add_to_run(ctms, ctm, 1)
-                        batch_key = key
-                        continue
             # what draws ends a batch; a group only pushes its children (a layer aside)
             if batch and (item is _POP or not isinstance(node, Group)):
                 self._flush(batch, batch_key, ctms)
