@@ -2,7 +2,7 @@
 
 Input: an SVG path, the output size, sample rate, tile size and a pool (or None for one
 worker). Output: `staged_render` returns the image and a dict of seconds per stage:
-parse, flatten, setup, bin, raster (raster + resolve), encode (PNG, at the CLI's zlib level),
+parse, flatten, setup, bin, raster (raster + resolve), encode (PNG, as the CLI writes it),
 and render = flatten + setup + bin + raster, the figure compared with the peers' render
 times (parse and encode are left out on both sides).
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 
 from frontend.api import render_scene
 from frontend.svg import load_scene
-from tilerast.png import ZLIB_LEVEL
+from tilerast.png import write_png
 from tilerast.render import RenderSettings
 
 REPO = Path(__file__).resolve().parents[1]
@@ -33,10 +33,8 @@ def staged_render(svg: Path, size: int, n: int = 4, tile: int = 64, pool=None,
                               workers=pool.workers if pool is not None else 1)
     r = render_scene(scene, size, size, settings, pool=pool, timings=timings, copy_frame=False)
     if encode:
-        from PIL import Image
         t0 = time.perf_counter()
-        Image.fromarray(r.image, "RGBA").save(io.BytesIO(), format="PNG",
-                                              compress_level=ZLIB_LEVEL)   # as the CLI writes
+        write_png(io.BytesIO(), r.image, settings.workers)   # as the CLI writes
         timings["encode"] = time.perf_counter() - t0
     timings["render"] = sum(timings[k] for k in ("flatten", "setup", "bin", "raster"))
     return r, timings

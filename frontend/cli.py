@@ -32,9 +32,6 @@ from tilerast.limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RA
 EXIT_FAILED = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
-# Above 4096 x 4096 (64 MiB of RGBA) Pillow's in-memory encode would add frame-sized copies;
-# below it Pillow's encoder is as good and a little smaller.
-STREAM_PNG_PIXELS = 1 << 24
 
 
 class UsageError(Exception):
@@ -112,18 +109,15 @@ def _umask() -> int:
     return mask
 
 
-def write_png_atomic(image, path: Path) -> None:
-    from PIL import Image
-
-    from tilerast.png import ZLIB_LEVEL, write_png
+def write_png_atomic(image, path: Path, threads: int = 1) -> None:
+    """The frame to `path` as a PNG, written beside it and renamed over it when whole, so a
+    failed or interrupted write leaves no half file; `threads` compress bands in parallel."""
+    from tilerast.png import write_png
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
-            if image.shape[0] * image.shape[1] > STREAM_PNG_PIXELS:
-                write_png(f, image)   # band by band: no second frame-sized buffer
-            else:
-                Image.fromarray(image, "RGBA").save(f, format="PNG", compress_level=ZLIB_LEVEL)
+            write_png(f, image, threads)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it 0600; a new file gets the usual mode
         os.replace(tmp, path)
     except BaseException:
@@ -164,7 +158,7 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
         from tilerast.debug import tile_overlay   # draws text: imports PIL.ImageDraw, ImageFont
         image = tile_overlay(r.image, r.result)
     t0 = time.perf_counter()
-    write_png_atomic(image, dst)
+    write_png_atomic(image, dst, settings.worker_count)
     r.timings["encode"] = time.perf_counter() - t0
     if a.timings:
         parts = " ".join(f"{k}={v * 1000:.1f}ms" for k, v in r.timings.items())

@@ -161,7 +161,7 @@ class Viewer:
             k += 1
         path = self.save_dir / f"{stem}-view-{k:03d}.png"
         try:
-            write_png_atomic(self.shown, path)
+            write_png_atomic(self.shown, path, self.workers)
         except OSError as e:
             self.message = f"cannot save: {_one_line(e)}"
             return None

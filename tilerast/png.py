@@ -1,24 +1,34 @@
-"""A streaming PNG writer: an (H, W, 4) uint8 RGBA frame to a PNG file, one band at a time.
+"""A PNG writer that filters and compresses bands of rows in parallel threads.
 
-Input: `write_png(file, image)`, a binary file object and the straight-alpha RGBA frame.
-Output: a valid 8-bit RGBA PNG (IHDR, IDAT chunks, IEND) in the file.
+Input: `write_png(file, image, threads)`, a binary file object, the straight-alpha (H, W, 4)
+uint8 RGBA frame and how many threads may compress. Output: a valid 8-bit RGBA PNG (IHDR, IDAT
+chunks, IEND) in the file; its bytes do not depend on `threads`.
 
-Why: Pillow builds its filtered, compressed image in memory next to the frame; at 16384 x
-16384 the frame alone is 1 GiB, and the copies would take the render past its memory budget.
-Here every band of BAND_ROWS rows is filtered (PNG filter 1, "Sub": each byte minus the byte
-one pixel to its left, which makes flat areas zeros), fed to one zlib stream and written as its
-own IDAT chunk, so the extra memory is one band (BAND_ROWS * W * 4 bytes), not one frame.
+How: every band of rows (about BAND_BYTES of pixels) is filtered (PNG filter 1, "Sub": each
+byte minus the byte one pixel to its left, which makes flat areas zeros) and compressed on its
+own as raw deflate, ended by a sync flush (the last band by the final block), so the bands
+joined in order are one deflate stream, as pigz builds one. The zlib header goes before the
+first band and the stream's Adler-32, combined from the bands' own, after the last. zlib
+compresses outside Python's lock, so threads scale; a band starts with an empty window, which
+costs well under 1 % of size at a MiB a band.
+
+Why not Pillow: on 4096^2 frames of the bench scenes, Pillow's encoder at the same zlib level
+took 1.5-2.3x as long as this writer on one thread (it tries filters per row) for files within
+1 % of the size, and it builds the compressed image in memory beside the frame, where this
+writer holds only the bands in flight (2 a thread): a 16384^2 frame is 1 GiB alone.
 """
 from __future__ import annotations
 
 import struct
 import zlib
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-# 64 rows of a 16384-wide frame are 4 MiB per band: small next to the frame, large enough
-# that zlib and the chunk headers see big buffers.
-BAND_ROWS = 64
+# A MiB of pixels a band: big buffers for zlib, few bands lost to an empty window, little
+# memory in flight (a 16384-wide frame gives 16-row bands).
+BAND_BYTES = 1 << 20
 # zlib level 3, not zlib's and Pillow's default 6: on 4096^2 frames of the bench scenes it
 # encodes 1.9-2.6x faster for files 7-14 % larger (measured with Pillow: d_image8x 1.49 s
 # 4.2 MB -> 0.58 s 4.8 MB, f_tigerlike 1.41 s 8.3 MB -> 0.76 s 9.3 MB; level 1 saves another
@@ -26,6 +36,8 @@ BAND_ROWS = 64
 ZLIB_LEVEL = 3
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _FILTER_SUB = 1
+_ZLIB_HEADER = b"\x78\x5e"   # deflate, 32 KiB window, "fast" level class; a multiple of 31
+_ADLER_BASE = 65521
 
 
 def _chunk(f, kind: bytes, data: bytes) -> None:
@@ -35,7 +47,7 @@ def _chunk(f, kind: bytes, data: bytes) -> None:
     f.write(struct.pack(">I", zlib.crc32(data, zlib.crc32(kind)) & 0xFFFFFFFF))
 
 
-def filter_band(band: np.ndarray) -> bytes:
+def filter_band(band: np.ndarray) -> np.ndarray:
     """Rows of a (h, W, 4) uint8 band, each prefixed by its filter byte, Sub-filtered."""
     h, w = band.shape[:2]
     rows = np.empty((h, 1 + w * 4), np.uint8)
@@ -43,19 +55,56 @@ def filter_band(band: np.ndarray) -> bytes:
     flat = band.reshape(h, w * 4)
     rows[:, 1:5] = flat[:, :4]
     np.subtract(flat[:, 4:], flat[:, :-4], out=rows[:, 5:])   # uint8 arithmetic wraps, as PNG wants
-    return rows.tobytes()
+    return rows
 
 
-def write_png(f, image: np.ndarray) -> None:
+def adler32_combine(a: int, b: int, b_length: int) -> int:
+    """The Adler-32 of two buffers joined, from each one's and the second one's length
+    (zlib's adler32_combine): the first buffer's byte sum enters each of the second's
+    running sums once more, so the second sum gains it times the second's length."""
+    rem = b_length % _ADLER_BASE
+    s1 = ((a & 0xFFFF) + (b & 0xFFFF) + _ADLER_BASE - 1) % _ADLER_BASE
+    s2 = (rem * (a & 0xFFFF) + (a >> 16) + (b >> 16) + _ADLER_BASE - rem) % _ADLER_BASE
+    return (s2 << 16) | s1
+
+
+def _band(image: np.ndarray, y0: int, y1: int) -> tuple[bytes, int, int]:
+    rows = filter_band(image[y0:y1])
+    z = zlib.compressobj(ZLIB_LEVEL, zlib.DEFLATED, -15)   # raw deflate: no header, no check
+    last = y1 == image.shape[0]
+    data = z.compress(rows) + z.flush(zlib.Z_FINISH if last else zlib.Z_SYNC_FLUSH)
+    return data, zlib.adler32(rows), rows.size
+
+
+def _in_order(fn, args: list, threads: int):
+    """fn(*a) for every a, in order, at most 2 per thread computed ahead of the one yielded."""
+    if threads <= 1 or len(args) <= 1:
+        yield from (fn(*a) for a in args)
+        return
+    with ThreadPoolExecutor(threads) as ex:
+        ahead: deque = deque()
+        for a in args:
+            ahead.append(ex.submit(fn, *a))
+            if len(ahead) >= 2 * threads:
+                yield ahead.popleft().result()
+        while ahead:
+            yield ahead.popleft().result()
+
+
+def write_png(f, image: np.ndarray, threads: int = 1) -> None:
     if image.ndim != 3 or image.shape[2] != 4 or image.dtype != np.uint8:
         raise ValueError(f"write_png wants (H, W, 4) uint8, not {image.shape} {image.dtype}")
     h, w = image.shape[:2]
+    if h == 0 or w == 0:
+        raise ValueError(f"write_png wants at least one pixel, not {w} x {h}")
     f.write(_SIGNATURE)
     _chunk(f, b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0))  # 8-bit RGBA
-    z = zlib.compressobj(ZLIB_LEVEL)
-    for y in range(0, h, BAND_ROWS):
-        data = z.compress(filter_band(image[y:y + BAND_ROWS]))
-        if data:
-            _chunk(f, b"IDAT", data)
-    _chunk(f, b"IDAT", z.flush())
+    rows = max(1, BAND_BYTES // (w * 4))
+    bands = [(image, y, min(y + rows, h)) for y in range(0, h, rows)]
+    adler, prefix = 1, _ZLIB_HEADER
+    for i, (data, band_adler, length) in enumerate(_in_order(_band, bands, threads)):
+        adler = adler32_combine(adler, band_adler, length)
+        suffix = struct.pack(">I", adler) if i == len(bands) - 1 else b""
+        _chunk(f, b"IDAT", prefix + data + suffix)
+        prefix = b""
     _chunk(f, b"IEND", b"")

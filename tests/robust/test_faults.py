@@ -142,17 +142,20 @@ def test_killed_command_takes_its_workers_with_it(job):
 
 
 def test_failed_png_write_leaves_the_old_file(tmp_path, monkeypatch):
-    from PIL import Image
+    from tilerast import png
     svg = tmp_path / "a.svg"
     svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="8" height="8">'
                    '<rect width="8" height="8"/></svg>')
     out = tmp_path / "a.png"
     out.write_bytes(OLD_BYTES)
+    whole_chunk = png._chunk
 
-    def broken_save(self, fp, *a, **k):
-        fp.write(b"\x89PNG half a file")
-        raise OSError("No space left on device")
-    monkeypatch.setattr(Image.Image, "save", broken_save)
+    def disk_full_in_the_pixels(f, kind, data):   # signature and header written, then ENOSPC
+        if kind == b"IDAT":
+            f.write(data[:3])
+            raise OSError("No space left on device")
+        whole_chunk(f, kind, data)
+    monkeypatch.setattr(png, "_chunk", disk_full_in_the_pixels)
     assert cli.main(["render", str(svg), "-o", str(out), "--workers", "1"]) == 1
     assert out.read_bytes() == OLD_BYTES
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png", "a.svg"]
