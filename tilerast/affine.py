@@ -85,7 +85,7 @@ class Affine(NamedTuple):
 
     def is_invertible(self) -> bool:
         det = self.determinant
-        return math.isfinite(det) and det != 0.0 and all(math.isfinite(v) for v in self)
+        return math.isfinite(det) and det != 0.0 and all(map(math.isfinite, self))
 
     def inverse(self) -> "Affine":
         det = self.determinant

@@ -75,15 +75,15 @@ def _clamp01(v: float) -> float:
 
 def _hex(digits: str) -> Color | None:
     n = len(digits)
-    if n in (3, 4):
-        vals = [int(ch * 2, 16) for ch in digits]
-    elif n in (6, 8):
-        vals = [int(digits[i:i + 2], 16) for i in range(0, n, 2)]
-    else:
+    if n not in (3, 4, 6, 8):
         return None
-    if len(vals) == 3:
-        vals.append(255)
-    return Color(*(v / 255.0 for v in vals))
+    v = int(digits, 16)
+    if n < 6:   # #rgb(a): each digit doubled, 0xf -> 0xff
+        vals = [((v >> (4 * i)) & 15) * 17 for i in range(n - 1, -1, -1)]
+    else:
+        vals = [(v >> (8 * i)) & 255 for i in range(n // 2 - 1, -1, -1)]
+    a = vals[3] / 255.0 if len(vals) == 4 else 1.0
+    return Color(vals[0] / 255.0, vals[1] / 255.0, vals[2] / 255.0, a)
 
 
 def _split_args(body: str) -> list[tuple[float, str]] | None:

@@ -170,8 +170,8 @@ def _normalise(root) -> None:
     for el in root.iter():
         ns, local = _local(el.tag) if isinstance(el.tag, str) else ("#", "")
         el.tag = local if ns in ("", SVG_NS) else ""
-        if not el.attrib:
-            continue
+        if not any(key[0] == "{" for key in el.attrib):
+            continue   # local names already (most elements)
         attrs = {}
         for key, value in el.attrib.items():
             ans, alocal = _local(key)

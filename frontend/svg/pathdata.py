@@ -28,6 +28,7 @@ _ARGS = {"m": "nn", "l": "nn", "h": "n", "v": "n", "c": "nnnnnn", "s": "nnnn",
 
 _POINT_SPLIT = re.compile("(%s)" % NUMBER)
 _POINT_SEP = re.compile(r"[ \t\r\n]*,?[ \t\r\n]*")
+_PLAIN_SEPS = frozenset({"", " ", ",", ", "})   # valid, and all that most files use
 
 _VERB_POINTS = np.array([VERB_POINTS[Verb(i)] for i in range(len(Verb))], np.int64)
 _M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CUBIC), \
@@ -208,14 +209,17 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
 
 
 def parse_points(text: str | None) -> tuple[np.ndarray, str | None]:
-    """The `points` of a polyline or polygon as an (n, 2) array, fast for huge lists."""
+    """The `points` of a polyline or polygon as an (n, 2) array, fast for huge lists and for
+    the three-point lists that many-element documents repeat ten thousand times."""
     if not text:
         return np.zeros((0, 2), np.float64), None
     # Split once in C: parts alternate separator, number, separator, ..., separator. Only the
     # few distinct separators are validated in Python, so 200,000 points stay fast.
     parts = _POINT_SPLIT.split(text)
     seps = parts[0::2]
-    bad_seps = {sep for sep in set(seps) if not _POINT_SEP.fullmatch(sep)}
+    distinct = set(seps)
+    bad_seps = set() if distinct <= _PLAIN_SEPS else \
+        {sep for sep in distinct if not _POINT_SEP.fullmatch(sep)}
     if "," in seps[0]:
         bad_seps.add(seps[0])
     error = None
@@ -223,11 +227,15 @@ def parse_points(text: str | None) -> tuple[np.ndarray, str | None]:
     if bad_seps:
         count = next(i for i, sep in enumerate(seps) if sep in bad_seps)
         error = "points: invalid data after %d numbers" % count
-    nums = np.array(parts[1:2 * count:2], dtype=np.float64)
-    bad = ~np.isfinite(nums)
-    if bad.any():
-        nums = nums[:int(np.argmax(bad))]
-        error = "points: a number is out of range"
+    values = list(map(float, parts[1:2 * count:2]))   # numpy's doubles, correctly rounded
+    nums = np.array(values, np.float64)
+    # Only a number past 1.8e308 is not finite; then the sum is not either (which it may
+    # also be for finite numbers: the array decides).
+    if not math.isfinite(sum(values)):
+        bad = ~np.isfinite(nums)
+        if bad.any():
+            nums = nums[:int(np.argmax(bad))]
+            error = "points: a number is out of range"
     if len(nums) % 2:
         nums = nums[:-1]
         error = error or "points: an odd number of coordinates, the last one is ignored"
@@ -271,7 +279,8 @@ def ellipse_path(cx: float, cy: float, rx: float, ry: float) -> PathData:
 def poly_path(points: np.ndarray, closed: bool) -> PathData:
     """A polyline (or a polygon when `closed`) through `points`, built without a Python loop."""
     n = len(points)
-    verbs = np.full(n + (1 if closed else 0), _L, np.uint8)
+    verbs = np.empty(n + (1 if closed else 0), np.uint8)
+    verbs[:] = _L   # not np.full, whose Python set-up costs more than a triangle's verbs
     verbs[0] = _M
     if closed:
         verbs[-1] = _Z

@@ -52,7 +52,8 @@ INITIAL = {
     "display": "inline", "visibility": "visible", "shape-rendering": True,
     "image-rendering": True, "font-size": DEFAULT_FONT_SIZE, "transform": None,
 }
-NOT_INHERITED = ("opacity", "display", "transform")
+_NOT_INHERITED_INITIAL = {name: INITIAL[name] for name in ("opacity", "display", "transform")}
+_FIRST = frozenset({"font-size", "color"})
 
 _CAPS = {"butt": LineCap.BUTT, "round": LineCap.ROUND, "square": LineCap.SQUARE}
 # SVG 2's `arcs` join falls back to miter where it is not supported (resvg does the same).
@@ -216,17 +217,16 @@ def declared(el, sheet: StyleSheet) -> dict[str, str]:
 
 def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:
     """The computed style of `el` given its parent's."""
-    out = dict(parent)
-    for name in NOT_INHERITED:
-        out[name] = INITIAL[name]
+    out = parent | _NOT_INHERITED_INITIAL
     decls = declared(el, sheet)
     # font-size and color first: em lengths and currentColor depend on them.
-    for name in sorted(decls, key=lambda n: n not in ("font-size", "color")):
+    names = sorted(decls, key=lambda n: n not in _FIRST) if _FIRST & decls.keys() else decls
+    for name in names:
         text = decls[name]
         if text.strip() == "inherit":
             out[name] = parent[name]
             continue
-        value = _PARSERS[name](text, out if name not in ("font-size", "color") else parent)
+        value = _PARSERS[name](text, out if name not in _FIRST else parent)
         if value is not MISSING:
             out[name] = value
     return out

@@ -119,6 +119,27 @@ def test_points():
     assert err is not None and pts.tolist() == [[1, 2]]
 
 
+def test_points_whose_sum_overflows_are_still_finite():
+    pts, err = parse_points("1e308 1.5e308 1e308 1e308")
+    assert err is None and pts.tolist() == [[1e308, 1.5e308], [1e308, 1e308]]
+
+
+_NUMBER_TEXT = st.builds("{}{}{}".format, st.sampled_from(["", "-", "+"]),
+                         st.from_regex(r"\A(\d{1,12}(\.\d{0,12})?|\.\d{1,12})\Z"),
+                         st.sampled_from(["", "e5", "E-7", "e308", "e-320", "e400"]))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(_NUMBER_TEXT, min_size=2, max_size=12).filter(lambda n: len(n) % 2 == 0))
+def test_points_are_the_doubles_numpy_reads(numbers):
+    pts, err = parse_points(" ".join(numbers))
+    want = np.array(numbers, np.float64)   # numpy's own string conversion
+    finite = np.isfinite(want)
+    keep = len(want) if finite.all() else int(np.argmax(~finite)) // 2 * 2
+    assert (err is None) == bool(finite.all())
+    assert np.array_equal(pts.ravel(), want[:keep])
+
+
 def test_huge_polygon_is_fast():
     rng = np.random.default_rng(1)
     text = " ".join("%.3f,%.3f" % tuple(p) for p in rng.uniform(0, 1000, (200_000, 2)))

@@ -2,6 +2,7 @@
 import math
 
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from frontend.scene import Color
 from frontend.svg.color import parse_color
@@ -40,6 +41,23 @@ def test_hsl_999_is_279_degrees():
                                   "rgb(1,2,3,4,5)", "hsl(10%, 1%, 1%)", "url(#a)", "rgb(nan,1,1)"])
 def test_invalid_colours(text):
     assert parse_color(text) is None
+
+
+def _naive_hex(digits: str):
+    """The hex notations as CSS Color 4 spells them: pairs of digits, or doubled digits."""
+    if len(digits) in (3, 4):
+        vals = [int(ch * 2, 16) for ch in digits]
+    elif len(digits) in (6, 8):
+        vals = [int(digits[i:i + 2], 16) for i in range(0, len(digits), 2)]
+    else:
+        return None
+    return Color(*(v / 255.0 for v in vals + [255] * (4 - len(vals))))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(alphabet="0123456789abcdefABCDEF", min_size=1, max_size=9))
+def test_hex_colours_match_the_digit_by_digit_reading(digits):
+    assert parse_color("#" + digits) == _naive_hex(digits)
 
 
 def test_lengths():
