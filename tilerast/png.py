@@ -22,7 +22,6 @@ from __future__ import annotations
 import struct
 import zlib
 from collections import deque
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -81,6 +80,7 @@ def _in_order(fn, args: list, threads: int):
     if threads <= 1 or len(args) <= 1:
         yield from (fn(*a) for a in args)
         return
+    from concurrent.futures import ThreadPoolExecutor   # not on a small frame's start-up path
     with ThreadPoolExecutor(threads) as ex:
         ahead: deque = deque()
         for a in args:

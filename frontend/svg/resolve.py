@@ -17,7 +17,6 @@ from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
-from .image_source import load_image
 from .paint import PaintServers
 from .pathdata import SHAPES, shape_geometry
 from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
@@ -130,6 +129,7 @@ class _Resolver:
             return
         href = el.get("href") or el.get("xlink:href")
         if href not in self.images:
+            from .image_source import load_image   # Pillow, imported for documents with images
             self.images[href] = load_image(href, self.base_dir)
         pixels, msg = self.images[href]
         if pixels is None:
