@@ -13,9 +13,10 @@ compresses outside Python's lock, so threads scale; a band starts with an empty 
 costs well under 1 % of size at a MiB a band.
 
 Why not Pillow: on 4096^2 frames of the bench scenes, Pillow's encoder at the same zlib level
-took 1.5-2.3x as long as this writer on one thread (it tries filters per row) for files within
-1 % of the size, and it builds the compressed image in memory beside the frame, where this
-writer holds only the bands in flight (2 a thread): a 16384^2 frame is 1 GiB alone.
+took 1.6-2.4x as long as this writer on one thread (it tries filters per row), and this
+writer's files came out 0.8 % smaller to 2.1 % larger. Pillow also builds the compressed
+image in memory beside the frame, where this writer holds only the bands in flight (2 a
+thread): a 16384^2 frame is 1 GiB alone.
 """
 from __future__ import annotations
 
