@@ -51,18 +51,33 @@ _POP = object()
 _IDENTITY = Affine()
 
 
-def _paint_count(node) -> int:
-    """How many separately painted things a subtree holds (stops counting at 2)."""
-    count, stack = 0, [node]
-    while stack and count < 2:
-        n = stack.pop()
-        if isinstance(n, Group):
-            stack.extend(n.children)
-        elif isinstance(n, Shape):
-            count += (n.fill is not None) + (n.stroke is not None)
-        elif isinstance(n, Image):
-            count += 1
-    return count
+def _own_paints(node) -> int:
+    """How many separately painted things a shape or image is (a group: 0)."""
+    if isinstance(node, Shape):
+        return (node.fill is not None) + (node.stroke is not None)
+    return 1 if isinstance(node, Image) else 0
+
+
+def paint_count(group: Group, known: dict) -> int:
+    """How many separately painted things a group holds, counting stops at 2. Every group
+    below it gets its count in `known` (by id), children before parents, so that a walk
+    asking at each of 20,000 nested groups stays linear (counting each one's subtree anew
+    was quadratic: 48 s for that document)."""
+    if id(group) in known:
+        return known[id(group)]
+    order, todo = [], [group]
+    while todo:
+        g = todo.pop()
+        order.append(g)
+        todo.extend(c for c in g.children if isinstance(c, Group) and id(c) not in known)
+    for g in reversed(order):
+        count = 0
+        for c in g.children:
+            count += known[id(c)] if isinstance(c, Group) else _own_paints(c)
+            if count >= 2:
+                break
+        known[id(g)] = min(count, 2)
+    return known[id(group)]
 
 
 def _nan_min(v) -> float:
@@ -92,6 +107,7 @@ class _Flattener:
         self.folded_deep = False
         self.ramps: dict = {}
         self._per_ctm: dict = {}
+        self.paint_counts: dict = {}   # paint_count's, by group id
 
     def _local(self, ctm: Affine):
         """(tolerance, keep box) in the shape's own units, computed once per transform:
@@ -302,7 +318,7 @@ class _Flattener:
             if node.opacity < 1.0:
                 if node.opacity <= 0.0:
                     continue
-                if _paint_count(node) < 2:
+                if paint_count(node, self.paint_counts) < 2:
                     child_opacity = opacity * node.opacity
                 elif depth >= MAX_LAYER_DEPTH:
                     child_opacity = opacity * node.opacity
