@@ -105,13 +105,26 @@ def _jobs() -> list[tuple[str, int, int, int]]:
     return jobs
 
 
-RENDER = """
+# A file's jobs come one after another; its scene is parsed once per process for all of
+# them (the bench scenes' parse was most of this test's time).
+FRAME = """
+from frontend.api import render_scene
+from frontend.svg import load_scene
+from tilerast.render import RenderSettings
+_last = [None, None]
+def frame(path, size, n, workers):
+    if _last[0] != path:
+        _last[:] = [path, load_scene(path)]
+    settings = RenderSettings(sample_rate=n, workers=workers)
+    return render_scene(_last[1], size, size, settings).image
+"""
+
+RENDER = FRAME + """
 import hashlib, json, sys
-from frontend.api import render_svg
 from tilerast import jit
 out = {}
 for path, size, n, workers in JOBS:
-    image = render_svg(path, size, size, sample_rate=n, workers=workers)
+    image = frame(path, size, n, workers)
     out[f"{path} {size} {n} {workers}"] = hashlib.sha256(image.tobytes()).hexdigest()
 print(json.dumps({"aot": jit.AOT_LOADED, "numba": "numba" in sys.modules, "missed": jit.MISSED,
                   "frames": out}))
@@ -123,9 +136,10 @@ def test_compiled_kernels_render_the_same_bytes_without_numba(compiled):
     script = f"JOBS = {jobs!r}\n" + RENDER
     got = _run(script, aot=True)
     assert got["aot"], "the compiled module did not load"
-    from frontend.api import render_svg
+    here: dict = {}
+    exec(FRAME, here)   # the same frames from numba's JIT, in this process
     for path, size, n, workers in jobs:
-        image = render_svg(path, size, size, sample_rate=n, workers=workers)
+        image = here["frame"](path, size, n, workers)
         assert got["frames"][f"{path} {size} {n} {workers}"] == \
             hashlib.sha256(image.tobytes()).hexdigest(), (path, size, n, workers)
     # every one of these scenes ran on compiled entries alone
