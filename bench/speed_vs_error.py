@@ -1,13 +1,15 @@
-"""Speed against error: each scene at each sample rate, and resvg, timed and compared with a
-high-quality reference. Writes a Markdown table (stdout, or appended to bench/RESULTS.md with
---results) and a log-log plot bench/speed_vs_error.png.
+"""Speed against error: each scene at each sample rate, and each installed peer, timed and
+compared with a high-quality reference. Writes a Markdown table (stdout, or appended to
+bench/RESULTS.md with --results) and a log-log plot bench/speed_vs_error.png.
 
 Input: ../shared/bench-scenes and a seed illustration. Output: per scene and renderer the
-median render time (flatten + setup + bin + raster, one worker; resvg: its CLI's own
-"Rendering" time) and the error against the reference:
+median render time (flatten + setup + bin + raster, one worker; a peer: its render without
+encoding, resvg's CLI its own "Rendering" time, bench/peers.py) and the error against the
+reference:
 - reference: this renderer at 16 x 16 samples per pixel in sRGB mode, made as 8 x 8 samples
   at twice the size box-filtered 2 x 2 in premultiplied space, which puts samples exactly on
-  the 16 x 16 grid of each pixel; cross-checked against resvg (the row "resvg vs reference");
+  the 16 x 16 grid of each pixel; cross-checked against resvg (its row's error) and the other
+  peers, each with its own anti-aliasing, on the scenes it can draw;
 - error: the conformance metric's mad (mean absolute difference of premultiplied RGBA,
   0..255) and bad% (pixels off by more than 64).
 
@@ -17,16 +19,13 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import io
 import os
 import platform
 import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
-from PIL import Image
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -46,6 +45,10 @@ ROUNDS = 3
 SCENES = [BENCH_SCENES / f"{n}.svg" for n in ("b_tris10k", "c_strokes2k", "e_xform",
                                               "f_tigerlike")]
 SCENES.append(SEED_SVG / "cmu462/illustration/05_lion.svg")
+PEER_AA = {"pillow-imagedraw": "no AA"}
+# each peer's marker in the plot, drawn unfilled in its scene's colour
+PEER_MARKERS = {"resvg-cli": "s", "skia-python": "^", "cairosvg": "D", "blend2d-py": "v",
+                "pillow-imagedraw": "X"}
 
 
 def _render(scene, w, h, n):
@@ -62,12 +65,6 @@ def reference(scene, w, h) -> np.ndarray:
     a = p[..., 3:4]
     rgb = np.where(a > 0, p[..., :3] * 255.0 / np.maximum(a, 1e-9), 0.0)
     return np.clip(np.round(np.concatenate([rgb, a], axis=-1)), 0, 255).astype(np.uint8)
-
-
-def resvg_image(svg: Path, w: int, h: int) -> np.ndarray:
-    import resvg_py
-    png = resvg_py.svg_to_bytes(svg_string=svg.read_text(), width=w, height=h, dpi=96.0)
-    return np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGBA"))
 
 
 def measure() -> list[dict]:
@@ -89,10 +86,13 @@ def measure() -> list[dict]:
             mad, bad = compare(ref, img)
             rows.append(dict(scene=svg.stem, renderer=f"tilerast {n}x{n}",
                              ms=statistics.median(times) * 1e3, mad=mad, bad=bad))
-        if "resvg-cli" in PEERS and w == h:
-            ms = statistics.median(PEERS["resvg-cli"](svg, w) for _ in range(ROUNDS)) * 1e3
-            mad, bad = compare(ref, resvg_image(svg, w, h))
-            rows.append(dict(scene=svg.stem, renderer="resvg (its own AA)", ms=ms, mad=mad,
+        for name in sorted(PEERS) if w == h else []:   # the peers take a square size
+            runs = [PEERS[name](svg, w) for _ in range(ROUNDS)]
+            if runs[0] is None:
+                continue
+            mad, bad = compare(ref, runs[-1].image())
+            rows.append(dict(scene=svg.stem, renderer=f"{name} ({PEER_AA.get(name, 'its own AA')})",
+                             ms=statistics.median(r.seconds for r in runs) * 1e3, mad=mad,
                              bad=bad))
         print(f"done {svg.stem}", file=sys.stderr)
     return rows
@@ -117,13 +117,15 @@ def plot(rows: list[dict], path: Path) -> None:
         for r in ours:
             ax.annotate(r["renderer"].split()[1], (r["ms"], max(r["mad"], 1e-3)), fontsize=7,
                         xytext=(3, 3), textcoords="offset points")
-        peer = [r for r in rows if r["scene"] == scene and r["renderer"].startswith("resvg")]
-        if peer:
-            ax.plot([peer[0]["ms"]], [max(peer[0]["mad"], 1e-3)], "s", color=line.get_color(),
-                    markerfacecolor="none", markersize=9)
+        for r in rows:
+            if r["scene"] == scene and not r["renderer"].startswith("tilerast"):
+                ax.plot([r["ms"]], [max(r["mad"], 1e-3)], PEER_MARKERS[r["renderer"].split()[0]],
+                        color=line.get_color(), markerfacecolor="none", markersize=9)
+    for name, marker in PEER_MARKERS.items():
+        ax.plot([], [], marker, color="black", markerfacecolor="none", label=name)
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("render time, ms (one worker; squares: resvg CLI)")
+    ax.set_xlabel("render time, ms (one worker; unfilled markers: the peers)")
     ax.set_ylabel("mad against the 16x16 reference (premultiplied, 0..255)")
     ax.set_title(f"Speed against error at {SIZE} px (lower left is better)")
     ax.grid(True, which="both", alpha=0.3)
@@ -143,7 +145,7 @@ def main() -> None:
             f"{os.cpu_count()} CPUs, loadavg before {' '.join(load)}\n\n"
             f"`python bench/speed_vs_error.py`: {SIZE} px, sRGB blending, one worker; the "
             "reference is this renderer at 16x16 samples (8x8 at 2x, box-filtered), with "
-            "resvg's own distance to it as the cross-check. Plot: "
+            "resvg's own distance to it as the cross-check, and every installed peer's. Plot: "
             "![speed against error](speed_vs_error.png)\n\n" + table(rows))
     print(text)
     if a.results:

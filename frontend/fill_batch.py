@@ -24,7 +24,7 @@ from tilerast.affine import _apply_into
 from tilerast.commands import ALIASED, Op, Rule
 from tilerast.jit import njit
 
-from .curves import _MOVE, _NO_BOX, _evaluate, _pieces, _scratch
+from .curves import _MOVE, _evaluate, _pieces, _scratch
 from .scene import Color, FillRule, Shape
 from .tessellate import ring_edge_count, ring_edges_into
 

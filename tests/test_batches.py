@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 import frontend.fill_batch as fill_batch
 import frontend.flatten as flatten
 import frontend.stroke_batch as stroke_batch
+from frontend.curves import _NO_BOX
 from frontend.svg import SvgError, load_scene
 from tilerast.affine import Affine
 
@@ -145,5 +146,5 @@ def test_many_transforms_get_the_tolerance_and_keep_box_of_one_at_a_time(view_sc
     for i, t in enumerate(xforms):
         one_tol, one_box = fl._local(Affine(*t))
         assert tol[i] == one_tol
-        want = fill_batch._NO_BOX if one_box is None else one_box
+        want = _NO_BOX if one_box is None else one_box
         assert np.array_equal(box[i], want, equal_nan=True), (t, box[i], want)

@@ -21,7 +21,6 @@ from frontend.svg import load_scene
 from frontend.flatten import flatten_scene
 from frontend.tessellate import ring_edges
 from tilerast.commands import CommandListBuilder, Op, Rule
-from tilerast.limits import FIXED_ONE
 from tilerast.setup import setup_commands
 from tilerast.viewport import Viewport
 
