@@ -1,31 +1,59 @@
 """Peer renderers, timed on the same SVG, size and machine as tilerast (bench only).
 
-Input: an SVG path and an output size. Output: `PEERS`, name -> callable returning the render
-time in seconds without PNG encoding, for each peer that is installed; `MISSING` says why
-the others are not. Each peer uses its own anti-aliasing. resvg's command-line renderer
-reports its own split (`--perf`): its "Rendering" line is the render time; the process start
-and parse are left out, as our parse is. Pillow's ImageDraw only fills polygons (no AA), so
-it is timed on polygon scenes only.
+Input: an SVG path and an output size. Output: `PEERS`, name -> callable returning a
+`PeerRun` (the render time in seconds without PNG encoding, and the frame on demand), or None
+where the peer cannot draw that scene; `MISSING` says why the other peers are not timed. Each
+peer uses its own anti-aliasing. resvg's command-line renderer reports its own split
+(`--perf`): its "Rendering" line is the render time; the process start and parse are left
+out, as our parse is.
+
+Pillow's ImageDraw (no AA) and blend2d-py have no SVG reader: they draw scenes made only of
+plain-colour fills of straight-edged paths (`polygon_fills`), read by tilerast's own parser
+outside the timing, the way a program would hand them its shapes.
 """
 from __future__ import annotations
 
+import io
 import re
 import shutil
 import subprocess
 import tempfile
 import time
 from pathlib import Path
+from typing import Callable, NamedTuple
+
+import numpy as np
+from PIL import Image as PILImage
 
 PEERS: dict = {}
 MISSING: dict = {}
 
 
-def _resvg_cli(svg: Path, size: int) -> float:
+class PeerRun(NamedTuple):
+    seconds: float                     # the render, without PNG encoding
+    image: Callable[[], np.ndarray]    # the frame, (size, size, 4) uint8 straight RGBA
+
+
+def _png_pixels(png: bytes) -> np.ndarray:
+    return np.asarray(PILImage.open(io.BytesIO(png)).convert("RGBA"))
+
+
+def _unpremultiply_bgra(bgra: np.ndarray) -> np.ndarray:
+    """Premultiplied B, G, R, A bytes (Blend2D's PRGB32) as straight RGBA."""
+    a = bgra[..., 3:4].astype(np.float64)
+    rgb = bgra[..., 2::-1].astype(np.float64) * 255.0 / np.maximum(a, 1.0)
+    out = np.concatenate([np.where(a > 0, rgb, 0.0), a], axis=-1)
+    return np.clip(np.round(out), 0, 255).astype(np.uint8)
+
+
+def _resvg_cli(svg: Path, size: int) -> PeerRun:
     with tempfile.TemporaryDirectory() as d:
+        out = Path(d) / "out.png"
         r = subprocess.run(["resvg", "--perf", "-w", str(size), "-h", str(size), str(svg),
-                            str(Path(d) / "out.png")], capture_output=True, text=True, check=True)
+                            str(out)], capture_output=True, text=True, check=True)
+        png = out.read_bytes()
     m = re.search(r"Rendering:\s*([\d.]+)ms", r.stdout + r.stderr)
-    return float(m.group(1)) / 1000.0
+    return PeerRun(float(m.group(1)) / 1000.0, lambda: _png_pixels(png))
 
 
 if shutil.which("resvg"):
@@ -36,7 +64,7 @@ else:
 try:
     import skia
 
-    def _skia(svg: Path, size: int) -> float:
+    def _skia(svg: Path, size: int) -> PeerRun:
         stream = skia.Stream.MakeFromFile(str(svg))
         dom = skia.SVGDOM.MakeFromStream(stream)
         t0 = time.perf_counter()
@@ -46,8 +74,10 @@ try:
         canvas.scale(size / w, size / w)
         dom.render(canvas)
         surface.flushAndSubmit()
-        surface.makeImageSnapshot()
-        return time.perf_counter() - t0
+        snapshot = surface.makeImageSnapshot()
+        seconds = time.perf_counter() - t0
+        return PeerRun(seconds, lambda: snapshot.toarray(
+            colorType=skia.ColorType.kRGBA_8888_ColorType))
 
     PEERS["skia-python"] = _skia
 except Exception as e:  # ImportError, or a wheel without the SVG module
@@ -57,49 +87,128 @@ try:
     import cairosvg.parser
     import cairosvg.surface
 
-    def _cairosvg(svg: Path, size: int) -> float:
+    def _cairosvg(svg: Path, size: int) -> PeerRun:
         tree = cairosvg.parser.Tree(url=str(svg))
         t0 = time.perf_counter()
         s = cairosvg.surface.PNGSurface(tree, None, 96, output_width=size, output_height=size)
-        s.finish()  # draws; the PNG bytes are written only on an explicit write_to_png
-        return time.perf_counter() - t0
+        s.cairo.flush()   # the constructor draws; PNG bytes come only from write_to_png
+        seconds = time.perf_counter() - t0
+
+        def image() -> np.ndarray:
+            buf = io.BytesIO()
+            s.cairo.write_to_png(buf)
+            return _png_pixels(buf.getvalue())
+        return PeerRun(seconds, image)
 
     PEERS["cairosvg"] = _cairosvg
 except Exception as e:  # OSError when Debian's libcairo2 is absent
     MISSING["cairosvg"] = f"{type(e).__name__}: {str(e).splitlines()[0][:80]}"
 
-try:
-    from PIL import Image, ImageDraw
 
+def polygon_fills(svg: Path, size: int) -> list | None:
+    """The scene at size x size as [(subpaths, (r, g, b, a) 0..255)], each subpath an (n, 2)
+    array of screen points, in draw order; None unless every element is a straight-edged
+    path filled with one colour under the nonzero rule, without stroke, in groups with no
+    opacity or clip (what a polygon filler can draw)."""
+    from frontend.scene import Color, FillRule, Group, Shape, Verb
     from frontend.svg import load_scene
+    from tilerast.affine import Affine
 
-    def _pillow(svg: Path, size: int) -> float:
-        """Polygons only: each shape's path points as one polygon, fill colour, no AA."""
-        scene = load_scene(svg)
-        k = size / scene.width
-        shapes = []
-        stack = [scene.root]
-        while stack:
-            n = stack.pop()
-            if hasattr(n, "children"):
-                stack.extend(reversed(n.children))
-            elif getattr(n, "fill", None) is not None:
-                c = n.fill.paint
-                rgba = tuple(int(v * 255 + 0.5) for v in (c.r, c.g, c.b, c.a * n.fill.opacity))
-                shapes.append(([tuple(p) for p in n.path.points * k], rgba))
+    scene = load_scene(svg)
+    screen = Affine.scale(size / scene.width, size / scene.height)
+    shapes = []
+    stack = [(scene.root, screen)]
+    while stack:
+        node, ctm = stack.pop()
+        if isinstance(node, Group):
+            if node.opacity != 1.0 or node.clip is not None:
+                return None
+            ctm = ctm @ node.transform
+            stack.extend((child, ctm) for child in reversed(node.children))
+            continue
+        if not isinstance(node, Shape) or node.stroke is not None:
+            return None
+        fill = node.fill
+        if fill is None:
+            continue
+        if not isinstance(fill.paint, Color) or fill.rule != FillRule.NONZERO:
+            return None
+        verbs = node.path.verbs
+        if np.isin(verbs, (Verb.QUAD, Verb.CUBIC)).any():
+            return None
+        points = (ctm @ node.transform).apply(node.path.points)
+        moves = np.flatnonzero(verbs[verbs != Verb.CLOSE] == Verb.MOVE)
+        subpaths = [p for p in np.split(points, moves[1:]) if len(p) >= 3]
+        c = fill.paint
+        rgba = tuple(int(v * 255 + 0.5) for v in (c.r, c.g, c.b, c.a * fill.opacity))
+        shapes.append((subpaths, rgba))
+    return shapes
+
+
+def _is_backdrop(shape, size: int) -> bool:
+    """An opaque rectangle whose corners are the canvas's."""
+    subpaths, rgba = shape
+    corners = {(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)}
+    return (rgba[3] == 255 and len(subpaths) == 1 and len(subpaths[0]) == 4
+            and {tuple(p) for p in subpaths[0].tolist()} == corners)
+
+
+try:
+    from PIL import ImageDraw
+
+    def _pillow(svg: Path, size: int) -> PeerRun | None:
+        """Each subpath as one polygon (no AA), where no shape has more than one and the
+        first is an opaque backdrop over the whole canvas: drawn into an RGB image, since
+        Pillow blends RGBA ink into an RGBA image's alpha as well, which is not source-over."""
+        shapes = polygon_fills(svg, size)
+        if (shapes is None or any(len(subpaths) > 1 for subpaths, _ in shapes)
+                or not _is_backdrop(shapes[0], size)):
+            return None
+        polygons = [([tuple(p) for p in subpaths[0]], rgba) for subpaths, rgba in shapes
+                    if subpaths]
         t0 = time.perf_counter()
-        im = Image.new("RGBA", (size, size))
+        im = PILImage.new("RGB", (size, size))
         draw = ImageDraw.Draw(im, "RGBA")
-        for pts, rgba in shapes:
-            if len(pts) >= 3:
-                draw.polygon(pts, fill=rgba)
-        return time.perf_counter() - t0
+        for pts, rgba in polygons:
+            draw.polygon(pts, fill=rgba)
+        return PeerRun(time.perf_counter() - t0, lambda: np.asarray(im.convert("RGBA")))
 
     PEERS["pillow-imagedraw"] = _pillow
 except Exception as e:
     MISSING["pillow-imagedraw"] = f"{type(e).__name__}: {e}"
 
-# blend2d-py installs, but has no SVG reader: drawing the scenes through it would mean a second
-# SVG front end written for the benchmark, so it is reported, not timed.
-MISSING["blend2d-py"] = "installed, but it has no SVG reader; not timed"
-PILLOW_SCENES = {"b_tris10k"}   # scenes that are only polygons with fills
+try:
+    import blend2d
+
+    def _blend2d(svg: Path, size: int) -> PeerRun | None:
+        """Blend2D's analytic-coverage fill of each shape's path, composited source-over in
+        premultiplied sRGB on one thread (the binding's synchronous context)."""
+        shapes = polygon_fills(svg, size)
+        if shapes is None:
+            return None
+        paths = []
+        for subpaths, rgba in shapes:
+            path = blend2d.Path()
+            for sub in subpaths:
+                path.move_to(*sub[0])
+                for x, y in sub[1:]:
+                    path.line_to(x, y)
+                path.close()
+            paths.append((path, rgba))
+        t0 = time.perf_counter()
+        img = blend2d.Image(size, size)
+        ctx = blend2d.Context(img)
+        ctx.set_comp_op(blend2d.CompOp.SRC_COPY)   # a new Image's pixels are not cleared
+        ctx.set_fill_style_rgba(0, 0, 0, 0)
+        ctx.fill_all()
+        ctx.set_comp_op(blend2d.CompOp.SRC_OVER)
+        for path, rgba in paths:
+            ctx.set_fill_style_rgba(*rgba)
+            ctx.fill_path(path)
+        ctx.end()
+        seconds = time.perf_counter() - t0
+        return PeerRun(seconds, lambda: _unpremultiply_bgra(img.asarray()))
+
+    PEERS["blend2d-py"] = _blend2d
+except Exception as e:
+    MISSING["blend2d-py"] = f"{type(e).__name__}: {e}"

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from peers import PEERS, PILLOW_SCENES
+from peers import PEERS
 from staged import BENCH_SCENES, SEED_SVG, staged_render
 
 SCENES = ["a_rect", "b_tris10k", "c_strokes2k", "d_image8x", "e_xform", "f_tigerlike"]
@@ -76,8 +76,8 @@ def test_seed_illustration(benchmark, stage_record, pools, svg):
 @pytest.mark.parametrize("scene", SCENES)
 @pytest.mark.parametrize("peer", sorted(PEERS))
 def test_peer(benchmark, stage_record, bench_scene, peer, scene, size):
-    if peer == "pillow-imagedraw" and scene not in PILLOW_SCENES:
-        pytest.skip("Pillow's ImageDraw only fills polygons")
-    benchmark.group = f"{scene}@{size}"
     svg = Path(bench_scene / f"{scene}.svg")
-    _run(benchmark, stage_record, lambda: {"render": PEERS[peer](svg, size)})
+    if PEERS[peer](svg, 64) is None:
+        pytest.skip(f"{peer} cannot draw {scene} (polygon fills only)")
+    benchmark.group = f"{scene}@{size}"
+    _run(benchmark, stage_record, lambda: {"render": PEERS[peer](svg, size).seconds})
