@@ -1,6 +1,7 @@
 """Peer renderers, timed on the same SVG, size and machine as tilerast (bench only).
 
-Input: an SVG path and an output size. Output: `PEERS`, name -> callable returning a
+Input: an SVG path and an output size, width and height (height defaults to the width).
+Output: `PEERS`, name -> callable returning a
 `PeerRun` (the render time in seconds without PNG encoding, and the frame on demand), or None
 where the peer cannot draw that scene; `MISSING` says why the other peers are not timed. Each
 peer uses its own anti-aliasing. resvg's command-line renderer reports its own split
@@ -31,7 +32,7 @@ MISSING: dict = {}
 
 class PeerRun(NamedTuple):
     seconds: float                     # the render, without PNG encoding
-    image: Callable[[], np.ndarray]    # the frame, (size, size, 4) uint8 straight RGBA
+    image: Callable[[], np.ndarray]    # the frame, (height, width, 4) uint8 straight RGBA
 
 
 def _png_pixels(png: bytes) -> np.ndarray:
@@ -46,10 +47,10 @@ def _unpremultiply_bgra(bgra: np.ndarray) -> np.ndarray:
     return np.clip(np.round(out), 0, 255).astype(np.uint8)
 
 
-def _resvg_cli(svg: Path, size: int) -> PeerRun:
+def _resvg_cli(svg: Path, width: int, height: int | None = None) -> PeerRun:
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "out.png"
-        r = subprocess.run(["resvg", "--perf", "-w", str(size), "-h", str(size), str(svg),
+        r = subprocess.run(["resvg", "--perf", "-w", str(width), "-h", str(height or width), str(svg),
                             str(out)], capture_output=True, text=True, check=True)
         png = out.read_bytes()
     m = re.search(r"Rendering:\s*([\d.]+)ms", r.stdout + r.stderr)
@@ -64,14 +65,15 @@ else:
 try:
     import skia
 
-    def _skia(svg: Path, size: int) -> PeerRun:
+    def _skia(svg: Path, width: int, height: int | None = None) -> PeerRun:
+        height = height or width
         stream = skia.Stream.MakeFromFile(str(svg))
         dom = skia.SVGDOM.MakeFromStream(stream)
         t0 = time.perf_counter()
-        surface = skia.Surface(size, size)
+        surface = skia.Surface(width, height)
         canvas = surface.getCanvas()
-        w = dom.containerSize().width() or size
-        canvas.scale(size / w, size / w)
+        box = dom.containerSize()
+        canvas.scale(width / (box.width() or width), height / (box.height() or height))
         dom.render(canvas)
         surface.flushAndSubmit()
         snapshot = surface.makeImageSnapshot()
@@ -87,10 +89,11 @@ try:
     import cairosvg.parser
     import cairosvg.surface
 
-    def _cairosvg(svg: Path, size: int) -> PeerRun:
+    def _cairosvg(svg: Path, width: int, height: int | None = None) -> PeerRun:
         tree = cairosvg.parser.Tree(url=str(svg))
         t0 = time.perf_counter()
-        s = cairosvg.surface.PNGSurface(tree, None, 96, output_width=size, output_height=size)
+        s = cairosvg.surface.PNGSurface(tree, None, 96, output_width=width,
+                                        output_height=height or width)
         s.cairo.flush()   # the constructor draws; PNG bytes come only from write_to_png
         seconds = time.perf_counter() - t0
 
@@ -105,8 +108,8 @@ except Exception as e:  # OSError when Debian's libcairo2 is absent
     MISSING["cairosvg"] = f"{type(e).__name__}: {str(e).splitlines()[0][:80]}"
 
 
-def polygon_fills(svg: Path, size: int) -> list | None:
-    """The scene at size x size as [(subpaths, (r, g, b, a) 0..255)], each subpath an (n, 2)
+def polygon_fills(svg: Path, width: int, height: int) -> list | None:
+    """The scene at width x height as [(subpaths, (r, g, b, a) 0..255)], each subpath an (n, 2)
     array of screen points, in draw order; None unless every element is a straight-edged
     path filled with one colour under the nonzero rule, without stroke, in groups with no
     opacity or clip (what a polygon filler can draw)."""
@@ -115,7 +118,7 @@ def polygon_fills(svg: Path, size: int) -> list | None:
     from tilerast.affine import Affine
 
     scene = load_scene(svg)
-    screen = Affine.scale(size / scene.width, size / scene.height)
+    screen = Affine.scale(width / scene.width, height / scene.height)
     shapes = []
     stack = [(scene.root, screen)]
     while stack:
@@ -145,10 +148,10 @@ def polygon_fills(svg: Path, size: int) -> list | None:
     return shapes
 
 
-def _is_backdrop(shape, size: int) -> bool:
+def _is_backdrop(shape, width: int, height: int) -> bool:
     """An opaque rectangle whose corners are the canvas's."""
     subpaths, rgba = shape
-    corners = {(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)}
+    corners = {(0.0, 0.0), (width, 0.0), (width, height), (0.0, height)}
     return (rgba[3] == 255 and len(subpaths) == 1 and len(subpaths[0]) == 4
             and {tuple(p) for p in subpaths[0].tolist()} == corners)
 
@@ -156,18 +159,19 @@ def _is_backdrop(shape, size: int) -> bool:
 try:
     from PIL import ImageDraw
 
-    def _pillow(svg: Path, size: int) -> PeerRun | None:
+    def _pillow(svg: Path, width: int, height: int | None = None) -> PeerRun | None:
         """Each subpath as one polygon (no AA), where no shape has more than one and the
         first is an opaque backdrop over the whole canvas: drawn into an RGB image, since
         Pillow blends RGBA ink into an RGBA image's alpha as well, which is not source-over."""
-        shapes = polygon_fills(svg, size)
+        height = height or width
+        shapes = polygon_fills(svg, width, height)
         if (shapes is None or any(len(subpaths) > 1 for subpaths, _ in shapes)
-                or not _is_backdrop(shapes[0], size)):
+                or not _is_backdrop(shapes[0], width, height)):
             return None
         polygons = [([tuple(p) for p in subpaths[0]], rgba) for subpaths, rgba in shapes
                     if subpaths]
         t0 = time.perf_counter()
-        im = PILImage.new("RGB", (size, size))
+        im = PILImage.new("RGB", (width, height))
         draw = ImageDraw.Draw(im, "RGBA")
         for pts, rgba in polygons:
             draw.polygon(pts, fill=rgba)
@@ -180,10 +184,11 @@ except Exception as e:
 try:
     import blend2d
 
-    def _blend2d(svg: Path, size: int) -> PeerRun | None:
+    def _blend2d(svg: Path, width: int, height: int | None = None) -> PeerRun | None:
         """Blend2D's analytic-coverage fill of each shape's path, composited source-over in
         premultiplied sRGB on one thread (the binding's synchronous context)."""
-        shapes = polygon_fills(svg, size)
+        height = height or width
+        shapes = polygon_fills(svg, width, height)
         if shapes is None:
             return None
         paths = []
@@ -196,7 +201,7 @@ try:
                 path.close()
             paths.append((path, rgba))
         t0 = time.perf_counter()
-        img = blend2d.Image(size, size)
+        img = blend2d.Image(width, height)
         ctx = blend2d.Context(img)
         ctx.set_comp_op(blend2d.CompOp.SRC_COPY)   # a new Image's pixels are not cleared
         ctx.set_fill_style_rgba(0, 0, 0, 0)

@@ -86,8 +86,13 @@ def measure() -> list[dict]:
             mad, bad = compare(ref, img)
             rows.append(dict(scene=svg.stem, renderer=f"tilerast {n}x{n}",
                              ms=statistics.median(times) * 1e3, mad=mad, bad=bad))
-        for name in sorted(PEERS) if w == h else []:   # the peers take a square size
-            runs = [PEERS[name](svg, w) for _ in range(ROUNDS)]
+        for name in sorted(PEERS):
+            try:
+                runs = [PEERS[name](svg, w, h) for _ in range(ROUNDS)]
+            except Exception as e:   # e.g. resvg refuses a root without the SVG namespace
+                print(f"{name} failed on {svg.stem}: {str(e).splitlines()[0][:120]}",
+                      file=sys.stderr)
+                continue
             if runs[0] is None:
                 continue
             mad, bad = compare(ref, runs[-1].image())
