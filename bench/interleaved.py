@@ -20,7 +20,7 @@ from __future__ import annotations
 import argparse
 import statistics
 
-from peers import PEERS
+from peers import PEERS, peer_draws
 from staged import BENCH_SCENES, staged_render
 from tilerast.pool import TilePool
 
@@ -44,7 +44,7 @@ def main() -> None:
             svg = BENCH_SCENES / f"{name}.svg"
             for p in (None, pool):   # warm: kernels loaded, the pool's arena sized
                 staged_render(svg, SIZE, SAMPLES, TILE, p, encode=False)
-            also = [p for p in args.also if PEERS[p](svg, 64) is not None]
+            also = [p for p in args.also if peer_draws(p, svg)]
             rows = []
             for _ in range(args.rounds):
                 one = staged_render(svg, SIZE, SAMPLES, TILE, None, encode=False)[1]["render"]

@@ -14,6 +14,7 @@ outside the timing, the way a program would hand them its shapes.
 """
 from __future__ import annotations
 
+import functools
 import io
 import re
 import shutil
@@ -39,12 +40,18 @@ def _png_pixels(png: bytes) -> np.ndarray:
     return np.asarray(PILImage.open(io.BytesIO(png)).convert("RGBA"))
 
 
-def _unpremultiply_bgra(bgra: np.ndarray) -> np.ndarray:
-    """Premultiplied B, G, R, A bytes (Blend2D's PRGB32) as straight RGBA."""
-    a = bgra[..., 3:4].astype(np.float64)
-    rgb = bgra[..., 2::-1].astype(np.float64) * 255.0 / np.maximum(a, 1.0)
-    out = np.concatenate([np.where(a > 0, rgb, 0.0), a], axis=-1)
-    return np.clip(np.round(out), 0, 255).astype(np.uint8)
+def straight_rgba(premul: np.ndarray) -> np.ndarray:
+    """Premultiplied RGBA as floats on 0..255 (alpha too) -> straight RGBA bytes; a pixel
+    without alpha becomes zeros."""
+    a = premul[..., 3:4]
+    rgb = np.where(a > 0, premul[..., :3] * 255.0 / np.maximum(a, 1e-9), 0.0)
+    return np.clip(np.round(np.concatenate([rgb, a], axis=-1)), 0, 255).astype(np.uint8)
+
+
+def peer_draws(name: str, svg: Path) -> bool:
+    """Whether peer `name` can draw `svg` at all, from a 64 px trial (the polygon peers
+    hand back None for scenes they cannot draw)."""
+    return PEERS[name](svg, 64) is not None
 
 
 def _resvg_cli(svg: Path, width: int, height: int | None = None) -> PeerRun:
@@ -108,6 +115,7 @@ except Exception as e:  # OSError when Debian's libcairo2 is absent
     MISSING["cairosvg"] = f"{type(e).__name__}: {str(e).splitlines()[0][:80]}"
 
 
+@functools.lru_cache(maxsize=4)   # a peer draws the same scene round after round
 def polygon_fills(svg: Path, width: int, height: int) -> list | None:
     """The scene at width x height as [(subpaths, (r, g, b, a) 0..255)], each subpath an (n, 2)
     array of screen points, in draw order; None unless every element is a straight-edged
@@ -212,7 +220,9 @@ try:
             ctx.fill_path(path)
         ctx.end()
         seconds = time.perf_counter() - t0
-        return PeerRun(seconds, lambda: _unpremultiply_bgra(img.asarray()))
+        # PRGB32: premultiplied B, G, R, A bytes
+        return PeerRun(seconds, lambda: straight_rgba(
+            img.asarray()[..., [2, 1, 0, 3]].astype(np.float64)))
 
     PEERS["blend2d-py"] = _blend2d
 except Exception as e:

@@ -31,7 +31,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent))
 
-from peers import PEERS  # noqa: E402
+from peers import PEERS, straight_rgba  # noqa: E402
 from staged import BENCH_SCENES, SEED_SVG  # noqa: E402
 
 from frontend.api import render_scene  # noqa: E402
@@ -61,10 +61,7 @@ def _render(scene, w, h, n):
 def reference(scene, w, h) -> np.ndarray:
     """16 x 16 samples per pixel: 8 x 8 at 2x, then a 2 x 2 box in premultiplied space."""
     big, _ = _render(scene, 2 * w, 2 * h, 8)
-    p = premultiplied(big).reshape(h, 2, w, 2, 4).mean(axis=(1, 3))
-    a = p[..., 3:4]
-    rgb = np.where(a > 0, p[..., :3] * 255.0 / np.maximum(a, 1e-9), 0.0)
-    return np.clip(np.round(np.concatenate([rgb, a], axis=-1)), 0, 255).astype(np.uint8)
+    return straight_rgba(premultiplied(big).reshape(h, 2, w, 2, 4).mean(axis=(1, 3)))
 
 
 def measure() -> list[dict]:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from peers import PEERS
+from peers import PEERS, peer_draws
 from staged import BENCH_SCENES, SEED_SVG, staged_render
 
 SCENES = ["a_rect", "b_tris10k", "c_strokes2k", "d_image8x", "e_xform", "f_tigerlike"]
@@ -77,7 +77,7 @@ def test_seed_illustration(benchmark, stage_record, pools, svg):
 @pytest.mark.parametrize("peer", sorted(PEERS))
 def test_peer(benchmark, stage_record, bench_scene, peer, scene, size):
     svg = Path(bench_scene / f"{scene}.svg")
-    if PEERS[peer](svg, 64) is None:
+    if not peer_draws(peer, svg):
         pytest.skip(f"{peer} cannot draw {scene} (polygon fills only)")
     benchmark.group = f"{scene}@{size}"
     _run(benchmark, stage_record, lambda: {"render": PEERS[peer](svg, size).seconds})
