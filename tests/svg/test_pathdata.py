@@ -1,6 +1,5 @@
-"""Path data grammar, SVG's error rule, arcs, point lists, speed, and a fuzz test."""
+"""Path data grammar, SVG's error rule, arcs, point lists on huge inputs, and a fuzz test."""
 import math
-import time
 
 import numpy as np
 from hypothesis import given, settings, strategies as st
@@ -140,20 +139,19 @@ def test_points_are_the_doubles_numpy_reads(numbers):
     assert np.array_equal(pts.ravel(), want[:keep])
 
 
-def test_huge_polygon_is_fast():
+def test_huge_polygon_reads_every_point():
+    # its speed is bench/test_bench_parse.py's to measure
     rng = np.random.default_rng(1)
-    text = " ".join("%.3f,%.3f" % tuple(p) for p in rng.uniform(0, 1000, (200_000, 2)))
-    t = time.perf_counter()
-    pts, err = parse_points(text)
-    assert time.perf_counter() - t < 1.0
-    assert err is None and pts.shape == (200_000, 2)
+    want = np.round(rng.uniform(0, 1000, (200_000, 2)), 3)
+    pts, err = parse_points(" ".join("%.3f,%.3f" % tuple(p) for p in want))
+    assert err is None and np.array_equal(pts, want)
 
 
-def test_long_path_is_linear_time():
+def test_long_path_reads_every_segment():
     d = "M0 0 " + " ".join("L%d %d" % (i, i % 7) for i in range(50_000))
-    t = time.perf_counter()
     p, err = parse_path(d)
-    assert time.perf_counter() - t < 2.0 and err is None and len(p.verbs) == 50_001
+    assert err is None and verbs(p) == [M] + [L] * 50_000
+    assert np.array_equal(p.points, [[0, 0]] + [[i, i % 7] for i in range(50_000)])
 
 
 PATH_ALPHABET = "MmLlHhVvCcSsQqTtAaZz0123456789.,-+eE \n"
