@@ -60,7 +60,10 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
     th = min(tile_size, height - oy)
     pitch = tile_size
     nn = n * n
-    reset_layer(ts, 0, background[0], background[1], background[2], background[3])
+    # typed int64 from the start: numba compiles a callee once per argument type it sees
+    # while typing, and a depth first typed Literal[int](0) compiled every layer kernel twice
+    depth = np.int64(0)
+    reset_layer(ts, depth, background[0], background[1], background[2], background[3])
     edges, pix, bits, wrow, wvals, rgba, codes, words = scratch
     ti = bins.tri_off[t]
     te = bins.tri_off[t + 1]
@@ -70,7 +73,6 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
     le = bins.layer_off[t + 1]
     pi = bins.path_off[t]
     pe = bins.path_off[t + 1]
-    depth = 0
     ndraws = 0
     npartial = 0
     nfull = 0
