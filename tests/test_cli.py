@@ -115,7 +115,7 @@ def test_a_failed_render_keeps_the_existing_output(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.svg", "keep.png"]  # no temp left
 
 
-def test_console_script_runs(tmp_path):
+def test_console_script_runs(tmp_path, kernel_cache):
     out = tmp_path / "c.png"
     r = subprocess.run([sys.executable, "-m", "frontend.cli", "render", str(DEMO), "-o",
                         str(out), "--workers", "2", "--scale", "0.5"],

@@ -47,7 +47,7 @@ def _png(pixels: np.ndarray) -> str:
     return "data:image/png;base64," + base64.b64encode(png).decode()
 
 
-def _corpus() -> list[str]:
+def corpus() -> list[str]:
     rng = np.random.default_rng(7)
     tris = "".join(
         f'<polygon points="{" ".join(f"{x:.2f},{y:.2f}" for x, y in rng.uniform(0, 96, (3, 2)))}"'
@@ -126,7 +126,7 @@ def _harvest() -> None:
     from tilerast.render import RenderSettings
     from tilerast.viewport import Viewport
     seconds_per_cycle()   # the per-tile times of --debug-tiles
-    for svg in _corpus():
+    for svg in corpus():
         data = svg.encode()
         scene = load_scene(data)
         view = Viewport.fit(scene.width, scene.height, 96, 96)

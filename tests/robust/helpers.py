@@ -1,11 +1,7 @@
-"""Shared helpers of the robustness tests: SVG documents in memory, the pipeline in-process,
-and the `tilerast` command in a subprocess with a wall-clock limit."""
+"""Shared helpers of the robustness tests: SVG documents in memory and the pipeline
+in-process."""
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -47,12 +43,3 @@ def render_view(source, viewport: Viewport, n: int = 4) -> np.ndarray:
     scene = load_scene(source)
     cl = flatten_scene(scene, viewport.scale)
     return render_commands(cl, viewport, RenderSettings(sample_rate=n, workers=1)).image
-
-
-def cli(*args: str, timeout: float = 60.0, env: dict | None = None) -> tuple[int, str, float]:
-    """Run `tilerast ARGS` in a fresh interpreter: (exit status, stderr, seconds)."""
-    e = dict(os.environ, **(env or {}))
-    t = time.perf_counter()
-    r = subprocess.run([sys.executable, "-m", "frontend.cli", *args], capture_output=True,
-                       text=True, timeout=timeout, env=e, cwd=REPO)
-    return r.returncode, r.stderr, time.perf_counter() - t

@@ -58,15 +58,11 @@ def _children(pid: int) -> list[int]:
 
 
 @pytest.fixture
-def job(tmp_path):
+def job(tmp_path, kernel_cache):
+    # the kernels compiled and cached first (kernel_cache): the fault must strike while the
+    # workers render, not while a cold parent compiles
     svg = tmp_path / "big.svg"
     _big_scene(svg)
-    # the same command on a small frame first, so that the kernels are compiled and cached:
-    # with a cold cache (a fresh checkout) compiling them takes about a minute, and the
-    # fault must strike while the workers render, not while the parent compiles
-    subprocess.run([sys.executable, "-m", "frontend.cli", "render", str(svg), "-o",
-                    str(tmp_path / "warm.png"), "--width", "64", "--sample-rate", "8",
-                    "--workers", "2"], cwd=REPO, check=True, capture_output=True, timeout=600)
     out = tmp_path / "out.png"
     out.write_bytes(OLD_BYTES)
     shm = sorted(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else []

@@ -41,6 +41,7 @@ CASES = [
     ("zero-size.svg", 0, None),
     ("huge-bezier-segments.svg", 0, None),
 ]
+pytestmark = pytest.mark.usefixtures("kernel_cache")   # a cold compile is not a hang
 SECONDS = 20.0        # generous on a loaded 2-core machine; a clean run takes 1..5 s
 MAX_RSS_MB = 1024     # the interpreter, numpy and numba are ~150 MB of it
 
