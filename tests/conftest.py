@@ -2,10 +2,10 @@
 ahead of time (tilerast.aot) is tested against it in tests/test_aot.py. TILERAST_AOT=1 in the
 environment runs the whole suite on the compiled module instead.
 
-The suite runs in parallel (pytest-xdist, one process per CPU, a test file per process at a
-time, see pyproject.toml). `kernel_cache` is for the tests that time a fresh `tilerast`
-process: with a cold cache (a fresh checkout) its first render compiles the kernels for
-minutes, which is not the hang those tests guard against."""
+README's test command runs the suite in parallel (pytest-xdist: a process per CPU, a test
+file per process at a time). `kernel_cache` is for the tests that time a fresh `tilerast`
+process, and for test_aot's module build: on a cold cache (a fresh checkout) the first render
+compiles the kernels for minutes, which is neither a hang nor the build's own work."""
 import fcntl
 import os
 
@@ -21,8 +21,17 @@ def kernel_cache():
     from frontend.api import render_svg
     from tilerast import jit
     from tilerast.aot import corpus
+    from tilerast.pool import TilePool
     os.makedirs(jit.CACHE_DIR, exist_ok=True)
     with open(os.path.join(jit.CACHE_DIR, "warm.lock"), "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         for svg in corpus():   # a kernel is compiled per argument types, not per value
             render_svg(svg.encode(), 64, 64, workers=1)
+        with TilePool(2) as pool:   # the tile kernel on a pool's arena views is one more
+            pool.start()
+
+
+def pytest_collection_modifyitems(items):
+    """tests/test_aot.py first: its module build is the longest single job, and a parallel
+    run ends soonest when the longest job starts first."""
+    items.sort(key=lambda item: item.path.name != "test_aot.py")   # a stable sort

@@ -86,7 +86,7 @@ def _run(script: str, aot: bool) -> dict:
 
 
 @pytest.fixture(scope="module")
-def compiled():
+def compiled(kernel_cache):   # the build's own renders then load the kernels, not compile them
     env = dict(os.environ, PYTHONPATH=str(REPO))
     env.pop("TILERAST_AOT")
     r = subprocess.run([sys.executable, "-m", "frontend.cli", "compile"], env=env,

@@ -49,6 +49,19 @@ def _group(pgid: int) -> list[int]:
     return out
 
 
+def _states(pgid: int) -> str:
+    """Each live process of group pgid: pid, state, kernel wait channel and threads."""
+    out = []
+    for pid in _group(pgid):
+        try:
+            stat = Path("/proc", str(pid), "stat").read_text().rsplit(")", 1)[1].split()
+            wchan = Path("/proc", str(pid), "wchan").read_text()
+        except OSError:
+            continue
+        out.append(f"{pid} {stat[0]} {wchan} threads={stat[17]}")
+    return "; ".join(out) or "none"
+
+
 def _children(pid: int) -> list[int]:
     try:
         text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
@@ -94,7 +107,8 @@ def _finish(proc, out: Path, shm: list, seconds: float = 10.0) -> tuple[int, str
     try:
         _, err = proc.communicate(timeout=seconds)
     except subprocess.TimeoutExpired:
-        pytest.fail("the command did not exit within %.0f s" % seconds)
+        pytest.fail("the command did not exit within %.0f s; its processes: %s"
+                    % (seconds, _states(proc.pid)))
     took = time.monotonic() - t
     time.sleep(0.2)   # PDEATHSIG delivery is asynchronous
     assert _group(proc.pid) == [], "processes of the command are left behind"
