@@ -33,6 +33,14 @@ def _big_scene(path: Path) -> None:
                     % body)
 
 
+def _as_a_shell_starts_a_job() -> None:
+    """In the child before exec: SIGINT at its default, unblocked, as a shell starts a
+    foreground job. A process of a parallel test run may hold it ignored or blocked, and an
+    exec'd child inherits both; Python then installs no Ctrl-C handler at all."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def _group(pgid: int) -> list[int]:
     """Pids of live (not zombie) processes in process group pgid."""
     out = []
@@ -81,7 +89,8 @@ def job(tmp_path, kernel_cache):
     shm = sorted(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else []
     proc = subprocess.Popen([sys.executable, "-m", "frontend.cli", "render", str(svg), "-o",
                              str(out), "--width", "2400", "--sample-rate", "8", "--workers", "2"],
-                            cwd=REPO, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            cwd=REPO, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=_as_a_shell_starts_a_job)
     yield proc, out, shm
     if proc.poll() is None:
         os.killpg(proc.pid, signal.SIGKILL)
