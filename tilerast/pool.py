@@ -171,13 +171,18 @@ class TilePool:
             self._procs.append(p)
             self._conns.append(parent)
 
-    def close(self) -> None:
+    def close(self, abandon: bool = False) -> None:
+        """End the workers: each is asked to exit and given a second, or, with abandon=True
+        (a frame left unfinished: Ctrl-C, a dead worker), killed at once, as the tiles it is
+        drawing are of no use (a worker finishes its chunk before it reads a message)."""
         for c in self._conns:
             try:
                 c.send(None)
             except OSError:
                 pass
         for p in self._procs:
+            if abandon:
+                p.kill()
             p.join(timeout=1.0)
             if p.is_alive():
                 p.kill()
@@ -264,7 +269,7 @@ class TilePool:
                 c.send(msg)
             self._wait()
         except BaseException:
-            self.close()  # a frame that did not finish leaves no worker behind
+            self.close(abandon=True)  # a frame that did not finish leaves no worker behind
             raise
         if copy:
             return v["image"].copy(), v["counts"].copy(), v["worker"].copy()
