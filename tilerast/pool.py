@@ -181,9 +181,8 @@ class TilePool:
             except OSError:
                 pass
         for p in self._procs:
-            if abandon:
-                p.kill()
-            p.join(timeout=1.0)
+            if not abandon:
+                p.join(timeout=1.0)   # its second to read the message and exit
             if p.is_alive():
                 p.kill()
                 p.join(timeout=1.0)
