@@ -41,18 +41,20 @@ def _as_a_shell_starts_a_job() -> None:
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
+def _stat(pid) -> list[str] | None:
+    """Fields of /proc/PID/stat after the command name (state first), or None if it is gone."""
+    try:
+        return Path("/proc", str(pid), "stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
 def _group(pgid: int) -> list[int]:
     """Pids of live (not zombie) processes in process group pgid."""
     out = []
     for d in os.listdir("/proc"):
-        if not d.isdigit():
-            continue
-        try:
-            stat = Path("/proc", d, "stat").read_text()
-        except OSError:
-            continue
-        fields = stat.rsplit(")", 1)[1].split()
-        if int(fields[2]) == pgid and fields[0] != "Z":
+        fields = _stat(d) if d.isdigit() else None
+        if fields is not None and int(fields[2]) == pgid and fields[0] != "Z":
             out.append(int(d))
     return out
 
@@ -61,12 +63,13 @@ def _states(pgid: int) -> str:
     """Each live process of group pgid: pid, state, kernel wait channel and threads."""
     out = []
     for pid in _group(pgid):
+        fields = _stat(pid)
         try:
-            stat = Path("/proc", str(pid), "stat").read_text().rsplit(")", 1)[1].split()
             wchan = Path("/proc", str(pid), "wchan").read_text()
         except OSError:
             continue
-        out.append(f"{pid} {stat[0]} {wchan} threads={stat[17]}")
+        if fields is not None:
+            out.append(f"{pid} {fields[0]} {wchan} threads={fields[17]}")
     return "; ".join(out) or "none"
 
 
