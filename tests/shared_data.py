@@ -10,6 +10,7 @@ import pytest
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 SEED_SVG = SHARED / "seed-svg"
 CONFORMANCE = SHARED / "conformance" / "resvg"
+CONFORMANCE2 = SHARED / "conformance" / "resvg2"
 BENCH_SCENES = SHARED / "bench-scenes"
 
 

@@ -1,0 +1,51 @@
+"""Offscreen rendering of a piece of a scene: the pre-pass that neighbourhood effects
+(filters, pattern tiles, masks drawn as pictures) start from.
+
+Input: scene nodes (`Group`, `Shape`, `Image` of `frontend.scene`), the affine that maps
+their user space to device pixels, an integer device rectangle (x0, y0, width, height) and
+the frame's sample rate and colour space. Output: `render_nodes_offscreen` returns an
+(height, width, 4) uint8 array, straight-alpha RGBA, whose pixel (0, 0) is device pixel
+(x0, y0) of the frame; `premultiplied_float` turns it into the (height, width, 4) float32
+premultiplied 0..1 planes that effect kernels work on.
+
+The nodes go through the same flatten, bin and raster stages as the frame (in-process, one
+worker), so what an effect sees is exactly what the frame would have drawn there: the same
+sample lattice, as the device rectangle's origin is a whole pixel.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from tilerast.affine import Affine
+from tilerast.render import RenderSettings
+
+from .scene import Group, Scene
+
+
+def render_nodes_offscreen(nodes: list, to_device: Affine,
+                           rect: tuple[int, int, int, int], *, sample_rate: int = 4,
+                           color_space: str = "linear",
+                           warnings: list | None = None) -> np.ndarray:
+    """Draw `nodes` (user space mapped to the frame's device space by `to_device`) into the
+    device rectangle `rect` = (x0, y0, width, height) on a transparent background; the
+    render's warnings are appended to `warnings`."""
+    # imported here: the flattener calls effects, which render through it again
+    from .api import render_scene
+
+    x0, y0, w, h = (int(v) for v in rect)
+    if w <= 0 or h <= 0:
+        return np.zeros((max(h, 0), max(w, 0), 4), np.uint8)
+    root = Group(children=list(nodes), transform=Affine.translate(-x0, -y0) @ to_device)
+    scene = Scene(float(w), float(h), root, [])
+    settings = RenderSettings(sample_rate=sample_rate, workers=1, color_space=color_space)
+    result = render_scene(scene, w, h, settings)
+    if warnings is not None:
+        warnings.extend(scene.warnings + result.warnings)
+    return result.image
+
+
+def premultiplied_float(rgba: np.ndarray) -> np.ndarray:
+    """(h, w, 4) uint8 straight RGBA -> (h, w, 4) float32 premultiplied, 0..1."""
+    out = rgba.astype(np.float32) / np.float32(255.0)
+    out[..., :3] *= out[..., 3:4]
+    return out
