@@ -19,6 +19,8 @@ pop. On the way:
   folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
   layers the opacity is folded too, with a warning;
 - a clipping viewport (nested <svg>) clips the triangles geometrically, in world space;
+- a group with a clip-path, mask, blend mode or isolation is a layer with mask layers
+  (frontend.layers);
 - consecutive plain colour fills (frontend.fill_batch), under any transforms, and plain
   strokes under one transform (frontend.stroke_batch) are drawn in bulk, to the same
   CommandList as one at a time.
@@ -39,6 +41,7 @@ from .curves import _NO_BOX, Contours, flatten_path
 from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
+from .layers import has_effects, open_group
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
 from .stroke import stroke_triangles
 from .stroke_batch import device_width, flush_strokes, is_plain_stroke
@@ -73,7 +76,9 @@ def paint_count(group: Group, known: dict) -> int:
     for g in reversed(order):
         count = 0
         for c in g.children:
-            count += known[id(c)] if isinstance(c, Group) else _own_paints(c)
+            # a blended or isolated group is a layer of its own: never folded into
+            count += (2 if c.blend or c.isolate else known[id(c)]) if isinstance(c, Group) \
+                else _own_paints(c)
             if count >= 2:
                 break
         known[id(g)] = min(count, 2)
@@ -298,14 +303,20 @@ class _Flattener:
                 self._flush(batch, batch_key, ctms)
                 batch, ctms = [], []
             if item is _POP:
-                op = stack.pop()
-                self.b.pop_layer(op)
+                op = stack.pop()   # an opacity, or what closes a clipped group (frontend.layers)
+                op() if callable(op) else self.b.pop_layer(op)
                 continue
             if isinstance(node, Shape):
                 self.shape(node, ctm, opacity, clip)
                 continue
             if isinstance(node, Image):
                 self.image(node, ctm, opacity, clip)
+                continue
+            if has_effects(node):
+                if batch:
+                    self._flush(batch, batch_key, ctms)
+                    batch, ctms = [], []
+                open_group(self, node, ctm, opacity, clip, depth, stack, _POP)
                 continue
             if node.clip is not None:
                 cx, cy, cw, ch = node.clip

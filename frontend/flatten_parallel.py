@@ -28,6 +28,7 @@ import numpy as np
 from tilerast.commands import CommandListBuilder
 
 from .fill_batch import is_plain_fill
+from .layers import has_effects
 from .scene import Group, Image, Shape
 
 # A part costs a fork, the copy-on-write faults of the objects the child walks, and the
@@ -48,7 +49,7 @@ def _fan_out(root: Group, base):
     only pass a transform on; with the transform accumulated. None if there is none."""
     node, ctm = root, base
     while True:
-        if node.opacity != 1.0 or node.clip is not None:
+        if node.opacity != 1.0 or node.clip is not None or has_effects(node):
             return None
         ctm = ctm @ node.transform
         if len(node.children) != 1 or not isinstance(node.children[0], Group):

@@ -25,6 +25,10 @@ What a Scene guarantees (so that the flattener never sees SVG syntax):
 - `opacity` on an element becomes a `Group` with that opacity around it (group opacity:
   composited as one layer), never a field of a shape.
 - A nested <svg> viewport that clips becomes a `Group` with `clip` set.
+- `clip-path`, `mask`, `mix-blend-mode` and `isolation` are fields of a `Group` that
+  holds the element (its transform on the Group): a `ClipPath` or `Mask` whose
+  objectBoundingBox units are kept as flags (the box is the Group's content's, found when
+  it is flattened); an element whose clip-path or mask reference is invalid is gone.
 """
 from __future__ import annotations
 
@@ -162,12 +166,42 @@ class Image:
 
 
 @dataclass
+class ClipPath:
+    """A <clipPath>: the union of its children's fills (Shapes filled opaque by their
+    clip-rule, or Groups with a clip_path of their own), in the clipped group's user space
+    times `transform` (times the group's content box first when `bbox_units`), intersected
+    with `clip_path` (the clipPath's own clip-path, in the group's user space)."""
+    children: list
+    transform: Affine = Affine()
+    bbox_units: bool = False
+    clip_path: "ClipPath | None" = None
+
+
+@dataclass
+class Mask:
+    """A <mask>: `content` drawn inside `rect` (x, y, w, h; fractions of the content box
+    when `bbox_units`) in the masked group's user space (scaled to the box first when
+    `content_bbox_units`); its luminance (or its alpha, `alpha`) multiplies the group, as
+    does the mask's own `mask`."""
+    content: "Group"
+    rect: tuple[float, float, float, float]
+    bbox_units: bool = True
+    content_bbox_units: bool = False
+    alpha: bool = False
+    mask: "Mask | None" = None
+
+
+@dataclass
 class Group:
     children: list = field(default_factory=list)   # of Group | Shape | Image
     transform: Affine = Affine()
     opacity: float = 1.0
     clip: tuple[float, float, float, float] | None = None  # (x, y, w, h) in the group's own units
     id: str = ""
+    clip_path: ClipPath | None = None
+    mask: Mask | None = None
+    blend: int = 0          # a tilerast.commands.Composite blend mode (0: normal)
+    isolate: bool = False
 
 
 @dataclass

@@ -8,7 +8,8 @@ Output: what the fast kernels must produce, bit for bit:
   crossing of the sample's row at or left of it (rows half-open [top, bottom));
 - `hairline_coverage`: a hairline's pixels from the exact line, column by column;
 - `naive_bins`: every (tile, triangle) pair tested sample by sample;
-- `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample;
+- `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample, layers
+  composited per sample (source-over, the blend modes, clip and luminance masks);
 - `gradient_colors`: a gradient paint at pixel centres, solved per pixel in plain numpy;
 - `plain_base64`: base64 text read six bits a character, or None where it is not plain.
 """
@@ -21,7 +22,7 @@ import numpy as np
 
 from tilerast import color
 from tilerast.bin import tile_grid
-from tilerast.commands import Op, PaintKind, Rule
+from tilerast.commands import Composite, Op, PaintKind, Rule
 from tilerast.limits import FIXED_ONE
 
 
@@ -293,8 +294,13 @@ def naive_render(sc, width: int, height: int, n: int, color_space: str,
             layers.append(np.zeros((height * n, width * n, 4), np.float32))
             continue
         if op == Op.POP_LAYER:
+            mode = int(sc.draw_rule[d])
+            if mode >= Composite.CLIP:
+                f = mask_factor(layers.pop(), mode, color.encode_lut(color_space))
+                layers[-1] = (layers[-1] * f[..., None]).astype(np.float32)
+                continue
             src = (layers.pop() * sc.draw_opacity[d]).astype(np.float32)
-            layers[-1] = _over(src, layers[-1])
+            layers[-1] = _over(src, layers[-1]) if mode == 0 else blend(mode, src, layers[-1])
             continue
         paint = _paint_samples(sc, d, width, height, n)
         top = layers[-1]
@@ -326,6 +332,96 @@ def naive_render(sc, width: int, height: int, n: int, color_space: str,
         cov = (wind & 1) != 0 if sc.draw_rule[d] == Rule.EVENODD else wind != 0
         top[cov] = _over(paint[cov], top[cov])
     return resolve(layers[0], width, height, n, color_space)
+
+
+def mask_factor(mask: np.ndarray, mode: int, lut: np.ndarray) -> np.ndarray:
+    """Per sample, what a mask layer multiplies by: its alpha (CLIP), or the luminance of
+    its straight colour's 8-bit sRGB codes (coefficients 0.2125, 0.7154, 0.0721) times it."""
+    a = mask[..., 3].astype(np.float64)
+    if mode == Composite.CLIP:
+        return mask[..., 3]
+    top = len(lut) - 1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.where(a > 0, 1.0 / a, 0.0)
+    codes = [lut[np.minimum(top, (mask[..., c].astype(np.float64) * inv * top + 0.5)
+                            .astype(np.int64))].astype(np.float64) for c in range(3)]
+    luma = (0.2125 * codes[0] + 0.7154 * codes[1] + 0.0721 * codes[2]) / 255.0
+    return np.where(a > 0, (np.minimum(1.0, luma) * a).astype(np.float32), mask[..., 3])
+
+
+def _separable(mode: int, cb: np.ndarray, cs: np.ndarray) -> np.ndarray:
+    """CSS compositing's B(Cb, Cs) for the separable modes, elementwise."""
+    m = Composite(mode)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if m == Composite.MULTIPLY:
+            return cb * cs
+        if m == Composite.SCREEN:
+            return cb + cs - cb * cs
+        if m in (Composite.HARD_LIGHT, Composite.OVERLAY):
+            a, b = (cb, cs) if m == Composite.HARD_LIGHT else (cs, cb)   # b decides
+            t = 2.0 * b - 1.0
+            return np.where(b <= 0.5, a * 2.0 * b, a + t - a * t)
+        if m == Composite.DARKEN:
+            return np.minimum(cb, cs)
+        if m == Composite.LIGHTEN:
+            return np.maximum(cb, cs)
+        if m == Composite.COLOR_DODGE:
+            return np.where(cb == 0.0, 0.0, np.where(cs >= 1.0, 1.0,
+                                                     np.minimum(1.0, cb / (1.0 - cs))))
+        if m == Composite.COLOR_BURN:
+            return np.where(cb >= 1.0, 1.0, np.where(cs <= 0.0, 0.0,
+                                                     1.0 - np.minimum(1.0, (1.0 - cb) / cs)))
+        if m == Composite.SOFT_LIGHT:
+            d = np.where(cb <= 0.25, ((16.0 * cb - 12.0) * cb + 4.0) * cb, np.sqrt(cb))
+            return np.where(cs <= 0.5, cb - (1.0 - 2.0 * cs) * cb * (1.0 - cb),
+                            cb + (2.0 * cs - 1.0) * (d - cb))
+        if m == Composite.DIFFERENCE:
+            return np.abs(cb - cs)
+        return cb + cs - 2.0 * cb * cs
+
+
+def _lum(c):
+    return 0.3 * c[..., 0] + 0.59 * c[..., 1] + 0.11 * c[..., 2]
+
+
+def _set_lum(c, lum):
+    """SetLum with ClipColor (its min and max taken once, before either step)."""
+    c = c + (lum - _lum(c))[..., None]
+    lo, hi, l = c.min(axis=-1), c.max(axis=-1), _lum(c)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(l != lo, l / (l - lo), 0.0)
+        c = np.where((lo < 0.0)[..., None], l[..., None] + (c - l[..., None]) * s[..., None], c)
+        s = np.where(hi != l, (1.0 - l) / (hi - l), 0.0)
+        return np.where((hi > 1.0)[..., None], l[..., None] + (c - l[..., None]) * s[..., None],
+                        c)
+
+
+def _set_sat(c, sat):
+    lo, hi = c.min(axis=-1)[..., None], c.max(axis=-1)[..., None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(hi <= lo, 0.0, (c - lo) * sat[..., None] / (hi - lo))
+
+
+def blend(mode: int, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
+    """Premultiplied src blended onto dst by a CSS blend mode, per sample."""
+    sa = src[..., 3:4].astype(np.float64)
+    da = dst[..., 3:4].astype(np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cs = np.where(sa > 0, src[..., :3] / sa, 0.0)
+        cb = np.where(da > 0, dst[..., :3] / da, 0.0)
+    m = Composite(mode)
+    if m <= Composite.EXCLUSION:
+        b = _separable(mode, cb, cs)
+    elif m in (Composite.HUE, Composite.SATURATION):
+        hs, ls = (cs, cb) if m == Composite.HUE else (cb, cs)
+        b = _set_lum(_set_sat(hs, ls.max(axis=-1) - ls.min(axis=-1)), _lum(cb))
+    elif m == Composite.COLOR:
+        b = _set_lum(cs, _lum(cb))
+    else:
+        b = _set_lum(cb, _lum(cs))
+    rgb = (1.0 - da) * src[..., :3] + (1.0 - sa) * dst[..., :3] + sa * da * b
+    out = np.concatenate([rgb, sa + da - sa * da], axis=-1).astype(np.float32)
+    return np.where(sa > 0, out, dst).astype(np.float32)
 
 
 def resolve(samples: np.ndarray, width: int, height: int, n: int, color_space: str) -> np.ndarray:

@@ -8,7 +8,8 @@ three CSR lists over tiles (row-major tile ids, `tiles_x = ceil(W / T)`):
 - `seg_off` / `seg_ids`: hairline segments whose pixel box meets the tile.
 - `layer_off` / `layer_ids`: PUSH_LAYER / POP_LAYER draw ids whose group box meets the tile.
 - `path_off` / `path_ent` and the `ent_*` arrays: PATH draws' entries (tilerast.bin_path).
-A tile with no entry costs nothing but its resolve of the background.
+A tile with no entry costs nothing but its resolve of the background. With clipped or
+masked layers, entries that cannot change a pixel are dropped (tilerast.mask_bins).
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ import numpy as np
 from .bin_path import bin_paths
 from .commands import Op, PaintKind
 from .jit import njit
+from .mask_bins import cull_bins, has_masks
 from .raster_tri import classify_triangle_tile, triangle_edges
 
 
@@ -135,8 +137,10 @@ def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: i
                                   tiles_x, ntiles)
     is_layer = (sc.draw_op == Op.PUSH_LAYER) | (sc.draw_op == Op.POP_LAYER)
     layer_off, layer_ids = _bin_boxes(sc.draw_bbox, is_layer, tile_size, tiles_x, ntiles)
-    return Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids,
-                *path_fields)
+    bins = Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids, *path_fields)
+    if has_masks(sc.draw_op, sc.draw_rule):
+        bins = cull_bins(bins, sc, tile_size, width)
+    return bins
 
 
 def _streamed(paths, sc, width: int, height: int, tile_size: int, n: int) -> bool:

@@ -21,7 +21,14 @@ Contract:
               weight).
   POINT       points[first:first+count], each filling the whole screen pixel it falls in.
   PUSH_LAYER  opens a transparent layer; `first` is the index of its POP_LAYER.
-  POP_LAYER   composites the layer onto the one below with opacity `alpha`.
+  POP_LAYER   composites the layer onto the one below with opacity `alpha`, by the
+              `Composite` in `rule` (the PUSH_LAYER's `rule` says it too): NORMAL
+              (source-over) or a blend mode; CLIP and LUMINANCE make the layer a mask
+              instead, which multiplies the layer below it per sample by its alpha (CLIP)
+              or its luminance (LUMINANCE) and draws nothing itself. Mask layers come last
+              in the layer they mask (after all its other draws; setup refuses others). A
+              mask layer is kept even when nothing was drawn in it (an empty mask hides
+              all), and it covers the box of the layer it masks (tilerast.mask_bins).
 - `flags & ALIASED`: coverage is taken once at the pixel centre (shape-rendering crispEdges);
   a hairline is Bresenham's line.
 - `paints[paint]`: SOLID colour (straight sRGB, alpha includes every opacity) or IMAGE
@@ -56,6 +63,29 @@ class Rule(IntEnum):
     NONZERO = 0
     EVENODD = 1
     UNION = 2
+
+
+class Composite(IntEnum):
+    """How a POP_LAYER composites (commands' contract above); NORMAL..LUMINOSITY are the
+    16 blend modes of CSS compositing, in its order."""
+    NORMAL = 0
+    MULTIPLY = 1
+    SCREEN = 2
+    OVERLAY = 3
+    DARKEN = 4
+    LIGHTEN = 5
+    COLOR_DODGE = 6
+    COLOR_BURN = 7
+    HARD_LIGHT = 8
+    SOFT_LIGHT = 9
+    DIFFERENCE = 10
+    EXCLUSION = 11
+    HUE = 12
+    SATURATION = 13
+    COLOR = 14
+    LUMINOSITY = 15
+    CLIP = 16
+    LUMINANCE = 17
 
 
 class PaintKind(IntEnum):
@@ -314,19 +344,22 @@ class CommandListBuilder:
         if n:
             self._draws.append((Op.POINT, 0, 0, base, n, paint, 1.0))
 
-    def push_layer(self) -> None:
+    def push_layer(self, mode: Composite = Composite.NORMAL) -> None:
+        """Open a layer composited by `mode` when its pop_layer closes it."""
         self._open_layers.append(len(self._draws))
-        self._draws.append((Op.PUSH_LAYER, 0, 0, -1, 0, -1, 1.0))
+        self._draws.append((Op.PUSH_LAYER, int(mode), 0, -1, 0, -1, 1.0))
 
     def pop_layer(self, opacity: float) -> None:
         push = self._open_layers.pop()
-        if push == len(self._draws) - 1:  # nothing was drawn inside: drop the empty layer
+        mode = self._draws[push][1]
+        if push == len(self._draws) - 1 and mode < Composite.CLIP:
+            # nothing was drawn inside: drop the empty layer (an empty mask hides all)
             self._draws.pop()
             return
         pop = len(self._draws)
         op, rule, flags, _, count, paint, alpha = self._draws[push]
         self._draws[push] = (op, rule, flags, pop, count, paint, alpha)
-        self._draws.append((Op.POP_LAYER, 0, 0, push, 0, -1, float(opacity)))
+        self._draws.append((Op.POP_LAYER, mode, 0, push, 0, -1, float(opacity)))
 
     def extend(self, cl: CommandList) -> None:
         """Append a built CommandList's draws after those so far: its indices (points,

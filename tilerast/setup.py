@@ -46,6 +46,7 @@ from .gradient import setup_gradients
 from .images import setup_images
 from .jit import njit
 from .limits import FIXED_ONE, GUARD_PX
+from .mask_bins import has_masks, layer_boxes
 from .threads import draw_parts, run_all
 from .union_edges import merge_by_draw, union_edges
 
@@ -525,7 +526,12 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
     op = cl.draws["op"]
-    _layer_bboxes(op, cl.draws["first"], draw_bbox)
+    if has_masks(op, rule):   # clipped and masked layers: tilerast.mask_bins
+        if not layer_boxes(op, rule, draw_bbox):
+            raise ValueError("a mask layer must come after everything else in the layer it "
+                             "masks")
+    else:
+        _layer_bboxes(op, cl.draws["first"], draw_bbox)
 
     paints = cl.paints
     pidx = np.maximum(cl.draws["paint"], 0)

@@ -9,7 +9,7 @@ entries and layer entries, always taking the lowest draw id next, so everything 
 the CommandList's order. A FILL draw first accumulates its winding in the stencil (a PATH
 draw its edges' winding, tilerast.raster_path), then `cover_draw` blends it; a HAIRLINE
 draw accumulates pixel coverage, then `cover_hairline` blends it; PUSH_LAYER / POP_LAYER
-open and composite layers.
+open and composite layers (source-over, a blend mode or a mask: tilerast.composite).
 """
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ import numpy as np
 
 from .blend import PAINT_SOLID, composite_layer, cover_draw, cover_hairline, reset_layer
 from .clock import cycles
+from .composite import CLIP, apply_mask, blend_layer
 from .direct import draw_triangle_direct
 from .jit import njit
 from .raster_line import raster_segment
@@ -92,7 +93,13 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
                 reset_layer(ts, depth, 0.0, 0.0, 0.0, 0.0)
             else:
                 depth -= 1
-                composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
+                mode = sc.draw_rule[d]
+                if mode == 0:
+                    composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
+                elif mode >= CLIP:
+                    apply_mask(ts, depth, mode, tw, th, pitch, nn, lut)
+                else:
+                    blend_layer(ts, depth, mode, sc.draw_opacity[d], tw, th, pitch, nn)
             continue
         aliased = (sc.draw_flags[d] & FLAG_ALIASED) != 0
         if d == ds:   # a hairline draw: pixel coverage, not winding

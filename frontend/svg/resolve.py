@@ -8,6 +8,9 @@ The walk is iterative (an explicit stack of frames), so 20,000 nested groups cos
 recursion. Each frame is (element, parent's computed style, output Group, viewport size,
 use chain, size override); children are pushed in reverse so they are visited, and appended
 to their Group, in document order. Empty groups are pruned at the end, bottom-up.
+An element with clip-path, mask, mix-blend-mode or isolation is resolved into a Group that
+carries them (frontend.svg.effects); unsupported elements and properties are warned
+(frontend.svg.unsupported).
 <use> is expanded by pushing its target with the use's style as parent; a target that is
 already on the use chain, or that contains the <use>, is recursion and is skipped.
 """
@@ -17,6 +20,8 @@ from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
+from . import unsupported
+from .effects import Effects
 from .paint import PaintServers
 from .pathdata import SHAPES, shape_geometry
 from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
@@ -71,11 +76,15 @@ class _Resolver:
         self.images = {}
         self.use_nodes = 0
         self.warned = set()
+        self.effects = Effects(self, root)
 
     def warn(self, msg: str) -> None:
         if msg not in self.warned:
             self.warned.add(msg)
             self.warnings.append(msg)
+
+    def unsupported(self, key: str) -> None:
+        unsupported.warn_feature(key, self.warn)
 
     # ------------------------------------------------------------------ paint
     def paint(self, value, style, path, vp):
@@ -207,19 +216,26 @@ class _Resolver:
         root_t = Affine()
         if vb is not None:
             root_t = view_box_transform(vb, parse_aspect(root.get("preserveAspectRatio")), w, h)
-        top = Group(transform=root_t, opacity=style["opacity"], id=root.get("id", ""))
         size = (vb[2], vb[3]) if vb else (w, h)
-        if style["display"] != "none":
+        scene_root = Group()
+        wrapped = self.effects.wrap(root, style, Viewport(w, h, style["font-size"]), root_t,
+                                    scene_root)
+        parent, root_t = wrapped if wrapped is not None else (Group(), root_t)
+        top = Group(transform=root_t, opacity=style["opacity"], id=root.get("id", ""))
+        parent.children.append(top)
+        if style["display"] != "none" and wrapped is not None:
             stack = [(c, style, top, size, (), None) for c in reversed(root)]
             self.walk(stack)
-        _prune(top)
-        return Scene(float(w), float(h), top, self.warnings)
+        prune(scene_root)
+        return Scene(float(w), float(h), scene_root if parent is not scene_root else top,
+                     self.warnings)
 
     def walk(self, stack) -> None:
         known = SHAPES | CONTAINERS | {"svg", "use", "image", "symbol"}
         while stack:
             el, pstyle, parent, size, chain, override = stack.pop()
             tag = el.tag
+            unsupported.check(el, self.warn)
             if tag not in known or (tag == "symbol" and override is None):
                 continue
             if chain:
@@ -235,6 +251,10 @@ class _Resolver:
             transform = self.element_transform(el, style)
             if not transform.is_invertible():
                 continue   # a degenerate transform renders nothing, as in resvg
+            wrapped = self.effects.wrap(el, style, vp, transform, parent)
+            if wrapped is None:
+                continue   # an invalid clip-path or mask reference: not rendered
+            parent, transform = wrapped
             children = None
             if tag in SHAPES:
                 self.shape(el, style, vp, transform, parent)
@@ -258,7 +278,7 @@ class _Resolver:
                 stack.extend((k, style, grp, csize, chain, None) for k in reversed(kids))
 
 
-def _prune(top: Group) -> None:
+def prune(top: Group) -> None:
     """Drop groups with nothing in them, children before parents, without recursion."""
     order, todo = [], [top]
     while todo:

@@ -51,8 +51,12 @@ INITIAL = {
     "stroke-opacity": 1.0, "opacity": 1.0, "color": Color(0.0, 0.0, 0.0),
     "display": "inline", "visibility": "visible", "shape-rendering": True,
     "image-rendering": True, "font-size": DEFAULT_FONT_SIZE, "transform": None,
+    "clip-rule": FillRule.NONZERO, "clip-path": None, "mask": None, "mix-blend-mode": "normal",
+    "isolation": "auto", "mask-type": "luminance",
 }
-_NOT_INHERITED_INITIAL = {name: INITIAL[name] for name in ("opacity", "display", "transform")}
+_NOT_INHERITED_INITIAL = {name: INITIAL[name] for name in (
+    "opacity", "display", "transform", "clip-path", "mask", "mix-blend-mode", "isolation",
+    "mask-type")}
 _FIRST = frozenset({"font-size", "color"})
 
 _CAPS = {"butt": LineCap.BUTT, "round": LineCap.ROUND, "square": LineCap.SQUARE}
@@ -135,8 +139,11 @@ _PARSERS = {
     "shape-rendering": lambda t, p: t.strip().lower() not in _ALIASED_SHAPES,
     "image-rendering": lambda t, p: t.strip().lower() not in _PIXELATED,
     "font-size": _font_size, "transform": _transform,
+    "clip-rule": _keyword(_RULES), "clip-path": _ident, "mask": _ident,
+    "mix-blend-mode": _ident, "isolation": _ident, "mask-type": _ident,
 }
-PRESENTATION = frozenset(_PARSERS) - {"transform"}   # `transform` the attribute is geometry
+# `transform` the attribute is geometry; mix-blend-mode and isolation are CSS only (as in usvg)
+PRESENTATION = frozenset(_PARSERS) - {"transform", "mix-blend-mode", "isolation"}
 
 
 def parse_declarations(text: str) -> dict[str, str]:

@@ -1,0 +1,51 @@
+"""What tilerast does not draw yet, in one table: each entry is warned once per document.
+
+Input: an element (from `parse`) and a warn callback. Output: `check(el, warn)` warns, in
+one line each, for an element tag in ELEMENTS or a property in PROPERTIES the element sets
+(as an attribute or in `style`, to anything but `none`), so that nothing is dropped
+silently. An entry goes when its feature is drawn.
+"""
+from __future__ import annotations
+
+from .style import parse_declarations
+
+# tag -> what is not drawn
+ELEMENTS = {
+    "text": "<text> is not supported: text is not drawn",
+    "foreignObject": "<foreignObject> is not supported: it is not drawn",
+}
+# property -> what is not applied
+PROPERTIES = {
+    "filter": "the 'filter' property is not supported: elements are drawn unfiltered",
+    "marker-start": "markers are not supported: 'marker-start' is not drawn",
+    "marker-mid": "markers are not supported: 'marker-mid' is not drawn",
+    "marker-end": "markers are not supported: 'marker-end' is not drawn",
+    "marker": "markers are not supported: 'marker' is not drawn",
+}
+# values of a property
+VALUES = {
+    "clip-path-shape": "clip-path values other than url(#id) (CSS shapes) are not supported: "
+                       "the element is drawn unclipped",
+    "mask-value": "mask values other than url(#id) are not supported: the element is drawn "
+                  "unmasked",
+}
+
+
+def check(el, warn) -> None:
+    msg = ELEMENTS.get(el.tag)
+    if msg:
+        warn(msg)
+    names = PROPERTIES.keys() & el.attrib.keys()
+    style = el.get("style")
+    decls = parse_declarations(style) if style else {}
+    for name in sorted(names | (PROPERTIES.keys() & decls.keys())):
+        value = decls.get(name, el.get(name)) or ""
+        if value.strip() != "none":
+            warn(PROPERTIES[name])
+
+
+def warn_feature(key: str, warn) -> None:
+    """Warn for a table entry met outside the walk (e.g. <text> inside a <clipPath>)."""
+    msg = ELEMENTS.get(key) or PROPERTIES.get(key) or VALUES.get(key)
+    if msg:
+        warn(msg)

@@ -1,0 +1,266 @@
+"""Mask layers in setup and binning: where a clipped or masked group exists at all, and what
+each tile of it costs (the sparse-strip rule of Vello's coarse rasterizer).
+
+Input: the draws' ops, `rule`s (a layer's `Composite`) and pixel boxes; after binning, the
+`Bins` and the `SetupScene`. Output:
+- `layer_boxes(op, rule, bbox)` (setup, in place; False if a mask layer is not last in the
+  layer it masks, the CommandList's rule): a layer's box is the union of what it
+  draws (its draws and its ordinary sublayers' boxes), intersected with the content box of
+  each mask layer directly inside it (outside its mask a layer is zero); a mask layer's
+  box is then the box of the layer it masks, so that every tile the masked layer opens in
+  applies the mask.
+- `cull_bins(bins, sc, tile_size, width, height)`: the Bins without the entries that cannot
+  change a pixel. An entry of a draw outside the box of a layer around it goes (culled
+  before any rasterization); then per tile, for each mask layer M of a layer L there:
+  * M draws nothing in the tile: L is zero there, so L and all inside it go;
+  * a CLIP M has an opaque solid PATH entry that covers the tile whole (no edge, its
+    backdrop inside by its rule): M is all ones there, so M and its draws go;
+  * otherwise (partly covered) everything stays: only such tiles carry the mask layer.
+  Each dropped computation gives exactly the bits it would have (x * 1 = x, 0 over d = d),
+  so the output stays byte-identical for every tile size.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .commands import Composite, Op
+from .jit import njit
+
+OP_PUSH = 3    # Op.PUSH_LAYER
+OP_POP = 4     # Op.POP_LAYER
+OP_PATH = 5    # Op.PATH
+CLIP = 16      # Composite.CLIP
+EVENODD = 1
+PAINT_SOLID = 0
+BIG = np.int32(2**31 - 1)
+
+
+def has_masks(op: np.ndarray, rule: np.ndarray) -> bool:
+    return bool(((op == Op.PUSH_LAYER) & (rule >= Composite.CLIP)).any())
+
+
+@njit
+def _union(box, b):
+    if b[0] >= b[2] or b[1] >= b[3]:
+        return
+    box[0] = min(box[0], b[0])
+    box[1] = min(box[1], b[1])
+    box[2] = max(box[2], b[2])
+    box[3] = max(box[3], b[3])
+
+
+@njit
+def layer_boxes(op, rule, bbox):
+    nd = op.shape[0]
+    content = np.empty((nd, 4), np.int32)   # per open layer (by its push), what it draws
+    clipbox = np.empty((nd, 4), np.int32)   # ... and the intersection of its masks' boxes
+    masks = np.full(nd, -1, np.int64)       # a chain of a layer's mask pushes
+    nxt = np.full(nd, -1, np.int64)
+    stack = np.empty(nd + 1, np.int64)
+    top = 0
+    for d in range(nd):
+        if op[d] == OP_PUSH:
+            content[d, 0] = content[d, 1] = BIG
+            content[d, 2] = content[d, 3] = -BIG
+            clipbox[d, 0] = clipbox[d, 1] = -BIG
+            clipbox[d, 2] = clipbox[d, 3] = BIG
+            stack[top] = d
+            top += 1
+            continue
+        if op[d] != OP_POP:
+            if top > 0:
+                if masks[stack[top - 1]] >= 0:
+                    return False   # drawn after a mask of its layer
+                _union(content[stack[top - 1]], bbox[d])
+            continue
+        top -= 1
+        p = stack[top]
+        box = content[p].copy()
+        for k in range(2):
+            box[k] = max(box[k], clipbox[p, k])
+            box[k + 2] = min(box[k + 2], clipbox[p, k + 2])
+        if box[0] >= box[2] or box[1] >= box[3]:
+            box[:] = 0
+        bbox[p] = box
+        m = masks[p]
+        while m >= 0:   # the masks take this layer's box
+            bbox[m] = box
+            m = nxt[m]
+        if top == 0:
+            continue
+        parent = stack[top - 1]
+        if rule[p] >= CLIP:
+            for k in range(2):
+                clipbox[parent, k] = max(clipbox[parent, k], box[k])
+                clipbox[parent, k + 2] = min(clipbox[parent, k + 2], box[k + 2])
+            nxt[p] = masks[parent]
+            masks[parent] = p
+        else:
+            if masks[parent] >= 0:
+                return False
+            _union(content[parent], box)
+    _nest_boxes(op, bbox)
+    return True
+
+
+@njit
+def _nest_boxes(op, bbox):
+    """Each layer's box within its parent's (so that culling by the innermost layer around
+    a draw culls by all of them), and each pop's box its push's."""
+    stack = np.empty(op.shape[0] + 1, np.int64)
+    top = 0
+    for d in range(op.shape[0]):
+        if op[d] == OP_PUSH:
+            if top > 0:
+                q = stack[top - 1]
+                for k in range(2):
+                    bbox[d, k] = max(bbox[d, k], bbox[q, k])
+                    bbox[d, k + 2] = min(bbox[d, k + 2], bbox[q, k + 2])
+                if bbox[d, 0] >= bbox[d, 2] or bbox[d, 1] >= bbox[d, 3]:
+                    bbox[d, :] = 0
+            stack[top] = d
+            top += 1
+        elif op[d] == OP_POP:
+            top -= 1
+            bbox[d] = bbox[stack[top]]
+
+
+@njit
+def _structure(op):
+    """partner (push <-> pop) and parent (the push of the innermost layer around each draw,
+    -1 at the top: the layer whose box bounds it)."""
+    nd = op.shape[0]
+    partner = np.full(nd, -1, np.int64)
+    parent = np.full(nd, -1, np.int64)
+    stack = np.empty(nd + 1, np.int64)
+    top = 0
+    for d in range(nd):
+        if op[d] == OP_POP:
+            top -= 1
+            partner[d] = stack[top]
+            partner[stack[top]] = d
+        parent[d] = stack[top - 1] if top > 0 else -1
+        if op[d] == OP_PUSH:
+            stack[top] = d
+            top += 1
+    return partner, parent
+
+
+@njit
+def _inside(bbox, d, tx, ty, tile_size):
+    """Whether tile (tx, ty) meets the pixel box of draw d."""
+    x0 = tx * tile_size
+    y0 = ty * tile_size
+    return bbox[d, 0] < x0 + tile_size and x0 < bbox[d, 2] and \
+        bbox[d, 1] < y0 + tile_size and y0 < bbox[d, 3]
+
+
+@njit
+def _covered(w, rule):
+    return (w & 1) != 0 if rule == EVENODD else w != 0
+
+
+@njit
+def _keep_masks(bins, tri_draw, seg_draw, op, rule, kind, color, bbox, partner, parent,
+                tile_size, tiles_x, keep_tri, keep_seg, keep_lay, keep_path):
+    ntiles = bins.tri_off.shape[0] - 1
+    lo = np.empty(op.shape[0] + 1, np.int64)   # a tile's dropped draw ranges
+    hi = np.empty(op.shape[0] + 1, np.int64)
+    for t in range(ntiles):
+        tx = t % tiles_x
+        ty = t // tiles_x
+        # 1. an entry outside a box of a layer around its draw
+        for i in range(bins.tri_off[t], bins.tri_off[t + 1]):
+            d = parent[tri_draw[bins.tri_ids[i] >> 1]]
+            keep_tri[i] = d < 0 or _inside(bbox, d, tx, ty, tile_size)
+        for i in range(bins.seg_off[t], bins.seg_off[t + 1]):
+            d = parent[seg_draw[bins.seg_ids[i]]]
+            keep_seg[i] = d < 0 or _inside(bbox, d, tx, ty, tile_size)
+        for i in range(bins.path_off[t], bins.path_off[t + 1]):
+            d = parent[bins.ent_draw[bins.path_ent[i]]]
+            keep_path[i] = d < 0 or _inside(bbox, d, tx, ty, tile_size)
+        for i in range(bins.layer_off[t], bins.layer_off[t + 1]):
+            d = parent[bins.layer_ids[i]]
+            keep_lay[i] = d < 0 or _inside(bbox, d, tx, ty, tile_size)
+        # 2. each mask layer opened in the tile: empty, whole or partial here
+        nr = 0
+        for i in range(bins.layer_off[t], bins.layer_off[t + 1]):
+            m = bins.layer_ids[i]
+            if not keep_lay[i] or op[m] != OP_PUSH or rule[m] < CLIP:
+                continue
+            e = partner[m]
+            count = 0
+            whole = False
+            for j in range(bins.tri_off[t], bins.tri_off[t + 1]):
+                d = tri_draw[bins.tri_ids[j] >> 1]
+                count += keep_tri[j] and m < d < e
+            for j in range(bins.seg_off[t], bins.seg_off[t + 1]):
+                d = seg_draw[bins.seg_ids[j]]
+                count += keep_seg[j] and m < d < e
+            for j in range(bins.layer_off[t], bins.layer_off[t + 1]):
+                d = bins.layer_ids[j]
+                count += keep_lay[j] and m < d < e
+            for j in range(bins.path_off[t], bins.path_off[t + 1]):
+                k = bins.path_ent[j]
+                d = bins.ent_draw[k]
+                if not keep_path[j] or not m < d < e:
+                    continue
+                count += 1
+                if rule[m] == CLIP and parent[d] == m and op[d] == OP_PATH \
+                        and kind[d] == PAINT_SOLID and color[d, 3] == 1.0 \
+                        and bins.ent_eoff[k] == bins.ent_eoff[k + 1] \
+                        and _covered(bins.ent_backdrop[k], rule[d]):
+                    whole = True
+            if count == 0:
+                lo[nr] = parent[m]
+                hi[nr] = partner[parent[m]]
+                nr += 1
+            elif whole:
+                lo[nr] = m
+                hi[nr] = e
+                nr += 1
+        if nr == 0:
+            continue
+        for i in range(bins.tri_off[t], bins.tri_off[t + 1]):
+            keep_tri[i] = keep_tri[i] and not _dropped(tri_draw[bins.tri_ids[i] >> 1], lo, hi,
+                                                       nr)
+        for i in range(bins.seg_off[t], bins.seg_off[t + 1]):
+            keep_seg[i] = keep_seg[i] and not _dropped(seg_draw[bins.seg_ids[i]], lo, hi, nr)
+        for i in range(bins.layer_off[t], bins.layer_off[t + 1]):
+            keep_lay[i] = keep_lay[i] and not _dropped(bins.layer_ids[i], lo, hi, nr)
+        for i in range(bins.path_off[t], bins.path_off[t + 1]):
+            keep_path[i] = keep_path[i] and not _dropped(bins.ent_draw[bins.path_ent[i]], lo,
+                                                         hi, nr)
+
+
+@njit
+def _dropped(d, lo, hi, nr):
+    for r in range(nr):
+        if lo[r] <= d <= hi[r]:
+            return True
+    return False
+
+
+def _compact(off: np.ndarray, ids: np.ndarray, keep: np.ndarray):
+    tile_of = np.repeat(np.arange(len(off) - 1), np.diff(off))
+    counts = np.bincount(tile_of[keep], minlength=len(off) - 1)
+    new_off = np.zeros(len(off), off.dtype)
+    np.cumsum(counts, out=new_off[1:])
+    return new_off, ids[keep]
+
+
+def cull_bins(bins, sc, tile_size: int, width: int):
+    """`bins` without what the scene's mask layers make invisible (module docstring)."""
+    partner, parent = _structure(sc.draw_op)
+    keep = [np.ones(len(a), np.bool_) for a in (bins.tri_ids, bins.seg_ids, bins.layer_ids,
+                                                 bins.path_ent)]
+    tiles_x = (width + tile_size - 1) // tile_size
+    _keep_masks(bins, sc.tri_draw, sc.seg_draw, sc.draw_op, sc.draw_rule, sc.draw_kind,
+                sc.draw_color, sc.draw_bbox, partner, parent, tile_size, tiles_x, *keep)
+    tri_off, tri_ids = _compact(bins.tri_off, bins.tri_ids, keep[0])
+    seg_off, seg_ids = _compact(bins.seg_off, bins.seg_ids, keep[1])
+    layer_off, layer_ids = _compact(bins.layer_off, bins.layer_ids, keep[2])
+    path_off, path_ent = _compact(bins.path_off, bins.path_ent, keep[3])
+    return bins._replace(tri_off=tri_off, tri_ids=tri_ids, seg_off=seg_off, seg_ids=seg_ids,
+                         layer_off=layer_off, layer_ids=layer_ids, path_off=path_off,
+                         path_ent=path_ent)
