@@ -45,8 +45,10 @@ def _plain(g: Group) -> bool:
     return not has_effects(g) and g.opacity >= 1.0 and g.clip is None
 
 
-def content_box(nodes: list, ctm: Affine = Affine()):
-    """The (x, y, w, h) box of the nodes' fill geometry under `ctm`, None if empty."""
+def content_box(nodes: list, ctm: Affine = Affine(), strokes: bool = False):
+    """The (x, y, w, h) box of the nodes' fill geometry under `ctm`, None if empty; with
+    `strokes`, a box that holds their strokes too (grown by half a stroke's width times
+    its miter limit: the farthest a miter reaches)."""
     boxes = []
     todo = [(n, ctm) for n in nodes]
     while todo:
@@ -56,6 +58,9 @@ def content_box(nodes: list, ctm: Affine = Affine()):
         elif isinstance(n, Shape):
             t = m @ n.transform
             b = path_bbox(PathData(n.path.verbs, t.apply(n.path.points)))
+            if b is not None and strokes and n.stroke is not None:
+                g = n.stroke.width * max(n.stroke.miter_limit, 1.5) / 2 * t.max_scale()
+                b = (b[0] - g, b[1] - g, b[2] + g, b[3] + g)
             if b is not None:
                 boxes.append(b)
         elif isinstance(n, Image):
@@ -89,7 +94,9 @@ def open_group(f, node: Group, ctm: Affine, opacity: float, clip, depth: int, st
     inner, inner_ctm = node, ctm
     if node.clip_path is not None:
         clips.append((node.clip_path, ctm, node.children))
-        # down through single children that only clip or only pass a transform on
+    if node.blend == 0 and not node.isolate:
+        # down through single children that only clip or only pass a transform on: their
+        # clips multiply the same layer (a blend or an isolated group must keep its own)
         while len(inner.children) == 1 and isinstance(inner.children[0], Group):
             c = inner.children[0]
             if not (_clip_only(c) or _plain(c)):
@@ -138,10 +145,15 @@ def _draw_mask(f, mask, ctm: Affine, kids: list, depth: int) -> None:
         if mask.bbox_units:
             bx, by, bw, bh = box
             x, y, w, h = bx + x * bw, by + y * bh, w * bw, h * bh
-        region = ctm.apply(np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]],
-                                    np.float64))
-        m = ctm @ _box_space(box) if mask.content_bbox_units else ctm
-        f.run([(mask.content, m, 1.0, region, depth + 1)])
+        m = _box_space(box) if mask.content_bbox_units else Affine()
+        inside = content_box(mask.content.children, m, strokes=True)
+        region = None   # a region that holds all of the content clips nothing
+        if inside is None or not (x <= inside[0] and y <= inside[1] and
+                                  inside[0] + inside[2] <= x + w and
+                                  inside[1] + inside[3] <= y + h):
+            region = ctm.apply(np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]],
+                                        np.float64))
+        f.run([(mask.content, ctm @ m, 1.0, region, depth + 1)])
     f.b.pop_layer(1.0)
     if mask.mask is not None:
         _draw_mask(f, mask.mask, ctm, kids, depth)
