@@ -275,3 +275,37 @@ def test_isolation_keeps_a_blend_inside_its_group():
     isolated = render_svg(_svg(body.format(iso="isolate")), color_space="srgb")
     assert list(blended[50, 50, :3]) == [0, 255, 0]
     assert list(isolated[50, 50, :3]) == [255, 0, 0]
+
+
+def test_identical_for_every_worker_count_and_tile_size(monkeypatch, tmp_path):
+    """Clips, a luminance mask, a blend mode and per-tile culling: the same bytes for every
+    tile size, in-process or on two workers."""
+    from frontend.api import render_file
+    from tilerast import render as render_mod
+    from tilerast.pool import TilePool
+    stars = "".join(f'<path d="M{x},{y} l20,50 l-50,-32 h62 l-50,32 z" fill="#{c}" '
+                    f'fill-opacity="0.8" clip-path="url(#r{i % 3})"/>'
+                    for i, (x, y, c) in enumerate([(40, 10, "c33"), (120, 60, "3c3"),
+                                                   (60, 120, "33c"), (150, 150, "cc3")]))
+    body = ('<clipPath id="star"><path d="M100,5 L125,80 L195,80 L140,125 L160,195 L100,150 '
+            'L40,195 L60,125 L5,80 L75,80 Z"/></clipPath>'
+            '<radialGradient id="g"><stop offset="0.5" stop-color="#fff"/>'
+            '<stop offset="1" stop-color="#000"/></radialGradient>'
+            '<mask id="m"><rect width="200" height="200" fill="url(#g)"/></mask>'
+            + "".join(f'<clipPath id="r{i}"><rect x="{30 + 40 * i}" y="20" width="90" '
+                      f'height="150" transform="rotate({10 * i + 5} 100 100)"/></clipPath>'
+                      for i in range(3))
+            + '<g mask="url(#m)"><g clip-path="url(#star)"><rect width="200" height="200" '
+            'fill="#e94"/>' + stars + '</g></g><circle cx="100" cy="100" r="60" fill="#39f" '
+            'style="mix-blend-mode:multiply"/>')
+    path = tmp_path / "clipmask.svg"
+    path.write_bytes(_svg(body, 200))
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)   # use the pool even when small
+    ref = render_file(path, settings=RenderSettings(workers=1, tile_size=64)).image
+    assert ref[100, 100, 3] == 255 and ref[2, 2, 3] == 0
+    with TilePool(2) as pool:
+        for tile in (8, 16, 37, 128):
+            for p in (None, pool):
+                got = render_file(path, settings=RenderSettings(workers=1, tile_size=tile),
+                                  pool=p).image
+                assert np.array_equal(got, ref), f"tile {tile}, pool {p is not None}"

@@ -457,15 +457,24 @@ def composite_layer(ts, l, opacity, tw, th, pitch, nn):
     col = ts.col[l]
     split = ts.split[l]
     samp = ts.samp[l]
+    scol = ts.col[s]
+    one = np.float32(1.0)
     for y in range(th):
         for x in range(tw):
             p = y * pitch + x
             sb = ts.split[s, p]
             if sb < 0:
                 for c in range(4):
-                    color[c] = ts.col[s, c, p] * opacity
-                if color[3] != 0 or color[0] != 0 or color[1] != 0 or color[2] != 0:
-                    blend_run(col, split, samp, p, p + 1, nn, color)
+                    color[c] = scol[c, p] * opacity
+                if color[3] == 0 and color[0] == 0 and color[1] == 0 and color[2] == 0:
+                    continue
+                if split[p] < 0:   # one colour over one colour: blend_run's arithmetic,
+                    a = color[3]   # written out (a call per pixel cost more than the blend)
+                    ia = one - a
+                    for c in range(4):
+                        col[c, p] = color[c] if a == one else color[c] + col[c, p] * ia
+                    continue
+                blend_run(col, split, samp, p, p + 1, nn, color)
                 continue
             db = split_pixel(col, split, samp, ts.nblk, l, p, nn)
             for k in range(nn):

@@ -86,8 +86,13 @@ def apply_mask(ts, l, mode, tw, th, pitch, nn, lut):
             if mb < 0:
                 f = _mask_factor(mode, ts.col[m, 0, p], ts.col[m, 1, p], ts.col[m, 2, p],
                                  ts.col[m, 3, p], lut)
-                if f != 1.0:
-                    _scale_pixel(ts, l, p, f, nn)
+                if f == 1.0:
+                    continue
+                if split[p] < 0:
+                    for c in range(4):
+                        col[c, p] *= f
+                    continue
+                _scale_pixel(ts, l, p, f, nn)
                 continue
             db = split_pixel(col, split, samp, ts.nblk, l, p, nn)
             for k in range(nn):
