@@ -277,12 +277,8 @@ def test_isolation_keeps_a_blend_inside_its_group():
     assert list(isolated[50, 50, :3]) == [255, 0, 0]
 
 
-def test_identical_for_every_worker_count_and_tile_size(monkeypatch, tmp_path):
-    """Clips, a luminance mask, a blend mode and per-tile culling: the same bytes for every
-    tile size, in-process or on two workers."""
-    from frontend.api import render_file
-    from tilerast import render as render_mod
-    from tilerast.pool import TilePool
+def _clip_mask_blend_scene() -> bytes:
+    """Clips (a star, rotated rects), a luminance mask over a clip and a blend mode."""
     stars = "".join(f'<path d="M{x},{y} l20,50 l-50,-32 h62 l-50,32 z" fill="#{c}" '
                     f'fill-opacity="0.8" clip-path="url(#r{i % 3})"/>'
                     for i, (x, y, c) in enumerate([(40, 10, "c33"), (120, 60, "3c3"),
@@ -298,14 +294,61 @@ def test_identical_for_every_worker_count_and_tile_size(monkeypatch, tmp_path):
             + '<g mask="url(#m)"><g clip-path="url(#star)"><rect width="200" height="200" '
             'fill="#e94"/>' + stars + '</g></g><circle cx="100" cy="100" r="60" fill="#39f" '
             'style="mix-blend-mode:multiply"/>')
+    return _svg(body, 200)
+
+
+def test_identical_for_every_worker_count_and_tile_size(monkeypatch, tmp_path):
+    """Clips, a luminance mask, a blend mode and per-tile culling: the same bytes for every
+    tile size, in-process or on two workers."""
+    from frontend.api import render_file
+    from tilerast import render as render_mod
+    from tilerast.pool import TilePool
     path = tmp_path / "clipmask.svg"
-    path.write_bytes(_svg(body, 200))
+    path.write_bytes(_clip_mask_blend_scene())
     monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)   # use the pool even when small
     ref = render_file(path, settings=RenderSettings(workers=1, tile_size=64)).image
     assert ref[100, 100, 3] == 255 and ref[2, 2, 3] == 0
     with TilePool(2) as pool:
         for tile in (8, 16, 37, 128):
-            for p in (None, pool):
-                got = render_file(path, settings=RenderSettings(workers=1, tile_size=tile),
-                                  pool=p).image
+            for p, workers in ((None, 1), (pool, 1), (pool, 2)):   # 2: a streamed setup
+                got = render_file(path, settings=RenderSettings(workers=workers,
+                                                                tile_size=tile), pool=p).image
                 assert np.array_equal(got, ref), f"tile {tile}, pool {p is not None}"
+
+
+def test_streamed_setup_inside_layers_is_the_setup_of_the_whole_list(monkeypatch):
+    """Runs of PATH draws are handed on while clip and mask layers are open: the stream's
+    edges and bins are taken, and they are those of the whole list."""
+    from frontend.flatten import flatten_scene
+    from frontend.svg import load_scene
+    from tilerast import commands
+    from tilerast.path_stream import PathStream
+    from .test_path_stream import N, TILE, _both
+    monkeypatch.setattr(commands, "PATH_CHUNK", 10)
+    scene = load_scene(_clip_mask_blend_scene())
+    view = Viewport.fit(scene.width, scene.height, 300, 300)
+    stream = PathStream(view.get_matrix(), view.width, view.height, N, TILE)
+    cl = flatten_scene(scene, view.scale, on_paths=stream)
+    paths, binned = _both(cl, view, stream)
+    assert paths is not None and binned
+    op = cl.draws["op"]
+    depth = np.cumsum((op == commands.Op.PUSH_LAYER).astype(int) - (op == commands.Op.POP_LAYER))
+    cuts = [first + count for first, count, *_ in stream._runs[:-1]]
+    assert any(depth[c - 1] > 0 for c in cuts)   # a run ended inside an open layer
+
+
+def test_every_unsupported_thing_warns_once_in_one_line_with_the_file_name(tmp_path, capsys):
+    from frontend.cli import main
+    from frontend.svg import unsupported
+    svg = tmp_path / "odd.svg"
+    svg.write_bytes(_svg('<text x="5" y="20">a</text><text>b</text>'
+                         '<rect width="9" height="9" filter="url(#f)" style="marker-end:url(#m)"/>'
+                         '<rect width="9" height="9" filter="none" clip="auto"/>'
+                         '<svg width="50" height="50" clip="rect(1px,2px,3px,4px)"/>'
+                         '<rect width="9" height="9" clip-path="circle()"/>'))
+    assert main(["render", str(svg), "-o", str(tmp_path / "o.png"), "--workers", "1"]) == 0
+    lines = capsys.readouterr().err.strip().splitlines()
+    expected = [unsupported.ELEMENTS["text"], unsupported.PROPERTIES["filter"],
+                unsupported.PROPERTIES["marker-end"], unsupported.PROPERTIES["clip"],
+                unsupported.VALUES["clip-path-shape"]]
+    assert sorted(lines) == sorted(f"tilerast: warning: odd.svg: {m}" for m in expected)

@@ -196,8 +196,7 @@ class CommandListBuilder:
     the list is complete (tilerast.path_stream): on_paths(first_draw, draws, points,
     first_point, edges), the draws as (op, rule, flags, first, count, paint, alpha)
     tuples, their points (the list's from `first_point` on) and their PATH edges (indices
-    into the whole list's points). A run ends only where no layer is open (a layer's
-    records change until it closes)."""
+    into the whole list's points)."""
 
     def __init__(self, on_paths=None) -> None:
         self._points: list[np.ndarray] = []
@@ -222,7 +221,11 @@ class CommandListBuilder:
         return self._on_paths is not None
 
     def _hand_on(self, final: bool = False) -> None:
-        if self._on_paths is None or self._open_layers:
+        # inside open layers too (a clipped or masked drawing is one layer all through):
+        # a run is handed on after a PATH draw, so every open layer holds a draw and none
+        # can be dropped as empty later; the stream reads only the PATH draws' records,
+        # and the PUSH records it also gets change only in `first`
+        if self._on_paths is None:
             return
         store = self._rows[Op.PATH]
         d0, p0, e0, np0, ne0 = self._sent

@@ -2,7 +2,7 @@
 
 Input: an element (from `parse`) and a warn callback. Output: `check(el, warn)` warns, in
 one line each, for an element tag in ELEMENTS or a property in PROPERTIES the element sets
-(as an attribute or in `style`, to anything but `none`), so that nothing is dropped
+(as an attribute or in `style`, to anything but `none` or `auto`), so that nothing is dropped
 silently. An entry goes when its feature is drawn.
 """
 from __future__ import annotations
@@ -21,6 +21,8 @@ PROPERTIES = {
     "marker-mid": "markers are not supported: 'marker-mid' is not drawn",
     "marker-end": "markers are not supported: 'marker-end' is not drawn",
     "marker": "markers are not supported: 'marker' is not drawn",
+    # CSS 2's clip: rect(...) on a viewport element; resvg ignores it as well
+    "clip": "the 'clip' property is not supported: viewports clip to their own size only",
 }
 # values of a property
 VALUES = {
@@ -40,7 +42,7 @@ def check(el, warn) -> None:
     decls = parse_declarations(style) if style else {}
     for name in sorted(names | (PROPERTIES.keys() & decls.keys())):
         value = decls.get(name, el.get(name)) or ""
-        if value.strip() != "none":
+        if value.strip() not in ("none", "auto"):
             warn(PROPERTIES[name])
 
 
