@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 
 from frontend.api import render_file
-from frontend.cli import write_png_atomic
+from tilerast.png import write_png_atomic
 from frontend.svg import load_scene
 from tests.shared_data import BENCH_SCENES, require
 from tilerast.mipmap import build_mip_chain

@@ -43,13 +43,17 @@ class Rendered:
 
 
 def _whole(v: float) -> int:
-    # ceil, but a size that is an integer up to float noise stays that integer
-    return max(1, math.ceil(v - 1e-6))
+    # to nearest, halves up, as resvg and CairoSVG size a fractional width="487.211px" (487)
+    return max(1, math.floor(v + 0.5))
 
 
 def output_size(scene: Scene, width: int | None, height: int | None,
                 scale: float | None) -> tuple[int, int]:
+    """The output's pixel size: width and/or height as given (the other from the aspect
+    ratio), or the SVG's own size times scale (1 by default); each rounded to nearest."""
     w0, h0 = scene.width, scene.height
+    if scale is not None and (width or height):
+        raise ValueError("scale cannot be combined with width or height")
     if width and height:
         return int(width), int(height)
     if width:

@@ -4,11 +4,12 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
 0 rendered (warnings about partly broken input go to stderr), 1 could not render,
 2 bad usage, 130 interrupted. Every error is one line on stderr, never a traceback.
 
-    tilerast render IN.svg -o OUT.png [--width W] [--height H] [--scale S] [--sample-rate N]
+    tilerast render IN.svg -o OUT.png [--width W [--height H] | --scale S] [--sample-rate N]
         [--workers K] [--tile-size T] [--color-space linear|srgb]
         [--background COLOR|transparent] [--filter nearest|bilinear|trilinear]
         [--debug-tiles] [--max-pixels P] [--timings]
-    tilerast render IN_DIR -o OUT_DIR ...      every *.svg below IN_DIR, same relative paths
+    tilerast render IN_DIR -o OUT_DIR ...      every *.svg, *.svgz below IN_DIR, same paths
+    IN.svg may be .svgz (gzip), or - for standard input; OUT.png may be - for standard output
     tilerast view [PATH]
     tilerast compile [--force]     the kernels, ahead of time: renders then start faster
 
@@ -19,23 +20,33 @@ from __future__ import annotations
 
 import argparse
 import gc
-import os
 import sys
-import tempfile
 import time
 import warnings
 from pathlib import Path
 
 # numpy, numba and the kernels are imported by main, not here: see there why
-from tilerast.limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE
+from tilerast.limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE, \
+    MAX_TILE_SIZE, MIN_TILE_SIZE
 
 EXIT_FAILED = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
 
+STDIO = "-"   # the input or output path that means standard input or standard output
+
+
 class UsageError(Exception):
     pass
+
+
+def check_render_args(a) -> None:
+    """What argparse cannot say: which render options do not go together."""
+    if a.scale is not None and (a.width is not None or a.height is not None):
+        raise UsageError("--scale cannot be combined with --width or --height")
+    if str(a.output) == STDIO and str(a.input) != STDIO and Path(a.input).is_dir():
+        raise UsageError("a directory's output must be a directory, not standard output")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -77,64 +88,56 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="tilerast", description="Tile-parallel supersampling SVG rasterizer.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     r = sub.add_parser("render", help="render SVG to PNG")
-    r.add_argument("input", help="an .svg file, or a directory of them")
-    r.add_argument("-o", "--output", required=True, help="the .png file (or directory)")
-    r.add_argument("--width", type=_positive_int)
-    r.add_argument("--height", type=_positive_int)
-    r.add_argument("--scale", type=_positive_float, help="multiply the SVG's own size")
+    r.add_argument("input", help="an .svg or .svgz file, a directory of them, or - for "
+                                 "standard input")
+    r.add_argument("-o", "--output", required=True,
+                   help="the .png file (or directory), or - for standard output")
+    r.add_argument("--width", type=_positive_int, metavar="W",
+                   help="output width in pixels (the height follows the aspect ratio unless "
+                        "--height is given too)")
+    r.add_argument("--height", type=_positive_int, metavar="H",
+                   help="output height in pixels (the width follows unless --width is given)")
+    r.add_argument("--scale", type=_positive_float, metavar="S",
+                   help="multiply the SVG's own size (not with --width or --height)")
     r.add_argument("--sample-rate", type=int, default=4, choices=range(1, MAX_SAMPLE_RATE + 1),
                    metavar="N", help="N x N samples per pixel, 1..8 (default 4)")
-    r.add_argument("--workers", type=_positive_int, help="processes (default: one per CPU)")
-    r.add_argument("--tile-size", type=_positive_int, default=DEFAULT_TILE_SIZE)
-    r.add_argument("--color-space", choices=("linear", "srgb"), default="linear")
-    r.add_argument("--background", type=_background, default=(0.0, 0.0, 0.0, 0.0))
+    r.add_argument("--workers", type=_positive_int, metavar="K",
+                   help="processes (default: one per CPU this process may use)")
+    r.add_argument("--tile-size", type=_positive_int, default=DEFAULT_TILE_SIZE, metavar="T",
+                   help=f"tile edge in pixels, {MIN_TILE_SIZE}..{MAX_TILE_SIZE} "
+                        f"(default {DEFAULT_TILE_SIZE}; the output is the same for any)")
+    r.add_argument("--color-space", choices=("linear", "srgb"), default="linear",
+                   help="blend in linear light (default) or in sRGB values, as browsers do")
+    r.add_argument("--background", type=_background, default=(0.0, 0.0, 0.0, 0.0),
+                   metavar="COLOR", help="a CSS colour under the drawing, or transparent "
+                                         "(default)")
     r.add_argument("--filter", choices=("nearest", "bilinear", "trilinear"), default="trilinear",
                    help="image filter (default trilinear: mip-mapped when minifying, "
                         "bicubic when magnifying)")
     r.add_argument("--debug-tiles", action="store_true", help="draw the per-tile overlay")
-    r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS)
+    r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS, metavar="P",
+                   help=f"refuse a canvas of more pixels (default {DEFAULT_MAX_PIXELS})")
     r.add_argument("--timings", action="store_true", help="print per-stage timings")
     v = sub.add_parser("view", help="open the interactive viewer")
     v.add_argument("path", nargs="?", help="an .svg file or a directory (default: ask)")
-    v.add_argument("--workers", type=_positive_int)
+    v.add_argument("--workers", type=_positive_int, metavar="K",
+                   help="processes (default: one per CPU this process may use)")
     c = sub.add_parser("compile", help="compile the kernels ahead of time (a few minutes), so "
                                        "that a render starts without numba")
     c.add_argument("--force", action="store_true", help="even if they are compiled already")
     return p
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def write_png_atomic(image, path: Path, threads: int = 1) -> None:
-    """The frame to `path` as a PNG, written beside it and renamed over it when whole, so a
-    failed or interrupted write leaves no half file; `threads` compress bands in parallel."""
-    from tilerast.png import write_png
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write_png(f, image, threads)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it 0600; a new file gets the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
 def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
+    if str(src) == STDIO:   # one document from standard input, to a file or standard output
+        return [(src, dst if str(dst) == STDIO or not dst.is_dir() else dst / "stdin.png")]
     if src.is_dir():
         if dst.exists() and not dst.is_dir():
             raise UsageError(f"{dst} is a file; the output of a directory must be a directory")
-        files = sorted(p for p in src.rglob("*") if p.suffix.lower() == ".svg" and p.is_file())
+        files = sorted(p for p in src.rglob("*") if p.suffix.lower() in (".svg", ".svgz")
+                       and p.is_file())
         if not files:
-            raise UsageError(f"no .svg files in {src}")
+            raise UsageError(f"no .svg or .svgz files in {src}")
         return [(f, dst / f.relative_to(src).with_suffix(".png")) for f in files]
     if not src.exists():
         raise FileNotFoundError(f"{src}: no such file")
@@ -145,11 +148,13 @@ def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
 
 def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.commands import ImageFilter
+    from tilerast.png import write_png, write_png_atomic
 
     from .api import render_file
     filt = ImageFilter[a.filter.upper()]
     # the frame is written out before the pool renders the next one: no copy needed
-    r = render_file(src, width=a.width, height=a.height, scale=a.scale, settings=settings,
+    source = sys.stdin.buffer.read() if str(src) == STDIO else src
+    r = render_file(source, width=a.width, height=a.height, scale=a.scale, settings=settings,
                     image_filter=filt, pool=pool, copy_frame=False)
     for w in r.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
@@ -158,7 +163,11 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
         from tilerast.debug import tile_overlay   # draws text: imports PIL.ImageDraw, ImageFont
         image = tile_overlay(r.image, r.result)
     t0 = time.perf_counter()
-    write_png_atomic(image, dst, settings.worker_count)
+    if str(dst) == STDIO:
+        write_png(sys.stdout.buffer, image, settings.worker_count)
+        sys.stdout.buffer.flush()
+    else:
+        write_png_atomic(image, dst, settings.worker_count)
     r.timings["encode"] = time.perf_counter() - t0
     if a.timings:
         parts = " ".join(f"{k}={v * 1000:.1f}ms" for k, v in r.timings.items())
@@ -233,13 +242,14 @@ def _main(argv: list[str] | None, startup_done) -> int:
     try:
         a = build_parser().parse_args(argv)
         if a.command == "render":
+            check_render_args(a)
             return cmd_render(a, startup_done)
         if a.command == "view":
             from .viewer import run_viewer
             startup_done()
             return run_viewer(a.path, workers=a.workers)
         if a.command == "compile":
-            from tilerast.aot import build
+            from .precompile import build
             return build(force=a.force)
         raise UsageError("choose a command: render, view or compile (see tilerast --help)")
     except UsageError as e:

@@ -151,7 +151,7 @@ class Viewer:
             self.need_render = True
 
     def save(self) -> Path | None:
-        from .cli import write_png_atomic
+        from tilerast.png import write_png_atomic
         if self.frame is None:
             self.message = "nothing to save"
             return None
@@ -301,7 +301,8 @@ class Viewer:
         rate = f"{n}x{n}" + (f" (refining to {self.sample_rate}x{self.sample_rate})"
                              if n != self.sample_rate else "")
         flat = f"  flatten {self.flatten_ms:.0f} ms" if self.flatten_ms else ""
-        warn = f"  {len(self.scene.warnings)} warnings" if self.scene.warnings else ""
+        count = len(self.scene.warnings)
+        warn = f"  {count} warning{'s' if count > 1 else ''}" if count else ""
         tail = f"  {self.message}" if self.message else ""
         return (f"{where}  scale {self.frame_viewport.scale:.3g}  {rate}  {self.color_space}  "
                 f"{self.image_filter.name.lower()}  "

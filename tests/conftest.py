@@ -16,11 +16,11 @@ os.environ.setdefault("TILERAST_AOT", "0")
 
 @pytest.fixture(scope="session")
 def kernel_cache():
-    """Every kernel compiled into numba's disk cache: aot's corpus rendered once, the
+    """Every kernel compiled into numba's disk cache: the compile's corpus rendered once, the
     processes of a parallel run taking turns (the first compiles, the others load)."""
     from frontend.api import render_svg
     from tilerast import jit
-    from tilerast.aot import corpus
+    from frontend.precompile import corpus
     from tilerast.pool import TilePool
     os.makedirs(jit.CACHE_DIR, exist_ok=True)
     with open(os.path.join(jit.CACHE_DIR, "warm.lock"), "w") as lock:

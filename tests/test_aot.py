@@ -5,15 +5,20 @@
 - built for this checkout, the module renders every sample, seed and bench scene to the same
   bytes as the JIT, without importing numba;
 - a call with argument types the module has no entry for goes to numba, also from inside a
-  kernel that numba has to compile then (a kernel calling other kernels).
+  kernel that numba has to compile then (a kernel calling other kernels);
+- on a machine with a C compiler the build must succeed (a failed build fails, it is not
+  skipped), and a missing prerequisite is reported in one line before the harvest starts.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
+import shlex
+import shutil
 import subprocess
 import sys
+import sysconfig
 from collections import namedtuple
 from pathlib import Path
 
@@ -22,7 +27,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from numba import typeof
 
-from tilerast import jit
+from tilerast import aot, jit
 
 from .shared_data import BENCH_SCENES, seed_files
 
@@ -85,15 +90,40 @@ def _run(script: str, aot: bool) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
+def _c_compiler() -> str | None:
+    """The C compiler Python's build tools would use, if this machine has one."""
+    cc = os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc"
+    return shutil.which(shlex.split(cc)[0])
+
+
+def _compile(*args: str, **env_extra) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONPATH=str(REPO), **env_extra)
+    env.pop("TILERAST_AOT")
+    return subprocess.run([sys.executable, "-m", "frontend.cli", "compile", *args], env=env,
+                          capture_output=True, text=True, timeout=1800)   # a hang guard
+
+
 @pytest.fixture(scope="module")
 def compiled(kernel_cache):   # the build's own renders then load the kernels, not compile them
-    env = dict(os.environ, PYTHONPATH=str(REPO))
-    env.pop("TILERAST_AOT")
-    r = subprocess.run([sys.executable, "-m", "frontend.cli", "compile"], env=env,
-                       capture_output=True, text=True, timeout=1800)
-    if r.returncode != 0 and "could not compile the kernels" in r.stderr:
-        pytest.skip(r.stderr.strip())   # e.g. no C compiler on this machine
-    assert r.returncode == 0, r.stderr[-3000:]
+    if _c_compiler() is None:   # the one reason a compile may not happen here
+        pytest.skip("no C compiler on this machine: `tilerast compile` cannot build")
+    r = _compile()
+    assert r.returncode == 0, r.stderr[-3000:]   # a C compiler is here: the build must work
+
+
+def test_the_prerequisites_are_there_where_a_c_compiler_is():
+    if _c_compiler() is None:
+        pytest.skip("no C compiler on this machine")
+    assert aot.prerequisites() is None
+
+
+def test_a_missing_compiler_is_reported_before_the_harvest():
+    r = _compile("--force", CC="/nonexistent/cc")
+    assert r.returncode == 1
+    assert r.stderr.strip().splitlines() == [
+        "tilerast: error: cannot compile the kernels ahead of time: no working C compiler "
+        "(/nonexistent/cc); install gcc or clang"]
+    assert "compiling the kernels" not in r.stdout   # no harvest was started
 
 
 def _jobs() -> list[tuple[str, int, int, int]]:
@@ -121,7 +151,7 @@ def frame(path, size, n, workers):
 
 RENDER = FRAME + """
 import hashlib, json, sys
-from tilerast import jit
+from tilerast import aot, jit
 out = {}
 for path, size, n, workers in JOBS:
     image = frame(path, size, n, workers)
@@ -149,7 +179,7 @@ def test_compiled_kernels_render_the_same_bytes_without_numba(compiled):
 FALLBACK = """
 import json, sys
 import numpy as np
-from tilerast import jit
+from tilerast import aot, jit
 from tilerast.affine import _apply
 from frontend.fill_batch import _fills
 from frontend.curves import _NO_BOX

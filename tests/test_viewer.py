@@ -414,3 +414,15 @@ def test_filter_key_cycles_the_image_filter(make, tmp_path):
     assert ((blended > 0) & (blended < 255)).any()     # neighbouring texels mixed
     key(v, pygame.K_f)
     assert "trilinear" in v.hud_text()
+
+
+def test_the_heads_up_line_counts_warnings_in_words(folder, make):
+    one = folder / "d_one.svg"
+    one.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}">'
+                   '<path d="M0 0 L10 10 Q"/></svg>')
+    two = folder / "e_two.svg"
+    two.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}">'
+                   '<path d="M0 0 L10 10 Q"/><path d="M5 5 L9 9 C"/></svg>')
+    assert "  1 warning  " in make([one]).hud_text()
+    assert "  2 warnings  " in make([two]).hud_text()
+    assert "warning" not in make([folder / "a.svg"]).hud_text()

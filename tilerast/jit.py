@@ -7,10 +7,14 @@ Kernels are compiled with numba, cached on disk (`cache=True`) and release the G
 stays off: the renderer promises byte-identical output for every tile size and worker count,
 and that needs IEEE arithmetic without reassociation or fused multiply-adds.
 
-The cache lives in a folder named after a hash of the kernel sources, under NUMBA_CACHE_DIR
-when it is set, else under the user's cache folder (~/.cache/tilerast). numba checks only
-the timestamp of a kernel's own file, so a kernel that inlines a changed function from
-another module would otherwise keep running the old code; a new hash starts a fresh cache.
+The cache lives in a folder named after a hash of the kernel sources (keyed_files: every
+backend module, every module of the packages in KERNEL_PACKAGES, subpackages included, that
+defines a kernel, and the modules those import), under NUMBA_CACHE_DIR when it is set, else
+under the user's cache folder (~/.cache/tilerast), which keeps the newest KEEP_CACHES such
+folders. numba checks only the timestamp of a kernel's own file, so a kernel that inlines a
+changed function or constant from another module would otherwise keep running the old code;
+a new hash starts a fresh cache. A cache under the shared temp folder (when the home one is
+not writable) is this user's own, made 0700 and checked: it holds native code.
 
 Ahead of time (tilerast.aot, `tilerast compile`): importing numba and loading even cached
 kernels costs a process about 0.7 s, more than a small render. When that folder holds an
@@ -28,6 +32,9 @@ import importlib.util
 import json
 import os
 import platform
+import re
+import shutil
+import stat
 import sys
 import tempfile
 from pathlib import Path
@@ -35,46 +42,133 @@ from pathlib import Path
 import numpy as np
 
 OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
-_PACKAGES = (Path(__file__).resolve().parent, Path(__file__).resolve().parent.parent / "frontend")
 AOT_ENV = "TILERAST_AOT"   # "0": no ahead-of-time kernels; "record": tilerast.aot's harvest
-
-
+# The packages whose modules define kernels or hold what kernels freeze (constants, enums),
+# found by name (nothing is imported): this one, and the SVG frontend if it is installed.
+KERNEL_PACKAGES = ("tilerast", "frontend")
 # the modules that make and load the compiled module, not kernels: a change to them is a new
 # compiled module (build_tag), not a new numba cache
 _TOOLING = ("jit.py", "aot.py")
+_BACKEND = Path(__file__).resolve().parent
+# `from .x import`, `from ..x.y import`, `from frontend.x import`, `import tilerast.x`
+_IMPORT = re.compile(rb"^[ \t]*(?:from[ \t]+(\.*[\w.]*)[ \t]+import|import[ \t]+([\w.]+))",
+                     re.MULTILINE)
+# how many kernels-<hash> folders a cache keeps (the newest): a few checkouts or branches
+# switched between keep their compiled kernels, and old ones do not pile up
+KEEP_CACHES = 4
 
 
-def _sources_hash() -> str:
+def _package_roots() -> list[Path]:
+    roots = []
+    for name in KERNEL_PACKAGES:
+        try:
+            spec = importlib.util.find_spec(name)
+        except (ImportError, ValueError):
+            spec = None
+        if spec is not None and spec.submodule_search_locations:
+            roots.append(Path(list(spec.submodule_search_locations)[0]).resolve())
+    return roots
+
+
+def keyed_files(roots: list[Path]) -> list[Path]:
+    """The sources the kernel cache is keyed on: every module of the backend but the
+    tooling (kernels freeze the constants of any of them), every module below the other
+    roots (roots[0] is the backend) that defines a kernel, and, transitively, the project
+    modules those import."""
+    files = {f: f.read_bytes() for root in roots for f in sorted(root.rglob("*.py"))}
+    backend = roots[0]
+    keyed = {f for f in files if backend in f.parents
+             and not (f.parent == backend and f.name in _TOOLING)} | \
+            {f for f, text in files.items() if b"njit" in text}
+    by_module = {}
+    for root in roots:
+        for f in files:
+            if root in f.parents:
+                parts = f.relative_to(root.parent).with_suffix("").parts
+                by_module[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = f
+    todo = list(keyed)
+    while todo:
+        f = todo.pop()
+        package = ".".join(f.relative_to(next(r for r in roots if r in f.parents).parent)
+                           .parent.parts)
+        for rel, plain in _IMPORT.findall(files[f]):
+            name = (rel or plain).decode()
+            if name.startswith("."):
+                dots = len(name) - len(name.lstrip("."))
+                up = package.split(".")[:len(package.split(".")) - (dots - 1)]
+                name = ".".join(up + [name.lstrip(".")] if name.lstrip(".") else up)
+            while name and name not in by_module:
+                name = name.rpartition(".")[0]
+            g = by_module.get(name)
+            if g is not None and g not in keyed:
+                keyed.add(g)
+                todo.append(g)
+    return sorted(keyed)
+
+
+def sources_hash(roots: list[Path]) -> str:
     h = hashlib.sha256(repr(sorted(OPTIONS.items())).encode())
-    for pkg in _PACKAGES:
-        for f in sorted(pkg.glob("*.py")):
-            if pkg == _PACKAGES[0] and f.name in _TOOLING:
-                continue
-            text = f.read_bytes()
-            # every backend module (kernels freeze their constants, e.g. limits.py) and the
-            # frontend modules that hold kernels
-            if pkg.name == "tilerast" or b"njit" in text:
-                h.update(f.name.encode())
-                h.update(text)
+    for f in keyed_files(roots):   # named from its package: the same key in any checkout
+        root = next(r for r in roots if r in f.parents)
+        h.update(f.relative_to(root.parent).as_posix().encode())
+        h.update(f.read_bytes())
     return h.hexdigest()[:16]
 
 
-SOURCES_HASH = _sources_hash()
+SOURCES_HASH = sources_hash(_package_roots())
 
 
-def _cache_dir() -> str:
-    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "tilerast")
+def _private_dir(path: str) -> bool:
+    """Make `path` (a folder only this user may write), or check that it is one: native code
+    is loaded from the kernel cache, so a folder another user could write must not hold it."""
+    try:
+        os.mkdir(path, 0o700)
+    except FileExistsError:
+        pass
+    except OSError:
+        return False
+    st = os.lstat(path)
+    return stat.S_ISDIR(st.st_mode) and st.st_uid == os.getuid() and not st.st_mode & 0o022
+
+
+def _prune(base: str, keep: str) -> None:
+    """Remove the kernels-<hash> folders of `base` but the KEEP_CACHES newest (and `keep`)."""
+    try:
+        old = [e for e in os.scandir(base) if re.fullmatch(r"kernels-[0-9a-f]{16}", e.name)
+               and e.is_dir(follow_symlinks=False) and e.path != keep]
+        old.sort(key=lambda e: e.stat(follow_symlinks=False).st_mtime, reverse=True)
+        for e in old[KEEP_CACHES - 1:]:
+            shutil.rmtree(e.path, ignore_errors=True)
+    except OSError:
+        pass
+
+
+def cache_dir(base: str | None = None) -> str:
+    """The kernel cache folder for these sources: under NUMBA_CACHE_DIR when it is set, else
+    under the user's cache folder; when that cannot be written, a folder of this user's own
+    under the system temp folder (made 0700, its owner and mode checked: the compiled module
+    is native code), else a fresh private one for this process."""
+    if base is None:
+        base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
+            os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "tilerast")
     path = os.path.join(base, "kernels-" + SOURCES_HASH)
     try:
+        os.makedirs(base, exist_ok=True)
+        made = not os.path.isdir(path)
         os.makedirs(path, exist_ok=True)
+        if made:
+            _prune(base, path)
+        return path
     except OSError:
-        path = os.path.join(tempfile.gettempdir(), "tilerast-kernels-" + SOURCES_HASH)
-        os.makedirs(path, exist_ok=True)
-    return path
+        pass
+    shared = os.path.join(tempfile.gettempdir(), f"tilerast-{os.getuid()}")
+    path = os.path.join(shared, "kernels-" + SOURCES_HASH)
+    if _private_dir(shared) and _private_dir(path):
+        return path
+    return tempfile.mkdtemp(prefix="tilerast-kernels-")   # 0700, new: nothing planted
 
 
-CACHE_DIR = _cache_dir()
+CACHE_DIR = cache_dir()
 AOT_MODULE = "tilerast_kernels_" + SOURCES_HASH
 AOT_MANIFEST = os.path.join(CACHE_DIR, AOT_MODULE + ".json")
 
@@ -82,8 +176,9 @@ AOT_MANIFEST = os.path.join(CACHE_DIR, AOT_MODULE + ".json")
 def build_tag() -> str:
     """What a compiled module is good for: this Python, this numpy's C API, this CPU's
     instruction set (it is compiled for the CPU it is built on), and this module's and
-    tilerast.aot's code (the keys of its entries, the corpus that chose them)."""
-    tooling = hashlib.sha256(b"".join((_PACKAGES[0] / f).read_bytes() for f in _TOOLING))
+    tilerast.aot's code (the keys of its entries; tilerast.aot.build also rebuilds when the
+    harvest that chose them changed)."""
+    tooling = hashlib.sha256(b"".join((_BACKEND / f).read_bytes() for f in _TOOLING))
     cpu = platform.machine()
     try:
         with open("/proc/cpuinfo") as f:

@@ -1,7 +1,8 @@
 """A PNG writer that filters and compresses bands of rows in parallel threads.
 
 Input: `write_png(file, image, threads)`, a binary file object, the straight-alpha (H, W, 4)
-uint8 RGBA frame and how many threads may compress. Output: a valid 8-bit RGBA PNG (IHDR, IDAT
+uint8 RGBA frame and how many threads may compress; or `write_png_atomic(image, path,
+threads)`, which writes beside `path` and renames into place. Output: a valid 8-bit RGBA PNG (IHDR, IDAT
 chunks, IEND) in the file; its bytes do not depend on `threads`.
 
 How: every band of rows (about BAND_BYTES of pixels) is filtered (PNG filter 1, "Sub": each
@@ -20,9 +21,12 @@ thread): a 16384^2 frame is 1 GiB alone.
 """
 from __future__ import annotations
 
+import os
 import struct
+import tempfile
 import zlib
 from collections import deque
+from pathlib import Path
 
 import numpy as np
 
@@ -109,3 +113,27 @@ def write_png(f, image: np.ndarray, threads: int = 1) -> None:
         _chunk(f, b"IDAT", prefix + data + suffix)
         prefix = b""
     _chunk(f, b"IEND", b"")
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_png_atomic(image, path: Path, threads: int = 1) -> None:
+    """The frame to `path` as a PNG, written beside it and renamed over it when whole, so a
+    failed or interrupted write leaves no half file; `threads` compress bands in parallel."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write_png(f, image, threads)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it 0600; a new file gets the usual mode
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise

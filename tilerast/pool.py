@@ -200,7 +200,7 @@ class TilePool:
         will serve many frames, such as an interactive viewer's."""
         if not self._procs:
             from .commands import CommandListBuilder
-            from .render import RenderSettings, prepare
+            from .frame import RenderSettings, prepare
             from .viewport import Viewport
             b = CommandListBuilder()
             b.fill([[0, 0], [8, 0], [0, 8]], [[0, 1, 2]], 0, b.solid_paint((0, 0, 0, 1)))

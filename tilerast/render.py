@@ -3,24 +3,22 @@
 Input: a `CommandList`, a `Viewport` and `RenderSettings`. Output: a `RenderResult` with the
 (H, W, 4) uint8 straight-alpha RGBA image, per-stage timings and per-tile counters.
 
-    setup_commands -> bin_commands -> raster+resolve (in-process, or on a TilePool)
+    setup_commands -> bin_commands (tilerast.frame.prepare) -> raster+resolve (in-process, or
+    on a TilePool)
 """
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import color
-from .bin import Bins, bin_commands, tile_costs, tile_grid
+from .bin import tile_grid
 from .blend import new_tile_state
 from .commands import CommandList
-from .limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE, MAX_TILE_SIZE, \
-    MIN_TILE_SIZE
+from .frame import RasterJob, RenderSettings, prepare   # noqa: F401 (RenderSettings: API)
+from .limits import DEFAULT_TILE_SIZE
 from .raster_tri import new_stencil
-from .setup import SetupScene, layer_depth, max_canvas_check, setup_commands
 from .tile import raster_tiles
 from .viewport import Viewport
 
@@ -41,31 +39,6 @@ COLD_POOL_FACTOR = 10.0
 OWN_POOL_COST = 100_000.0
 
 
-@dataclass(frozen=True)
-class RenderSettings:
-    sample_rate: int = 4
-    tile_size: int = DEFAULT_TILE_SIZE
-    workers: int | None = None          # None: one per CPU
-    color_space: str = "linear"
-    background: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # straight sRGB
-    max_pixels: int = DEFAULT_MAX_PIXELS
-
-    def validated(self) -> "RenderSettings":
-        if not 1 <= self.sample_rate <= MAX_SAMPLE_RATE:
-            raise ValueError(f"sample rate must be 1..{MAX_SAMPLE_RATE}, not {self.sample_rate}")
-        if not MIN_TILE_SIZE <= self.tile_size <= MAX_TILE_SIZE:
-            raise ValueError(f"tile size must be {MIN_TILE_SIZE}..{MAX_TILE_SIZE}, "
-                             f"not {self.tile_size}")
-        if self.workers is not None and self.workers < 1:
-            raise ValueError("workers must be at least 1")
-        color.check_color_space(self.color_space)
-        return self
-
-    @property
-    def worker_count(self) -> int:
-        return self.workers or os.cpu_count() or 1
-
-
 @dataclass
 class RenderResult:
     image: np.ndarray
@@ -77,48 +50,6 @@ class RenderResult:
     tile_worker: np.ndarray | None = None   # (tiles,) worker that drew each tile (0 in-process)
     workers_used: int = 1
     warnings: list = field(default_factory=list)   # one line each: what setup had to skip
-
-
-@dataclass(frozen=True)
-class RasterJob:
-    """Everything a worker needs for one frame (all arrays: they go to shared memory)."""
-    scene: SetupScene
-    bins: Bins
-    order: np.ndarray        # tile ids, heaviest first
-    costs: np.ndarray        # estimated work per tile (bin.tile_costs), computed once
-    background: np.ndarray   # (4,) float32 premultiplied blend space
-    lut: np.ndarray
-    sample_rate: int
-    tile_size: int
-    width: int
-    height: int
-    layers: int
-
-
-def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
-            timings: dict, warnings: list | None = None, paths=None) -> RasterJob:
-    """Setup and binning; `paths`: a path_stream.PathStream that cl's builder fed, whose
-    PATH setup is taken where it was made for this frame."""
-    s = settings.validated()
-    w, h = viewport.width, viewport.height
-    max_canvas_check(w, h, s.max_pixels)
-    t0 = time.perf_counter()
-    paths = paths.result(cl) if paths is not None else None
-    scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.color_space,
-                                  s.worker_count, paths)
-    if stats.dropped_nonfinite and warnings is not None:
-        warnings.append(f"{stats.dropped_nonfinite} triangles or lines with non-finite "
-                        "coordinates (NaN or infinity) were skipped")
-    t1 = time.perf_counter()
-    bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate, s.worker_count, paths)
-    costs = tile_costs(bins, scene, s.tile_size)
-    order = np.argsort(-costs, kind="stable").astype(np.int32)
-    t2 = time.perf_counter()
-    timings["setup"] = t1 - t0
-    timings["bin"] = t2 - t1
-    bg = color.to_blend_space(np.array([s.background]), s.color_space)[0]
-    return RasterJob(scene, bins, order, costs, bg, color.encode_lut(s.color_space),
-                     s.sample_rate, s.tile_size, w, h, layer_depth(scene.draw_op) + 1)
 
 
 def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> None:

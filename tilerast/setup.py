@@ -45,7 +45,7 @@ from .commands import CommandList, Op, Rule
 from .gradient import setup_gradients
 from .images import setup_images
 from .jit import njit
-from .limits import FIXED_ONE, GUARD_PX
+from .limits import FIXED_ONE, GUARD_PX, MAX_CANVAS_SIDE
 from .threads import draw_parts, run_all
 from .union_edges import merge_by_draw, union_edges
 
@@ -575,3 +575,6 @@ def max_canvas_check(width: int, height: int, max_pixels: int) -> None:
     if width * height > max_pixels:
         raise ValueError(f"canvas {width}x{height} exceeds the limit of {max_pixels} pixels "
                          f"(about {math.isqrt(max_pixels)}^2; raise it with --max-pixels)")
+    if max(width, height) > MAX_CANVAS_SIDE:   # fixed point covers the guard box only
+        raise ValueError(f"canvas {width}x{height} is not supported: a side may be at most "
+                         f"{MAX_CANVAS_SIDE} pixels")

@@ -1,7 +1,8 @@
 """The SVG reader: an SVG document in, a `frontend.scene.Scene` out.
 
 Input: `load_scene(source, *, base_dir=None)` where source is a path (str or Path) or the
-document's bytes; base_dir is the folder relative <image> files are read from (default: the
+document's bytes (gzip-compressed ones, .svgz, are inflated: frontend.svg.gzip_input);
+base_dir is the folder relative <image> files are read from (default: the
 file's folder; none for bytes). Output: a `Scene`. Raises `SvgError` (one-line message) when
 nothing can be rendered; partial problems become one-line `Scene.warnings`.
 
@@ -16,6 +17,7 @@ from pathlib import Path
 from frontend.gc_pause import paused_gc
 from frontend.scene import Scene
 
+from .gzip_input import gunzipped
 from .parse import SvgError, parse_document
 from .resolve import resolve_document
 
@@ -34,6 +36,7 @@ def load_scene(source: str | os.PathLike | bytes, *, base_dir: str | os.PathLike
             raise SvgError("cannot read %s: %s" % (path, exc.strerror or exc)) from None
         if base_dir is None:
             base_dir = path.resolve().parent
+    data = gunzipped(data)   # .svgz
     with paused_gc():
         root, warnings = parse_document(data)
         return resolve_document(root, None if base_dir is None else os.fspath(base_dir),

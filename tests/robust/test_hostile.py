@@ -22,7 +22,7 @@ CASES = [
     ("empty.svg", 1, "the document is empty"),
     ("whitespace.svg", 1, "the document is empty"),
     ("binary.svg", 1, "binary"),
-    ("gzip.svg", 1, "binary"),
+    ("gzip.svg", 1, "gzip-compressed document is broken"),
     ("truncated.svg", 1, "not well-formed XML"),
     ("plain-text.svg", 1, "not well-formed XML"),
     ("not-svg.svg", 1, "not <svg>"),

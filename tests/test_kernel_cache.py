@@ -1,0 +1,109 @@
+"""The kernel cache (tilerast.jit): what its key covers, where it lives, what it keeps.
+
+- the key changes with every module that defines a kernel, in any subpackage, and with the
+  modules those import (a kernel freezes their constants and inlines their functions), and
+  stays with a module no kernel reads (the command line);
+- a cache under the shared temp folder is this user's own: a folder planted there by someone
+  else (another owner, or writable by others) is not used;
+- making a new kernels-<hash> folder removes all but the newest few.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from tilerast import jit
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def copy(tmp_path_factory) -> list[Path]:
+    """A copy of the packages, to edit."""
+    root = tmp_path_factory.mktemp("src")
+    for name in jit.KERNEL_PACKAGES:
+        shutil.copytree(REPO / name, root / name, ignore=shutil.ignore_patterns("__pycache__"))
+    return [root / name for name in jit.KERNEL_PACKAGES]
+
+
+def _edited(path: Path, roots: list[Path]) -> str:
+    text = path.read_bytes()
+    path.write_bytes(text + b"\n# an edit\n")
+    try:
+        return jit.sources_hash(roots)
+    finally:
+        path.write_bytes(text)
+
+
+def test_the_key_is_the_same_in_any_checkout(copy):
+    assert jit.sources_hash(copy) == jit.SOURCES_HASH
+
+
+def test_every_kernel_module_and_what_it_imports_changes_the_key(copy):
+    before = jit.sources_hash(copy)
+    rel = {f.relative_to(copy[0].parent).as_posix() for f in jit.keyed_files(copy)}
+    kernels = {f.relative_to(copy[0].parent).as_posix() for root in copy
+               for f in root.rglob("*.py") if b"njit" in f.read_bytes()}
+    # a kernel under a subpackage (the base64 decoder), and what a kernel freezes: the
+    # frontend's enums (frontend.scene) and the backend's limits
+    assert {"frontend/svg/b64decode.py", "frontend/scene.py", "tilerast/limits.py"} <= rel
+    assert kernels <= rel
+    for name in sorted(rel):
+        assert _edited(copy[0].parent / name, copy) != before, name
+    assert jit.sources_hash(copy) == before
+
+
+def test_a_module_no_kernel_reads_leaves_the_key(copy):
+    before = jit.sources_hash(copy)
+    for name in ("frontend/cli.py", "frontend/viewer.py", "tilerast/aot.py"):
+        assert _edited(copy[0].parent / name, copy) == before, name
+
+
+def _planted(tmp_path, monkeypatch, mode: int, owner: int | None) -> tuple[str, Path]:
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    shared = tmp_path / f"tilerast-{os.getuid()}"
+    shared.mkdir()
+    os.chmod(shared, mode)
+    if owner is not None:
+        os.chown(shared, owner, -1)
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")   # a cache base that cannot be made, even by root
+    return jit.cache_dir(str(blocked / "cache")), shared
+
+
+def test_a_private_temp_cache_is_used(tmp_path, monkeypatch):
+    path, shared = _planted(tmp_path, monkeypatch, 0o700, None)
+    assert Path(path).parent == shared and Path(path).is_dir()
+    assert os.stat(path).st_mode & 0o777 == 0o700
+
+
+def test_a_temp_cache_others_may_write_is_not_used(tmp_path, monkeypatch):
+    path, shared = _planted(tmp_path, monkeypatch, 0o777, None)
+    assert shared not in Path(path).parents
+    assert os.stat(path).st_mode & 0o777 == 0o700 and os.stat(path).st_uid == os.getuid()
+
+
+@pytest.mark.skipif(os.getuid() != 0, reason="only root can give a folder to another user")
+def test_a_temp_cache_someone_else_owns_is_not_used(tmp_path, monkeypatch):
+    path, shared = _planted(tmp_path, monkeypatch, 0o700, os.getuid() + 4321)
+    assert shared not in Path(path).parents
+
+
+def test_a_new_cache_prunes_all_but_the_newest(tmp_path):
+    base = tmp_path / "cache"
+    base.mkdir()
+    names = [f"kernels-{i:016x}" for i in range(7)]
+    for i, name in enumerate(names):
+        (base / name).mkdir()
+        os.utime(base / name, (1_000_000 + i, 1_000_000 + i))
+    (base / "kernels-other").mkdir()   # not a cache folder's name: left alone
+    path = jit.cache_dir(str(base))
+    kept = sorted(p.name for p in base.iterdir())
+    assert kept == sorted(names[-(jit.KEEP_CACHES - 1):] + ["kernels-other",
+                                                           Path(path).name])
+    jit.cache_dir(str(base))   # the folder exists now: nothing more goes
+    assert sorted(p.name for p in base.iterdir()) == kept
