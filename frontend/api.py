@@ -22,6 +22,7 @@ from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
 
+from .filters.apply import Frame
 from .flatten import flatten_scene
 from .scene import Scene
 from .svg import load_scene
@@ -80,8 +81,10 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     try:
         if stream is not None:
             sys.setswitchinterval(STREAM_SWITCH_INTERVAL)
+        frame = Frame(viewport.get_matrix(), width, height, settings.sample_rate,
+                      settings.color_space)
         commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
-                                 workers=settings.worker_count, on_paths=stream)
+                                 workers=settings.worker_count, on_paths=stream, frame=frame)
     except BaseException:
         if stream is not None:
             stream.close()

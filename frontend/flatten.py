@@ -19,6 +19,8 @@ pop. On the way:
   folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
   layers the opacity is folded too, with a warning;
 - a clipping viewport (nested <svg>) clips the triangles geometrically, in world space;
+- a group with filters is drawn first into a device-resolution buffer, filtered, and drawn
+  as one image (frontend.filters.apply);
 - consecutive plain colour fills (frontend.fill_batch), under any transforms, and plain
   strokes under one transform (frontend.stroke_batch) are drawn in bulk, to the same
   CommandList as one at a time.
@@ -36,6 +38,7 @@ from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
 from .curves import _NO_BOX, Contours, flatten_path
+from .filters.apply import Frame, draw_filtered
 from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
@@ -307,6 +310,12 @@ class _Flattener:
             if isinstance(node, Image):
                 self.image(node, ctm, opacity, clip)
                 continue
+            if node.filters:   # a pre-pass and one image draw (frontend.filters.apply)
+                if batch:
+                    self._flush(batch, batch_key, ctms)
+                    batch, ctms = [], []
+                draw_filtered(self, node, ctm, opacity, clip)
+                continue
             if node.clip is not None:
                 cx, cy, cw, ch = node.clip
                 rect = ctm.apply(np.array([[cx, cy], [cx + cw, cy], [cx + cw, cy + ch],
@@ -367,13 +376,19 @@ FOLDED_DEEP = (f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers was a
 def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
-                  base: Affine = Affine(), workers: int = 1, on_paths=None) -> CommandList:
-    """`base` maps the scene's canvas to world space (identity: world = canvas). With
+                  base: Affine = Affine(), workers: int = 1, on_paths=None,
+                  frame: Frame | None = None) -> CommandList:
+    """`base` maps the scene's canvas to world space (identity: world = canvas). `frame`
+    is the device the CommandList will be drawn on (frontend.filters.apply.Frame; default:
+    world scaled by view_scale), which filter pre-passes match pixel for pixel. With
     workers > 1 a large scene is flattened in parts by forked processes
     (frontend.flatten_parallel); the result renders the same. `on_paths` is handed the
     draws as they are made (tilerast.commands.CommandListBuilder)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
     f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
+    f.frame = frame if frame is not None else Frame(
+        Affine.scale(view_scale), max(1, math.ceil(scene.width * view_scale)),
+        max(1, math.ceil(scene.height * view_scale)))
     with paused_gc():   # the build too: it turns tens of thousands of tuples into arrays
         flatten_in_parts(f, scene.root, base, workers)
         commands = f.b.build()

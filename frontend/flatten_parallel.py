@@ -66,11 +66,11 @@ def _shape_work(siblings) -> list[float]:
 
 def _work(children) -> list[float] | None:
     """The flattening work of each of these siblings in elements (shapes; a plain fill
-    counts PLAIN_FILL_WORK), None if any holds an image.
+    counts PLAIN_FILL_WORK), None if any holds an image (a filtered group draws one).
     The subtrees are walked, not recursed into: groups nest 20,000 deep."""
     work = []
     for top, w in zip(children, _shape_work(children)):
-        if isinstance(top, Image):
+        if isinstance(top, Image) or (isinstance(top, Group) and top.filters):
             return None
         if isinstance(top, Shape):
             work.append(w)
@@ -79,7 +79,7 @@ def _work(children) -> list[float] | None:
         while stack:
             level = stack.pop()
             for c, cw in zip(level, _shape_work(level)):
-                if isinstance(c, Image):
+                if isinstance(c, Image) or (isinstance(c, Group) and c.filters):
                     return None
                 total += cw
                 if not isinstance(c, Shape):

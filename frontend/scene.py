@@ -25,6 +25,8 @@ What a Scene guarantees (so that the flattener never sees SVG syntax):
 - `opacity` on an element becomes a `Group` with that opacity around it (group opacity:
   composited as one layer), never a field of a shape.
 - A nested <svg> viewport that clips becomes a `Group` with `clip` set.
+- A `filter` becomes a `Group` with `filters` (frontend/filters/model.py says what they
+  guarantee) around the element; such a group is kept even when it has no children.
 """
 from __future__ import annotations
 
@@ -168,6 +170,7 @@ class Group:
     opacity: float = 1.0
     clip: tuple[float, float, float, float] | None = None  # (x, y, w, h) in the group's own units
     id: str = ""
+    filters: tuple = ()   # of frontend.filters.model.Filter, applied in order before opacity
 
 
 @dataclass

@@ -17,6 +17,7 @@ from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
+from .filter_parse import FilterParser, Pending, filter_text, resolve_pending
 from .paint import PaintServers
 from .pathdata import SHAPES, shape_geometry
 from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
@@ -68,6 +69,7 @@ class _Resolver:
                 sheets.append("".join(el.itertext()))
         self.sheet = StyleSheet(sheets)
         self.servers = PaintServers(self.ids, self.parent, self.sheet, self.warn)
+        self.filters = FilterParser(self.ids, self.parent, self.sheet, self.warn)
         self.images = {}
         self.use_nodes = 0
         self.warned = set()
@@ -212,6 +214,7 @@ class _Resolver:
         if style["display"] != "none":
             stack = [(c, style, top, size, (), None) for c in reversed(root)]
             self.walk(stack)
+        resolve_pending(top, self.filters)
         _prune(top)
         return Scene(float(w), float(h), top, self.warnings)
 
@@ -236,6 +239,13 @@ class _Resolver:
             if not transform.is_invertible():
                 continue   # a degenerate transform renders nothing, as in resvg
             children = None
+            ftext = filter_text(el, self.sheet)
+            if ftext is not None and ftext.strip() != "none" and tag != "svg":
+                # the filtered element's own group; it takes the transform and opacity
+                grp = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""),
+                            filters=Pending(el, ftext, vp, style))
+                parent.children.append(grp)
+                parent, transform, style = grp, Affine(), style | {"opacity": 1.0}
             if tag in SHAPES:
                 self.shape(el, style, vp, transform, parent)
             elif tag == "image":
@@ -266,7 +276,8 @@ def _prune(top: Group) -> None:
         order.append(g)
         todo.extend(c for c in g.children if isinstance(c, Group))
     for g in reversed(order):
-        g.children = [c for c in g.children if not isinstance(c, Group) or c.children]
+        g.children = [c for c in g.children
+                      if not isinstance(c, Group) or c.children or c.filters]
 
 
 def resolve_document(root, base_dir: str | None, warnings: list[str]) -> Scene:

@@ -1,0 +1,224 @@
+"""The `filter` property into `frontend.filters.model.Filter`s, with usvg's rules.
+
+Input: the element that carries `filter`, its property text, the filtered group's
+object bounding box (x, y, w, h, or None when the content has no area) and the viewport.
+Output: `FilterParser.parse(...)` -> a tuple of Filters (empty: draw the element unfiltered)
+or None (the element is not rendered at all).
+
+The rules, as usvg applies them (crates/usvg/src/parser/filter.rs):
+- a list of url(#id) and CSS filter functions, each a Filter; a list that does not parse is
+  ignored whole (the element renders unfiltered); `none` is no filter;
+- an url() to a missing element or to a filter that cannot be used counts as invalid; when
+  no filter of the list is valid and one url() was invalid, the element is not rendered;
+- filterUnits (default objectBoundingBox) and the region x/y/width/height (default -10 %,
+  -10 %, 120 %, 120 %) follow `href` to other filters; a region without area is invalid, as
+  is an objectBoundingBox filter on content without area;
+- the primitives are those of the first filter along the `href` chain that has children;
+  none is invalid, and a primitive whose subregion has no area ends the list;
+- primitive subregions, inputs and results: `frontend.svg.filter_primitives`.
+During the walk a filtered group holds a `Pending`; `resolve_pending` parses them all once
+the groups' contents (and so their bounding boxes) are known.
+"""
+from __future__ import annotations
+
+import re
+from typing import NamedTuple
+
+from frontend.filters.chain import device_rect
+from frontend.filters.model import Filter
+from frontend.scene import Group, Image, Shape
+
+from .filter_functions import function_filter, split_functions
+from .filter_primitives import PrimitiveParser
+from .paint import path_bbox
+from .style import parse_declarations
+from .units import Viewport, parse_length, to_user
+
+OBB, USER = "objectBoundingBox", "userSpaceOnUse"
+_URL = re.compile(r"url\(\s*['\"]?#([^)'\"\s]+)['\"]?\s*\)\Z")
+
+
+def href_chain(el, ids: dict) -> list:
+    """`el` and the elements its href chain reaches, each once (a loop ends the chain)."""
+    chain = [el]
+    while True:
+        h = (chain[-1].get("href") or chain[-1].get("xlink:href") or "").strip()
+        nxt = ids.get(h[1:]) if h.startswith("#") else None
+        if nxt is None or nxt in chain:
+            return chain
+        chain.append(nxt)
+
+
+def obb_length(text: str | None, vp: Viewport) -> float | None:
+    """A length in objectBoundingBox units: a fraction, a percentage / 100, or an absolute
+    length as it is (usvg's convert_length)."""
+    ln = parse_length(text)
+    if ln is None:
+        return None
+    return ln[0] / 100.0 if ln[1] == "%" else to_user(ln, vp)
+
+
+def bbox_map(r, box):
+    """usvg's Rect::bbox_transform: `r` in units of `box` (x, y, w, h) into user units."""
+    return (r[0] * box[2] + box[0], r[1] * box[3] + box[1], r[2] * box[2], r[3] * box[3])
+
+
+class FilterParser:
+    def __init__(self, ids: dict, parent: dict, sheet, warn):
+        self.ids, self.parent, self.sheet, self.warn = ids, parent, sheet, warn
+        self.primitives = PrimitiveParser(ids, parent, sheet, warn)
+
+    def parse(self, el, text: str, bbox, vp: Viewport, style) -> tuple | None:
+        text = text.strip()
+        if text == "none" or not text:
+            return ()
+        items = split_functions(text)
+        if items is None:
+            self.warn("filter '%s' does not parse; ignored" % text[:60])
+            return ()
+        filters, invalid_url = [], False
+        for name, args in items:
+            if name == "url":
+                target = self.ids.get(args)
+                f = self.element(target, bbox, vp) if target is not None else None
+                if f is None:
+                    if target is None:
+                        self.warn("filter reference '#%s' not found" % args[:60])
+                    invalid_url = True
+                else:
+                    filters.append(f)
+                continue
+            if bbox is None:
+                self.warn("filter function %s() on an element without area skipped" % name)
+                continue
+            f = function_filter(name, args, bbox, vp, style)
+            if f is None:
+                self.warn("filter '%s' does not parse; ignored" % text[:60])
+                return ()
+            filters.append(f)
+        if not filters and invalid_url:
+            return None
+        return tuple(filters)
+
+    def _attr(self, chain, name):
+        for link in chain:
+            if link.tag != "filter":
+                break
+            if link.get(name) is not None:
+                return link.get(name)
+        return None
+
+    def element(self, el, bbox, vp: Viewport):
+        """A <filter> element as a Filter; None when it is invalid."""
+        fid = el.get("id", "")
+        if el.tag != "filter":
+            self.warn("filter reference '#%s' is not a filter" % fid)
+            return None
+        chain = href_chain(el, self.ids)
+        units = USER if self._attr(chain, "filterUnits") == USER else OBB
+        prim_units = OBB if self._attr(chain, "primitiveUnits") == OBB else USER
+        defaults = {"x": -0.1, "y": -0.1, "width": 1.2, "height": 1.2}
+        rect = []
+        for name, axis in (("x", "x"), ("y", "y"), ("width", "x"), ("height", "y")):
+            t = self._attr(chain, name)
+            if units == OBB:
+                v = obb_length(t, vp)
+                rect.append(defaults[name] if v is None else v)
+            else:
+                ln = parse_length(t)
+                ln = ln if ln is not None else (defaults[name] * 100.0, "%")
+                rect.append(to_user(ln, vp, axis))
+        if not (rect[2] > 0 and rect[3] > 0):
+            self.warn("filter '%s' has an invalid region; skipped" % fid)
+            return None
+        if units == OBB:
+            if bbox is None:
+                self.warn("filter '%s' on an element without area skipped" % fid)
+                return None
+            rect = bbox_map(rect, bbox)
+        holder = None
+        for link in chain:
+            if link.tag != "filter":
+                self.warn("filter '%s' cannot reference '%s' via href" % (fid, link.tag))
+                return None
+            if len(link):
+                holder = link
+                break
+        if holder is None:
+            return None
+        prims = self.primitives.collect(holder, prim_units, bbox, tuple(rect), vp)
+        if not prims:
+            return None
+        return Filter(tuple(rect), tuple(prims))
+
+
+class Pending(NamedTuple):
+    """A filter property met during the walk; parsed once the group's content is known."""
+    el: object
+    text: str
+    vp: Viewport
+    style: dict
+
+
+def filter_text(el, sheet) -> str | None:
+    """The element's `filter` property text (style attribute, sheet, attribute), or None
+    when it has none (`filter` is not inherited)."""
+    style = el.get("style")
+    if style:
+        v = parse_declarations(style).get("filter")
+        if v is not None:
+            return v
+    for decls in reversed(sheet.matching(el)):
+        if "filter" in decls:
+            return decls["filter"]
+    return el.get("filter")
+
+
+def _box_of(node):
+    """A scene node's object bounding box (x0, y0, x1, y1) in its parent's units, or None."""
+    if isinstance(node, Group):
+        boxes = [b for b in (_box_of(c) for c in node.children) if b is not None]
+        if not boxes:
+            return None
+        box = (min(b[0] for b in boxes), min(b[1] for b in boxes),
+               max(b[2] for b in boxes), max(b[3] for b in boxes))
+    elif isinstance(node, Shape):
+        box = path_bbox(node.path)
+    elif isinstance(node, Image):
+        x, y, w, h = node.clip
+        box = (x, y, x + w, y + h)
+    else:
+        return None
+    if box is None:
+        return None
+    x, y, w, h = device_rect((box[0], box[1], box[2] - box[0], box[3] - box[1]),
+                             node.transform)
+    return x, y, x + w, y + h
+
+
+def content_bbox(group: Group):
+    """usvg's object bounding box of a group: its children's, in the group's own units, as
+    (x, y, w, h); None when it has no area."""
+    boxes = [b for b in (_box_of(c) for c in group.children) if b is not None]
+    if not boxes:
+        return None
+    x0, y0 = min(b[0] for b in boxes), min(b[1] for b in boxes)
+    x1, y1 = max(b[2] for b in boxes), max(b[3] for b in boxes)
+    return (x0, y0, x1 - x0, y1 - y0) if x1 > x0 and y1 > y0 else None
+
+
+def resolve_pending(top: Group, parser: FilterParser) -> None:
+    """Parse every Pending filter below `top`, children before parents; a group whose
+    filter makes the element unrenderable is emptied (the prune then drops it)."""
+    order, todo = [], [top]
+    while todo:
+        g = todo.pop()
+        order.append(g)
+        todo.extend(c for c in g.children if isinstance(c, Group))
+    for g in reversed(order):
+        if isinstance(g.filters, Pending):
+            p = g.filters
+            got = parser.parse(p.el, p.text, content_bbox(g), p.vp, p.style)
+            g.filters = () if got is None else got
+            if got is None:
+                g.children = []
