@@ -90,12 +90,14 @@ def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
         f.warnings.append("a filter region of %d x %d px is too large; the element is "
                           "not drawn" % (lw, lh))
         return
-    inner = [Group(node.children, clip=node.clip)]
-    rgba = render_nodes_offscreen(inner, ts, layer, sample_rate=frame.sample_rate,
-                                  color_space=frame.color_space, warnings=f.warnings)
-    data = planar(premultiplied_float(rgba))
+    def render(nodes, to_device, rect):
+        rgba = render_nodes_offscreen(nodes, to_device, rect, sample_rate=frame.sample_rate,
+                                      color_space=frame.color_space, warnings=f.warnings)
+        return planar(premultiplied_float(rgba))
+
+    data = render([Group(node.children, clip=node.clip)], ts, layer)
     for flt in node.filters:
-        data = run_filter(flt, ts, layer, data, f.warnings.append)
+        data = run_filter(flt, ts, layer, data, f.warnings.append, render)
         if data is None:
             return
     pixels = to_rgba8(Img(data, False, (0, 0, lw, lh)))

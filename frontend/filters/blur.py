@@ -10,10 +10,12 @@ What resvg does (crates/resvg/src/filter/mod.rs, box_blur.rs), and so do we:
 - σ ≥ 2 on either axis: five successive box blurs per axis, of odd widths chosen so that
   their variance sums to σ² (the "ideal averaging filter width" of Kovesi's
   boxes-for-gauss, widths wl and wl + 2); the spec allows this approximation. Against the
-  direct Gaussian convolution its largest error on a unit step is under 1.5 % of full
-  scale for σ from 2 up (tests/test_filters_blur.py measures it);
-- smaller σ: resvg runs an IIR approximation; we convolve with the sampled Gaussian itself
-  (radius ceil(3σ), weights normalised), which is what that recursion approximates;
+  direct Gaussian convolution its largest error on a unit step is at most 3.5 % of full
+  scale (3.2 % at σ = 4, where the odd widths overshoot the variance most), under 0.6 %
+  from σ = 10 up (tests/test_filters_kernels.py measures both);
+- smaller σ: resvg's recursive (IIR) filter, four causal and anti-causal passes per axis
+  (Alvarez and Mazorra), its values cut to 8-bit steps as resvg stores them: at most 6 %
+  of full scale off the direct Gaussian on a unit step (5.3 % at σ = 1);
 - pixels outside the buffer are transparent (edgeMode is not read, as in resvg).
 """
 from __future__ import annotations
@@ -27,6 +29,7 @@ from tilerast.jit import njit
 BOX_SIGMA = 2.0     # resvg's BLUR_SIGMA_THRESHOLD: box passes from here up
 TINY_SIGMA = 0.05   # resvg: smaller deviations do not blur
 PASSES = 5          # resvg's box_blur STEPS
+IIR_STEPS = 4       # resvg's iir_blur steps
 
 
 def device_sigmas(sx: float, sy: float, ts) -> tuple[float, float] | None:
@@ -48,7 +51,8 @@ def box_sizes(sigma: float) -> list[int]:
     wl = int(math.floor(w_ideal))
     if wl % 2 == 0:
         wl -= 1
-    m = round((12.0 * sigma * sigma - n * wl * wl - 4.0 * n * wl - 3.0 * n) / (-4.0 * wl - 4.0))
+    m_ideal = (12.0 * sigma * sigma - n * wl * wl - 4.0 * n * wl - 3.0 * n) / (-4.0 * wl - 4.0)
+    m = int(math.copysign(math.floor(abs(m_ideal) + 0.5), m_ideal))   # Rust's f32::round
     return [wl if i < m else wl + 2 for i in range(PASSES)]
 
 
@@ -69,50 +73,75 @@ def _box_rows(src, dst, r):
                 acc -= src[i, j - r]
 
 
+def iir_coefficients(sigma: float) -> tuple[float, float]:
+    """(lambda, nu) of the recursive filter for σ over IIR_STEPS passes (resvg's
+    gen_coefficients)."""
+    lam = sigma * sigma / (2.0 * IIR_STEPS)
+    return lam, (1.0 + 2.0 * lam - math.sqrt(1.0 + 4.0 * lam)) / (2.0 * lam)
+
+
 @njit
-def _convolve_rows(src, dst, kernel):
-    """A centred kernel of odd length along the last axis of (rows, n), zero outside."""
-    rows, n = src.shape
-    r = len(kernel) // 2
-    for i in range(rows):
-        for j in range(n):
-            acc = 0.0
-            for k in range(-r, r + 1):
-                jj = j + k
-                if 0 <= jj < n:
-                    acc += src[i, jj] * kernel[k + r]
-            dst[i, j] = acc
+def _iir_plane(buf, nu_x, nu_y, steps, post):
+    """resvg's gaussianiir2d on one (h, w) float64 plane, in place: `steps` causal and
+    anti-causal passes per axis (nu = 0 skips an axis), then the scale `post`; values
+    are then cut to 8-bit steps as resvg stores them."""
+    h, w = buf.shape
+    if nu_x != 0.0:
+        for y in range(h):
+            for _ in range(steps):
+                for x in range(1, w):
+                    buf[y, x] += nu_x * buf[y, x - 1]
+                for x in range(w - 1, 0, -1):
+                    buf[y, x - 1] += nu_x * buf[y, x]
+    if nu_y != 0.0:
+        for x in range(w):
+            for _ in range(steps):
+                for y in range(1, h):
+                    buf[y, x] += nu_y * buf[y - 1, x]
+                for y in range(h - 1, 0, -1):
+                    buf[y - 1, x] += nu_y * buf[y, x]
+    for y in range(h):
+        for x in range(w):
+            v = math.floor(buf[y, x] * post * 255.0)
+            buf[y, x] = min(max(v, 0.0), 255.0) / 255.0
 
 
-def gaussian_kernel(sigma: float) -> np.ndarray:
-    r = max(1, int(math.ceil(3.0 * sigma)))
-    x = np.arange(-r, r + 1, dtype=np.float64)
-    k = np.exp(-x * x / (2.0 * sigma * sigma))
-    return (k / k.sum()).astype(np.float32)
+def iir_blur(data: np.ndarray, sx: float, sy: float) -> np.ndarray:
+    """resvg's IIR blur of the (4, h, w) planes (for σ under BOX_SIGMA)."""
+    lx, nx = iir_coefficients(sx) if sx > 0 else (1.0, 1.0)
+    ly, ny = iir_coefficients(sy) if sy > 0 else (1.0, 1.0)
+    post = (math.sqrt(nx * ny) / math.sqrt(lx * ly)) ** (2 * IIR_STEPS)
+    out = data.astype(np.float64)
+    for plane in out:
+        _iir_plane(plane, nx if sx > 0 else 0.0, ny if sy > 0 else 0.0, IIR_STEPS, post)
+    return out.astype(np.float32)
 
 
-def _along_rows(rows: np.ndarray, sigma: float, use_box: bool) -> np.ndarray:
-    """Blur each row of a (rows, n) float32 array."""
-    if sigma <= 0:
-        return rows
-    a = np.ascontiguousarray(rows)
-    b = np.empty_like(a)
-    if not use_box:
-        _convolve_rows(a, b, gaussian_kernel(sigma))
-        return b
+def _box_along_rows(rows: np.ndarray, sigma: float) -> np.ndarray:
+    """Box-blur each row of a (rows, n) float32 array into a new array (`rows` is not
+    written)."""
+    src = np.ascontiguousarray(rows)
+    buffers = [np.empty_like(src), np.empty_like(src)]
     for size in box_sizes(sigma):
         if size > 1:
-            _box_rows(a, b, (size - 1) // 2)
-            a, b = b, a
-    return a
+            dst = buffers[0] if src is not buffers[0] else buffers[1]
+            _box_rows(src, dst, (size - 1) // 2)
+            src = dst
+    return src
 
 
 def gaussian_blur(data: np.ndarray, sx: float, sy: float) -> np.ndarray:
-    """Blur the (4, h, w) planes by device deviations sx (along x) and sy (along y)."""
+    """Blur the (4, h, w) planes by device deviations sx (along x) and sy (along y) into
+    a new array."""
+    if sx <= 0 and sy <= 0:
+        return data.copy()
+    if not (sx >= BOX_SIGMA or sy >= BOX_SIGMA):
+        return iir_blur(data, sx, sy)
     c, h, w = data.shape
-    use_box = sx >= BOX_SIGMA or sy >= BOX_SIGMA
-    out = _along_rows(data.reshape(c * h, w), sx, use_box).reshape(c, h, w)
+    out = data
+    if sx > 0:
+        out = _box_along_rows(data.reshape(c * h, w), sx).reshape(c, h, w)
     if sy > 0:
         cols = np.ascontiguousarray(out.transpose(0, 2, 1)).reshape(c * w, h)
-        out = _along_rows(cols, sy, use_box).reshape(c, w, h).transpose(0, 2, 1)
-    return np.ascontiguousarray(out, dtype=np.float32)
+        out = _box_along_rows(cols, sy).reshape(c, w, h).transpose(0, 2, 1)
+    return np.array(out, dtype=np.float32, order="C")

@@ -23,8 +23,13 @@ import math
 
 import numpy as np
 
+from tilerast.affine import Affine
+
 from . import color, compose
 from .blur import device_sigmas, gaussian_blur
+from .lighting import lighting
+from .morphology import convolve, morphology
+from .turbulence import displacement, turbulence
 from .model import SOURCE_ALPHA, SOURCE_GRAPHIC, Filter, Primitive
 from .pixels import Img, to_space
 
@@ -55,8 +60,9 @@ def intersect(a, b):
 class Context:
     """The state of one filter run: the region, the source and the named results."""
 
-    def __init__(self, ts, region, source: np.ndarray):
+    def __init__(self, ts, region, source: np.ndarray, render=None):
         self.ts, self.region = ts, region   # region: absolute (x0, y0, x1, y1)
+        self.render = render   # (nodes, user -> device, device rect) -> planes, for feImage
         self.h, self.w = region[3] - region[1], region[2] - region[0]
         self.source = source
         self.results: list[tuple[str, Img]] = []
@@ -158,18 +164,71 @@ def _component_transfer(ctx, p):
     return _full(ctx, color.component_transfer(src.data, p.params["funcs"]), p.linear)
 
 
+def _morphology(ctx, p):
+    (src,) = ctx.inputs(p, p.linear)
+    sx, sy = ctx.scale()
+    rx, ry = p.params["rx"] * sx, p.params["ry"] * sy
+    if not (rx > 0 and ry > 0):
+        return _full(ctx, np.zeros_like(src.data), p.linear)
+    return _full(ctx, morphology(src.data, p.params["op"], rx, ry), p.linear)
+
+
+def _convolve(ctx, p):
+    (src,) = ctx.inputs(p, p.linear)
+    return _full(ctx, convolve(src.data, p.params), p.linear)
+
+
+def _displacement(ctx, p):
+    src, dmap = ctx.inputs(p, p.linear)
+    sx, sy = ctx.scale()
+    s = p.params["scale"]
+    return _full(ctx, displacement(src.data, dmap.data, s * sx, s * sy, p.params), p.linear)
+
+
+def _turbulence(ctx, p):
+    offset = (ctx.region[0] - ctx.ts.e, ctx.region[1] - ctx.ts.f)
+    return _full(ctx, turbulence(ctx.h, ctx.w, offset, ctx.scale(), p.params), p.linear)
+
+
+def _image(ctx, p):
+    """feImage: the nodes drawn from the subregion's device corner at the transform's
+    scale (resvg's apply_image: no rotation or skew), as sRGB."""
+    sub = int_rect(device_rect(p.rect, ctx.ts))
+    sx, sy = ctx.scale()
+    to_device = Affine(sx, 0.0, 0.0, sy, float(sub[0]), float(sub[1]))
+    rect = (ctx.region[0], ctx.region[1], ctx.w, ctx.h)
+    return _full(ctx, ctx.render([p.params["nodes"]], to_device, rect), False)
+
+
+def _lighting(ctx, p):
+    (src,) = ctx.inputs(p)
+    spec = p.kind == "specular"
+    return _full(ctx, lighting(src.data[3], p.params["light"], ctx.ts, ctx.region[:2],
+                               p.params["color"], p.params["surface"], p.params["constant"],
+                               p.params.get("exponent", 1.0), spec), p.linear)
+
+
 # kind -> the function making its result. Params: blur {sx, sy}; offset {dx, dy}; flood
 # {color}; drop_shadow {dx, dy, sx, sy, color}; blend {mode}; composite {op, k: (k1..k4)};
 # merge {}; tile {}; color_matrix {type, values | value}; component_transfer {funcs: 4 x
-# (kind, args)}; the rest in frontend/filters/extra.py.
+# (kind, args)}; morphology {op, rx, ry}; convolve {order_x, order_y, matrix, divisor,
+# bias, target_x, target_y, edge_mode, preserve_alpha}; displacement {scale, x, y: channel
+# indices}; turbulence {fx, fy, octaves, seed, stitch, fractal}; diffuse / specular
+# {surface, constant, [exponent], color: (r, g, b), light: ("distant", azimuth,
+# elevation) | ("point", x, y, z) | ("spot", x, y, z, px, py, pz, exponent, cone | None)};
+# image {nodes: a scene Group in user units from the subregion's corner}.
 PRIMITIVES = {
     "blur": _blur, "offset": _offset, "flood": _flood, "drop_shadow": _drop_shadow,
     "blend": _blend, "composite": _composite, "merge": _merge, "tile": _tile,
     "color_matrix": _color_matrix, "component_transfer": _component_transfer,
+    "morphology": _morphology, "convolve": _convolve, "displacement": _displacement,
+    "turbulence": _turbulence, "diffuse": _lighting, "specular": _lighting,
+    "image": _image,
 }
 
 
-def run_filter(flt: Filter, ts, layer, source: np.ndarray, warn) -> np.ndarray | None:
+def run_filter(flt: Filter, ts, layer, source: np.ndarray, warn,
+               render=None) -> np.ndarray | None:
     lx, ly, lw, lh = layer
     bounds = (lx, ly, lx + lw, ly + lh)
     region = int_rect(device_rect(flt.rect, ts))
@@ -178,7 +237,7 @@ def run_filter(flt: Filter, ts, layer, source: np.ndarray, warn) -> np.ndarray |
         return None
     ox, oy = region[0] - lx, region[1] - ly
     ctx = Context(ts, region, source[:, oy:oy + region[3] - region[1],
-                                     ox:ox + region[2] - region[0]])
+                                     ox:ox + region[2] - region[0]], render)
     for prim in flt.primitives:
         fn = PRIMITIVES.get(prim.kind)
         if fn is None:

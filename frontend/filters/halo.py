@@ -28,8 +28,8 @@ def blur_reach(sx: float, sy: float, ts) -> int:
 
 def primitive_halo(kind: str, params: dict, ts) -> int | None:
     scale = max(math.hypot(ts.a, ts.c), math.hypot(ts.b, ts.d))
-    if kind == "tile":
-        return None
+    if kind == "tile" or (kind == "turbulence" and params["stitch"]):
+        return None   # a repeat of, or noise stitched to, the whole region
     if kind == "blur":
         return blur_reach(params["sx"], params["sy"], ts)
     if kind in ("offset", "drop_shadow"):

@@ -117,6 +117,8 @@ def _kind(name: str, args: str, vp: Viewport, style):
 
 
 def _drop_shadow(args: str, vp: Viewport, style):
+    if "," in re.sub(r"\([^()]*\)", "", args):   # svgtypes separates by spaces only
+        return None
     tokens = _TOKEN.findall(args)
     if not tokens:
         return None

@@ -64,9 +64,33 @@ def bbox_map(r, box):
 
 
 class FilterParser:
-    def __init__(self, ids: dict, parent: dict, sheet, warn):
+    """`element_nodes(el)` resolves an element feImage references into a scene Group (or
+    None); `base_dir` is where image files are looked for."""
+
+    def __init__(self, ids: dict, parent: dict, sheet, warn, element_nodes, base_dir):
         self.ids, self.parent, self.sheet, self.warn = ids, parent, sheet, warn
-        self.primitives = PrimitiveParser(ids, parent, sheet, warn)
+        self.primitives = PrimitiveParser(ids, parent, sheet, warn, element_nodes, base_dir)
+        self.cut = self._fe_image_loops()
+
+    def _fe_image_loops(self) -> set:
+        """usvg's fix_recursive_fe_image: an element that an feImage draws and whose own
+        filter is that feImage's filter loses its filter."""
+        cut = set()
+        for fe in self.parent:
+            if fe.tag != "feImage":
+                continue
+            h = (fe.get("href") or fe.get("xlink:href") or "").strip()
+            target = self.ids.get(h[1:]) if h.startswith("#") else None
+            fid = self.parent[fe].get("id")
+            text = filter_text(target, self.sheet) if target is not None else None
+            if text and fid and any(n == "url" and a == fid
+                                    for n, a in split_functions(text) or ()):
+                cut.add(target)
+        return cut
+
+    def text(self, el) -> str | None:
+        """The element's filter property text, None when it has none (or lost it)."""
+        return None if el in self.cut else filter_text(el, self.sheet)
 
     def parse(self, el, text: str, bbox, vp: Viewport, style) -> tuple | None:
         text = text.strip()

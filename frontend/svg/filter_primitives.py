@@ -24,9 +24,11 @@ from __future__ import annotations
 import math
 
 from frontend.filters.model import SOURCE_ALPHA, SOURCE_GRAPHIC, Primitive
+from frontend.scene import Group, Image
 
 from .color import parse_color
-from .style import parse_declarations
+from .style import PIXELATED, parse_declarations
+from .transform import fit_rect, parse_aspect
 from .units import Viewport, parse_length, parse_number, parse_number_list, parse_opacity, \
     to_user
 
@@ -50,8 +52,9 @@ def _dummy():
 
 
 class PrimitiveParser:
-    def __init__(self, ids: dict, parent: dict, sheet, warn):
+    def __init__(self, ids: dict, parent: dict, sheet, warn, element_nodes, base_dir):
         self.ids, self.parent, self.sheet, self.warn = ids, parent, sheet, warn
+        self.element_nodes, self.base_dir = element_nodes, base_dir
 
     # ------------------------------------------------------------------ properties
     def prop(self, el, name: str):
@@ -338,4 +341,27 @@ class PrimitiveParser:
                             "light": light}, [self.input(fe, "in", prims)]
 
     def _feImage(self, fe, scale, prims, rect, vp):
-        return "image", {"element": fe, "rect": rect}, []
+        """What feImage draws, as scene nodes placed from the subregion's corner in user
+        units: the referenced element (its own transform kept), or the image file fitted
+        into the subregion's size by preserveAspectRatio. Nothing drawable: a dummy."""
+        href = (fe.get("href") or fe.get("xlink:href") or "").strip()
+        if href.startswith("#"):
+            target = self.ids.get(href[1:])
+            nodes = self.element_nodes(target) if target is not None else None
+            if nodes is None:
+                self.warn("feImage reference '%s' draws nothing" % href[:60])
+                return _dummy() + ([],)
+            return "image", {"nodes": nodes}, []
+        if not href:
+            self.warn("feImage without href skipped")
+            return _dummy() + ([],)
+        from .image_source import load_image
+        pixels, msg = load_image(href, self.base_dir)
+        if pixels is None:
+            self.warn("feImage: %s" % msg)
+            return _dummy() + ([],)
+        ih, iw = pixels.shape[:2]
+        box = (0.0, 0.0, rect[2], rect[3])
+        place = fit_rect((float(iw), float(ih)), box, parse_aspect(fe.get("preserveAspectRatio")))
+        smooth = (self.prop(fe, "image-rendering") or "").strip().lower() not in PIXELATED
+        return "image", {"nodes": Group([Image(pixels, place, box, smooth=smooth)])}, []

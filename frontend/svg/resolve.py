@@ -17,7 +17,7 @@ from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
-from .filter_parse import FilterParser, Pending, filter_text, resolve_pending
+from .filter_parse import FilterParser, Pending, resolve_pending
 from .paint import PaintServers
 from .pathdata import SHAPES, shape_geometry
 from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
@@ -69,7 +69,10 @@ class _Resolver:
                 sheets.append("".join(el.itertext()))
         self.sheet = StyleSheet(sheets)
         self.servers = PaintServers(self.ids, self.parent, self.sheet, self.warn)
-        self.filters = FilterParser(self.ids, self.parent, self.sheet, self.warn)
+        self.filters = FilterParser(self.ids, self.parent, self.sheet, self.warn,
+                                    self.fe_image_nodes, base_dir)
+        self.fe_images: set = set()   # elements being resolved for feImage (recursion)
+        self.size = (100.0, 100.0)
         self.images = {}
         self.use_nodes = 0
         self.warned = set()
@@ -210,13 +213,35 @@ class _Resolver:
         if vb is not None:
             root_t = view_box_transform(vb, parse_aspect(root.get("preserveAspectRatio")), w, h)
         top = Group(transform=root_t, opacity=style["opacity"], id=root.get("id", ""))
-        size = (vb[2], vb[3]) if vb else (w, h)
+        size = self.size = (vb[2], vb[3]) if vb else (w, h)
         if style["display"] != "none":
             stack = [(c, style, top, size, (), None) for c in reversed(root)]
             self.walk(stack)
         resolve_pending(top, self.filters)
         _prune(top)
         return Scene(float(w), float(h), top, self.warnings)
+
+    def fe_image_nodes(self, el):
+        """The scene Group an <feImage> reference draws (its style inherited from its own
+        ancestors), or None when it draws nothing or refers back to itself."""
+        if el in self.fe_images:
+            return None
+        chain, anc = [], self.parent.get(el)
+        while anc is not None:
+            chain.append(anc)
+            anc = self.parent.get(anc)
+        style = INITIAL
+        for anc in reversed(chain):
+            style = compute_style(anc, style, self.sheet)
+        grp = Group()
+        self.fe_images.add(el)
+        try:
+            self.walk([(el, style, grp, self.size, (), None)])
+            resolve_pending(grp, self.filters)
+        finally:
+            self.fe_images.discard(el)
+        _prune(grp)
+        return grp if grp.children else None
 
     def walk(self, stack) -> None:
         known = SHAPES | CONTAINERS | {"svg", "use", "image", "symbol"}
@@ -239,7 +264,7 @@ class _Resolver:
             if not transform.is_invertible():
                 continue   # a degenerate transform renders nothing, as in resvg
             children = None
-            ftext = filter_text(el, self.sheet)
+            ftext = self.filters.text(el)
             if ftext is not None and ftext.strip() != "none" and tag != "svg":
                 # the filtered element's own group; it takes the transform and opacity
                 grp = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""),

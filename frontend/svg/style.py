@@ -61,7 +61,7 @@ _JOINS = {"miter": LineJoin.MITER, "round": LineJoin.ROUND, "bevel": LineJoin.BE
           "miter-clip": LineJoin.MITER_CLIP, "arcs": LineJoin.MITER}
 _RULES = {"nonzero": FillRule.NONZERO, "evenodd": FillRule.EVENODD}
 _ALIASED_SHAPES = {"crispedges", "optimizespeed"}
-_PIXELATED = {"optimizespeed", "pixelated", "crisp-edges"}
+PIXELATED = {"optimizespeed", "pixelated", "crisp-edges"}
 _URL = re.compile(r"url\(\s*['\"]?#([^)'\"]*)['\"]?\s*\)\s*(.*)\Z", re.S)
 _COMMENT = re.compile(r"/\*.*?\*/", re.S)
 
@@ -133,7 +133,7 @@ _PARSERS = {
     "visibility": lambda t, p: t.strip() if t.strip() in ("visible", "hidden", "collapse")
     else MISSING,
     "shape-rendering": lambda t, p: t.strip().lower() not in _ALIASED_SHAPES,
-    "image-rendering": lambda t, p: t.strip().lower() not in _PIXELATED,
+    "image-rendering": lambda t, p: t.strip().lower() not in PIXELATED,
     "font-size": _font_size, "transform": _transform,
 }
 PRESENTATION = frozenset(_PARSERS) - {"transform"}   # `transform` the attribute is geometry
