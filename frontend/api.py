@@ -9,6 +9,7 @@ Input: an SVG path or bytes and render options. Output: `render_svg` returns the
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -25,6 +26,7 @@ from tilerast.viewport import Viewport
 from .flatten import flatten_scene
 from .scene import Scene
 from .svg import load_scene
+from .text.fontdb import FontOptions
 
 
 # While PATH draws are set up on a second thread during the flatten, the GIL changes hands
@@ -92,13 +94,27 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     return render_commands(commands, viewport, settings, pool, timings, copy_frame, stream)
 
 
+def font_options(font_dirs=(), system_fonts: bool = True, font_family: str | None = None,
+                 serif_family: str | None = None, sans_serif_family: str | None = None,
+                 cursive_family: str | None = None, fantasy_family: str | None = None,
+                 monospace_family: str | None = None) -> FontOptions:
+    """The fonts text is drawn with: extra folders, whether the system's fonts are read,
+    the default family and the families standing for the generic ones."""
+    if isinstance(font_dirs, (str, bytes)) or hasattr(font_dirs, "__fspath__"):
+        font_dirs = (font_dirs,)
+    return FontOptions(tuple(os.fspath(d) for d in font_dirs), bool(system_fonts),
+                       font_family or FontOptions.font_family, serif_family,
+                       sans_serif_family, cursive_family, fantasy_family, monospace_family)
+
+
 def render_file(source, *, width: int | None = None, height: int | None = None,
                 scale: float | None = None, settings: RenderSettings = RenderSettings(),
                 image_filter: ImageFilter = ImageFilter.TRILINEAR,
-                pool: TilePool | None = None, copy_frame: bool = True) -> Rendered:
+                pool: TilePool | None = None, copy_frame: bool = True,
+                fonts: FontOptions | None = None) -> Rendered:
     timings: dict = {}
     t0 = time.perf_counter()
-    scene = load_scene(source)
+    scene = load_scene(source, fonts=fonts)
     timings["parse"] = time.perf_counter() - t0
     w, h = output_size(scene, width, height, scale)
     result = render_scene(scene, w, h, settings, image_filter, pool, timings, copy_frame)
@@ -110,14 +126,19 @@ def render_svg(source, width: int | None = None, height: int | None = None, *,
                scale: float | None = None, sample_rate: int = 4, workers: int | None = 1,
                tile_size: int = 64, color_space: str = "linear",
                background=(0.0, 0.0, 0.0, 0.0),
-               image_filter: ImageFilter = ImageFilter.TRILINEAR) -> np.ndarray:
-    """Render an SVG file or bytes to an (H, W, 4) uint8 straight-alpha RGBA array."""
+               image_filter: ImageFilter = ImageFilter.TRILINEAR, **font_kwargs) -> np.ndarray:
+    """Render an SVG file or bytes to an (H, W, 4) uint8 straight-alpha RGBA array.
+    Font keywords (see `font_options`): font_dirs, system_fonts, font_family, serif_family,
+    sans_serif_family, cursive_family, fantasy_family, monospace_family."""
     settings = RenderSettings(sample_rate=sample_rate, tile_size=tile_size, workers=workers,
                               color_space=color_space, background=tuple(background))
     return render_file(source, width=width, height=height, scale=scale, settings=settings,
-                       image_filter=image_filter).image
+                       image_filter=image_filter, fonts=font_options(**font_kwargs)).image
 
 
-def render_for_conformance(svg_path: str, width: int, height: int) -> np.ndarray:
-    """The conformance harness's renderer form: sRGB blending, 4x4 samples, transparent."""
-    return render_svg(svg_path, width, height, sample_rate=4, color_space="srgb")
+def render_for_conformance(svg_path: str, width: int, height: int, **font_kwargs
+                           ) -> np.ndarray:
+    """The conformance harness's renderer form: sRGB blending, 4x4 samples, transparent;
+    font keywords as for `render_svg`."""
+    return render_svg(svg_path, width, height, sample_rate=4, color_space="srgb",
+                      **font_kwargs)

@@ -2,7 +2,8 @@
 
 Input: `load_scene(source, *, base_dir=None)` where source is a path (str or Path) or the
 document's bytes; base_dir is the folder relative <image> files are read from (default: the
-file's folder; none for bytes). Output: a `Scene`. Raises `SvgError` (one-line message) when
+file's folder; none for bytes); fonts is a `frontend.text.fontdb.FontOptions` (None: the
+system's fonts and resvg's default families). Output: a `Scene`. Raises `SvgError` (one-line message) when
 nothing can be rendered; partial problems become one-line `Scene.warnings`.
 
 The stages: `parse` (bytes -> element tree), `style` + `units` + `color` + `transform` +
@@ -22,8 +23,8 @@ from .resolve import resolve_document
 __all__ = ["load_scene", "SvgError"]
 
 
-def load_scene(source: str | os.PathLike | bytes, *, base_dir: str | os.PathLike | None = None
-               ) -> Scene:
+def load_scene(source: str | os.PathLike | bytes, *, base_dir: str | os.PathLike | None = None,
+               fonts=None) -> Scene:
     if isinstance(source, (bytes, bytearray, memoryview)):
         data = bytes(source)
     else:
@@ -37,4 +38,4 @@ def load_scene(source: str | os.PathLike | bytes, *, base_dir: str | os.PathLike
     with paused_gc():
         root, warnings = parse_document(data)
         return resolve_document(root, None if base_dir is None else os.fspath(base_dir),
-                                warnings)
+                                warnings, fonts)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
+from frontend.text.build import build_text
 from tilerast.affine import Affine
 
 from .paint import PaintServers
@@ -53,8 +54,9 @@ def intrinsic_size(root) -> tuple[float, float, tuple | None]:
 
 
 class _Resolver:
-    def __init__(self, root, base_dir, warnings):
+    def __init__(self, root, base_dir, warnings, fonts=None):
         self.base_dir = base_dir
+        self.font_options = fonts
         self.warnings = warnings
         self.ids, self.parent = {}, {}
         sheets = []
@@ -71,6 +73,13 @@ class _Resolver:
         self.images = {}
         self.use_nodes = 0
         self.warned = set()
+
+    @property
+    def fonts(self):
+        """The font database, scanned on the first <text> (documents without text pay
+        nothing)."""
+        from frontend.text.fontdb import FontOptions, font_database
+        return font_database(self.font_options or FontOptions())
 
     def warn(self, msg: str) -> None:
         if msg not in self.warned:
@@ -101,23 +110,28 @@ class _Resolver:
             node = Group([node], opacity=opacity, id=getattr(node, "id", ""))
         parent.children.append(node)
 
+    def paints(self, style, path, vp, fillable=True, strokable=True):
+        """(Fill or None, Stroke or None) of a style for a path (its box for bbox units)."""
+        fill_paint = self.paint(style["fill"], style, path, vp)
+        fill = None
+        if fill_paint is not None and fillable:
+            fill = Fill(fill_paint, style["fill-opacity"], style["fill-rule"])
+        stroke = None
+        stroke_paint = self.paint(style["stroke"], style, path, vp)
+        width = to_user(style["stroke-width"], vp, "xy")
+        if stroke_paint is not None and width > 0 and strokable:
+            stroke = Stroke(stroke_paint, width, style["stroke-opacity"],
+                            style["stroke-linecap"], style["stroke-linejoin"],
+                            style["stroke-miterlimit"])
+        return fill, stroke
+
     def shape(self, el, style, vp, transform, parent) -> None:
         path, point, msg = shape_geometry(el, vp)
         if msg:
             self.warn("<%s id='%s'>: %s" % (el.tag, el.get("id", ""), msg))
         if path is None or style["visibility"] != "visible":
             return
-        fill_paint = self.paint(style["fill"], style, path, vp)
-        fill = None
-        if fill_paint is not None and el.tag != "line":
-            fill = Fill(fill_paint, style["fill-opacity"], style["fill-rule"])
-        stroke = None
-        stroke_paint = self.paint(style["stroke"], style, path, vp)
-        width = to_user(style["stroke-width"], vp, "xy")
-        if stroke_paint is not None and width > 0 and not point:
-            stroke = Stroke(stroke_paint, width, style["stroke-opacity"],
-                            style["stroke-linecap"], style["stroke-linejoin"],
-                            style["stroke-miterlimit"])
+        fill, stroke = self.paints(style, path, vp, el.tag != "line", not point)
         if fill is None and stroke is None:
             return
         node = Shape(path, fill, stroke, transform, style["shape-rendering"], point,
@@ -216,7 +230,7 @@ class _Resolver:
         return Scene(float(w), float(h), top, self.warnings)
 
     def walk(self, stack) -> None:
-        known = SHAPES | CONTAINERS | {"svg", "use", "image", "symbol"}
+        known = SHAPES | CONTAINERS | {"svg", "use", "image", "symbol", "text"}
         while stack:
             el, pstyle, parent, size, chain, override = stack.pop()
             tag = el.tag
@@ -240,6 +254,8 @@ class _Resolver:
                 self.shape(el, style, vp, transform, parent)
             elif tag == "image":
                 self.image(el, style, vp, transform, parent)
+            elif tag == "text":
+                build_text(self, el, style, pstyle, vp, transform, parent)
             elif tag in CONTAINERS:
                 grp = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""))
                 parent.children.append(grp)
@@ -269,5 +285,6 @@ def _prune(top: Group) -> None:
         g.children = [c for c in g.children if not isinstance(c, Group) or c.children]
 
 
-def resolve_document(root, base_dir: str | None, warnings: list[str]) -> Scene:
-    return _Resolver(root, base_dir, warnings).run(root)
+def resolve_document(root, base_dir: str | None, warnings: list[str], fonts=None) -> Scene:
+    """`fonts`: a `frontend.text.fontdb.FontOptions` (None: the defaults)."""
+    return _Resolver(root, base_dir, warnings, fonts).run(root)

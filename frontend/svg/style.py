@@ -22,6 +22,8 @@ from typing import NamedTuple
 
 from frontend.scene import Color, FillRule, LineCap, LineJoin
 
+from frontend.text.properties import TEXT_PROPERTIES
+
 from .color import parse_color
 from .transform import parse_transform
 from .units import DEFAULT_FONT_SIZE, parse_font_size, parse_length, parse_number, \
@@ -136,6 +138,9 @@ _PARSERS = {
     "image-rendering": lambda t, p: t.strip().lower() not in _PIXELATED,
     "font-size": _font_size, "transform": _transform,
 }
+# text properties stay raw strings here; frontend.text reads them with resvg's rules
+_PARSERS.update((name, _ident) for name in TEXT_PROPERTIES)
+INITIAL.update((name, None) for name in TEXT_PROPERTIES)
 PRESENTATION = frozenset(_PARSERS) - {"transform"}   # `transform` the attribute is geometry
 
 

@@ -1,0 +1,85 @@
+"""A <text> element into scene nodes: the entry point the resolver calls.
+
+Input: the resolver (style sheet, ids, paints, warnings, the font database), the <text>
+element with its computed style and its parent's, the viewport, its transform and the
+Group to append to. Output: `build_text(...)` appends one `Group` (the element's transform,
+opacity and id) holding, per span, `Shape`s in draw order as usvg flattens text: overline,
+underline, the glyphs (one path for all of a span's glyphs, fill rule nonzero), then
+line-through. Glyph outlines come from the face's cache in font units and are placed with
+one affine per glyph, so fill, stroke, gradients, clips and masks treat text as any path.
+objectBoundingBox paints use the text's box from the font metrics, as usvg does.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from frontend.scene import Fill, Group, PathData, Shape
+from frontend.svg.pathdata import rect_path
+
+from .chunks import collect_chunks
+from .layout import layout_text
+
+
+def _glyph_path(glyphs) -> PathData:
+    verbs, points = [], []
+    for face, gid, variations, m in glyphs:
+        v, p = face.outline(gid, variations)
+        if len(v) == 0:
+            continue
+        verbs.append(v)
+        points.append(m.apply(p))
+    if not verbs:
+        return PathData.empty()
+    return PathData(np.concatenate(verbs), np.concatenate(points))
+
+
+def _rects_path(rects) -> PathData:
+    verbs, points = [], []
+    for r in rects:
+        verbs += [0, 1, 1, 1, 4]
+        points += r
+    return PathData(np.array(verbs, np.uint8), np.array(points, np.float64))
+
+
+def _bbox_path(boxes) -> PathData:
+    if not boxes:
+        return PathData.empty()
+    pts = np.array([p for b in boxes for p in b], np.float64)
+    x0, y0 = pts.min(axis=0)
+    x1, y1 = pts.max(axis=0)
+    return rect_path(float(x0), float(y0), float(x1 - x0), float(y1 - y0))
+
+
+def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) -> None:
+    db = resolver.fonts
+    for msg in db.warnings:
+        resolver.warn(msg)
+    info = collect_chunks(resolver, el, style, parent_style, vp)
+    if not info.chunks:
+        return
+    spans, boxes = layout_text(info, db, resolver.warn)
+    bbox = _bbox_path(boxes)
+    aa = (style["text-rendering"] or "") != "optimizeSpeed"
+    group = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""))
+    for laid in spans:
+        if not laid.span.visible:
+            continue
+        decos = {kind: (st, rects) for kind, st, rects in laid.decorations}
+        nodes = []
+        for kind in ("overline", "underline"):
+            if kind in decos:
+                nodes.append((_rects_path(decos[kind][1]), decos[kind][0]))
+        nodes.append((_glyph_path(laid.glyphs), laid.span.style))
+        if "line-through" in decos:
+            nodes.append((_rects_path(decos["line-through"][1]), decos["line-through"][0]))
+        for path, st in nodes:
+            if path.is_empty():
+                continue
+            fill, stroke = resolver.paints(st, bbox, vp)
+            if fill is not None:
+                fill = Fill(fill.paint, fill.opacity)    # text always fills nonzero
+            if fill is None and stroke is None:
+                continue
+            group.children.append(Shape(path, fill, stroke, antialias=aa))
+    if group.children:
+        parent.children.append(group)

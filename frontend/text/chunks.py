@@ -1,0 +1,516 @@
+"""A <text> element into text chunks: resvg's reading of the element tree.
+
+Input: the <text> element, its computed style, the viewport and the resolver (for the style
+sheet, ids, the parent map and warnings). Output: `collect_chunks(...)` -> `TextInfo` with
+the chunks (each a run of characters laid out from one absolute position, or along one
+<textPath>), the per-character dx, dy and rotate lists and the writing mode.
+
+The rules are usvg's (crates/usvg/src/parser/svgtree/text.rs and parser/text.rs):
+- children: text, <tspan>, <a> (as a tspan), <tref> (the referenced element's character
+  data) and <textPath> (only directly in <text>); anything else is skipped.
+- white space: CR, LF and TAB become spaces, runs of spaces collapse unless
+  `xml:space="preserve"`, then spaces are trimmed across text nodes as Chrome does.
+- a character is a Unicode code point; x, y, dx, dy lists of a <text> or <tspan> apply to
+  its own characters (and its descendants'), rotate's last value repeats.
+- a new chunk starts at the first character, at every character with an x or y, and at the
+  first character in and after a <textPath>.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from frontend.svg.style import compute_style, declared
+from frontend.svg.units import Viewport, parse_length, to_user
+from tilerast.affine import Affine
+
+from .properties import NOT_INHERITED
+
+_GENERIC = {"serif", "sans-serif", "cursive", "fantasy", "monospace"}
+_STRETCH = {"ultra-condensed": 1, "extra-condensed": 2, "condensed": 3, "narrower": 3,
+            "semi-condensed": 4, "semi-expanded": 6, "expanded": 7, "wider": 7,
+            "extra-expanded": 8, "ultra-expanded": 9}
+# CSS font-stretch in percent, per usWidthClass 1..9 (for the `wdth` axis)
+WIDTH_PERCENT = {1: 50.0, 2: 62.5, 3: 75.0, 4: 87.5, 5: 100.0, 6: 112.5, 7: 125.0,
+                 8: 150.0, 9: 200.0}
+_WEIGHTS = {"normal": 400, "bold": 700, **{str(w): w for w in range(100, 1000, 100)}}
+
+
+@dataclass
+class Span:
+    start: int                    # code point range of the chunk's text
+    end: int
+    style: dict                   # computed style of the element holding the characters
+    families: tuple
+    weight: int
+    font_style: str
+    stretch: int
+    variations: tuple             # ((tag, value), ...)
+    font_size: float
+    small_caps: bool
+    kerning: bool
+    decoration: dict              # "underline"/"overline"/"line-through" -> a style dict
+    visible: bool
+    dominant_baseline: str
+    alignment_baseline: str
+    baseline_shift: list          # "sub" | "super" | float, innermost element first
+    letter_spacing: float
+    word_spacing: float
+    text_length: float | None
+    length_adjust: str
+
+    @property
+    def font_key(self) -> tuple:
+        return (self.families, self.weight, self.font_style, self.stretch, self.variations)
+
+
+@dataclass
+class TextPath:
+    start_offset: float
+    path: object                  # PathData in the text's user space
+
+
+@dataclass
+class Chunk:
+    x: float | None
+    y: float | None
+    anchor: str
+    path: TextPath | None
+    spans: list = field(default_factory=list)
+    text: list = field(default_factory=list)   # characters
+
+
+@dataclass
+class TextInfo:
+    chunks: list
+    dx: list
+    dy: list
+    rotate: list
+    vertical: bool
+
+
+class _Node:
+    __slots__ = ("el", "style", "space", "kids", "parent")
+
+    def __init__(self, el, style, space, parent):
+        self.el, self.style, self.space, self.parent = el, style, space, parent
+        self.kids = []
+
+
+class _Leaf:
+    __slots__ = ("text", "parent")
+
+    def __init__(self, text, parent):
+        self.text, self.parent = text, parent
+
+
+def _trim_text(text: str, preserve: bool) -> str:
+    text = text.replace("\r", " ").replace("\n", " ").replace("\t", " ")
+    return text if preserve else re.sub(" {2,}", " ", text)
+
+
+def _space(el, default: bool) -> bool:
+    v = el.get("xml:space")
+    return default if v is None else v == "preserve"
+
+
+class _Reader:
+    def __init__(self, resolver, vp: Viewport):
+        self.r = resolver
+        self.vp = vp
+        self._own: dict = {}
+
+    def own(self, el, name):
+        """The value `el` itself declares for a property (attribute, sheet or style)."""
+        d = self._own.get(el)
+        if d is None:
+            d = self._own[el] = declared(el, self.r.sheet)
+        return d.get(name)
+
+    def prop(self, node: _Node, name: str):
+        """usvg's find_attribute: inherited properties from the computed style; the others
+        from the node itself or its direct parent only."""
+        if name not in NOT_INHERITED:
+            return node.style[name]
+        v = self.own(node.el, name)
+        if v is None and node.parent is not None:
+            v = self.own(node.parent.el, name)
+        return v
+
+    # ------------------------------------------------------------------ the tree
+    def tree(self, text_el, style) -> _Node:
+        preserve = False
+        anc = text_el
+        while anc is not None:
+            if anc.get("xml:space") is not None:
+                preserve = anc.get("xml:space") == "preserve"
+                break
+            anc = self.r.parent.get(anc)
+        root = _Node(text_el, style, preserve, None)
+        self._fill(root)
+        _trim_nodes(root)
+        return root
+
+    def _fill(self, node: _Node) -> None:
+        el = node.el
+        if el.text:
+            node.kids.append(_Leaf(_trim_text(el.text, node.space), node))
+        for child in el:
+            tag = "tspan" if child.tag == "a" else child.tag
+            ok = tag in ("tspan", "tref") or (tag == "textPath" and node.el.tag == "text")
+            if ok:
+                style = compute_style(child, node.style, self.r.sheet)
+                n = _Node(child, style, _space(child, node.space), node)
+                node.kids.append(n)
+                if tag == "tref":
+                    text = self._tref(child)
+                    if text:
+                        n.kids.append(_Leaf(_trim_text(text, n.space), n))
+                else:
+                    self._fill(n)
+            if child.tail:
+                node.kids.append(_Leaf(_trim_text(child.tail, node.space), node))
+
+    def _tref(self, el) -> str:
+        href = (el.get("xlink:href") or el.get("href") or "").strip()
+        target = self.r.ids.get(href[1:]) if href.startswith("#") else None
+        if target is None or not target.tag:
+            return ""
+        return "".join(target.itertext())
+
+
+def _leaves(node: _Node, depth: int, out: list) -> list:
+    for k in node.kids:
+        if isinstance(k, _Leaf):
+            out.append((k, depth))
+        else:
+            _leaves(k, depth + 1, out)
+    return out
+
+
+def _trim_nodes(root: _Node) -> None:
+    """usvg's trim_text_nodes: spaces between and around text nodes, as Chrome."""
+    nodes = _leaves(root, 0, [])
+    if len(nodes) == 1:
+        leaf = nodes[0][0]
+        if not root.space and leaf.text:
+            if leaf.text == " ":
+                leaf.text = ""
+            else:
+                if leaf.text[0] == " ":
+                    leaf.text = leaf.text[1:]
+                if leaf.text and leaf.text[-1] == " ":
+                    leaf.text = leaf.text[:-1]
+        return
+    last_non_empty = None
+    n = len(nodes) - 1
+    for i in range(n):
+        node1, depth1 = nodes[i]
+        node2, depth2 = nodes[i + 1]
+        if not node1.text and last_non_empty is not None:
+            node1 = last_non_empty
+        pre1, pre2 = node1.parent.space, node2.parent.space
+        t1, t2 = node1.text, node2.text
+        c1, c2 = t1[:1], t1[-1:]
+        c3, c4 = t2[:1], t2[-1:]
+        if depth1 < depth2:
+            if c3 == " " and not pre2:
+                node2.text = node2.text[1:]
+        elif c2 == " " and c2 == c3:
+            if not pre1 and not pre2:
+                node1.text = node1.text[:-1]
+            elif pre1 and not pre2:
+                node2.text = node2.text[1:]
+        is_first, is_last = i == 0, i == n - 1
+        if is_first and c1 == " " and not pre1 and node1.text:
+            node1.text = node1.text[1:]
+        elif is_last and c4 == " " and node2.text and not pre2:
+            node2.text = node2.text[:-1]
+        if (is_last and c2 == " " and node1.text and not node2.text
+                and node1.text.endswith(" ")):
+            node1.text = node1.text[:-1]
+        if node1.text.strip():
+            last_non_empty = node1
+
+
+def _count(node: _Node) -> int:
+    return sum(len(k.text) for k, _ in _leaves(node, 0, []))
+
+
+def _elements(node: _Node):
+    """The node and its descendant nodes, in document order, with text leaves between."""
+    yield node
+    for k in node.kids:
+        if isinstance(k, _Leaf):
+            yield k
+        else:
+            yield from _elements(k)
+
+
+def parse_families(text: str | None) -> tuple:
+    if not text:
+        return ()
+    out = []
+    for part in re.findall(r"""\s*("[^"]*"|'[^']*'|[^,]+)\s*(?:,|$)""", text):
+        part = part.strip()
+        if part[:1] in "\"'":
+            out.append(part[1:-1])
+        elif part:
+            out.append(" ".join(part.split()))
+    return tuple(f for f in out if f)
+
+
+def _length_list(text, vp: Viewport, axis: str) -> list | None:
+    if text is None:
+        return None
+    out = []
+    for part in re.split(r"[\s,]+", text.strip()):
+        if not part:
+            continue
+        ln = parse_length(part)
+        if ln is None:
+            return None
+        out.append(to_user(ln, vp, axis))
+    return out
+
+
+def _number_list(text) -> list | None:
+    lst = _length_list(text, Viewport(0, 0), "xy")
+    return lst
+
+
+def _font_weight(values: list) -> int:
+    """usvg's resolve_font_weight over the declared values, outermost first."""
+    weight = 400
+    for v in values:
+        if v in _WEIGHTS:
+            weight = _WEIGHTS[v]
+        elif v == "bolder":
+            weight = min(900, weight + (300 if weight == 400 else 100))
+        elif v == "lighter":
+            weight = max(100, weight - (200 if weight == 400 else 100))
+    return weight
+
+
+def _variations(text: str | None, weight: int, stretch: int, style: str) -> tuple:
+    out = {}
+    if text and text.strip() != "normal":
+        for item in text.split(","):
+            m = re.fullmatch(r"""\s*["']([^"']{4})["']\s*([+-]?[\d.]+(?:[eE][+-]?\d+)?)\s*""",
+                             item)
+            if m:
+                out[m.group(1)] = float(m.group(2))
+    out.setdefault("wght", float(weight))
+    if "wdth" not in out and stretch != 5:
+        out["wdth"] = WIDTH_PERCENT[stretch]
+    if "ital" not in out and style == "italic":
+        out["ital"] = 1.0
+    if "slnt" not in out and style == "oblique":
+        out["slnt"] = -12.0
+    return tuple(sorted(out.items()))
+
+
+class _Collector(_Reader):
+    def __init__(self, resolver, vp, text_el, style, outside: dict):
+        super().__init__(resolver, vp)
+        self.outside = outside      # the computed style around the <text> element
+        self.root = self.tree(text_el, style)
+        self.text_el = text_el
+        self.total = _count(self.root)
+
+    def vp_of(self, node: _Node) -> Viewport:
+        return Viewport(self.vp.width, self.vp.height, node.style["font-size"])
+
+    def positions(self):
+        n = self.total
+        lists = {a: [None] * n for a in ("x", "y", "dx", "dy")}
+        rotate = [0.0] * n
+        offset, last = 0, 0.0
+        for item in _elements(self.root):
+            if isinstance(item, _Leaf):
+                offset += len(item.text)
+                continue
+            count = _count(item)
+            if item.el.tag in ("text", "tspan"):
+                for a in ("x", "y", "dx", "dy"):
+                    vals = _length_list(item.el.get(a), self.vp_of(item), a[-1])
+                    if vals:
+                        for i in range(min(len(vals), count)):
+                            lists[a][offset + i] = vals[i]
+            rot = _number_list(item.el.get("rotate"))
+            if rot is not None:
+                for i in range(count):
+                    if i < len(rot):
+                        last = rot[i]
+                    rotate[offset + i] = last
+        return lists, rotate
+
+    # ------------------------------------------------------------------ spans
+    def decoration(self, node: _Node) -> dict:
+        out = {}
+        chain = []
+        n = node
+        while n is not None:
+            chain.append(n)
+            n = n.parent
+        outside = self.outside["text-decoration"] or ""
+        for kind in ("underline", "overline", "line-through"):
+            declared_in = [n for n in chain
+                           if kind in (self.own(n.el, "text-decoration") or "").split()]
+            if not declared_in and kind not in outside.split():
+                continue
+            src = declared_in[0] if declared_in else self.root
+            out[kind] = src.style
+        return out
+
+    def baseline_shift(self, node: _Node) -> list:
+        shifts = []
+        n = node
+        while n is not None and n.el.tag != "text":
+            v = self.own(n.el, "baseline-shift")
+            if v is not None:
+                v = v.strip()
+                ln = parse_length(v)
+                if ln is not None:
+                    fs = n.style["font-size"]
+                    shifts.append(ln[0] * fs / 100.0 if ln[1] == "%"
+                                  else to_user(ln, self.vp_of(n), "xy"))
+                elif v in ("sub", "super"):
+                    shifts.append(v)
+                else:
+                    shifts.append(0.0)
+            n = n.parent
+        return [] if all(s == 0.0 for s in shifts) else shifts
+
+    def spacing(self, node: _Node, name: str) -> float:
+        v = node.style[name]
+        ln = parse_length(v) if v else None
+        return 0.0 if ln is None else to_user(ln, self.vp_of(node), "x")
+
+    def span(self, node: _Node) -> Span | None:
+        st = node.style
+        fs = st["font-size"]
+        if not fs > 0:
+            return None
+        weights, n = [], node
+        while n is not None:
+            w = self.own(n.el, "font-weight")
+            if w is not None:
+                weights.append(w.strip())
+            n = n.parent
+        outer = self.outside["font-weight"]
+        weight = _font_weight(([outer] if outer else []) + weights[::-1])
+        fstyle = (st["font-style"] or "normal")
+        fstyle = fstyle if fstyle in ("normal", "italic", "oblique") else "normal"
+        stretch = _STRETCH.get(st["font-stretch"] or "", 5)
+        families = parse_families(st["font-family"]) or (self.r.fonts.options.font_family,)
+        kerning = not ((st["kerning"] or "").strip() in ("0", "0px")
+                       or st["font-kerning"] == "none")
+        dom = self.prop(node, "dominant-baseline") or "auto"
+        if dom == "no-change" and node.parent is not None:
+            dom = self.prop(node.parent, "dominant-baseline") or "auto"
+        tl = parse_length(node.el.get("textLength"))
+        text_length = None
+        if tl is not None:
+            text_length = to_user(tl, self.vp_of(node), "x")
+            text_length = text_length if text_length >= 0 else None
+        adjust = node.el.get("lengthAdjust")
+        if adjust is None and node.parent is not None:
+            adjust = node.parent.el.get("lengthAdjust")
+        return Span(0, 0, st, families, weight, fstyle, stretch,
+                    _variations(st["font-variation-settings"], weight, stretch, fstyle),
+                    fs, st["font-variant"] == "small-caps", kerning, self.decoration(node),
+                    st["visibility"] == "visible", dom,
+                    self.prop(node, "alignment-baseline") or "auto",
+                    self.baseline_shift(node), self.spacing(node, "letter-spacing"),
+                    self.spacing(node, "word-spacing"), text_length,
+                    "spacingAndGlyphs" if adjust == "spacingAndGlyphs" else "spacing")
+
+    # ------------------------------------------------------------------ chunks
+    def text_path(self, node: _Node) -> TextPath | None:
+        from frontend.svg.pathdata import SHAPES, shape_geometry
+        from frontend.svg.transform import parse_transform
+
+        from .textpath import path_length
+        href = (node.el.get("xlink:href") or node.el.get("href") or "").strip()
+        target = self.r.ids.get(href[1:]) if href.startswith("#") else None
+        if target is None or target.tag not in SHAPES:
+            return None
+        path, _, _ = shape_geometry(target, self.vp)
+        if path is None:
+            return None
+        t = parse_transform(target.get("transform")) or Affine()
+        if t != Affine():
+            path = type(path)(path.verbs, t.apply(path.points))
+        so = parse_length(node.el.get("startOffset")) or (0.0, "")
+        if so[1] == "%":
+            offset = path_length(path) * so[0] / 100.0
+        else:
+            offset = to_user(so, self.vp_of(node), "x")
+        return TextPath(offset, path)
+
+    def collect(self) -> TextInfo:
+        pos, rotate = self.positions()
+        self.pos = pos
+        self.count = 0
+        self.split = False
+        self.flow = None
+        self.chunks: list = []
+        self._walk(self.root)
+        wm = self.root.style["writing-mode"] or ""
+        vertical = wm in ("tb", "tb-rl", "vertical-rl", "vertical-lr")
+        return TextInfo(self.chunks, [d or 0.0 for d in pos["dx"]],
+                        [d or 0.0 for d in pos["dy"]], rotate, vertical)
+
+    def _walk(self, parent: _Node) -> None:
+        for child in parent.kids:
+            if isinstance(child, _Node):
+                if child.el.tag == "textPath":
+                    flow = self.text_path(child)
+                    if flow is None:
+                        self.count += _count(child)
+                        continue
+                    self.flow = flow
+                    self.split = True
+                self._walk(child)
+                self.flow = None
+                if child.el.tag == "textPath":
+                    self.split = True
+                continue
+            text = child.text
+            if parent.style["display"] == "none":
+                self.count += len(text)
+                continue
+            span = self.span(parent)
+            if span is None:
+                self.count += len(text)
+                continue
+            anchor = parent.style["text-anchor"] or "start"
+            new_span = True
+            for c in text:
+                p = self.count
+                if (self.pos["x"][p] is not None or self.pos["y"][p] is not None
+                        or self.split or not self.chunks):
+                    chunk = Chunk(self.pos["x"][p], self.pos["y"][p], anchor, self.flow)
+                    self.chunks.append(chunk)
+                    s = _copy(span, 0)
+                    chunk.spans.append(s)
+                elif new_span:
+                    chunk = self.chunks[-1]
+                    s = _copy(span, len(chunk.text))
+                    chunk.spans.append(s)
+                chunk = self.chunks[-1]
+                chunk.text.append(c)
+                chunk.spans[-1].end = len(chunk.text)
+                self.split = False
+                new_span = False
+                self.count += 1
+
+
+def _copy(span: Span, start: int) -> Span:
+    from dataclasses import replace
+    return replace(span, start=start, end=start)
+
+
+def collect_chunks(resolver, text_el, style, outside: dict, vp: Viewport) -> TextInfo:
+    return _Collector(resolver, vp, text_el, style, outside).collect()

@@ -1,0 +1,489 @@
+"""Text chunks into positioned glyph clusters: usvg's text layout (crates/usvg/src/text/
+layout.rs), step for step.
+
+Input: a `chunks.TextInfo` and the `fontdb.FontDB`. Output: `layout_text(info, db, warn)`
+-> a list of `LaidSpan`: per span the glyphs as (face, glyph id, variations, Affine from
+font units, y up, to the text's user space), the decoration rectangles and the span, plus
+the text's bounding box from the font metrics (for objectBoundingBox paints).
+
+Per chunk: shape the chunk's text with every span's font (HarfBuzz, per-character fallback
+to another font that has the glyph), keep each span's glyphs, group them into clusters
+(one per shaped cluster), then apply writing-mode, letter-spacing, word-spacing and
+textLength, place the clusters (text-anchor, dx/dy, rotate, or along the <textPath>), and
+shift each span to its baseline (baseline-shift, dominant- and alignment-baseline).
+"""
+from __future__ import annotations
+
+import unicodedata
+from dataclasses import dataclass, field
+
+from tilerast.affine import Affine
+
+from .bidi import visual_runs
+from .textpath import PathWalker
+
+# usvg's script_supports_letter_spacing: cursive scripts get no letter-spacing
+_NO_LETTER_SPACING = {"ARABIC", "SYRIAC", "NKO", "MANICHAEAN", "PSALTER", "MANDAIC",
+                      "MONGOLIAN", "PHAGS-PA", "DEVANAGARI", "BENGALI", "GURMUKHI", "MODI",
+                      "SHARADA", "SYLOTI", "TIRHUTA", "OGHAM"}
+_WORD_SEPARATORS = {0x20, 0xA0, 0x1361, 0x10100, 0x10101, 0x1039F, 0x1091F}
+
+
+@dataclass
+class _Glyph:
+    gid: int
+    idx: int          # code point index in the chunk of the cluster's first character
+    cluster_len: int
+    advance: int
+    dx: int
+    dy: int
+    face: object
+
+
+@dataclass
+class _Cluster:
+    idx: int
+    char: str
+    width: float
+    advance: float
+    ascent: float
+    descent: float
+    glyphs: list                  # (face, gid, Affine glyph_ts in font units)
+    font_size: float
+    has_relative_shift: bool = False
+    transform: Affine = Affine()
+    path_transform: Affine = Affine()
+    visible: bool = True
+
+    def full(self) -> Affine:
+        return self.transform @ self.path_transform
+
+
+@dataclass
+class LaidSpan:
+    span: object
+    face: object
+    glyphs: list = field(default_factory=list)   # (face, gid, variations, Affine)
+    decorations: list = field(default_factory=list)  # (kind, style, [corner points (4,2)])
+
+
+def _script_word(c: str) -> str:
+    try:
+        return unicodedata.name(c).split(" ")[0]
+    except ValueError:
+        return ""
+
+
+def _upright(c: str) -> bool:
+    return unicodedata.east_asian_width(c) in ("W", "F")
+
+
+class _Layout:
+    def __init__(self, db, warn):
+        self.db = db
+        self.warn = warn
+        self.faces: dict = {}
+
+    def face_for(self, span):
+        key = span.font_key
+        if key not in self.faces:
+            face = self.db.query(list(span.families), span.weight, span.font_style,
+                                 span.stretch)
+            listed = [f for f in span.families]
+            if face is None or not any(self.db.family_name(f).casefold()
+                                       in [n.casefold() for n in face.info.families]
+                                       for f in listed):
+                if face is None:
+                    face = self.db.any_face()
+                if face is not None:
+                    self.warn("font-family '%s' not found; '%s' is used instead"
+                              % (", ".join(listed), face.info.families[0]))
+            self.faces[key] = face
+        return self.faces[key]
+
+    # ------------------------------------------------------------------ shaping
+    def shape_with(self, chars, face, span) -> list:
+        feats = {}
+        if span.small_caps:
+            feats["smcp"] = True
+        if not span.kerning:
+            feats["kern"] = False
+        variations = self.variations(span)
+        out = []
+        for start, end, rtl in visual_runs(chars):
+            sub = [ord(c) for c in chars[start:end]]
+            shaped = face.shape(sub, rtl, feats, variations)
+            for i, g in enumerate(shaped):
+                j = i - 1 if rtl else i + 1
+                stop = shaped[j].cluster if 0 <= j < len(shaped) else len(sub)
+                out.append(_Glyph(g.gid, start + g.cluster, max(0, stop - g.cluster),
+                                  g.advance, g.dx, g.dy, face))
+        return out
+
+    def variations(self, span) -> tuple:
+        v = dict(span.variations)
+        if "opsz" not in v and (span.style["font-optical-sizing"] or "auto") != "none":
+            v["opsz"] = span.font_size
+        return tuple(sorted(v.items()))
+
+    def shape(self, chars, face, span) -> list:
+        glyphs = self.shape_with(chars, face, span)
+        used = [(face.info.path, face.info.index)]
+        while True:
+            missing = next((g for g in glyphs if g.gid == 0), None)
+            if missing is None:
+                break
+            fb = self.db.fallback(chars[missing.idx], used, face)
+            if fb is None:
+                break
+            fb_glyphs = self.shape_with(chars, fb, span)
+            if all(g.gid != 0 for g in fb_glyphs):
+                glyphs = fb_glyphs
+                break
+            if len(glyphs) != len(fb_glyphs):
+                break
+            glyphs = [f if g.gid == 0 and f.gid != 0 else g for g, f in zip(glyphs, fb_glyphs)]
+            used.append((fb.info.path, fb.info.index))
+        for g in glyphs:
+            if g.gid == 0:
+                c = chars[g.idx]
+                self.warn("no font has the character %s (U+%04X)" % (c, ord(c)))
+        return glyphs
+
+    def process_chunk(self, chunk) -> list:
+        glyphs: list = []
+        for span in chunk.spans:
+            face = self.face_for(span)
+            if face is None:
+                continue
+            new = self.shape(chunk.text, face, span)
+            if not glyphs:
+                glyphs = new
+                continue
+            taken = set()
+            it = iter(new)
+            for g in it:
+                if not span.start <= g.idx < span.end:
+                    continue
+                idx = next((k for k, old in enumerate(glyphs) if old.idx == g.idx), None)
+                if idx is None or idx in taken:
+                    continue
+                taken.add(idx)
+                prev_len = glyphs[idx].cluster_len
+                if prev_len < g.cluster_len:
+                    del glyphs[idx + 1: idx + g.cluster_len]
+                elif prev_len > g.cluster_len:
+                    for j in range(1, prev_len):
+                        nxt = next(it, None)
+                        if nxt is not None:
+                            glyphs.insert(idx + j, nxt)
+                glyphs[idx] = g
+        clusters = []
+        k = 0
+        while k < len(glyphs):
+            j = k
+            while j < len(glyphs) and glyphs[j].idx == glyphs[k].idx:
+                j += 1
+            span = _span_at(chunk, glyphs[k].idx)
+            if span is not None:
+                clusters.append(_form_cluster(glyphs[k:j], chunk.text, span.font_size))
+            k = j
+        return clusters
+
+    # ------------------------------------------------------------------ the steps
+    def layout(self, info) -> tuple[list, list]:
+        out, boxes = [], []
+        char_offset = 0
+        last_x = last_y = 0.0
+        for chunk in info.chunks:
+            if chunk.path is None:
+                x = chunk.x if chunk.x is not None else last_x
+                y = chunk.y if chunk.y is not None else last_y
+            else:
+                x = y = 0.0
+            clusters = self.process_chunk(chunk)
+            if not clusters:
+                char_offset += len(chunk.text)
+                continue
+            if info.vertical:
+                _writing_mode(clusters)
+            _letter_spacing(chunk, clusters)
+            _word_spacing(chunk, clusters)
+            _length_adjust(chunk, clusters)
+            if chunk.path is None:
+                cx, cy = _place_linear(info, chunk, char_offset, clusters)
+            else:
+                cx, cy = self.place_on_path(info, chunk, char_offset, clusters)
+            text_ts = Affine()
+            if info.vertical and chunk.path is None:
+                text_ts = Affine.rotate(90.0, x, y)
+            for span in chunk.spans:
+                face = self.faces.get(span.font_key)
+                if face is None:
+                    continue
+                span_ts = text_ts @ Affine.translate(x, y)
+                if chunk.path is None:
+                    span_ts = span_ts @ Affine.translate(0.0, _baseline(span, face, info.vertical))
+                laid = LaidSpan(span, face)
+                self.decorate(laid, span, face, clusters, span_ts, info.vertical, boxes)
+                variations = self.variations(span)
+                for cl in clusters:
+                    if cl.visible:
+                        adv = cl.advance if cl.advance > 0 else 1.0
+                        m = span_ts @ cl.full()
+                        boxes.append([m.apply_point(px, py) for px, py in (
+                            (0.0, -cl.ascent), (adv, -cl.ascent), (adv, -cl.descent),
+                            (0.0, -cl.descent))])
+                    if not cl.visible or not span.start <= cl.idx < span.end:
+                        continue
+                    ts = span_ts @ cl.full()
+                    for gface, gid, glyph_ts in cl.glyphs:
+                        gsx = cl.font_size / gface.upem
+                        laid.glyphs.append((gface, gid, variations,
+                                            ts @ Affine.scale(gsx) @ glyph_ts
+                                            @ Affine.scale(1.0, -1.0)))
+                out.append(laid)
+            char_offset += len(chunk.text)
+            if info.vertical and chunk.path is None:
+                cx, cy = cy, cx
+            last_x, last_y = x + cx, y + cy
+        return out, boxes
+
+    def decorate(self, laid, span, face, clusters, span_ts, vertical, boxes) -> None:
+        fs = span.font_size
+        sc = fs / face.upem
+        height = (face.ascent - face.descent) * sc
+        offsets = {
+            "underline": height / 2.0 if vertical else -face.underline_position * sc,
+            "overline": -height / 2.0 if vertical else -face.ascent * sc,
+            "line-through": 0.0 if vertical else -face.line_through_position * sc,
+        }
+        thickness = face.underline_thickness * sc
+        pieces = _decoration_spans(span, clusters)
+        for kind in ("underline", "overline", "line-through"):
+            style = span.decoration.get(kind)
+            if style is None or not pieces:
+                continue
+            rects = []
+            for width, ts in pieces:
+                if not (width > 0 and thickness > 0):
+                    continue
+                m = span_ts @ ts @ Affine.translate(0.0, offsets[kind])
+                corners = [(0, -thickness / 2), (width, -thickness / 2),
+                           (width, thickness / 2), (0, thickness / 2)]
+                rects.append([m.apply_point(px, py) for px, py in corners])
+            if rects:
+                laid.decorations.append((kind, style, rects))
+                boxes.extend(rects)
+
+    def place_on_path(self, info, chunk, char_offset, clusters):
+        walker = PathWalker(chunk.path.path)
+        start = (chunk.x if not info.vertical else chunk.y) or 0.0
+        start += chunk.path.start_offset + _anchor(chunk.anchor, _length(clusters))
+        offsets, adv = [], start
+        for cl in clusters:
+            adv += info.dx[char_offset + cl.idx]
+            offsets.append(adv + cl.width / 2.0)
+            adv += cl.advance
+        normals = walker.at(offsets)
+        last_x = last_y = 0.0
+        dy = 0.0
+        for cl, normal in zip(clusters, normals):
+            if normal is None:
+                cl.visible = False
+                continue
+            x, y, angle = normal
+            cl.has_relative_shift = True
+            orig = cl.transform
+            half = cl.width / 2.0
+            t = Affine.translate(x - half, y) @ Affine.rotate(angle, half, 0.0)
+            cp = char_offset + cl.idx
+            dy += info.dy[cp]
+            span = _span_at(chunk, cl.idx)
+            face = self.faces.get(span.font_key) if span is not None else None
+            shift = -_baseline(span, face, info.vertical) if face is not None else 0.0
+            if dy != 0.0 or shift != 0.0:
+                t = t @ Affine.translate(0.0, dy - shift)
+            if info.rotate[cp] != 0.0:
+                t = t @ Affine.rotate(info.rotate[cp])
+            cl.transform = t @ orig
+            last_x, last_y = x + cl.advance, y
+        return last_x, last_y
+
+
+def _span_at(chunk, idx):
+    return next((s for s in chunk.spans if s.start <= idx < s.end), None)
+
+
+def _form_cluster(glyphs, text, font_size) -> _Cluster:
+    x = 0
+    width = advance = 0.0
+    placed = []
+    for g in glyphs:
+        sx = font_size / g.face.upem
+        placed.append((g.face, g.gid, Affine.translate(x + g.dx, -g.dy)))
+        x += g.advance
+        w = g.advance * sx
+        advance += w
+        width = max(width, w)
+    f = glyphs[0].face
+    sc = font_size / f.upem
+    return _Cluster(glyphs[0].idx, text[glyphs[0].idx], width, advance, f.ascent * sc,
+                    f.descent * sc, placed, font_size)
+
+
+def _length(clusters) -> float:
+    return sum(c.advance for c in clusters)
+
+
+def _anchor(anchor: str, width: float) -> float:
+    return -width / 2.0 if anchor == "middle" else -width if anchor == "end" else 0.0
+
+
+def _writing_mode(clusters) -> None:
+    for cl in clusters:
+        mid = (cl.ascent + cl.descent) / 2.0
+        if _upright(cl.char):
+            cl.path_transform = (Affine.translate(0.0, mid)
+                                 @ Affine.rotate(-90.0, cl.width / 2.0, -mid))
+            cl.ascent, cl.descent = cl.width / 2.0, -cl.width / 2.0
+        else:
+            cl.transform = cl.transform @ Affine.translate(0.0, mid)
+
+
+def _letter_spacing(chunk, clusters) -> None:
+    if not any(s.letter_spacing != 0.0 for s in chunk.spans):
+        return
+    n = len(clusters)
+    for i, cl in enumerate(clusters):
+        if _script_word(cl.char) in _NO_LETTER_SPACING:
+            continue
+        span = _span_at(chunk, cl.idx)
+        if span is None:
+            continue
+        if i != n - 1:
+            cl.advance += span.letter_spacing
+        if not cl.advance > 0.0:
+            cl.width = cl.advance = 0.0
+            cl.glyphs = []
+
+
+def _word_spacing(chunk, clusters) -> None:
+    if not any(s.word_spacing != 0.0 for s in chunk.spans):
+        return
+    for cl in clusters:
+        if ord(cl.char) in _WORD_SEPARATORS:
+            span = _span_at(chunk, cl.idx)
+            if span is not None:
+                cl.advance += span.word_spacing
+
+
+def _length_adjust(chunk, clusters) -> None:
+    linear = chunk.path is None
+    for span in chunk.spans:
+        if span.text_length is None:
+            continue
+        idxs = sorted({k for k, c in enumerate(clusters) if span.start <= c.idx < span.end})
+        if not idxs:
+            continue
+        width = sum(clusters[k].width for k in idxs)
+        if span.length_adjust == "spacing":
+            factor = (span.text_length - width) / (len(idxs) - 1) if len(idxs) > 1 else 0.0
+            for k in idxs:
+                clusters[k].advance = clusters[k].width + factor
+        else:
+            factor = span.text_length / width if width else 0.0
+            if factor < 0.001:
+                continue
+            for k in idxs:
+                clusters[k].transform = clusters[k].transform @ Affine.scale(factor, 1.0)
+                if not linear:
+                    clusters[k].advance *= factor
+                    clusters[k].width *= factor
+
+
+def _place_linear(info, chunk, offset, clusters):
+    x = _anchor(chunk.anchor, _length(clusters))
+    y = 0.0
+    for cl in clusters:
+        cp = offset + cl.idx
+        dx, dy = info.dx[cp], info.dy[cp]
+        if not info.vertical:
+            x += dx
+            y += dy
+        else:
+            y -= dx
+            x += dy
+        cl.has_relative_shift = dx != 0.0 or dy != 0.0
+        cl.transform = cl.transform @ Affine.translate(x, y)
+        if info.rotate[cp] != 0.0:
+            cl.transform = cl.transform @ Affine.rotate(info.rotate[cp])
+            cl.has_relative_shift = True
+        x += cl.advance
+    return x, y
+
+
+def _decoration_spans(span, clusters) -> list:
+    out, started, width, ts = [], False, 0.0, Affine()
+    for cl in clusters:
+        if span.start <= cl.idx < span.end:
+            if started and cl.has_relative_shift:
+                started = False
+                out.append((width, ts))
+            if not started:
+                width, started, ts = cl.advance, True, cl.transform
+            else:
+                width += cl.advance
+        elif started:
+            out.append((width, ts))
+            started = False
+    if started:
+        out.append((width, ts))
+    return out
+
+
+def _baseline_shift(span, face) -> float:
+    sc = span.font_size / face.upem
+    shift = 0.0
+    for b in reversed(span.baseline_shift):
+        if b == "sub":
+            shift -= face.subscript_offset * sc
+        elif b == "super":
+            shift += face.superscript_offset * sc
+        else:
+            shift += b
+    return shift
+
+
+def _alignment_shift(face, alignment: str, font_size: float) -> float:
+    sc = font_size / face.upem
+    asc, desc = face.ascent * sc, face.descent * sc
+    if alignment in ("before-edge", "text-before-edge"):
+        return asc
+    if alignment in ("after-edge", "text-after-edge", "ideographic"):
+        return desc
+    if alignment == "middle":
+        return face.x_height * sc * 0.5
+    if alignment == "central":
+        return asc - (asc - desc) * 0.5
+    if alignment == "hanging":
+        return asc * 0.8
+    if alignment == "mathematical":
+        return asc * 0.5
+    return 0.0
+
+
+def _baseline(span, face, vertical: bool) -> float:
+    shift = -_baseline_shift(span, face)
+    if not vertical:
+        if span.alignment_baseline in ("auto", "baseline"):
+            dom = span.dominant_baseline
+            dom = "auto" if dom in ("use-script", "no-change", "reset-size") else dom
+            shift += _alignment_shift(face, dom, span.font_size)
+        else:
+            shift += _alignment_shift(face, span.alignment_baseline, span.font_size)
+    return shift
+
+
+def layout_text(info, db, warn) -> tuple[list, list]:
+    return _Layout(db, warn).layout(info)
