@@ -8,6 +8,9 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
         [--workers K] [--tile-size T] [--color-space linear|srgb]
         [--background COLOR|transparent] [--filter nearest|bilinear|trilinear]
         [--debug-tiles] [--max-pixels P] [--timings]
+        [--font-dir DIR]... [--no-system-fonts] [--font-family F] [--serif-family F]
+        [--sans-serif-family F] [--cursive-family F] [--fantasy-family F]
+        [--monospace-family F]
     tilerast render IN_DIR -o OUT_DIR ...      every *.svg below IN_DIR, same relative paths
     tilerast view [PATH]
     tilerast compile [--force]     the kernels, ahead of time: renders then start faster
@@ -94,6 +97,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--debug-tiles", action="store_true", help="draw the per-tile overlay")
     r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS)
     r.add_argument("--timings", action="store_true", help="print per-stage timings")
+    r.add_argument("--font-dir", action="append", default=[], metavar="DIR",
+                   help="also load the fonts in DIR (repeatable)")
+    r.add_argument("--no-system-fonts", action="store_true",
+                   help="do not read the system's fonts (fontconfig's folders)")
+    r.add_argument("--font-family", metavar="F",
+                   help="the family of text with no font-family (default Times New Roman)")
+    for generic in ("serif", "sans-serif", "cursive", "fantasy", "monospace"):
+        r.add_argument(f"--{generic}-family", metavar="F",
+                       help=f"the family that stands for {generic}")
     v = sub.add_parser("view", help="open the interactive viewer")
     v.add_argument("path", nargs="?", help="an .svg file or a directory (default: ask)")
     v.add_argument("--workers", type=_positive_int)
@@ -146,11 +158,14 @@ def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
 def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.commands import ImageFilter
 
-    from .api import render_file
+    from .api import font_options, render_file
     filt = ImageFilter[a.filter.upper()]
+    fonts = font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
+                         a.sans_serif_family, a.cursive_family, a.fantasy_family,
+                         a.monospace_family)
     # the frame is written out before the pool renders the next one: no copy needed
     r = render_file(src, width=a.width, height=a.height, scale=a.scale, settings=settings,
-                    image_filter=filt, pool=pool, copy_frame=False)
+                    image_filter=filt, pool=pool, copy_frame=False, fonts=fonts)
     for w in r.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     image = r.image

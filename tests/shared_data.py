@@ -12,6 +12,12 @@ SEED_SVG = SHARED / "seed-svg"
 CONFORMANCE = SHARED / "conformance" / "resvg"
 CONFORMANCE2 = SHARED / "conformance" / "resvg2"
 BENCH_SCENES = SHARED / "bench-scenes"
+FONTS = SHARED / "fonts"
+# The fonts and generic families resvg's references were made with (fonts/README-fonts.md),
+# and no system fonts: the keywords of frontend.api.render_svg
+REFERENCE_FONTS = dict(font_dirs=(str(FONTS),), system_fonts=False, serif_family="Noto Serif",
+                       sans_serif_family="Noto Sans", cursive_family="Yellowtail",
+                       fantasy_family="Sedgwick Ave Display", monospace_family="Noto Mono")
 
 
 def require(path: Path) -> Path:

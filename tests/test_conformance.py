@@ -1,9 +1,10 @@
 """The external conformance set (a subset of resvg's suite) with its own metric: sRGB
-blending, 4x4 samples, transparent background. Fails if the pass count drops below the floor
+blending, 4x4 samples, transparent background, the reference fonts (../shared/fonts). Fails if the pass count drops below the floor
 recorded in tests/conformance_floor.json; prints the table per category."""
 from __future__ import annotations
 
 import json
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -11,14 +12,15 @@ import numpy as np
 from frontend.api import render_for_conformance
 
 from . import conformance
-from .shared_data import CONFORMANCE, require
+from .shared_data import CONFORMANCE, FONTS, REFERENCE_FONTS, require
 
 FLOOR = json.loads((Path(__file__).with_name("conformance_floor.json")).read_text())
 
 
 def test_conformance_main_set_meets_floor(capsys):
     root = require(CONFORMANCE)
-    results = conformance.run(root, render_for_conformance, "main")
+    require(FONTS)
+    results = conformance.run(root, partial(render_for_conformance, **REFERENCE_FONTS), "main")
     passed = sum(r.passed for r in results)
     with capsys.disabled():
         print("\nconformance (main set, 4x4, srgb)\n" + conformance.table(results))

@@ -22,7 +22,7 @@ from typing import NamedTuple
 
 from frontend.scene import Color, FillRule, LineCap, LineJoin
 
-from frontend.text.properties import TEXT_PROPERTIES
+from frontend.text.properties import TEXT_PROPERTIES, expand_font_shorthand
 
 from .color import parse_color
 from .transform import parse_transform
@@ -141,7 +141,8 @@ _PARSERS = {
 # text properties stay raw strings here; frontend.text reads them with resvg's rules
 _PARSERS.update((name, _ident) for name in TEXT_PROPERTIES)
 INITIAL.update((name, None) for name in TEXT_PROPERTIES)
-PRESENTATION = frozenset(_PARSERS) - {"transform"}   # `transform` the attribute is geometry
+# `transform` the attribute is geometry; font-kerning is CSS only (usvg ignores the attribute)
+PRESENTATION = frozenset(_PARSERS) - {"transform", "font-kerning"}
 
 
 def parse_declarations(text: str) -> dict[str, str]:
@@ -153,7 +154,11 @@ def parse_declarations(text: str) -> dict[str, str]:
             continue
         value = re.sub(r"!\s*important\s*\Z", "", value.strip(), flags=re.I).strip()
         if value:
-            out[name.strip().lower()] = value
+            name = name.strip().lower()
+            if name == "font":   # the shorthand, as its longhands
+                out.update(expand_font_shorthand(value) or {})
+            else:
+                out[name] = value
     return out
 
 

@@ -26,7 +26,12 @@ _PERCENT_OR_NUMBER = re.compile(r"\s*(%s)\s*(%%)?\s*" % NUMBER)
 ABSOLUTE = {"": 1.0, "px": 1.0, "in": 96.0, "cm": 96.0 / 2.54, "mm": 96.0 / 25.4,
             "q": 96.0 / 101.6, "pt": 96.0 / 72.0, "pc": 96.0 / 6.0}
 
-DEFAULT_FONT_SIZE = 16.0   # CSS's initial `medium` font size in px
+# The initial font size in px: usvg's (Options::font_size), not CSS's 16; resvg is the judge
+# (text/font-size/em-on-the-root-element renders 3em as 36 px).
+DEFAULT_FONT_SIZE = 12.0
+# usvg's named font sizes: steps of 1.2 from the parent's size ("medium" keeps it)
+_NAMED_FONT_SIZES = {"xx-small": -3, "x-small": -2, "small": -1, "medium": 0, "large": 1,
+                     "x-large": 2, "xx-large": 3, "smaller": -1, "larger": 1}
 
 Length = tuple  # (value: float, unit: str), unit lower-case, "" for a bare number
 
@@ -102,7 +107,10 @@ def parse_opacity(text: str | None) -> float | None:
 
 
 def parse_font_size(text: str | None, parent: float) -> float | None:
-    """`font-size` in px: a length, where em and % are relative to the parent's font size."""
+    """`font-size` in px: a length, where em and % are relative to the parent's font size,
+    or a named size."""
+    if text is not None and text.strip() in _NAMED_FONT_SIZES:
+        return parent * 1.2 ** _NAMED_FONT_SIZES[text.strip()]
     ln = parse_length(text)
     if ln is None:
         return None

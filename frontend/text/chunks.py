@@ -21,7 +21,7 @@ import re
 from dataclasses import dataclass, field
 
 from frontend.svg.style import compute_style, declared
-from frontend.svg.units import Viewport, parse_length, to_user
+from frontend.svg.units import Viewport, parse_length, parse_number, to_user
 from tilerast.affine import Affine
 
 from .properties import NOT_INHERITED
@@ -33,6 +33,14 @@ _STRETCH = {"ultra-condensed": 1, "extra-condensed": 2, "condensed": 3, "narrowe
 # CSS font-stretch in percent, per usWidthClass 1..9 (for the `wdth` axis)
 WIDTH_PERCENT = {1: 50.0, 2: 62.5, 3: 75.0, 4: 87.5, 5: 100.0, 6: 112.5, 7: 125.0,
                  8: 150.0, 9: 200.0}
+# the elements usvg knows (svgtree/names.rs EId): a <tref> to anything else has no text
+_SVG_ELEMENTS = frozenset(
+    "a circle clipPath defs ellipse feBlend feColorMatrix feComponentTransfer feComposite "
+    "feConvolveMatrix feDiffuseLighting feDisplacementMap feDistantLight feDropShadow feFlood "
+    "feFuncA feFuncB feFuncG feFuncR feGaussianBlur feImage feMerge feMergeNode feMorphology "
+    "feOffset fePointLight feSpecularLighting feSpotLight feTile feTurbulence filter g image "
+    "line linearGradient marker mask path pattern polygon polyline radialGradient rect stop "
+    "style svg switch symbol text textPath tref tspan".split())
 _WEIGHTS = {"normal": 400, "bold": 700, **{str(w): w for w in range(100, 1000, 100)}}
 
 
@@ -90,11 +98,11 @@ class TextInfo:
 
 
 class _Node:
-    __slots__ = ("el", "style", "space", "kids", "parent")
+    __slots__ = ("el", "tag", "style", "space", "kids", "parent")
 
-    def __init__(self, el, style, space, parent):
-        self.el, self.style, self.space, self.parent = el, style, space, parent
-        self.kids = []
+    def __init__(self, el, tag, style, space, parent):
+        self.el, self.tag, self.style, self.space, self.parent = el, tag, style, space, parent
+        self.kids = []   # tag: "text", "tspan" (also <a> and <tref>) or "textPath"
 
 
 class _Leaf:
@@ -125,7 +133,11 @@ class _Reader:
         d = self._own.get(el)
         if d is None:
             d = self._own[el] = declared(el, self.r.sheet)
-        return d.get(name)
+        v = d.get(name)
+        if v is not None and v.strip() == "inherit":   # the parent's value, or none
+            up = self.r.parent.get(el)
+            return None if up is None else self.own(up, name)
+        return v
 
     def prop(self, node: _Node, name: str):
         """usvg's find_attribute: inherited properties from the computed style; the others
@@ -146,7 +158,7 @@ class _Reader:
                 preserve = anc.get("xml:space") == "preserve"
                 break
             anc = self.r.parent.get(anc)
-        root = _Node(text_el, style, preserve, None)
+        root = _Node(text_el, "text", style, preserve, None)
         self._fill(root)
         _trim_nodes(root)
         return root
@@ -160,7 +172,8 @@ class _Reader:
             ok = tag in ("tspan", "tref") or (tag == "textPath" and node.el.tag == "text")
             if ok:
                 style = compute_style(child, node.style, self.r.sheet)
-                n = _Node(child, style, _space(child, node.space), node)
+                n = _Node(child, "textPath" if tag == "textPath" else "tspan", style,
+                          _space(child, node.space), node)
                 node.kids.append(n)
                 if tag == "tref":
                     text = self._tref(child)
@@ -174,7 +187,7 @@ class _Reader:
     def _tref(self, el) -> str:
         href = (el.get("xlink:href") or el.get("href") or "").strip()
         target = self.r.ids.get(href[1:]) if href.startswith("#") else None
-        if target is None or not target.tag:
+        if target is None or target.tag not in _SVG_ELEMENTS:
             return ""
         return "".join(target.itertext())
 
@@ -275,8 +288,16 @@ def _length_list(text, vp: Viewport, axis: str) -> list | None:
 
 
 def _number_list(text) -> list | None:
-    lst = _length_list(text, Viewport(0, 0), "xy")
-    return lst
+    if text is None:
+        return None
+    out = []
+    for part in re.split(r"[\s,]+", text.strip()):
+        if part:
+            v = parse_number(part)
+            if v is None:
+                return None
+            out.append(v)
+    return out
 
 
 def _font_weight(values: list) -> int:
@@ -331,7 +352,7 @@ class _Collector(_Reader):
                 offset += len(item.text)
                 continue
             count = _count(item)
-            if item.el.tag in ("text", "tspan"):
+            if item.tag in ("text", "tspan"):
                 for a in ("x", "y", "dx", "dy"):
                     vals = _length_list(item.el.get(a), self.vp_of(item), a[-1])
                     if vals:
@@ -366,7 +387,7 @@ class _Collector(_Reader):
     def baseline_shift(self, node: _Node) -> list:
         shifts = []
         n = node
-        while n is not None and n.el.tag != "text":
+        while n is not None and n.tag != "text":
             v = self.own(n.el, "baseline-shift")
             if v is not None:
                 v = v.strip()
@@ -465,7 +486,7 @@ class _Collector(_Reader):
     def _walk(self, parent: _Node) -> None:
         for child in parent.kids:
             if isinstance(child, _Node):
-                if child.el.tag == "textPath":
+                if child.tag == "textPath":
                     flow = self.text_path(child)
                     if flow is None:
                         self.count += _count(child)
@@ -474,7 +495,7 @@ class _Collector(_Reader):
                     self.split = True
                 self._walk(child)
                 self.flow = None
-                if child.el.tag == "textPath":
+                if child.tag == "textPath":
                     self.split = True
                 continue
             text = child.text

@@ -14,6 +14,7 @@ Raises `FaceError` (one line) when the file cannot be read as a font.
 """
 from __future__ import annotations
 
+import struct
 from typing import NamedTuple
 
 import numpy as np
@@ -155,17 +156,19 @@ class Face:
         hit = self._outlines.get((gid, key))
         if hit is not None:
             return hit
-        gs = self._glyph_sets.get(key)
-        if gs is None:
-            gs = self.tt.getGlyphSet(location=dict(key) if key else None)
-            self._glyph_sets[key] = gs
-        pen = _OutlinePen(gs)
-        name = self.glyph_order[gid] if 0 <= gid < len(self.glyph_order) else None
-        if name is not None and name in gs:
-            try:
+        pen = _OutlinePen(None)
+        try:
+            gs = self._glyph_sets.get(key)
+            if gs is None:
+                gs = self.tt.getGlyphSet(location=dict(key) if key else None)
+                self._glyph_sets[key] = gs
+            pen = _OutlinePen(gs)
+            name = self.glyph_order[gid] if 0 <= gid < len(self.glyph_order) else None
+            if name is not None and name in gs:
                 gs[name].draw(pen)
-            except (KeyError, IndexError, TypeError, ValueError, AttributeError):
-                pen.verbs, pen.points = [], []
+        except (TTLibError, KeyError, IndexError, TypeError, ValueError, AttributeError,
+                struct.error, AssertionError):
+            pen.verbs, pen.points = [], []   # no outlines (a bitmap font) or a broken glyph
         out = (np.array(pen.verbs, np.uint8),
                np.array(pen.points, np.float64).reshape(-1, 2))
         self._outlines[(gid, key)] = out

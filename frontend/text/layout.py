@@ -102,21 +102,23 @@ class _Layout:
         return self.faces[key]
 
     # ------------------------------------------------------------------ shaping
-    def shape_with(self, chars, face, span) -> list:
+    def shape_with(self, chars, face, span, lo: int = 0, hi: int | None = None) -> list:
+        """chars[lo:hi] shaped with `face`, glyph idx relative to chars."""
         feats = {}
         if span.small_caps:
             feats["smcp"] = True
         if not span.kerning:
             feats["kern"] = False
         variations = self.variations(span)
+        part = chars[lo:hi]
         out = []
-        for start, end, rtl in visual_runs(chars):
-            sub = [ord(c) for c in chars[start:end]]
+        for start, end, rtl in visual_runs(part):
+            sub = [ord(c) for c in part[start:end]]
             shaped = face.shape(sub, rtl, feats, variations)
             for i, g in enumerate(shaped):
                 j = i - 1 if rtl else i + 1
                 stop = shaped[j].cluster if 0 <= j < len(shaped) else len(sub)
-                out.append(_Glyph(g.gid, start + g.cluster, max(0, stop - g.cluster),
+                out.append(_Glyph(g.gid, lo + start + g.cluster, max(0, stop - g.cluster),
                                   g.advance, g.dx, g.dy, face))
         return out
 
@@ -127,23 +129,37 @@ class _Layout:
         return tuple(sorted(v.items()))
 
     def shape(self, chars, face, span) -> list:
+        """usvg's shape_text: the whole text with the span's face, then with fallback faces
+        for the characters it lacks. Where usvg gives up (the fallback shapes the text into
+        a different number of glyphs), the missing run alone is shaped with the fallback
+        and spliced in, so every character that some font has is drawn."""
         glyphs = self.shape_with(chars, face, span)
         used = [(face.info.path, face.info.index)]
+        given_up: set = set()
         while True:
-            missing = next((g for g in glyphs if g.gid == 0), None)
-            if missing is None:
+            k = next((i for i, g in enumerate(glyphs) if g.gid == 0 and g.idx not in given_up),
+                     None)
+            if k is None:
                 break
-            fb = self.db.fallback(chars[missing.idx], used, face)
+            fb = self.db.fallback(chars[glyphs[k].idx], used, face)
             if fb is None:
-                break
+                given_up.add(glyphs[k].idx)
+                continue
             fb_glyphs = self.shape_with(chars, fb, span)
+            used.append((fb.info.path, fb.info.index))
             if all(g.gid != 0 for g in fb_glyphs):
                 glyphs = fb_glyphs
                 break
-            if len(glyphs) != len(fb_glyphs):
-                break
-            glyphs = [f if g.gid == 0 and f.gid != 0 else g for g, f in zip(glyphs, fb_glyphs)]
-            used.append((fb.info.path, fb.info.index))
+            if len(glyphs) == len(fb_glyphs):
+                glyphs = [f if g.gid == 0 and f.gid != 0 else g
+                          for g, f in zip(glyphs, fb_glyphs)]
+                continue
+            j = k
+            while j < len(glyphs) and glyphs[j].gid == 0:
+                j += 1
+            lo = min(g.idx for g in glyphs[k:j])
+            hi = max(g.idx + max(g.cluster_len, 1) for g in glyphs[k:j])
+            glyphs[k:j] = self.shape_with(chars, fb, span, lo, hi)
         for g in glyphs:
             if g.gid == 0:
                 c = chars[g.idx]
