@@ -21,16 +21,24 @@ from .layout import layout_text
 
 
 def _glyph_path(glyphs) -> PathData:
-    verbs, points = [], []
+    """All glyphs of a span as one path: the cached font-unit outlines, each placed by its
+    affine (one vectorised transform for the whole span)."""
+    verbs, points, mats, counts = [], [], [], []
     for face, gid, variations, m in glyphs:
         v, p = face.outline(gid, variations)
         if len(v) == 0:
             continue
         verbs.append(v)
-        points.append(m.apply(p))
+        points.append(p)
+        mats.append(m)
+        counts.append(len(p))
     if not verbs:
         return PathData.empty()
-    return PathData(np.concatenate(verbs), np.concatenate(points))
+    pts = np.concatenate(points)
+    a, b, c, d, e, f = np.repeat(np.array(mats, np.float64), counts, axis=0).T
+    x, y = pts[:, 0], pts[:, 1]
+    placed = np.column_stack((a * x + c * y + e, b * x + d * y + f))
+    return PathData(np.concatenate(verbs), placed)
 
 
 def _rects_path(rects) -> PathData:
@@ -44,7 +52,7 @@ def _rects_path(rects) -> PathData:
 def _bbox_path(boxes) -> PathData:
     if not boxes:
         return PathData.empty()
-    pts = np.array([p for b in boxes for p in b], np.float64)
+    pts = np.concatenate([np.asarray(b, np.float64).reshape(-1, 2) for b in boxes])
     x0, y0 = pts.min(axis=0)
     x1, y1 = pts.max(axis=0)
     return rect_path(float(x0), float(y0), float(x1 - x0), float(y1 - y0))

@@ -86,6 +86,7 @@ class Chunk:
     path: TextPath | None
     spans: list = field(default_factory=list)
     text: list = field(default_factory=list)   # characters
+    owner: list = field(default_factory=list)  # per character: the index of its span
 
 
 @dataclass
@@ -522,6 +523,7 @@ class _Collector(_Reader):
                     chunk.spans.append(s)
                 chunk = self.chunks[-1]
                 chunk.text.append(c)
+                chunk.owner.append(len(chunk.spans) - 1)
                 chunk.spans[-1].end = len(chunk.text)
                 self.split = False
                 new_span = False

@@ -75,10 +75,14 @@ class Face:
             with open(info.path, "rb") as f:
                 data = f.read()
             self.tt = TTFont(info.path, fontNumber=info.index, lazy=True)
-            self.cmap = self.tt.getBestCmap() or {}
+            if "glyf" in self.tt:
+                # glyf outlines are found by index: plain names spare decoding the post
+                # table's names (a third of a font's load time)
+                self.tt.setGlyphOrder(["g%d" % i for i in range(self.tt["maxp"].numGlyphs)])
             self.glyph_order = self.tt.getGlyphOrder()
             self._metrics(self.tt)
             self.hb_face = hb.Face(data, info.index)
+            self._plain = hb.Font(self.hb_face)
         except (OSError, TTLibError, KeyError, AssertionError, ValueError, TypeError,
                 IndexError, AttributeError) as exc:
             raise FaceError("font file '%s' cannot be read (%s); another font is used"
@@ -106,10 +110,10 @@ class Face:
         self.x_height = xh if xh > 0 else round((asc - desc) * 0.45)
         self.line_through_position = (os2.yStrikeoutPosition if os2 is not None
                                       else self.x_height // 2)
-        post = tt["post"] if "post" in tt else None
-        if post is not None:
-            self.underline_position = post.underlinePosition
-            self.underline_thickness = post.underlineThickness or self.upem // 12
+        if "post" in tt:   # the header only: underlinePosition, underlineThickness
+            pos, thick = struct.unpack_from(">hh", tt.reader["post"], 8)
+            self.underline_position = pos
+            self.underline_thickness = thick or self.upem // 12
         else:
             self.underline_position, self.underline_thickness = -self.upem // 9, self.upem // 12
         if os2 is not None:
@@ -120,7 +124,7 @@ class Face:
             self.superscript_offset = round(self.upem / 0.4)
 
     def has_char(self, char: str) -> bool:
-        return ord(char) in self.cmap
+        return self._plain.get_nominal_glyph(ord(char)) is not None
 
     def _axes_key(self, variations: tuple) -> tuple:
         """Only the axes this face has, clamped to their ranges."""

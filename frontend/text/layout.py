@@ -17,6 +17,8 @@ from __future__ import annotations
 import unicodedata
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from tilerast.affine import Affine
 
 from .bidi import visual_runs
@@ -48,7 +50,7 @@ class _Cluster:
     advance: float
     ascent: float
     descent: float
-    glyphs: list                  # (face, gid, Affine glyph_ts in font units)
+    glyphs: list                  # (face, gid, (x, y) offset in font units)
     font_size: float
     has_relative_shift: bool = False
     transform: Affine = Affine()
@@ -167,21 +169,30 @@ class _Layout:
         return glyphs
 
     def process_chunk(self, chunk) -> list:
+        """usvg's process_chunk: the chunk shaped with each span's font, each span keeping
+        its own characters' glyphs. Spans shaped like the first one keep the first
+        shaping's glyphs as they are (usvg would put the same glyphs back), so a chunk of
+        many tspans in one font is shaped once."""
         glyphs: list = []
+        base_key = None
         for span in chunk.spans:
             face = self.face_for(span)
             if face is None:
                 continue
+            key = (id(face), span.small_caps, span.kerning, self.variations(span))
+            if glyphs and key == base_key:
+                continue
             new = self.shape(chunk.text, face, span)
             if not glyphs:
-                glyphs = new
+                glyphs, base_key = new, key
                 continue
             taken = set()
+            first = _first_positions(glyphs)
             it = iter(new)
             for g in it:
                 if not span.start <= g.idx < span.end:
                     continue
-                idx = next((k for k, old in enumerate(glyphs) if old.idx == g.idx), None)
+                idx = first.get(g.idx)
                 if idx is None or idx in taken:
                     continue
                 taken.add(idx)
@@ -194,6 +205,8 @@ class _Layout:
                         if nxt is not None:
                             glyphs.insert(idx + j, nxt)
                 glyphs[idx] = g
+                if prev_len != g.cluster_len:   # positions moved: index them again
+                    first = _first_positions(glyphs)
         clusters = []
         k = 0
         while k < len(glyphs):
@@ -233,7 +246,13 @@ class _Layout:
             text_ts = Affine()
             if info.vertical and chunk.path is None:
                 text_ts = Affine.rotate(90.0, x, y)
-            for span in chunk.spans:
+            fulls = [cl.full() for cl in clusters]
+            corners = _cluster_corners(clusters, fulls)
+            by_span: dict = {}
+            for k, cl in enumerate(clusters):
+                by_span.setdefault(chunk.owner[cl.idx], []).append(k)
+            boxed = set()
+            for si, span in enumerate(chunk.spans):
                 face = self.faces.get(span.font_key)
                 if face is None:
                     continue
@@ -241,23 +260,23 @@ class _Layout:
                 if chunk.path is None:
                     span_ts = span_ts @ Affine.translate(0.0, _baseline(span, face, info.vertical))
                 laid = LaidSpan(span, face)
-                self.decorate(laid, span, face, clusters, span_ts, info.vertical, boxes)
+                if span.decoration:
+                    self.decorate(laid, span, face, clusters, span_ts, info.vertical, boxes)
+                if len(corners) and span_ts not in boxed:   # spans on one baseline: once
+                    boxed.add(span_ts)
+                    a, b, c, d, e, f = span_ts
+                    boxes.append(corners @ np.array([[a, b], [c, d]]) + (e, f))
                 variations = self.variations(span)
-                for cl in clusters:
-                    if cl.visible:
-                        adv = cl.advance if cl.advance > 0 else 1.0
-                        m = span_ts @ cl.full()
-                        boxes.append([m.apply_point(px, py) for px, py in (
-                            (0.0, -cl.ascent), (adv, -cl.ascent), (adv, -cl.descent),
-                            (0.0, -cl.descent))])
-                    if not cl.visible or not span.start <= cl.idx < span.end:
+                for k in by_span.get(si, ()):
+                    cl = clusters[k]
+                    if not cl.visible:
                         continue
-                    ts = span_ts @ cl.full()
-                    for gface, gid, glyph_ts in cl.glyphs:
-                        gsx = cl.font_size / gface.upem
+                    ts = span_ts @ fulls[k]
+                    for gface, gid, (tx, ty) in cl.glyphs:
+                        # font units, y up -> the text's user space: scale, flip, then place
+                        g = cl.font_size / gface.upem
                         laid.glyphs.append((gface, gid, variations,
-                                            ts @ Affine.scale(gsx) @ glyph_ts
-                                            @ Affine.scale(1.0, -1.0)))
+                                            ts @ Affine(g, 0.0, 0.0, -g, g * tx, g * ty)))
                 out.append(laid)
             char_offset += len(chunk.text)
             if info.vertical and chunk.path is None:
@@ -327,8 +346,16 @@ class _Layout:
         return last_x, last_y
 
 
+def _first_positions(glyphs) -> dict:
+    """cluster index -> position of its first glyph in `glyphs`."""
+    first: dict = {}
+    for k, g in enumerate(glyphs):
+        first.setdefault(g.idx, k)
+    return first
+
+
 def _span_at(chunk, idx):
-    return next((s for s in chunk.spans if s.start <= idx < s.end), None)
+    return chunk.spans[chunk.owner[idx]] if 0 <= idx < len(chunk.owner) else None
 
 
 def _form_cluster(glyphs, text, font_size) -> _Cluster:
@@ -337,7 +364,7 @@ def _form_cluster(glyphs, text, font_size) -> _Cluster:
     placed = []
     for g in glyphs:
         sx = font_size / g.face.upem
-        placed.append((g.face, g.gid, Affine.translate(x + g.dx, -g.dy)))
+        placed.append((g.face, g.gid, (x + g.dx, -g.dy)))   # offset in font units
         x += g.advance
         w = g.advance * sx
         advance += w
@@ -346,6 +373,18 @@ def _form_cluster(glyphs, text, font_size) -> _Cluster:
     sc = font_size / f.upem
     return _Cluster(glyphs[0].idx, text[glyphs[0].idx], width, advance, f.ascent * sc,
                     f.descent * sc, placed, font_size)
+
+
+def _cluster_corners(clusters, fulls) -> np.ndarray:
+    """The corners of the visible clusters' metric boxes (0, -ascent, advance, height;
+    an advance of at least 1) in chunk space, (4n, 2)."""
+    pts = []
+    for cl, m in zip(clusters, fulls):
+        if cl.visible:
+            adv = cl.advance if cl.advance > 0 else 1.0
+            pts += [m.apply_point(0.0, -cl.ascent), m.apply_point(adv, -cl.ascent),
+                    m.apply_point(adv, -cl.descent), m.apply_point(0.0, -cl.descent)]
+    return np.array(pts, np.float64).reshape(-1, 2)
 
 
 def _length(clusters) -> float:
