@@ -8,6 +8,9 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
         [--workers K] [--tile-size T] [--color-space linear|srgb]
         [--background COLOR|transparent] [--filter nearest|bilinear|trilinear]
         [--debug-tiles] [--max-pixels P] [--timings]
+        [--font-dir DIR]... [--no-system-fonts] [--font-family F] [--serif-family F]
+        [--sans-serif-family F] [--cursive-family F] [--fantasy-family F]
+        [--monospace-family F]
     tilerast render IN_DIR -o OUT_DIR ...      every *.svg, *.svgz below IN_DIR, same paths
     IN.svg may be .svgz (gzip), or - for standard input; OUT.png may be - for standard output
     tilerast view [PATH]
@@ -118,6 +121,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS, metavar="P",
                    help=f"refuse a canvas of more pixels (default {DEFAULT_MAX_PIXELS})")
     r.add_argument("--timings", action="store_true", help="print per-stage timings")
+    r.add_argument("--font-dir", action="append", default=[], metavar="DIR",
+                   help="also load the fonts in DIR (repeatable)")
+    r.add_argument("--no-system-fonts", action="store_true",
+                   help="do not read the system's fonts (fontconfig's folders)")
+    r.add_argument("--font-family", metavar="F",
+                   help="the family of text with no font-family (default Times New Roman)")
+    for generic in ("serif", "sans-serif", "cursive", "fantasy", "monospace"):
+        r.add_argument(f"--{generic}-family", metavar="F",
+                       help=f"the family that stands for {generic}")
     v = sub.add_parser("view", help="open the interactive viewer")
     v.add_argument("path", nargs="?", help="an .svg file or a directory (default: ask)")
     v.add_argument("--workers", type=_positive_int, metavar="K",
@@ -150,12 +162,15 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.commands import ImageFilter
     from tilerast.png import write_png, write_png_atomic
 
-    from .api import render_file
+    from .api import font_options, render_file
     filt = ImageFilter[a.filter.upper()]
+    fonts = font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
+                         a.sans_serif_family, a.cursive_family, a.fantasy_family,
+                         a.monospace_family)
     # the frame is written out before the pool renders the next one: no copy needed
     source = sys.stdin.buffer.read() if str(src) == STDIO else src
     r = render_file(source, width=a.width, height=a.height, scale=a.scale, settings=settings,
-                    image_filter=filt, pool=pool, copy_frame=False)
+                    image_filter=filt, pool=pool, copy_frame=False, fonts=fonts)
     for w in r.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     image = r.image
