@@ -1,8 +1,10 @@
 """CSS colour values for SVG paint.
 
 Input: one attribute or property value string (`#rgb`, `#rgba`, `#rrggbb`, `#rrggbbaa`,
-`rgb()` / `rgba()` with integers, floats or percentages, `hsl()` / `hsla()`, `transparent`,
-the CSS named colours, case-insensitive). Output: `parse_color(text)` returns a
+`rgb()` / `rgba()` with integers, floats or percentages, `hsl()` / `hsla()`, `hwb()`, in
+the comma form or CSS Color 4's space-and-slash form (`rgb(0 127 0 / 50%)`), hues in deg,
+grad, rad or turn, `transparent`, the CSS named colours and CSS Color 4's system colours,
+case-insensitive). Output: `parse_color(text)` returns a
 `frontend.scene.Color` (straight sRGB floats in 0..1, the colour's own alpha in `a`) or None
 when the text is not a colour. `currentColor` is not a colour here; the style layer handles it.
 """
@@ -63,10 +65,34 @@ NAMED = {
     "yellowgreen": 0x9ACD32,
 }
 
+# CSS Color 4's system colours, with the values of a browser's light scheme (Chromium's),
+# the deprecated ones mapped as the spec's appendix says (ActiveBorder -> ButtonBorder, ...)
+SYSTEM = {
+    "canvas": 0xFFFFFF, "canvastext": 0x000000, "linktext": 0x0000EE,
+    "visitedtext": 0x551A8B, "activetext": 0xFF0000, "buttonface": 0xEFEFEF,
+    "buttontext": 0x000000, "buttonborder": 0x767676, "field": 0xFFFFFF,
+    "fieldtext": 0x000000, "highlight": 0x3399FF, "highlighttext": 0xFFFFFF,
+    "selecteditem": 0x3399FF, "selecteditemtext": 0xFFFFFF, "mark": 0xFFFF00,
+    "marktext": 0x000000, "graytext": 0x6D6D6D, "accentcolor": 0x0075FF,
+    "accentcolortext": 0xFFFFFF,
+}
+SYSTEM.update({old: SYSTEM[new] for old, new in (
+    ("activeborder", "buttonborder"), ("activecaption", "canvas"),
+    ("appworkspace", "canvas"), ("background", "canvas"), ("buttonhighlight", "buttonface"),
+    ("buttonshadow", "buttonface"), ("captiontext", "canvastext"),
+    ("inactiveborder", "buttonborder"), ("inactivecaption", "canvas"),
+    ("inactivecaptiontext", "graytext"), ("infobackground", "canvas"),
+    ("infotext", "canvastext"), ("menu", "canvas"), ("menutext", "canvastext"),
+    ("scrollbar", "canvas"), ("threeddarkshadow", "buttonborder"),
+    ("threedface", "buttonface"), ("threedhighlight", "buttonborder"),
+    ("threedlightshadow", "buttonborder"), ("threedshadow", "buttonborder"),
+    ("window", "canvas"), ("windowframe", "buttonborder"), ("windowtext", "canvastext"))})
+_HUE = {"": 1.0, "deg": 1.0, "grad": 0.9, "rad": 180.0 / math.pi, "turn": 360.0}
+
 _HEX = re.compile(r"#([0-9a-fA-F]+)")
-_FUNC = re.compile(r"(rgba?|hsla?)\(\s*([^()]*?)\s*\)", re.I)
+_FUNC = re.compile(r"(rgba?|hsla?|hwb)\(\s*([^()]*?)\s*\)", re.I)
 _NUM = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
-_ARG = re.compile(r"(%s)(%%|deg)?" % _NUM)
+_ARG = re.compile(r"(%s)(%%|deg|grad|rad|turn)?" % _NUM, re.I)
 
 
 def _clamp01(v: float) -> float:
@@ -97,7 +123,7 @@ def _split_args(body: str) -> list[tuple[float, str]] | None:
         v = float(m.group(1))
         if not math.isfinite(v):
             return None
-        out.append((v, m.group(2) or ""))
+        out.append((v, (m.group(2) or "").lower()))
     return out if len(out) in (3, 4) else None
 
 
@@ -125,14 +151,22 @@ def _func(name: str, body: str) -> Color | None:
     if name.startswith("rgb"):
         # A percentage is of 255; plain numbers are 0..255 (floats allowed, then clamped).
         rgb = [_clamp01(v / 100.0 if u == "%" else v / 255.0) for v, u in args[:3]]
-        if any(u == "deg" for _, u in args[:3]):
+        if any(u not in ("", "%") for _, u in args[:3]):
             return None
         return Color(rgb[0], rgb[1], rgb[2], a)
     (h, hu), (s, su), (lum, lu) = args[:3]
-    if hu == "%" or su == "deg" or lu == "deg":
+    if hu == "%" or su not in ("", "%") or lu not in ("", "%"):
         return None
-    # S and L are percentages; resvg also accepts bare numbers as percentages.
-    r, g, b = _hsl_to_rgb(h, _clamp01(s / 100.0), _clamp01(lum / 100.0))
+    h *= _HUE[hu]
+    # S and L (W and B) are percentages; resvg also accepts bare numbers as percentages.
+    s, lum = _clamp01(s / 100.0), _clamp01(lum / 100.0)
+    if name == "hwb":   # CSS Color 4: the pure hue scaled by 1 - W - B, plus W
+        if s + lum >= 1.0:
+            grey = s / (s + lum)
+            return Color(grey, grey, grey, a)
+        r, g, b = (c * (1.0 - s - lum) + s for c in _hsl_to_rgb(h, 1.0, 0.5))
+        return Color(_clamp01(r), _clamp01(g), _clamp01(b), a)
+    r, g, b = _hsl_to_rgb(h, s, lum)
     return Color(_clamp01(r), _clamp01(g), _clamp01(b), a)
 
 
@@ -151,7 +185,7 @@ def parse_color(text: str) -> Color | None:
     low = t.lower()
     if low == "transparent":
         return Color(0.0, 0.0, 0.0, 0.0)
-    rgb = NAMED.get(low)
+    rgb = NAMED.get(low, SYSTEM.get(low))
     if rgb is None:
         return None
     return Color(((rgb >> 16) & 255) / 255.0, ((rgb >> 8) & 255) / 255.0, (rgb & 255) / 255.0)

@@ -35,7 +35,7 @@ from frontend.scene import Color, LinearGradient, PathData, RadialGradient, Spre
 from tilerast.affine import Affine
 
 from .color import parse_color
-from .style import CURRENT, INITIAL, MISSING, compute_style, parse_declarations
+from .style import CURRENT, INITIAL, MISSING, compute_style
 from .transform import parse_transform
 from .units import Viewport, parse_length, parse_opacity, to_user
 
@@ -204,10 +204,9 @@ class PaintServers:
     def _declared(self, el, name: str):
         """`name` as declared on el (attribute < sheet < style), `inherit` taking the
         parent's declared value (not inherited otherwise: stop properties are not)."""
+        names = {name}
         while el is not None:
-            value = el.get(name)
-            for d in self.sheet.matching(el) + [parse_declarations(el.get("style") or "")]:
-                value = d.get(name, value)
+            value = self.sheet.cascade(el, names, names).get(name)
             if value is None or value.strip() != "inherit":
                 return value
             el = self.parent.get(el)

@@ -64,13 +64,13 @@ class _Resolver:
                 self.ids[eid] = el
             for child in el:
                 self.parent[child] = el
-            if el.tag == "style" and (el.get("type") or "text/css").strip() == "text/css":
+            if el.tag == "style" and el.get("type", "text/css").strip() == "text/css":
                 sheets.append("".join(el.itertext()))
-        self.sheet = StyleSheet(sheets)
+        self.warned = set()
+        self.sheet = StyleSheet(sheets, root, self.warn)
         self.servers = PaintServers(self.ids, self.parent, self.sheet, self.warn)
         self.images = {}
         self.use_nodes = 0
-        self.warned = set()
 
     def warn(self, msg: str) -> None:
         if msg not in self.warned:

@@ -1,19 +1,19 @@
-"""Presentation attributes, `style=""`, a simple <style> sheet, and inheritance.
+"""Computed style: property values parsed, `inherit` and inheritance applied.
 
 Input: an element (from `parse`), the parent's computed style and the document's `StyleSheet`.
 Output: `compute_style(el, parent, sheet)` -> a new computed-style dict with every property
 in `INITIAL` parsed (see the value kinds below). Invalid values are ignored, so the property
 keeps its inherited or initial value (SVG's and CSS's error rule); `inherit` takes the parent's.
 
-Cascade, lowest first: presentation attribute, sheet rules by specificity then order,
-the `style` attribute. `!important` is accepted and treated as a normal declaration.
-Sheet selectors: `*`, type, `.class`, `#id` and compounds of them, in comma lists; rules with
-combinators, pseudo-classes or attribute selectors are skipped. @-rules are skipped.
+The cascade itself (presentation attribute < sheet < `style`, then the !important ones)
+is `frontend.svg.css`. `transform` and the `marker` shorthand count only from CSS.
 
 Value kinds: paint = None (none) | Color | CURRENT | UrlPaint; stroke-width = (value, unit);
 caps, joins and rules are `frontend.scene` enums; opacities are floats in 0..1; color a Color;
 antialias / smooth_images / hidden booleans; display the keyword; font-size px; transform an
-Affine or None (from `style` only; the attribute is read by the resolver).
+Affine or None (from CSS only; the attribute is read by the resolver); stroke-dasharray None
+(solid) or a tuple of lengths, stroke-dashoffset a length; marker-* an id or None;
+paint-order a permutation of PAINT_ORDER.
 """
 from __future__ import annotations
 
@@ -23,11 +23,13 @@ from typing import NamedTuple
 from frontend.scene import Color, FillRule, LineCap, LineJoin
 
 from .color import parse_color
+from .css import StyleSheet
 from .transform import parse_transform
 from .units import DEFAULT_FONT_SIZE, parse_font_size, parse_length, parse_number, \
     parse_opacity
 
 CURRENT = "currentColor"
+PAINT_ORDER = ("fill", "stroke", "markers")
 
 
 class UrlPaint(NamedTuple):
@@ -51,6 +53,8 @@ INITIAL = {
     "stroke-opacity": 1.0, "opacity": 1.0, "color": Color(0.0, 0.0, 0.0),
     "display": "inline", "visibility": "visible", "shape-rendering": True,
     "image-rendering": True, "font-size": DEFAULT_FONT_SIZE, "transform": None,
+    "stroke-dasharray": None, "stroke-dashoffset": (0.0, ""), "marker-start": None,
+    "marker-mid": None, "marker-end": None, "paint-order": PAINT_ORDER,
 }
 _NOT_INHERITED_INITIAL = {name: INITIAL[name] for name in ("opacity", "display", "transform")}
 _FIRST = frozenset({"font-size", "color"})
@@ -63,7 +67,6 @@ _RULES = {"nonzero": FillRule.NONZERO, "evenodd": FillRule.EVENODD}
 _ALIASED_SHAPES = {"crispedges", "optimizespeed"}
 _PIXELATED = {"optimizespeed", "pixelated", "crisp-edges"}
 _URL = re.compile(r"url\(\s*['\"]?#([^)'\"]*)['\"]?\s*\)\s*(.*)\Z", re.S)
-_COMMENT = re.compile(r"/\*.*?\*/", re.S)
 
 
 def parse_paint(text: str):
@@ -120,6 +123,43 @@ def _transform(t, parent):
     return MISSING if a is None else a
 
 
+def _dasharray(t, parent):
+    """None (solid) or a tuple of lengths; negative or unparsable lists are invalid."""
+    t = t.strip()
+    if t == "none":
+        return None
+    out = []
+    for part in re.split(r"\s*,\s*|\s+", t):
+        ln = parse_length(part)
+        if ln is None or ln[0] < 0:
+            return MISSING
+        out.append(ln)
+    return tuple(out) if out else MISSING
+
+
+def _length(t, parent):
+    ln = parse_length(t)
+    return MISSING if ln is None else ln
+
+
+def _marker(t, parent):
+    t = t.strip()
+    if t == "none":
+        return None
+    m = _URL.match(t)
+    return m.group(1).strip() if m and not m.group(2).strip() else MISSING
+
+
+def _paint_order(t, parent):
+    """SVG 2's paint-order: the keywords given, then the missing ones in the normal order;
+    an unknown or repeated keyword makes it `normal` (resvg's parser does the same)."""
+    words = t.split()
+    if words == ["normal"] or len(set(words)) != len(words) or \
+            any(w not in PAINT_ORDER for w in words):
+        return PAINT_ORDER
+    return tuple(words) + tuple(w for w in PAINT_ORDER if w not in words)
+
+
 def _ident(t, parent):
     return t.strip()
 
@@ -135,83 +175,21 @@ _PARSERS = {
     "shape-rendering": lambda t, p: t.strip().lower() not in _ALIASED_SHAPES,
     "image-rendering": lambda t, p: t.strip().lower() not in _PIXELATED,
     "font-size": _font_size, "transform": _transform,
+    "stroke-dasharray": _dasharray, "stroke-dashoffset": _length, "marker-start": _marker,
+    "marker-mid": _marker, "marker-end": _marker, "paint-order": _paint_order,
 }
 PRESENTATION = frozenset(_PARSERS) - {"transform"}   # `transform` the attribute is geometry
-
-
-def parse_declarations(text: str) -> dict[str, str]:
-    """`a: b; c: d` into a dict (later wins), comments and `!important` removed."""
-    out = {}
-    for decl in _COMMENT.sub("", text).split(";"):
-        name, sep, value = decl.partition(":")
-        if not sep:
-            continue
-        value = re.sub(r"!\s*important\s*\Z", "", value.strip(), flags=re.I).strip()
-        if value:
-            out[name.strip().lower()] = value
-    return out
-
-
-class _Selector(NamedTuple):
-    tag: str | None
-    id: str | None
-    classes: tuple
-    specificity: tuple
-
-
-_SIMPLE = re.compile(r"(\*|[A-Za-z][\w-]*)?((?:[#.][\w-]+)*)\Z")
-
-
-def _selector(text: str) -> _Selector | None:
-    m = _SIMPLE.match(text.strip())
-    if not m or not text.strip():
-        return None
-    tag = None if m.group(1) in (None, "*") else m.group(1)
-    parts = re.findall(r"([#.])([\w-]+)", m.group(2))
-    ids = [v for k, v in parts if k == "#"]
-    classes = tuple(v for k, v in parts if k == ".")
-    if len(ids) > 1:
-        return None
-    return _Selector(tag, ids[0] if ids else None, classes,
-                     (len(ids), len(classes), 1 if tag else 0))
-
-
-class StyleSheet:
-    """The rules of every <style> element, in document order."""
-
-    def __init__(self, texts: list[str]):
-        self.rules = []
-        order = 0
-        for text in texts:
-            body = _COMMENT.sub("", text)
-            body = re.sub(r"@[^{;]*(?:;|\{[^{}]*(?:\{[^{}]*\}[^{}]*)*\})", "", body)
-            for sel_text, decl_text in re.findall(r"([^{}]+)\{([^{}]*)\}", body):
-                decls = parse_declarations(decl_text)
-                for one in sel_text.split(","):
-                    sel = _selector(one)
-                    if sel is not None and decls:
-                        self.rules.append((sel.specificity, order, sel, decls))
-                        order += 1
-        self.rules.sort(key=lambda r: (r[0], r[1]))
-
-    def matching(self, el) -> list[dict[str, str]]:
-        if not self.rules:
-            return []
-        classes = set((el.get("class") or "").split())
-        eid = el.get("id")
-        return [decls for _, _, s, decls in self.rules
-                if (s.tag is None or s.tag == el.tag) and (s.id is None or s.id == eid)
-                and all(c in classes for c in s.classes)]
+_CASCADED = frozenset(_PARSERS) | {"marker"}
 
 
 def declared(el, sheet: StyleSheet) -> dict[str, str]:
-    """The raw declarations that apply to `el`, cascade applied."""
-    out = {k: v for k, v in el.attrib.items() if k in PRESENTATION}
-    for decls in sheet.matching(el):
-        out.update((k, v) for k, v in decls.items() if k in _PARSERS)
-    style = el.get("style")
-    if style:
-        out.update((k, v) for k, v in parse_declarations(style).items() if k in _PARSERS)
+    """The raw declarations that apply to `el`, cascade applied (frontend.svg.css)."""
+    out = sheet.cascade(el, PRESENTATION, _CASCADED)
+    marker = out.pop("marker", None)
+    if marker is not None:
+        # `marker` is a shorthand of CSS only (the attribute is ignored, as in resvg)
+        for name in ("marker-start", "marker-mid", "marker-end"):
+            out.setdefault(name, marker)
     return out
 
 
