@@ -36,6 +36,7 @@ from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
 from .curves import _NO_BOX, Contours, flatten_path
+from .dash import MAX_DASHES, dash_contours
 from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
@@ -200,6 +201,8 @@ class _Flattener:
                                clip)
         if s.stroke is not None and s.stroke.width > 0:
             st = s.stroke
+            if st.dashes is not None:
+                contours = self._dashed(contours, st)
             paint_alpha = st.opacity * opacity
             device_w = device_width(s, ctm, self.view_scale)
             if device_w < 1.0:
@@ -217,6 +220,14 @@ class _Flattener:
             if len(tris):
                 self._fill(ctm.apply(pts), tris, Rule.UNION,
                            self._paint(st.paint, paint_alpha, ctm), flags, clip)
+
+    def _dashed(self, contours: Contours, st) -> Contours:
+        dashed = dash_contours(contours, st.dashes, st.dash_offset)
+        if dashed is None:
+            self.warnings.append("a dash pattern of more than %d dashes was drawn solid"
+                                 % MAX_DASHES)
+            return contours
+        return dashed
 
     def _hairline(self, contours: Contours, ctm, st, alpha, weight, flags, clip) -> None:
         segs = []

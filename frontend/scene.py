@@ -134,6 +134,8 @@ class Stroke:
     cap: LineCap = LineCap.BUTT
     join: LineJoin = LineJoin.MITER
     miter_limit: float = 4.0
+    dashes: tuple | None = None   # user-unit dash lengths, an even count (frontend.dash)
+    dash_offset: float = 0.0
 
 
 @dataclass

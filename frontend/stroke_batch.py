@@ -60,7 +60,7 @@ def is_plain_stroke(s: Shape, ctm, view_scale: float) -> bool:
     st = s.stroke
     return ((s.fill is None or type(s.fill.paint) is Color)
             and st is not None and type(st.paint) is Color and not s.point
-            and st.width > 0 and len(s.path.verbs) > 0 and s.path.verbs[0] == _MOVE
+            and st.width > 0 and st.dashes is None and len(s.path.verbs) > 0 and s.path.verbs[0] == _MOVE
             and device_width(s, ctm, view_scale) >= 1.0)
 
 

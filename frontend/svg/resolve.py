@@ -17,6 +17,7 @@ from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
+from .painting import dash_pattern
 from .paint import PaintServers
 from .pathdata import SHAPES, shape_geometry
 from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
@@ -115,9 +116,10 @@ class _Resolver:
         stroke_paint = self.paint(style["stroke"], style, path, vp)
         width = to_user(style["stroke-width"], vp, "xy")
         if stroke_paint is not None and width > 0 and not point:
+            dashes, offset = dash_pattern(style, vp)
             stroke = Stroke(stroke_paint, width, style["stroke-opacity"],
                             style["stroke-linecap"], style["stroke-linejoin"],
-                            style["stroke-miterlimit"])
+                            style["stroke-miterlimit"], dashes, offset)
         if fill is None and stroke is None:
             return
         node = Shape(path, fill, stroke, transform, style["shape-rendering"], point,
