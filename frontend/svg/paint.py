@@ -212,7 +212,7 @@ class PaintServers:
             el = self.parent.get(el)
         return None
 
-    def _style(self, el) -> dict:
+    def document_style(self, el) -> dict:
         """The computed style of el where it stands in the document (for currentColor),
         computed down from the nearest ancestor already known, without recursion."""
         todo = []
@@ -234,7 +234,7 @@ class PaintServers:
                 ln[0] / 100.0 if ln[1] == "%" else ln[0]
             prev = max(min(max(off, 0.0), 1.0), prev)
             text = (self._declared(s, "stop-color") or "black").strip()
-            c = self._style(s)["color"] if text == CURRENT else parse_color(text)
+            c = self.document_style(s)["color"] if text == CURRENT else parse_color(text)
             c = c or Color(0.0, 0.0, 0.0)
             a = parse_opacity(self._declared(s, "stop-opacity"))
             out.append((prev, Color(c.r, c.g, c.b, c.a * (1.0 if a is None else a))))

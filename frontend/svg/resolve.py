@@ -17,7 +17,8 @@ from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
-from .painting import dash_pattern
+from .painting import dash_pattern, paint_order_parts
+from .markers import MarkerPlacer, has_markers
 from .paint import PaintServers
 from .pathdata import SHAPES, shape_geometry
 from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
@@ -72,6 +73,8 @@ class _Resolver:
         self.servers = PaintServers(self.ids, self.parent, self.sheet, self.warn)
         self.images = {}
         self.use_nodes = 0
+        self.markers = MarkerPlacer(self.ids, self.marker_content, self.warn)
+        self.size = (100.0, 100.0)   # the viewport of the element being resolved
 
     def warn(self, msg: str) -> None:
         if msg not in self.warned:
@@ -120,11 +123,28 @@ class _Resolver:
             stroke = Stroke(stroke_paint, width, style["stroke-opacity"],
                             style["stroke-linecap"], style["stroke-linejoin"],
                             style["stroke-miterlimit"], dashes, offset)
-        if fill is None and stroke is None:
+        markers = []
+        if has_markers(style) and not point:
+            markers = self.markers.place(el, style, path, vp)
+        if fill is None and stroke is None and not markers:
             return
         node = Shape(path, fill, stroke, transform, style["shape-rendering"], point,
                      el.get("id", ""))
-        self.emit(parent, node, style["opacity"])
+        if not markers and style["paint-order"][0] != "stroke":
+            self.emit(parent, node, style["opacity"])
+            return
+        node.transform = Affine()   # the group below carries it, for the markers too
+        parts = paint_order_parts(node, style["paint-order"], markers)
+        parent.children.append(Group(parts, transform=transform, opacity=style["opacity"],
+                                     id=el.get("id", "")))
+
+    def marker_content(self, marker) -> Group:
+        """A marker's children as a Group, styled where the marker stands in the document."""
+        grp = Group()
+        style = self.servers.document_style(marker)
+        self.walk([(c, style, grp, self.size, (), None) for c in reversed(marker)])
+        _prune(grp)
+        return grp
 
     def image(self, el, style, vp, transform, parent) -> None:
         if style["visibility"] != "visible":
@@ -234,6 +254,7 @@ class _Resolver:
             if style["display"] == "none":
                 continue
             vp = Viewport(size[0], size[1], style["font-size"])
+            self.size = size
             transform = self.element_transform(el, style)
             if not transform.is_invertible():
                 continue   # a degenerate transform renders nothing, as in resvg
