@@ -36,6 +36,7 @@ from tilerast.affine import Affine
 
 from .color import parse_color
 from .style import CURRENT, INITIAL, MISSING, compute_style
+from .painting import with_origin
 from .transform import parse_transform
 from .units import Viewport, parse_length, parse_opacity, to_user
 
@@ -180,6 +181,7 @@ class PaintServers:
             else "objectBoundingBox"
         spread = _SPREADS.get((self._attr(chain, "spreadMethod") or "").strip(), Spread.PAD)
         gt = parse_transform(self._attr(chain, "gradientTransform")) or Affine()
+        gt = with_origin(el.get("transform-origin"), vp, gt)
         if el.tag == "linearGradient":
             x1 = self._length(chain, "x1", units, vp, 0.0)
             y1 = self._length(chain, "y1", units, vp, 0.0)

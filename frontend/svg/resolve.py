@@ -17,7 +17,8 @@ from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
-from .painting import dash_pattern, paint_order_parts
+from .painting import dash_pattern, paint_order_parts, with_origin
+from .switch import passes_conditions
 from .markers import MarkerPlacer, has_markers
 from .paint import PaintServers
 from .pathdata import SHAPES, shape_geometry
@@ -91,14 +92,15 @@ class _Resolver:
         return self.servers.paint(value, style, path, vp)
 
     # ------------------------------------------------------------------ elements
-    def element_transform(self, el, style) -> Affine:
+    def element_transform(self, el, style, vp) -> Affine:
         if style["transform"] is not None:
-            return style["transform"]
-        t = parse_transform(el.get("transform"))
-        if t is None:
-            self.warn("invalid transform '%s' ignored" % el.get("transform")[:60])
-            return Affine()
-        return t
+            t = style["transform"]
+        else:
+            t = parse_transform(el.get("transform"))
+            if t is None:
+                self.warn("invalid transform '%s' ignored" % el.get("transform")[:60])
+                return Affine()
+        return with_origin(el.get("transform-origin"), vp, t)
 
     def emit(self, parent: Group, node, opacity: float) -> None:
         if opacity < 1.0:
@@ -255,7 +257,8 @@ class _Resolver:
                 continue
             vp = Viewport(size[0], size[1], style["font-size"])
             self.size = size
-            transform = self.element_transform(el, style)
+            # SVG 1.1 has no transform on <symbol>, and resvg's tests ignore it
+            transform = self.element_transform(el, style, vp) if tag != "symbol" else Affine()
             if not transform.is_invertible():
                 continue   # a degenerate transform renders nothing, as in resvg
             children = None
@@ -275,8 +278,8 @@ class _Resolver:
                 children = self.viewport(el, style, vp, transform, parent, override)
             if children is not None:
                 kids = list(el)
-                if tag == "switch":   # a switch renders its first renderable child only
-                    kids = [k for k in kids if k.tag in known and k.tag != "symbol"][:1]
+                if tag == "switch":   # a switch renders its first child that passes
+                    kids = [k for k in kids if k.tag and passes_conditions(k)][:1]
                 grp, csize = children
                 stack.extend((k, style, grp, csize, chain, None) for k in reversed(kids))
 
