@@ -19,11 +19,14 @@ from frontend.text.build import build_text
 from tilerast.affine import Affine
 
 from .filter_parse import FilterParser, Pending, resolve_pending
+from .markers import MarkerPlacer, has_markers
 from .paint import PaintServers
+from .painting import dash_pattern, paint_order_parts, with_origin
 from .pathdata import SHAPES, shape_geometry
 from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
 from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, \
     view_box_transform
+from .switch import passes_conditions
 from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
 
 # Elements visited inside <use> expansions. A document's own elements are bounded by its
@@ -67,17 +70,18 @@ class _Resolver:
                 self.ids[eid] = el
             for child in el:
                 self.parent[child] = el
-            if el.tag == "style" and (el.get("type") or "text/css").strip() == "text/css":
+            if el.tag == "style" and el.get("type", "text/css").strip() == "text/css":
                 sheets.append("".join(el.itertext()))
-        self.sheet = StyleSheet(sheets)
+        self.warned = set()
+        self.sheet = StyleSheet(sheets, root, self.warn)
         self.servers = PaintServers(self.ids, self.parent, self.sheet, self.warn)
         self.filters = FilterParser(self.ids, self.parent, self.sheet, self.warn,
                                     self.fe_image_nodes, base_dir)
         self.fe_images: set = set()   # elements being resolved for feImage (recursion)
-        self.size = (100.0, 100.0)
         self.images = {}
         self.use_nodes = 0
-        self.warned = set()
+        self.markers = MarkerPlacer(self.ids, self.marker_content, self.warn)
+        self.size = (100.0, 100.0)   # the viewport of the element being resolved
 
     @property
     def fonts(self):
@@ -101,14 +105,15 @@ class _Resolver:
         return self.servers.paint(value, style, path, vp)
 
     # ------------------------------------------------------------------ elements
-    def element_transform(self, el, style) -> Affine:
+    def element_transform(self, el, style, vp) -> Affine:
         if style["transform"] is not None:
-            return style["transform"]
-        t = parse_transform(el.get("transform"))
-        if t is None:
-            self.warn("invalid transform '%s' ignored" % el.get("transform")[:60])
-            return Affine()
-        return t
+            t = style["transform"]
+        else:
+            t = parse_transform(el.get("transform"))
+            if t is None:
+                self.warn("invalid transform '%s' ignored" % el.get("transform")[:60])
+                return Affine()
+        return with_origin(el.get("transform-origin"), vp, t)
 
     def emit(self, parent: Group, node, opacity: float) -> None:
         if opacity < 1.0:
@@ -125,9 +130,10 @@ class _Resolver:
         stroke_paint = self.paint(style["stroke"], style, path, vp)
         width = to_user(style["stroke-width"], vp, "xy")
         if stroke_paint is not None and width > 0 and strokable:
+            dashes, offset = dash_pattern(style, vp)
             stroke = Stroke(stroke_paint, width, style["stroke-opacity"],
                             style["stroke-linecap"], style["stroke-linejoin"],
-                            style["stroke-miterlimit"])
+                            style["stroke-miterlimit"], dashes, offset)
         return fill, stroke
 
     def shape(self, el, style, vp, transform, parent) -> None:
@@ -137,11 +143,28 @@ class _Resolver:
         if path is None or style["visibility"] != "visible":
             return
         fill, stroke = self.paints(style, path, vp, el.tag != "line", not point)
-        if fill is None and stroke is None:
+        markers = []
+        if has_markers(style) and not point:
+            markers = self.markers.place(el, style, path, vp)
+        if fill is None and stroke is None and not markers:
             return
         node = Shape(path, fill, stroke, transform, style["shape-rendering"], point,
                      el.get("id", ""))
-        self.emit(parent, node, style["opacity"])
+        if not markers and style["paint-order"][0] != "stroke":
+            self.emit(parent, node, style["opacity"])
+            return
+        node.transform = Affine()   # the group below carries it, for the markers too
+        parts = paint_order_parts(node, style["paint-order"], markers)
+        parent.children.append(Group(parts, transform=transform, opacity=style["opacity"],
+                                     id=el.get("id", "")))
+
+    def marker_content(self, marker) -> Group:
+        """A marker's children as a Group, styled where the marker stands in the document."""
+        grp = Group()
+        style = self.servers.document_style(marker)
+        self.walk([(c, style, grp, self.size, (), None) for c in reversed(marker)])
+        _prune(grp)
+        return grp
 
     def image(self, el, style, vp, transform, parent) -> None:
         if style["visibility"] != "visible":
@@ -274,7 +297,9 @@ class _Resolver:
             if style["display"] == "none":
                 continue
             vp = Viewport(size[0], size[1], style["font-size"])
-            transform = self.element_transform(el, style)
+            self.size = size
+            # SVG 1.1 has no transform on <symbol>, and resvg's tests ignore it
+            transform = self.element_transform(el, style, vp) if tag != "symbol" else Affine()
             if not transform.is_invertible():
                 continue   # a degenerate transform renders nothing, as in resvg
             children = None
@@ -303,8 +328,8 @@ class _Resolver:
                 children = self.viewport(el, style, vp, transform, parent, override)
             if children is not None:
                 kids = list(el)
-                if tag == "switch":   # a switch renders its first renderable child only
-                    kids = [k for k in kids if k.tag in known and k.tag != "symbol"][:1]
+                if tag == "switch":   # a switch renders its first child that passes
+                    kids = [k for k in kids if k.tag and passes_conditions(k)][:1]
                 grp, csize = children
                 stack.extend((k, style, grp, csize, chain, None) for k in reversed(kids))
 
