@@ -31,7 +31,6 @@ from frontend.scene import Group, Image, Shape
 from .filter_functions import function_filter, split_functions
 from .filter_primitives import PrimitiveParser
 from .paint import path_bbox
-from .style import parse_declarations
 from .units import Viewport, parse_length, to_user
 
 OBB, USER = "objectBoundingBox", "userSpaceOnUse"
@@ -184,18 +183,13 @@ class Pending(NamedTuple):
     style: dict
 
 
+_FILTER = frozenset({"filter"})
+
+
 def filter_text(el, sheet) -> str | None:
     """The element's `filter` property text (style attribute, sheet, attribute), or None
     when it has none (`filter` is not inherited)."""
-    style = el.get("style")
-    if style:
-        v = parse_declarations(style).get("filter")
-        if v is not None:
-            return v
-    for decls in reversed(sheet.matching(el)):
-        if "filter" in decls:
-            return decls["filter"]
-    return el.get("filter")
+    return sheet.cascade(el, _FILTER, _FILTER).get("filter")
 
 
 def _box_of(node):

@@ -27,7 +27,7 @@ from frontend.filters.model import SOURCE_ALPHA, SOURCE_GRAPHIC, Primitive
 from frontend.scene import Group, Image
 
 from .color import parse_color
-from .style import PIXELATED, parse_declarations
+from .style import PIXELATED
 from .transform import fit_rect, parse_aspect
 from .units import Viewport, parse_length, parse_number, parse_number_list, parse_opacity, \
     to_user
@@ -61,15 +61,8 @@ class PrimitiveParser:
         """A presentation property's declared text on `el` (style, sheet, attribute), with
         `inherit` taken from the parent; None when not declared."""
         while el is not None:
-            value = None
-            style = el.get("style")
-            if style:
-                value = parse_declarations(style).get(name)
-            if value is None:
-                for decls in self.sheet.matching(el):
-                    value = decls.get(name, value)
-            if value is None:
-                value = el.get(name)
+            names = frozenset((name,))
+            value = self.sheet.cascade(el, names, names).get(name)
             if value is None or value.strip() != "inherit":
                 return value
             el = self.parent.get(el)

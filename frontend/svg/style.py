@@ -26,7 +26,6 @@ from frontend.text.properties import TEXT_PROPERTIES
 
 from .color import parse_color
 from .css import StyleSheet
-from .css import parse_declarations as css_declarations
 from .transform import parse_transform
 from .units import DEFAULT_FONT_SIZE, parse_font_size, parse_length, parse_number, \
     parse_opacity
@@ -187,11 +186,6 @@ INITIAL.update((name, None) for name in TEXT_PROPERTIES)
 # `transform` the attribute is geometry; font-kerning is CSS only (usvg ignores the attribute)
 PRESENTATION = frozenset(_PARSERS) - {"transform", "font-kerning"}
 _CASCADED = frozenset(_PARSERS) | {"marker"}
-
-
-def parse_declarations(text: str) -> dict[str, str]:
-    """A `style` attribute's `a: b; c: d` as a dict (later wins), `!important` dropped."""
-    return {name: value for name, value, _ in css_declarations(text)}
 
 
 def declared(el, sheet: StyleSheet) -> dict[str, str]:
