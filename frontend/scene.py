@@ -27,6 +27,10 @@ What a Scene guarantees (so that the flattener never sees SVG syntax):
 - A nested <svg> viewport that clips becomes a `Group` with `clip` set.
 - A `filter` becomes a `Group` with `filters` (frontend/filters/model.py says what they
   guarantee) around the element; such a group is kept even when it has no children.
+- `clip-path`, `mask`, `mix-blend-mode` and `isolation` are fields of a `Group` that
+  holds the element (its transform on the Group): a `ClipPath` or `Mask` whose
+  objectBoundingBox units are kept as flags (the box is the Group's content's, found when
+  it is flattened); an element whose clip-path or mask reference is invalid is gone.
 """
 from __future__ import annotations
 
@@ -166,6 +170,32 @@ class Image:
 
 
 @dataclass
+class ClipPath:
+    """A <clipPath>: the union of its children's fills (Shapes filled opaque by their
+    clip-rule, or Groups with a clip_path of their own), in the clipped group's user space
+    times `transform` (times the group's content box first when `bbox_units`), intersected
+    with `clip_path` (the clipPath's own clip-path, in the group's user space)."""
+    children: list
+    transform: Affine = Affine()
+    bbox_units: bool = False
+    clip_path: "ClipPath | None" = None
+
+
+@dataclass
+class Mask:
+    """A <mask>: `content` drawn inside `rect` (x, y, w, h; fractions of the content box
+    when `bbox_units`) in the masked group's user space (scaled to the box first when
+    `content_bbox_units`); its luminance (or its alpha, `alpha`) multiplies the group, as
+    does the mask's own `mask`."""
+    content: "Group"
+    rect: tuple[float, float, float, float]
+    bbox_units: bool = True
+    content_bbox_units: bool = False
+    alpha: bool = False
+    mask: "Mask | None" = None
+
+
+@dataclass
 class Group:
     children: list = field(default_factory=list)   # of Group | Shape | Image
     transform: Affine = Affine()
@@ -173,6 +203,10 @@ class Group:
     clip: tuple[float, float, float, float] | None = None  # (x, y, w, h) in the group's own units
     id: str = ""
     filters: tuple = ()   # of frontend.filters.model.Filter, applied in order before opacity
+    clip_path: ClipPath | None = None
+    mask: Mask | None = None
+    blend: int = 0          # a tilerast.commands.Composite blend mode (0: normal)
+    isolate: bool = False
 
 
 @dataclass
