@@ -77,8 +77,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="tilerast", description="Tile-parallel supersampling SVG rasterizer.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     r = sub.add_parser("render", help="render SVG to PNG")
-    r.add_argument("input", help="an .svg file, or a directory of them")
-    r.add_argument("-o", "--output", required=True, help="the .png file (or directory)")
+    r.add_argument("input", nargs="*", help="an .svg file; or folders, glob patterns and "
+                                            "files of them (frontend.batch_cli)")
+    r.add_argument("-o", "--output", required=True,
+                   help="the .png file (a .tif: in bands, as a tiled BigTIFF), or a folder")
     r.add_argument("--width", type=_positive_int)
     r.add_argument("--height", type=_positive_int)
     r.add_argument("--scale", type=_positive_float, help="multiply the SVG's own size")
@@ -94,6 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--debug-tiles", action="store_true", help="draw the per-tile overlay")
     r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS)
     r.add_argument("--timings", action="store_true", help="print per-stage timings")
+    from . import batch_cli   # its modules import numpy: see main
+    batch_cli.add_arguments(r)
     v = sub.add_parser("view", help="open the interactive viewer")
     v.add_argument("path", nargs="?", help="an .svg file or a directory (default: ask)")
     v.add_argument("--workers", type=_positive_int)
@@ -129,13 +133,6 @@ def write_png_atomic(image, path: Path, threads: int = 1) -> None:
 
 
 def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
-    if src.is_dir():
-        if dst.exists() and not dst.is_dir():
-            raise UsageError(f"{dst} is a file; the output of a directory must be a directory")
-        files = sorted(p for p in src.rglob("*") if p.suffix.lower() == ".svg" and p.is_file())
-        if not files:
-            raise UsageError(f"no .svg files in {src}")
-        return [(f, dst / f.relative_to(src).with_suffix(".png")) for f in files]
     if not src.exists():
         raise FileNotFoundError(f"{src}: no such file")
     if dst.is_dir():
@@ -166,34 +163,25 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
 
 
 def cmd_render(a, startup_done=lambda: None) -> int:
-    from tilerast.pool import TilePool
-
-    from .svg import SvgError
+    from . import batch_cli
+    from .batch import BatchUsageError
+    from .progress import compile_notice
     from tilerast.render import RenderSettings
     settings = RenderSettings(sample_rate=a.sample_rate, tile_size=a.tile_size,
                               workers=a.workers, color_space=a.color_space,
                               background=a.background, max_pixels=a.max_pixels).validated()
-    jobs = _jobs(Path(a.input), Path(a.output))
-    failed = 0
-    # one pool for a batch, so that its workers serve every file; a single file gets one made
-    # for its frame only if the frame repays forking it (tilerast.render.OWN_POOL_COST)
-    pool = TilePool(settings.worker_count) if settings.worker_count > 1 and len(jobs) > 1 \
-        else None
-    try:
-        for i, (src, dst) in enumerate(jobs):
-            try:
-                _render_one(src, dst, a, settings, pool)
-            except (SvgError, ValueError, OSError) as e:   # one bad file: say so, go on
-                if len(jobs) == 1:
-                    raise
-                print(f"tilerast: error: {src}: {_one_line(e)}", file=sys.stderr)
-                failed += 1
-            if i == 0 and len(jobs) > 1:
-                startup_done()   # the kernels are in: the next files collect their garbage
-    finally:
-        if pool is not None:
-            pool.close()
-    return EXIT_FAILED if failed else 0
+    if batch_cli.is_batch(a) or batch_cli.is_canvas(a):   # folders, patterns, --dask, .tif
+        startup_done()
+        try:
+            return batch_cli.run(a, settings)
+        except BatchUsageError as e:   # inputs that name no file, an output that is a file
+            raise UsageError(str(e)) from None
+    compile_notice(a.quiet)
+    # a pool is made for the frame only if the frame repays forking one
+    # (tilerast.render.OWN_POOL_COST)
+    for src, dst in _jobs(Path(a.input[0]), Path(a.output)):
+        _render_one(src, dst, a, settings, None)
+    return 0
 
 
 def _one_line(e: BaseException) -> str:

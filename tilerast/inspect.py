@@ -62,7 +62,7 @@ def inspect_pixel(cl: CommandList, viewport: Viewport, settings: RenderSettings,
     frame = np.zeros((job.height, job.width, 4), np.uint8)
     counts = np.zeros((tiles_x * tiles_y, 5), np.int64)
     raster_tile(tile, job.scene, job.bins, st, ts, n, t, job.width, job.height,
-                job.background, job.lut, frame, counts, tile_scratch(t, n, frame))
+                job.background, job.lut, frame, counts, tile_scratch(t, n, frame), 0)
     nn = n * n
     p = (y % t) * t + x % t   # the tile's planes have a row pitch of tile_size
     if ts.mode[0] == 0:

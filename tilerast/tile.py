@@ -51,7 +51,9 @@ def tile_scratch(tile_size, n, out):
 
 @njit
 def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lut, out, counts,
-                scratch):
+                scratch, row0):
+    """Tile t of the width x height frame; its pixels go to out's rows from frame row row0 on
+    (0: `out` is the frame; a band's first row: `out` holds that band, tilerast.band)."""
     start = cycles()
     tiles_x = (width + tile_size - 1) // tile_size
     ox = (t % tiles_x) * tile_size
@@ -144,7 +146,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
         cover_draw(st, ts, depth, sc.draw_rule[d], sc.draw_kind[d], sc.draw_color[d],
                    sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
                    sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, tw, th, pitch, pix, bits)
-    resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes)
+    resolve_tile(ts, nn, ox, oy - row0, tw, th, pitch, lut, out, words, rgba, codes)
     counts[t, 0] = ndraws
     counts[t, 1] = npartial
     counts[t, 2] = nfull
@@ -158,4 +160,15 @@ def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, backgroun
     scratch = tile_scratch(tile_size, n, out)
     for i in range(tiles.shape[0]):
         raster_tile(tiles[i], sc, bins, st, ts, n, tile_size, width, height, background, lut,
-                    out, counts, scratch)
+                    out, counts, scratch, 0)
+
+
+@njit
+def raster_rows(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
+                counts, row0):
+    """raster_tiles for tiles of one band of the frame: `out` holds the frame's rows from
+    row0 on (a multiple of tile_size) and every tile lies in it."""
+    scratch = tile_scratch(tile_size, n, out)
+    for i in range(tiles.shape[0]):
+        raster_tile(tiles[i], sc, bins, st, ts, n, tile_size, width, height, background, lut,
+                    out, counts, scratch, row0)

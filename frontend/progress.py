@@ -1,0 +1,74 @@
+"""Progress on a terminal: a bar for batches and huge frames, and the cold-cache notice.
+
+Input: counts of work done (files, or tiles of a frame rendered band by band). Output: a tqdm
+bar on stderr (done / total, rate, time left), shown only when both stdout and stderr are
+terminals and not --quiet; lines printed meanwhile (warnings, errors) go above the bar.
+
+tqdm rather than rich: one small pure-Python package with no dependencies of its own, which
+hides itself on a pipe and prints lines above a live bar (tqdm.write); rich's richer
+layouts would be unused here.
+"""
+from __future__ import annotations
+
+import glob
+import os
+import sys
+
+# A cold kernel cache is compiled on the first render: measured 2026-12-19, the numba
+# kernels of a first render took 3-6 minutes on this project's shared 2-CPU machine.
+COMPILE_MINUTES = "3-6"
+
+
+def on_terminal() -> bool:
+    return sys.stdout.isatty() and sys.stderr.isatty()
+
+
+class Progress:
+    """A bar over `total` units, or nothing (quiet, or not on a terminal)."""
+
+    def __init__(self, total: int, unit: str, quiet: bool = False, desc: str | None = None,
+                 delay: float = 0.0) -> None:
+        self._bar = None
+        if not quiet and on_terminal():
+            from tqdm import tqdm
+            self._bar = tqdm(total=total, unit=unit, desc=desc, file=sys.stderr,
+                             dynamic_ncols=True, delay=delay, leave=False)
+
+    def update(self, n: int = 1) -> None:
+        if self._bar is not None:
+            self._bar.update(n)
+
+    def write(self, line: str) -> None:
+        """A line on stderr, above the bar when there is one."""
+        if self._bar is not None:
+            self._bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=sys.stderr)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+    def __enter__(self) -> "Progress":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def cache_is_cold() -> bool:
+    """Whether no kernel of this version has been compiled yet (numba's index files, or the
+    ahead-of-time module, in tilerast.jit's cache folder)."""
+    from tilerast import jit   # names the folder without importing numba
+    if os.environ.get("NUMBA_DISABLE_JIT") == "1":
+        return False
+    return not (glob.glob(os.path.join(jit.CACHE_DIR, "**", "*.nbi"), recursive=True)
+                or jit.aot_built())
+
+
+def compile_notice(quiet: bool = False) -> None:
+    """Say once, before a first render on a cold cache, that it compiles and for how long."""
+    if not quiet and cache_is_cold():
+        print(f"tilerast: compiling the kernels on first use (about {COMPILE_MINUTES} minutes "
+              "on 2 CPUs, once per version; later runs load them)", file=sys.stderr)
