@@ -58,7 +58,7 @@ def connect(spec: str):
     if n < 1:
         raise ValueError("--dask local:N needs at least one worker")
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
         yield client
 
 
@@ -151,10 +151,16 @@ _frames: dict = {}   # per worker process: the FrameSetup of the canvas being re
 
 def _render_band(cl, token: str, viewport, settings, row0: int, row1: int) -> list:
     """A task: one band of the canvas, as compressed TIFF tiles."""
+    import numpy as np
+
     from tilerast.band import FrameSetup
     from tilerast.tiff import compress_band
     if token not in _frames:
         _frames.clear()   # one canvas at a time
+        # Arrays that arrive through Dask's serialization can carry a dtype numpy converts
+        # with a new view; a mip chain holds its image weakly (tilerast.mipmap) and would
+        # lose such a view at once, so the list holds the exact arrays setup will use.
+        cl.images[:] = [np.ascontiguousarray(i, dtype=np.uint8) for i in cl.images]
         _frames[token] = FrameSetup(cl, viewport, settings)
     return compress_band(_frames[token].render_rows(row0, row1))
 

@@ -1,0 +1,132 @@
+"""Directory mode (frontend.batch): inputs, mirrored outputs, file workers, failures, progress."""
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+
+from frontend import batch, progress
+from frontend.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+SAMPLES = sorted((ROOT / "svg/painting").rglob("*.svg"))[:8]
+
+
+@pytest.fixture
+def tree(tmp_path):
+    """Eight sample files in in/a, in/b/c and in/ itself."""
+    src = tmp_path / "in"
+    for i, f in enumerate(SAMPLES):
+        where = src / ("a" if i < 3 else "b/c" if i < 6 else "")
+        where.mkdir(parents=True, exist_ok=True)
+        shutil.copy(f, where / f"s{i}.svg")
+    return src
+
+
+def _outputs(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+
+
+def _single(src: Path, out: Path) -> bytes:
+    assert main(["render", str(src), "-o", str(out), "--workers", "1"]) == 0
+    return out.read_bytes()
+
+
+def test_folder_mirrors_the_tree_and_equals_single_renders(tree, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["render", str(tree), "-o", str(out), "--workers", "2"]) == 0
+    rel = sorted(str(p.relative_to(tree).with_suffix(".png")) for p in tree.rglob("*.svg"))
+    assert _outputs(out) == rel   # and no temporary file left
+    for r in rel:
+        assert (out / r).read_bytes() == _single(tree / Path(r).with_suffix(".svg"),
+                                                 tmp_path / "one.png"), r
+    assert "tilerast: 8 done, 0 failed, 0 skipped" in capsys.readouterr().err
+
+
+def test_patterns_lists_and_skip_existing(tree, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["render", str(tree / "**/s[12].svg"), "-o", str(out), "--workers", "1"]) == 0
+    assert _outputs(out) == ["a/s1.png", "a/s2.png"]   # relative to the pattern's folder
+    listing = tmp_path / "list.txt"
+    listing.write_text(f"{tree / 'b/c/s4.svg'}\n\n# a comment\n{tree / 'b/c/s5.svg'}\n")
+    capsys.readouterr()
+    assert main(["render", "-o", str(out), "--jobs-from", str(listing), "--workers", "1"]) == 0
+    assert _outputs(out) == ["a/s1.png", "a/s2.png", "s4.png", "s5.png"]
+    stamp = (out / "a/s1.png").stat().st_mtime_ns
+    (out / "a/s1.png").write_bytes(b"kept")
+    assert main(["render", str(tree), "-o", str(out), "--skip-existing", "--workers", "2"]) == 0
+    assert (out / "a/s1.png").read_bytes() == b"kept"
+    assert (out / "a/s0.png").stat().st_mtime_ns >= stamp
+    assert "6 done, 0 failed, 2 skipped" in capsys.readouterr().err
+
+
+def test_failures_are_listed_with_a_summary_and_exit_1(tree, tmp_path, capsys):
+    (tree / "a/bad.svg").write_text("<svg xmlns='http://www.w3.org/2000/svg'><rect")
+    (tree / "a/huge.svg").write_text("<svg xmlns='http://www.w3.org/2000/svg' width='90000' "
+                                     "height='90000'/>")
+    out = tmp_path / "out"
+    assert main(["render", str(tree), "-o", str(out), "--workers", "2"]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert len([e for e in err if e.startswith("tilerast: error: ")]) == 2
+    assert any("bad.svg" in e for e in err) and any("huge.svg" in e and "exceeds" in e
+                                                    for e in err)
+    assert err[-1].startswith("tilerast: 8 done, 2 failed, 0 skipped")
+    assert len(_outputs(out)) == 8
+
+
+def test_usage_errors(tree, tmp_path, capsys):
+    (tmp_path / "file.png").write_bytes(b"")
+    assert main(["render", str(tree), "-o", str(tmp_path / "file.png")]) == 2
+    assert main(["render", str(tmp_path / "nothing*.svg"), "-o", str(tmp_path / "o")]) == 2
+    assert main(["render", "-o", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 3 and all(e.startswith("tilerast: error: ") for e in err)
+
+
+def test_large_files_go_to_the_tile_pool_and_a_dead_worker_fails_one_file(tree, tmp_path,
+                                                                          monkeypatch):
+    out = tmp_path / "out"
+    jobs, _ = batch.find_jobs([str(tree)], out)
+    real = batch.render_job
+    seen = []
+
+    def render_job(src, dst, opts, allow_defer=False):
+        if src.name == "s4.svg":
+            os._exit(3)   # the worker dies drawing it (forked workers see this function)
+        if src.name == "s0.svg":   # worth the tile pool, as the cost model would say
+            return {"status": "defer", "src": str(src), "warnings": [], "seconds": 0.0}
+        return real(src, dst, opts, allow_defer)
+
+    monkeypatch.setattr(batch, "render_job", render_job)
+    from tilerast.render import RenderSettings
+    summary = batch.run_batch(jobs, batch.Options(RenderSettings(workers=2)), seen.append)
+    assert summary.done == 7 and [Path(s).name for s, _ in summary.failed] == ["s4.svg"]
+    assert "worker died" in summary.failed[0][1]
+    assert sorted(Path(r["src"]).name for r in seen) == sorted(f"s{i}.svg" for i in range(8))
+    assert len(_outputs(out)) == 7 and not (out / "b/c/s4.png").exists()
+    assert (out / "a/s0.png").read_bytes() == _single(tree / "a/s0.svg", tmp_path / "0.png")
+
+
+def test_progress_is_silent_off_a_terminal_and_the_notice_says_so_once(tree, tmp_path,
+                                                                        capsys, monkeypatch):
+    assert main(["render", str(tree), "-o", str(tmp_path / "o"), "--workers", "1",
+                 "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(progress, "on_terminal", lambda: True)
+    with progress.Progress(3, "file") as bar:
+        bar.update(2)
+        bar.write("tilerast: warning: x")
+    err = capsys.readouterr().err
+    assert "2/3" in err and "tilerast: warning: x" in err
+    monkeypatch.setattr(progress, "cache_is_cold", lambda: True)
+    progress.compile_notice()
+    progress.compile_notice(quiet=True)
+    assert capsys.readouterr().err.count("compiling the kernels") == 1
+
+
+def test_the_cache_counts_as_warm_after_a_render():
+    from frontend.api import render_svg
+    render_svg(batch._WARM_SVG, workers=1)
+    assert not progress.cache_is_cold()
