@@ -44,9 +44,17 @@ def to_blend_space(rgba: np.ndarray, color_space: str) -> np.ndarray:
     return np.concatenate([rgb * a, a], axis=1).astype(np.float32)
 
 
+# One table per colour space, made once a process: it takes 1.1 ms, a tenth of what a 64 px
+# icon's whole render takes (parse to PNG), and a batch renders thousands. Nothing writes it.
+_luts: dict = {}
+
+
 def encode_lut(color_space: str) -> np.ndarray:
     """uint8 table indexed by round(v * (ENCODE_LUT_SIZE - 1)) for a straight value v."""
-    v = np.arange(ENCODE_LUT_SIZE, dtype=np.float64) / (ENCODE_LUT_SIZE - 1)
-    if color_space == "linear":
-        v = linear_to_srgb(v)
-    return np.floor(v * 255.0 + 0.5).astype(np.uint8)
+    lut = _luts.get(color_space)
+    if lut is None:
+        v = np.arange(ENCODE_LUT_SIZE, dtype=np.float64) / (ENCODE_LUT_SIZE - 1)
+        if color_space == "linear":
+            v = linear_to_srgb(v)
+        lut = _luts[color_space] = np.floor(v * 255.0 + 0.5).astype(np.uint8)
+    return lut
