@@ -130,7 +130,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     from tilerast.viewport import Viewport
 
     from .api import output_size
-    from .cli import write_png_atomic
+    from tilerast.png import write_png_atomic
     from .flatten import flatten_scene
     from .svg import SvgError, load_scene
     import numpy as np
@@ -314,7 +314,7 @@ def _render_deferred(sources: list[str], dst_of: dict, opts: Options, take) -> N
     from tilerast.pool import TilePool, WorkerError
 
     from .api import render_file
-    from .cli import write_png_atomic
+    from tilerast.png import write_png_atomic
     from .svg import SvgError
     from tilerast.commands import ImageFilter
     with TilePool(opts.settings.worker_count) as pool:
