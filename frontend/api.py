@@ -9,6 +9,7 @@ Input: an SVG path or bytes and render options. Output: `render_svg` returns the
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -22,9 +23,11 @@ from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
 
+from .filters.apply import Frame
 from .flatten import flatten_scene
 from .scene import Scene
 from .svg import load_scene
+from .text.fontdb import FontOptions
 
 
 # While PATH draws are set up on a second thread during the flatten, the GIL changes hands
@@ -43,13 +46,17 @@ class Rendered:
 
 
 def _whole(v: float) -> int:
-    # ceil, but a size that is an integer up to float noise stays that integer
-    return max(1, math.ceil(v - 1e-6))
+    # to nearest, halves up, as resvg and CairoSVG size a fractional width="487.211px" (487)
+    return max(1, math.floor(v + 0.5))
 
 
 def output_size(scene: Scene, width: int | None, height: int | None,
                 scale: float | None) -> tuple[int, int]:
+    """The output's pixel size: width and/or height as given (the other from the aspect
+    ratio), or the SVG's own size times scale (1 by default); each rounded to nearest."""
     w0, h0 = scene.width, scene.height
+    if scale is not None and (width or height):
+        raise ValueError("scale cannot be combined with width or height")
     if width and height:
         return int(width), int(height)
     if width:
@@ -80,8 +87,10 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     try:
         if stream is not None:
             sys.setswitchinterval(STREAM_SWITCH_INTERVAL)
+        frame = Frame(viewport.get_matrix(), width, height, settings.sample_rate,
+                      settings.color_space)
         commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
-                                 workers=settings.worker_count, on_paths=stream)
+                                 workers=settings.worker_count, on_paths=stream, frame=frame)
     except BaseException:
         if stream is not None:
             stream.close()
@@ -92,13 +101,27 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     return render_commands(commands, viewport, settings, pool, timings, copy_frame, stream)
 
 
+def font_options(font_dirs=(), system_fonts: bool = True, font_family: str | None = None,
+                 serif_family: str | None = None, sans_serif_family: str | None = None,
+                 cursive_family: str | None = None, fantasy_family: str | None = None,
+                 monospace_family: str | None = None) -> FontOptions:
+    """The fonts text is drawn with: extra folders, whether the system's fonts are read,
+    the default family and the families standing for the generic ones."""
+    if isinstance(font_dirs, (str, bytes)) or hasattr(font_dirs, "__fspath__"):
+        font_dirs = (font_dirs,)
+    return FontOptions(tuple(os.fspath(d) for d in font_dirs), bool(system_fonts),
+                       font_family or FontOptions.font_family, serif_family,
+                       sans_serif_family, cursive_family, fantasy_family, monospace_family)
+
+
 def render_file(source, *, width: int | None = None, height: int | None = None,
                 scale: float | None = None, settings: RenderSettings = RenderSettings(),
                 image_filter: ImageFilter = ImageFilter.TRILINEAR,
-                pool: TilePool | None = None, copy_frame: bool = True) -> Rendered:
+                pool: TilePool | None = None, copy_frame: bool = True,
+                fonts: FontOptions | None = None) -> Rendered:
     timings: dict = {}
     t0 = time.perf_counter()
-    scene = load_scene(source)
+    scene = load_scene(source, fonts=fonts)
     timings["parse"] = time.perf_counter() - t0
     w, h = output_size(scene, width, height, scale)
     result = render_scene(scene, w, h, settings, image_filter, pool, timings, copy_frame)
@@ -110,14 +133,19 @@ def render_svg(source, width: int | None = None, height: int | None = None, *,
                scale: float | None = None, sample_rate: int = 4, workers: int | None = 1,
                tile_size: int = 64, color_space: str = "linear",
                background=(0.0, 0.0, 0.0, 0.0),
-               image_filter: ImageFilter = ImageFilter.TRILINEAR) -> np.ndarray:
-    """Render an SVG file or bytes to an (H, W, 4) uint8 straight-alpha RGBA array."""
+               image_filter: ImageFilter = ImageFilter.TRILINEAR, **font_kwargs) -> np.ndarray:
+    """Render an SVG file or bytes to an (H, W, 4) uint8 straight-alpha RGBA array.
+    Font keywords (see `font_options`): font_dirs, system_fonts, font_family, serif_family,
+    sans_serif_family, cursive_family, fantasy_family, monospace_family."""
     settings = RenderSettings(sample_rate=sample_rate, tile_size=tile_size, workers=workers,
                               color_space=color_space, background=tuple(background))
     return render_file(source, width=width, height=height, scale=scale, settings=settings,
-                       image_filter=image_filter).image
+                       image_filter=image_filter, fonts=font_options(**font_kwargs)).image
 
 
-def render_for_conformance(svg_path: str, width: int, height: int) -> np.ndarray:
-    """The conformance harness's renderer form: sRGB blending, 4x4 samples, transparent."""
-    return render_svg(svg_path, width, height, sample_rate=4, color_space="srgb")
+def render_for_conformance(svg_path: str, width: int, height: int, **font_kwargs
+                           ) -> np.ndarray:
+    """The conformance harness's renderer form: sRGB blending, 4x4 samples, transparent;
+    font keywords as for `render_svg`."""
+    return render_svg(svg_path, width, height, sample_rate=4, color_space="srgb",
+                      **font_kwargs)

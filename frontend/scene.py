@@ -25,6 +25,8 @@ What a Scene guarantees (so that the flattener never sees SVG syntax):
 - `opacity` on an element becomes a `Group` with that opacity around it (group opacity:
   composited as one layer), never a field of a shape.
 - A nested <svg> viewport that clips becomes a `Group` with `clip` set.
+- A `filter` becomes a `Group` with `filters` (frontend/filters/model.py says what they
+  guarantee) around the element; such a group is kept even when it has no children.
 - `clip-path`, `mask`, `mix-blend-mode` and `isolation` are fields of a `Group` that
   holds the element (its transform on the Group): a `ClipPath` or `Mask` whose
   objectBoundingBox units are kept as flags (the box is the Group's content's, found when
@@ -138,6 +140,8 @@ class Stroke:
     cap: LineCap = LineCap.BUTT
     join: LineJoin = LineJoin.MITER
     miter_limit: float = 4.0
+    dashes: tuple | None = None   # user-unit dash lengths, an even count (frontend.dash)
+    dash_offset: float = 0.0
 
 
 @dataclass
@@ -198,6 +202,7 @@ class Group:
     opacity: float = 1.0
     clip: tuple[float, float, float, float] | None = None  # (x, y, w, h) in the group's own units
     id: str = ""
+    filters: tuple = ()   # of frontend.filters.model.Filter, applied in order before opacity
     clip_path: ClipPath | None = None
     mask: Mask | None = None
     blend: int = 0          # a tilerast.commands.Composite blend mode (0: normal)

@@ -341,14 +341,13 @@ def test_every_unsupported_thing_warns_once_in_one_line_with_the_file_name(tmp_p
     from frontend.cli import main
     from frontend.svg import unsupported
     svg = tmp_path / "odd.svg"
-    svg.write_bytes(_svg('<text x="5" y="20">a</text><text>b</text>'
-                         '<rect width="9" height="9" filter="url(#f)" style="marker-end:url(#m)"/>'
-                         '<rect width="9" height="9" filter="none" clip="auto"/>'
+    svg.write_bytes(_svg('<foreignObject width="9" height="9"/><foreignObject/>'
+                         '<rect width="9" height="9" clip="auto"/>'
                          '<svg width="50" height="50" clip="rect(1px,2px,3px,4px)"/>'
+                         '<svg width="50" height="50" style="clip: rect(1px,2px,3px,4px)"/>'
                          '<rect width="9" height="9" clip-path="circle()"/>'))
     assert main(["render", str(svg), "-o", str(tmp_path / "o.png"), "--workers", "1"]) == 0
     lines = capsys.readouterr().err.strip().splitlines()
-    expected = [unsupported.ELEMENTS["text"], unsupported.PROPERTIES["filter"],
-                unsupported.PROPERTIES["marker-end"], unsupported.PROPERTIES["clip"],
+    expected = [unsupported.ELEMENTS["foreignObject"], unsupported.PROPERTIES["clip"],
                 unsupported.VALUES["clip-path-shape"]]
     assert sorted(lines) == sorted(f"tilerast: warning: odd.svg: {m}" for m in expected)

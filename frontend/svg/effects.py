@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from frontend.scene import ClipPath, Color, Fill, Group, Mask, Shape
 
+from frontend.text.build import build_text
 from tilerast.affine import Affine
 from tilerast.commands import Composite
 
@@ -152,7 +153,7 @@ class Effects:
         style = compute_style(child, pstyle, self.r.sheet)
         if style["display"] == "none":
             return None
-        t = self.r.element_transform(child, style)
+        t = self.r.element_transform(child, style, vp)
         target = child
         if child.tag == "use":
             href = (child.get("href") or child.get("xlink:href") or "").strip()
@@ -164,10 +165,11 @@ class Effects:
             style = compute_style(target, style, self.r.sheet)
             if style["display"] == "none":
                 return None
-            t = t @ Affine.translate(x, y) @ self.r.element_transform(target, style)
-        elif child.tag == "text":
-            self.r.unsupported("text")
-            return None
+            t = t @ Affine.translate(x, y) @ self.r.element_transform(target, style, vp)
+        elif child.tag == "text":   # visibility is the text's spans' own
+            if not t.is_invertible():
+                return None
+            return self._clip_text(child, style, pstyle, vp, t)
         elif child.tag not in SHAPES:
             return None
         if style["visibility"] != "visible" or not t.is_invertible():
@@ -179,19 +181,30 @@ class Effects:
             return None
         shape = Shape(path, Fill(_BLACK, 1.0, style["clip-rule"]), None, Affine(),
                       style["shape-rendering"])
+        return self._with_own_clip(shape, child, style, vp, t)
+
+    def _clip_text(self, child, style, pstyle, vp, t):
+        """A <text> clipPath child: its glyphs (and decorations) filled opaque by the
+        clip-rule, unstroked, their opacity ignored, as for a shape."""
+        laid = Group()
+        build_text(self.r, child, style, pstyle, vp, Affine(), laid)
+        node = _opaque_copy(laid, style["clip-rule"])
+        if node is None:
+            return None
+        return self._with_own_clip(node, child, style, vp, t)
+
+    def _with_own_clip(self, node, child, style, vp, t):
+        """`node` placed by `t`, under the child's own clip-path if it has one."""
         ref = "" if child in self.cut["clip-path"] else _ref(style["clip-path"])
         if ref is None:
             self.r.unsupported("clip-path-shape")
-        if not ref:
-            shape.transform = t
-            return shape
-        sub = self.clip_path(ref, vp)
+        sub = self.clip_path(ref, vp) if ref else None
         if sub is INVALID:
             return INVALID
         if sub is None:
-            shape.transform = t
-            return shape
-        return Group([shape], transform=t, clip_path=sub)
+            node.transform = t
+            return node
+        return Group([node], transform=t, clip_path=sub)
 
     # ------------------------------------------------------------------ mask
     def mask(self, ref: str, vp: Viewport):
@@ -241,3 +254,24 @@ class Effects:
         if ln is None:
             return default
         return ln[0] / 100.0 if ln[1] == "%" else ln[0]
+
+
+def _opaque_copy(group: Group, rule):
+    """A copy of a group tree with every filled shape black, opaque, filled by `rule` and
+    unstroked, and every group's opacity 1 (what a clip path takes from its content);
+    None when nothing in it is filled."""
+    top = Group(transform=group.transform)
+    todo = [(group, top)]
+    filled = False
+    while todo:
+        src, dst = todo.pop()
+        for node in src.children:
+            if isinstance(node, Group):
+                sub = Group(transform=node.transform)
+                dst.children.append(sub)
+                todo.append((node, sub))
+            elif isinstance(node, Shape) and node.fill is not None:
+                dst.children.append(Shape(node.path, Fill(_BLACK, 1.0, rule), None,
+                                          node.transform, node.antialias))
+                filled = True
+    return top if filled else None

@@ -7,20 +7,14 @@ silently. An entry goes when its feature is drawn.
 """
 from __future__ import annotations
 
-from .style import parse_declarations
+from .css import parse_declarations
 
 # tag -> what is not drawn
 ELEMENTS = {
-    "text": "<text> is not supported: text is not drawn",
     "foreignObject": "<foreignObject> is not supported: it is not drawn",
 }
 # property -> what is not applied
 PROPERTIES = {
-    "filter": "the 'filter' property is not supported: elements are drawn unfiltered",
-    "marker-start": "markers are not supported: 'marker-start' is not drawn",
-    "marker-mid": "markers are not supported: 'marker-mid' is not drawn",
-    "marker-end": "markers are not supported: 'marker-end' is not drawn",
-    "marker": "markers are not supported: 'marker' is not drawn",
     # CSS 2's clip: rect(...) on a viewport element; resvg ignores it as well
     "clip": "the 'clip' property is not supported: viewports clip to their own size only",
 }
@@ -39,7 +33,7 @@ def check(el, warn) -> None:
         warn(msg)
     names = PROPERTIES.keys() & el.attrib.keys()
     style = el.get("style")
-    decls = parse_declarations(style) if style else {}
+    decls = {n: v for n, v, _ in parse_declarations(style)} if style else {}
     for name in sorted(names | (PROPERTIES.keys() & decls.keys())):
         value = decls.get(name, el.get(name)) or ""
         if value.strip() not in ("none", "auto"):
