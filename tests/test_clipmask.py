@@ -257,10 +257,13 @@ def test_mask_luminance_and_alpha_and_its_region():
 
 
 def test_invalid_references_are_not_rendered_and_loops_end(capsys):
-    for attr in ('clip-path="url(#nothing)"', 'mask="url(#r)"', 'clip-path="url(#r)"'):
+    for attr in ('mask="url(#r)"', 'clip-path="url(#r)"'):   # not a mask, not a clipPath
         img = render_svg(_svg(f'<rect id="r" width="10" height="10"/>'
                               f'<rect width="100" height="100" fill="#f00" {attr}/>'))
         assert img[50, 50, 3] == 0, attr
+    for attr in ('mask="url(#nothing)"', 'clip-path="url(#nothing)"'):   # no element: no link
+        img = render_svg(_svg(f'<rect width="100" height="100" fill="#f00" {attr}/>'))
+        assert img[50, 50, 3] == 255, attr
     loop = ('<clipPath id="a" clip-path="url(#b)"><rect width="60" height="100"/></clipPath>'
             '<clipPath id="b" clip-path="url(#a)"><rect width="100" height="60"/></clipPath>'
             '<rect width="100" height="100" fill="#f00" clip-path="url(#a)"/>')

@@ -5,8 +5,8 @@ its walk), an element, its computed style, viewport and transform. Output:
 `Effects.wrap(...)` -> the Group the element is to be resolved into (a new Group carrying
 the transform and the `ClipPath` / `Mask` / blend / isolate fields of `frontend.scene`,
 appended to the parent; or the parent itself when the element has no effect), or None
-when the element is not rendered (a reference to nothing, to an element of the wrong kind,
-or to an invalid clip path or mask), as resvg does; a reference that closes a loop (a
+when the element is not rendered (a reference to an element of the wrong kind, or to an
+invalid clip path or mask), as resvg does; a reference to no element is ignored; a reference that closes a loop (a
 clipPath or mask used inside itself) counts as `none`, as usvg's fix_recursive_links makes
 it.
 
@@ -116,7 +116,10 @@ class Effects:
     # ------------------------------------------------------------------ clipPath
     def clip_path(self, ref: str, vp: Viewport):
         el = self.r.ids.get(ref)
-        if el is None or el.tag != "clipPath":
+        if el is None:   # a link to nothing is no link (usvg), unlike one to a non-clipPath
+            self.r.warn("clip-path reference '%s' not found: ignored" % ref[:60])
+            return None
+        if el.tag != "clipPath":
             self.r.warn("clip-path reference '%s' is not a <clipPath>: the element is not "
                         "rendered" % ref[:60])
             return INVALID
@@ -209,7 +212,10 @@ class Effects:
     # ------------------------------------------------------------------ mask
     def mask(self, ref: str, vp: Viewport):
         el = self.r.ids.get(ref)
-        if el is None or el.tag != "mask":
+        if el is None:
+            self.r.warn("mask reference '%s' not found: ignored" % ref[:60])
+            return None
+        if el.tag != "mask":
             self.r.warn("mask reference '%s' is not a <mask>: the element is not rendered"
                         % ref[:60])
             return INVALID
