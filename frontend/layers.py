@@ -12,8 +12,9 @@ Output: `open_group` appends to the CommandList, in the order SVG and CSS compos
 
 A clip or mask layer multiplies the group's layer per sample (tilerast.composite); the
 backend opens them only in the tiles where they change something (tilerast.mask_bins).
-A chain of groups that only clip (or only pass a transform on), each the single child of
-the one before (1,000 nested clips), shares one content layer, its clips applied one after another (an intersection).
+A chain of groups that only clip, fade or pass a transform on, each the single child of
+the one before (1,000 nested clips; `<g clip-path opacity>`), shares one content layer,
+its clips applied one after another (an intersection) and its opacities multiplied.
 objectBoundingBox units take the box of the group's content in its user space
 (`content_box`: fill geometry, curve extrema, no stroke), as usvg does; where that box is
 empty, an objectBoundingBox clip or mask hides the group.
@@ -36,15 +37,12 @@ def has_effects(g: Group) -> bool:
     return g.clip_path is not None or g.mask is not None or g.blend != 0 or g.isolate
 
 
-def _clip_only(g) -> bool:
-    return isinstance(g, Group) and g.clip_path is not None and g.mask is None \
-        and g.blend == 0 and not g.isolate and g.opacity >= 1.0 and g.clip is None \
-        and not g.filters
-
-
-def _plain(g: Group) -> bool:
-    """A group that only passes its transform on (a filtered one draws a pre-pass)."""
-    return not has_effects(g) and g.opacity >= 1.0 and g.clip is None and not g.filters
+def _foldable(g) -> bool:
+    """A group whose clips and opacity can go on the layer of the group it is the single
+    child of: it has no mask, blend, isolation, viewport clip or filter of its own (a clip
+    and an opacity multiply a layer per sample, in any order)."""
+    return isinstance(g, Group) and g.mask is None and g.blend == 0 and not g.isolate \
+        and g.clip is None and not g.filters
 
 
 def content_box(nodes: list, ctm: Affine = Affine(), strokes: bool = False):
@@ -96,17 +94,15 @@ def open_group(f, node: Group, ctm: Affine, opacity: float, clip, depth: int, st
     inner, inner_ctm = node, ctm
     if node.clip_path is not None:
         clips.append((node.clip_path, ctm, node.children))
-    if node.blend == 0 and not node.isolate:
-        # down through single children that only clip or only pass a transform on: their
-        # clips multiply the same layer (a blend or an isolated group must keep its own)
-        while len(inner.children) == 1 and isinstance(inner.children[0], Group):
-            c = inner.children[0]
-            if not (_clip_only(c) or _plain(c)):
-                break
-            inner = c
-            inner_ctm = inner_ctm @ c.transform
-            if c.clip_path is not None:
-                clips.append((c.clip_path, inner_ctm, c.children))
+    fade = node.opacity
+    # down through single children that only clip, fade or pass a transform on: their
+    # clips and opacities multiply this same layer
+    while len(inner.children) == 1 and _foldable(inner.children[0]):
+        inner = inner.children[0]
+        inner_ctm = inner_ctm @ inner.transform
+        fade *= inner.opacity
+        if inner.clip_path is not None:
+            clips.append((inner.clip_path, inner_ctm, inner.children))
     f.b.push_layer(Composite(node.blend))
     child_depth = depth + 1
 
@@ -115,7 +111,7 @@ def open_group(f, node: Group, ctm: Affine, opacity: float, clip, depth: int, st
             _draw_clip(f, cp, m, kids, child_depth)
         if node.mask is not None:
             _draw_mask(f, node.mask, ctm, node.children, child_depth)
-        f.b.pop_layer(opacity * node.opacity)
+        f.b.pop_layer(opacity * fade)
 
     stack.append(close)
     stack.append(pop_marker)

@@ -354,3 +354,23 @@ def test_every_unsupported_thing_warns_once_in_one_line_with_the_file_name(tmp_p
     expected = [unsupported.ELEMENTS["foreignObject"], unsupported.PROPERTIES["clip"],
                 unsupported.VALUES["clip-path-shape"]]
     assert sorted(lines) == sorted(f"tilerast: warning: odd.svg: {m}" for m in expected)
+
+
+def test_an_opacity_inside_a_clipped_group_rides_on_its_layer():
+    """<g clip-path><g opacity> (and <g clip-path opacity>) use one content layer, with the
+    bytes of the opacity layer around the clipped group."""
+    from frontend.flatten import flatten_scene
+    from frontend.svg import load_scene
+    from tilerast.commands import Op
+    defs = '<clipPath id="c"><circle cx="50" cy="50" r="40"/></clipPath>'
+    rects = '<rect width="70" height="70" fill="#f00"/><rect x="30" y="30" width="70" ' \
+        'height="70" fill="#00f"/>'
+    folded = [_svg(defs + f'<g clip-path="url(#c)"><g opacity="0.5">{rects}</g></g>'),
+              _svg(defs + f'<g clip-path="url(#c)" opacity="0.5">{rects}</g>')]
+    around = _svg(defs + f'<g opacity="0.5"><g clip-path="url(#c)">{rects}</g></g>')
+    ref = render_svg(around, color_space="srgb")
+    for svg in folded:
+        assert np.array_equal(render_svg(svg, color_space="srgb"), ref)
+        pushes = (flatten_scene(load_scene(svg)).draws["op"] == Op.PUSH_LAYER).sum()
+        assert pushes == 2   # the content layer and its clip
+    assert (flatten_scene(load_scene(around)).draws["op"] == Op.PUSH_LAYER).sum() == 3
