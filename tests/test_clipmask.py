@@ -374,3 +374,24 @@ def test_an_opacity_inside_a_clipped_group_rides_on_its_layer():
         pushes = (flatten_scene(load_scene(svg)).draws["op"] == Op.PUSH_LAYER).sum()
         assert pushes == 2   # the content layer and its clip
     assert (flatten_scene(load_scene(around)).draws["op"] == Op.PUSH_LAYER).sum() == 3
+
+
+@pytest.mark.parametrize("element", [
+    '<rect width="100" height="100" fill="#0f0" clip-path="url(#c)"/>',
+    '<g clip-path="url(#c)"><rect width="100" height="100" fill="#0f0"/></g>',
+    '<use xlink:href="#r" clip-path="url(#c)"/>',
+    '<svg width="100" height="100" clip-path="url(#c)"><rect width="100" height="100" '
+    'fill="#0f0"/></svg>',
+    '<image width="100" height="100" xlink:href="{green}" clip-path="url(#c)"/>',
+])
+def test_clip_path_on_every_kind_of_element(element):
+    """The left half of a 100 px square in every case: shape, group, use, nested svg, image;
+    userSpaceOnUse and objectBoundingBox units agree."""
+    green = np.zeros((4, 4, 4), np.uint8)
+    green[..., 1] = green[..., 3] = 255
+    defs = ('<defs><rect id="r" width="100" height="100" fill="#0f0"/></defs>'
+            '<clipPath id="c" {units}><rect width="{w}" height="{h}"/></clipPath>')
+    for units, w, h in (("", 50, 100), ('clipPathUnits="objectBoundingBox"', 0.5, 1)):
+        body = defs.format(units=units, w=w, h=h) + element.format(green=_png_uri(green))
+        img = render_svg(_svg(body), color_space="srgb")
+        assert (img[:, :50, 1] == 255).all() and (img[:, 50:, 3] == 0).all(), units
