@@ -395,3 +395,24 @@ def test_clip_path_on_every_kind_of_element(element):
         body = defs.format(units=units, w=w, h=h) + element.format(green=_png_uri(green))
         img = render_svg(_svg(body), color_space="srgb")
         assert (img[:, :50, 1] == 255).all() and (img[:, 50:, 3] == 0).all(), units
+
+
+def test_reference_chains_and_deep_documents_end_in_a_warning_not_a_traceback():
+    """1,000 clipPaths each clipped by the next, 1,000 masks each masked by the next, and a
+    clipPath 5,000 groups deep: no recursion error; links past MAX_REF_DEPTH are dropped
+    with one warning."""
+    from frontend.api import render_file
+    from frontend.svg.effects import DEEP
+    k = 1000
+    clips = "".join(f'<clipPath id="c{i}" clip-path="url(#c{i + 1})"><rect width="100" '
+                    f'height="100"/></clipPath>' for i in range(k))
+    masks = "".join(f'<mask id="m{i}" mask="url(#m{i + 1})"><rect width="100" height="100" '
+                    f'fill="#fff"/></mask>' for i in range(k))
+    for body in (clips + '<rect width="100" height="100" clip-path="url(#c0)"/>',
+                 masks + '<rect width="100" height="100" mask="url(#m0)"/>'):
+        r = render_file(_svg(body))
+        assert r.image[50, 50, 3] == 255 and DEEP in r.warnings
+    deep = "<g>" * 5000 + '<clipPath id="d"><rect width="50" height="100"/></clipPath>' \
+        + "</g>" * 5000 + '<rect width="100" height="100" clip-path="url(#d)"/>'
+    img = render_file(_svg(deep)).image
+    assert img[50, 20, 3] == 255 and img[50, 80, 3] == 0

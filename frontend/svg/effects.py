@@ -36,6 +36,10 @@ from .units import Viewport, length_attr, parse_length
 BLEND_MODES = {m.name.lower().replace("_", "-"): int(m) for m in Composite
                if m < Composite.CLIP}
 _BLACK = Color(0.0, 0.0, 0.0)
+# clipPaths and masks that reference further ones (clip-path on a clipPath, a mask on a
+# mask, a clipped child): real files nest a few; each level is a few Python frames here
+MAX_REF_DEPTH = 64
+DEEP = f"clip-path and mask references nested deeper than {MAX_REF_DEPTH} were ignored"
 INVALID = object()
 
 
@@ -82,13 +86,16 @@ class Effects:
                         self.cut[name].add(node2)
 
     def style_of(self, el) -> dict:
-        """The computed style of an element in the document tree (not of a use copy)."""
-        got = self.styles.get(el)
-        if got is None:
-            parent = self.r.parent.get(el)
-            base = INITIAL if parent is None else self.style_of(parent)
-            got = self.styles[el] = compute_style(el, base, self.r.sheet)
-        return got
+        """The computed style of an element in the document tree (not of a use copy),
+        its ancestors' computed on the way down (no recursion: documents nest deep)."""
+        chain = []
+        while el is not None and el not in self.styles:
+            chain.append(el)
+            el = self.r.parent.get(el)
+        base = INITIAL if el is None else self.styles[el]
+        for e in reversed(chain):
+            base = self.styles[e] = compute_style(e, base, self.r.sheet)
+        return base
 
     def wrap(self, el, style, vp: Viewport, transform: Affine, parent: Group):
         """(group to resolve `el` into, transform left for `el` itself), or None."""
@@ -125,6 +132,9 @@ class Effects:
             return INVALID
         if ref in self.active:   # the link that closes a loop counts as `none`, as in usvg
             self.r.warn("recursive clip-path '%s' ignored" % ref[:60])
+            return None
+        if len(self.active) >= MAX_REF_DEPTH:
+            self.r.warn(DEEP)
             return None
         t = Affine() if el.get("transform") is None else parse_transform(el.get("transform"))
         if t is None or not t.is_invertible():
@@ -221,6 +231,9 @@ class Effects:
             return INVALID
         if ref in self.active:
             self.r.warn("recursive mask '%s' ignored" % ref[:60])
+            return None
+        if len(self.active) >= MAX_REF_DEPTH:
+            self.r.warn(DEEP)
             return None
         bbox_units = el.get("maskUnits") != "userSpaceOnUse"
         rect = tuple(self._region(el.get(name), default, axis, bbox_units, vp)
