@@ -161,56 +161,56 @@ def _covered(w, rule):
 
 
 @njit
-def _keep_masks(bins, tri_draw, seg_draw, op, rule, kind, color, bbox, partner, parent,
-                tile_size, tiles_x, keep_tri, keep_seg, keep_lay, keep_path):
-    ntiles = bins.tri_off.shape[0] - 1
+def _count_in(draws, keep, a, b, m, e):
+    """Kept entries of draws m < d < e among entries [a, b) (sorted by draw), and where
+    they start: a binary search, then only the range."""
+    i = a + np.searchsorted(draws[a:b], m, side="right")
+    j = i
+    count = 0
+    while j < b and draws[j] < e:
+        count += keep[j]
+        j += 1
+    return count, i, j
+
+
+@njit
+def _keep_masks(off, draws, keep, op, rule, kind, color, bbox, partner, parent, path_ent,
+                ent_eoff, ent_backdrop, tile_size, tiles_x):
+    """keep[k][i]: entry i of list k (triangles, segments, layers, paths; `off` and `draws`
+    its CSR offsets and each entry's draw) changes a pixel (module docstring)."""
+    ntiles = off[0].shape[0] - 1
     lo = np.empty(op.shape[0] + 1, np.int64)   # a tile's dropped draw ranges
     hi = np.empty(op.shape[0] + 1, np.int64)
     for t in range(ntiles):
         tx = t % tiles_x
         ty = t // tiles_x
-        # 1. an entry outside a box of a layer around its draw
-        for i in range(bins.tri_off[t], bins.tri_off[t + 1]):
-            d = parent[tri_draw[bins.tri_ids[i] >> 1]]
-            keep_tri[i] = d < 0 or _inside(bbox, d, tx, ty, tile_size)
-        for i in range(bins.seg_off[t], bins.seg_off[t + 1]):
-            d = parent[seg_draw[bins.seg_ids[i]]]
-            keep_seg[i] = d < 0 or _inside(bbox, d, tx, ty, tile_size)
-        for i in range(bins.path_off[t], bins.path_off[t + 1]):
-            d = parent[bins.ent_draw[bins.path_ent[i]]]
-            keep_path[i] = d < 0 or _inside(bbox, d, tx, ty, tile_size)
-        for i in range(bins.layer_off[t], bins.layer_off[t + 1]):
-            d = parent[bins.layer_ids[i]]
-            keep_lay[i] = d < 0 or _inside(bbox, d, tx, ty, tile_size)
+        # 1. an entry outside the box of the innermost layer around its draw
+        for k in range(4):
+            for i in range(off[k][t], off[k][t + 1]):
+                d = parent[draws[k][i]]
+                keep[k][i] = d < 0 or _inside(bbox, d, tx, ty, tile_size)
         # 2. each mask layer opened in the tile: empty, whole or partial here
         nr = 0
-        for i in range(bins.layer_off[t], bins.layer_off[t + 1]):
-            m = bins.layer_ids[i]
-            if not keep_lay[i] or op[m] != OP_PUSH or rule[m] < CLIP:
+        for i in range(off[2][t], off[2][t + 1]):
+            m = draws[2][i]
+            if not keep[2][i] or op[m] != OP_PUSH or rule[m] < CLIP:
                 continue
             e = partner[m]
             count = 0
+            for k in range(3):
+                c, _, _ = _count_in(draws[k], keep[k], off[k][t], off[k][t + 1], m, e)
+                count += c
+            c, j0, j1 = _count_in(draws[3], keep[3], off[3][t], off[3][t + 1], m, e)
+            count += c
             whole = False
-            for j in range(bins.tri_off[t], bins.tri_off[t + 1]):
-                d = tri_draw[bins.tri_ids[j] >> 1]
-                count += keep_tri[j] and m < d < e
-            for j in range(bins.seg_off[t], bins.seg_off[t + 1]):
-                d = seg_draw[bins.seg_ids[j]]
-                count += keep_seg[j] and m < d < e
-            for j in range(bins.layer_off[t], bins.layer_off[t + 1]):
-                d = bins.layer_ids[j]
-                count += keep_lay[j] and m < d < e
-            for j in range(bins.path_off[t], bins.path_off[t + 1]):
-                k = bins.path_ent[j]
-                d = bins.ent_draw[k]
-                if not keep_path[j] or not m < d < e:
-                    continue
-                count += 1
-                if rule[m] == CLIP and parent[d] == m and op[d] == OP_PATH \
+            for j in range(j0, j1):
+                d = draws[3][j]
+                q = path_ent[j]
+                if keep[3][j] and rule[m] == CLIP and parent[d] == m and op[d] == OP_PATH \
                         and kind[d] == PAINT_SOLID and color[d, 3] == 1.0 \
-                        and bins.ent_eoff[k] == bins.ent_eoff[k + 1] \
-                        and _covered(bins.ent_backdrop[k], rule[d]):
+                        and ent_eoff[q] == ent_eoff[q + 1] and _covered(ent_backdrop[q], rule[d]):
                     whole = True
+                    break
             if count == 0:
                 lo[nr] = parent[m]
                 hi[nr] = partner[parent[m]]
@@ -221,16 +221,9 @@ def _keep_masks(bins, tri_draw, seg_draw, op, rule, kind, color, bbox, partner, 
                 nr += 1
         if nr == 0:
             continue
-        for i in range(bins.tri_off[t], bins.tri_off[t + 1]):
-            keep_tri[i] = keep_tri[i] and not _dropped(tri_draw[bins.tri_ids[i] >> 1], lo, hi,
-                                                       nr)
-        for i in range(bins.seg_off[t], bins.seg_off[t + 1]):
-            keep_seg[i] = keep_seg[i] and not _dropped(seg_draw[bins.seg_ids[i]], lo, hi, nr)
-        for i in range(bins.layer_off[t], bins.layer_off[t + 1]):
-            keep_lay[i] = keep_lay[i] and not _dropped(bins.layer_ids[i], lo, hi, nr)
-        for i in range(bins.path_off[t], bins.path_off[t + 1]):
-            keep_path[i] = keep_path[i] and not _dropped(bins.ent_draw[bins.path_ent[i]], lo,
-                                                         hi, nr)
+        for k in range(4):
+            for i in range(off[k][t], off[k][t + 1]):
+                keep[k][i] = keep[k][i] and not _dropped(draws[k][i], lo, hi, nr)
 
 
 @njit
@@ -252,15 +245,19 @@ def _compact(off: np.ndarray, ids: np.ndarray, keep: np.ndarray):
 def cull_bins(bins, sc, tile_size: int, width: int):
     """`bins` without what the scene's mask layers make invisible (module docstring)."""
     partner, parent = _structure(sc.draw_op)
-    keep = [np.ones(len(a), np.bool_) for a in (bins.tri_ids, bins.seg_ids, bins.layer_ids,
-                                                 bins.path_ent)]
+    off = (bins.tri_off, bins.seg_off, bins.layer_off, bins.path_off)
+    off64 = tuple(o.astype(np.int64) for o in off)   # one type: the kernel indexes the tuple
+    ids = (bins.tri_ids, bins.seg_ids, bins.layer_ids, bins.path_ent)
+    draws = (sc.tri_draw[bins.tri_ids >> 1].astype(np.int64),
+             sc.seg_draw[bins.seg_ids].astype(np.int64), bins.layer_ids.astype(np.int64),
+             bins.ent_draw[bins.path_ent].astype(np.int64))
+    keep = tuple(np.ones(len(a), np.bool_) for a in ids)
     tiles_x = (width + tile_size - 1) // tile_size
-    _keep_masks(bins, sc.tri_draw, sc.seg_draw, sc.draw_op, sc.draw_rule, sc.draw_kind,
-                sc.draw_color, sc.draw_bbox, partner, parent, tile_size, tiles_x, *keep)
-    tri_off, tri_ids = _compact(bins.tri_off, bins.tri_ids, keep[0])
-    seg_off, seg_ids = _compact(bins.seg_off, bins.seg_ids, keep[1])
-    layer_off, layer_ids = _compact(bins.layer_off, bins.layer_ids, keep[2])
-    path_off, path_ent = _compact(bins.path_off, bins.path_ent, keep[3])
+    _keep_masks(off64, draws, keep, sc.draw_op, sc.draw_rule, sc.draw_kind, sc.draw_color,
+                sc.draw_bbox, partner, parent, bins.path_ent, bins.ent_eoff, bins.ent_backdrop,
+                tile_size, tiles_x)
+    (tri_off, tri_ids), (seg_off, seg_ids), (layer_off, layer_ids), (path_off, path_ent) = (
+        _compact(o, i, k) for o, i, k in zip(off, ids, keep))
     return bins._replace(tri_off=tri_off, tri_ids=tri_ids, seg_off=seg_off, seg_ids=seg_ids,
                          layer_off=layer_off, layer_ids=layer_ids, path_off=path_off,
                          path_ent=path_ent)
