@@ -207,3 +207,22 @@ def test_reference_chains_and_deep_documents_end_in_a_warning_not_a_traceback():
         + "</g>" * 5000 + '<rect width="100" height="100" clip-path="url(#d)"/>'
     img = render_file(_svg(deep)).image
     assert img[50, 20, 3] == 255 and img[50, 80, 3] == 0
+
+
+def test_thousands_of_clipped_siblings_in_one_tile():
+    """2,000 translucent circles, each clipped by a rect holding it whole, on one 64 px
+    tile: the bytes of the circles unclipped (one shape in a layer composites to itself)."""
+    rng = np.random.default_rng(3)
+    xy = rng.uniform(8, 56, (2000, 2))
+    r = rng.uniform(1, 6, 2000)
+    col = rng.integers(0, 1 << 24, 2000)
+    defs = "".join(f'<clipPath id="k{i}"><rect x="{x - q - 1:.2f}" y="{y - q - 1:.2f}" '
+                   f'width="{2 * q + 2:.2f}" height="{2 * q + 2:.2f}"/></clipPath>'
+                   for i, ((x, y), q) in enumerate(zip(xy, r)))
+    circles = [f'<circle cx="{x:.2f}" cy="{y:.2f}" r="{q:.2f}" fill="#{c:06x}" '
+               f'fill-opacity="0.7"{{clip}}/>' for (x, y), q, c in zip(xy, r, col)]
+    clipped = "".join(c.format(clip=f' clip-path="url(#k{i})"') for i, c in enumerate(circles))
+    plain = "".join(c.format(clip="") for c in circles)
+    a = render_svg(_svg(defs + clipped, 64), color_space="srgb")
+    b = render_svg(_svg(plain, 64), color_space="srgb")
+    assert np.array_equal(a, b)
