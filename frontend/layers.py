@@ -128,7 +128,11 @@ def _draw_clip(f, cp, ctm: Affine, kids: list, depth: int) -> None:
     if not cp.bbox_units or box is not None:
         if box is not None:
             m = m @ _box_space(box)
-        f.run([(child, m, 1.0, None, depth + 1) for child in reversed(cp.children)])
+        for child in cp.children:   # a shape alone is cheaper drawn than batched
+            if isinstance(child, Shape):
+                f.shape(child, m @ child.transform, 1.0, None)
+            else:
+                f.run([(child, m, 1.0, None, depth + 1)])
     f.b.pop_layer(1.0)
     if cp.clip_path is not None:
         _draw_clip(f, cp.clip_path, ctm, kids, depth)
