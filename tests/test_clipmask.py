@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from tilerast.bin import bin_commands
-from tilerast.commands import CommandListBuilder, Composite, Rule
+from tilerast.commands import CommandListBuilder, Composite, Op, Rule
 from tilerast.render import RenderSettings, render_commands
 from tilerast.setup import setup_commands
 from tilerast.viewport import Viewport
@@ -221,3 +221,103 @@ def test_streamed_setup_inside_layers_is_the_setup_of_the_whole_list(monkeypatch
     depth = np.cumsum((op == commands.Op.PUSH_LAYER).astype(int) - (op == commands.Op.POP_LAYER))
     cuts = [first + count for first, count, *_ in stream._runs[:-1]]
     assert any(depth[c - 1] > 0 for c in cuts)   # a run ended inside an open layer
+
+
+def _boxes_reference(op, rule, bbox):
+    """layer_boxes' twin, recursive over the layer tree: a layer's box is the union of its
+    draws' and ordinary sublayers' boxes, cut to each direct mask's own box; its masks take
+    it; every layer is then cut to its parent's box, and a pop has its push's box."""
+    out = bbox.copy()
+    empty = (0, 0, 0, 0)
+
+    def union(a, b):
+        if b[0] >= b[2] or b[1] >= b[3]:
+            return a
+        if a is None:
+            return tuple(b)
+        return (min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3]))
+
+    def cut(a, b):
+        r = (max(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), min(a[3], b[3]))
+        return r if r[0] < r[2] and r[1] < r[3] else empty
+
+    def layer(p):   # -> (own box, index of its pop); fills `out` for its sublayers
+        content, masks, d = None, [], p + 1
+        while op[d] != Op.POP_LAYER:
+            if op[d] == Op.PUSH_LAYER:
+                box, end = layer(d)
+                if rule[d] >= Composite.CLIP:
+                    masks.append((d, box))
+                else:
+                    content = union(content, box)
+                d = end + 1
+                continue
+            content = union(content, bbox[d])
+            d += 1
+        box = content or empty
+        for _, m in masks:
+            box = cut(box, m)
+        out[p] = box
+        for m, _ in masks:
+            out[m] = box
+        return box, d
+
+    d = 0
+    while d < len(op):
+        if op[d] == Op.PUSH_LAYER:
+            d = layer(d)[1]
+        d += 1
+    stack = []
+    for d in range(len(op)):
+        if op[d] == Op.PUSH_LAYER:
+            if stack:
+                out[d] = cut(out[d], out[stack[-1]])
+            stack.append(d)
+        elif op[d] == Op.POP_LAYER:
+            out[d] = out[stack.pop()]
+    return out
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_layer_boxes_match_their_twin(seed):
+    """Random trees of draws, ordinary layers and mask layers (masks last in their layer)."""
+    from tilerast.mask_bins import layer_boxes
+    rng = np.random.default_rng(seed)
+    op, rule, boxes = [], [], []
+
+    def draws(depth):
+        for _ in range(rng.integers(1, 4)):
+            x, y = rng.integers(0, 120, 2)
+            op.append(Op.PATH)
+            rule.append(0)
+            boxes.append((x, y, x + rng.integers(40, 160), y + rng.integers(40, 160)))
+            if depth < 4 and rng.random() < 0.4:
+                group(depth + 1, Composite.NORMAL)
+        if depth < 4 and rng.random() < 0.5:   # masks: the layer's last entries
+            for _ in range(rng.integers(1, 3)):
+                group(depth + 1, Composite.CLIP if rng.random() < 0.5 else Composite.LUMINANCE)
+
+    def group(depth, mode):
+        op.append(Op.PUSH_LAYER)
+        rule.append(mode)
+        boxes.append((0, 0, 0, 0))
+        draws(depth)
+        op.append(Op.POP_LAYER)
+        rule.append(mode)
+        boxes.append((0, 0, 0, 0))
+
+    for _ in range(3):
+        group(0, Composite.NORMAL)
+    op, rule = np.array(op, np.uint8), np.array(rule, np.uint8)
+    bbox = np.array(boxes, np.int32)
+    expected = _boxes_reference(op, rule, bbox)
+    got = bbox.copy()
+    assert layer_boxes(op, rule, got)
+    assert np.array_equal(got, expected)
+    push = op == Op.PUSH_LAYER   # the cases are not all empty, and masks do cut
+    assert (got[push, 0] < got[push, 2]).mean() > 0.3
+    assert (rule[push] >= Composite.CLIP).any()
+    from tilerast.setup import _layer_bboxes   # the boxes without masks: unions only
+    unions = bbox.copy()
+    _layer_bboxes(op, None, unions)
+    assert (unions[push] != got[push]).any()
