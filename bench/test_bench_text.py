@@ -32,8 +32,9 @@ FONTS = SHARED / "fonts"
 ROUNDS = 3
 FAMILIES = ["--sans-serif-family", "Noto Sans", "--serif-family", "Noto Serif",
             "--monospace-family", "Noto Mono"]
-# 100k characters of text hold ~80 MB of Python objects at their peak (measured: 62-70 MB);
-# four times that is a generous bound that a per-character copy of an outline would break
+# 100k characters peak at 161 MiB (one span) and 165 MiB (1,000 tspans) of Python objects
+# (measured 2026-12-19: clusters, glyph placements and the span's path); twice that is the
+# bound, which a quadratic structure or a per-character copy of an outline would break
 PEAK_BYTES = 320 * 2 ** 20
 
 pytestmark = pytest.mark.skipif(not (SCENE.exists() and FONTS.exists()),

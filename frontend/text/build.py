@@ -20,9 +20,14 @@ from .chunks import collect_chunks
 from .layout import layout_text
 
 
+# glyphs placed per vectorised block: bounds the temporaries (a matrix row per point) to
+# a few MB however long the text is
+_BLOCK = 2048
+
+
 def _glyph_path(glyphs) -> PathData:
     """All glyphs of a span as one path: the cached font-unit outlines, each placed by its
-    affine (one vectorised transform for the whole span)."""
+    affine, a block of glyphs per numpy transform."""
     verbs, points, mats, counts = [], [], [], []
     for face, gid, variations, m in glyphs:
         v, p = face.outline(gid, variations)
@@ -34,10 +39,16 @@ def _glyph_path(glyphs) -> PathData:
         counts.append(len(p))
     if not verbs:
         return PathData.empty()
-    pts = np.concatenate(points)
-    a, b, c, d, e, f = np.repeat(np.array(mats, np.float64), counts, axis=0).T
-    x, y = pts[:, 0], pts[:, 1]
-    placed = np.column_stack((a * x + c * y + e, b * x + d * y + f))
+    placed = np.empty((sum(counts), 2), np.float64)
+    at = 0
+    for k in range(0, len(points), _BLOCK):
+        pts = np.concatenate(points[k:k + _BLOCK])
+        a, b, c, d, e, f = np.repeat(np.array(mats[k:k + _BLOCK], np.float64),
+                                     counts[k:k + _BLOCK], axis=0).T
+        x, y = pts[:, 0], pts[:, 1]
+        placed[at:at + len(pts), 0] = a * x + c * y + e
+        placed[at:at + len(pts), 1] = b * x + d * y + f
+        at += len(pts)
     return PathData(np.concatenate(verbs), placed)
 
 
