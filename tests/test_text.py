@@ -280,3 +280,30 @@ def test_bidi_runs_in_visual_order():
     assert runs[0] == (0, 3, False) and runs[-1][1] == len(chars)
     rtl = [r for r in runs if r[2]]
     assert rtl and rtl[0][0] > rtl[-1][0]     # right-to-left runs come last-first
+
+
+def _nodes(node, kind):
+    out, todo = [], [node]
+    while todo:
+        n = todo.pop()
+        if isinstance(n, kind):
+            out.append(n)
+        todo.extend(getattr(n, "children", []))
+    return out
+
+
+def test_svg_colour_glyph_is_drawn_from_its_document():
+    from frontend.scene import Color
+    scene = _scene('<text x="10" y="60" font-family="Twitter Color Emoji" font-size="40">'
+                   '\U0001F600</text>')
+    colours = {s.fill.paint for s in _shapes(scene.root)
+               if s.fill is not None and isinstance(s.fill.paint, Color)}
+    assert len(colours) >= 2 and Color(0.0, 0.0, 0.0) not in colours   # not the text fill
+
+
+def test_cbdt_colour_glyph_is_an_image_at_its_bearings():
+    from frontend.scene import Image
+    scene = _scene('<text x="10" y="60" font-family="Noto Color Emoji" font-size="40">'
+                   '\U0001F600</text>')
+    (img,) = _nodes(scene.root, Image)
+    assert img.pixels.shape[2] == 4 and img.pixels[..., 3].max() == 255

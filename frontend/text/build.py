@@ -5,7 +5,7 @@ element with its computed style and its parent's, the viewport, its transform an
 Group to append to. Output: `build_text(...)` appends one `Group` (the element's transform,
 opacity and id) holding, per span, `Shape`s in draw order as usvg flattens text: overline,
 underline, the glyphs (one path for all of a span's glyphs, fill rule nonzero), then
-line-through. Glyph outlines come from the face's cache in font units and are placed with
+line-through; colour glyphs (SVG documents, CBDT bitmaps) are Groups among the glyphs. Glyph outlines come from the face's cache in font units and are placed with
 one affine per glyph, so fill, stroke, gradients, clips and masks treat text as any path.
 objectBoundingBox paints use the text's box from the font metrics, as usvg does.
 """
@@ -16,7 +16,10 @@ import numpy as np
 from frontend.scene import Fill, Group, PathData, Shape
 from frontend.svg.pathdata import rect_path
 
+from tilerast.affine import Affine
+
 from .chunks import collect_chunks
+from .color import color_glyph
 from .layout import layout_text
 
 
@@ -25,9 +28,29 @@ from .layout import layout_text
 _BLOCK = 2048
 
 
+def _glyph_nodes(glyphs, warn) -> list:
+    """A span's glyphs in draw order: runs of outline glyphs as one path each, colour
+    glyphs (frontend.text.color) as Groups placed by the glyph's transform."""
+    out, run = [], []
+    for glyph in glyphs:
+        face, gid, _, m = glyph
+        node = color_glyph(face, gid, warn) if face.color else None
+        if node is None:
+            run.append(glyph)
+            continue
+        if run:
+            out.append(_glyph_path(run))
+            run = []
+        # m maps font units y up; a colour glyph's space is y down
+        out.append(Group([node], transform=m @ Affine.scale(1.0, -1.0)))
+    if run:
+        out.append(_glyph_path(run))
+    return out
+
+
 def _glyph_path(glyphs) -> PathData:
-    """All glyphs of a span as one path: the cached font-unit outlines, each placed by its
-    affine, a block of glyphs per numpy transform."""
+    """Glyphs as one path: the cached font-unit outlines, each placed by its affine, a
+    block of glyphs per numpy transform."""
     verbs, points, mats, counts = [], [], [], []
     for face, gid, variations, m in glyphs:
         v, p = face.outline(gid, variations)
@@ -88,10 +111,13 @@ def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) 
         for kind in ("overline", "underline"):
             if kind in decos:
                 nodes.append((_rects_path(decos[kind][1]), decos[kind][0]))
-        nodes.append((_glyph_path(laid.glyphs), laid.span.style))
+        nodes += [(n, laid.span.style) for n in _glyph_nodes(laid.glyphs, resolver.warn)]
         if "line-through" in decos:
             nodes.append((_rects_path(decos["line-through"][1]), decos["line-through"][0]))
         for path, st in nodes:
+            if isinstance(path, Group):
+                group.children.append(path)
+                continue
             if path.is_empty():
                 continue
             fill, stroke = resolver.paints(st, bbox, vp)

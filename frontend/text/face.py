@@ -93,6 +93,10 @@ class Face:
         self._hb_fonts: dict = {}
         self._glyph_sets: dict = {}
         self._outlines: dict = {}
+        self.color = any(t in self.tt for t in ("SVG ", "CBDT", "COLR", "sbix"))
+        self.color_glyphs: dict = {}     # frontend.text.color's caches
+        self.color_docs: dict = {}
+        self.color_warned = False
 
     def _metrics(self, tt) -> None:
         head, hhea = tt["head"], tt["hhea"]

@@ -1,0 +1,102 @@
+"""Colour glyphs: SVG-in-OpenType documents and CBDT bitmaps, as scene nodes.
+
+Input: a `Face` and a glyph id. Output: `color_glyph(face, gid)` -> None (draw the outline)
+or a scene node in the glyph's own space (font units, y down, the origin on the baseline at
+the pen position), cached per face and glyph; the caller places it with the glyph's
+transform, as usvg does (text/flatten.rs).
+- SVG table: the document that covers the glyph is read by this renderer's own SVG reader;
+  the node with id `glyph<gid>` is the glyph (the whole document when it holds one glyph).
+- CBDT: the strike's PNG becomes an `Image`, scaled from the strike's pixels to font units
+  and placed at its bearings (usvg's `cbdt_transform`).
+A face with an SVG table draws it even where it also has COLR (usvg would paint the COLR
+layers: the same picture, as such fonts carry both). COLR-only and sbix glyphs are not drawn
+in colour: their outlines are, with one warning per face.
+"""
+from __future__ import annotations
+
+from frontend.scene import Group, Image
+from tilerast.affine import Affine
+
+_NONE = object()
+
+
+def _find(node, wanted: str):
+    todo = [node]
+    while todo:
+        n = todo.pop()
+        if getattr(n, "id", "") == wanted:
+            return n
+        todo.extend(reversed(getattr(n, "children", [])))
+    return None
+
+
+def _svg_glyph(face, gid: int):
+    table = face.tt["SVG "]
+    for doc in table.docList:
+        data, start, end = doc.data, doc.startGlyphID, doc.endGlyphID
+        if not start <= gid <= end:
+            continue
+        from frontend.svg.parse import SvgError, parse_document
+        from frontend.svg.resolve import resolve_document
+        key = ("svgdoc", start)
+        scene = face.color_docs.get(key)
+        if scene is None:
+            try:
+                raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+                root, warnings = parse_document(raw)
+                scene = resolve_document(root, None, warnings)
+            except SvgError:
+                scene = False
+            face.color_docs[key] = scene
+        if not scene:
+            return None
+        if start == end:
+            return scene.root
+        return _find(scene.root, "glyph%d" % gid)
+    return None
+
+
+def _cbdt_glyph(face, gid: int):
+    from frontend.svg.image_source import _decode
+    cbdt, cblc = face.tt["CBDT"], face.tt["CBLC"]
+    name = face.glyph_order[gid]
+    # the largest strike that has the glyph (usvg asks skrifa for the unscaled size)
+    best = None
+    for strike, data in zip(cblc.strikes, cbdt.strikeData):
+        if name in data:
+            ppem = strike.bitmapSizeTable.ppemX
+            if best is None or ppem > best[0]:
+                best = (ppem, data[name])
+    if best is None:
+        return None
+    ppem, glyph = best
+    glyph.ensureDecompiled() if hasattr(glyph, "ensureDecompiled") else None
+    raw = getattr(glyph, "imageData", None)
+    m = getattr(glyph, "metrics", None)
+    if raw is None or m is None:
+        return None
+    pixels, _ = _decode(bytes(raw))
+    if pixels is None:
+        return None
+    h, w = pixels.shape[:2]
+    s = face.upem / ppem
+    t = Affine.scale(s) @ Affine.translate(m.BearingX, -m.BearingY)
+    return Group([Image(pixels, (0.0, 0.0, float(w), float(h)), (0.0, 0.0, float(w), float(h)))],
+                 transform=t)
+
+
+def color_glyph(face, gid: int, warn):
+    hit = face.color_glyphs.get(gid, _NONE)
+    if hit is not _NONE:
+        return hit
+    node = None
+    if "SVG " in face.tt:
+        node = _svg_glyph(face, gid)
+    elif "CBDT" in face.tt and "CBLC" in face.tt:
+        node = _cbdt_glyph(face, gid)
+    elif ("COLR" in face.tt or "sbix" in face.tt) and not face.color_warned:
+        face.color_warned = True
+        warn("font '%s': COLR and sbix colour glyphs are drawn as plain outlines"
+             % face.info.families[0])
+    face.color_glyphs[gid] = node
+    return node
