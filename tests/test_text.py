@@ -307,3 +307,31 @@ def test_cbdt_colour_glyph_is_an_image_at_its_bearings():
                    '\U0001F600</text>')
     (img,) = _nodes(scene.root, Image)
     assert img.pixels.shape[2] == 4 and img.pixels[..., 3].max() == 255
+
+
+def test_system_fonts_are_found_in_the_user_font_folder(tmp_path, monkeypatch):
+    require(FONTS)
+    (tmp_path / ".fonts" / "sub").mkdir(parents=True)
+    shutil.copy(FONTS / "Yellowtail-Regular.ttf", tmp_path / ".fonts" / "sub")
+    monkeypatch.setenv("HOME", str(tmp_path))
+    monkeypatch.delenv("XDG_DATA_HOME", raising=False)
+    db = FontDB(FontOptions(system_fonts=True))
+    assert any(f.families == ("Yellowtail",) for f in db.faces)
+    assert not any(f.families == ("Yellowtail",) for f in
+                   FontDB(FontOptions(system_fonts=False)).faces)
+
+
+def test_cli_takes_the_font_options(tmp_path):
+    from frontend.cli import main
+    require(FONTS)
+    svg = tmp_path / "t.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="60" height="30">'
+                   '<text x="2" y="20" font-family="cursive" font-size="16">Hi</text></svg>')
+    out = tmp_path / "t.png"
+    argv = ["render", str(svg), "-o", str(out), "--workers", "1", "--font-dir", str(FONTS),
+            "--no-system-fonts", "--font-family", "Noto Sans", "--serif-family", "Noto Serif",
+            "--sans-serif-family", "Noto Sans", "--cursive-family", "Yellowtail",
+            "--fantasy-family", "Sedgwick Ave Display", "--monospace-family", "Noto Mono"]
+    assert main(argv) == 0 and out.stat().st_size > 0
+    from PIL import Image
+    assert np.asarray(Image.open(out))[..., 3].max() == 255   # the text was drawn

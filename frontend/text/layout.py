@@ -91,13 +91,15 @@ class _Layout:
         if key not in self.faces:
             face = self.db.query(list(span.families), span.weight, span.font_style,
                                  span.stretch)
-            listed = [f for f in span.families]
+            listed = list(span.families)
             if face is None or not any(self.db.family_name(f).casefold()
                                        in [n.casefold() for n in face.info.families]
                                        for f in listed):
                 if face is None:
                     face = self.db.any_face()
-                if face is not None:
+                # text with no font-family takes the default family quietly, as CSS's
+                # initial value is the user agent's choice
+                if face is not None and span.style["font-family"] is not None:
                     self.warn("font-family '%s' not found; '%s' is used instead"
                               % (", ".join(listed), face.info.families[0]))
             self.faces[key] = face
