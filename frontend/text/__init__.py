@@ -3,7 +3,9 @@
 The stages, one module each: `properties` (the text properties the style cascade keeps),
 `sfnt` (a font file's names and style, read without loading it), `fontdb` (finding fonts
 and matching families as CSS Fonts 3 says), `face` (one loaded font: metrics, shaping with
-HarfBuzz, outlines from fontTools, cached), `chunks` (the element tree into text chunks and
-spans, resvg's rules for white space and positions), `layout` (chunks into positioned glyph
-clusters), `textpath` (glyphs along a path) and `build` (clusters into scene Shapes).
+HarfBuzz, outlines from fontTools, cached), `tree` (the element subtree and its white
+space), `chunks` (text chunks and spans, positions, usvg's rules), `bidi` (visual runs),
+`shaping` (chunks into glyph clusters, font fallback), `layout` (clusters placed: spacing,
+anchors, baselines, decorations), `textpath` (lengths along a path), `color` (SVG and
+bitmap colour glyphs) and `build` (the laid-out spans into scene Shapes).
 """

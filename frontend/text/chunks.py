@@ -5,11 +5,7 @@ sheet, ids, the parent map and warnings). Output: `collect_chunks(...)` -> `Text
 the chunks (each a run of characters laid out from one absolute position, or along one
 <textPath>), the per-character dx, dy and rotate lists and the writing mode.
 
-The rules are usvg's (crates/usvg/src/parser/svgtree/text.rs and parser/text.rs):
-- children: text, <tspan>, <a> (as a tspan), <tref> (the referenced element's character
-  data) and <textPath> (only directly in <text>); anything else is skipped.
-- white space: CR, LF and TAB become spaces, runs of spaces collapse unless
-  `xml:space="preserve"`, then spaces are trimmed across text nodes as Chrome does.
+The rules are usvg's (crates/usvg/src/parser/text.rs), over the subtree `tree` reads:
 - a character is a Unicode code point; x, y, dx, dy lists of a <text> or <tspan> apply to
   its own characters (and its descendants'), rotate's last value repeats.
 - a new chunk starts at the first character, at every character with an x or y, and at the
@@ -20,27 +16,17 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from frontend.svg.style import compute_style, declared
 from frontend.svg.units import Viewport, parse_length, parse_number, to_user
 from tilerast.affine import Affine
 
-from .properties import NOT_INHERITED
+from .tree import Leaf, Node, Reader, count_chars, elements
 
-_GENERIC = {"serif", "sans-serif", "cursive", "fantasy", "monospace"}
 _STRETCH = {"ultra-condensed": 1, "extra-condensed": 2, "condensed": 3, "narrower": 3,
             "semi-condensed": 4, "semi-expanded": 6, "expanded": 7, "wider": 7,
             "extra-expanded": 8, "ultra-expanded": 9}
 # CSS font-stretch in percent, per usWidthClass 1..9 (for the `wdth` axis)
 WIDTH_PERCENT = {1: 50.0, 2: 62.5, 3: 75.0, 4: 87.5, 5: 100.0, 6: 112.5, 7: 125.0,
                  8: 150.0, 9: 200.0}
-# the elements usvg knows (svgtree/names.rs EId): a <tref> to anything else has no text
-_SVG_ELEMENTS = frozenset(
-    "a circle clipPath defs ellipse feBlend feColorMatrix feComponentTransfer feComposite "
-    "feConvolveMatrix feDiffuseLighting feDisplacementMap feDistantLight feDropShadow feFlood "
-    "feFuncA feFuncB feFuncG feFuncR feGaussianBlur feImage feMerge feMergeNode feMorphology "
-    "feOffset fePointLight feSpecularLighting feSpotLight feTile feTurbulence filter g image "
-    "line linearGradient marker mask path pattern polygon polyline radialGradient rect stop "
-    "style svg switch symbol text textPath tref tspan".split())
 _WEIGHTS = {"normal": 400, "bold": 700, **{str(w): w for w in range(100, 1000, 100)}}
 
 
@@ -96,169 +82,6 @@ class TextInfo:
     dy: list
     rotate: list
     vertical: bool
-
-
-class _Node:
-    __slots__ = ("el", "tag", "style", "space", "kids", "parent")
-
-    def __init__(self, el, tag, style, space, parent):
-        self.el, self.tag, self.style, self.space, self.parent = el, tag, style, space, parent
-        self.kids = []   # tag: "text", "tspan" (also <a> and <tref>) or "textPath"
-
-
-class _Leaf:
-    __slots__ = ("text", "parent")
-
-    def __init__(self, text, parent):
-        self.text, self.parent = text, parent
-
-
-def _trim_text(text: str, preserve: bool) -> str:
-    text = text.replace("\r", " ").replace("\n", " ").replace("\t", " ")
-    return text if preserve else re.sub(" {2,}", " ", text)
-
-
-def _space(el, default: bool) -> bool:
-    v = el.get("xml:space")
-    return default if v is None else v == "preserve"
-
-
-class _Reader:
-    def __init__(self, resolver, vp: Viewport):
-        self.r = resolver
-        self.vp = vp
-        self._own: dict = {}
-
-    def own(self, el, name):
-        """The value `el` itself declares for a property (attribute, sheet or style)."""
-        d = self._own.get(el)
-        if d is None:
-            d = self._own[el] = declared(el, self.r.sheet)
-        v = d.get(name)
-        if v is not None and v.strip() == "inherit":   # the parent's value, or none
-            up = self.r.parent.get(el)
-            return None if up is None else self.own(up, name)
-        return v
-
-    def prop(self, node: _Node, name: str):
-        """usvg's find_attribute: inherited properties from the computed style; the others
-        from the node itself or its direct parent only."""
-        if name not in NOT_INHERITED:
-            return node.style[name]
-        v = self.own(node.el, name)
-        if v is None and node.parent is not None:
-            v = self.own(node.parent.el, name)
-        return v
-
-    # ------------------------------------------------------------------ the tree
-    def tree(self, text_el, style) -> _Node:
-        preserve = False
-        anc = text_el
-        while anc is not None:
-            if anc.get("xml:space") is not None:
-                preserve = anc.get("xml:space") == "preserve"
-                break
-            anc = self.r.parent.get(anc)
-        root = _Node(text_el, "text", style, preserve, None)
-        self._fill(root)
-        _trim_nodes(root)
-        return root
-
-    def _fill(self, node: _Node) -> None:
-        el = node.el
-        if el.text:
-            node.kids.append(_Leaf(_trim_text(el.text, node.space), node))
-        for child in el:
-            tag = "tspan" if child.tag == "a" else child.tag
-            ok = tag in ("tspan", "tref") or (tag == "textPath" and node.el.tag == "text")
-            if ok:
-                style = compute_style(child, node.style, self.r.sheet)
-                n = _Node(child, "textPath" if tag == "textPath" else "tspan", style,
-                          _space(child, node.space), node)
-                node.kids.append(n)
-                if tag == "tref":
-                    text = self._tref(child)
-                    if text:
-                        n.kids.append(_Leaf(_trim_text(text, n.space), n))
-                else:
-                    self._fill(n)
-            if child.tail:
-                node.kids.append(_Leaf(_trim_text(child.tail, node.space), node))
-
-    def _tref(self, el) -> str:
-        href = (el.get("xlink:href") or el.get("href") or "").strip()
-        target = self.r.ids.get(href[1:]) if href.startswith("#") else None
-        if target is None or target.tag not in _SVG_ELEMENTS:
-            return ""
-        return "".join(target.itertext())
-
-
-def _leaves(node: _Node, depth: int, out: list) -> list:
-    for k in node.kids:
-        if isinstance(k, _Leaf):
-            out.append((k, depth))
-        else:
-            _leaves(k, depth + 1, out)
-    return out
-
-
-def _trim_nodes(root: _Node) -> None:
-    """usvg's trim_text_nodes: spaces between and around text nodes, as Chrome."""
-    nodes = _leaves(root, 0, [])
-    if len(nodes) == 1:
-        leaf = nodes[0][0]
-        if not root.space and leaf.text:
-            if leaf.text == " ":
-                leaf.text = ""
-            else:
-                if leaf.text[0] == " ":
-                    leaf.text = leaf.text[1:]
-                if leaf.text and leaf.text[-1] == " ":
-                    leaf.text = leaf.text[:-1]
-        return
-    last_non_empty = None
-    n = len(nodes) - 1
-    for i in range(n):
-        node1, depth1 = nodes[i]
-        node2, depth2 = nodes[i + 1]
-        if not node1.text and last_non_empty is not None:
-            node1 = last_non_empty
-        pre1, pre2 = node1.parent.space, node2.parent.space
-        t1, t2 = node1.text, node2.text
-        c1, c2 = t1[:1], t1[-1:]
-        c3, c4 = t2[:1], t2[-1:]
-        if depth1 < depth2:
-            if c3 == " " and not pre2:
-                node2.text = node2.text[1:]
-        elif c2 == " " and c2 == c3:
-            if not pre1 and not pre2:
-                node1.text = node1.text[:-1]
-            elif pre1 and not pre2:
-                node2.text = node2.text[1:]
-        is_first, is_last = i == 0, i == n - 1
-        if is_first and c1 == " " and not pre1 and node1.text:
-            node1.text = node1.text[1:]
-        elif is_last and c4 == " " and node2.text and not pre2:
-            node2.text = node2.text[:-1]
-        if (is_last and c2 == " " and node1.text and not node2.text
-                and node1.text.endswith(" ")):
-            node1.text = node1.text[:-1]
-        if node1.text.strip():
-            last_non_empty = node1
-
-
-def _count(node: _Node) -> int:
-    return sum(len(k.text) for k, _ in _leaves(node, 0, []))
-
-
-def _elements(node: _Node):
-    """The node and its descendant nodes, in document order, with text leaves between."""
-    yield node
-    for k in node.kids:
-        if isinstance(k, _Leaf):
-            yield k
-        else:
-            yield from _elements(k)
 
 
 def parse_families(text: str | None) -> tuple:
@@ -332,15 +155,15 @@ def _variations(text: str | None, weight: int, stretch: int, style: str) -> tupl
     return tuple(sorted(out.items()))
 
 
-class _Collector(_Reader):
+class _Collector(Reader):
     def __init__(self, resolver, vp, text_el, style, outside: dict):
         super().__init__(resolver, vp)
         self.outside = outside      # the computed style around the <text> element
         self.root = self.tree(text_el, style)
         self.text_el = text_el
-        self.total = _count(self.root)
+        self.total = count_chars(self.root)
 
-    def vp_of(self, node: _Node) -> Viewport:
+    def vp_of(self, node: Node) -> Viewport:
         return Viewport(self.vp.width, self.vp.height, node.style["font-size"])
 
     def positions(self):
@@ -348,11 +171,11 @@ class _Collector(_Reader):
         lists = {a: [None] * n for a in ("x", "y", "dx", "dy")}
         rotate = [0.0] * n
         offset, last = 0, 0.0
-        for item in _elements(self.root):
-            if isinstance(item, _Leaf):
+        for item in elements(self.root):
+            if isinstance(item, Leaf):
                 offset += len(item.text)
                 continue
-            count = _count(item)
+            count = count_chars(item)
             if item.tag in ("text", "tspan"):
                 for a in ("x", "y", "dx", "dy"):
                     vals = _length_list(item.el.get(a), self.vp_of(item), a[-1])
@@ -368,7 +191,7 @@ class _Collector(_Reader):
         return lists, rotate
 
     # ------------------------------------------------------------------ spans
-    def decoration(self, node: _Node) -> dict:
+    def decoration(self, node: Node) -> dict:
         out = {}
         chain = []
         n = node
@@ -385,7 +208,7 @@ class _Collector(_Reader):
             out[kind] = src.style
         return out
 
-    def baseline_shift(self, node: _Node) -> list:
+    def baseline_shift(self, node: Node) -> list:
         shifts = []
         n = node
         while n is not None and n.tag != "text":
@@ -404,12 +227,12 @@ class _Collector(_Reader):
             n = n.parent
         return [] if all(s == 0.0 for s in shifts) else shifts
 
-    def spacing(self, node: _Node, name: str) -> float:
+    def spacing(self, node: Node, name: str) -> float:
         v = node.style[name]
         ln = parse_length(v) if v else None
         return 0.0 if ln is None else to_user(ln, self.vp_of(node), "x")
 
-    def span(self, node: _Node) -> Span | None:
+    def span(self, node: Node) -> Span | None:
         st = node.style
         fs = st["font-size"]
         if not fs > 0:
@@ -449,7 +272,7 @@ class _Collector(_Reader):
                     "spacingAndGlyphs" if adjust == "spacingAndGlyphs" else "spacing")
 
     # ------------------------------------------------------------------ chunks
-    def text_path(self, node: _Node) -> TextPath | None:
+    def text_path(self, node: Node) -> TextPath | None:
         from frontend.svg.pathdata import SHAPES, shape_geometry
         from frontend.svg.transform import parse_transform
 
@@ -484,13 +307,13 @@ class _Collector(_Reader):
         return TextInfo(self.chunks, [d or 0.0 for d in pos["dx"]],
                         [d or 0.0 for d in pos["dy"]], rotate, vertical)
 
-    def _walk(self, parent: _Node) -> None:
+    def _walk(self, parent: Node) -> None:
         for child in parent.kids:
-            if isinstance(child, _Node):
+            if isinstance(child, Node):
                 if child.tag == "textPath":
                     flow = self.text_path(child)
                     if flow is None:
-                        self.count += _count(child)
+                        self.count += count_chars(child)
                         continue
                     self.flow = flow
                     self.split = True

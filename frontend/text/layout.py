@@ -6,9 +6,7 @@ Input: a `chunks.TextInfo` and the `fontdb.FontDB`. Output: `layout_text(info, d
 font units, y up, to the text's user space), the decoration rectangles and the span, plus
 the text's bounding box from the font metrics (for objectBoundingBox paints).
 
-Per chunk: shape the chunk's text with every span's font (HarfBuzz, per-character fallback
-to another font that has the glyph), keep each span's glyphs, group them into clusters
-(one per shaped cluster), then apply writing-mode, letter-spacing, word-spacing and
+Per chunk: shape it into clusters (`shaping.Shaper`), then apply writing-mode, letter-spacing, word-spacing and
 textLength, place the clusters (text-anchor, dx/dy, rotate, or along the <textPath>), and
 shift each span to its baseline (baseline-shift, dominant- and alignment-baseline).
 """
@@ -21,7 +19,7 @@ import numpy as np
 
 from tilerast.affine import Affine
 
-from .bidi import visual_runs
+from .shaping import Shaper, span_at
 from .textpath import PathWalker
 
 # usvg's script_supports_letter_spacing: cursive scripts get no letter-spacing
@@ -29,36 +27,6 @@ _NO_LETTER_SPACING = {"ARABIC", "SYRIAC", "NKO", "MANICHAEAN", "PSALTER", "MANDA
                       "MONGOLIAN", "PHAGS-PA", "DEVANAGARI", "BENGALI", "GURMUKHI", "MODI",
                       "SHARADA", "SYLOTI", "TIRHUTA", "OGHAM"}
 _WORD_SEPARATORS = {0x20, 0xA0, 0x1361, 0x10100, 0x10101, 0x1039F, 0x1091F}
-
-
-@dataclass
-class _Glyph:
-    gid: int
-    idx: int          # code point index in the chunk of the cluster's first character
-    cluster_len: int
-    advance: int
-    dx: int
-    dy: int
-    face: object
-
-
-@dataclass
-class _Cluster:
-    idx: int
-    char: str
-    width: float
-    advance: float
-    ascent: float
-    descent: float
-    glyphs: list                  # (face, gid, (x, y) offset in font units)
-    font_size: float
-    has_relative_shift: bool = False
-    transform: Affine = Affine()
-    path_transform: Affine = Affine()
-    visible: bool = True
-
-    def full(self) -> Affine:
-        return self.transform @ self.path_transform
 
 
 @dataclass
@@ -80,148 +48,7 @@ def _upright(c: str) -> bool:
     return unicodedata.east_asian_width(c) in ("W", "F")
 
 
-class _Layout:
-    def __init__(self, db, warn):
-        self.db = db
-        self.warn = warn
-        self.faces: dict = {}
-
-    def face_for(self, span):
-        key = span.font_key
-        if key not in self.faces:
-            face = self.db.query(list(span.families), span.weight, span.font_style,
-                                 span.stretch)
-            listed = list(span.families)
-            if face is None or not any(self.db.family_name(f).casefold()
-                                       in [n.casefold() for n in face.info.families]
-                                       for f in listed):
-                if face is None:
-                    face = self.db.any_face()
-                # text with no font-family takes the default family quietly, as CSS's
-                # initial value is the user agent's choice
-                if face is not None and span.style["font-family"] is not None:
-                    self.warn("font-family '%s' not found; '%s' is used instead"
-                              % (", ".join(listed), face.info.families[0]))
-            self.faces[key] = face
-        return self.faces[key]
-
-    # ------------------------------------------------------------------ shaping
-    def shape_with(self, chars, face, span, lo: int = 0, hi: int | None = None) -> list:
-        """chars[lo:hi] shaped with `face`, glyph idx relative to chars."""
-        feats = {}
-        if span.small_caps:
-            feats["smcp"] = True
-        if not span.kerning:
-            feats["kern"] = False
-        variations = self.variations(span)
-        part = chars[lo:hi]
-        out = []
-        for start, end, rtl in visual_runs(part):
-            sub = [ord(c) for c in part[start:end]]
-            shaped = face.shape(sub, rtl, feats, variations)
-            for i, g in enumerate(shaped):
-                j = i - 1 if rtl else i + 1
-                stop = shaped[j].cluster if 0 <= j < len(shaped) else len(sub)
-                out.append(_Glyph(g.gid, lo + start + g.cluster, max(0, stop - g.cluster),
-                                  g.advance, g.dx, g.dy, face))
-        return out
-
-    def variations(self, span) -> tuple:
-        v = dict(span.variations)
-        if "opsz" not in v and (span.style["font-optical-sizing"] or "auto") != "none":
-            v["opsz"] = span.font_size
-        return tuple(sorted(v.items()))
-
-    def shape(self, chars, face, span) -> list:
-        """usvg's shape_text: the whole text with the span's face, then with fallback faces
-        for the characters it lacks. Where usvg gives up (the fallback shapes the text into
-        a different number of glyphs), the missing run alone is shaped with the fallback
-        and spliced in, so every character that some font has is drawn."""
-        glyphs = self.shape_with(chars, face, span)
-        used = [(face.info.path, face.info.index)]
-        given_up: set = set()
-        while True:
-            k = next((i for i, g in enumerate(glyphs) if g.gid == 0 and g.idx not in given_up),
-                     None)
-            if k is None:
-                break
-            fb = self.db.fallback(chars[glyphs[k].idx], used, face)
-            if fb is None:
-                given_up.add(glyphs[k].idx)
-                continue
-            fb_glyphs = self.shape_with(chars, fb, span)
-            used.append((fb.info.path, fb.info.index))
-            if all(g.gid != 0 for g in fb_glyphs):
-                glyphs = fb_glyphs
-                break
-            if len(glyphs) == len(fb_glyphs):
-                glyphs = [f if g.gid == 0 and f.gid != 0 else g
-                          for g, f in zip(glyphs, fb_glyphs)]
-                continue
-            j = k
-            while j < len(glyphs) and glyphs[j].gid == 0:
-                j += 1
-            lo = min(g.idx for g in glyphs[k:j])
-            hi = max(g.idx + max(g.cluster_len, 1) for g in glyphs[k:j])
-            glyphs[k:j] = self.shape_with(chars, fb, span, lo, hi)
-        for g in glyphs:
-            if g.gid == 0:
-                c = chars[g.idx]
-                self.warn("no font has the character %s (U+%04X)" % (c, ord(c)))
-        return glyphs
-
-    def process_chunk(self, chunk) -> list:
-        """usvg's process_chunk: the chunk shaped with each span's font, each span keeping
-        its own characters' glyphs. Spans shaped like the first one keep the first
-        shaping's glyphs as they are (usvg would put the same glyphs back), so a chunk of
-        many tspans in one font is shaped once."""
-        glyphs: list = []
-        base_key = None
-        for span in chunk.spans:
-            face = self.face_for(span)
-            if face is None:
-                continue
-            key = (id(face), span.small_caps, span.kerning, self.variations(span))
-            if glyphs and key == base_key:
-                continue
-            new = self.shape(chunk.text, face, span)
-            if not glyphs:
-                glyphs, base_key = new, key
-                continue
-            taken = set()
-            first = _first_positions(glyphs)
-            it = iter(new)
-            for g in it:
-                if not span.start <= g.idx < span.end:
-                    continue
-                idx = first.get(g.idx)
-                if idx is None or idx in taken:
-                    continue
-                taken.add(idx)
-                prev_len = glyphs[idx].cluster_len
-                if prev_len < g.cluster_len:
-                    del glyphs[idx + 1: idx + g.cluster_len]
-                elif prev_len > g.cluster_len:
-                    for j in range(1, prev_len):
-                        nxt = next(it, None)
-                        if nxt is not None:
-                            glyphs.insert(idx + j, nxt)
-                glyphs[idx] = g
-                if prev_len != g.cluster_len:   # positions moved: index them again
-                    first = _first_positions(glyphs)
-        clusters = []
-        k = 0
-        while k < len(glyphs):
-            j = k
-            while j < len(glyphs) and glyphs[j].idx == glyphs[k].idx:
-                j += 1
-            span = _span_at(chunk, glyphs[k].idx)
-            if span is not None:
-                clusters.append(_form_cluster(glyphs[k:j], chunk.text, span.font_size))
-            k = j
-        return clusters
-
-    # ------------------------------------------------------------------ the steps
+class _Layout(Shaper):
     def layout(self, info) -> tuple[list, list]:
         out, boxes = [], []
         char_offset = 0
@@ -336,7 +163,7 @@ class _Layout:
             t = Affine.translate(x - half, y) @ Affine.rotate(angle, half, 0.0)
             cp = char_offset + cl.idx
             dy += info.dy[cp]
-            span = _span_at(chunk, cl.idx)
+            span = span_at(chunk, cl.idx)
             face = self.faces.get(span.font_key) if span is not None else None
             shift = -_baseline(span, face, info.vertical) if face is not None else 0.0
             if dy != 0.0 or shift != 0.0:
@@ -346,35 +173,6 @@ class _Layout:
             cl.transform = t @ orig
             last_x, last_y = x + cl.advance, y
         return last_x, last_y
-
-
-def _first_positions(glyphs) -> dict:
-    """cluster index -> position of its first glyph in `glyphs`."""
-    first: dict = {}
-    for k, g in enumerate(glyphs):
-        first.setdefault(g.idx, k)
-    return first
-
-
-def _span_at(chunk, idx):
-    return chunk.spans[chunk.owner[idx]] if 0 <= idx < len(chunk.owner) else None
-
-
-def _form_cluster(glyphs, text, font_size) -> _Cluster:
-    x = 0
-    width = advance = 0.0
-    placed = []
-    for g in glyphs:
-        sx = font_size / g.face.upem
-        placed.append((g.face, g.gid, (x + g.dx, -g.dy)))   # offset in font units
-        x += g.advance
-        w = g.advance * sx
-        advance += w
-        width = max(width, w)
-    f = glyphs[0].face
-    sc = font_size / f.upem
-    return _Cluster(glyphs[0].idx, text[glyphs[0].idx], width, advance, f.ascent * sc,
-                    f.descent * sc, placed, font_size)
 
 
 def _cluster_corners(clusters, fulls) -> np.ndarray:
@@ -415,7 +213,7 @@ def _letter_spacing(chunk, clusters) -> None:
     for i, cl in enumerate(clusters):
         if _script_word(cl.char) in _NO_LETTER_SPACING:
             continue
-        span = _span_at(chunk, cl.idx)
+        span = span_at(chunk, cl.idx)
         if span is None:
             continue
         if i != n - 1:
@@ -430,7 +228,7 @@ def _word_spacing(chunk, clusters) -> None:
         return
     for cl in clusters:
         if ord(cl.char) in _WORD_SEPARATORS:
-            span = _span_at(chunk, cl.idx)
+            span = span_at(chunk, cl.idx)
             if span is not None:
                 cl.advance += span.word_spacing
 
