@@ -335,3 +335,13 @@ def test_cli_takes_the_font_options(tmp_path):
     assert main(argv) == 0 and out.stat().st_size > 0
     from PIL import Image
     assert np.asarray(Image.open(out))[..., 3].max() == 255   # the text was drawn
+
+
+def test_hostile_text_renders_what_it_can_with_warnings():
+    deep = "<tspan>a" * 3000 + "</tspan>" * 3000
+    scene = _scene('<text x="10" y="50" font-family="Noto Sans">%s</text>'
+                   '<text x="nan" y="1e400" font-size="1e30">b</text>'
+                   '<text><textPath href="#nothing">c</textPath></text>'
+                   '<text x="5" y="20" font-size="-5">d</text>' % deep)
+    assert any("nested deeper" in w for w in scene.warnings)
+    assert len(_shapes(scene.root)) >= 1

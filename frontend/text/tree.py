@@ -18,6 +18,10 @@ from frontend.svg.units import Viewport
 
 from .properties import NOT_INHERITED
 
+# Nesting depth of tspans read: the subtree is walked recursively, and real files nest a
+# handful; 200 keeps every walk well inside Python's recursion limit (1,000 frames).
+MAX_DEPTH = 200
+
 # the elements usvg knows (svgtree/names.rs EId): a <tref> to anything else has no text
 _SVG_ELEMENTS = frozenset(
     "a circle clipPath defs ellipse feBlend feColorMatrix feComponentTransfer feComposite "
@@ -94,8 +98,12 @@ class Reader:
         trim_nodes(root)
         return root
 
-    def _fill(self, node: Node) -> None:
+    def _fill(self, node: Node, depth: int = 0) -> None:
         el = node.el
+        if depth > MAX_DEPTH:
+            self.r.warn("<tspan>s nested deeper than %d: the deeper ones are skipped"
+                        % MAX_DEPTH)
+            return
         if el.text:
             node.kids.append(Leaf(_trim_text(el.text, node.space), node))
         for child in el:
@@ -111,7 +119,7 @@ class Reader:
                     if text:
                         n.kids.append(Leaf(_trim_text(text, n.space), n))
                 else:
-                    self._fill(n)
+                    self._fill(n, depth + 1)
             if child.tail:
                 node.kids.append(Leaf(_trim_text(child.tail, node.space), node))
 
