@@ -23,6 +23,7 @@ from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
 
+from .filters.apply import Frame
 from .flatten import flatten_scene
 from .scene import Scene
 from .svg import load_scene
@@ -45,13 +46,17 @@ class Rendered:
 
 
 def _whole(v: float) -> int:
-    # ceil, but a size that is an integer up to float noise stays that integer
-    return max(1, math.ceil(v - 1e-6))
+    # to nearest, halves up, as resvg and CairoSVG size a fractional width="487.211px" (487)
+    return max(1, math.floor(v + 0.5))
 
 
 def output_size(scene: Scene, width: int | None, height: int | None,
                 scale: float | None) -> tuple[int, int]:
+    """The output's pixel size: width and/or height as given (the other from the aspect
+    ratio), or the SVG's own size times scale (1 by default); each rounded to nearest."""
     w0, h0 = scene.width, scene.height
+    if scale is not None and (width or height):
+        raise ValueError("scale cannot be combined with width or height")
     if width and height:
         return int(width), int(height)
     if width:
@@ -82,8 +87,10 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     try:
         if stream is not None:
             sys.setswitchinterval(STREAM_SWITCH_INTERVAL)
+        frame = Frame(viewport.get_matrix(), width, height, settings.sample_rate,
+                      settings.color_space)
         commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
-                                 workers=settings.worker_count, on_paths=stream)
+                                 workers=settings.worker_count, on_paths=stream, frame=frame)
     except BaseException:
         if stream is not None:
             stream.close()
