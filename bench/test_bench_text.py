@@ -4,7 +4,8 @@
   in four families) at 1024^2 and 4096^2, 4x4 samples, 2 workers, with the fonts of
   ../shared/fonts and no system fonts, against resvg's whole command line with the same
   fonts, in the same run (one process per round, interpreter start and PNG included on both
-  sides). Kernels warmed by an untimed run.
+  sides). Kernels warmed by an untimed run; tilerast both on numba's cache [jit] and on the
+  kernels compiled ahead of time [compiled] (`tilerast compile`, run first if not built).
 - 100,000 characters in one <text> (one span, and the same text in 1,000 tspans): parse and
   layout to scene paths, timed; the peak Python memory of one more, untimed run is recorded
   (extra_info) and guarded: a layout that went quadratic or kept per-character copies of
@@ -51,7 +52,7 @@ def _argv(tool: str, size: int, out: Path) -> list[str]:
 
 
 @pytest.mark.parametrize("size", [1024, 4096])
-@pytest.mark.parametrize("tool", ["tilerast", "resvg"])
+@pytest.mark.parametrize("tool", ["tilerast-jit", "tilerast-compiled", "resvg"])
 def test_h_text_whole_cli(benchmark, tmp_path, tool, size):
     if tool == "resvg" and not shutil.which("resvg"):
         pytest.skip("the resvg binary is not on PATH (pip install resvg-cli)")
@@ -61,7 +62,12 @@ def test_h_text_whole_cli(benchmark, tmp_path, tool, size):
         [str(REPO)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     env["PYTHONPYCACHEPREFIX"] = str(tmp_path / "pycache")
-    argv = _argv(tool, size, out)
+    if tool.startswith("tilerast"):
+        env["TILERAST_AOT"] = "1" if tool.endswith("compiled") else "0"
+        if tool.endswith("compiled"):   # returns at once when the kernels are built
+            subprocess.run([sys.executable, "-m", "frontend.cli", "compile"], env=env,
+                           check=True, timeout=1800)
+    argv = _argv(tool.split("-")[0], size, out)
 
     def render():
         p = subprocess.Popen(argv, env=env, stderr=subprocess.DEVNULL)

@@ -207,6 +207,9 @@ class Group:
     mask: Mask | None = None
     blend: int = 0          # a tilerast.commands.Composite blend mode (0: normal)
     isolate: bool = False
+    # the object bounding box (x0, y0, x1, y1) when it is not the children's: text's, from
+    # the font metrics (usvg's text bounding box), for filters in bbox units
+    bbox: tuple | None = None
 
 
 @dataclass

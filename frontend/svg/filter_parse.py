@@ -194,7 +194,9 @@ def filter_text(el, sheet) -> str | None:
 
 def _box_of(node):
     """A scene node's object bounding box (x0, y0, x1, y1) in its parent's units, or None."""
-    if isinstance(node, Group):
+    if isinstance(node, Group) and node.bbox is not None:
+        box = node.bbox
+    elif isinstance(node, Group):
         boxes = [b for b in (_box_of(c) for c in node.children) if b is not None]
         if not boxes:
             return None

@@ -7,7 +7,8 @@ opacity and id) holding, per span, `Shape`s in draw order as usvg flattens text:
 underline, the glyphs (one path for all of a span's glyphs, fill rule nonzero), then
 line-through; colour glyphs (SVG documents, CBDT bitmaps) are Groups among the glyphs. Glyph outlines come from the face's cache in font units and are placed with
 one affine per glyph, so fill, stroke, gradients, clips and masks treat text as any path.
-objectBoundingBox paints use the text's box from the font metrics, as usvg does.
+objectBoundingBox paints use the text's box from the font metrics, as usvg does; the Group
+carries that box (`Group.bbox`) for filters.
 """
 from __future__ import annotations
 
@@ -103,6 +104,9 @@ def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) 
     bbox = _bbox_path(boxes)
     aa = (style["text-rendering"] or "") != "optimizeSpeed"
     group = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""))
+    if not bbox.is_empty():
+        (x0, y0), (x1, y1) = bbox.points.min(axis=0), bbox.points.max(axis=0)
+        group.bbox = (float(x0), float(y0), float(x1), float(y1))
     for laid in spans:
         if not laid.span.visible:
             continue
