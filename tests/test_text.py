@@ -345,3 +345,17 @@ def test_hostile_text_renders_what_it_can_with_warnings():
                    '<text x="5" y="20" font-size="-5">d</text>' % deep)
     assert any("nested deeper" in w for w in scene.warnings)
     assert len(_shapes(scene.root)) >= 1
+
+
+def test_quoted_generic_name_is_a_family_not_the_generic():
+    from frontend.text.chunks import parse_families
+    assert parse_families("'Noto Sans', serif, \"monospace\"") == (
+        "Noto Sans", "serif", '"monospace"')
+
+
+def test_unsupported_textpath_options_warn():
+    scene = _scene('<path id="p" d="M10 50 L390 50"/><text font-family="Noto Sans">'
+                   '<textPath href="#p" side="right" method="stretch">abc</textPath></text>')
+    assert any("side='right'" in w for w in scene.warnings)
+    assert any("method='stretch'" in w for w in scene.warnings)
+    assert len(_shapes(scene.root)) >= 2   # the path, and the text along it

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from frontend.svg.units import Viewport, parse_length, parse_number, to_user
 from tilerast.affine import Affine
 
+from .fontdb import GENERICS
 from .tree import Leaf, Node, Reader, count_chars, elements
 
 _STRETCH = {"ultra-condensed": 1, "extra-condensed": 2, "condensed": 3, "narrower": 3,
@@ -85,13 +86,16 @@ class TextInfo:
 
 
 def parse_families(text: str | None) -> tuple:
+    """A font-family list as names; a quoted generic keyword ('serif') is a family of that
+    name, not the generic: it keeps its quotes, so it matches no installed family."""
     if not text:
         return ()
     out = []
     for part in re.findall(r"""\s*("[^"]*"|'[^']*'|[^,]+)\s*(?:,|$)""", text):
         part = part.strip()
         if part[:1] in "\"'":
-            out.append(part[1:-1])
+            name = part[1:-1]
+            out.append('"%s"' % name if name in GENERICS else name)
         elif part:
             out.append(" ".join(part.split()))
     return tuple(f for f in out if f)
@@ -281,6 +285,13 @@ class _Collector(Reader):
         target = self.r.ids.get(href[1:]) if href.startswith("#") else None
         if target is None or target.tag not in SHAPES:
             return None
+        # SVG 2's side and method, which resvg ignores too
+        if (node.el.get("side") or "left").strip() != "left":
+            self.r.warn("textPath side='%s' is not supported: the text runs on the left side"
+                        % node.el.get("side").strip()[:20])
+        if (node.el.get("method") or "align").strip() != "align":
+            self.r.warn("textPath method='%s' is not supported: glyphs are placed unstretched"
+                        % node.el.get("method").strip()[:20])
         path, _, _ = shape_geometry(target, self.vp)
         if path is None:
             return None
