@@ -359,3 +359,18 @@ def test_unsupported_textpath_options_warn():
     assert any("side='right'" in w for w in scene.warnings)
     assert any("method='stretch'" in w for w in scene.warnings)
     assert len(_shapes(scene.root)) >= 2   # the path, and the text along it
+
+
+def test_sbix_colour_glyph_is_the_largest_strike_as_an_image():
+    from frontend.scene import Image
+    scene = _scene('<text x="10" y="60" font-family="CFF Outlines and SBIX" font-size="40">'
+                   'A</text>')
+    (img,) = _nodes(scene.root, Image)
+    assert img.pixels.shape[1] >= 512 * 0.9     # the 512 ppem strike, not a smaller one
+
+
+def test_decorations_declared_on_every_ancestor_apply():
+    scene = _scene('<g text-decoration="underline"><g text-decoration="overline">'
+                   '<text x="10" y="50" font-family="Noto Sans" font-size="20" '
+                   'text-decoration="line-through">Text</text></g></g>')
+    assert len(_shapes(scene.root)) == 4    # overline, underline, glyphs, line-through

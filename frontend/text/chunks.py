@@ -165,6 +165,7 @@ class _Collector(Reader):
         self.outside = outside      # the computed style around the <text> element
         self.root = self.tree(text_el, style)
         self.text_el = text_el
+        self._outside_kinds = None
         self.total = count_chars(self.root)
 
     def vp_of(self, node: Node) -> Viewport:
@@ -195,6 +196,18 @@ class _Collector(Reader):
         return lists, rotate
 
     # ------------------------------------------------------------------ spans
+    def outside_decorations(self) -> set:
+        """Every decoration declared on an element around the <text> (usvg looks through
+        all ancestors: underline on a <g> and overline on the <g> inside it both apply)."""
+        if self._outside_kinds is None:
+            kinds: set = set()
+            el = self.r.parent.get(self.text_el)
+            while el is not None:
+                kinds.update((self.own(el, "text-decoration") or "").split())
+                el = self.r.parent.get(el)
+            self._outside_kinds = kinds
+        return self._outside_kinds
+
     def decoration(self, node: Node) -> dict:
         out = {}
         chain = []
@@ -202,11 +215,11 @@ class _Collector(Reader):
         while n is not None:
             chain.append(n)
             n = n.parent
-        outside = self.outside["text-decoration"] or ""
+        outside = self.outside_decorations()
         for kind in ("underline", "overline", "line-through"):
             declared_in = [n for n in chain
                            if kind in (self.own(n.el, "text-decoration") or "").split()]
-            if not declared_in and kind not in outside.split():
+            if not declared_in and kind not in outside:
                 continue
             src = declared_in[0] if declared_in else self.root
             out[kind] = src.style

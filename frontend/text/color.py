@@ -1,4 +1,4 @@
-"""Colour glyphs: SVG-in-OpenType documents and CBDT bitmaps, as scene nodes.
+"""Colour glyphs: SVG-in-OpenType documents, CBDT and sbix bitmaps, as scene nodes.
 
 Input: a `Face` and a glyph id. Output: `color_glyph(face, gid)` -> None (draw the outline)
 or a scene node in the glyph's own space (font units, y down, the origin on the baseline at
@@ -7,10 +7,10 @@ transform, as usvg does (text/flatten.rs).
 - SVG table: the document that covers the glyph is read by this renderer's own SVG reader;
   the node with id `glyph<gid>` is the glyph (the whole document when it holds one glyph).
 - CBDT: the strike's PNG becomes an `Image`, scaled from the strike's pixels to font units
-  and placed at its bearings (usvg's `cbdt_transform`).
+  and placed at its bearings (usvg's `cbdt_transform`); sbix likewise (`sbix_transform`).
 A face with an SVG table draws it even where it also has COLR (usvg would paint the COLR
-layers: the same picture, as such fonts carry both). COLR-only and sbix glyphs are not drawn
-in colour: their outlines are, with one warning per face.
+layers: the same picture, as such fonts carry both). COLR-only glyphs are not drawn in
+colour: their outlines are, with one warning per face.
 """
 from __future__ import annotations
 
@@ -85,6 +85,31 @@ def _cbdt_glyph(face, gid: int):
                  transform=t)
 
 
+def _sbix_glyph(face, gid: int):
+    """usvg's sbix_transform: the largest strike's PNG, its bottom `originOffsetY` pixels
+    above the baseline, shifted by the glyph's outline box (0.128 em down when the box's
+    bottom is 0 or there is no outline)."""
+    from frontend.svg.image_source import _decode
+    name = face.glyph_order[gid]
+    for ppem in sorted(face.tt["sbix"].strikes, reverse=True):
+        glyph = face.tt["sbix"].strikes[ppem].glyphs.get(name)
+        if glyph is None or glyph.graphicType != "png " or not glyph.imageData:
+            continue
+        pixels, _ = _decode(bytes(glyph.imageData))
+        if pixels is None:
+            return None
+        h, w = pixels.shape[:2]
+        _, pts = face.outline(gid)
+        # the outline's box in whole font units (skrifa's i16 bounds, truncated)
+        x_min, y_min = (int(v) for v in pts.min(axis=0)) if len(pts) else (0, 0)
+        dy = 0.128 * face.upem if y_min == 0 else -y_min
+        t = (Affine.translate(-x_min, dy) @ Affine.scale(face.upem / ppem)
+             @ Affine.translate(glyph.originOffsetX, -h - glyph.originOffsetY))
+        rect = (0.0, 0.0, float(w), float(h))
+        return Group([Image(pixels, rect, rect)], transform=t)
+    return None
+
+
 def color_glyph(face, gid: int, warn):
     hit = face.color_glyphs.get(gid, _NONE)
     if hit is not _NONE:
@@ -94,9 +119,11 @@ def color_glyph(face, gid: int, warn):
         node = _svg_glyph(face, gid)
     elif "CBDT" in face.tt and "CBLC" in face.tt:
         node = _cbdt_glyph(face, gid)
-    elif ("COLR" in face.tt or "sbix" in face.tt) and not face.color_warned:
+    elif "sbix" in face.tt:
+        node = _sbix_glyph(face, gid)
+    elif "COLR" in face.tt and not face.color_warned:
         face.color_warned = True
-        warn("font '%s': COLR and sbix colour glyphs are drawn as plain outlines"
+        warn("font '%s': COLR colour glyphs are drawn as plain outlines"
              % face.info.families[0])
     face.color_glyphs[gid] = node
     return node
