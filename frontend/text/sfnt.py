@@ -3,8 +3,8 @@
 Input: a file path. Output: `read_faces(path)` -> a list of `FaceInfo` (one per face; a .ttc
 or .otc collection has several), or raises `ValueError` with a one-line reason when the file
 is not a font. Only the `name`, `OS/2` and `head` tables are read, with `struct`: scanning a
-few hundred system fonts this way costs milliseconds, where loading each one with fontTools
-would cost seconds.
+few hundred system fonts this way costs milliseconds (a few seeks and reads a file), where
+loading each one with fontTools would cost seconds.
 
 The fields are the ones fontdb (the font database resvg uses) derives: `families` from the
 typographic family names (name id 16), else the family names (id 1); `weight` from
@@ -13,6 +13,7 @@ is set, "oblique" for bit 9, else "normal".
 """
 from __future__ import annotations
 
+import os
 import struct
 from dataclasses import dataclass
 
@@ -32,23 +33,37 @@ class FaceInfo:
     style: str
 
 
-def _tables(data: bytes, offset: int) -> dict:
-    if offset + 12 > len(data):
-        raise ValueError("truncated font header")
-    num = struct.unpack_from(">H", data, offset + 4)[0]
+class _File:
+    """Byte ranges of a font file, read with seeks: a 20 MB CJK font costs a few reads."""
+
+    def __init__(self, f, size: int):
+        self.f, self.size = f, size
+
+    def read(self, off: int, n: int) -> bytes:
+        if off < 0 or off + n > self.size:
+            raise ValueError("truncated font file")
+        self.f.seek(off)
+        data = self.f.read(n)
+        if len(data) != n:
+            raise ValueError("truncated font file")
+        return data
+
+
+def _tables(src: _File, offset: int) -> dict:
+    num = struct.unpack(">H", src.read(offset + 4, 2))[0]
+    directory = src.read(offset + 12, 16 * num)
     out = {}
     for i in range(num):
-        rec = offset + 12 + 16 * i
-        if rec + 16 > len(data):
-            raise ValueError("truncated table directory")
-        tag, _, off, length = struct.unpack_from(">4sIII", data, rec)
-        if off + length > len(data):
+        tag, _, off, length = struct.unpack_from(">4sIII", directory, 16 * i)
+        if off + length > src.size:
             raise ValueError("table %r runs past the end of the file" % tag.decode("latin-1"))
         out[tag] = (off, length)
     return out
 
 
-def _names(data: bytes, off: int, length: int, name_id: int) -> list[str]:
+def _names(data: bytes, name_id: int) -> list[str]:
+    """The strings of one name id in a name table's bytes."""
+    off, length = 0, len(data)
     if length < 6:
         return []
     count, string_off = struct.unpack_from(">xxHH", data, off)
@@ -74,32 +89,31 @@ def _names(data: bytes, off: int, length: int, name_id: int) -> list[str]:
     return [t for _, t in found]
 
 
-def _face(path: str, data: bytes, offset: int, index: int) -> FaceInfo:
-    tables = _tables(data, offset)
+def _face(path: str, src: _File, offset: int, index: int) -> FaceInfo:
+    tables = _tables(src, offset)
     if b"name" not in tables:
         raise ValueError("no name table")
-    families = _names(data, *tables[b"name"], 16) or _names(data, *tables[b"name"], 1)
+    names = src.read(*tables[b"name"])
+    families = _names(names, 16) or _names(names, 1)
     if not families:
         raise ValueError("no family name")
     weight, stretch, style = 400, 5, "normal"
     if b"OS/2" in tables and tables[b"OS/2"][1] >= 64:
-        o = tables[b"OS/2"][0]
-        weight, stretch = struct.unpack_from(">HH", data, o + 4)
-        selection = struct.unpack_from(">H", data, o + 62)[0]
+        os2 = src.read(tables[b"OS/2"][0], 64)
+        weight, stretch = struct.unpack_from(">HH", os2, 4)
+        selection = struct.unpack_from(">H", os2, 62)[0]
         style = "italic" if selection & 1 else "oblique" if selection & 0x200 else "normal"
     return FaceInfo(path, index, tuple(families), weight or 400, min(max(stretch, 1), 9), style)
 
 
 def read_faces(path: str) -> list[FaceInfo]:
     with open(path, "rb") as f:
-        data = f.read()
-    tag = data[:4]
-    if tag == b"ttcf":
-        if len(data) < 12:
-            raise ValueError("truncated collection header")
-        count = struct.unpack_from(">I", data, 8)[0]
-        offsets = struct.unpack_from(">%dI" % count, data, 12)
-        return [_face(path, data, off, i) for i, off in enumerate(offsets)]
-    if tag not in (b"\x00\x01\x00\x00", b"OTTO", b"true"):
-        raise ValueError("not a TrueType or OpenType font")
-    return [_face(path, data, 0, 0)]
+        src = _File(f, os.fstat(f.fileno()).st_size)
+        tag = src.read(0, 4)
+        if tag == b"ttcf":
+            count = struct.unpack(">I", src.read(8, 4))[0]
+            offsets = struct.unpack(">%dI" % count, src.read(12, 4 * count))
+            return [_face(path, src, off, i) for i, off in enumerate(offsets)]
+        if tag not in (b"\x00\x01\x00\x00", b"OTTO", b"true"):
+            raise ValueError("not a TrueType or OpenType font")
+        return [_face(path, src, 0, 0)]
