@@ -54,6 +54,7 @@ class Options:
     scale: float | None = None
     image_filter: str = "trilinear"
     debug_tiles: bool = False
+    fonts: object = None    # a frontend.text.fontdb.FontOptions (None: the defaults)
 
 
 @dataclass
@@ -136,7 +137,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     import numpy as np
     t0 = time.perf_counter()
     try:
-        scene = load_scene(src)
+        scene = load_scene(src, fonts=opts.fonts)
         w, h = output_size(scene, opts.width, opts.height, opts.scale)
         s = opts.settings
         from tilerast.setup import max_canvas_check
@@ -325,7 +326,7 @@ def _render_deferred(sources: list[str], dst_of: dict, opts: Options, take) -> N
                 r = render_file(Path(src), width=opts.width, height=opts.height,
                                 scale=opts.scale, settings=opts.settings,
                                 image_filter=ImageFilter[opts.image_filter.upper()], pool=pool,
-                                copy_frame=False)
+                                copy_frame=False, fonts=opts.fonts)
                 image = r.image
                 if opts.debug_tiles:
                     from tilerast.debug import tile_overlay

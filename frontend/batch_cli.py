@@ -49,7 +49,8 @@ def is_batch(a) -> bool:
 
 
 def _options(a, settings) -> Options:
-    return Options(settings, a.width, a.height, a.scale, a.filter, a.debug_tiles)
+    from .cli import fonts_of
+    return Options(settings, a.width, a.height, a.scale, a.filter, a.debug_tiles, fonts_of(a))
 
 
 def run(a, settings) -> int:
@@ -97,7 +98,8 @@ def run_canvas(a, settings) -> int:
     if not src.is_file():
         raise FileNotFoundError(f"{src}: no such file")
     compile_notice(a.quiet)
-    scene = load_scene(src)
+    from .cli import fonts_of
+    scene = load_scene(src, fonts=fonts_of(a))
     for w in scene.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     width, height = output_size(scene, a.width, a.height, a.scale)

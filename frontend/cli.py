@@ -157,15 +157,21 @@ def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
     return [(src, dst)]
 
 
+def fonts_of(a):
+    """The --font-* options as a `frontend.text.fontdb.FontOptions`."""
+    from .api import font_options
+    return font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
+                        a.sans_serif_family, a.cursive_family, a.fantasy_family,
+                        a.monospace_family)
+
+
 def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.commands import ImageFilter
     from tilerast.png import write_png, write_png_atomic
 
-    from .api import font_options, render_file
+    from .api import render_file
     filt = ImageFilter[a.filter.upper()]
-    fonts = font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
-                         a.sans_serif_family, a.cursive_family, a.fantasy_family,
-                         a.monospace_family)
+    fonts = fonts_of(a)
     # the frame is written out before the pool renders the next one: no copy needed
     source = sys.stdin.buffer.read() if str(src) == STDIO else src
     r = render_file(source, width=a.width, height=a.height, scale=a.scale, settings=settings,

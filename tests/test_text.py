@@ -374,3 +374,25 @@ def test_decorations_declared_on_every_ancestor_apply():
                    '<text x="10" y="50" font-family="Noto Sans" font-size="20" '
                    'text-decoration="line-through">Text</text></g></g>')
     assert len(_shapes(scene.root)) == 4    # overline, underline, glyphs, line-through
+
+
+def test_directory_mode_passes_the_font_options(tmp_path):
+    from PIL import Image
+
+    from frontend.cli import main
+    require(FONTS)
+    src = tmp_path / "in"
+    src.mkdir()
+    for name in ("a", "b"):
+        (src / f"{name}.svg").write_text(
+            '<svg xmlns="http://www.w3.org/2000/svg" width="60" height="30">'
+            '<text x="2" y="20" font-family="Noto Sans" font-size="16">Hi</text></svg>')
+    empty = tmp_path / "nofonts"
+    empty.mkdir()
+    inks = []
+    for fonts in (FONTS, empty):
+        out = tmp_path / f"out-{fonts.name}"
+        assert main(["render", str(src), "-o", str(out), "--workers", "1", "--quiet",
+                     "--font-dir", str(fonts), "--no-system-fonts"]) == 0
+        inks.append([np.asarray(Image.open(out / f"{n}.png"))[..., 3].max() for n in "ab"])
+    assert inks == [[255, 255], [0, 0]]    # drawn with the fonts given, not without
