@@ -14,7 +14,7 @@ import pytest
 from frontend.api import render_scene
 from frontend.flatten import flatten_scene
 from frontend.svg import load_scene
-from tilerast import commands
+from tilerast import commands, setup
 from tilerast.bin import _streamed, bin_commands
 from tilerast.path_stream import PathStream
 from tilerast.render import RenderSettings
@@ -34,16 +34,24 @@ SVGS = [REPO / "svg/samples/tilerast-demo.svg"] + [
                                  "cmu462/alpha/04_scotty.svg")]
 
 
-def _both(cl, view, stream):
+def _both(cl, view, stream) -> tuple[bool, bool]:
+    """Check the streamed setup and bins against those of no stream; whether setup took the
+    stream's PATH edges, and whether binning took its bins."""
     w, h = view.width, view.height
     m = view.get_matrix()
     paths = stream.result(cl)
     sc0, st0 = setup_commands(cl, m, w, h, "linear")
-    sc1, st1 = setup_commands(cl, m, w, h, "linear", 1, paths)
+    own = []   # the calls in which setup computed its own PATH edges
+    screen_edges = setup._screen_edges
+    setup._screen_edges = lambda *a: own.append(1) or screen_edges(*a)
+    try:
+        sc1, st1 = setup_commands(cl, m, w, h, "linear", 1, paths)
+    finally:
+        setup._screen_edges = screen_edges
     _same(sc0, sc1, "scene")
     assert st0 == st1
     _same(bin_commands(sc0, w, h, TILE, N), bin_commands(sc1, w, h, TILE, N, 1, paths), "bins")
-    return paths, paths is not None and _streamed(paths, sc1, w, h, TILE, N)
+    return not own, paths is not None and _streamed(paths, sc1, w, h, TILE, N)
 
 
 @pytest.mark.parametrize("svg", SVGS, ids=lambda p: p.name)
@@ -54,8 +62,8 @@ def test_streamed_setup_is_the_setup_of_the_whole_list(svg, monkeypatch):
     view = Viewport.fit(scene.width, scene.height, 300, 300)
     stream = PathStream(view.get_matrix(), view.width, view.height, N, TILE)
     cl = flatten_scene(scene, view.scale, on_paths=stream)
-    paths, binned = _both(cl, view, stream)
-    assert (paths is not None) == binned == (len(cl.edges) > 0)   # the stream's bins taken
+    taken, binned = _both(cl, view, stream)
+    assert taken == binned == (len(cl.edges) > 0)   # the stream's setup and bins taken
 
 
 def test_streamed_stars_with_cut_edges_and_union_strokes(monkeypatch):
@@ -66,7 +74,9 @@ def test_streamed_stars_with_cut_edges_and_union_strokes(monkeypatch):
     stream = PathStream(view.get_matrix(), view.width, view.height, N, TILE)
     rebuilt = commands.CommandListBuilder(on_paths=stream)
     rebuilt.extend(cl)
-    _both(rebuilt.build(), view, stream)
+    taken, binned = _both(rebuilt.build(), view, stream)
+    assert taken, "the streamed setup should be taken"
+    assert not binned, "the merged list must be binned anew, not from the stream's bins"
 
 
 def test_a_stream_for_another_frame_or_list_is_not_taken(monkeypatch):
@@ -76,7 +86,8 @@ def test_a_stream_for_another_frame_or_list_is_not_taken(monkeypatch):
     other = Viewport.fit(scene.width, scene.height, 310, 300)
     stream = PathStream(other.get_matrix(), other.width, other.height, N, TILE)
     cl = flatten_scene(scene, view.scale, on_paths=stream)
-    _both(cl, view, stream)   # another affine and size: setup computes its own
+    taken, binned = _both(cl, view, stream)   # another affine and size: setup computes its own
+    assert not taken and not binned
     stream = PathStream(view.get_matrix(), view.width, view.height, N, TILE)
     half = commands.CommandListBuilder(on_paths=stream)
     half.extend(cl)

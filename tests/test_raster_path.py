@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from frontend.curves import Contours
@@ -154,8 +154,7 @@ def test_shared_edges_cancel_exactly(n):
        zoom=st.sampled_from([1.0, 7.5, 0.3]))
 def test_random_polygons_any_tiling_and_zoom(pts, n, tile, rule, zoom):
     poly = np.array(pts, float)
-    if len(np.unique(poly, axis=0)) < 3:
-        return
+    assume(len(np.unique(poly, axis=0)) >= 3)
     view = Viewport(35.0, 25.0, 25.0 / zoom, W, H)
     path, fan = _lists([poly], rule)
     sc, _ = setup_commands(path, view.get_matrix(), W, H, "linear")

@@ -1,32 +1,165 @@
-"""Every seed SVG of the original assignment renders, at 1x1 and at 4x4 samples."""
+"""Every seed SVG of the original assignment against an independent reference, under the
+conformance metric (tests/conformance.py: PASS when bad% <= 0.5 and mad <= 1.0).
+
+The reference is conflation-free: resvg (resvg-py) renders aliased (shape-rendering
+crisp_edges: one sample at each pixel centre) at 8x the size, and a box filter in
+premultiplied space takes it down, as ../shared/conformance/compare.py's render_resvg_ssaa
+does; so it counts coverage per sample, as this renderer does, with no per-edge coverage
+blending of its own. Both render in sRGB blending on a transparent canvas.
+
+The canvas: about 200 px on the longer side, chosen so that the other side is a whole number
+of pixels (resvg's zoomed canvas and this renderer's fitted one then agree to the pixel). At
+one sample per pixel each file must still render (and draw something where a browser does);
+the 1x1 rate's coverage is tested against the naive twin elsewhere.
+"""
 from __future__ import annotations
+
+import functools
+import io
+from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
-from frontend.api import render_file
+from frontend.api import render_scene
+from frontend.svg import load_scene
 from tilerast.render import RenderSettings
 
+from .conformance import MAX_BAD_PCT, MAX_MAD, compare
 from .shared_data import SEED_SVG, require, seed_files
 
 FILES = seed_files()
+SIDE = 200   # the canvas's longer side at most: 1600^2 for the reference at 8x
+K = 8        # reference samples per pixel side
 
 # basic/test1 places its points (0..1) above its viewBox (y from 94): a browser shows nothing
 BLANK_IN_A_BROWSER = {"cmu462/basic/test1.svg", "stanford-cs248/basic/test1.svg"}
 
+# Where this renderer and the reference differ beyond the metric today (measured at 4x4
+# samples, 2026-12-19): strict expected failures, so a fix shows up as an unexpected pass.
+_IMAGE = "a minified embedded image: resvg resamples it at 8x with its own filter, this " \
+         "renderer mip-maps it (trilinear); the image filters differ, not coverage"
+DIFFERS: dict[str, str] = {
+    "cmu462/alpha/04_scotty.svg":
+        f"mad 5.48, bad 0.63 %: {_IMAGE}",
+    "cmu462/alpha/05_sphere.svg":
+        f"mad 1.17, bad 0.02 %, mean alpha +0.34 against the reference; not yet explained",
+    "cmu462/basic/test2.svg":
+        f"mad 1.47, bad 0.00 %, mean alpha -2.81 against the reference; not yet explained",
+    "cmu462/hardcore/01_degenerate_square1.svg":
+        f"mad 1.31, bad 0.03 %: degenerate (zero-area) geometry; not yet explained",
+    "cmu462/hardcore/02_degenerate_square2.svg":
+        f"mad 3.84, bad 2.26 %: degenerate (zero-area) geometry; not yet explained",
+    "cmu462/illustration/02_hexes.svg":
+        f"mad 1.09, bad 0.00 %, mean alpha -0.45 against the reference; not yet explained",
+    "cmu462/illustration/04_sun.svg":
+        f"mad 1.23, bad 0.00 %, mean alpha -0.14 against the reference; not yet explained",
+    "cmu462/illustration/06_sphere.svg":
+        f"mad 1.17, bad 0.02 %, mean alpha +0.34 against the reference; not yet explained",
+    "cmu462/illustration/07_lines.svg":
+        f"mad 1.36, bad 0.00 %, mean alpha -1.14 against the reference; not yet explained",
+    "cmu462/illustration/08_monkeytree.svg":
+        f"mad 1.01, bad 0.04 %, mean alpha -0.51 against the reference; not yet explained",
+    "stanford-cs248/alpha/04_tree.svg":
+        f"mad 7.89, bad 0.01 %: {_IMAGE}",
+    "stanford-cs248/alpha/05_sphere.svg":
+        f"mad 1.17, bad 0.02 %, mean alpha +0.34 against the reference; not yet explained",
+    "stanford-cs248/basic/test2.svg":
+        f"mad 1.47, bad 0.00 %, mean alpha -2.81 against the reference; not yet explained",
+    "stanford-cs248/basic/test3.svg":
+        f"mad 1.64, bad 0.00 %, mean alpha -0.30 against the reference; not yet explained",
+    "stanford-cs248/hardcore/01_degenerate_square1.svg":
+        f"mad 1.31, bad 0.03 %: degenerate (zero-area) geometry; not yet explained",
+    "stanford-cs248/hardcore/02_degenerate_square2.svg":
+        f"mad 3.84, bad 2.26 %: degenerate (zero-area) geometry; not yet explained",
+    "stanford-cs248/illustration/02_hexes.svg":
+        f"mad 1.09, bad 0.00 %, mean alpha -0.45 against the reference; not yet explained",
+    "stanford-cs248/illustration/04_sun.svg":
+        f"mad 1.23, bad 0.00 %, mean alpha -0.14 against the reference; not yet explained",
+    "stanford-cs248/illustration/06_sphere.svg":
+        f"mad 1.17, bad 0.02 %, mean alpha +0.34 against the reference; not yet explained",
+    "stanford-cs248/illustration/07_lines.svg":
+        f"mad 1.36, bad 0.00 %, mean alpha -1.14 against the reference; not yet explained",
+    "stanford-cs248/illustration/08_monkeytree.svg":
+        f"mad 1.01, bad 0.04 %, mean alpha -0.51 against the reference; not yet explained",
+    "stanford-cs248/image/02_alphanumeric.svg":
+        f"mad 10.27, bad 2.06 %: {_IMAGE}",
+    "stanford-cs248/image/03_tile.svg":
+        f"mad 2.80, bad 0.00 %: {_IMAGE}",
+}
 
-@pytest.mark.parametrize("n", [1, 4])
-@pytest.mark.parametrize("path", FILES or [None], ids=lambda p: p and str(p.relative_to(SEED_SVG)))
-def test_seed_svg_renders(path, n):
+
+def _id(p):
+    return p and p.relative_to(SEED_SVG).as_posix()
+
+
+def canvas(w0: float, h0: float) -> tuple[int, int]:
+    """(width, height), the longer side from 3/4 SIDE to SIDE, the shorter nearest a whole
+    number of pixels."""
+    best = None
+    for long in range(SIDE * 3 // 4, SIDE + 1):
+        short = long * min(w0, h0) / max(w0, h0)
+        cand = (abs(short - round(short)), long, max(1, round(short)))
+        if best is None or cand[0] < best[0] - 1e-9:
+            best = cand
+    _, long, short = best
+    return (long, short) if w0 >= h0 else (short, long)
+
+
+@functools.lru_cache(maxsize=None)
+def _scene(path: Path):
+    return load_scene(path)
+
+
+def reference(path: Path, w: int, h: int) -> np.ndarray:
+    import resvg_py
+    text = path.read_text(encoding="utf-8", errors="replace")
+    if "xlink:" in text and "xmlns:xlink" not in text:   # resvg refuses the undeclared prefix
+        text = text.replace("<svg", '<svg xmlns:xlink="http://www.w3.org/1999/xlink"', 1)
+    png = resvg_py.svg_to_bytes(svg_string=text, zoom=K * w / _scene(path).width,
+                                resources_dir=str(path.parent), shape_rendering="crisp_edges")
+    big = np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGBA"))
+    # resvg rounds its zoomed size itself: at most a part of a sample row or column apart
+    assert abs(big.shape[0] - h * K) <= 1 and abs(big.shape[1] - w * K) <= 1, big.shape
+    full = np.zeros((h * K, w * K, 4), np.float32)   # float32: sums of 64 samples stay exact
+    hh, ww = min(h * K, big.shape[0]), min(w * K, big.shape[1])
+    full[:hh, :ww] = big[:hh, :ww]
+    full[..., :3] *= full[..., 3:4] * np.float32(1 / 255)
+    small = full.reshape(h, K, w * K, 4).sum(axis=1, dtype=np.float64)
+    small = small.reshape(h, w, K, 4).sum(axis=2) / (K * K)
+    a = small[..., 3:4]
+    rgb = np.where(a > 0, small[..., :3] * 255.0 / np.maximum(a, 1e-9), 0)
+    return np.clip(np.round(np.concatenate([rgb, a], -1)), 0, 255).astype(np.uint8)
+
+
+def _render(path: Path, n: int) -> np.ndarray:
+    scene = _scene(path)
+    w, h = canvas(scene.width, scene.height)
+    settings = RenderSettings(sample_rate=n, workers=1, color_space="srgb")
+    return render_scene(scene, w, h, settings).image
+
+
+def _cases():
+    return [pytest.param(p, marks=pytest.mark.xfail(strict=True, reason=DIFFERS[_id(p)]))
+            if _id(p) in DIFFERS else p for p in FILES] or [None]
+
+
+@pytest.mark.parametrize("path", _cases(), ids=_id)
+def test_seed_svg_matches_the_reference(path):
     require(SEED_SVG)
-    # the point-cloud files declare a 1x1 px canvas; give everything at least ~200 px
-    r = render_file(path, settings=RenderSettings(sample_rate=n, workers=1))
-    h, w = r.image.shape[:2]
-    if max(w, h) < 200:
-        r = render_file(path, width=400, settings=RenderSettings(sample_rate=n, workers=1))
-    assert r.image.dtype == np.uint8 and r.image.shape[2] == 4
-    drew = bool(r.image[..., 3].any())
-    assert drew == (path.relative_to(SEED_SVG).as_posix() not in BLANK_IN_A_BROWSER)
+    img = _render(path, 4)
+    h, w = img.shape[:2]
+    mad, bad = compare(reference(path, w, h), img)
+    assert bad <= MAX_BAD_PCT and mad <= MAX_MAD, f"mad {mad:.2f}, bad {bad:.2f} %"
+
+
+@pytest.mark.parametrize("path", FILES or [None], ids=_id)
+def test_seed_svg_renders_at_one_sample(path):
+    require(SEED_SVG)
+    img = _render(path, 1)
+    assert img.dtype == np.uint8 and img.shape[2] == 4
+    assert bool(img[..., 3].any()) == (_id(path) not in BLANK_IN_A_BROWSER)
 
 
 def test_all_89_seed_files_are_found():

@@ -4,7 +4,7 @@ the guard box, rows and windows near the triangle and far from it, both lattice 
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from tilerast.limits import FIXED_ONE, GUARD_PX, MAX_SAMPLE_RATE
@@ -47,8 +47,7 @@ coord = st.one_of(st.integers(-LATTICE, LATTICE), st.integers(-4096, 4096),
        k0=st.integers(-(1 << 20), 1 << 20), width=st.integers(0, 512))
 def test_span_matches_exact_division(xy, n, row, near, aliased, k0, width):
     edges = np.zeros((3, 3), np.int64)
-    if not triangle_edges(np.array(xy, np.int64), n, edges):
-        return
+    assume(triangle_edges(np.array(xy, np.int64), n, edges))
     if near:   # a row and a window through the triangle, where the bounds fall inside
         row = (xy[1] + xy[3] + xy[5]) // 3 + row % 2048 // HALF * HALF
         k0 = ((xy[0] + xy[2] + xy[4]) // 3) * n // FIXED_ONE - width // 2

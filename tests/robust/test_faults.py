@@ -100,6 +100,11 @@ def job(tmp_path, kernel_cache):
         proc.wait()
 
 
+# A hang guard, not a speed test (bench/ measures it): the command exits 0.07-0.08 s after a
+# Ctrl-C or a dead worker; one still running 5 s later has hung.
+HANG_GUARD = 5.0
+
+
 def _wait_for_workers(proc, count: int = 2, timeout: float = 60.0) -> list[int]:
     end = time.monotonic() + timeout
     while time.monotonic() < end:
@@ -136,7 +141,7 @@ def test_killed_worker_fails_the_render_cleanly(job):
     proc, out, shm = job
     os.kill(_wait_for_workers(proc)[0], signal.SIGKILL)
     code, err, took = _finish(proc, out, shm)
-    assert code == 1 and took < 5.0
+    assert code == 1 and took < HANG_GUARD
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "worker" in lines[0] and "died" in lines[0], err
 
@@ -147,7 +152,7 @@ def test_ctrl_c_exits_cleanly(job):
     _wait_for_workers(proc)
     os.killpg(proc.pid, signal.SIGINT)   # what a terminal sends: the whole foreground group
     code, err, took = _finish(proc, out, shm)
-    assert code == 130 and took < 5.0
+    assert code == 130 and took < HANG_GUARD
     assert err.strip().splitlines() == ["tilerast: interrupted"]
 
 

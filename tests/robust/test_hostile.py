@@ -1,6 +1,6 @@
 """Hostile input: every file of tests/robust/corpus through the `tilerast` command in a fresh
 process. Each ends with the right exit status, one line per problem on stderr and never a
-traceback, within seconds and bounded memory; nothing is fetched or read outside the SVG's
+traceback, without hanging and in bounded memory; nothing is fetched or read outside the SVG's
 folder; a refused canvas is refused before anything frame-sized is allocated."""
 from __future__ import annotations
 
@@ -42,7 +42,9 @@ CASES = [
     ("huge-bezier-segments.svg", 0, None),
 ]
 pytestmark = pytest.mark.usefixtures("kernel_cache")   # a cold compile is not a hang
-SECONDS = 20.0        # generous on a loaded 2-core machine; a clean run takes 1..5 s
+# A hang guard, not a speed test (speed is measured in bench/): a clean run takes 1..5 s, and
+# a run still going after ten times that has hung.
+SECONDS = 60.0
 MAX_RSS_MB = 1024     # the interpreter, numpy and numba are ~150 MB of it
 
 

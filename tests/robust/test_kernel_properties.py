@@ -9,7 +9,7 @@ import itertools
 from fractions import Fraction
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 from tilerast.limits import FIXED_ONE
 from tilerast.raster_line import raster_segment
@@ -123,8 +123,7 @@ def test_triangle_coverage_does_not_depend_on_vertex_order(xy, n):
 def test_hairline_gives_each_tile_its_own_pixels_of_the_line(seg, aliased, ox, oy):
     """A tile of size T at (ox, oy) gets exactly the twin's coverage of its pixels, so any
     tiling of the screen adds up to the whole line, and nothing outside the line's box."""
-    if seg[:2] == seg[2:]:
-        return
+    assume(seg[:2] != seg[2:])
     s = new_stencil(T, 1)
     raster_segment(np.array(seg, np.int64), aliased, ox, oy, T, T, T, s)
     got = s.pix_a.reshape(T, T)
