@@ -6,10 +6,11 @@ Input: ../shared/bench-scenes and a seed illustration. Output: per scene and ren
 median render time (flatten + setup + bin + raster, one worker; a peer: its render without
 encoding, resvg's CLI its own "Rendering" time, bench/peers.py) and the error against the
 reference:
-- reference: this renderer at 16 x 16 samples per pixel in sRGB mode, made as 8 x 8 samples
-  at twice the size box-filtered 2 x 2 in premultiplied space, which puts samples exactly on
-  the 16 x 16 grid of each pixel; cross-checked against resvg (its row's error) and the other
-  peers, each with its own anti-aliasing, on the scenes it can draw;
+- reference: independent of this renderer and free of conflation artefacts: resvg rendered
+  aliased (one sample at each pixel centre) at 8x the size and box-filtered 8 x 8 in
+  premultiplied space (tests.conformance.resvg_supersampled); resvg's own anti-aliased
+  render and the other peers, each with its own anti-aliasing, are measured against it too,
+  on the scenes they can draw;
 - error: the conformance metric's mad (mean absolute difference of premultiplied RGBA,
   0..255) and bad% (pixels off by more than 64).
 
@@ -31,12 +32,12 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent))
 
-from peers import PEERS, straight_rgba  # noqa: E402
+from peers import PEERS  # noqa: E402
 from staged import BENCH_SCENES, SEED_SVG  # noqa: E402
 
 from frontend.api import render_scene  # noqa: E402
 from frontend.svg import load_scene  # noqa: E402
-from tests.conformance import compare, premultiplied  # noqa: E402
+from tests.conformance import compare, resvg_supersampled  # noqa: E402
 from tilerast.render import RenderSettings  # noqa: E402
 
 SIZE = 1024
@@ -58,10 +59,12 @@ def _render(scene, w, h, n):
     return r.image, t["flatten"] + t["setup"] + t["bin"] + t["raster"]
 
 
-def reference(scene, w, h) -> np.ndarray:
-    """16 x 16 samples per pixel: 8 x 8 at 2x, then a 2 x 2 box in premultiplied space."""
-    big, _ = _render(scene, 2 * w, 2 * h, 8)
-    return straight_rgba(premultiplied(big).reshape(h, 2, w, 2, 4).mean(axis=(1, 3)))
+K = 8   # the reference's samples per pixel side
+
+
+def reference(svg: Path, scene, w, h) -> np.ndarray:
+    """resvg aliased at K x the size, box-filtered K x K in premultiplied space."""
+    return resvg_supersampled(svg, w / scene.width, w, h, K)
 
 
 def measure() -> list[dict]:
@@ -73,7 +76,7 @@ def measure() -> list[dict]:
         scene = load_scene(svg)
         w = SIZE if scene.width >= scene.height else round(SIZE * scene.width / scene.height)
         h = round(w * scene.height / scene.width)
-        ref = reference(scene, w, h)
+        ref = reference(svg, scene, w, h)
         for n in RATES:
             _render(scene, w, h, n)  # warm
             times, img = [], None
@@ -128,7 +131,7 @@ def plot(rows: list[dict], path: Path) -> None:
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("render time, ms (one worker; unfilled markers: the peers)")
-    ax.set_ylabel("mad against the 16x16 reference (premultiplied, 0..255)")
+    ax.set_ylabel("mad against resvg aliased at 8x, box-filtered (premultiplied, 0..255)")
     ax.set_title(f"Speed against error at {SIZE} px (lower left is better)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
@@ -146,8 +149,9 @@ def main() -> None:
     text = (f"\n## Speed against error, {datetime.date.today()}, {platform.machine()} "
             f"{os.cpu_count()} CPUs, loadavg before {' '.join(load)}\n\n"
             f"`python bench/speed_vs_error.py`: {SIZE} px, sRGB blending, one worker; the "
-            "reference is this renderer at 16x16 samples (8x8 at 2x, box-filtered), with "
-            "resvg's own distance to it as the cross-check, and every installed peer's. Plot: "
+            f"reference is resvg rendered aliased at {K}x and box-filtered (independent of "
+            "this renderer), against which resvg's own anti-aliased render and every "
+            "installed peer are measured too. Plot: "
             "![speed against error](speed_vs_error.png)\n\n" + table(rows))
     print(text)
     if a.results:

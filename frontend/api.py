@@ -29,8 +29,8 @@ from .svg import load_scene
 
 # While PATH draws are set up on a second thread during the flatten, the GIL changes hands
 # every 0.5 ms instead of 5: that thread holds it only for short steps between its kernels,
-# and each step waited up to a whole interval. f_tigerlike at 4096^2: flatten with the
-# stream 205-264 ms, then 17-21 ms of its tail, at 5 ms; 153-175 ms, then 30-36, at 0.5 ms.
+# and each step waited up to a whole interval (bench/RESULTS.md, "Measurements behind
+# constants").
 STREAM_SWITCH_INTERVAL = 0.0005
 
 

@@ -10,6 +10,7 @@ PASS when bad% <= 0.5 and mad <= 1.0. A renderer error counts as a transparent i
 from __future__ import annotations
 
 import csv
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,6 +44,36 @@ def premultiplied(rgba: np.ndarray) -> np.ndarray:
 def compare(ref: np.ndarray, out: np.ndarray) -> tuple[float, float]:
     d = np.abs(premultiplied(ref) - premultiplied(out))
     return float(d.mean()), float((d.max(axis=-1) > THRESHOLD).mean() * 100.0)
+
+
+def resvg_supersampled(path: Path, zoom: float, w: int, h: int, k: int = 8) -> np.ndarray:
+    """A conflation-free reference: resvg (resvg-py) renders `path` aliased (crisp_edges:
+    one sample at each pixel centre) at k x zoom, and a k x k box in premultiplied space takes
+    it to (h, w), as ../shared/conformance/compare.py's render_resvg_ssaa does. Straight
+    RGBA bytes. resvg rounds its zoomed size itself: a last part-row or column of samples
+    beyond k x (w, h) is cut, a missing one left transparent."""
+    import resvg_py
+    text = path.read_text(encoding="utf-8", errors="replace")
+    if "xlink:" in text and "xmlns:xlink" not in text:   # resvg refuses the undeclared prefix
+        text = text.replace("<svg", '<svg xmlns:xlink="http://www.w3.org/1999/xlink"', 1)
+    png = resvg_py.svg_to_bytes(svg_string=text, zoom=k * zoom, resources_dir=str(path.parent),
+                                shape_rendering="crisp_edges")
+    big = np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGBA"))
+    if abs(big.shape[0] - h * k) > 1 or abs(big.shape[1] - w * k) > 1:
+        raise ValueError(f"resvg made {big.shape[1]}x{big.shape[0]}, not {w * k}x{h * k}")
+    out = np.zeros((h, w, 4))
+    band = max(1, (1 << 22) // (w * k * k))   # output rows a step: ~64 MB of float32 samples
+    for y0 in range(0, h, band):
+        rows = np.zeros((min(band, h - y0) * k, w * k, 4), np.float32)
+        part = big[y0 * k:(y0 + len(rows) // k) * k, :w * k]
+        rows[:len(part), :part.shape[1]] = part
+        rows[..., :3] *= rows[..., 3:4] * np.float32(1 / 255)
+        out[y0:y0 + len(rows) // k] = rows.reshape(-1, k, w, k, 4).sum(axis=(1, 3),
+                                                                       dtype=np.float64)
+    out /= k * k
+    a = out[..., 3:4]
+    rgb = np.where(a > 0, out[..., :3] * 255.0 / np.maximum(a, 1e-9), 0)
+    return np.clip(np.round(np.concatenate([rgb, a], -1)), 0, 255).astype(np.uint8)
 
 
 def manifest(root: Path, which: str) -> list[dict]:

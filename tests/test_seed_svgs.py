@@ -15,18 +15,16 @@ the 1x1 rate's coverage is tested against the naive twin elsewhere.
 from __future__ import annotations
 
 import functools
-import io
 from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
 
 from frontend.api import render_scene
 from frontend.svg import load_scene
 from tilerast.render import RenderSettings
 
-from .conformance import MAX_BAD_PCT, MAX_MAD, compare
+from .conformance import MAX_BAD_PCT, MAX_MAD, compare, resvg_supersampled
 from .shared_data import SEED_SVG, require, seed_files
 
 FILES = seed_files()
@@ -112,27 +110,6 @@ def _scene(path: Path):
     return load_scene(path)
 
 
-def reference(path: Path, w: int, h: int) -> np.ndarray:
-    import resvg_py
-    text = path.read_text(encoding="utf-8", errors="replace")
-    if "xlink:" in text and "xmlns:xlink" not in text:   # resvg refuses the undeclared prefix
-        text = text.replace("<svg", '<svg xmlns:xlink="http://www.w3.org/1999/xlink"', 1)
-    png = resvg_py.svg_to_bytes(svg_string=text, zoom=K * w / _scene(path).width,
-                                resources_dir=str(path.parent), shape_rendering="crisp_edges")
-    big = np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGBA"))
-    # resvg rounds its zoomed size itself: at most a part of a sample row or column apart
-    assert abs(big.shape[0] - h * K) <= 1 and abs(big.shape[1] - w * K) <= 1, big.shape
-    full = np.zeros((h * K, w * K, 4), np.float32)   # float32: sums of 64 samples stay exact
-    hh, ww = min(h * K, big.shape[0]), min(w * K, big.shape[1])
-    full[:hh, :ww] = big[:hh, :ww]
-    full[..., :3] *= full[..., 3:4] * np.float32(1 / 255)
-    small = full.reshape(h, K, w * K, 4).sum(axis=1, dtype=np.float64)
-    small = small.reshape(h, w, K, 4).sum(axis=2) / (K * K)
-    a = small[..., 3:4]
-    rgb = np.where(a > 0, small[..., :3] * 255.0 / np.maximum(a, 1e-9), 0)
-    return np.clip(np.round(np.concatenate([rgb, a], -1)), 0, 255).astype(np.uint8)
-
-
 def _render(path: Path, n: int) -> np.ndarray:
     scene = _scene(path)
     w, h = canvas(scene.width, scene.height)
@@ -150,7 +127,7 @@ def test_seed_svg_matches_the_reference(path):
     require(SEED_SVG)
     img = _render(path, 4)
     h, w = img.shape[:2]
-    mad, bad = compare(reference(path, w, h), img)
+    mad, bad = compare(resvg_supersampled(path, w / _scene(path).width, w, h, K), img)
     assert bad <= MAX_BAD_PCT and mad <= MAX_MAD, f"mad {mad:.2f}, bad {bad:.2f} %"
 
 

@@ -13,11 +13,10 @@ first band and the stream's Adler-32, combined from the bands' own, after the la
 compresses outside Python's lock, so threads scale; a band starts with an empty window, which
 costs well under 1 % of size at a MiB a band.
 
-Why not Pillow: on 4096^2 frames of the bench scenes, Pillow's encoder at the same zlib level
-took 1.6-2.4x as long as this writer on one thread (it tries filters per row), and this
-writer's files came out 0.8 % smaller to 2.1 % larger. Pillow also builds the compressed
-image in memory beside the frame, where this writer holds only the bands in flight (2 a
-thread): a 16384^2 frame is 1 GiB alone.
+Why not Pillow: its encoder tries filters per row, which is slower for files of about the
+same size (bench/RESULTS.md), and it builds the compressed image in memory beside the frame,
+where this writer holds only the bands in flight (2 a thread): a 16384^2 frame is 1 GiB
+alone.
 """
 from __future__ import annotations
 
@@ -33,10 +32,8 @@ import numpy as np
 # A MiB of pixels a band: big buffers for zlib, few bands lost to an empty window, little
 # memory in flight (a 16384-wide frame gives 16-row bands).
 BAND_BYTES = 1 << 20
-# zlib level 3, not zlib's and Pillow's default 6: on 4096^2 frames of the bench scenes it
-# encodes 1.9-2.6x faster for files 7-14 % larger (measured with Pillow: d_image8x 1.49 s
-# 4.2 MB -> 0.58 s 4.8 MB, f_tigerlike 1.41 s 8.3 MB -> 0.76 s 9.3 MB; level 1 saves another
-# 0.1 s for 6 % more). The CLI writes every PNG at this level.
+# zlib level 3, not zlib's and Pillow's default 6: about twice as fast for files about a tenth
+# larger (bench/RESULTS.md, "Measurements behind constants"). The CLI writes every PNG at it.
 ZLIB_LEVEL = 3
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _FILTER_SUB = 1

@@ -41,8 +41,8 @@ _PR_SET_PDEATHSIG = 1
 # Chunks, guided: each takes 1/(_SHARE * workers) of the estimated cost not yet handed out,
 # and no chunk less than 1/_TAIL of a worker's share of the whole, so the first chunks are
 # large (few rounds of the lock) and the last small, and the workers finish within a small
-# chunk of each other. With 24 chunks of equal cost a worker, b_tris10k's two workers ended
-# 8-12 ms apart at 4096^2, a chunk being ~27 ms of work.
+# chunk of each other (equal chunks left them further apart: bench/RESULTS.md, "Measurements
+# behind constants").
 _SHARE = 4
 _TAIL = 100
 

@@ -32,10 +32,7 @@ COLD_POOL_FACTOR = 10.0
 # A pool made for one frame also forks its workers, they take their copy-on-write page faults,
 # and it tears them down: about 0.1 s of CPU on 2 CPUs, some 25,000 units. Two workers save
 # half the work at best (when the other CPU is idle), so it pays from about twice that, and
-# loses when the CPUs are shared. Measured on 2 CPUs: d_image8x at 4096^2 (56,000 units)
-# rasterized in 0.14-0.19 s in-process against 0.31-0.41 s on such a pool while another
-# process kept one CPU busy (and 0.16-0.19 s against 0.2 s when both were idle, before the
-# texel-centre shortcut); b_tris10k at 1024^2 (62,000 units): 0.18 s against 0.22 s.
+# loses when the CPUs are shared (bench/RESULTS.md, "Measurements behind constants").
 OWN_POOL_COST = 100_000.0
 
 
