@@ -22,6 +22,7 @@ from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
 
+from .blocks import needs_blocks, render_blocks
 from .flatten import flatten_scene
 from .scene import Scene
 from .svg import load_scene
@@ -75,10 +76,12 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     settings = settings.validated()
     max_canvas_check(width, height, settings.max_pixels)   # before flattening allocates
     viewport = Viewport.fit(scene.width, scene.height, width, height)
+    huge = needs_blocks(width, height)   # more than one frame: rendered in blocks
     # with more than one worker, PATH draws are set up and binned on a second thread while
     # the rest of the scene is flattened (tilerast.path_stream)
     stream = (PathStream(viewport.get_matrix(), width, height, settings.sample_rate,
-                         settings.tile_size) if settings.worker_count > 1 else None)
+                         settings.tile_size) if settings.worker_count > 1 and not huge
+              else None)
     t0 = time.perf_counter()
     switch = sys.getswitchinterval()
     try:
@@ -93,6 +96,8 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     finally:
         sys.setswitchinterval(switch)
     timings["flatten"] = time.perf_counter() - t0
+    if huge:
+        return render_blocks(commands, viewport, settings, pool, timings)
     return render_commands(commands, viewport, settings, pool, timings, copy_frame, stream)
 
 

@@ -18,7 +18,7 @@ from .commands import CommandList
 from .cpus import usable_cpus
 from .limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE, MAX_TILE_SIZE, \
     MIN_TILE_SIZE
-from .setup import SetupScene, layer_depth, max_canvas_check, setup_commands
+from .setup import SetupScene, layer_depth, max_canvas_check, max_side_check, setup_commands
 from .viewport import Viewport
 
 
@@ -70,6 +70,7 @@ def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
     s = settings.validated()
     w, h = viewport.width, viewport.height
     max_canvas_check(w, h, s.max_pixels)
+    max_side_check(w, h)
     t0 = time.perf_counter()
     paths = paths.result(cl) if paths is not None else None
     scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.color_space,

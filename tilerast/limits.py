@@ -17,9 +17,10 @@ MAX_SAMPLE_RATE = 8  # N x N samples per pixel, N in 1..8
 # A*dx + B*dy stays below 2**59, well inside int64 (2**63).
 GUARD_PX = 1 << 17
 
-# The canvas must sit inside the guard box with room to spare (its curves are flattened
-# accurately up to a guard band beyond it): a longer side is refused (setup.max_canvas_check),
-# as it would draw nothing past GUARD_PX.
+# A frame must sit inside the guard box with room to spare (its curves are flattened
+# accurately up to a guard band beyond it): a frame with a longer side would draw nothing past
+# GUARD_PX and is refused (setup.max_side_check); the frontend renders a larger canvas as
+# blocks of at most this side, each its own frame (frontend.blocks).
 MAX_CANVAS_SIDE = 1 << 16
 
 # Default refusal limit for canvas area (about 268 M pixels; 1 GiB of RGBA8 output).

@@ -575,6 +575,11 @@ def max_canvas_check(width: int, height: int, max_pixels: int) -> None:
     if width * height > max_pixels:
         raise ValueError(f"canvas {width}x{height} exceeds the limit of {max_pixels} pixels "
                          f"(about {math.isqrt(max_pixels)}^2; raise it with --max-pixels)")
-    if max(width, height) > MAX_CANVAS_SIDE:   # fixed point covers the guard box only
-        raise ValueError(f"canvas {width}x{height} is not supported: a side may be at most "
+
+
+def max_side_check(width: int, height: int) -> None:
+    """One frame's fixed point covers the guard box only: a longer side is refused (the
+    frontend renders a larger canvas in blocks of at most MAX_CANVAS_SIDE, frontend.blocks)."""
+    if max(width, height) > MAX_CANVAS_SIDE:
+        raise ValueError(f"a frame of {width}x{height} is not supported: a side may be at most "
                          f"{MAX_CANVAS_SIDE} pixels")
