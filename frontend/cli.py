@@ -8,6 +8,9 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
         [--workers K] [--tile-size T] [--color-space linear|srgb]
         [--background COLOR|transparent] [--filter nearest|bilinear|trilinear]
         [--debug-tiles] [--max-pixels P] [--timings]
+        [--font-dir DIR]... [--no-system-fonts] [--font-family F] [--serif-family F]
+        [--sans-serif-family F] [--cursive-family F] [--fantasy-family F]
+        [--monospace-family F]
     tilerast render IN_DIR -o OUT_DIR ...      every *.svg, *.svgz below IN_DIR, same paths
     IN.svg may be .svgz (gzip), or - for standard input; OUT.png may be - for standard output
     tilerast view [PATH]
@@ -45,8 +48,11 @@ def check_render_args(a) -> None:
     """What argparse cannot say: which render options do not go together."""
     if a.scale is not None and (a.width is not None or a.height is not None):
         raise UsageError("--scale cannot be combined with --width or --height")
-    if str(a.output) == STDIO and str(a.input) != STDIO and Path(a.input).is_dir():
-        raise UsageError("a directory's output must be a directory, not standard output")
+    if not a.input and not getattr(a, "jobs_from", None):
+        raise UsageError("name an input: an .svg file, a folder, a pattern or - (see --help)")
+    if str(a.output) == STDIO and (len(a.input) != 1 or (a.input[0] != STDIO
+                                                          and not Path(a.input[0]).is_file())):
+        raise UsageError("only one file can go to standard output")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -88,10 +94,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="tilerast", description="Tile-parallel supersampling SVG rasterizer.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     r = sub.add_parser("render", help="render SVG to PNG")
-    r.add_argument("input", help="an .svg or .svgz file, a directory of them, or - for "
-                                 "standard input")
+    r.add_argument("input", nargs="*",
+                   help="an .svg or .svgz file, or - for standard input; or folders, glob "
+                        "patterns and files of them (directory mode, frontend.batch_cli)")
     r.add_argument("-o", "--output", required=True,
-                   help="the .png file (or directory), or - for standard output")
+                   help="the .png file (or - for standard output; a .tif: in bands, as a "
+                        "tiled BigTIFF), or a folder")
     r.add_argument("--width", type=_positive_int, metavar="W",
                    help="output width in pixels (the height follows the aspect ratio unless "
                         "--height is given too)")
@@ -118,6 +126,17 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS, metavar="P",
                    help=f"refuse a canvas of more pixels (default {DEFAULT_MAX_PIXELS})")
     r.add_argument("--timings", action="store_true", help="print per-stage timings")
+    r.add_argument("--font-dir", action="append", default=[], metavar="DIR",
+                   help="also load the fonts in DIR (repeatable)")
+    r.add_argument("--no-system-fonts", action="store_true",
+                   help="do not read the system's fonts (fontconfig's folders)")
+    r.add_argument("--font-family", metavar="F",
+                   help="the family of text with no font-family (default Times New Roman)")
+    for generic in ("serif", "sans-serif", "cursive", "fantasy", "monospace"):
+        r.add_argument(f"--{generic}-family", metavar="F",
+                       help=f"the family that stands for {generic}")
+    from . import batch_cli   # its modules import numpy: see main
+    batch_cli.add_arguments(r)
     v = sub.add_parser("view", help="open the interactive viewer")
     v.add_argument("path", nargs="?", help="an .svg file or a directory (default: ask)")
     v.add_argument("--workers", type=_positive_int, metavar="K",
@@ -131,14 +150,6 @@ def build_parser() -> argparse.ArgumentParser:
 def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
     if str(src) == STDIO:   # one document from standard input, to a file or standard output
         return [(src, dst if str(dst) == STDIO or not dst.is_dir() else dst / "stdin.png")]
-    if src.is_dir():
-        if dst.exists() and not dst.is_dir():
-            raise UsageError(f"{dst} is a file; the output of a directory must be a directory")
-        files = sorted(p for p in src.rglob("*") if p.suffix.lower() in (".svg", ".svgz")
-                       and p.is_file())
-        if not files:
-            raise UsageError(f"no .svg or .svgz files in {src}")
-        return [(f, dst / f.relative_to(src).with_suffix(".png")) for f in files]
     if not src.exists():
         raise FileNotFoundError(f"{src}: no such file")
     if dst.is_dir():
@@ -150,12 +161,15 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.commands import ImageFilter
     from tilerast.png import write_png, write_png_atomic
 
-    from .api import render_file
+    from .api import font_options, render_file
     filt = ImageFilter[a.filter.upper()]
+    fonts = font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
+                         a.sans_serif_family, a.cursive_family, a.fantasy_family,
+                         a.monospace_family)
     # the frame is written out before the pool renders the next one: no copy needed
     source = sys.stdin.buffer.read() if str(src) == STDIO else src
     r = render_file(source, width=a.width, height=a.height, scale=a.scale, settings=settings,
-                    image_filter=filt, pool=pool, copy_frame=False)
+                    image_filter=filt, pool=pool, copy_frame=False, fonts=fonts)
     for w in r.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     image = r.image
@@ -175,34 +189,25 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
 
 
 def cmd_render(a, startup_done=lambda: None) -> int:
-    from tilerast.pool import TilePool
-
-    from .svg import SvgError
+    from . import batch_cli
+    from .batch import BatchUsageError
+    from .progress import compile_notice
     from tilerast.render import RenderSettings
     settings = RenderSettings(sample_rate=a.sample_rate, tile_size=a.tile_size,
                               workers=a.workers, color_space=a.color_space,
                               background=a.background, max_pixels=a.max_pixels).validated()
-    jobs = _jobs(Path(a.input), Path(a.output))
-    failed = 0
-    # one pool for a batch, so that its workers serve every file; a single file gets one made
-    # for its frame only if the frame repays forking it (tilerast.render.OWN_POOL_COST)
-    pool = TilePool(settings.worker_count) if settings.worker_count > 1 and len(jobs) > 1 \
-        else None
-    try:
-        for i, (src, dst) in enumerate(jobs):
-            try:
-                _render_one(src, dst, a, settings, pool)
-            except (SvgError, ValueError, OSError) as e:   # one bad file: say so, go on
-                if len(jobs) == 1:
-                    raise
-                print(f"tilerast: error: {src}: {_one_line(e)}", file=sys.stderr)
-                failed += 1
-            if i == 0 and len(jobs) > 1:
-                startup_done()   # the kernels are in: the next files collect their garbage
-    finally:
-        if pool is not None:
-            pool.close()
-    return EXIT_FAILED if failed else 0
+    if batch_cli.is_batch(a) or batch_cli.is_canvas(a):   # folders, patterns, --dask, .tif
+        startup_done()
+        try:
+            return batch_cli.run(a, settings)
+        except BatchUsageError as e:   # inputs that name no file, an output that is a file
+            raise UsageError(str(e)) from None
+    compile_notice(a.quiet)
+    # a pool is made for the frame only if the frame repays forking one
+    # (tilerast.render.OWN_POOL_COST)
+    for src, dst in _jobs(Path(a.input[0]), Path(a.output)):
+        _render_one(src, dst, a, settings, None)
+    return 0
 
 
 def _one_line(e: BaseException) -> str:
