@@ -408,6 +408,7 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
     draws as they are made (tilerast.commands.CommandListBuilder)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
     f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
+    f.flatten = flatten_scene   # effects draw their content through it (frontend.offscreen)
     f.frame = frame if frame is not None else Frame(
         Affine.scale(view_scale), max(1, math.ceil(scene.width * view_scale)),
         max(1, math.ceil(scene.height * view_scale)))

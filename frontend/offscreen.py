@@ -10,35 +10,59 @@ premultiplied 0..1 planes that effect kernels work on.
 
 The nodes go through the same flatten, bin and raster stages as the frame (in-process, one
 worker), so what an effect sees is exactly what the frame would have drawn there: the same
-sample lattice, as the device rectangle's origin is a whole pixel.
+sample lattice, as the device rectangle's origin is a whole pixel. The flatten is the
+caller's (`flatten`: frontend.flatten.flatten_scene, handed down by the flattener whose
+effect this is), as the flatten calls effects that draw through here again: this module
+imports neither the flattener nor frontend.api, so there is no import cycle.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from tilerast.affine import Affine
-from tilerast.render import RenderSettings
+from dataclasses import dataclass
 
+from tilerast.affine import Affine
+from tilerast.render import RenderSettings, render_commands
+from tilerast.setup import max_canvas_check
+from tilerast.viewport import Viewport
+
+from .blocks import needs_blocks, render_blocks
 from .scene import Group, Scene
+
+
+@dataclass(frozen=True)
+class Frame:
+    """What a pre-pass must match in the frame it ends up in."""
+    to_device: Affine       # world -> device pixels
+    width: int
+    height: int
+    sample_rate: int = 4
+    color_space: str = "linear"
 
 
 def render_nodes_offscreen(nodes: list, to_device: Affine,
                            rect: tuple[int, int, int, int], *, sample_rate: int = 4,
-                           color_space: str = "linear",
-                           warnings: list | None = None) -> np.ndarray:
+                           color_space: str = "linear", warnings: list | None = None,
+                           flatten=None) -> np.ndarray:
     """Draw `nodes` (user space mapped to the frame's device space by `to_device`) into the
     device rectangle `rect` = (x0, y0, width, height) on a transparent background; the
-    render's warnings are appended to `warnings`."""
-    # imported here: the flattener calls effects, which render through it again
-    from .api import render_scene
+    render's warnings are appended to `warnings`. `flatten`: flatten_scene (required for
+    any nodes)."""
 
     x0, y0, w, h = (int(v) for v in rect)
     if w <= 0 or h <= 0:
         return np.zeros((max(h, 0), max(w, 0), 4), np.uint8)
     root = Group(children=list(nodes), transform=Affine.translate(-x0, -y0) @ to_device)
     scene = Scene(float(w), float(h), root, [])
-    settings = RenderSettings(sample_rate=sample_rate, workers=1, color_space=color_space)
-    result = render_scene(scene, w, h, settings)
+    settings = RenderSettings(sample_rate=sample_rate, workers=1,
+                              color_space=color_space).validated()
+    # what frontend.api.render_scene does for one worker, step for step
+    max_canvas_check(w, h, settings.max_pixels)
+    viewport = Viewport.fit(scene.width, scene.height, w, h)
+    frame = Frame(viewport.get_matrix(), w, h, settings.sample_rate, settings.color_space)
+    commands = flatten(scene, viewport.scale, workers=1, frame=frame)
+    result = (render_blocks(commands, viewport, settings) if needs_blocks(w, h)
+              else render_commands(commands, viewport, settings))
     if warnings is not None:
         warnings.extend(scene.warnings + result.warnings)
     return result.image

@@ -23,14 +23,13 @@ The steps:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from tilerast.affine import Affine
 from tilerast.commands import ImageFilter, Rule
 
-from ..offscreen import premultiplied_float, render_nodes_offscreen
+from ..offscreen import Frame, premultiplied_float, render_nodes_offscreen
 from ..scene import Group
 from .chain import device_rect, run_filter
 from .halo import filter_halo
@@ -38,16 +37,6 @@ from .pixels import Img, planar, to_rgba8
 
 # Layers above this many pixels are refused with a warning (the element is not drawn): 2^26 px is 1 GiB of float32 planes per buffer, and a chain holds several.
 MAX_LAYER_PIXELS = 1 << 26
-
-
-@dataclass(frozen=True)
-class Frame:
-    """What a pre-pass must match in the frame it ends up in."""
-    to_device: Affine       # world -> device pixels
-    width: int
-    height: int
-    sample_rate: int = 4
-    color_space: str = "linear"
 
 
 def layer_rect(node: Group, ts: Affine, frame: Frame) -> tuple[int, int, int, int] | None:
@@ -92,7 +81,8 @@ def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
         return
     def render(nodes, to_device, rect):
         rgba = render_nodes_offscreen(nodes, to_device, rect, sample_rate=frame.sample_rate,
-                                      color_space=frame.color_space, warnings=f.warnings)
+                                      color_space=frame.color_space, warnings=f.warnings,
+                                      flatten=f.flatten)
         return planar(premultiplied_float(rgba))
 
     data = render([Group(node.children, clip=node.clip)], ts, layer)

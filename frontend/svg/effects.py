@@ -29,6 +29,7 @@ from tilerast.affine import Affine
 from tilerast.commands import Composite
 
 from .pathdata import SHAPES, shape_geometry
+from .prune import prune
 from .style import INITIAL, compute_style, declared
 from .transform import parse_transform
 from .units import Viewport, length_attr, parse_length
@@ -238,7 +239,6 @@ class Effects:
                          for c in reversed(el)])
         finally:
             self.active.discard(ref)
-        from .resolve import prune   # the walk's own pruning
         prune(content)
         if not content.children:
             return INVALID

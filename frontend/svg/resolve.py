@@ -28,6 +28,7 @@ from .markers import MarkerPlacer, has_markers
 from .paint import PaintServers
 from .painting import dash_pattern, paint_order_parts, with_origin
 from .pathdata import SHAPES, shape_geometry
+from .prune import prune
 from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
 from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, \
     view_box_transform
@@ -352,18 +353,6 @@ class _Resolver:
                     kids = [k for k in kids if k.tag and passes_conditions(k)][:1]
                 grp, csize = children
                 stack.extend((k, style, grp, csize, chain, None) for k in reversed(kids))
-
-
-def prune(top: Group) -> None:
-    """Drop groups with nothing in them, children before parents, without recursion."""
-    order, todo = [], [top]
-    while todo:
-        g = todo.pop()
-        order.append(g)
-        todo.extend(c for c in g.children if isinstance(c, Group))
-    for g in reversed(order):
-        g.children = [c for c in g.children
-                      if not isinstance(c, Group) or c.children or c.filters]
 
 
 def resolve_document(root, base_dir: str | None, warnings: list[str], fonts=None) -> Scene:
