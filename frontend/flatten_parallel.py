@@ -15,7 +15,8 @@ builder then takes them as they are (`CommandListBuilder.extend`), so the one co
 final build's, as in a serial flatten. A child that fails (or dies) has its run flattened
 again by the parent, so errors surface as in a serial flatten; where no process or shared
 file can be had, the parent flattens the runs left itself. Scenes with images stay
-serial: an image's texels would travel back through the pipe for nothing.
+serial: an image's texels would travel back through the pipe for nothing. A filtered
+group's image is worth its trip: making it (frontend.filters.apply) costs far more.
 """
 from __future__ import annotations
 
@@ -39,6 +40,10 @@ MIN_PARALLEL_ELEMENTS = 4000
 # A plain colour fill, drawn in bulk with the plain fills around it (frontend.fill_batch)
 # costs a fraction of that: 10,000 polygons flatten in 52-93 ms serially.
 PLAIN_FILL_WORK = 0.3
+# A filtered group is a pre-pass render and its primitives over the filter region: about a
+# millisecond per 10,000 region pixels (a Figma drop shadow of 500 x 500 px: 25 ms), the
+# flattening of some 50 elements per 10,000 pixels; its image comes back in the shared file.
+FILTER_WORK_PER_PIXEL = 50.0 / 10_000
 # A split this lopsided (one run with most of the work) saves too little to pay for a fork.
 MAX_RUN_SHARE = 0.75
 
@@ -64,26 +69,39 @@ def _shape_work(siblings) -> list[float]:
             for c in siblings]
 
 
+def _filter_work(g: Group) -> float:
+    """A filtered group's work in elements: by its filter region's area in user units
+    (frontend.filters.model.Filter.rect; the view scale is not known here)."""
+    return sum(f.rect[2] * f.rect[3] for f in g.filters) * FILTER_WORK_PER_PIXEL
+
+
 def _work(children) -> list[float] | None:
     """The flattening work of each of these siblings in elements (shapes; a plain fill
-    counts PLAIN_FILL_WORK), None if any holds an image (a filtered group draws one).
-    The subtrees are walked, not recursed into: groups nest 20,000 deep."""
+    counts PLAIN_FILL_WORK; a filtered group _filter_work), None if any holds an image
+    outside a filtered group. The subtrees are walked, not recursed into: groups nest
+    20,000 deep."""
     work = []
     for top, w in zip(children, _shape_work(children)):
-        if isinstance(top, Image) or (isinstance(top, Group) and top.filters):
+        if isinstance(top, Image):
             return None
         if isinstance(top, Shape):
             work.append(w)
+            continue
+        if top.filters:
+            work.append(_filter_work(top))
             continue
         total, stack = 0.0, [top.children]
         while stack:
             level = stack.pop()
             for c, cw in zip(level, _shape_work(level)):
-                if isinstance(c, Image) or (isinstance(c, Group) and c.filters):
+                if isinstance(c, Image):
                     return None
                 total += cw
-                if not isinstance(c, Shape):
-                    stack.append(c.children)
+                if isinstance(c, Group):
+                    if c.filters:
+                        total += _filter_work(c)
+                    else:
+                        stack.append(c.children)
         work.append(total)
     return work
 

@@ -16,8 +16,8 @@ import math
 import numpy as np
 import pytest
 
-from frontend.filters import compose
-from frontend.filters.blur import _box_rows, box_sizes, gaussian_blur
+from frontend.filters import color, compose, pixels
+from frontend.filters.blur import _box_cols, box_sizes, gaussian_blur
 from frontend.filters.lighting import _lighting, light_in_buffer
 from frontend.filters.morphology import _convolve, _window_rows, morphology
 from frontend.filters.turbulence import _turbulence, lattice
@@ -33,14 +33,21 @@ def direct_gaussian(row: np.ndarray, sigma: float) -> np.ndarray:
     return np.convolve(row, k / k.sum(), mode="same")
 
 
-def test_box_rows_matches_a_direct_box_convolution():
-    src = RNG.random((3, 17)).astype(np.float32)
+def naive_box(src: np.ndarray, r: int) -> np.ndarray:
+    """A centred box of width 2r + 1 along the last axis, zero outside, by np.convolve."""
+    k = np.ones(2 * r + 1) / (2 * r + 1)
+    flat = src.reshape(-1, src.shape[-1]).astype(np.float64)
+    return np.array([np.convolve(row, k, mode="full")[r:r + len(row)]
+                     for row in flat]).reshape(src.shape)
+
+
+def test_box_kernel_matches_a_direct_box_convolution():
+    src = RNG.random((4, 9, 17)).astype(np.float32)
     for r in (0, 1, 2, 5, 16, 40):
         dst = np.empty_like(src)
-        _box_rows(src, dst, r)
-        want = np.array([np.convolve(row, np.ones(2 * r + 1) / (2 * r + 1), mode="full")
-                         [2 * r - r: 2 * r - r + len(row)] for row in src.astype(np.float64)])
-        np.testing.assert_allclose(dst, want, atol=1e-6)
+        _box_cols(src, dst, r)
+        np.testing.assert_allclose(dst, naive_box(src.transpose(0, 2, 1), r)
+                                   .transpose(0, 2, 1), atol=1e-6)
 
 
 def test_box_sizes_sum_to_the_variance():
@@ -282,3 +289,49 @@ def test_blend_normal_is_over_and_multiply_of_opaque_is_the_product():
     np.testing.assert_allclose(compose.blend("multiply", a, b)[:3], a[:3] * b[:3], atol=1e-6)
     np.testing.assert_allclose(compose.blend("screen", a, b)[:3],
                                a[:3] + b[:3] - a[:3] * b[:3], atol=1e-6)
+
+
+def random_premultiplied(h=5, w=7) -> np.ndarray:
+    data = RNG.random((4, h, w)).astype(np.float32)
+    data[3, 0, :3] = 0.0
+    data[:3] *= data[3]
+    return data
+
+
+def naive_straight(data):
+    a = data[3].astype(np.float64)
+    return np.clip(np.where(a > 0, data[:3] / np.where(a > 0, a, 1), 0.0), 0, 1), a
+
+
+@pytest.mark.parametrize("params", [
+    {"type": "matrix", "values": tuple(RNG.normal(size=20))},
+    {"type": "saturate", "value": 0.3}, {"type": "hueRotate", "value": 75.0},
+    {"type": "luminanceToAlpha"}])
+def test_color_matrix_matches_numpy(params):
+    data = random_premultiplied()
+    rgb, a = naive_straight(data)
+    m = color.matrix_of(params)
+    res = np.tensordot(m[:, :4], np.concatenate([rgb, a[None]]), axes=1) + m[:, 4, None, None]
+    na = np.clip(res[3], 0, 1)
+    want = np.concatenate([np.clip(res[:3], 0, 1) * na, na[None]])
+    np.testing.assert_allclose(color.color_matrix(data, params), want, atol=1e-6)
+
+
+def test_plane_conversions_match_numpy():
+    rgba = RNG.integers(0, 256, size=(4, 6, 4), dtype=np.uint8)
+    planes = pixels.planes_from_rgba8(rgba)
+    a = rgba[..., 3:4] / 255.0
+    np.testing.assert_allclose(np.moveaxis(planes, 0, 2),
+                               np.concatenate([rgba[..., :3] / 255.0 * a, a], axis=2), atol=1e-6)
+    back = pixels.to_rgba8(pixels.Img(planes, False, (0, 0, 4, 6)))
+    keep = rgba[..., 3] > 0
+    np.testing.assert_array_equal(back[keep, 3], rgba[keep, 3])
+    assert np.abs(back[keep, :3].astype(int) - rgba[keep, :3]).max() <= 1
+    assert (back[~keep] == 0).all()
+    data = random_premultiplied()
+    lin = pixels.to_space(pixels.Img(data, False, (0, 0, 7, 5)), True).data
+    rgb, al = naive_straight(data)
+    want = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4) * al
+    np.testing.assert_allclose(lin[:3], want, atol=1e-6)
+    again = pixels.to_space(pixels.Img(lin, True, (0, 0, 7, 5)), False).data
+    np.testing.assert_allclose(again, data, atol=1e-5)

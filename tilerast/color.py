@@ -9,6 +9,8 @@ straight blend-space value in 0..1 into an 8-bit sRGB code.
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 COLOR_SPACES = ("linear", "srgb")
@@ -44,8 +46,10 @@ def to_blend_space(rgba: np.ndarray, color_space: str) -> np.ndarray:
     return np.concatenate([rgb * a, a], axis=1).astype(np.float32)
 
 
+@functools.lru_cache(maxsize=None)
 def encode_lut(color_space: str) -> np.ndarray:
-    """uint8 table indexed by round(v * (ENCODE_LUT_SIZE - 1)) for a straight value v."""
+    """uint8 table indexed by round(v * (ENCODE_LUT_SIZE - 1)) for a straight value v; made
+    once per colour space (a frame's effect pre-passes each ask for it), never written."""
     v = np.arange(ENCODE_LUT_SIZE, dtype=np.float64) / (ENCODE_LUT_SIZE - 1)
     if color_space == "linear":
         v = linear_to_srgb(v)

@@ -3,7 +3,7 @@
 Input: an (h, w, 4) uint8 straight sRGB image (one of `CommandList.images`) and the colour
 space. Output: `mip_chain(pixels, color_space)` -> a `MipChain`, the sequence of (h_l, w_l, 4)
 uint16 levels, level 0 the image itself, each next level half the size (odd sizes rounded
-up), down to 1x1. Level 0 is converted when it is first read (see MipChain).
+up), down to 1x1. Each level is made when it is first read (see MipChain).
 
 Texel format: premultiplied RGBA in the blend space (linear light or sRGB-encoded) as uint16,
 `TEXEL_ONE` = 1.0. Eight bytes a texel instead of sixteen for float32: a 4096^2 image and its
@@ -101,15 +101,19 @@ def _to_texels_down(pixels, table, out):
 
 
 class MipChain(Sequence):
-    """The levels of one image, level 0 first. Levels 1 and up are built at once (level 1
-    straight from the pixels); level 0, the full-size texels (8 bytes a pixel: 128 MB for a
-    4096^2 image), only when a draw first reads it, and then kept. An image drawn smaller
-    than its size never pays for it."""
+    """The levels of one image, level 0 first, each built when a draw first reads it and
+    then kept: level 0 is the full-size texels (8 bytes a pixel: 128 MB for a 4096^2
+    image), level 1 is filtered straight from the pixels, each next one from the one
+    before. An image drawn at its size (a filter's result, drawn 1:1 with nearest
+    sampling) builds only level 0; one drawn smaller never pays for level 0."""
 
-    def __init__(self, pixels: np.ndarray, table: np.ndarray, levels: list):
+    def __init__(self, pixels: np.ndarray, table: np.ndarray, sizes: list):
+        # the caller's array, not a contiguous view of it: a view made for the build is
+        # gone when the build returns (images a forked flatten sent back are such views)
         self._pixels = weakref.ref(pixels)   # the cache must not keep its image alive
         self._table = table
-        self._levels = levels
+        self._sizes = sizes
+        self._levels: list = [None] * len(sizes)
 
     def __len__(self) -> int:
         return len(self._levels)
@@ -117,15 +121,26 @@ class MipChain(Sequence):
     def __getitem__(self, level):
         if isinstance(level, slice):
             return [self[i] for i in range(*level.indices(len(self)))]
+        level = range(len(self._levels))[level]
         lv = self._levels[level]
         if lv is None:
-            pixels = self._pixels()
-            if pixels is None:
-                raise ValueError("the image of this mip chain is gone")
-            lv = np.empty(pixels.shape, np.uint16)
-            _to_texels(pixels, self._table, lv)
-            lv.flags.writeable = False
-            self._levels[0] = lv
+            if level >= 2:
+                below = self[level - 1]
+            else:
+                pixels = self._pixels()
+                if pixels is None:
+                    raise ValueError("the image of this mip chain is gone")
+                below = np.ascontiguousarray(pixels, dtype=np.uint8)
+            w, h = self._sizes[level]
+            lv = np.empty((h, w, 4), np.uint16)
+            if level == 0:
+                _to_texels(below, self._table, lv)
+            elif level == 1:
+                _to_texels_down(below, self._table, lv)
+            else:
+                _box_down(below, lv)
+            lv.flags.writeable = False  # shared by every frame that draws this image
+            self._levels[level] = lv
         return lv
 
 
@@ -139,23 +154,13 @@ def level_sizes(width: int, height: int) -> list[tuple[int, int]]:
 
 
 def build_mip_chain(pixels: np.ndarray, color_space: str) -> MipChain:
-    """Filter every level but 0 (converted on first use), without the cache."""
+    """The chain of an image, its levels built on first use, without the cache."""
     color.check_color_space(color_space)
-    pixels = np.ascontiguousarray(pixels, dtype=np.uint8)
-    if pixels.ndim != 3 or pixels.shape[2] != 4 or pixels.shape[0] == 0 or pixels.shape[1] == 0:
-        raise ValueError(f"an image must be (h, w, 4) uint8 with h, w > 0, not {pixels.shape}")
-    h, w = pixels.shape[:2]
-    table = texel_table(color_space)
-    levels: list = [None]
-    for lw, lh in level_sizes(w, h)[1:]:
-        nxt = np.empty((lh, lw, 4), np.uint16)
-        if len(levels) == 1:
-            _to_texels_down(pixels, table, nxt)
-        else:
-            _box_down(levels[-1], nxt)
-        nxt.flags.writeable = False  # shared by every frame that draws this image
-        levels.append(nxt)
-    return MipChain(pixels, table, levels)
+    arr = np.ascontiguousarray(pixels, dtype=np.uint8)
+    if arr.ndim != 3 or arr.shape[2] != 4 or arr.shape[0] == 0 or arr.shape[1] == 0:
+        raise ValueError(f"an image must be (h, w, 4) uint8 with h, w > 0, not {arr.shape}")
+    h, w = arr.shape[:2]
+    return MipChain(pixels, texel_table(color_space), level_sizes(w, h))
 
 
 def _forget(key, ref) -> None:

@@ -30,11 +30,11 @@ import numpy as np
 from tilerast.affine import Affine
 from tilerast.commands import ImageFilter, Rule
 
-from ..offscreen import premultiplied_float, render_nodes_offscreen
+from ..offscreen import render_nodes_offscreen
 from ..scene import Group
 from .chain import device_rect, run_filter
 from .halo import filter_halo
-from .pixels import Img, planar, to_rgba8
+from .pixels import Img, planes_from_rgba8, to_rgba8
 
 # Layers above this many pixels are refused with a warning (the element is not drawn): 2^26 px is 1 GiB of float32 planes per buffer, and a chain holds several.
 MAX_LAYER_PIXELS = 1 << 26
@@ -93,7 +93,7 @@ def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
     def render(nodes, to_device, rect):
         rgba = render_nodes_offscreen(nodes, to_device, rect, sample_rate=frame.sample_rate,
                                       color_space=frame.color_space, warnings=f.warnings)
-        return planar(premultiplied_float(rgba))
+        return planes_from_rgba8(rgba)
 
     data = render([Group(node.children, clip=node.clip)], ts, layer)
     for flt in node.filters:

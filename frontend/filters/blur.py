@@ -57,20 +57,27 @@ def box_sizes(sigma: float) -> list[int]:
 
 
 @njit
-def _box_rows(src, dst, r):
-    """A centred box of width 2r + 1 along the last axis of (rows, n), zero outside."""
-    rows, n = src.shape
+def _box_cols(src, dst, r):
+    """A centred box of width 2r + 1 along y of the (c, h, w) planes, zero outside: a row
+    of running sums at a time, so the inner loop runs along contiguous rows (and
+    vectorises). The x passes run on the transposed planes."""
+    c, h, w = src.shape
     inv = 1.0 / (2 * r + 1)
-    for i in range(rows):
-        acc = 0.0
-        for j in range(min(r, n)):
-            acc += src[i, j]
-        for j in range(n):
-            if j + r < n:
-                acc += src[i, j + r]
-            dst[i, j] = acc * inv
-            if j - r >= 0:
-                acc -= src[i, j - r]
+    acc = np.zeros(w)
+    for k in range(c):
+        acc[:] = 0.0
+        for i in range(min(r, h)):
+            for j in range(w):
+                acc[j] += src[k, i, j]
+        for i in range(h):
+            if i + r < h:
+                for j in range(w):
+                    acc[j] += src[k, i + r, j]
+            for j in range(w):
+                dst[k, i, j] = acc[j] * inv
+            if i - r >= 0:
+                for j in range(w):
+                    acc[j] -= src[k, i - r, j]
 
 
 def iir_coefficients(sigma: float) -> tuple[float, float]:
@@ -117,15 +124,13 @@ def iir_blur(data: np.ndarray, sx: float, sy: float) -> np.ndarray:
     return out.astype(np.float32)
 
 
-def _box_along_rows(rows: np.ndarray, sigma: float) -> np.ndarray:
-    """Box-blur each row of a (rows, n) float32 array into a new array (`rows` is not
-    written)."""
-    src = np.ascontiguousarray(rows)
+def _box_passes(src: np.ndarray, sigma: float) -> np.ndarray:
+    """The five box passes of σ along y into a new array (`src` is not written)."""
     buffers = [np.empty_like(src), np.empty_like(src)]
     for size in box_sizes(sigma):
         if size > 1:
             dst = buffers[0] if src is not buffers[0] else buffers[1]
-            _box_rows(src, dst, (size - 1) // 2)
+            _box_cols(src, dst, (size - 1) // 2)
             src = dst
     return src
 
@@ -137,11 +142,10 @@ def gaussian_blur(data: np.ndarray, sx: float, sy: float) -> np.ndarray:
         return data.copy()
     if not (sx >= BOX_SIGMA or sy >= BOX_SIGMA):
         return iir_blur(data, sx, sy)
-    c, h, w = data.shape
-    out = data
-    if sx > 0:
-        out = _box_along_rows(data.reshape(c * h, w), sx).reshape(c, h, w)
+    out = np.ascontiguousarray(data, dtype=np.float32)
+    if sx > 0:   # a transposed copy each way costs less than running sums along a row
+        cols = _box_passes(np.ascontiguousarray(out.transpose(0, 2, 1)), sx)
+        out = np.ascontiguousarray(cols.transpose(0, 2, 1))
     if sy > 0:
-        cols = np.ascontiguousarray(out.transpose(0, 2, 1)).reshape(c * w, h)
-        out = _box_along_rows(cols, sy).reshape(c, w, h).transpose(0, 2, 1)
-    return np.array(out, dtype=np.float32, order="C")
+        out = _box_passes(out, sy)
+    return out if out is not data else out.copy()

@@ -1,8 +1,9 @@
 """Per-pixel colour primitives: feColorMatrix and feComponentTransfer.
 
 Input: (4, h, w) float32 premultiplied planes. Output: new planes. Both work on straight
-colour, as resvg does (unpremultiply, apply, clamp to 0..1, premultiply); numpy, whole
-planes at a time (a 4x5 matrix product and a table lookup per pixel are memory-bound).
+colour, as resvg does (unpremultiply, apply, clamp to 0..1, premultiply): the matrix in
+one numba pass (its twin: tests/test_filters_kernels.py), the transfer functions (CSS
+functions and feComponentTransfer, rarer) in numpy.
 
 The matrices are resvg's (crates/resvg/src/filter/color_matrix.rs): saturate and
 hueRotate change the colour only, luminanceToAlpha writes black with alpha =
@@ -16,6 +17,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from tilerast.jit import njit
 
 from .pixels import unpremultiply
 
@@ -44,23 +47,45 @@ def _saturate_matrix(v: float) -> np.ndarray:
                      [0.213 - 0.213 * v, 0.715 - 0.715 * v, 0.072 + 0.928 * v]], np.float32)
 
 
-def color_matrix(data: np.ndarray, params: dict) -> np.ndarray:
-    rgb = unpremultiply(data)
-    a = data[3]
+@njit
+def _matrix(data, out, m):
+    """Straight colour through the 4 x 5 matrix `m`, clamped, premultiplied again."""
+    _, h, w = data.shape
+    for y in range(h):
+        for x in range(w):
+            a = data[3, y, x]
+            r = g = b = 0.0
+            if a > 0:
+                r = min(max(data[0, y, x] / a, 0.0), 1.0)
+                g = min(max(data[1, y, x] / a, 0.0), 1.0)
+                b = min(max(data[2, y, x] / a, 0.0), 1.0)
+            na = min(max(m[3, 0] * r + m[3, 1] * g + m[3, 2] * b + m[3, 3] * a + m[3, 4],
+                         0.0), 1.0)
+            for c in range(3):
+                v = m[c, 0] * r + m[c, 1] * g + m[c, 2] * b + m[c, 3] * a + m[c, 4]
+                out[c, y, x] = min(max(v, 0.0), 1.0) * na
+            out[3, y, x] = na
+
+
+def matrix_of(params: dict) -> np.ndarray:
+    """The 4 x 5 matrix of a color_matrix primitive's params."""
     kind = params["type"]
-    if kind == "luminanceToAlpha":
-        lum = 0.2125 * rgb[0] + 0.7154 * rgb[1] + 0.0721 * rgb[2]
-        out = np.zeros_like(data)
-        out[3] = np.clip(lum, 0.0, 1.0)
-        return out
     if kind == "matrix":
-        m = np.asarray(params["values"], np.float32).reshape(4, 5)
-        straight = np.concatenate([rgb, a[None]], axis=0)
-        res = np.tensordot(m[:, :4], straight, axes=1) + m[:, 4, None, None]
-        return _premultiply(res[:3], res[3])
-    m = _saturate_matrix(params["value"]) if kind == "saturate" else \
+        return np.asarray(params["values"], np.float64).reshape(4, 5)
+    m = np.zeros((4, 5))
+    if kind == "luminanceToAlpha":
+        m[3, :3] = (0.2125, 0.7154, 0.0721)
+        return m
+    m[:3, :3] = _saturate_matrix(params["value"]) if kind == "saturate" else \
         _hue_matrix(params["value"])
-    return _premultiply(np.tensordot(m, rgb, axes=1), a)
+    m[3, 3] = 1.0
+    return m
+
+
+def color_matrix(data: np.ndarray, params: dict) -> np.ndarray:
+    out = np.empty_like(data)
+    _matrix(np.ascontiguousarray(data), out, matrix_of(params))
+    return out
 
 
 def transfer(func: tuple, c: np.ndarray) -> np.ndarray:
