@@ -280,6 +280,11 @@ def test_porter_duff_on_literal_pixels():
     assert arith[3] == pytest.approx(1.0) and (arith[:3] <= arith[3] + 1e-7).all()
 
 
+def test_over_matches_the_formula():
+    src, dst = random_premultiplied(), random_premultiplied()
+    np.testing.assert_allclose(compose.over(src, dst), src + dst * (1.0 - src[3]), atol=1e-7)
+
+
 def test_blend_normal_is_over_and_multiply_of_opaque_is_the_product():
     a = RNG.random((4, 3, 3)).astype(np.float32)
     a[3] = 1.0

@@ -23,6 +23,7 @@ same scene, never converts or filters an image again.
 """
 from __future__ import annotations
 
+import functools
 import weakref
 from collections.abc import Sequence
 
@@ -38,9 +39,11 @@ _ALPHA_STEP = TEXEL_ONE // 255
 _cache: dict = {}
 
 
+@functools.lru_cache(maxsize=None)
 def texel_table(color_space: str) -> np.ndarray:
     """(256, 256) uint16: table[code, alpha] = premultiplied blend-space value of a straight
-    sRGB colour code under an 8-bit alpha, in units of 1 / TEXEL_ONE."""
+    sRGB colour code under an 8-bit alpha, in units of 1 / TEXEL_ONE; made once per colour
+    space (a frame of 500 filtered shapes has 500 images), never written."""
     v = np.arange(256, dtype=np.float64) / 255.0
     if color_space == "linear":
         v = color.srgb_to_linear(v)

@@ -16,8 +16,9 @@ The steps:
 2. The pre-pass: the group's children are drawn over the layer at device resolution by
    the same pipeline (frontend.offscreen), then turned into premultiplied planes.
 3. Each filter runs over them in turn (frontend.filters.chain).
-4. The planes, as straight RGBA8, become an image placed on whole device pixels and drawn
-   with nearest sampling: each device pixel takes exactly its texel. The group's opacity
+4. The planes, as straight RGBA8 cut to the box of their non-zero alpha, become an image
+   placed on whole device pixels and drawn with nearest sampling: each device pixel takes
+   exactly its texel. The group's opacity
    becomes the image's opacity (resvg applies it after the filter, as here).
 """
 from __future__ import annotations
@@ -34,6 +35,7 @@ from ..offscreen import render_nodes_offscreen
 from ..scene import Group
 from .chain import device_rect, run_filter
 from .halo import filter_halo
+from .heap import keep_freed_memory
 from .pixels import Img, planes_from_rgba8, to_rgba8
 
 # Layers above this many pixels are refused with a warning (the element is not drawn): 2^26 px is 1 GiB of float32 planes per buffer, and a chain holds several.
@@ -78,6 +80,7 @@ def layer_rect(node: Group, ts: Affine, frame: Frame) -> tuple[int, int, int, in
 
 
 def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
+    keep_freed_memory()
     frame: Frame = f.frame
     ts = frame.to_device @ ctm
     if not ts.is_invertible():
@@ -101,8 +104,13 @@ def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
         if data is None:
             return
     pixels = to_rgba8(Img(data, False, (0, 0, lw, lh)))
-    if not pixels[..., 3].any():
+    rows, cols = np.flatnonzero(pixels[..., 3].any(axis=1)), np.flatnonzero(
+        pixels[..., 3].any(axis=0))
+    if not len(rows):
         return
+    # only the part with alpha is drawn: a blur's tail rounds to 0 well inside its region
+    pixels = pixels[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
+    lx, ly, lh, lw = lx + int(cols[0]), ly + int(rows[0]), pixels.shape[0], pixels.shape[1]
     to_world = frame.to_device.inverse()
     corners = np.array([[lx, ly], [lx + lw, ly], [lx + lw, ly + lh], [lx, ly + lh]],
                        np.float64)

@@ -70,7 +70,7 @@ class Context:
     def input(self, name: str) -> Img:
         full = (0, 0, self.w, self.h)
         if name == SOURCE_ALPHA:
-            data = np.zeros_like(self.source)
+            data = np.zeros(self.source.shape, np.float32)
             data[3] = self.source[3]
             return Img(data, False, full)
         if name != SOURCE_GRAPHIC:
@@ -169,7 +169,7 @@ def _morphology(ctx, p):
     sx, sy = ctx.scale()
     rx, ry = p.params["rx"] * sx, p.params["ry"] * sy
     if not (rx > 0 and ry > 0):
-        return _full(ctx, np.zeros_like(src.data), p.linear)
+        return _full(ctx, np.zeros(src.data.shape, np.float32), p.linear)
     return _full(ctx, morphology(src.data, p.params["op"], rx, ry), p.linear)
 
 
@@ -258,7 +258,7 @@ def run_filter(flt: Filter, ts, layer, source: np.ndarray, warn,
             if rel != (0, 0, ctx.w, ctx.h):
                 img = _clear_outside(img, rel, prim.kind != "offset")
         ctx.results.append((prim.result, img))
-    out = np.zeros_like(source)
+    out = np.zeros(source.shape, np.float32)
     final = to_space(ctx.results[-1][1], False).data
     out[:, oy:oy + ctx.h, ox:ox + ctx.w] = final
     return out
@@ -270,6 +270,6 @@ def _clear_outside(img: Img, rel, clear: bool) -> Img:
     x1, y1 = min(max(rel[2], 0), w), min(max(rel[3], 0), h)
     if not clear:
         return Img(img.data, img.linear, rel)
-    data = np.zeros_like(img.data)
+    data = np.zeros(img.data.shape, np.float32)
     data[:, y0:y1, x0:x1] = img.data[:, y0:y1, x0:x1]
     return Img(data, img.linear, (x0, y0, x1, y1))

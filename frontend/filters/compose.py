@@ -2,9 +2,8 @@
 feMerge, feTile.
 
 Input: (4, h, w) float32 premultiplied planes (frontend.filters.pixels), all the size of
-the filter region. Output: new planes of the same size. numpy throughout: every one of
-these is a handful of whole-plane operations, memory-bound, with nothing for a kernel to
-gain.
+the filter region. Output: new planes of the same size. numpy, whole-plane operations,
+except source-over (every feMerge, feBlend normal and drop shadow), one numba pass.
 
 As resvg: feOffset moves by whole device pixels (the offset truncated toward zero);
 feComposite's Porter-Duff operators take `in` as the source and `in2` as the
@@ -17,12 +16,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from tilerast.jit import njit
+
 
 def offset(data: np.ndarray, dx: float, dy: float) -> np.ndarray:
     """Shift by (int(dx), int(dy)) pixels, transparent where nothing moves in."""
     ix, iy = int(dx), int(dy)   # Rust's `as i32`: toward zero
     _, h, w = data.shape
-    out = np.zeros_like(data)
+    out = np.zeros(data.shape, np.float32)
     if abs(ix) >= w or abs(iy) >= h:
         return out
     out[:, max(iy, 0):h + min(iy, 0), max(ix, 0):w + min(ix, 0)] = \
@@ -35,14 +36,29 @@ def flood(h: int, w: int, color) -> np.ndarray:
     steps as resvg's 8-bit flood (`Opacity::to_u8`)."""
     r, g, b, a = color
     a = np.float32(round(a * 255.0) / 255.0)
+    if a == 0:   # untouched zero pages: a transparent flood costs nothing until read
+        return np.zeros((4, h, w), np.float32)
     out = np.empty((4, h, w), np.float32)
     for i, v in enumerate((r * a, g * a, b * a, a)):
         out[i] = v
     return out
 
 
+@njit
+def _over(src, dst, out):
+    _, h, w = src.shape
+    for y in range(h):
+        for x in range(w):
+            k = 1.0 - src[3, y, x]
+            for c in range(4):
+                out[c, y, x] = src[c, y, x] + dst[c, y, x] * k
+
+
 def over(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
-    return src + dst * (1.0 - src[3])
+    """Source-over of premultiplied planes, one pass (twin: tests/test_filters_kernels.py)."""
+    out = np.empty(src.shape, np.float32)
+    _over(np.ascontiguousarray(src, np.float32), np.ascontiguousarray(dst, np.float32), out)
+    return out
 
 
 def composite(op: str, k, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
@@ -162,7 +178,7 @@ def tile(data: np.ndarray, sub: tuple) -> np.ndarray:
     x0, y0, x1, y1 = sub
     _, h, w = data.shape
     if x1 <= x0 or y1 <= y0:
-        return np.zeros_like(data)
+        return np.zeros(data.shape, np.float32)
     cell = data[:, y0:y1, x0:x1]
     ys = (np.arange(h) - y0) % (y1 - y0)
     xs = (np.arange(w) - x0) % (x1 - x0)

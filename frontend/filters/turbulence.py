@@ -159,6 +159,6 @@ def displacement(src: np.ndarray, dmap: np.ndarray, sx: float, sy: float,
     oy = np.sign(ys + dy * sy * p["scale"]) * np.floor(np.abs(ys + dy * sy * p["scale"]) + 0.5)
     ox, oy = ox.astype(np.int64), oy.astype(np.int64)
     ok = (ox >= 0) & (ox < w) & (oy >= 0) & (oy < h)
-    out = np.zeros_like(src)
+    out = np.zeros(src.shape, np.float32)
     out[:, ok] = src[:, oy[ok], ox[ok]]
     return out
