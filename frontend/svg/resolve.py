@@ -8,6 +8,9 @@ The walk is iterative (an explicit stack of frames), so 20,000 nested groups cos
 recursion. Each frame is (element, parent's computed style, output Group, viewport size,
 use chain, size override); children are pushed in reverse so they are visited, and appended
 to their Group, in document order. Empty groups are pruned at the end, bottom-up.
+An element with clip-path, mask, mix-blend-mode or isolation is resolved into a Group that
+carries them (frontend.svg.effects); unsupported elements and properties are warned
+(frontend.svg.unsupported).
 <use> is expanded by pushing its target with the use's style as parent; a target that is
 already on the use chain, or that contains the <use>, is recursion and is skipped.
 """
@@ -15,14 +18,20 @@ from __future__ import annotations
 
 from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
+from frontend.text.build import build_text
 from tilerast.affine import Affine
 
+from . import unsupported
+from .effects import Effects
 from .filter_parse import FilterParser, Pending, resolve_pending
+from .markers import MarkerPlacer, has_markers
 from .paint import PaintServers
+from .painting import dash_pattern, paint_order_parts, with_origin
 from .pathdata import SHAPES, shape_geometry
 from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
 from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, \
     view_box_transform
+from .switch import passes_conditions
 from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
 
 # Elements visited inside <use> expansions. A document's own elements are bounded by its
@@ -54,8 +63,9 @@ def intrinsic_size(root) -> tuple[float, float, tuple | None]:
 
 
 class _Resolver:
-    def __init__(self, root, base_dir, warnings):
+    def __init__(self, root, base_dir, warnings, fonts=None):
         self.base_dir = base_dir
+        self.font_options = fonts
         self.warnings = warnings
         self.ids, self.parent = {}, {}
         sheets = []
@@ -65,22 +75,34 @@ class _Resolver:
                 self.ids[eid] = el
             for child in el:
                 self.parent[child] = el
-            if el.tag == "style" and (el.get("type") or "text/css").strip() == "text/css":
+            if el.tag == "style" and el.get("type", "text/css").strip() == "text/css":
                 sheets.append("".join(el.itertext()))
-        self.sheet = StyleSheet(sheets)
+        self.warned = set()
+        self.sheet = StyleSheet(sheets, root, self.warn)
         self.servers = PaintServers(self.ids, self.parent, self.sheet, self.warn)
         self.filters = FilterParser(self.ids, self.parent, self.sheet, self.warn,
                                     self.fe_image_nodes, base_dir)
         self.fe_images: set = set()   # elements being resolved for feImage (recursion)
-        self.size = (100.0, 100.0)
         self.images = {}
         self.use_nodes = 0
-        self.warned = set()
+        self.markers = MarkerPlacer(self.ids, self.marker_content, self.warn)
+        self.size = (100.0, 100.0)   # the viewport of the element being resolved
+        self.effects = Effects(self, root)
+
+    @property
+    def fonts(self):
+        """The font database, scanned on the first <text> (documents without text pay
+        nothing)."""
+        from frontend.text.fontdb import FontOptions, font_database
+        return font_database(self.font_options or FontOptions())
 
     def warn(self, msg: str) -> None:
         if msg not in self.warned:
             self.warned.add(msg)
             self.warnings.append(msg)
+
+    def unsupported(self, key: str) -> None:
+        unsupported.warn_feature(key, self.warn)
 
     # ------------------------------------------------------------------ paint
     def paint(self, value, style, path, vp):
@@ -92,19 +114,36 @@ class _Resolver:
         return self.servers.paint(value, style, path, vp)
 
     # ------------------------------------------------------------------ elements
-    def element_transform(self, el, style) -> Affine:
+    def element_transform(self, el, style, vp) -> Affine:
         if style["transform"] is not None:
-            return style["transform"]
-        t = parse_transform(el.get("transform"))
-        if t is None:
-            self.warn("invalid transform '%s' ignored" % el.get("transform")[:60])
-            return Affine()
-        return t
+            t = style["transform"]
+        else:
+            t = parse_transform(el.get("transform"))
+            if t is None:
+                self.warn("invalid transform '%s' ignored" % el.get("transform")[:60])
+                return Affine()
+        return with_origin(el.get("transform-origin"), vp, t)
 
     def emit(self, parent: Group, node, opacity: float) -> None:
         if opacity < 1.0:
             node = Group([node], opacity=opacity, id=getattr(node, "id", ""))
         parent.children.append(node)
+
+    def paints(self, style, path, vp, fillable=True, strokable=True):
+        """(Fill or None, Stroke or None) of a style for a path (its box for bbox units)."""
+        fill_paint = self.paint(style["fill"], style, path, vp)
+        fill = None
+        if fill_paint is not None and fillable:
+            fill = Fill(fill_paint, style["fill-opacity"], style["fill-rule"])
+        stroke = None
+        stroke_paint = self.paint(style["stroke"], style, path, vp)
+        width = to_user(style["stroke-width"], vp, "xy")
+        if stroke_paint is not None and width > 0 and strokable:
+            dashes, offset = dash_pattern(style, vp)
+            stroke = Stroke(stroke_paint, width, style["stroke-opacity"],
+                            style["stroke-linecap"], style["stroke-linejoin"],
+                            style["stroke-miterlimit"], dashes, offset)
+        return fill, stroke
 
     def shape(self, el, style, vp, transform, parent) -> None:
         path, point, msg = shape_geometry(el, vp)
@@ -112,22 +151,29 @@ class _Resolver:
             self.warn("<%s id='%s'>: %s" % (el.tag, el.get("id", ""), msg))
         if path is None or style["visibility"] != "visible":
             return
-        fill_paint = self.paint(style["fill"], style, path, vp)
-        fill = None
-        if fill_paint is not None and el.tag != "line":
-            fill = Fill(fill_paint, style["fill-opacity"], style["fill-rule"])
-        stroke = None
-        stroke_paint = self.paint(style["stroke"], style, path, vp)
-        width = to_user(style["stroke-width"], vp, "xy")
-        if stroke_paint is not None and width > 0 and not point:
-            stroke = Stroke(stroke_paint, width, style["stroke-opacity"],
-                            style["stroke-linecap"], style["stroke-linejoin"],
-                            style["stroke-miterlimit"])
-        if fill is None and stroke is None:
+        fill, stroke = self.paints(style, path, vp, el.tag != "line", not point)
+        markers = []
+        if has_markers(style) and not point:
+            markers = self.markers.place(el, style, path, vp)
+        if fill is None and stroke is None and not markers:
             return
         node = Shape(path, fill, stroke, transform, style["shape-rendering"], point,
                      el.get("id", ""))
-        self.emit(parent, node, style["opacity"])
+        if not markers and style["paint-order"][0] != "stroke":
+            self.emit(parent, node, style["opacity"])
+            return
+        node.transform = Affine()   # the group below carries it, for the markers too
+        parts = paint_order_parts(node, style["paint-order"], markers)
+        parent.children.append(Group(parts, transform=transform, opacity=style["opacity"],
+                                     id=el.get("id", "")))
+
+    def marker_content(self, marker) -> Group:
+        """A marker's children as a Group, styled where the marker stands in the document."""
+        grp = Group()
+        style = self.servers.document_style(marker)
+        self.walk([(c, style, grp, self.size, (), None) for c in reversed(marker)])
+        prune(grp)
+        return grp
 
     def image(self, el, style, vp, transform, parent) -> None:
         if style["visibility"] != "visible":
@@ -212,14 +258,20 @@ class _Resolver:
         root_t = Affine()
         if vb is not None:
             root_t = view_box_transform(vb, parse_aspect(root.get("preserveAspectRatio")), w, h)
-        top = Group(transform=root_t, opacity=style["opacity"], id=root.get("id", ""))
         size = self.size = (vb[2], vb[3]) if vb else (w, h)
-        if style["display"] != "none":
+        scene_root = Group()
+        wrapped = self.effects.wrap(root, style, Viewport(w, h, style["font-size"]), root_t,
+                                    scene_root)
+        parent, root_t = wrapped if wrapped is not None else (Group(), root_t)
+        top = Group(transform=root_t, opacity=style["opacity"], id=root.get("id", ""))
+        parent.children.append(top)
+        if style["display"] != "none" and wrapped is not None:
             stack = [(c, style, top, size, (), None) for c in reversed(root)]
             self.walk(stack)
-        resolve_pending(top, self.filters)
-        _prune(top)
-        return Scene(float(w), float(h), top, self.warnings)
+        resolve_pending(scene_root, self.filters)
+        prune(scene_root)
+        return Scene(float(w), float(h), scene_root if parent is not scene_root else top,
+                     self.warnings)
 
     def fe_image_nodes(self, el):
         """The scene Group an <feImage> reference draws (its style inherited from its own
@@ -240,14 +292,15 @@ class _Resolver:
             resolve_pending(grp, self.filters)
         finally:
             self.fe_images.discard(el)
-        _prune(grp)
+        prune(grp)
         return grp if grp.children else None
 
     def walk(self, stack) -> None:
-        known = SHAPES | CONTAINERS | {"svg", "use", "image", "symbol"}
+        known = SHAPES | CONTAINERS | {"svg", "use", "image", "symbol", "text"}
         while stack:
             el, pstyle, parent, size, chain, override = stack.pop()
             tag = el.tag
+            unsupported.check(el, self.warn)
             if tag not in known or (tag == "symbol" and override is None):
                 continue
             if chain:
@@ -260,9 +313,15 @@ class _Resolver:
             if style["display"] == "none":
                 continue
             vp = Viewport(size[0], size[1], style["font-size"])
-            transform = self.element_transform(el, style)
+            self.size = size
+            # SVG 1.1 has no transform on <symbol>, and resvg's tests ignore it
+            transform = self.element_transform(el, style, vp) if tag != "symbol" else Affine()
             if not transform.is_invertible():
                 continue   # a degenerate transform renders nothing, as in resvg
+            wrapped = self.effects.wrap(el, style, vp, transform, parent)
+            if wrapped is None:
+                continue   # an invalid clip-path or mask reference: not rendered
+            parent, transform = wrapped
             children = None
             ftext = self.filters.text(el)
             if ftext is not None and ftext.strip() != "none" and tag != "svg":
@@ -275,6 +334,8 @@ class _Resolver:
                 self.shape(el, style, vp, transform, parent)
             elif tag == "image":
                 self.image(el, style, vp, transform, parent)
+            elif tag == "text":
+                build_text(self, el, style, pstyle, vp, transform, parent)
             elif tag in CONTAINERS:
                 grp = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""))
                 parent.children.append(grp)
@@ -287,13 +348,13 @@ class _Resolver:
                 children = self.viewport(el, style, vp, transform, parent, override)
             if children is not None:
                 kids = list(el)
-                if tag == "switch":   # a switch renders its first renderable child only
-                    kids = [k for k in kids if k.tag in known and k.tag != "symbol"][:1]
+                if tag == "switch":   # a switch renders its first child that passes
+                    kids = [k for k in kids if k.tag and passes_conditions(k)][:1]
                 grp, csize = children
                 stack.extend((k, style, grp, csize, chain, None) for k in reversed(kids))
 
 
-def _prune(top: Group) -> None:
+def prune(top: Group) -> None:
     """Drop groups with nothing in them, children before parents, without recursion."""
     order, todo = [], [top]
     while todo:
@@ -305,5 +366,6 @@ def _prune(top: Group) -> None:
                       if not isinstance(c, Group) or c.children or c.filters]
 
 
-def resolve_document(root, base_dir: str | None, warnings: list[str]) -> Scene:
-    return _Resolver(root, base_dir, warnings).run(root)
+def resolve_document(root, base_dir: str | None, warnings: list[str], fonts=None) -> Scene:
+    """`fonts`: a `frontend.text.fontdb.FontOptions` (None: the defaults)."""
+    return _Resolver(root, base_dir, warnings, fonts).run(root)
