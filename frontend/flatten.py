@@ -30,6 +30,7 @@ pop. On the way:
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -326,6 +327,11 @@ class _Flattener:
             if isinstance(node, Image):
                 self.image(node, ctm, opacity, clip)
                 continue
+            if node.filters and has_effects(node):
+                # the filter first, then clip-path, mask and blending, as resvg applies them
+                node = replace(node, children=[Group(node.children, clip=node.clip,
+                                                     filters=node.filters)],
+                               filters=(), clip=None)
             if node.filters:   # a pre-pass and one image draw (frontend.filters.apply)
                 if batch:
                     self._flush(batch, batch_key, ctms)

@@ -38,11 +38,13 @@ def has_effects(g: Group) -> bool:
 
 def _clip_only(g) -> bool:
     return isinstance(g, Group) and g.clip_path is not None and g.mask is None \
-        and g.blend == 0 and not g.isolate and g.opacity >= 1.0 and g.clip is None
+        and g.blend == 0 and not g.isolate and g.opacity >= 1.0 and g.clip is None \
+        and not g.filters
 
 
 def _plain(g: Group) -> bool:
-    return not has_effects(g) and g.opacity >= 1.0 and g.clip is None
+    # a filtered group draws its own image (frontend.filters.apply): never walked through
+    return not has_effects(g) and g.opacity >= 1.0 and g.clip is None and not g.filters
 
 
 def content_box(nodes: list, ctm: Affine = Affine(), strokes: bool = False):
