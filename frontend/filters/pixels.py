@@ -24,10 +24,6 @@ class Img:
     linear: bool          # the colour space of `data`
     sub: tuple            # (x0, y0, x1, y1): the part that holds data, in buffer pixels
 
-    @property
-    def shape(self) -> tuple[int, int]:
-        return self.data.shape[1], self.data.shape[2]
-
 
 @njit
 def _from_rgba8(rgba, out):
@@ -114,7 +110,3 @@ def unpremultiply(data: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         rgb = np.where(a > 0, data[:3] / np.where(a > 0, a, 1.0), 0.0)
     return np.clip(rgb, 0.0, 1.0).astype(np.float32)
-
-
-def blank(h: int, w: int, linear: bool = False) -> Img:
-    return Img(np.zeros((4, h, w), np.float32), linear, (0, 0, w, h))
