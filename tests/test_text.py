@@ -280,3 +280,119 @@ def test_bidi_runs_in_visual_order():
     assert runs[0] == (0, 3, False) and runs[-1][1] == len(chars)
     rtl = [r for r in runs if r[2]]
     assert rtl and rtl[0][0] > rtl[-1][0]     # right-to-left runs come last-first
+
+
+def _nodes(node, kind):
+    out, todo = [], [node]
+    while todo:
+        n = todo.pop()
+        if isinstance(n, kind):
+            out.append(n)
+        todo.extend(getattr(n, "children", []))
+    return out
+
+
+def test_svg_colour_glyph_is_drawn_from_its_document():
+    from frontend.scene import Color
+    scene = _scene('<text x="10" y="60" font-family="Twitter Color Emoji" font-size="40">'
+                   '\U0001F600</text>')
+    colours = {s.fill.paint for s in _shapes(scene.root)
+               if s.fill is not None and isinstance(s.fill.paint, Color)}
+    assert len(colours) >= 2 and Color(0.0, 0.0, 0.0) not in colours   # not the text fill
+
+
+def test_cbdt_colour_glyph_is_an_image_at_its_bearings():
+    from frontend.scene import Image
+    scene = _scene('<text x="10" y="60" font-family="Noto Color Emoji" font-size="40">'
+                   '\U0001F600</text>')
+    (img,) = _nodes(scene.root, Image)
+    assert img.pixels.shape[2] == 4 and img.pixels[..., 3].max() == 255
+
+
+def test_system_fonts_are_found_in_the_user_font_folder(tmp_path, monkeypatch):
+    require(FONTS)
+    (tmp_path / ".fonts" / "sub").mkdir(parents=True)
+    shutil.copy(FONTS / "Yellowtail-Regular.ttf", tmp_path / ".fonts" / "sub")
+    monkeypatch.setenv("HOME", str(tmp_path))
+    monkeypatch.delenv("XDG_DATA_HOME", raising=False)
+    db = FontDB(FontOptions(system_fonts=True))
+    assert any(f.families == ("Yellowtail",) for f in db.faces)
+    assert not any(f.families == ("Yellowtail",) for f in
+                   FontDB(FontOptions(system_fonts=False)).faces)
+
+
+def test_cli_takes_the_font_options(tmp_path):
+    from frontend.cli import main
+    require(FONTS)
+    svg = tmp_path / "t.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="60" height="30">'
+                   '<text x="2" y="20" font-family="cursive" font-size="16">Hi</text></svg>')
+    out = tmp_path / "t.png"
+    argv = ["render", str(svg), "-o", str(out), "--workers", "1", "--font-dir", str(FONTS),
+            "--no-system-fonts", "--font-family", "Noto Sans", "--serif-family", "Noto Serif",
+            "--sans-serif-family", "Noto Sans", "--cursive-family", "Yellowtail",
+            "--fantasy-family", "Sedgwick Ave Display", "--monospace-family", "Noto Mono"]
+    assert main(argv) == 0 and out.stat().st_size > 0
+    from PIL import Image
+    assert np.asarray(Image.open(out))[..., 3].max() == 255   # the text was drawn
+
+
+def test_hostile_text_renders_what_it_can_with_warnings():
+    deep = "<tspan>a" * 3000 + "</tspan>" * 3000
+    scene = _scene('<text x="10" y="50" font-family="Noto Sans">%s</text>'
+                   '<text x="nan" y="1e400" font-size="1e30">b</text>'
+                   '<text><textPath href="#nothing">c</textPath></text>'
+                   '<text x="5" y="20" font-size="-5">d</text>' % deep)
+    assert any("nested deeper" in w for w in scene.warnings)
+    assert len(_shapes(scene.root)) >= 1
+
+
+def test_quoted_generic_name_is_a_family_not_the_generic():
+    from frontend.text.chunks import parse_families
+    assert parse_families("'Noto Sans', serif, \"monospace\"") == (
+        "Noto Sans", "serif", '"monospace"')
+
+
+def test_unsupported_textpath_options_warn():
+    scene = _scene('<path id="p" d="M10 50 L390 50"/><text font-family="Noto Sans">'
+                   '<textPath href="#p" side="right" method="stretch">abc</textPath></text>')
+    assert any("side='right'" in w for w in scene.warnings)
+    assert any("method='stretch'" in w for w in scene.warnings)
+    assert len(_shapes(scene.root)) >= 2   # the path, and the text along it
+
+
+def test_sbix_colour_glyph_is_the_largest_strike_as_an_image():
+    from frontend.scene import Image
+    scene = _scene('<text x="10" y="60" font-family="CFF Outlines and SBIX" font-size="40">'
+                   'A</text>')
+    (img,) = _nodes(scene.root, Image)
+    assert img.pixels.shape[1] >= 512 * 0.9     # the 512 ppem strike, not a smaller one
+
+
+def test_decorations_declared_on_every_ancestor_apply():
+    scene = _scene('<g text-decoration="underline"><g text-decoration="overline">'
+                   '<text x="10" y="50" font-family="Noto Sans" font-size="20" '
+                   'text-decoration="line-through">Text</text></g></g>')
+    assert len(_shapes(scene.root)) == 4    # overline, underline, glyphs, line-through
+
+
+def test_directory_mode_passes_the_font_options(tmp_path):
+    from PIL import Image
+
+    from frontend.cli import main
+    require(FONTS)
+    src = tmp_path / "in"
+    src.mkdir()
+    for name in ("a", "b"):
+        (src / f"{name}.svg").write_text(
+            '<svg xmlns="http://www.w3.org/2000/svg" width="60" height="30">'
+            '<text x="2" y="20" font-family="Noto Sans" font-size="16">Hi</text></svg>')
+    empty = tmp_path / "nofonts"
+    empty.mkdir()
+    inks = []
+    for fonts in (FONTS, empty):
+        out = tmp_path / f"out-{fonts.name}"
+        assert main(["render", str(src), "-o", str(out), "--workers", "1", "--quiet",
+                     "--font-dir", str(fonts), "--no-system-fonts"]) == 0
+        inks.append([np.asarray(Image.open(out / f"{n}.png"))[..., 3].max() for n in "ab"])
+    assert inks == [[255, 255], [0, 0]]    # drawn with the fonts given, not without
