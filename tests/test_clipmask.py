@@ -1,17 +1,14 @@
-"""Clip paths, masks, blend modes and isolation: exact per sample, layer kernels against
-their naive twins, per-tile culling, and the SVG cases (rotation, 1e6 zoom, 200,000-vertex
-clip, 1,000 nested clips, a mask of an image, invalid references, warnings)."""
+"""Clip paths, masks, blend modes and isolation in the backend: a clip exact per sample,
+every composite against its naive twin, per-tile culling, byte-identical output for every
+tile size and worker count, and the streamed setup inside layers (the SVG cases are in
+tests/test_clipmask_svg.py)."""
 from __future__ import annotations
 
-import base64
-import io
 import math
 
 import numpy as np
 import pytest
-from PIL import Image
 
-from frontend.api import render_svg
 from tilerast.bin import bin_commands
 from tilerast.commands import CommandListBuilder, Composite, Rule
 from tilerast.render import RenderSettings, render_commands
@@ -131,25 +128,6 @@ def test_every_composite_matches_its_naive_twin(mode, cs):
         assert np.array_equal(_render(cl, w, h, n, tile, cs), expected), f"tile {tile}"
 
 
-def test_blend_modes_give_the_css_values():
-    """A few values worked by hand from CSS compositing's formulas (sRGB, opaque)."""
-    def over_yellow(mode, rgb):
-        return render_svg(
-            f'<svg xmlns="http://www.w3.org/2000/svg" width="4" height="4"><rect width="4" '
-            f'height="4" fill="rgb(255,255,0)"/><rect width="4" height="4" fill="rgb{rgb}" '
-            f'style="mix-blend-mode:{mode}"/></svg>'.encode(), color_space="srgb")[1, 1, :3]
-    assert list(over_yellow("multiply", (255, 0, 0))) == [255, 0, 0]
-    assert list(over_yellow("screen", (0, 0, 255))) == [255, 255, 255]
-    assert list(over_yellow("difference", (255, 255, 255))) == [0, 0, 255]
-    assert list(over_yellow("darken", (128, 128, 128))) == [128, 128, 0]
-    assert list(over_yellow("luminosity", (0, 0, 0))) == [0, 0, 0]
-
-
-def _svg(body: str, size=100, extra="") -> bytes:
-    return (f'<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/'
-            f'xlink" width="{size}" height="{size}" {extra}>{body}</svg>').encode()
-
-
 def test_cull_drops_what_the_clip_hides_and_what_it_covers_whole():
     """Per tile: the content outside the clip's box is not binned at all, a tile the clip
     misses (inside its box) loses the group, a tile it covers whole loses the clip layer."""
@@ -180,98 +158,66 @@ def test_cull_drops_what_the_clip_hides_and_what_it_covers_whole():
     assert img[8, 8, 3] == 0
 
 
-def test_clips_under_rotation_and_at_a_million_times_zoom():
-    body = ('<clipPath id="c"><rect x="20" y="20" width="60" height="60" '
-            'transform="rotate(45 50 50)"/></clipPath>'
-            '<rect width="100" height="100" fill="#00f" clip-path="url(#c)"/>')
-    img = render_svg(_svg(body), color_space="srgb")
-    # the rotated square's corners reach 50 +- 42.4: its tip is in, the square's corner out
-    assert img[50, 10, 2] == 255 and img[50, 90, 2] == 255 and img[15, 15, 3] == 0
-    # a million times: 1e-4 user units across 100 px, the clip's edge x = 50 in the middle
-    zoom = _svg('<clipPath id="c"><rect x="0" y="0" width="50" height="100"/></clipPath>'
-                '<rect width="100" height="100" fill="#0f0" clip-path="url(#c)"/>',
-                extra='viewBox="49.99995 49.99995 0.0001 0.0001"')
-    img = render_svg(zoom, color_space="srgb")
-    assert (img[:, :50, 3] == 255).all() and (img[:, 50:, 3] == 0).all()
+def _svg(body: str, size=100, extra="") -> bytes:
+    return (f'<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/'
+            f'xlink" width="{size}" height="{size}" {extra}>{body}</svg>').encode()
 
 
-def test_a_clip_path_of_200000_vertices():
-    """Clipping by a path is exact per sample: an opaque rect clipped by a 200,000-vertex
-    circle gives the bytes of the circle filled with the rect's colour."""
-    k = 200_000
-    a = np.arange(k) * 2 * math.pi / k
-    d = "M" + " L".join(f"{50 + 40 * math.cos(t):.5f},{50 + 40 * math.sin(t):.5f}" for t in a)
-    img = render_svg(_svg(f'<clipPath id="c"><path d="{d}Z"/></clipPath>'
-                          '<rect width="100" height="100" fill="#f00" clip-path="url(#c)"/>'),
-                     color_space="srgb")
-    plain = render_svg(_svg(f'<path d="{d}Z" fill="#f00"/>'), color_space="srgb")
-    assert np.array_equal(img, plain)
-    assert abs(img[..., 3].sum() / 255.0 - math.pi * 40 * 40) < 5   # about its area
+def _clip_mask_blend_scene() -> bytes:
+    """Clips (a star, rotated rects), a luminance mask over a clip and a blend mode."""
+    stars = "".join(f'<path d="M{x},{y} l20,50 l-50,-32 h62 l-50,32 z" fill="#{c}" '
+                    f'fill-opacity="0.8" clip-path="url(#r{i % 3})"/>'
+                    for i, (x, y, c) in enumerate([(40, 10, "c33"), (120, 60, "3c3"),
+                                                   (60, 120, "33c"), (150, 150, "cc3")]))
+    body = ('<clipPath id="star"><path d="M100,5 L125,80 L195,80 L140,125 L160,195 L100,150 '
+            'L40,195 L60,125 L5,80 L75,80 Z"/></clipPath>'
+            '<radialGradient id="g"><stop offset="0.5" stop-color="#fff"/>'
+            '<stop offset="1" stop-color="#000"/></radialGradient>'
+            '<mask id="m"><rect width="200" height="200" fill="url(#g)"/></mask>'
+            + "".join(f'<clipPath id="r{i}"><rect x="{30 + 40 * i}" y="20" width="90" '
+                      f'height="150" transform="rotate({10 * i + 5} 100 100)"/></clipPath>'
+                      for i in range(3))
+            + '<g mask="url(#m)"><g clip-path="url(#star)"><rect width="200" height="200" '
+            'fill="#e94"/>' + stars + '</g></g><circle cx="100" cy="100" r="60" fill="#39f" '
+            'style="mix-blend-mode:multiply"/>')
+    return _svg(body, 200)
 
 
-def test_a_thousand_nested_clips():
-    """Each clip 0.04 smaller on every side: what shows is the innermost's square, the
-    same bytes as that square drawn alone."""
-    k = 1000
-    defs = "".join(f'<clipPath id="c{i}"><rect x="{0.04 * i:.2f}" y="{0.04 * i:.2f}" '
-                   f'width="{100 - 0.08 * i:.2f}" height="{100 - 0.08 * i:.2f}"/></clipPath>'
-                   for i in range(k))
-    body = "".join(f'<g clip-path="url(#c{i})">' for i in range(k)) \
-        + '<rect width="100" height="100" fill="#f00"/>' + "</g>" * k
-    img = render_svg(_svg(defs + body), color_space="srgb")
-    i = k - 1
-    plain = render_svg(_svg(f'<rect x="{0.04 * i:.2f}" y="{0.04 * i:.2f}" '
-                            f'width="{100 - 0.08 * i:.2f}" height="{100 - 0.08 * i:.2f}" '
-                            'fill="#f00"/>'), color_space="srgb")
-    assert np.array_equal(img, plain)
-    assert img[50, 50, 3] == 255 and img[38, 50, 3] == 0
+def test_identical_for_every_worker_count_and_tile_size(monkeypatch, tmp_path):
+    """Clips, a luminance mask, a blend mode and per-tile culling: the same bytes for every
+    tile size, in-process or on two workers."""
+    from frontend.api import render_file
+    from tilerast import render as render_mod
+    from tilerast.pool import TilePool
+    path = tmp_path / "clipmask.svg"
+    path.write_bytes(_clip_mask_blend_scene())
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)   # use the pool even when small
+    ref = render_file(path, settings=RenderSettings(workers=1, tile_size=64)).image
+    assert ref[100, 100, 3] == 255 and ref[2, 2, 3] == 0
+    with TilePool(2) as pool:
+        for tile in (8, 16, 37, 128):
+            for p, workers in ((None, 1), (pool, 1), (pool, 2)):   # 2: a streamed setup
+                got = render_file(path, settings=RenderSettings(workers=workers,
+                                                                tile_size=tile), pool=p).image
+                assert np.array_equal(got, ref), f"tile {tile}, pool {p is not None}"
 
 
-def _png_uri(rgba: np.ndarray) -> str:
-    buf = io.BytesIO()
-    Image.fromarray(rgba).save(buf, "PNG")
-    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
-
-
-def test_a_mask_whose_content_is_an_image():
-    """Left half white, right half black: luminance shows the left half, hides the right."""
-    px = np.zeros((10, 10, 4), np.uint8)
-    px[..., 3] = 255
-    px[:, :5, :3] = 255
-    body = (f'<mask id="m" maskUnits="userSpaceOnUse" x="0" y="0" width="100" height="100">'
-            f'<image width="100" height="100" xlink:href="{_png_uri(px)}"/></mask>'
-            '<rect width="100" height="100" fill="#00f" mask="url(#m)"/>')
-    img = render_svg(_svg(body), color_space="srgb")
-    assert (img[10:90, 5:35, 3] == 255).all() and (img[10:90, 65:95, 3] == 0).all()
-
-
-def test_mask_luminance_and_alpha_and_its_region():
-    gray = ('<mask id="m" x="0.25" y="0" width="0.5" height="1" {t}>'
-            '<rect width="100" height="100" fill="rgb(128,128,128)" fill-opacity="0.5"/>'
-            '</mask><rect width="100" height="100" fill="#000" mask="url(#m)"/>')
-    lum = render_svg(_svg(gray.format(t="")), color_space="srgb")
-    alpha = render_svg(_svg(gray.format(t='mask-type="alpha"')), color_space="srgb")
-    # luminance 128/255 times alpha 0.5; alpha 0.5; nothing outside the region x 25..75
-    assert abs(int(lum[50, 50, 3]) - 64) <= 1 and abs(int(alpha[50, 50, 3]) - 128) <= 1
-    assert lum[50, 10, 3] == 0 and alpha[50, 90, 3] == 0
-
-
-def test_invalid_references_are_not_rendered_and_loops_end(capsys):
-    for attr in ('clip-path="url(#nothing)"', 'mask="url(#r)"', 'clip-path="url(#r)"'):
-        img = render_svg(_svg(f'<rect id="r" width="10" height="10"/>'
-                              f'<rect width="100" height="100" fill="#f00" {attr}/>'))
-        assert img[50, 50, 3] == 0, attr
-    loop = ('<clipPath id="a" clip-path="url(#b)"><rect width="60" height="100"/></clipPath>'
-            '<clipPath id="b" clip-path="url(#a)"><rect width="100" height="60"/></clipPath>'
-            '<rect width="100" height="100" fill="#f00" clip-path="url(#a)"/>')
-    img = render_svg(_svg(loop))
-    assert img[30, 30, 3] == 255 and img[80, 30, 3] == 0 and img[30, 80, 3] == 0
-
-
-def test_isolation_keeps_a_blend_inside_its_group():
-    body = ('<rect width="100" height="100" fill="#ff0"/><g style="isolation:{iso}">'
-            '<rect width="100" height="100" fill="#f00" style="mix-blend-mode:difference"/></g>')
-    blended = render_svg(_svg(body.format(iso="auto")), color_space="srgb")
-    isolated = render_svg(_svg(body.format(iso="isolate")), color_space="srgb")
-    assert list(blended[50, 50, :3]) == [0, 255, 0]
-    assert list(isolated[50, 50, :3]) == [255, 0, 0]
+def test_streamed_setup_inside_layers_is_the_setup_of_the_whole_list(monkeypatch):
+    """Runs of PATH draws are handed on while clip and mask layers are open: the stream's
+    edges and bins are taken, and they are those of the whole list."""
+    from frontend.flatten import flatten_scene
+    from frontend.svg import load_scene
+    from tilerast import commands
+    from tilerast.path_stream import PathStream
+    from .test_path_stream import N, TILE, _both
+    monkeypatch.setattr(commands, "PATH_CHUNK", 10)
+    scene = load_scene(_clip_mask_blend_scene())
+    view = Viewport.fit(scene.width, scene.height, 300, 300)
+    stream = PathStream(view.get_matrix(), view.width, view.height, N, TILE)
+    cl = flatten_scene(scene, view.scale, on_paths=stream)
+    paths, binned = _both(cl, view, stream)
+    assert paths is not None and binned
+    op = cl.draws["op"]
+    depth = np.cumsum((op == commands.Op.PUSH_LAYER).astype(int) - (op == commands.Op.POP_LAYER))
+    cuts = [first + count for first, count, *_ in stream._runs[:-1]]
+    assert any(depth[c - 1] > 0 for c in cuts)   # a run ended inside an open layer
