@@ -81,7 +81,9 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
         if stream is not None:
             sys.setswitchinterval(STREAM_SWITCH_INTERVAL)
         commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
-                                 workers=settings.worker_count, on_paths=stream)
+                                 workers=settings.worker_count, on_paths=stream,
+                                 sample_rate=settings.sample_rate,
+                                 color_space=settings.color_space)
     except BaseException:
         if stream is not None:
             stream.close()

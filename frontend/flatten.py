@@ -40,7 +40,8 @@ from .dash import MAX_DASHES, dash_contours
 from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
-from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
+from .pattern import pattern_paint
+from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
 from .stroke import stroke_triangles
 from .stroke_batch import device_width, flush_strokes, is_plain_stroke
 from .stroke_outline import stroke_outline
@@ -92,7 +93,8 @@ def _nan_max(v) -> float:
 
 class _Flattener:
     def __init__(self, view_scale: float, tolerance_px: float, image_filter: ImageFilter,
-                 warnings: list[str], canvas_world: np.ndarray, on_paths=None):
+                 warnings: list[str], canvas_world: np.ndarray, on_paths=None,
+                 sample_rate: int = 4, color_space: str = "linear"):
         self.b = CommandListBuilder(on_paths)
         # where curves must be accurate: the canvas plus the backend's guard band around it
         margin = GUARD_PX / view_scale if view_scale > 0 else np.inf
@@ -109,6 +111,9 @@ class _Flattener:
         self.ramps: dict = {}
         self._per_ctm: dict = {}
         self.paint_counts: dict = {}   # paint_count's, by group id
+        self.sample_rate, self.color_space = sample_rate, color_space   # for pattern tiles
+        self.pattern_tiles: dict = {}   # frontend.pattern's tile images of this flatten
+        self.pattern_roots: list = []
 
     def _local(self, ctm: Affine):
         """(tolerance, keep box) in the shape's own units, computed once per transform:
@@ -157,6 +162,8 @@ class _Flattener:
     def _paint(self, paint, opacity: float, ctm: Affine) -> int:
         if isinstance(paint, Color):
             return self.b.solid_paint((paint.r, paint.g, paint.b, paint.a * opacity))
+        if isinstance(paint, Pattern):
+            return pattern_paint(self, paint, opacity, ctm)
         if isinstance(paint, LinearGradient):
             kind, geom = PaintKind.LINEAR, (paint.x1, paint.y1, paint.x2, paint.y2)
         else:
@@ -378,13 +385,16 @@ FOLDED_DEEP = (f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers was a
 def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
-                  base: Affine = Affine(), workers: int = 1, on_paths=None) -> CommandList:
+                  base: Affine = Affine(), workers: int = 1, on_paths=None,
+                  sample_rate: int = 4, color_space: str = "linear") -> CommandList:
     """`base` maps the scene's canvas to world space (identity: world = canvas). With
     workers > 1 a large scene is flattened in parts by forked processes
     (frontend.flatten_parallel); the result renders the same. `on_paths` is handed the
-    draws as they are made (tilerast.commands.CommandListBuilder)."""
+    draws as they are made (tilerast.commands.CommandListBuilder); pattern tiles are drawn
+    at `sample_rate` in `color_space`, the frame's."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
-    f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
+    f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths,
+                   sample_rate, color_space)
     with paused_gc():   # the build too: it turns tens of thousands of tuples into arrays
         flatten_in_parts(f, scene.root, base, workers)
         commands = f.b.build()

@@ -28,7 +28,7 @@ import numpy as np
 from tilerast.commands import CommandListBuilder
 
 from .fill_batch import is_plain_fill
-from .scene import Group, Image, Shape
+from .scene import Group, Image, Pattern, Shape
 
 # A part costs a fork, the copy-on-write faults of the objects the child walks, and the
 # transfer of its arrays (memfd mapping, then the final build's copy); flattening costs about
@@ -64,13 +64,21 @@ def _shape_work(siblings) -> list[float]:
             for c in siblings]
 
 
+def _has_texels(c) -> bool:
+    """An image, or a shape painted with a pattern (its tile is an image)."""
+    if isinstance(c, Image):
+        return True
+    return isinstance(c, Shape) and any(
+        p is not None and isinstance(p.paint, Pattern) for p in (c.fill, c.stroke))
+
+
 def _work(children) -> list[float] | None:
     """The flattening work of each of these siblings in elements (shapes; a plain fill
-    counts PLAIN_FILL_WORK), None if any holds an image.
+    counts PLAIN_FILL_WORK), None if any holds an image or a pattern.
     The subtrees are walked, not recursed into: groups nest 20,000 deep."""
     work = []
     for top, w in zip(children, _shape_work(children)):
-        if isinstance(top, Image):
+        if _has_texels(top):
             return None
         if isinstance(top, Shape):
             work.append(w)
@@ -79,7 +87,7 @@ def _work(children) -> list[float] | None:
         while stack:
             level = stack.pop()
             for c, cw in zip(level, _shape_work(level)):
-                if isinstance(c, Image):
+                if _has_texels(c):
                     return None
                 total += cw
                 if not isinstance(c, Shape):

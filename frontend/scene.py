@@ -13,7 +13,7 @@ What a Scene guarantees (so that the flattener never sees SVG syntax):
   canvas, whose size is `Scene.width` x `Scene.height` pixels at scale 1.
 - Paths hold only absolute MOVE / LINE / QUAD / CUBIC / CLOSE; arcs are cubics already;
   rect, circle, ellipse, line, polyline and polygon are paths.
-- A paint is a `Color`, a `LinearGradient` or a `RadialGradient`. Colours are straight
+- A paint is a `Color`, a `LinearGradient`, a `RadialGradient` or a `Pattern`. Colours are straight
   (non-premultiplied) sRGB floats in 0..1, with the colour's own alpha in `a`;
   `fill-opacity` / `stroke-opacity` are folded into `Fill.opacity` / `Stroke.opacity`,
   `currentColor` and `inherit` are resolved, url() references and their fallbacks too.
@@ -116,7 +116,19 @@ class RadialGradient:
     transform: Affine = Affine()
 
 
-Paint = Color | LinearGradient | RadialGradient
+@dataclass(eq=False)
+class Pattern:
+    """A tile of scene nodes repeated over the plane: `root` is drawn in tile space, whose
+    origin is the tile's top-left corner; the tile is `rect` = (x, y, w, h) in pattern
+    space (w, h > 0) and `transform` maps pattern space to the shape's user space
+    (patternTransform; objectBoundingBox units are already applied). frontend.pattern
+    renders the tile once per frame and repeats it as an image."""
+    root: "Group"
+    rect: tuple
+    transform: Affine = Affine()
+
+
+Paint = Color | LinearGradient | RadialGradient | Pattern
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,8 @@ Contract:
   a hairline is Bresenham's line.
 - `paints[paint]`: SOLID colour (straight sRGB, alpha includes every opacity) or IMAGE
   (`images[image]`, (h, w, 4) uint8 straight sRGB, placed by `image_to_world`, which maps
-  texel coordinates (0..w, 0..h) to world space), or a gradient, LINEAR or RADIAL:
+  texel coordinates (0..w, 0..h) to world space; its `filter` an `ImageFilter`, plus
+  IMAGE_REPEAT when the image repeats over the plane, a pattern tile), or a gradient, LINEAR or RADIAL:
   `images[image]` is its (1, RAMP_SIZE, 4) colour ramp (tilerast.gradient), `image_to_world`
   maps the gradient's unit space to world space, `radial` = (cx, cy, r0) are the circles
   there (start at the origin with radius r0, end at (cx, cy) with radius 1; zeros for
@@ -77,6 +78,10 @@ class ImageFilter(IntEnum):
     BILINEAR = 1
     TRILINEAR = 2
 
+
+# Added to an IMAGE paint's filter: texel lookups wrap around instead of clamping (pattern
+# tiles), on level 0; TRILINEAR then means bicubic (tilerast.texture.REPEAT is this bit).
+IMAGE_REPEAT = 4
 
 ALIASED = 1
 # PATH edges a run handed to on_paths holds at least: about 5 ms of setup and binning (at
@@ -237,9 +242,11 @@ class CommandListBuilder:
         return got
 
     def image_paint(self, pixels: np.ndarray, image_to_world: Affine, opacity: float,
-                    filter: ImageFilter) -> int:
+                    filter: ImageFilter, repeat: bool = False) -> int:
+        """An IMAGE paint; `repeat` tiles the plane with it (texels wrap around)."""
         self._images.append(np.ascontiguousarray(pixels, dtype=np.uint8))
-        self._paints.append((PaintKind.IMAGE, int(filter), (1.0, 1.0, 1.0, float(opacity)),
+        filt = int(filter) | (IMAGE_REPEAT if repeat else 0)
+        self._paints.append((PaintKind.IMAGE, filt, (1.0, 1.0, 1.0, float(opacity)),
                              len(self._images) - 1, tuple(image_to_world), 0, (0, 0, 0)))
         return len(self._paints) - 1
 

@@ -9,7 +9,10 @@ the image covers whole: the same values, the filter chosen once per row).
 
 The assignment's inverse mapping: each shaded point goes through the inverse transform,
 computed once per image command in setup, to (u, v) in level-0 texels. Texel (i, j) has its
-centre at (i + 0.5, j + 0.5); lookups clamp to the edge.
+centre at (i + 0.5, j + 0.5); lookups clamp to the edge, except with the REPEAT flag on the
+filter (a pattern tile): level 0 only, texel indices taken modulo the size so that the tile
+repeats over the plane without a seam, with NEAREST, BILINEAR, or (for TRILINEAR) the
+bicubic filter below at every scale, as tiny-skia samples a repeating pattern.
 - NEAREST: the texel under (u, v).
 - BILINEAR: the four texels around (u, v) on level 0, horizontal then vertical.
 - TRILINEAR: bilinear on level floor(lod) and on the next level, mixed by the fraction of
@@ -38,6 +41,7 @@ from .mipmap import TEXEL_ONE
 NEAREST = 0
 BILINEAR = 1
 TRILINEAR = 2
+REPEAT = 4   # tilerast.commands.IMAGE_REPEAT
 _INV_ONE = 1.0 / TEXEL_ONE
 
 
@@ -55,6 +59,82 @@ def _nearest(tex_data, off, w, h, u, v):
     k = off + j * w + i
     return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
             float(tex_data[k, 3]))
+
+
+@njit
+def _wrap(f, n):
+    """A floored coordinate modulo n as an index in 0..n-1 (0 for NaN or infinity)."""
+    m = f - float(n) * np.floor(f / float(n))
+    if not (m >= 0.0 and m < float(n)):   # rounding to n, or not finite
+        m = 0.0
+    return int(m)
+
+
+@njit
+def _nearest_wrap(tex_data, off, w, h, u, v):
+    k = off + _wrap(np.floor(v), h) * w + _wrap(np.floor(u), w)
+    return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
+            float(tex_data[k, 3]))
+
+
+@njit
+def _bicubic_wrap(tex_data, off, w, h, u, v):
+    """_bicubic with the texel grid repeating in both directions."""
+    fu = u - 0.5
+    fv = v - 0.5
+    i0f = np.floor(fu)
+    j0f = np.floor(fv)
+    tx = fu - i0f
+    ty = fv - j0f
+    wx = (_cubic_far(1.0 - tx), _cubic_near(1.0 - tx), _cubic_near(tx), _cubic_far(tx))
+    wy = (_cubic_far(1.0 - ty), _cubic_near(1.0 - ty), _cubic_near(ty), _cubic_far(ty))
+    ib = _wrap(i0f, w) + 2 * w - 1   # + 2w: (ib + i) % w stays a non-negative remainder
+    jb = _wrap(j0f, h) + 2 * h - 1
+    s0 = s1 = s2 = s3 = 0.0
+    for j in range(4):
+        r = off + ((jb + j) % h) * w
+        q0 = q1 = q2 = q3 = 0.0
+        for i in range(4):
+            k = r + (ib + i) % w
+            q0 += wx[i] * float(tex_data[k, 0])
+            q1 += wx[i] * float(tex_data[k, 1])
+            q2 += wx[i] * float(tex_data[k, 2])
+            q3 += wx[i] * float(tex_data[k, 3])
+        s0 += wy[j] * q0
+        s1 += wy[j] * q1
+        s2 += wy[j] * q2
+        s3 += wy[j] * q3
+    a = min(max(s3, 0.0), float(TEXEL_ONE))
+    return (min(max(s0, 0.0), a), min(max(s1, 0.0), a), min(max(s2, 0.0), a), a)
+
+
+@njit
+def _sample_wrap(tex_data, off, w, h, f, u, v):
+    if f == NEAREST:
+        return _nearest_wrap(tex_data, off, w, h, u, v)
+    if f == BILINEAR:
+        return _bilinear_wrap(tex_data, off, w, h, u, v)
+    return _bicubic_wrap(tex_data, off, w, h, u, v)
+
+
+@njit
+def _bilinear_wrap(tex_data, off, w, h, u, v):
+    """_bilinear with the texel grid repeating in both directions."""
+    fu = u - 0.5
+    fv = v - 0.5
+    i0f = np.floor(fu)
+    j0f = np.floor(fv)
+    tx = fu - i0f
+    ty = fv - j0f
+    i0 = _wrap(i0f, w)
+    j0 = _wrap(j0f, h)
+    i1 = i0 + 1 if i0 + 1 < w else 0
+    j1 = j0 + 1 if j0 + 1 < h else 0
+    r0 = off + j0 * w
+    r1 = off + j1 * w
+    a, b, c, d = r0 + i0, r0 + i1, r1 + i0, r1 + i1
+    return (_lerp2(tex_data, a, b, c, d, 0, tx, ty), _lerp2(tex_data, a, b, c, d, 1, tx, ty),
+            _lerp2(tex_data, a, b, c, d, 2, tx, ty), _lerp2(tex_data, a, b, c, d, 3, tx, ty))
 
 
 @njit
@@ -161,7 +241,10 @@ def sample_image(tex_data, tex_info, t, inv, filt, lod, opacity, x, y, out):
     u = inv[0] * x + inv[2] * y + inv[4]
     v = inv[1] * x + inv[3] * y + inv[5]
     k = opacity * _INV_ONE
-    if filt == NEAREST:
+    if filt >= REPEAT:
+        c = _sample_wrap(tex_data, tex_info[t, 0], tex_info[t, 1], tex_info[t, 2],
+                         filt - REPEAT, u, v)
+    elif filt == NEAREST:
         c = _nearest(tex_data, tex_info[t, 0], tex_info[t, 1], tex_info[t, 2], u, v)
     elif filt == BILINEAR:
         c = _level(tex_data, tex_info, t, u, v)
@@ -184,7 +267,9 @@ def sample_image_row(tex_data, tex_info, t, inv, filt, lod, opacity, x0, y, n, o
     against 24 ns a pixel for bilinear)."""
     k = opacity * _INV_ONE
     yc = y + 0.5
-    if filt == NEAREST:
+    if filt >= REPEAT:
+        _row_wrap(tex_data, tex_info, t, inv, filt - REPEAT, k, x0, yc, n, out)
+    elif filt == NEAREST:
         _row_nearest(tex_data, tex_info, t, inv, k, x0, yc, n, out)
     elif filt == BILINEAR:
         _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out)
@@ -247,3 +332,15 @@ def _row_trilinear(tex_data, tex_info, t, inv, lod, k, x0, yc, n, out):
         xc = (x0 + i) + 0.5
         _store(out, i, _trilinear(tex_data, tex_info, t, lod, inv[0] * xc + uy + inv[4],
                                   inv[1] * xc + vy + inv[5]), k)
+
+
+@njit
+def _row_wrap(tex_data, tex_info, t, inv, f, k, x0, yc, n, out):
+    """A repeating pattern's row (one loop for its three filters: patterns are rare)."""
+    uy = inv[2] * yc
+    vy = inv[3] * yc
+    off, w, h = tex_info[t, 0], tex_info[t, 1], tex_info[t, 2]
+    for i in range(n):
+        xc = (x0 + i) + 0.5
+        _store(out, i, _sample_wrap(tex_data, off, w, h, f, inv[0] * xc + uy + inv[4],
+                                    inv[1] * xc + vy + inv[5]), k)

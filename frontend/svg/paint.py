@@ -7,8 +7,7 @@ a `frontend.scene` paint (Color, LinearGradient or RadialGradient) or None (noth
 
 The rules (SVG 1.1 / 2, pinned down by resvg's tests):
 - A reference to a missing element uses the fallback (none without one); a reference to an
-  element that is not a paint server paints nothing; a pattern is not supported (warned; the
-  fallback is used).
+  element that is not a paint server paints nothing; a pattern is frontend.svg.pattern's.
 - Attributes are inherited along href (`href` before `xlink:href`, a seen-set stops loops):
   x1 y1 x2 y2 only from linearGradients, cx cy r fx fy fr only from radialGradients,
   gradientUnits, spreadMethod and gradientTransform from either; the chain ends at an
@@ -109,14 +108,15 @@ class PaintServers:
     def __init__(self, ids: dict, parent: dict, sheet, warn):
         self.ids, self.parent, self.sheet, self.warn = ids, parent, sheet, warn
         self._styles: dict = {}
+        self.patterns = None   # a frontend.svg.pattern.PatternServer, set by the resolver
 
     def paint(self, value, style, path: PathData, vp: Viewport):
         target = self.ids.get(value.ref)
         if target is None:
             return self._fallback(value, style)
         if target.tag == "pattern":
-            self.warn("pattern '#%s' is not supported" % value.ref)
-            return self._fallback(value, style)
+            patt = self.patterns.pattern(target, path_bbox(path), vp)
+            return self._fallback(value, style) if patt is None else patt
         if target.tag not in GRADIENTS:
             self.warn("paint reference '#%s' is not a paint server" % value.ref)
             return None

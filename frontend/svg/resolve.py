@@ -21,8 +21,9 @@ from .painting import dash_pattern, paint_order_parts, with_origin
 from .switch import passes_conditions
 from .markers import MarkerPlacer, has_markers
 from .paint import PaintServers
+from .pattern import PatternServer
 from .pathdata import SHAPES, shape_geometry
-from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
+from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style, declared
 from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, \
     view_box_transform
 from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
@@ -74,7 +75,9 @@ class _Resolver:
         self.servers = PaintServers(self.ids, self.parent, self.sheet, self.warn)
         self.images = {}
         self.use_nodes = 0
-        self.markers = MarkerPlacer(self.ids, self.marker_content, self.warn)
+        self.markers = MarkerPlacer(self.ids, self.children_group, self.warn)
+        self.servers.patterns = PatternServer(self.ids, self.children_group,
+                                              lambda el: declared(el, self.sheet), self.warn)
         self.size = (100.0, 100.0)   # the viewport of the element being resolved
 
     def warn(self, msg: str) -> None:
@@ -113,12 +116,15 @@ class _Resolver:
             self.warn("<%s id='%s'>: %s" % (el.tag, el.get("id", ""), msg))
         if path is None or style["visibility"] != "visible":
             return
-        fill_paint = self.paint(style["fill"], style, path, vp)
+        patterns = self.servers.patterns
+        fill_paint = None if patterns.recursive(el, "fill") else \
+            self.paint(style["fill"], style, path, vp)
         fill = None
         if fill_paint is not None and el.tag != "line":
             fill = Fill(fill_paint, style["fill-opacity"], style["fill-rule"])
         stroke = None
-        stroke_paint = self.paint(style["stroke"], style, path, vp)
+        stroke_paint = None if patterns.recursive(el, "stroke") else \
+            self.paint(style["stroke"], style, path, vp)
         width = to_user(style["stroke-width"], vp, "xy")
         if stroke_paint is not None and width > 0 and not point:
             dashes, offset = dash_pattern(style, vp)
@@ -140,11 +146,12 @@ class _Resolver:
         parent.children.append(Group(parts, transform=transform, opacity=style["opacity"],
                                      id=el.get("id", "")))
 
-    def marker_content(self, marker) -> Group:
-        """A marker's children as a Group, styled where the marker stands in the document."""
+    def children_group(self, el) -> Group:
+        """A marker's or pattern's children as a Group, styled where `el` stands in the
+        document."""
         grp = Group()
-        style = self.servers.document_style(marker)
-        self.walk([(c, style, grp, self.size, (), None) for c in reversed(marker)])
+        style = self.servers.document_style(el)
+        self.walk([(c, style, grp, self.size, (), None) for c in reversed(el)])
         _prune(grp)
         return grp
 
