@@ -157,28 +157,30 @@ def _dash_kernel(pts, starts, closed, dashes, i0, rem0, out, ostarts, oclosed):
     return np_, nc
 
 
-def _lengths(contours: Contours) -> np.ndarray:
-    """Each contour's length (a closed one's closing segment included)."""
-    pts = contours.points
-    out = np.zeros(len(contours))
-    if len(pts) < 2:
-        return out
-    seg = np.hypot(*(pts[1:] - pts[:-1]).T)
-    same = np.zeros(len(pts) - 1, bool)   # the steps between two contours
-    same[contours.starts[1:-1] - 1] = True
-    seg[same] = 0.0
-    csum = np.concatenate([[0.0], np.cumsum(seg)])
-    ends = contours.starts[1:] - 1
-    out[:] = csum[ends] - csum[contours.starts[:-1]]
-    first, last = pts[contours.starts[:-1]], pts[np.maximum(ends, 0)]
-    out += np.where(contours.closed, np.hypot(*(first - last).T), 0.0)
-    return out
+@njit
+def _sizes(pts, starts, closed, total, n_d):
+    """(total length, dash count estimate, crossings bound): a first pass over the
+    contours, their closing segments included."""
+    length = 0.0
+    crossings = 0
+    for c in range(len(closed)):
+        a0, a1 = starts[c], starts[c + 1]
+        lc = 0.0
+        for k in range(a0, a1 - 1):
+            lc += np.hypot(pts[k + 1, 0] - pts[k, 0], pts[k + 1, 1] - pts[k, 1])
+        if closed[c] and a1 - a0 > 1:
+            lc += np.hypot(pts[a0, 0] - pts[a1 - 1, 0], pts[a0, 1] - pts[a1 - 1, 1])
+        length += lc
+        # each pattern entry passed cuts once; +2 periods for the phase and the wrap
+        crossings += (int(min(lc / total, 4e18)) + 2) * n_d
+    return length, length / total * (n_d / 2) + len(closed), crossings
 
 
 def dash_count(contours: Contours, dashes) -> float:
     """About how many dashes the pattern makes on these contours."""
-    total = float(np.sum(dashes))
-    return float(np.sum(_lengths(contours))) / total * (len(dashes) / 2) + len(contours)
+    d = np.asarray(dashes, np.float64)
+    return _sizes(contours.points, contours.starts, contours.closed, float(d.sum()),
+                  len(d))[1]
 
 
 def dash_contours(contours: Contours, dashes, offset: float) -> Contours | None:
@@ -186,7 +188,9 @@ def dash_contours(contours: Contours, dashes, offset: float) -> Contours | None:
     total = float(d.sum())
     if len(contours) == 0:
         return contours
-    if dash_count(contours, d) > MAX_DASHES:
+    _, count, splits = _sizes(contours.points, contours.starts, contours.closed, total,
+                              len(d))
+    if not count <= MAX_DASHES:
         return None
     phase = offset % total
     i = 0
@@ -195,9 +199,6 @@ def dash_contours(contours: Contours, dashes, offset: float) -> Contours | None:
         i = (i + 1) % len(d)
         if phase < 0.0:   # float rounding at an entry's end
             phase = 0.0
-    lengths = _lengths(contours)
-    # each pattern entry passed cuts once (two points: its end and the next start)
-    splits = int(np.sum(np.floor(lengths / total) + 2)) * len(d)
     cap = 2 * len(contours.points) + 2 * splits + 4 * len(contours) + 4
     out = np.empty((cap, 2), np.float64)
     ostarts = np.zeros(splits + 2 * len(contours) + 2, np.int64)

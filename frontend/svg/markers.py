@@ -27,10 +27,11 @@ from __future__ import annotations
 import math
 import re
 
-from frontend.scene import Group, PathData, Verb
+from frontend.scene import Group, PathData, Shape, Verb
 
 from tilerast.affine import Affine
 
+from .paint import path_bbox
 from .transform import parse_aspect, parse_view_box, view_box_transform
 from .units import length_attr, to_user
 
@@ -199,6 +200,8 @@ class MarkerPlacer:
         self.ids, self.resolve_content, self.warn = ids, resolve_content, warn
         self.chain: tuple = ()      # the markers whose content is being resolved
         self._content: dict = {}
+        self._bounds: dict = {}     # content bounds, by id of the content group
+        self._layouts: dict = {}
 
     def content(self, marker) -> Group:
         key = (id(marker), tuple(id(m) for m in self.chain))
@@ -211,6 +214,32 @@ class MarkerPlacer:
             finally:
                 self.chain = outer
         return got
+
+    def _layout(self, marker, scale: float, vp):
+        """(sx, sy, ref, clip, content, orient) of a marker at this stroke scale, or None
+        when it draws nothing (computed once per marker, scale and viewport)."""
+        mw = length_attr(marker.get("markerWidth"), vp, "x", 3.0)
+        mh = length_attr(marker.get("markerHeight"), vp, "y", 3.0)
+        if not (scale > 0 and mw > 0 and mh > 0):
+            return None
+        ref = (length_attr(marker.get("refX"), vp, "x"), length_attr(marker.get("refY"), vp, "y"))
+        vb = parse_view_box(marker.get("viewBox"))
+        if vb is not None:
+            fit = view_box_transform(vb, parse_aspect(marker.get("preserveAspectRatio")),
+                                     mw * scale, mh * scale)
+            sx, sy = fit.a, fit.d
+            clip = vb
+        else:
+            sx = sy = scale
+            clip = (0.0, 0.0, mw, mh)
+        if (marker.get("overflow") or "hidden").strip() not in ("hidden", "scroll"):
+            clip = None
+        content = self.content(marker)
+        if not content.children:
+            return None
+        if clip is not None and _inside(content, clip, self._bounds):
+            clip = None   # nothing to cut: clipping would only cost time
+        return sx, sy, ref, clip, content, _orient(marker.get("orient"))
 
     def place(self, el, style, path: PathData, vp) -> list:
         refs = [(kind, style["marker-" + kind]) for kind in ("start", "mid", "end")]
@@ -228,27 +257,12 @@ class MarkerPlacer:
                 scale = 1.0
             else:
                 scale = to_user(style["stroke-width"], vp, "xy")
-            mw = length_attr(marker.get("markerWidth"), vp, "x", 3.0)
-            mh = length_attr(marker.get("markerHeight"), vp, "y", 3.0)
-            if not (scale > 0 and mw > 0 and mh > 0):
+            key = (id(marker), scale, vp.width, vp.height, vp.font_size, self.chain)
+            if key not in self._layouts:
+                self._layouts[key] = self._layout(marker, scale, vp)
+            if self._layouts[key] is None:
                 continue
-            ref = (length_attr(marker.get("refX"), vp, "x"),
-                   length_attr(marker.get("refY"), vp, "y"))
-            vb = parse_view_box(marker.get("viewBox"))
-            if vb is not None:
-                fit = view_box_transform(vb, parse_aspect(marker.get("preserveAspectRatio")),
-                                         mw * scale, mh * scale)
-                sx, sy = fit.a, fit.d
-                clip = vb
-            else:
-                sx = sy = scale
-                clip = (0.0, 0.0, mw, mh)
-            if (marker.get("overflow") or "hidden").strip() not in ("hidden", "scroll"):
-                clip = None
-            content = self.content(marker)
-            if not content.children:
-                continue
-            orient = _orient(marker.get("orient"))
+            sx, sy, ref, clip, content, orient = self._layouts[key]
             for p, idx in marker_vertices(segs, kind):
                 if isinstance(orient, float):
                     angle = orient
@@ -262,6 +276,44 @@ class MarkerPlacer:
                 t = t @ Affine.scale(sx, sy) @ Affine.translate(-ref[0], -ref[1])
                 out.append(Group([content], transform=t, clip=clip))
         return out
+
+
+def _paint_bounds(group: Group):
+    """(x0, y0, x1, y1) that holds everything `group` paints in its own units, or None
+    when that is not known cheaply (images, or groups that clip are taken whole)."""
+    box = None
+    todo = [(group, Affine())]
+    while todo:
+        g, t = todo.pop()
+        for c in g.children:
+            ct = t @ c.transform
+            if isinstance(c, Group):
+                todo.append((c, ct))
+                continue
+            if not isinstance(c, Shape):
+                return None
+            b = path_bbox(c.path)
+            if b is None:
+                continue
+            grow = 0.0
+            if c.stroke is not None:   # the farthest a miter, square cap or join reaches
+                grow = c.stroke.width / 2 * max(c.stroke.miter_limit, math.sqrt(2.0))
+            x0, y0, x1, y1 = b[0] - grow, b[1] - grow, b[2] + grow, b[3] + grow
+            pts = [ct.apply_point(x, y) for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
+            xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+            one = (min(xs), min(ys), max(xs), max(ys))
+            box = one if box is None else (min(box[0], one[0]), min(box[1], one[1]),
+                                           max(box[2], one[2]), max(box[3], one[3]))
+    return box if box is not None else (0.0, 0.0, 0.0, 0.0)
+
+
+def _inside(content: Group, clip, cache: dict) -> bool:
+    if id(content) not in cache:
+        cache[id(content)] = _paint_bounds(content)
+    box = cache[id(content)]
+    x, y, w, h = clip
+    return box is not None and x <= box[0] and y <= box[1] and box[2] <= x + w \
+        and box[3] <= y + h
 
 
 def has_markers(style) -> bool:

@@ -66,8 +66,15 @@ def test_marker_instances_are_groups_with_transform_and_clip():
     assert (x, y) == pytest.approx((50.0, 50.0))
     x, y = (root.inverse() @ t).apply_point(2.0, 2.0)   # one unit along +x of the marker
     assert (x, y) == pytest.approx((50.0, 52.0))          # goes down: 90 deg, scale 2
+    # the content lies inside the marker's box: nothing to clip
+    assert not [g for g in _groups(scene.root) if g.clip is not None]
+
+
+def test_marker_overflowing_its_box_is_clipped():
+    scene = svg(MARKER.replace('width="4" height="6" fill', 'width="5" height="6" fill')
+                + '<path d="M 10 10 L 50 10" stroke="black" marker-end="url(#m)"/>')
     groups = [g for g in _groups(scene.root) if g.clip is not None]
-    assert [g.clip for g in groups] == [(0.0, 0.0, 4.0, 6.0)] * 3
+    assert [g.clip for g in groups] == [(0.0, 0.0, 4.0, 6.0)]
 
 
 def _groups(g):
