@@ -4,11 +4,15 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
 0 rendered (warnings about partly broken input go to stderr), 1 could not render,
 2 bad usage, 130 interrupted. Every error is one line on stderr, never a traceback.
 
-    tilerast render IN.svg -o OUT.png [--width W] [--height H] [--scale S] [--sample-rate N]
+    tilerast render IN.svg -o OUT.png [--width W [--height H] | --scale S] [--sample-rate N]
         [--workers K] [--tile-size T] [--color-space linear|srgb]
         [--background COLOR|transparent] [--filter nearest|bilinear|trilinear]
         [--debug-tiles] [--max-pixels P] [--timings]
-    tilerast render IN_DIR -o OUT_DIR ...      every *.svg below IN_DIR, same relative paths
+        [--font-dir DIR]... [--no-system-fonts] [--font-family F] [--serif-family F]
+        [--sans-serif-family F] [--cursive-family F] [--fantasy-family F]
+        [--monospace-family F]
+    tilerast render IN_DIR -o OUT_DIR ...      every *.svg, *.svgz below IN_DIR, same paths
+    IN.svg may be .svgz (gzip), or - for standard input; OUT.png may be - for standard output
     tilerast view [PATH]
     tilerast compile [--force]     the kernels, ahead of time: renders then start faster
 
@@ -19,23 +23,36 @@ from __future__ import annotations
 
 import argparse
 import gc
-import os
 import sys
-import tempfile
 import time
 import warnings
 from pathlib import Path
 
 # numpy, numba and the kernels are imported by main, not here: see there why
-from tilerast.limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE
+from tilerast.limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE, \
+    MAX_TILE_SIZE, MIN_TILE_SIZE
 
 EXIT_FAILED = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
 
+STDIO = "-"   # the input or output path that means standard input or standard output
+
+
 class UsageError(Exception):
     pass
+
+
+def check_render_args(a) -> None:
+    """What argparse cannot say: which render options do not go together."""
+    if a.scale is not None and (a.width is not None or a.height is not None):
+        raise UsageError("--scale cannot be combined with --width or --height")
+    if not a.input and not getattr(a, "jobs_from", None):
+        raise UsageError("name an input: an .svg file, a folder, a pattern or - (see --help)")
+    if str(a.output) == STDIO and (len(a.input) != 1 or (a.input[0] != STDIO
+                                                          and not Path(a.input[0]).is_file())):
+        raise UsageError("only one file can go to standard output")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -77,65 +94,62 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="tilerast", description="Tile-parallel supersampling SVG rasterizer.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     r = sub.add_parser("render", help="render SVG to PNG")
-    r.add_argument("input", help="an .svg file, or a directory of them")
-    r.add_argument("-o", "--output", required=True, help="the .png file (or directory)")
-    r.add_argument("--width", type=_positive_int)
-    r.add_argument("--height", type=_positive_int)
-    r.add_argument("--scale", type=_positive_float, help="multiply the SVG's own size")
+    r.add_argument("input", nargs="*",
+                   help="an .svg or .svgz file, or - for standard input; or folders, glob "
+                        "patterns and files of them (directory mode, frontend.batch_cli)")
+    r.add_argument("-o", "--output", required=True,
+                   help="the .png file (or - for standard output; a .tif: in bands, as a "
+                        "tiled BigTIFF), or a folder")
+    r.add_argument("--width", type=_positive_int, metavar="W",
+                   help="output width in pixels (the height follows the aspect ratio unless "
+                        "--height is given too)")
+    r.add_argument("--height", type=_positive_int, metavar="H",
+                   help="output height in pixels (the width follows unless --width is given)")
+    r.add_argument("--scale", type=_positive_float, metavar="S",
+                   help="multiply the SVG's own size (not with --width or --height)")
     r.add_argument("--sample-rate", type=int, default=4, choices=range(1, MAX_SAMPLE_RATE + 1),
                    metavar="N", help="N x N samples per pixel, 1..8 (default 4)")
-    r.add_argument("--workers", type=_positive_int, help="processes (default: one per CPU)")
-    r.add_argument("--tile-size", type=_positive_int, default=DEFAULT_TILE_SIZE)
-    r.add_argument("--color-space", choices=("linear", "srgb"), default="linear")
-    r.add_argument("--background", type=_background, default=(0.0, 0.0, 0.0, 0.0))
+    r.add_argument("--workers", type=_positive_int, metavar="K",
+                   help="processes (default: one per CPU this process may use)")
+    r.add_argument("--tile-size", type=_positive_int, default=DEFAULT_TILE_SIZE, metavar="T",
+                   help=f"tile edge in pixels, {MIN_TILE_SIZE}..{MAX_TILE_SIZE} "
+                        f"(default {DEFAULT_TILE_SIZE}; the output is the same for any)")
+    r.add_argument("--color-space", choices=("linear", "srgb"), default="linear",
+                   help="blend in linear light (default) or in sRGB values, as browsers do")
+    r.add_argument("--background", type=_background, default=(0.0, 0.0, 0.0, 0.0),
+                   metavar="COLOR", help="a CSS colour under the drawing, or transparent "
+                                         "(default)")
     r.add_argument("--filter", choices=("nearest", "bilinear", "trilinear"), default="trilinear",
                    help="image filter (default trilinear: mip-mapped when minifying, "
                         "bicubic when magnifying)")
     r.add_argument("--debug-tiles", action="store_true", help="draw the per-tile overlay")
-    r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS)
+    r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS, metavar="P",
+                   help=f"refuse a canvas of more pixels (default {DEFAULT_MAX_PIXELS})")
     r.add_argument("--timings", action="store_true", help="print per-stage timings")
+    r.add_argument("--font-dir", action="append", default=[], metavar="DIR",
+                   help="also load the fonts in DIR (repeatable)")
+    r.add_argument("--no-system-fonts", action="store_true",
+                   help="do not read the system's fonts (fontconfig's folders)")
+    r.add_argument("--font-family", metavar="F",
+                   help="the family of text with no font-family (default Times New Roman)")
+    for generic in ("serif", "sans-serif", "cursive", "fantasy", "monospace"):
+        r.add_argument(f"--{generic}-family", metavar="F",
+                       help=f"the family that stands for {generic}")
+    from . import batch_cli   # its modules import numpy: see main
+    batch_cli.add_arguments(r)
     v = sub.add_parser("view", help="open the interactive viewer")
     v.add_argument("path", nargs="?", help="an .svg file or a directory (default: ask)")
-    v.add_argument("--workers", type=_positive_int)
+    v.add_argument("--workers", type=_positive_int, metavar="K",
+                   help="processes (default: one per CPU this process may use)")
     c = sub.add_parser("compile", help="compile the kernels ahead of time (a few minutes), so "
                                        "that a render starts without numba")
     c.add_argument("--force", action="store_true", help="even if they are compiled already")
     return p
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def write_png_atomic(image, path: Path, threads: int = 1) -> None:
-    """The frame to `path` as a PNG, written beside it and renamed over it when whole, so a
-    failed or interrupted write leaves no half file; `threads` compress bands in parallel."""
-    from tilerast.png import write_png
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write_png(f, image, threads)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it 0600; a new file gets the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
 def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
-    if src.is_dir():
-        if dst.exists() and not dst.is_dir():
-            raise UsageError(f"{dst} is a file; the output of a directory must be a directory")
-        files = sorted(p for p in src.rglob("*") if p.suffix.lower() == ".svg" and p.is_file())
-        if not files:
-            raise UsageError(f"no .svg files in {src}")
-        return [(f, dst / f.relative_to(src).with_suffix(".png")) for f in files]
+    if str(src) == STDIO:   # one document from standard input, to a file or standard output
+        return [(src, dst if str(dst) == STDIO or not dst.is_dir() else dst / "stdin.png")]
     if not src.exists():
         raise FileNotFoundError(f"{src}: no such file")
     if dst.is_dir():
@@ -145,12 +159,17 @@ def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
 
 def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.commands import ImageFilter
+    from tilerast.png import write_png, write_png_atomic
 
-    from .api import render_file
+    from .api import font_options, render_file
     filt = ImageFilter[a.filter.upper()]
+    fonts = font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
+                         a.sans_serif_family, a.cursive_family, a.fantasy_family,
+                         a.monospace_family)
     # the frame is written out before the pool renders the next one: no copy needed
-    r = render_file(src, width=a.width, height=a.height, scale=a.scale, settings=settings,
-                    image_filter=filt, pool=pool, copy_frame=False)
+    source = sys.stdin.buffer.read() if str(src) == STDIO else src
+    r = render_file(source, width=a.width, height=a.height, scale=a.scale, settings=settings,
+                    image_filter=filt, pool=pool, copy_frame=False, fonts=fonts)
     for w in r.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     image = r.image
@@ -158,7 +177,11 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
         from tilerast.debug import tile_overlay   # draws text: imports PIL.ImageDraw, ImageFont
         image = tile_overlay(r.image, r.result)
     t0 = time.perf_counter()
-    write_png_atomic(image, dst, settings.worker_count)
+    if str(dst) == STDIO:
+        write_png(sys.stdout.buffer, image, settings.worker_count)
+        sys.stdout.buffer.flush()
+    else:
+        write_png_atomic(image, dst, settings.worker_count)
     r.timings["encode"] = time.perf_counter() - t0
     if a.timings:
         parts = " ".join(f"{k}={v * 1000:.1f}ms" for k, v in r.timings.items())
@@ -166,34 +189,25 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
 
 
 def cmd_render(a, startup_done=lambda: None) -> int:
-    from tilerast.pool import TilePool
-
-    from .svg import SvgError
+    from . import batch_cli
+    from .batch import BatchUsageError
+    from .progress import compile_notice
     from tilerast.render import RenderSettings
     settings = RenderSettings(sample_rate=a.sample_rate, tile_size=a.tile_size,
                               workers=a.workers, color_space=a.color_space,
                               background=a.background, max_pixels=a.max_pixels).validated()
-    jobs = _jobs(Path(a.input), Path(a.output))
-    failed = 0
-    # one pool for a batch, so that its workers serve every file; a single file gets one made
-    # for its frame only if the frame repays forking it (tilerast.render.OWN_POOL_COST)
-    pool = TilePool(settings.worker_count) if settings.worker_count > 1 and len(jobs) > 1 \
-        else None
-    try:
-        for i, (src, dst) in enumerate(jobs):
-            try:
-                _render_one(src, dst, a, settings, pool)
-            except (SvgError, ValueError, OSError) as e:   # one bad file: say so, go on
-                if len(jobs) == 1:
-                    raise
-                print(f"tilerast: error: {src}: {_one_line(e)}", file=sys.stderr)
-                failed += 1
-            if i == 0 and len(jobs) > 1:
-                startup_done()   # the kernels are in: the next files collect their garbage
-    finally:
-        if pool is not None:
-            pool.close()
-    return EXIT_FAILED if failed else 0
+    if batch_cli.is_batch(a) or batch_cli.is_canvas(a):   # folders, patterns, --dask, .tif
+        startup_done()
+        try:
+            return batch_cli.run(a, settings)
+        except BatchUsageError as e:   # inputs that name no file, an output that is a file
+            raise UsageError(str(e)) from None
+    compile_notice(a.quiet)
+    # a pool is made for the frame only if the frame repays forking one
+    # (tilerast.render.OWN_POOL_COST)
+    for src, dst in _jobs(Path(a.input[0]), Path(a.output)):
+        _render_one(src, dst, a, settings, None)
+    return 0
 
 
 def _one_line(e: BaseException) -> str:
@@ -233,13 +247,14 @@ def _main(argv: list[str] | None, startup_done) -> int:
     try:
         a = build_parser().parse_args(argv)
         if a.command == "render":
+            check_render_args(a)
             return cmd_render(a, startup_done)
         if a.command == "view":
             from .viewer import run_viewer
             startup_done()
             return run_viewer(a.path, workers=a.workers)
         if a.command == "compile":
-            from tilerast.aot import build
+            from .precompile import build
             return build(force=a.force)
         raise UsageError("choose a command: render, view or compile (see tilerast --help)")
     except UsageError as e:

@@ -19,6 +19,10 @@ pop. On the way:
   folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
   layers the opacity is folded too, with a warning;
 - a clipping viewport (nested <svg>) clips the triangles geometrically, in world space;
+- a group with filters is drawn first into a device-resolution buffer, filtered, and drawn
+  as one image (frontend.filters.apply);
+- a group with a clip-path, mask, blend mode or isolation is a layer with mask layers
+  (frontend.layers);
 - consecutive plain colour fills (frontend.fill_batch), under any transforms, and plain
   strokes under one transform (frontend.stroke_batch) are drawn in bulk, to the same
   CommandList as one at a time.
@@ -37,9 +41,11 @@ from tilerast.gradient import gradient_ramp, unit_space
 from .clip import clip_polygon, clip_segments, clip_triangles
 from .curves import _NO_BOX, Contours, flatten_path
 from .dash import MAX_DASHES, dash_contours
+from .filters.apply import Frame, draw_filtered
 from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
+from .layers import has_effects, open_group
 from .pattern import pattern_paint
 from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
 from .stroke import stroke_triangles
@@ -75,7 +81,9 @@ def paint_count(group: Group, known: dict) -> int:
     for g in reversed(order):
         count = 0
         for c in g.children:
-            count += known[id(c)] if isinstance(c, Group) else _own_paints(c)
+            # a blended or isolated group is a layer of its own: never folded into
+            count += (2 if c.blend or c.isolate else known[id(c)]) if isinstance(c, Group) \
+                else _own_paints(c)
             if count >= 2:
                 break
         known[id(g)] = min(count, 2)
@@ -93,8 +101,7 @@ def _nan_max(v) -> float:
 
 class _Flattener:
     def __init__(self, view_scale: float, tolerance_px: float, image_filter: ImageFilter,
-                 warnings: list[str], canvas_world: np.ndarray, on_paths=None,
-                 sample_rate: int = 4, color_space: str = "linear"):
+                 warnings: list[str], canvas_world: np.ndarray, on_paths=None):
         self.b = CommandListBuilder(on_paths)
         # where curves must be accurate: the canvas plus the backend's guard band around it
         margin = GUARD_PX / view_scale if view_scale > 0 else np.inf
@@ -111,7 +118,6 @@ class _Flattener:
         self.ramps: dict = {}
         self._per_ctm: dict = {}
         self.paint_counts: dict = {}   # paint_count's, by group id
-        self.sample_rate, self.color_space = sample_rate, color_space   # for pattern tiles
         self.pattern_tiles: dict = {}   # frontend.pattern's tile images of this flatten
         self.pattern_roots: list = []
 
@@ -316,14 +322,26 @@ class _Flattener:
                 self._flush(batch, batch_key, ctms)
                 batch, ctms = [], []
             if item is _POP:
-                op = stack.pop()
-                self.b.pop_layer(op)
+                op = stack.pop()   # an opacity, or what closes a clipped group (frontend.layers)
+                op() if callable(op) else self.b.pop_layer(op)
                 continue
             if isinstance(node, Shape):
                 self.shape(node, ctm, opacity, clip)
                 continue
             if isinstance(node, Image):
                 self.image(node, ctm, opacity, clip)
+                continue
+            if node.filters:   # a pre-pass and one image draw (frontend.filters.apply)
+                if batch:
+                    self._flush(batch, batch_key, ctms)
+                    batch, ctms = [], []
+                draw_filtered(self, node, ctm, opacity, clip)
+                continue
+            if has_effects(node):
+                if batch:
+                    self._flush(batch, batch_key, ctms)
+                    batch, ctms = [], []
+                open_group(self, node, ctm, opacity, clip, depth, stack, _POP)
                 continue
             if node.clip is not None:
                 cx, cy, cw, ch = node.clip
@@ -386,15 +404,18 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
                   base: Affine = Affine(), workers: int = 1, on_paths=None,
-                  sample_rate: int = 4, color_space: str = "linear") -> CommandList:
-    """`base` maps the scene's canvas to world space (identity: world = canvas). With
+                  frame: Frame | None = None) -> CommandList:
+    """`base` maps the scene's canvas to world space (identity: world = canvas). `frame`
+    is the device the CommandList will be drawn on (frontend.filters.apply.Frame; default:
+    world scaled by view_scale), which filter pre-passes match pixel for pixel. With
     workers > 1 a large scene is flattened in parts by forked processes
     (frontend.flatten_parallel); the result renders the same. `on_paths` is handed the
-    draws as they are made (tilerast.commands.CommandListBuilder); pattern tiles are drawn
-    at `sample_rate` in `color_space`, the frame's."""
+    draws as they are made (tilerast.commands.CommandListBuilder)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
-    f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths,
-                   sample_rate, color_space)
+    f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
+    f.frame = frame if frame is not None else Frame(
+        Affine.scale(view_scale), max(1, math.ceil(scene.width * view_scale)),
+        max(1, math.ceil(scene.height * view_scale)))
     with paused_gc():   # the build too: it turns tens of thousands of tuples into arrays
         flatten_in_parts(f, scene.root, base, workers)
         commands = f.b.build()

@@ -28,6 +28,7 @@ import numpy as np
 from tilerast.commands import CommandListBuilder
 
 from .fill_batch import is_plain_fill
+from .layers import has_effects
 from .scene import Group, Image, Pattern, Shape
 
 # A part costs a fork, the copy-on-write faults of the objects the child walks, and the
@@ -48,7 +49,7 @@ def _fan_out(root: Group, base):
     only pass a transform on; with the transform accumulated. None if there is none."""
     node, ctm = root, base
     while True:
-        if node.opacity != 1.0 or node.clip is not None:
+        if node.opacity != 1.0 or node.clip is not None or has_effects(node):
             return None
         ctm = ctm @ node.transform
         if len(node.children) != 1 or not isinstance(node.children[0], Group):
@@ -74,11 +75,12 @@ def _has_texels(c) -> bool:
 
 def _work(children) -> list[float] | None:
     """The flattening work of each of these siblings in elements (shapes; a plain fill
-    counts PLAIN_FILL_WORK), None if any holds an image or a pattern.
+    counts PLAIN_FILL_WORK), None if any holds an image (a filtered group draws one; a pattern
+    paints one).
     The subtrees are walked, not recursed into: groups nest 20,000 deep."""
     work = []
     for top, w in zip(children, _shape_work(children)):
-        if _has_texels(top):
+        if _has_texels(top) or (isinstance(top, Group) and top.filters):
             return None
         if isinstance(top, Shape):
             work.append(w)
@@ -87,7 +89,7 @@ def _work(children) -> list[float] | None:
         while stack:
             level = stack.pop()
             for c, cw in zip(level, _shape_work(level)):
-                if _has_texels(c):
+                if _has_texels(c) or (isinstance(c, Group) and c.filters):
                     return None
                 total += cw
                 if not isinstance(c, Shape):

@@ -1,8 +1,8 @@
 """Pattern paints: a `frontend.scene.Pattern` tile rendered once at device resolution and
 repeated over the plane as an image paint.
 
-Input: the flattener (its builder, view scale, sample rate and colour space, its tile
-cache), a Pattern, the paint's opacity and the shape's world transform. Output:
+Input: the flattener (its builder, view scale, its frame's sample rate and colour space,
+its tile cache), a Pattern, the paint's opacity and the shape's world transform. Output:
 `pattern_paint(...)` -> a paint index of the builder: an IMAGE paint with IMAGE_REPEAT
 (tilerast.commands; nearest where the tile lands 1:1 on the pixels, else bicubic, as
 tiny-skia samples patterns), or a transparent colour when the tile rounds to no pixels.
@@ -60,8 +60,9 @@ def pattern_paint(fl, paint: Pattern, opacity: float, ctm: Affine) -> int:
     pixels = fl.pattern_tiles.get(key)
     if pixels is None:
         pixels = render_nodes_offscreen([paint.root], Affine.scale(sx, sy), (0, 0, tw, th),
-                                        sample_rate=fl.sample_rate,
-                                        color_space=fl.color_space, warnings=fl.warnings)
+                                        sample_rate=fl.frame.sample_rate,
+                                        color_space=fl.frame.color_space,
+                                        warnings=fl.warnings)
         fl.pattern_tiles[key] = pixels
         fl.pattern_roots.append(paint.root)   # keeps id(paint.root) unique meanwhile
     if not np.any(pixels[..., 3]):

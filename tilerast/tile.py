@@ -9,7 +9,7 @@ entries and layer entries, always taking the lowest draw id next, so everything 
 the CommandList's order. A FILL draw first accumulates its winding in the stencil (a PATH
 draw its edges' winding, tilerast.raster_path), then `cover_draw` blends it; a HAIRLINE
 draw accumulates pixel coverage, then `cover_hairline` blends it; PUSH_LAYER / POP_LAYER
-open and composite layers.
+open and composite layers (source-over, a blend mode or a mask: tilerast.composite).
 """
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ import numpy as np
 
 from .blend import PAINT_SOLID, composite_layer, cover_draw, cover_hairline, reset_layer
 from .clock import cycles
+from .composite import CLIP, apply_mask, blend_layer
 from .direct import draw_triangle_direct
 from .jit import njit
 from .raster_line import raster_segment
@@ -51,7 +52,9 @@ def tile_scratch(tile_size, n, out):
 
 @njit
 def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lut, out, counts,
-                scratch):
+                scratch, row0):
+    """Tile t of the width x height frame; its pixels go to out's rows from frame row row0 on
+    (0: `out` is the frame; a band's first row: `out` holds that band, tilerast.band)."""
     start = cycles()
     tiles_x = (width + tile_size - 1) // tile_size
     ox = (t % tiles_x) * tile_size
@@ -92,7 +95,13 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
                 reset_layer(ts, depth, 0.0, 0.0, 0.0, 0.0)
             else:
                 depth -= 1
-                composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
+                mode = sc.draw_rule[d]
+                if mode == 0:
+                    composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
+                elif mode >= CLIP:
+                    apply_mask(ts, depth, mode, tw, th, pitch, nn, lut)
+                else:
+                    blend_layer(ts, depth, mode, sc.draw_opacity[d], tw, th, pitch, nn)
             continue
         aliased = (sc.draw_flags[d] & FLAG_ALIASED) != 0
         if d == ds:   # a hairline draw: pixel coverage, not winding
@@ -144,7 +153,7 @@ def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lu
         cover_draw(st, ts, depth, sc.draw_rule[d], sc.draw_kind[d], sc.draw_color[d],
                    sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
                    sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, tw, th, pitch, pix, bits)
-    resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes)
+    resolve_tile(ts, nn, ox, oy - row0, tw, th, pitch, lut, out, words, rgba, codes)
     counts[t, 0] = ndraws
     counts[t, 1] = npartial
     counts[t, 2] = nfull
@@ -158,4 +167,15 @@ def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, backgroun
     scratch = tile_scratch(tile_size, n, out)
     for i in range(tiles.shape[0]):
         raster_tile(tiles[i], sc, bins, st, ts, n, tile_size, width, height, background, lut,
-                    out, counts, scratch)
+                    out, counts, scratch, 0)
+
+
+@njit
+def raster_rows(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
+                counts, row0):
+    """raster_tiles for tiles of one band of the frame: `out` holds the frame's rows from
+    row0 on (a multiple of tile_size) and every tile lies in it."""
+    scratch = tile_scratch(tile_size, n, out)
+    for i in range(tiles.shape[0]):
+        raster_tile(tiles[i], sc, bins, st, ts, n, tile_size, width, height, background, lut,
+                    out, counts, scratch, row0)

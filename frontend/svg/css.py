@@ -15,6 +15,7 @@ naming them: `@import` is refused (nothing is fetched), @media and the rest are 
 applied. Matching runs once per document for every element, when the sheet is built; a
 document without <style> costs nothing here.
 
+The `font` shorthand becomes its longhands where it is declared.
 `style=""` attributes go through `parse_declarations`: a plain `a: b; c: d` (the common
 case, thousands per file) is split directly; anything with quotes, escapes, comments,
 braces or a `/` goes through tinycss2.
@@ -23,8 +24,23 @@ from __future__ import annotations
 
 import re
 
+from frontend.text.properties import expand_font_shorthand
+
 _PLAIN = re.compile(r"[^\"'\\/{}]*\Z")
 _IMPORTANT = re.compile(r"!\s*important\s*\Z", re.I)
+
+
+def _longhands(decls: list[tuple[str, str, bool]]) -> list[tuple[str, str, bool]]:
+    """The `font` shorthand as its longhands, in its place (a later longhand still wins)."""
+    if not any(name == "font" for name, _, _ in decls):
+        return decls
+    out = []
+    for name, value, important in decls:
+        if name == "font":
+            out.extend((k, v, important) for k, v in (expand_font_shorthand(value) or {}).items())
+        else:
+            out.append((name, value, important))
+    return out
 
 
 def _tinycss_declarations(tokens) -> list[tuple[str, str, bool]]:
@@ -37,7 +53,7 @@ def _tinycss_declarations(tokens) -> list[tuple[str, str, bool]]:
         value = tinycss2.serialize(d.value).strip()
         if value:
             out.append((d.lower_name, value, bool(d.important)))
-    return out
+    return _longhands(out)
 
 
 def parse_declarations(text: str) -> list[tuple[str, str, bool]]:
@@ -56,7 +72,7 @@ def parse_declarations(text: str) -> list[tuple[str, str, bool]]:
             value, important = value[:m.start()].strip(), True
         if value:
             out.append((name.strip().lower(), value, important))
-    return out
+    return _longhands(out)
 
 
 class StyleSheet:

@@ -22,6 +22,8 @@ from typing import NamedTuple
 
 from frontend.scene import Color, FillRule, LineCap, LineJoin
 
+from frontend.text.properties import TEXT_PROPERTIES
+
 from .color import parse_color
 from .css import StyleSheet
 from .transform import parse_transform
@@ -55,8 +57,12 @@ INITIAL = {
     "image-rendering": True, "font-size": DEFAULT_FONT_SIZE, "transform": None,
     "stroke-dasharray": None, "stroke-dashoffset": (0.0, ""), "marker-start": None,
     "marker-mid": None, "marker-end": None, "paint-order": PAINT_ORDER,
+    "clip-rule": FillRule.NONZERO, "clip-path": None, "mask": None, "mix-blend-mode": "normal",
+    "isolation": "auto", "mask-type": "luminance",
 }
-_NOT_INHERITED_INITIAL = {name: INITIAL[name] for name in ("opacity", "display", "transform")}
+_NOT_INHERITED_INITIAL = {name: INITIAL[name] for name in (
+    "opacity", "display", "transform", "clip-path", "mask", "mix-blend-mode", "isolation",
+    "mask-type")}
 _FIRST = frozenset({"font-size", "color"})
 
 _CAPS = {"butt": LineCap.BUTT, "round": LineCap.ROUND, "square": LineCap.SQUARE}
@@ -65,7 +71,7 @@ _JOINS = {"miter": LineJoin.MITER, "round": LineJoin.ROUND, "bevel": LineJoin.BE
           "miter-clip": LineJoin.MITER_CLIP, "arcs": LineJoin.MITER}
 _RULES = {"nonzero": FillRule.NONZERO, "evenodd": FillRule.EVENODD}
 _ALIASED_SHAPES = {"crispedges", "optimizespeed"}
-_PIXELATED = {"optimizespeed", "pixelated", "crisp-edges"}
+PIXELATED = {"optimizespeed", "pixelated", "crisp-edges"}
 _URL = re.compile(r"url\(\s*['\"]?#([^)'\"]*)['\"]?\s*\)\s*(.*)\Z", re.S)
 
 
@@ -173,12 +179,20 @@ _PARSERS = {
     "visibility": lambda t, p: t.strip() if t.strip() in ("visible", "hidden", "collapse")
     else MISSING,
     "shape-rendering": lambda t, p: t.strip().lower() not in _ALIASED_SHAPES,
-    "image-rendering": lambda t, p: t.strip().lower() not in _PIXELATED,
+    "image-rendering": lambda t, p: t.strip().lower() not in PIXELATED,
     "font-size": _font_size, "transform": _transform,
     "stroke-dasharray": _dasharray, "stroke-dashoffset": _length, "marker-start": _marker,
     "marker-mid": _marker, "marker-end": _marker, "paint-order": _paint_order,
+    "clip-rule": _keyword(_RULES), "clip-path": _ident, "mask": _ident,
+    "mix-blend-mode": _ident, "isolation": _ident, "mask-type": _ident,
 }
-PRESENTATION = frozenset(_PARSERS) - {"transform"}   # `transform` the attribute is geometry
+# text properties stay raw strings here; frontend.text reads them with resvg's rules
+_PARSERS.update((name, _ident) for name in TEXT_PROPERTIES)
+INITIAL.update((name, None) for name in TEXT_PROPERTIES)
+# `transform` the attribute is geometry; font-kerning, mix-blend-mode and isolation are CSS
+# only (usvg ignores the attributes)
+PRESENTATION = frozenset(_PARSERS) - {"transform", "font-kerning", "mix-blend-mode",
+                                      "isolation"}
 _CASCADED = frozenset(_PARSERS) | {"marker"}
 
 
