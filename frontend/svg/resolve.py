@@ -29,7 +29,7 @@ from .paint import PaintServers
 from .painting import dash_pattern, paint_order_parts, with_origin
 from .pattern import PatternServer
 from .pathdata import SHAPES, shape_geometry
-from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style, declared
+from .style import CONTEXT, CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style, declared
 from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, \
     view_box_transform
 from .switch import passes_conditions
@@ -112,6 +112,9 @@ class _Resolver:
         """A style's paint as a scene paint (None: nothing); url() goes to the paint servers."""
         if value is CURRENT:
             return style["color"]
+        if value in CONTEXT:
+            unsupported.warn_feature("context-paint", self.warn)
+            return None
         if not isinstance(value, UrlPaint):
             return value
         return self.servers.paint(value, style, path, vp)

@@ -8,7 +8,7 @@ keeps its inherited or initial value (SVG's and CSS's error rule); `inherit` tak
 The cascade itself (presentation attribute < sheet < `style`, then the !important ones)
 is `frontend.svg.css`. `transform` and the `marker` shorthand count only from CSS.
 
-Value kinds: paint = None (none) | Color | CURRENT | UrlPaint; stroke-width = (value, unit);
+Value kinds: paint = None (none) | Color | CURRENT | UrlPaint | one of CONTEXT; stroke-width = (value, unit);
 caps, joins and rules are `frontend.scene` enums; opacities are floats in 0..1; color a Color;
 antialias / smooth_images / hidden booleans; display the keyword; font-size px; transform an
 Affine or None (from CSS only; the attribute is read by the resolver); stroke-dasharray None
@@ -31,6 +31,7 @@ from .units import DEFAULT_FONT_SIZE, parse_font_size, parse_length, parse_numbe
     parse_opacity
 
 CURRENT = "currentColor"
+CONTEXT = ("context-fill", "context-stroke")   # SVG 2 marker paints: not drawn, warned
 PAINT_ORDER = ("fill", "stroke", "markers")
 
 
@@ -82,11 +83,14 @@ def parse_paint(text: str):
         return None
     if t == CURRENT:
         return CURRENT
+    if t in CONTEXT:
+        return t
     m = _URL.match(t)
     if m:
         rest = m.group(2).strip()
         fallback = MISSING if not rest else parse_paint(rest)
-        if isinstance(fallback, UrlPaint) or (rest and fallback is MISSING):
+        if isinstance(fallback, UrlPaint) or fallback in CONTEXT or \
+                (rest and fallback is MISSING):
             return MISSING   # an invalid fallback makes the whole value invalid, as in resvg
         return UrlPaint(m.group(1).strip(), fallback)
     c = parse_color(t)

@@ -99,3 +99,9 @@ def test_paint_order_stroke_first_and_markers_between():
              for n, _, _ in leaves(scene)]
     assert kinds == ["stroke", "fill", "fill"]   # stroke, the marker's rect, the fill
     assert math.isfinite(leaves(scene)[0][1].a)
+
+
+def test_context_paint_is_warned_not_silent():
+    scene = svg('<marker id="m"><rect width="3" height="3" fill="context-stroke"/></marker>'
+                '<path d="M 10 10 L 50 10" stroke="black" marker-end="url(#m)"/>')
+    assert any("context-fill / context-stroke" in w for w in scene.warnings)
