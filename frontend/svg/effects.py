@@ -30,6 +30,7 @@ from tilerast.commands import Composite
 
 from .pathdata import SHAPES, shape_geometry
 from .style import INITIAL, compute_style, declared
+from .painting import with_origin
 from .transform import parse_transform
 from .units import Viewport, length_attr, parse_length
 
@@ -126,6 +127,7 @@ class Effects:
         t = Affine() if el.get("transform") is None else parse_transform(el.get("transform"))
         if t is None or not t.is_invertible():
             return INVALID
+        t = with_origin(el.get("transform-origin"), vp, t)
         style = self.style_of(el)
         self.active.add(ref)
         try:
