@@ -51,30 +51,33 @@ MARKER = ('<marker id="m" refX="1" refY="2" markerWidth="4" markerHeight="6" ori
           '<rect width="4" height="6" fill="blue"/></marker>')
 
 
-def test_marker_instances_are_groups_with_transform_and_clip():
+def test_marker_instances_take_the_instance_transform():
     scene = svg(MARKER + '<path d="M 10 10 L 50 10 L 50 50" stroke="black" stroke-width="2"'
                 ' marker-start="url(#m)" marker-mid="url(#m)" marker-end="url(#m)"/>')
     rows = leaves(scene)
     assert isinstance(rows[0][0], Shape) and rows[0][0].stroke is not None
-    marks = [(n, t) for n, t, _ in rows[1:]]
+    marks = [n for n, _, _ in rows[1:]]
     assert len(marks) == 3
-    root = scene.root.transform
     # the end marker: at (50, 50), turned 90 degrees, scaled by the stroke width, the
-    # reference point (1, 2) on the vertex
-    node, t = marks[2]
-    x, y = (root.inverse() @ t).apply_point(1.0, 2.0)
-    assert (x, y) == pytest.approx((50.0, 50.0))
-    x, y = (root.inverse() @ t).apply_point(2.0, 2.0)   # one unit along +x of the marker
-    assert (x, y) == pytest.approx((50.0, 52.0))          # goes down: 90 deg, scale 2
+    # reference point (1, 2) on the vertex: the rect's corner (0, 0) goes to
+    # (50, 50) + rotate90(2 * ((0, 0) - (1, 2))) = (50, 50) + rotate90((-2, -4)) = (54, 48);
+    # a plain colour fill takes the transform into its points
+    assert tuple(marks[2].path.points[0]) == pytest.approx((54.0, 48.0))
+    assert marks[2].transform == rows[0][0].transform
     # the content lies inside the marker's box: nothing to clip
     assert not [g for g in _groups(scene.root) if g.clip is not None]
 
 
-def test_marker_overflowing_its_box_is_clipped():
+def test_marker_overflowing_its_box_is_a_clipped_group():
     scene = svg(MARKER.replace('width="4" height="6" fill', 'width="5" height="6" fill')
-                + '<path d="M 10 10 L 50 10" stroke="black" marker-end="url(#m)"/>')
+                + '<path d="M 10 10 L 50 10 L 50 50" stroke="black" stroke-width="2" '
+                'marker-end="url(#m)"/>')
     groups = [g for g in _groups(scene.root) if g.clip is not None]
     assert [g.clip for g in groups] == [(0.0, 0.0, 4.0, 6.0)]
+    x, y = groups[0].transform.apply_point(1.0, 2.0)
+    assert (x, y) == pytest.approx((50.0, 50.0))
+    x, y = groups[0].transform.apply_point(2.0, 2.0)   # one unit along +x of the marker
+    assert (x, y) == pytest.approx((50.0, 52.0))         # goes down: 90 deg, scale 2
 
 
 def _groups(g):
