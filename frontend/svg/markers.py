@@ -27,8 +27,6 @@ from __future__ import annotations
 import math
 import re
 
-from dataclasses import replace
-
 from frontend.scene import Color, Group, PathData, Shape, Verb
 
 from tilerast.affine import Affine
@@ -181,6 +179,32 @@ def vertex_angle(segs, idx) -> float:
     return 0.0
 
 
+def _instance(p, angle: float, sx: float, sy: float, ref) -> Affine:
+    """translate(p) . rotate(angle) . scale(sx, sy) . translate(-ref), multiplied out."""
+    if angle == 0.0:
+        cs, sn = 1.0, 0.0
+    else:
+        r = math.radians(angle)
+        cs, sn = math.cos(r), math.sin(r)
+    a, b, c, d = cs * sx, sn * sx, -sn * sy, cs * sy
+    return Affine(a, b, c, d, p[0] - a * ref[0] - c * ref[1], p[1] - b * ref[0] - d * ref[1])
+
+
+def _ends(path: PathData):
+    """The segments that start and end markers read, for a path of one MOVE and LINEs
+    (polylines, lines): the first two and the last two, in `segments`' form (the end
+    angle only looks at the last segment and the vertex before it). None otherwise."""
+    verbs = path.verbs
+    n = len(verbs)
+    if n < 3 or verbs[0] != Verb.MOVE or not (verbs[1:] == Verb.LINE).all():
+        return None
+    pts = path.points
+    first = [("M", tuple(pts[0].tolist())), ("L", tuple(pts[1].tolist()))]
+    if n == 3:
+        return first + [("L", tuple(pts[2].tolist()))]
+    return first + [("L", tuple(pts[n - 2].tolist())), ("L", tuple(pts[n - 1].tolist()))]
+
+
 def marker_vertices(segs, kind: str) -> list[tuple[tuple, int]]:
     """(point, segment index) for the markers of `kind` ('start', 'mid', 'end')."""
     if not segs:
@@ -250,7 +274,9 @@ class MarkerPlacer:
         refs = [(k, m) for k, m in refs if m is not None and m.tag == "marker"]
         if not refs:
             return []
-        segs = segments(path)
+        segs = _ends(path) if all(k != "mid" for k, _ in refs) else None
+        if segs is None:
+            segs = segments(path)
         out = []
         for kind, marker in refs:
             if marker in self.chain:
@@ -273,15 +299,13 @@ class MarkerPlacer:
                     angle = vertex_angle(segs, idx)
                     if orient == "auto-start-reverse" and idx == 0:
                         angle = (angle + 180.0) % 360.0
-                t = Affine.translate(p[0], p[1])
-                if angle != 0.0:
-                    t = t @ Affine.rotate(angle)
-                t = t @ Affine.scale(sx, sy) @ Affine.translate(-ref[0], -ref[1])
+                t = _instance(p, angle, sx, sy, ref)
                 baked = None if clip is not None else self._baked(content)
                 if baked is None:
                     out.append(Group([content], transform=t, clip=clip))
                 else:   # the instance's own copy of the geometry, in the shape's units
-                    out.extend(replace(sh, path=PathData(sh.path.verbs, t.apply(sh.path.points)))
+                    out.extend(Shape(PathData(sh.path.verbs, t.apply(sh.path.points)), sh.fill,
+                                     None, sh.transform, sh.antialias, False, sh.id)
                                for sh in baked)
         return out
 
