@@ -270,8 +270,11 @@ class MarkerPlacer:
 
     def place(self, el, style, path: PathData, vp) -> list:
         refs = [(kind, style["marker-" + kind]) for kind in ("start", "mid", "end")]
-        refs = [(k, self.ids.get(r)) for k, r in refs if r is not None]
-        refs = [(k, m) for k, m in refs if m is not None and m.tag == "marker"]
+        refs = [(k, r, self.ids.get(r)) for k, r in refs if r is not None]
+        for _, r, m in refs:
+            if m is None or m.tag != "marker":
+                self.warn("marker reference '#%s' is not a <marker>; no marker drawn" % r[:60])
+        refs = [(k, m) for k, _, m in refs if m is not None and m.tag == "marker"]
         if not refs:
             return []
         segs = _ends(path) if all(k != "mid" for k, _ in refs) else None

@@ -108,3 +108,9 @@ def test_context_paint_is_warned_not_silent():
     scene = svg('<marker id="m"><rect width="3" height="3" fill="context-stroke"/></marker>'
                 '<path d="M 10 10 L 50 10" stroke="black" marker-end="url(#m)"/>')
     assert any("context-fill / context-stroke" in w for w in scene.warnings)
+
+
+def test_marker_reference_to_nothing_is_warned():
+    scene = svg('<rect id="r" width="1" height="1"/><path d="M 10 10 L 50 10" stroke="black" '
+                'marker-end="url(#r)" marker-start="url(#missing)"/>')
+    assert sum("is not a <marker>" in w for w in scene.warnings) == 2
