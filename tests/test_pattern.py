@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 import frontend.pattern as fpattern
-from frontend.api import render_svg
+import tilerast.render as render_mod
+from frontend.api import render_file, render_svg
 from tilerast.commands import IMAGE_REPEAT
+from tilerast.render import RenderSettings
 from tilerast.texture import BILINEAR, NEAREST, REPEAT, TRILINEAR, sample_image, \
     sample_image_row
 
@@ -130,3 +132,17 @@ def test_recursive_patterns_paint_none_and_render():
            '<rect width="40" height="40" fill="url(#a)"/></svg>')
     img = render_svg(doc.encode(), color_space="srgb")
     assert img[..., 1].max() > 0   # the green strokes: b's fill back to a became none
+
+
+def test_painting_features_are_identical_for_every_worker_count_and_tile_size(monkeypatch):
+    monkeypatch.setattr(render_mod, "OWN_POOL_COST", 0.0)   # fork a pool even this small
+    doc = (CHECKER % ('<marker id="m" markerWidth="4" markerHeight="4" refX="2" refY="2" '
+                      'orient="auto"><path d="M0 0 L4 2 L0 4 Z" fill="#080"/></marker>'
+                      '<rect width="64" height="32" fill="url(#p)" transform="rotate(7 32 16)"/>'
+                      '<polyline points="2,2 30,20 60,4" fill="none" stroke="#000" '
+                      'stroke-width="2" stroke-dasharray="5 3" marker-end="url(#m)"/>')).encode()
+    ref = render_svg(doc, width=256, workers=1, tile_size=64)
+    for workers, tile in ((2, 64), (2, 16), (1, 32)):
+        r = render_file(doc, width=256, settings=RenderSettings(workers=workers, tile_size=tile))
+        assert r.result.workers_used == workers
+        assert np.array_equal(r.image, ref), (workers, tile)
