@@ -47,7 +47,8 @@ from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .layers import has_effects, open_group
-from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
+from .pattern import pattern_paint
+from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
 from .stroke import stroke_triangles
 from .stroke_batch import device_width, flush_strokes, is_plain_stroke
 from .stroke_outline import stroke_outline
@@ -118,6 +119,8 @@ class _Flattener:
         self.ramps: dict = {}
         self._per_ctm: dict = {}
         self.paint_counts: dict = {}   # paint_count's, by group id
+        self.pattern_tiles: dict = {}   # frontend.pattern's tile images of this flatten
+        self.pattern_roots: list = []
 
     def _local(self, ctm: Affine):
         """(tolerance, keep box) in the shape's own units, computed once per transform:
@@ -166,6 +169,8 @@ class _Flattener:
     def _paint(self, paint, opacity: float, ctm: Affine) -> int:
         if isinstance(paint, Color):
             return self.b.solid_paint((paint.r, paint.g, paint.b, paint.a * opacity))
+        if isinstance(paint, Pattern):
+            return pattern_paint(self, paint, opacity, ctm)
         if isinstance(paint, LinearGradient):
             kind, geom = PaintKind.LINEAR, (paint.x1, paint.y1, paint.x2, paint.y2)
         else:

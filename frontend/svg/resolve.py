@@ -27,9 +27,10 @@ from .filter_parse import FilterParser, Pending, resolve_pending
 from .markers import MarkerPlacer, has_markers
 from .paint import PaintServers
 from .painting import dash_pattern, paint_order_parts, with_origin
+from .pattern import PatternServer
 from .pathdata import SHAPES, shape_geometry
 from .prune import prune
-from .style import CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style
+from .style import CONTEXT, CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style, declared
 from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, \
     view_box_transform
 from .switch import passes_conditions
@@ -86,7 +87,9 @@ class _Resolver:
         self.fe_images: set = set()   # elements being resolved for feImage (recursion)
         self.images = {}
         self.use_nodes = 0
-        self.markers = MarkerPlacer(self.ids, self.marker_content, self.warn)
+        self.markers = MarkerPlacer(self.ids, self.children_group, self.warn)
+        self.servers.patterns = PatternServer(self.ids, self.children_group,
+                                              lambda el: declared(el, self.sheet), self.warn)
         self.size = (100.0, 100.0)   # the viewport of the element being resolved
         self.effects = Effects(self, root)
 
@@ -110,6 +113,9 @@ class _Resolver:
         """A style's paint as a scene paint (None: nothing); url() goes to the paint servers."""
         if value is CURRENT:
             return style["color"]
+        if value in CONTEXT:
+            unsupported.warn_feature("context-paint", self.warn)
+            return None
         if not isinstance(value, UrlPaint):
             return value
         return self.servers.paint(value, style, path, vp)
@@ -130,14 +136,18 @@ class _Resolver:
             node = Group([node], opacity=opacity, id=getattr(node, "id", ""))
         parent.children.append(node)
 
-    def paints(self, style, path, vp, fillable=True, strokable=True):
-        """(Fill or None, Stroke or None) of a style for a path (its box for bbox units)."""
-        fill_paint = self.paint(style["fill"], style, path, vp)
+    def paints(self, style, path, vp, fillable=True, strokable=True, el=None):
+        """(Fill or None, Stroke or None) of a style for a path (its box for bbox units);
+        `el`'s fill or stroke that refers back to its own pattern is none."""
+        patterns = self.servers.patterns
+        fill_paint = None if el is not None and patterns.recursive(el, "fill") else \
+            self.paint(style["fill"], style, path, vp)
         fill = None
         if fill_paint is not None and fillable:
             fill = Fill(fill_paint, style["fill-opacity"], style["fill-rule"])
         stroke = None
-        stroke_paint = self.paint(style["stroke"], style, path, vp)
+        stroke_paint = None if el is not None and patterns.recursive(el, "stroke") else \
+            self.paint(style["stroke"], style, path, vp)
         width = to_user(style["stroke-width"], vp, "xy")
         if stroke_paint is not None and width > 0 and strokable:
             dashes, offset = dash_pattern(style, vp)
@@ -152,7 +162,7 @@ class _Resolver:
             self.warn("<%s id='%s'>: %s" % (el.tag, el.get("id", ""), msg))
         if path is None or style["visibility"] != "visible":
             return
-        fill, stroke = self.paints(style, path, vp, el.tag != "line", not point)
+        fill, stroke = self.paints(style, path, vp, el.tag != "line", not point, el)
         markers = []
         if has_markers(style) and not point:
             markers = self.markers.place(el, style, path, vp)
@@ -168,11 +178,12 @@ class _Resolver:
         parent.children.append(Group(parts, transform=transform, opacity=style["opacity"],
                                      id=el.get("id", "")))
 
-    def marker_content(self, marker) -> Group:
-        """A marker's children as a Group, styled where the marker stands in the document."""
+    def children_group(self, el) -> Group:
+        """A marker's or pattern's children as a Group, styled where `el` stands in the
+        document."""
         grp = Group()
-        style = self.servers.document_style(marker)
-        self.walk([(c, style, grp, self.size, (), None) for c in reversed(marker)])
+        style = self.servers.document_style(el)
+        self.walk([(c, style, grp, self.size, (), None) for c in reversed(el)])
         prune(grp)
         return grp
 
