@@ -3,7 +3,9 @@
 Input: `--files N` icons (default 2,000) made by copying the project's svg/ and the seed SVGs
 (../shared/seed-svg) of at most ICON_BYTES round-robin into folders of 100, each rendered at `--width` px (default
 64: an icon). Output (stdout): `cat /proc/loadavg` before, then per configuration its wall
-time, files per second, failures, and the ratios within this run:
+time, files per second, CPU seconds (user + sys of the command and every process it waited
+for: on a machine shared with other work, the wall time measures the share it got as much as
+the work), failures, and the ratios within this run:
 - resvg: a shell loop that starts `resvg -w W in out` once per file (what the issue times);
 - tilerast 1w / 2w: `tilerast render DIR -o OUT --width W --workers K --quiet`, the whole
   command (start-up, pool, every file, PNGs written);
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -44,10 +47,17 @@ def make_icons(folder: Path, count: int) -> list[Path]:
     return out
 
 
+_cpu: list = []   # CPU seconds (user + sys) of the last command and all it waited for
+
+
 def _timed(cmd, **kw) -> tuple[float, subprocess.CompletedProcess]:
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     r = subprocess.run(cmd, capture_output=True, text=True, **kw)
-    return time.perf_counter() - t0, r
+    dt = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    _cpu[:] = [after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime]
+    return dt, r
 
 
 def resvg_loop(files: list[Path], out: Path, width: int) -> tuple[float, int]:
@@ -57,7 +67,7 @@ def resvg_loop(files: list[Path], out: Path, width: int) -> tuple[float, int]:
     script = f'fail=0; while read i o; do resvg -w {width} "$i" "$o" 2>/dev/null || ' \
              f'fail=$((fail+1)); done < {listing}; echo $fail'
     dt, r = _timed(["bash", "-c", script])
-    return dt, int(r.stdout.strip() or 0)
+    return dt, int(r.stdout.strip() or 0), _cpu[0]
 
 
 def tilerast_cli(icons: Path, out: Path, width: int, extra: list[str]) -> tuple[float, int]:
@@ -66,7 +76,7 @@ def tilerast_cli(icons: Path, out: Path, width: int, extra: list[str]) -> tuple[
     failed = sum(1 for line in r.stderr.splitlines() if line.startswith("tilerast: error:"))
     if r.returncode not in (0, 1):
         raise SystemExit(f"tilerast failed: {r.stderr.strip()}")
-    return dt, failed
+    return dt, failed, _cpu[0]
 
 
 def dask_api(files: list[Path], icons: Path, out: Path, width: int) -> tuple[float, int]:
@@ -82,7 +92,7 @@ def dask_api(files: list[Path], icons: Path, out: Path, width: int) -> tuple[flo
         render_many(files[:50], out / "warm", client, opts, root=icons)   # kernels in
         t0 = time.perf_counter()
         s = render_many(files, out / "run", client, opts, root=icons)
-        return time.perf_counter() - t0, len(s.failed)
+        return time.perf_counter() - t0, len(s.failed), None   # workers' CPU: not ours
 
 
 def main() -> None:
@@ -107,12 +117,14 @@ def main() -> None:
         rows["dask local:2 api"] = dask_api(files, tmp / "icons", tmp / "da", a.width)
         print("loadavg after:", open("/proc/loadavg").read().strip())
     print(f"\n{a.files} icons at {a.width} px wide\n")
-    print("| configuration | wall s | files/s | failed | vs resvg loop | vs tilerast 2w |")
-    print("|---|---|---|---|---|---|")
+    print("| configuration | wall s | files/s | CPU s | failed | resvg loop wall / this wall "
+          "| this wall / tilerast 2w wall |")
+    print("|---|---|---|---|---|---|---|")
     base, two = rows["resvg loop"][0], rows["tilerast 2w"][0]
-    for name, (dt, failed) in rows.items():
-        print(f"| {name} | {dt:.2f} | {a.files / dt:.0f} | {failed} | {base / dt:.2f}x faster "
-              f"| {dt / two:.2f}x the time |")
+    for name, (dt, failed, cpu) in rows.items():
+        cpu = "-" if cpu is None else f"{cpu:.2f}"
+        print(f"| {name} | {dt:.2f} | {a.files / dt:.0f} | {cpu} | {failed} | {base / dt:.2f} "
+              f"| {dt / two:.2f} |")
 
 
 if __name__ == "__main__":
