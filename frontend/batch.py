@@ -54,6 +54,7 @@ class Options:
     scale: float | None = None
     image_filter: str = "trilinear"
     debug_tiles: bool = False
+    fonts: "frontend.api.FontOptions | None" = None   # None: the defaults (api.font_options)
 
 
 @dataclass
@@ -130,13 +131,13 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     from tilerast.viewport import Viewport
 
     from .api import output_size
-    from .cli import write_png_atomic
+    from tilerast.png import write_png_atomic
     from .flatten import flatten_scene
     from .svg import SvgError, load_scene
     import numpy as np
     t0 = time.perf_counter()
     try:
-        scene = load_scene(src)
+        scene = load_scene(src, fonts=opts.fonts)
         w, h = output_size(scene, opts.width, opts.height, opts.scale)
         s = opts.settings
         from tilerast.setup import max_canvas_check
@@ -314,7 +315,7 @@ def _render_deferred(sources: list[str], dst_of: dict, opts: Options, take) -> N
     from tilerast.pool import TilePool, WorkerError
 
     from .api import render_file
-    from .cli import write_png_atomic
+    from tilerast.png import write_png_atomic
     from .svg import SvgError
     from tilerast.commands import ImageFilter
     with TilePool(opts.settings.worker_count) as pool:
@@ -325,7 +326,7 @@ def _render_deferred(sources: list[str], dst_of: dict, opts: Options, take) -> N
                 r = render_file(Path(src), width=opts.width, height=opts.height,
                                 scale=opts.scale, settings=opts.settings,
                                 image_filter=ImageFilter[opts.image_filter.upper()], pool=pool,
-                                copy_frame=False)
+                                copy_frame=False, fonts=opts.fonts)
                 image = r.image
                 if opts.debug_tiles:
                     from tilerast.debug import tile_overlay

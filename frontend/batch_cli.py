@@ -6,13 +6,13 @@ a terminal, warnings, each failed file with its error, a summary line) and the e
 
     tilerast render DIR|PATTERN|FILE... -o OUT_DIR [--jobs-from LIST] [--skip-existing]
         [--dask tcp://host:8786 | --dask local:N] [--quiet]
-    tilerast render BIG.svg -o BIG.tif --width 100000 [--dask ...]   in bands, never whole
+    tilerast render BIG.svg -o BIG.tif --width 60000 [--dask ...]   in bands, never whole
 
 Several inputs, a folder, a glob pattern (quoted, so that the shell leaves it) or
 --jobs-from go to directory mode (frontend.batch), or with --dask to the cluster
 (frontend.dask_render). One input with a .tif or .tiff output is a canvas rendered in bands
 (tilerast.band) by threads of this process, or by the cluster, into a tiled BigTIFF; there
---max-pixels bounds a band, not the canvas.
+--max-pixels bounds a band, not the canvas (whose sides stay within MAX_CANVAS_SIDE).
 """
 from __future__ import annotations
 
@@ -48,8 +48,15 @@ def is_batch(a) -> bool:
                 or is_pattern(a.input[0]))
 
 
+def _fonts(a):
+    from .api import font_options
+    return font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
+                        a.sans_serif_family, a.cursive_family, a.fantasy_family,
+                        a.monospace_family)
+
+
 def _options(a, settings) -> Options:
-    return Options(settings, a.width, a.height, a.scale, a.filter, a.debug_tiles)
+    return Options(settings, a.width, a.height, a.scale, a.filter, a.debug_tiles, _fonts(a))
 
 
 def run(a, settings) -> int:
@@ -97,7 +104,7 @@ def run_canvas(a, settings) -> int:
     if not src.is_file():
         raise FileNotFoundError(f"{src}: no such file")
     compile_notice(a.quiet)
-    scene = load_scene(src)
+    scene = load_scene(src, fonts=_fonts(a))
     for w in scene.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     width, height = output_size(scene, a.width, a.height, a.scale)

@@ -19,6 +19,10 @@ pop. On the way:
   folded into that paint: the same pixels, without a layer); beyond MAX_LAYER_DEPTH nested
   layers the opacity is folded too, with a warning;
 - a clipping viewport (nested <svg>) clips the triangles geometrically, in world space;
+- a group with filters is drawn first into a device-resolution buffer, filtered, and drawn
+  as one image (frontend.filters.apply);
+- a group with a clip-path, mask, blend mode or isolation is a layer with mask layers
+  (frontend.layers);
 - consecutive plain colour fills (frontend.fill_batch), under any transforms, and plain
   strokes under one transform (frontend.stroke_batch) are drawn in bulk, to the same
   CommandList as one at a time.
@@ -36,9 +40,12 @@ from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
 from .curves import _NO_BOX, Contours, flatten_path
+from .dash import MAX_DASHES, dash_contours
+from .filters.apply import Frame, draw_filtered
 from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
+from .layers import has_effects, open_group
 from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
 from .stroke import stroke_triangles
 from .stroke_batch import device_width, flush_strokes, is_plain_stroke
@@ -73,7 +80,9 @@ def paint_count(group: Group, known: dict) -> int:
     for g in reversed(order):
         count = 0
         for c in g.children:
-            count += known[id(c)] if isinstance(c, Group) else _own_paints(c)
+            # a blended or isolated group is a layer of its own: never folded into
+            count += (2 if c.blend or c.isolate else known[id(c)]) if isinstance(c, Group) \
+                else _own_paints(c)
             if count >= 2:
                 break
         known[id(g)] = min(count, 2)
@@ -200,6 +209,8 @@ class _Flattener:
                                clip)
         if s.stroke is not None and s.stroke.width > 0:
             st = s.stroke
+            if st.dashes is not None:
+                contours = self._dashed(contours, st)
             paint_alpha = st.opacity * opacity
             device_w = device_width(s, ctm, self.view_scale)
             if device_w < 1.0:
@@ -217,6 +228,14 @@ class _Flattener:
             if len(tris):
                 self._fill(ctm.apply(pts), tris, Rule.UNION,
                            self._paint(st.paint, paint_alpha, ctm), flags, clip)
+
+    def _dashed(self, contours: Contours, st) -> Contours:
+        dashed = dash_contours(contours, st.dashes, st.dash_offset)
+        if dashed is None:
+            self.warnings.append("a dash pattern of more than %d dashes was drawn solid"
+                                 % MAX_DASHES)
+            return contours
+        return dashed
 
     def _hairline(self, contours: Contours, ctm, st, alpha, weight, flags, clip) -> None:
         segs = []
@@ -298,14 +317,26 @@ class _Flattener:
                 self._flush(batch, batch_key, ctms)
                 batch, ctms = [], []
             if item is _POP:
-                op = stack.pop()
-                self.b.pop_layer(op)
+                op = stack.pop()   # an opacity, or what closes a clipped group (frontend.layers)
+                op() if callable(op) else self.b.pop_layer(op)
                 continue
             if isinstance(node, Shape):
                 self.shape(node, ctm, opacity, clip)
                 continue
             if isinstance(node, Image):
                 self.image(node, ctm, opacity, clip)
+                continue
+            if node.filters:   # a pre-pass and one image draw (frontend.filters.apply)
+                if batch:
+                    self._flush(batch, batch_key, ctms)
+                    batch, ctms = [], []
+                draw_filtered(self, node, ctm, opacity, clip)
+                continue
+            if has_effects(node):
+                if batch:
+                    self._flush(batch, batch_key, ctms)
+                    batch, ctms = [], []
+                open_group(self, node, ctm, opacity, clip, depth, stack, _POP)
                 continue
             if node.clip is not None:
                 cx, cy, cw, ch = node.clip
@@ -367,13 +398,19 @@ FOLDED_DEEP = (f"group opacity nested deeper than {MAX_LAYER_DEPTH} layers was a
 def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
-                  base: Affine = Affine(), workers: int = 1, on_paths=None) -> CommandList:
-    """`base` maps the scene's canvas to world space (identity: world = canvas). With
+                  base: Affine = Affine(), workers: int = 1, on_paths=None,
+                  frame: Frame | None = None) -> CommandList:
+    """`base` maps the scene's canvas to world space (identity: world = canvas). `frame`
+    is the device the CommandList will be drawn on (frontend.filters.apply.Frame; default:
+    world scaled by view_scale), which filter pre-passes match pixel for pixel. With
     workers > 1 a large scene is flattened in parts by forked processes
     (frontend.flatten_parallel); the result renders the same. `on_paths` is handed the
     draws as they are made (tilerast.commands.CommandListBuilder)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
     f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
+    f.frame = frame if frame is not None else Frame(
+        Affine.scale(view_scale), max(1, math.ceil(scene.width * view_scale)),
+        max(1, math.ceil(scene.height * view_scale)))
     with paused_gc():   # the build too: it turns tens of thousands of tuples into arrays
         flatten_in_parts(f, scene.root, base, workers)
         commands = f.b.build()

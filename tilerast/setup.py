@@ -45,7 +45,8 @@ from .commands import CommandList, Op, Rule
 from .gradient import setup_gradients
 from .images import setup_images
 from .jit import njit
-from .limits import FIXED_ONE, GUARD_PX
+from .limits import FIXED_ONE, GUARD_PX, MAX_CANVAS_SIDE
+from .mask_bins import has_masks, layer_boxes
 from .threads import draw_parts, run_all
 from .union_edges import merge_by_draw, union_edges
 
@@ -525,7 +526,12 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
     op = cl.draws["op"]
-    _layer_bboxes(op, cl.draws["first"], draw_bbox)
+    if has_masks(op, rule):   # clipped and masked layers: tilerast.mask_bins
+        if not layer_boxes(op, rule, draw_bbox):
+            raise ValueError("a mask layer must come after everything else in the layer it "
+                             "masks")
+    else:
+        _layer_bboxes(op, cl.draws["first"], draw_bbox)
 
     paints = cl.paints
     pidx = np.maximum(cl.draws["paint"], 0)
@@ -575,3 +581,6 @@ def max_canvas_check(width: int, height: int, max_pixels: int) -> None:
     if width * height > max_pixels:
         raise ValueError(f"canvas {width}x{height} exceeds the limit of {max_pixels} pixels "
                          f"(about {math.isqrt(max_pixels)}^2; raise it with --max-pixels)")
+    if max(width, height) > MAX_CANVAS_SIDE:   # fixed point covers the guard box only
+        raise ValueError(f"canvas {width}x{height} is not supported: a side may be at most "
+                         f"{MAX_CANVAS_SIDE} pixels")

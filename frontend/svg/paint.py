@@ -35,7 +35,8 @@ from frontend.scene import Color, LinearGradient, PathData, RadialGradient, Spre
 from tilerast.affine import Affine
 
 from .color import parse_color
-from .style import CURRENT, INITIAL, MISSING, compute_style, parse_declarations
+from .style import CURRENT, INITIAL, MISSING, compute_style
+from .painting import with_origin
 from .transform import parse_transform
 from .units import Viewport, parse_length, parse_opacity, to_user
 
@@ -180,6 +181,7 @@ class PaintServers:
             else "objectBoundingBox"
         spread = _SPREADS.get((self._attr(chain, "spreadMethod") or "").strip(), Spread.PAD)
         gt = parse_transform(self._attr(chain, "gradientTransform")) or Affine()
+        gt = with_origin(el.get("transform-origin"), vp, gt)
         if el.tag == "linearGradient":
             x1 = self._length(chain, "x1", units, vp, 0.0)
             y1 = self._length(chain, "y1", units, vp, 0.0)
@@ -204,16 +206,15 @@ class PaintServers:
     def _declared(self, el, name: str):
         """`name` as declared on el (attribute < sheet < style), `inherit` taking the
         parent's declared value (not inherited otherwise: stop properties are not)."""
+        names = {name}
         while el is not None:
-            value = el.get(name)
-            for d in self.sheet.matching(el) + [parse_declarations(el.get("style") or "")]:
-                value = d.get(name, value)
+            value = self.sheet.cascade(el, names, names).get(name)
             if value is None or value.strip() != "inherit":
                 return value
             el = self.parent.get(el)
         return None
 
-    def _style(self, el) -> dict:
+    def document_style(self, el) -> dict:
         """The computed style of el where it stands in the document (for currentColor),
         computed down from the nearest ancestor already known, without recursion."""
         todo = []
@@ -235,7 +236,7 @@ class PaintServers:
                 ln[0] / 100.0 if ln[1] == "%" else ln[0]
             prev = max(min(max(off, 0.0), 1.0), prev)
             text = (self._declared(s, "stop-color") or "black").strip()
-            c = self._style(s)["color"] if text == CURRENT else parse_color(text)
+            c = self.document_style(s)["color"] if text == CURRENT else parse_color(text)
             c = c or Color(0.0, 0.0, 0.0)
             a = parse_opacity(self._declared(s, "stop-opacity"))
             out.append((prev, Color(c.r, c.g, c.b, c.a * (1.0 if a is None else a))))
