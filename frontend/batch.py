@@ -25,6 +25,12 @@ import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # numpy and the kernels are imported where a file is rendered
+    from tilerast.frame import RenderSettings
+
+    from .text.fontdb import FontOptions
 
 SUFFIXES = (".svg", ".svgz")
 # Above this estimated cost (units of about 4 us, tilerast.bin.tile_costs) a file is worth the
@@ -48,13 +54,13 @@ class BatchUsageError(ValueError):
 @dataclass(frozen=True)
 class Options:
     """What every file of a batch is rendered with."""
-    settings: "tilerast.render.RenderSettings"
+    settings: RenderSettings
     width: int | None = None
     height: int | None = None
     scale: float | None = None
     image_filter: str = "trilinear"
     debug_tiles: bool = False
-    fonts: "frontend.api.FontOptions | None" = None   # None: the defaults (api.font_options)
+    fonts: FontOptions | None = None   # None: the defaults (api.font_options)
 
 
 @dataclass

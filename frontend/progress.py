@@ -14,9 +14,10 @@ import glob
 import os
 import sys
 
-# A cold kernel cache is compiled on the first render: measured 2026-12-19, the numba
-# kernels of a first render took 3-6 minutes on this project's shared 2-CPU machine.
-COMPILE_MINUTES = "3-6"
+# A cold kernel cache is compiled on the first render: measured 2026-12-19 on the shared
+# 2-CPU machine at a load of 4-5, the kernels of a first directory render took 1.9 minutes
+# and those of 25 mixed scenes 2.1; a busier machine takes longer.
+COMPILE_MINUTES = "2-5"
 
 
 def on_terminal() -> bool:
