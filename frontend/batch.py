@@ -172,6 +172,24 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
             "seconds": time.perf_counter() - t0}
 
 
+def clean_temporaries(jobs) -> None:
+    """Remove the temporaries a killed or lost worker may have left beside the jobs' outputs
+    (write_png_atomic's `.NAME.XXXXXXXX.tmp`)."""
+    for folder in {Path(d).parent for _, d in jobs}:
+        names = {f".{Path(d).name}." for s, d in jobs if Path(d).parent == folder}
+        try:
+            entries = os.listdir(folder)
+        except OSError:
+            continue
+        for e in entries:
+            if e.endswith(".tmp") and e.startswith(".") and \
+                    e[:e.rfind(".", 0, len(e) - 4) + 1] in names:
+                try:
+                    os.unlink(folder / e)
+                except OSError:
+                    pass
+
+
 def _one_line(e: BaseException) -> str:
     text = str(e).strip().splitlines()
     return text[0] if text else type(e).__name__
@@ -223,11 +241,12 @@ class FilePool:
             child.close()
             self.procs.append(p)
             self.conns.append(parent)
+        self._held: dict = {}
 
     def run(self, jobs: list[tuple[Path, Path]]):
         """Yield each job's metadata as it comes (in the order they finish)."""
         todo = list(reversed(jobs))
-        held: dict = {c: [] for c in self.conns}   # jobs sent to a worker, oldest first
+        held = self._held = {c: [] for c in self.conns}   # jobs sent to a worker, oldest first
         proc = dict(zip(self.conns, self.procs))
 
         def feed(c):
@@ -247,6 +266,7 @@ class FilePool:
                         r = c.recv()
                     except (EOFError, OSError):   # the worker died drawing its oldest job
                         lost = held.pop(c)
+                        clean_temporaries(lost[:1])
                         proc[c].join(timeout=1.0)
                         code = proc[c].exitcode
                         yield {"status": "failed", "src": str(lost[0][0]), "warnings": [],
@@ -262,6 +282,8 @@ class FilePool:
                     yield r
 
     def close(self, kill: bool = False) -> None:
+        """End the workers; kill=True (Ctrl-C, an error): at once, and the temporaries of
+        the files they were drawing removed."""
         for c in self.conns:
             try:
                 c.send(None)
@@ -276,6 +298,8 @@ class FilePool:
         for c in self.conns:
             c.close()
         self.procs, self.conns = [], []
+        if kill:
+            clean_temporaries([job for jobs in self._held.values() for job in jobs])
 
 
 def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summary:

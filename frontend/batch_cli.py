@@ -66,7 +66,14 @@ def run(a, settings) -> int:
 
 
 def run_files(a, settings) -> int:
-    jobs, skipped = find_jobs(list(a.input), Path(a.output), a.jobs_from, a.skip_existing)
+    out = Path(a.output)
+    if len(a.input) == 1 and Path(a.input[0]).is_file() and out.suffix.lower() == ".png" \
+            and not a.jobs_from:   # one file on the cluster, to the file named
+        jobs, skipped = [(Path(a.input[0]), out)], 0
+        if a.skip_existing and out.exists():
+            jobs, skipped = [], 1
+    else:
+        jobs, skipped = find_jobs(list(a.input), out, a.jobs_from, a.skip_existing)
     opts = _options(a, settings)
     if not a.dask:
         compile_notice(a.quiet)

@@ -31,7 +31,7 @@ from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
-from .batch import Options, Summary, render_job
+from .batch import Options, Summary, clean_temporaries, render_job
 
 BATCH_FILES = 400
 # Tasks per worker at least, where the files allow, so that a fast worker takes over a slow
@@ -74,23 +74,6 @@ def _warm() -> None:
 def _render_files(jobs: list, opts: Options) -> list:
     """A task: render these (source, destination) files in this worker's process."""
     return [render_job(Path(s), Path(d), opts) for s, d in jobs]
-
-
-def _clean_temporaries(jobs: list) -> None:
-    """Remove the half-written temporaries a lost worker may have left beside outputs."""
-    for folder in {Path(d).parent for _, d in jobs}:
-        names = {f".{Path(d).name}." for s, d in jobs if Path(d).parent == folder}
-        try:
-            entries = os.listdir(folder)
-        except OSError:
-            continue
-        for e in entries:
-            if e.endswith(".tmp") and e.startswith(".") and \
-                    e[:e.rfind(".", 0, len(e) - 4) + 1] in names:
-                try:
-                    os.unlink(folder / e)
-                except OSError:
-                    pass
 
 
 def render_many(paths, out_dir, client, opts: Options | None = None, root=None,
@@ -141,7 +124,7 @@ def run_jobs(jobs: list, client, opts: Options, report=None, t0: float | None = 
     except BaseException:   # Ctrl-C, or the cluster gone: nothing left running for us
         client.cancel(futures, force=True)
         raise
-    _clean_temporaries(jobs)
+    clean_temporaries(jobs)
     summary.seconds = time.perf_counter() - t0
     return summary
 

@@ -130,3 +130,33 @@ def test_the_cache_counts_as_warm_after_a_render():
     from frontend.api import render_svg
     render_svg(batch._WARM_SVG, workers=1)
     assert not progress.cache_is_cold()
+
+
+def test_ctrl_c_ends_the_batch_and_its_workers(tree, tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+    for i in range(120):
+        shutil.copy(ROOT / "svg/samples/tilerast-demo.svg", tree / f"d{i:03d}.svg")
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "frontend.cli", "render", str(tree), "-o",
+                          str(out), "--workers", "2"], stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 300   # a hang guard: the start loads the kernels
+    while not list(out.rglob("d*.png")) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=60)[1]
+    assert p.returncode == 130 and err.strip().splitlines()[-1] == "tilerast: interrupted"
+    assert len(list(out.rglob("d*.png"))) < 120
+    assert not [f for f in out.rglob("*") if f.name.endswith(".tmp")]
+    time.sleep(0.5)   # workers killed by the parent are reaped by then
+    left = []
+    for proc in Path("/proc").iterdir():
+        try:
+            if str(out).encode() in (proc / "cmdline").read_bytes():
+                left.append(proc.name)
+        except OSError:
+            continue
+    assert left == []

@@ -100,6 +100,10 @@ def test_cli_dask_canvas(tmp_path):
     from PIL import Image
     np.testing.assert_array_equal(tifffile.imread(tmp_path / "m.tif"),
                                   np.asarray(Image.open(tmp_path / "m.png").convert("RGBA")))
+    # one file and a .png on the cluster: that file, not a folder of that name
+    assert main(["render", str(src), "-o", str(tmp_path / "d.png"), "--height", "600",
+                 "--dask", "local:1", "--quiet"]) == 0
+    assert (tmp_path / "d.png").read_bytes() == (tmp_path / "m.png").read_bytes()
 
 
 def test_a_worker_killed_mid_batch_still_gives_every_output_once(client, tmp_path):
