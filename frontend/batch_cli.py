@@ -124,9 +124,12 @@ def run_canvas(a, settings) -> int:
         if a.dask:
             from .dask_render import connect, render_canvas
             with connect(a.dask) as client:
-                render_canvas(cl, vp, settings, client, Path(a.output), bands, bar.update)
+                warnings = render_canvas(cl, vp, settings, client, Path(a.output), bands,
+                                         bar.update)
         else:
-            render_canvas_local(cl, vp, settings, Path(a.output), bands, bar.update)
+            warnings = render_canvas_local(cl, vp, settings, Path(a.output), bands, bar.update)
+    for w in warnings:
+        print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     return 0
 
 
@@ -141,9 +144,10 @@ def _band_rows(width: int) -> int:
     return max(1, BAND_ROWS * 65536 // max(width, 1))
 
 
-def render_canvas_local(cl, viewport, settings, out_path: Path, bands, report=None) -> None:
+def render_canvas_local(cl, viewport, settings, out_path: Path, bands, report=None) -> list:
     """render_canvas on this machine: bands on `settings.worker_count` threads (the kernels
-    release the GIL), at most two a thread in flight, written in order."""
+    release the GIL), at most two a thread in flight, written in order. Returns the setup's
+    warnings."""
     from dataclasses import replace
 
     from tilerast.band import FrameSetup
@@ -177,3 +181,4 @@ def render_canvas_local(cl, viewport, settings, out_path: Path, bands, report=No
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
+    return frame.warnings

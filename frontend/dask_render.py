@@ -31,7 +31,7 @@ from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
-from .batch import Options, Summary, clean_temporaries, render_job
+from .batch import BatchUsageError, Options, Summary, clean_temporaries, render_job
 
 BATCH_FILES = 400
 # Tasks per worker at least, where the files allow, so that a fast worker takes over a slow
@@ -54,9 +54,10 @@ def connect(spec: str):
     try:
         n = int(spec[6:])
     except ValueError:
-        raise ValueError(f"--dask local:N takes a number of workers, not {spec!r}") from None
+        raise BatchUsageError(f"--dask local:N takes a number of workers, not {spec!r}") \
+            from None
     if n < 1:
-        raise ValueError("--dask local:N needs at least one worker")
+        raise BatchUsageError("--dask local:N needs at least one worker")
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                       dashboard_address=":0") as cluster, Client(cluster) as client:
         yield client
@@ -132,8 +133,9 @@ def run_jobs(jobs: list, client, opts: Options, report=None, t0: float | None = 
 _frames: dict = {}   # per worker process: the FrameSetup of the canvas being rendered
 
 
-def _render_band(cl, token: str, viewport, settings, row0: int, row1: int) -> list:
-    """A task: one band of the canvas, as compressed TIFF tiles."""
+def _render_band(cl, token: str, viewport, settings, row0: int, row1: int) -> tuple:
+    """A task: one band of the canvas, as compressed TIFF tiles, with the setup's warnings
+    (the same for every band)."""
     import numpy as np
 
     from tilerast.band import FrameSetup
@@ -145,12 +147,14 @@ def _render_band(cl, token: str, viewport, settings, row0: int, row1: int) -> li
         # lose such a view at once, so the list holds the exact arrays setup will use.
         cl.images[:] = [np.ascontiguousarray(i, dtype=np.uint8) for i in cl.images]
         _frames[token] = FrameSetup(cl, viewport, settings)
-    return compress_band(_frames[token].render_rows(row0, row1))
+    frame = _frames[token]
+    return frame.warnings, compress_band(frame.render_rows(row0, row1))
 
 
-def render_canvas(cl, viewport, settings, client, out_path, bands, report=None) -> None:
+def render_canvas(cl, viewport, settings, client, out_path, bands, report=None) -> list:
     """Render the CommandList's canvas band by band on the cluster into a BigTIFF at
-    `out_path`; `bands` from tilerast.band.band_rows; report(rows) after each band."""
+    `out_path`; `bands` from tilerast.band.band_rows; report(rows) after each band. Returns
+    the setup's warnings (one line each)."""
     from tilerast.tiff import write_tiff
     token = uuid.uuid4().hex
     settings = replace(settings, workers=1)
@@ -158,9 +162,11 @@ def render_canvas(cl, viewport, settings, client, out_path, bands, report=None) 
     futures = [client.submit(_render_band, shared, token, viewport, settings, a, b,
                              pure=False, priority=-i) for i, (a, b) in enumerate(bands)]
 
+    warnings: list = []
+
     def in_order():
         for fut, (a, b) in zip(futures, bands):
-            tiles = fut.result()
+            warnings[:], tiles = fut.result()
             fut.release()
             if report is not None:
                 report(b - a)
@@ -171,3 +177,4 @@ def render_canvas(cl, viewport, settings, client, out_path, bands, report=None) 
     except BaseException:
         client.cancel(futures, force=True)
         raise
+    return warnings
