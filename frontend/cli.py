@@ -49,9 +49,11 @@ def check_render_args(a) -> None:
     """What argparse cannot say: which render options do not go together."""
     if a.scale is not None and (a.width is not None or a.height is not None):
         raise UsageError("--scale cannot be combined with --width or --height")
+    if not a.input and not getattr(a, "jobs_from", None):
+        raise UsageError("name an input: an .svg file, a folder, a pattern or - (see --help)")
     if str(a.output) == STDIO and (len(a.input) != 1 or (a.input[0] != STDIO
-                                                         and Path(a.input[0]).is_dir())):
-        raise UsageError("a directory's output must be a directory, not standard output")
+                                                          and not Path(a.input[0]).is_file())):
+        raise UsageError("only one file can go to standard output")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -93,12 +95,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="tilerast", description="Tile-parallel supersampling SVG rasterizer.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     r = sub.add_parser("render", help="render SVG to PNG")
-    r.add_argument("input", nargs="*", help="an .svg or .svgz file, or - for standard input; "
-                                            "or folders, glob patterns and files of them "
-                                            "(frontend.batch_cli)")
+    r.add_argument("input", nargs="*",
+                   help="an .svg or .svgz file, or - for standard input; or folders, glob "
+                        "patterns and files of them (directory mode, frontend.batch_cli)")
     r.add_argument("-o", "--output", required=True,
-                   help="the .png file (a .tif: in bands, as a tiled BigTIFF), a folder, or - "
-                        "for standard output")
+                   help="the .png file (or - for standard output; a .tif: in bands, as a "
+                        "tiled BigTIFF), or a folder")
     r.add_argument("--width", type=_positive_int, metavar="W",
                    help="output width in pixels (the height follows the aspect ratio unless "
                         "--height is given too)")
