@@ -39,7 +39,7 @@ def main() -> None:
 
     from frontend.batch_cli import _band_rows, _lcm
     from frontend.dask_render import render_canvas
-    from frontend.flatten import flatten_scene
+    from frontend.batch import flatten_for
     from frontend.svg import load_scene
     from tilerast.band import band_rows
     from tilerast.render import RenderSettings
@@ -47,8 +47,8 @@ def main() -> None:
     from tilerast.viewport import Viewport
     scene = load_scene(SCENES / f"{a.scene}.svg")
     vp = Viewport.fit(scene.width, scene.height, a.size, a.size)
-    cl = flatten_scene(scene, vp.scale, workers=1)
     settings = RenderSettings(sample_rate=a.sample_rate, tile_size=a.tile_size, workers=1)
+    cl = flatten_for(scene, vp, settings)
     step = _lcm(a.tile_size, TIFF_TILE)
     bands = band_rows(a.size, step, max(step, _band_rows(a.size)))
     print("loadavg before:", open("/proc/loadavg").read().strip())

@@ -132,25 +132,23 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     """Render one file in this process and write its PNG. Returns its metadata: status
     ("done", "failed", or "defer" when allow_defer and the frame is worth the tile pool),
     warnings, seconds."""
-    from tilerast.commands import ImageFilter
+    import numpy as np
+
+    from tilerast.png import write_png_atomic
     from tilerast.render import RenderResult, prepare, raster_in_process
+    from tilerast.setup import max_canvas_check
     from tilerast.viewport import Viewport
 
     from .api import output_size
-    from tilerast.png import write_png_atomic
-    from .flatten import flatten_scene
     from .svg import SvgError, load_scene
-    import numpy as np
     t0 = time.perf_counter()
     try:
         scene = load_scene(src, fonts=opts.fonts)
         w, h = output_size(scene, opts.width, opts.height, opts.scale)
         s = opts.settings
-        from tilerast.setup import max_canvas_check
         max_canvas_check(w, h, s.max_pixels)
         vp = Viewport.fit(scene.width, scene.height, w, h)
-        cl = flatten_scene(scene, vp.scale, image_filter=ImageFilter[opts.image_filter.upper()],
-                           workers=1)
+        cl = flatten_for(scene, vp, s, opts.image_filter)
         warnings = list(scene.warnings)
         job = prepare(cl, vp, s, {}, warnings)
         if allow_defer and float(job.costs.sum()) >= POOL_COST:
@@ -170,6 +168,20 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
                 "seconds": time.perf_counter() - t0, "warnings": []}
     return {"status": "done", "src": str(src), "warnings": warnings,
             "seconds": time.perf_counter() - t0}
+
+
+def flatten_for(scene, viewport, settings, image_filter: str = "trilinear", workers: int = 1):
+    """The scene's CommandList for this frame, flattened as api.render_scene flattens it:
+    filter pre-passes drawn for the frame's device matrix, size, sample rate and colour
+    space."""
+    from tilerast.commands import ImageFilter
+
+    from .filters.apply import Frame
+    from .flatten import flatten_scene
+    frame = Frame(viewport.get_matrix(), viewport.width, viewport.height, settings.sample_rate,
+                  settings.color_space)
+    return flatten_scene(scene, viewport.scale, image_filter=ImageFilter[image_filter.upper()],
+                         workers=workers, frame=frame)
 
 
 def clean_temporaries(jobs) -> None:

@@ -20,7 +20,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from .batch import Options, find_jobs, is_pattern, run_batch
+from .batch import Options, find_jobs, flatten_for, is_pattern, run_batch
 from .progress import Progress, compile_notice
 
 TIFF_SUFFIXES = (".tif", ".tiff")
@@ -100,12 +100,10 @@ def run_files(a, settings) -> int:
 def run_canvas(a, settings) -> int:
     """One file's canvas in bands into a BigTIFF, never held whole."""
     from tilerast.band import band_rows
-    from tilerast.commands import ImageFilter
     from tilerast.tiff import TIFF_TILE
     from tilerast.viewport import Viewport
 
     from .api import output_size
-    from .flatten import flatten_scene
     from .svg import load_scene
     src = Path(a.input[0])
     if not src.is_file():
@@ -116,8 +114,7 @@ def run_canvas(a, settings) -> int:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     width, height = output_size(scene, a.width, a.height, a.scale)
     vp = Viewport.fit(scene.width, scene.height, width, height)
-    cl = flatten_scene(scene, vp.scale, image_filter=ImageFilter[a.filter.upper()],
-                       workers=settings.worker_count)
+    cl = flatten_for(scene, vp, settings, a.filter, settings.worker_count)
     step = _lcm(settings.tile_size, TIFF_TILE)
     bands = band_rows(height, step, max(step, _band_rows(width)))
     with Progress(height, "row", a.quiet, desc=src.name, delay=1.0) as bar:

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from frontend.batch import flatten_for
 from frontend.cli import main
-from frontend.flatten import flatten_scene
 from frontend.svg import load_scene
 from tilerast.band import FrameSetup, band_rows, restrict_rows
 from tilerast.render import RenderSettings, render_commands
@@ -43,23 +43,25 @@ MIXED = f"""<svg xmlns="http://www.w3.org/2000/svg" width="150" height="200">
     <path d="M0 63.5 C 50 200 100 -50 150 128" stroke="#000" stroke-width="0.4" fill="none"/>
   </g>
   <line x1="5" y1="195" x2="145" y2="1" stroke="#fa0" stroke-width="0.7"/>
+  <filter id="b"><feGaussianBlur stdDeviation="3"/></filter>
+  <rect x="20" y="100" width="40" height="50" fill="#0c8" filter="url(#b)"/>
   <image x="70" y="100" width="77" height="95" href="{_png_uri()}"
          preserveAspectRatio="none" transform="rotate(12 100 140)"/>
 </svg>""".encode()
 
 
-def _frame(svg, w, h):
+def _frame(svg, w, h, settings=RenderSettings(tile_size=64, workers=1, sample_rate=3)):
     scene = load_scene(svg)
     vp = Viewport.fit(scene.width, scene.height, w, h)
-    return flatten_scene(scene, vp.scale, workers=1), vp
+    return flatten_for(scene, vp, settings), vp
 
 
 @pytest.mark.parametrize("source,size", [(MIXED, (150, 200)), (MIXED, (301, 389)),
                                          (ROOT / "svg/samples/tilerast-demo.svg", (480, 320))])
 @pytest.mark.parametrize("tile,rows", [(64, 64), (16, 48), (32, 1)])
 def test_bands_are_the_rows_of_the_whole_frame(source, size, tile, rows):
-    cl, vp = _frame(source, *size)
     settings = RenderSettings(tile_size=tile, workers=1, sample_rate=3)
+    cl, vp = _frame(source, *size, settings)
     whole = render_commands(cl, vp, settings).image
     frame = FrameSetup(cl, vp, settings)
     bands = band_rows(vp.height, tile, rows)
@@ -87,9 +89,11 @@ def test_restrict_rows_keeps_only_what_meets_the_band():
         sc = restrict_rows(full, *rows)
         for box in (sc.tri_bbox, sc.seg_bbox, sc.draw_bbox[filled(sc.draw_bbox)]):
             assert ((box[:, 1] >= rows[0]) & (box[:, 3] <= rows[1]) & filled(box)).all()
-    top = restrict_rows(full, 0, 64)   # the image (its two triangles) starts below row 64
+    # the image and the blur's pre-pass, drawn as an image (two triangles each), start
+    # below row 64
+    top = restrict_rows(full, 0, 64)
     assert filled(top.draw_bbox).sum() < filled(full.draw_bbox).sum()
-    assert len(full.tri_xy) == 2 and len(top.tri_xy) == 0
+    assert len(full.tri_xy) == 4 and len(top.tri_xy) == 0
     assert len(top.edge_fx) == len(full.edge_fx)   # edges stay; the boxes bound their bins
 
 

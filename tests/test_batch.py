@@ -34,7 +34,14 @@ def _single(src: Path, out: Path) -> bytes:
     return out.read_bytes()
 
 
+BLUR = """<svg xmlns="http://www.w3.org/2000/svg" width="90" height="40" viewBox="0 0 60 40">
+  <filter id="b"><feGaussianBlur stdDeviation="2"/></filter>
+  <rect x="10" y="8" width="30" height="20" fill="#08c" filter="url(#b)"/></svg>"""
+
+
 def test_folder_mirrors_the_tree_and_equals_single_renders(tree, tmp_path, capsys):
+    (tree / "f").mkdir()
+    (tree / "f/blur.svg").write_text(BLUR)   # a filter's pre-pass, off-centre in its frame
     out = tmp_path / "out"
     assert main(["render", str(tree), "-o", str(out), "--workers", "2"]) == 0
     rel = sorted(str(p.relative_to(tree).with_suffix(".png")) for p in tree.rglob("*.svg"))
@@ -42,7 +49,22 @@ def test_folder_mirrors_the_tree_and_equals_single_renders(tree, tmp_path, capsy
     for r in rel:
         assert (out / r).read_bytes() == _single(tree / Path(r).with_suffix(".svg"),
                                                  tmp_path / "one.png"), r
-    assert "tilerast: 8 done, 0 failed, 0 skipped" in capsys.readouterr().err
+    assert "tilerast: 9 done, 0 failed, 0 skipped" in capsys.readouterr().err
+
+
+def test_a_filter_off_the_pixel_grid_renders_as_alone(tmp_path):
+    # fitted into 121 x 40 the drawing sits 15.5 px right: the blur's pre-pass must be drawn
+    # for that frame, as a single render draws it (a frame of the canvas alone moved 400 px)
+    (tmp_path / "in").mkdir()
+    (tmp_path / "in/blur.svg").write_text(BLUR)
+    (tmp_path / "in/copy.svg").write_text(BLUR)
+    size = ["--width", "121", "--height", "40"]
+    assert main(["render", str(tmp_path / "in"), "-o", str(tmp_path / "out"), "--workers",
+                 "2"] + size) == 0
+    assert main(["render", str(tmp_path / "in/blur.svg"), "-o", str(tmp_path / "one.png"),
+                 "--workers", "1"] + size) == 0
+    for name in ("blur.png", "copy.png"):
+        assert (tmp_path / "out" / name).read_bytes() == (tmp_path / "one.png").read_bytes()
 
 
 def test_patterns_lists_and_skip_existing(tree, tmp_path, capsys):

@@ -76,8 +76,8 @@ def test_a_failed_file_is_reported_not_raised(client, tmp_path):
 
 def test_three_band_canvas_equals_the_single_machine_render(client, tmp_path):
     import tifffile
-    cl, vp = _frame(MIXED, 300, 768)
     settings = RenderSettings(tile_size=64, workers=1)
+    cl, vp = _frame(MIXED, 300, 768, settings)
     bands = band_rows(vp.height, 256, 256)
     assert len(bands) == 3
     rows = []
