@@ -110,11 +110,11 @@ def run_canvas(a, settings) -> int:
         raise FileNotFoundError(f"{src}: no such file")
     compile_notice(a.quiet)
     scene = load_scene(src, fonts=_fonts(a))
-    for w in scene.warnings:
-        print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     width, height = output_size(scene, a.width, a.height, a.scale)
     vp = Viewport.fit(scene.width, scene.height, width, height)
     cl = flatten_for(scene, vp, settings, a.filter, settings.worker_count)
+    for w in scene.warnings:   # the parser's and the flattener's
+        print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     step = _lcm(settings.tile_size, TIFF_TILE)
     bands = band_rows(height, step, max(step, _band_rows(width)))
     with Progress(height, "row", a.quiet, desc=src.name, delay=1.0) as bar:

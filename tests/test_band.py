@@ -143,3 +143,15 @@ def test_cli_tif_output_equals_the_png_render(tmp_path):
     assert png.shape == (400, 300, 4)
     for workers in ("1", "2"):
         np.testing.assert_array_equal(tifffile.imread(tmp_path / f"m{workers}.tif"), png)
+
+
+def test_cli_tif_output_warns_as_the_png_render_does(tmp_path, capsys):
+    src = tmp_path / "w.svg"
+    # one warning from the parser, one from the flattener (group opacity folded past 32)
+    src.write_text('<svg width="20" height="20">' + '<g opacity="0.9"><rect width="9" '
+                   'height="9" transform="matrix(1 0"/>' * 40 + '</g>' * 40 + '</svg>')
+    assert main(["render", str(src), "-o", str(tmp_path / "w.png"), "--workers", "1"]) == 0
+    png = capsys.readouterr().err
+    assert main(["render", str(src), "-o", str(tmp_path / "w.tif"), "--workers", "1"]) == 0
+    assert capsys.readouterr().err == png and png.count("warning") == 3
+    assert "nested deeper" in png
