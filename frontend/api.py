@@ -71,9 +71,11 @@ def output_size(scene: Scene, width: int | None, height: int | None,
 
 def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings,
                  image_filter: ImageFilter = ImageFilter.TRILINEAR, pool: TilePool | None = None,
-                 timings: dict | None = None, copy_frame: bool = True) -> RenderResult:
+                 timings: dict | None = None, copy_frame: bool = True,
+                 progress=None) -> RenderResult:
     """Fit the scene's canvas into width x height (aspect kept, centred) and render it.
-    copy_frame=False: a frame from `pool` may stay in its arena until the pool's next frame."""
+    copy_frame=False: a frame from `pool` may stay in its arena until the pool's next frame.
+    progress(tiles, total): tilerast.pool.TilePool.raster's, on a pool's frame."""
     timings = {} if timings is None else timings
     settings = settings.validated()
     max_canvas_check(width, height, settings.max_pixels)   # before flattening allocates
@@ -98,7 +100,8 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     finally:
         sys.setswitchinterval(switch)
     timings["flatten"] = time.perf_counter() - t0
-    return render_commands(commands, viewport, settings, pool, timings, copy_frame, stream)
+    return render_commands(commands, viewport, settings, pool, timings, copy_frame, stream,
+                           progress)
 
 
 def font_options(font_dirs=(), system_fonts: bool = True, font_family: str | None = None,
@@ -118,13 +121,14 @@ def render_file(source, *, width: int | None = None, height: int | None = None,
                 scale: float | None = None, settings: RenderSettings = RenderSettings(),
                 image_filter: ImageFilter = ImageFilter.TRILINEAR,
                 pool: TilePool | None = None, copy_frame: bool = True,
-                fonts: FontOptions | None = None) -> Rendered:
+                fonts: FontOptions | None = None, progress=None) -> Rendered:
     timings: dict = {}
     t0 = time.perf_counter()
     scene = load_scene(source, fonts=fonts)
     timings["parse"] = time.perf_counter() - t0
     w, h = output_size(scene, width, height, scale)
-    result = render_scene(scene, w, h, settings, image_filter, pool, timings, copy_frame)
+    result = render_scene(scene, w, h, settings, image_filter, pool, timings, copy_frame,
+                          progress)
     return Rendered(result.image, result, list(scene.warnings) + result.warnings,
                     result.timings)
 

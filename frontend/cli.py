@@ -163,14 +163,17 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.png import write_png, write_png_atomic
 
     from .api import font_options, render_file
+    from .progress import TileProgress
     filt = ImageFilter[a.filter.upper()]
     fonts = font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
                          a.sans_serif_family, a.cursive_family, a.fantasy_family,
                          a.monospace_family)
     # the frame is written out before the pool renders the next one: no copy needed
     source = sys.stdin.buffer.read() if str(src) == STDIO else src
-    r = render_file(source, width=a.width, height=a.height, scale=a.scale, settings=settings,
-                    image_filter=filt, pool=pool, copy_frame=False, fonts=fonts)
+    with TileProgress(a.quiet) as bar:   # shown after a second of tiles on a pool
+        r = render_file(source, width=a.width, height=a.height, scale=a.scale,
+                        settings=settings, image_filter=filt, pool=pool, copy_frame=False,
+                        fonts=fonts, progress=bar.tiles)
     for w in r.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     image = r.image

@@ -1,8 +1,9 @@
-"""Progress on a terminal: a bar for batches and huge frames, and the cold-cache notice.
+"""Progress on a terminal: a bar for batches, canvases and frames, and the cold-cache notice.
 
-Input: counts of work done (files, or tiles of a frame rendered band by band). Output: a tqdm
-bar on stderr (done / total, rate, time left), shown only when both stdout and stderr are
-terminals and not --quiet; lines printed meanwhile (warnings, errors) go above the bar.
+Input: counts of work done (files; rows of a canvas rendered band by band; tiles of a frame
+handed to the tile pool, TileProgress). Output: a tqdm bar on stderr (done / total, rate,
+time left), shown only when both stdout and stderr are terminals and not --quiet; lines
+printed meanwhile (warnings, errors) go above the bar.
 
 tqdm rather than rich: one small pure-Python package with no dependencies of its own, which
 hides itself on a pipe and prints lines above a live bar (tqdm.write); rich's richer
@@ -56,6 +57,29 @@ class Progress:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+class TileProgress:
+    """A bar of a frame's tiles (TilePool.raster's progress calls), made at the first call,
+    once the total is known, and shown only if the frame takes more than a second."""
+
+    def __init__(self, quiet: bool = False) -> None:
+        self._quiet = quiet
+        self._bar: Progress | None = None
+        self._done = 0
+
+    def tiles(self, done: int, total: int) -> None:
+        if self._bar is None:
+            self._bar = Progress(total, "tile", self._quiet, delay=1.0)
+        self._bar.update(done - self._done)
+        self._done = done
+
+    def __enter__(self) -> "TileProgress":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._bar is not None:
+            self._bar.close()
 
 
 def cache_is_cold() -> bool:

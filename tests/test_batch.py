@@ -182,3 +182,39 @@ def test_ctrl_c_ends_the_batch_and_its_workers(tree, tmp_path):
         except OSError:
             continue
     assert left == []
+
+
+def test_a_frame_on_a_pool_reports_its_tiles(monkeypatch):
+    from frontend.api import render_svg
+    from tilerast.pool import TilePool
+    from tilerast.render import RenderSettings, render_commands
+    from tests.test_band import _frame
+    demo = ROOT / "svg/samples/tilerast-demo.svg"
+    cl, vp = _frame(demo, 1920, 1280, RenderSettings(workers=2))
+    calls = []
+    with TilePool(2) as pool:
+        pool.start()   # warm: the frame goes to the pool, not in-process
+        image = render_commands(cl, vp, RenderSettings(workers=2), pool,
+                                progress=lambda done, total: calls.append((done, total))).image
+    total = 30 * 20   # 64 px tiles
+    assert calls and calls[-1] == (total, total) and {t for _, t in calls} == {total}
+    assert [d for d, _ in calls] == sorted(d for d, _ in calls)
+    assert (image == render_svg(demo, 1920, 1280)).all()
+    # the command's bar: made at the first report with its total, shown after a second
+    made = []
+
+    class Bar:
+        def __init__(self, total, unit, quiet, delay):
+            made.append((total, unit, quiet, delay))
+            self.n = 0
+
+        def update(self, n):
+            self.n += n
+
+        def close(self):
+            made.append(self.n)
+    monkeypatch.setattr(progress, "Progress", Bar)
+    with progress.TileProgress() as bar:
+        for done in (0, 150, 600):
+            bar.tiles(done, 600)
+    assert made == [(600, "tile", False, 1.0), 600]

@@ -215,9 +215,12 @@ class TilePool:
     def pids(self) -> list[int]:
         return [p.pid for p in self._procs]
 
-    def raster(self, job, copy: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def raster(self, job, copy: bool = True,
+               progress=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Render `job`; the frame and counters are copies, or with copy=False views of the
-        arena that stay valid until this pool's next frame (the pool may be closed)."""
+        arena that stay valid until this pool's next frame (the pool may be closed).
+        `progress(tiles, total)`, if given, is called about ten times a second while the
+        workers draw, with the tiles handed out to them so far."""
         ntiles = len(job.bins.tri_off) - 1
         arrays = {"sc." + k: getattr(job.scene, k) for k in SetupScene._fields}
         # the tile kernels never read the draw of each PATH edge (the bins' entries carry
@@ -266,7 +269,12 @@ class TilePool:
         try:
             for c in self._conns:
                 c.send(msg)
-            self._wait()
+            cuts, counter, total = v["chunks"], v["counter"], len(job.order)
+            # a chunk counter past the last chunk: workers that found no chunk left
+            self._wait(None if progress is None else
+                       lambda: progress(int(cuts[min(int(counter[0]), len(cuts) - 1)]), total))
+            if progress is not None:
+                progress(total, total)
         except BaseException:
             self.close(abandon=True)  # a frame that did not finish leaves no worker behind
             raise
@@ -274,11 +282,13 @@ class TilePool:
             return v["image"].copy(), v["counts"].copy(), v["worker"].copy()
         return v["image"], v["counts"], v["worker"]
 
-    def _wait(self) -> None:
+    def _wait(self, tick=None) -> None:
         pending = {c: p for c, p in zip(self._conns, self._procs)}
         while pending:
             ready = mp.connection.wait(list(pending) + [p.sentinel for p in pending.values()],
-                                       timeout=1.0)
+                                       timeout=1.0 if tick is None else 0.1)
+            if tick is not None:
+                tick()
             for r in ready:
                 if r in pending:
                     try:

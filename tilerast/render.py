@@ -62,12 +62,13 @@ def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> No
 def render_commands(cl: CommandList, viewport: Viewport,
                     settings: RenderSettings = RenderSettings(), pool=None,
                     timings: dict | None = None, copy_frame: bool = True,
-                    paths=None) -> RenderResult:
+                    paths=None, progress=None) -> RenderResult:
     """Render `cl` as seen through `viewport`: in-process, on `pool` (a TilePool), or on a pool
     of `settings.workers` made for this frame only, when the frame repays forking one.
     copy_frame=False lets a frame from `pool` be a view of its arena, valid until the pool's
     next frame (a pool made for this frame hands its frame over without a copy anyway).
-    `paths`: the path_stream.PathStream cl's builder fed, if any (see prepare)."""
+    `paths`: the path_stream.PathStream cl's builder fed, if any (see prepare).
+    `progress(tiles, total)`: see TilePool.raster (a frame drawn in-process reports none)."""
     from .pool import TilePool  # the pool forks this module's kernels; import it on demand
 
     timings = {} if timings is None else timings
@@ -82,10 +83,10 @@ def render_commands(cl: CommandList, viewport: Viewport,
     workers = pool.workers if pool is not None else settings.worker_count
     if workers > 1 and cost >= need:
         if pool is not None:
-            image, counts, worker = pool.raster(job, copy=copy_frame)
+            image, counts, worker = pool.raster(job, copy=copy_frame, progress=progress)
         else:
             with TilePool(workers) as own:
-                image, counts, worker = own.raster(job, copy=False)
+                image, counts, worker = own.raster(job, copy=False, progress=progress)
         used = workers
     else:
         image = np.zeros((job.height, job.width, 4), np.uint8)
