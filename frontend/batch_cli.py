@@ -48,15 +48,9 @@ def is_batch(a) -> bool:
                 or is_pattern(a.input[0]))
 
 
-def _fonts(a):
-    from .api import font_options
-    return font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
-                        a.sans_serif_family, a.cursive_family, a.fantasy_family,
-                        a.monospace_family)
-
-
 def _options(a, settings) -> Options:
-    return Options(settings, a.width, a.height, a.scale, a.filter, a.debug_tiles, _fonts(a))
+    from .cli import fonts_of
+    return Options(settings, a.width, a.height, a.scale, a.filter, a.debug_tiles, fonts_of(a))
 
 
 def run(a, settings) -> int:
@@ -104,12 +98,13 @@ def run_canvas(a, settings) -> int:
     from tilerast.viewport import Viewport
 
     from .api import output_size
+    from .cli import fonts_of
     from .svg import load_scene
     src = Path(a.input[0])
     if not src.is_file():
         raise FileNotFoundError(f"{src}: no such file")
     compile_notice(a.quiet)
-    scene = load_scene(src, fonts=_fonts(a))
+    scene = load_scene(src, fonts=fonts_of(a))
     width, height = output_size(scene, a.width, a.height, a.scale)
     vp = Viewport.fit(scene.width, scene.height, width, height)
     cl = flatten_for(scene, vp, settings, a.filter, settings.worker_count)
