@@ -25,6 +25,12 @@ import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # numpy and the kernels are imported where a file is rendered
+    from tilerast.frame import RenderSettings
+
+    from .text.fontdb import FontOptions
 
 SUFFIXES = (".svg", ".svgz")
 # Above this estimated cost (units of about 4 us, tilerast.bin.tile_costs) a file is worth the
@@ -48,13 +54,13 @@ class BatchUsageError(ValueError):
 @dataclass(frozen=True)
 class Options:
     """What every file of a batch is rendered with."""
-    settings: "tilerast.render.RenderSettings"
+    settings: RenderSettings
     width: int | None = None
     height: int | None = None
     scale: float | None = None
     image_filter: str = "trilinear"
     debug_tiles: bool = False
-    fonts: object = None    # a frontend.text.fontdb.FontOptions (None: the defaults)
+    fonts: FontOptions | None = None   # None: the defaults (api.font_options)
 
 
 @dataclass
@@ -126,25 +132,23 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     """Render one file in this process and write its PNG. Returns its metadata: status
     ("done", "failed", or "defer" when allow_defer and the frame is worth the tile pool),
     warnings, seconds."""
-    from tilerast.commands import ImageFilter
+    import numpy as np
+
+    from tilerast.png import write_png_atomic
     from tilerast.render import RenderResult, prepare, raster_in_process
+    from tilerast.setup import max_canvas_check
     from tilerast.viewport import Viewport
 
     from .api import output_size
-    from tilerast.png import write_png_atomic
-    from .flatten import flatten_scene
     from .svg import SvgError, load_scene
-    import numpy as np
     t0 = time.perf_counter()
     try:
         scene = load_scene(src, fonts=opts.fonts)
         w, h = output_size(scene, opts.width, opts.height, opts.scale)
         s = opts.settings
-        from tilerast.setup import max_canvas_check
         max_canvas_check(w, h, s.max_pixels)
         vp = Viewport.fit(scene.width, scene.height, w, h)
-        cl = flatten_scene(scene, vp.scale, image_filter=ImageFilter[opts.image_filter.upper()],
-                           workers=1)
+        cl = flatten_for(scene, vp, s, opts.image_filter)
         warnings = list(scene.warnings)
         job = prepare(cl, vp, s, {}, warnings)
         if allow_defer and float(job.costs.sum()) >= POOL_COST:
@@ -164,6 +168,38 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
                 "seconds": time.perf_counter() - t0, "warnings": []}
     return {"status": "done", "src": str(src), "warnings": warnings,
             "seconds": time.perf_counter() - t0}
+
+
+def flatten_for(scene, viewport, settings, image_filter: str = "trilinear", workers: int = 1):
+    """The scene's CommandList for this frame, flattened as api.render_scene flattens it:
+    filter pre-passes drawn for the frame's device matrix, size, sample rate and colour
+    space."""
+    from tilerast.commands import ImageFilter
+
+    from .filters.apply import Frame
+    from .flatten import flatten_scene
+    frame = Frame(viewport.get_matrix(), viewport.width, viewport.height, settings.sample_rate,
+                  settings.color_space)
+    return flatten_scene(scene, viewport.scale, image_filter=ImageFilter[image_filter.upper()],
+                         workers=workers, frame=frame)
+
+
+def clean_temporaries(jobs) -> None:
+    """Remove the temporaries a killed or lost worker may have left beside the jobs' outputs
+    (write_png_atomic's `.NAME.XXXXXXXX.tmp`)."""
+    for folder in {Path(d).parent for _, d in jobs}:
+        names = {f".{Path(d).name}." for s, d in jobs if Path(d).parent == folder}
+        try:
+            entries = os.listdir(folder)
+        except OSError:
+            continue
+        for e in entries:
+            if e.endswith(".tmp") and e.startswith(".") and \
+                    e[:e.rfind(".", 0, len(e) - 4) + 1] in names:
+                try:
+                    os.unlink(folder / e)
+                except OSError:
+                    pass
 
 
 def _one_line(e: BaseException) -> str:
@@ -217,11 +253,12 @@ class FilePool:
             child.close()
             self.procs.append(p)
             self.conns.append(parent)
+        self._held: dict = {}
 
     def run(self, jobs: list[tuple[Path, Path]]):
         """Yield each job's metadata as it comes (in the order they finish)."""
         todo = list(reversed(jobs))
-        held: dict = {c: [] for c in self.conns}   # jobs sent to a worker, oldest first
+        held = self._held = {c: [] for c in self.conns}   # jobs sent to a worker, oldest first
         proc = dict(zip(self.conns, self.procs))
 
         def feed(c):
@@ -241,6 +278,7 @@ class FilePool:
                         r = c.recv()
                     except (EOFError, OSError):   # the worker died drawing its oldest job
                         lost = held.pop(c)
+                        clean_temporaries(lost[:1])
                         proc[c].join(timeout=1.0)
                         code = proc[c].exitcode
                         yield {"status": "failed", "src": str(lost[0][0]), "warnings": [],
@@ -256,6 +294,8 @@ class FilePool:
                     yield r
 
     def close(self, kill: bool = False) -> None:
+        """End the workers; kill=True (Ctrl-C, an error): at once, and the temporaries of
+        the files they were drawing removed."""
         for c in self.conns:
             try:
                 c.send(None)
@@ -270,6 +310,8 @@ class FilePool:
         for c in self.conns:
             c.close()
         self.procs, self.conns = [], []
+        if kill:
+            clean_temporaries([job for jobs in self._held.values() for job in jobs])
 
 
 def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summary:

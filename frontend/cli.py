@@ -11,7 +11,8 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
         [--font-dir DIR]... [--no-system-fonts] [--font-family F] [--serif-family F]
         [--sans-serif-family F] [--cursive-family F] [--fantasy-family F]
         [--monospace-family F]
-    tilerast render IN_DIR -o OUT_DIR ...      every *.svg, *.svgz below IN_DIR, same paths
+    tilerast render IN_DIR|PATTERN|FILE... -o OUT_DIR ...   many files (frontend.batch_cli)
+    tilerast render BIG.svg -o BIG.tif ...     a canvas in bands, as a tiled BigTIFF
     IN.svg may be .svgz (gzip), or - for standard input; OUT.png may be - for standard output
     tilerast view [PATH]
     tilerast compile [--force]     the kernels, ahead of time: renders then start faster
@@ -170,12 +171,15 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.png import write_png, write_png_atomic
 
     from .api import render_file
+    from .progress import TileProgress
     filt = ImageFilter[a.filter.upper()]
     fonts = fonts_of(a)
     # the frame is written out before the pool renders the next one: no copy needed
     source = sys.stdin.buffer.read() if str(src) == STDIO else src
-    r = render_file(source, width=a.width, height=a.height, scale=a.scale, settings=settings,
-                    image_filter=filt, pool=pool, copy_frame=False, fonts=fonts)
+    with TileProgress(a.quiet) as bar:   # shown after a second of tiles on a pool
+        r = render_file(source, width=a.width, height=a.height, scale=a.scale,
+                        settings=settings, image_filter=filt, pool=pool, copy_frame=False,
+                        fonts=fonts, progress=bar.tiles)
     for w in r.warnings:
         print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     image = r.image

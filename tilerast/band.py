@@ -25,9 +25,8 @@ from . import color
 from .bin import bin_commands, tile_grid
 from .blend import new_tile_state
 from .commands import CommandList
-from .limits import GUARD_PX
 from .raster_tri import new_stencil
-from .render import RenderSettings
+from .frame import RenderSettings
 from .setup import SetupScene, layer_depth, max_canvas_check, setup_commands
 from .tile import raster_rows
 from .viewport import Viewport
@@ -75,10 +74,8 @@ class FrameSetup:
     def __init__(self, cl: CommandList, viewport: Viewport, settings: RenderSettings) -> None:
         s = settings.validated()
         w, h = viewport.width, viewport.height
-        if max(w, h) >= GUARD_PX:
-            raise ValueError(f"canvas {w}x{h}: a side of {GUARD_PX} pixels or more is beyond "
-                             "the fixed-point range")
-        max_canvas_check(w, h, w * h)   # only that it is not empty: the bands are checked
+        # not empty, no side beyond the fixed-point range; the pixels are the bands' to check
+        max_canvas_check(w, h, w * h)
         self.settings = s
         self.width, self.height = w, h
         self.scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.color_space, 1)
