@@ -23,6 +23,7 @@ from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
 
+from .blocks import needs_blocks, render_blocks
 from .filters.apply import Frame
 from .flatten import flatten_scene
 from .scene import Scene
@@ -32,8 +33,8 @@ from .text.fontdb import FontOptions
 
 # While PATH draws are set up on a second thread during the flatten, the GIL changes hands
 # every 0.5 ms instead of 5: that thread holds it only for short steps between its kernels,
-# and each step waited up to a whole interval. f_tigerlike at 4096^2: flatten with the
-# stream 205-264 ms, then 17-21 ms of its tail, at 5 ms; 153-175 ms, then 30-36, at 0.5 ms.
+# and each step waited up to a whole interval (bench/RESULTS.md, "Measurements behind
+# constants").
 STREAM_SWITCH_INTERVAL = 0.0005
 
 
@@ -71,17 +72,21 @@ def output_size(scene: Scene, width: int | None, height: int | None,
 
 def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings,
                  image_filter: ImageFilter = ImageFilter.TRILINEAR, pool: TilePool | None = None,
-                 timings: dict | None = None, copy_frame: bool = True) -> RenderResult:
+                 timings: dict | None = None, copy_frame: bool = True,
+                 progress=None) -> RenderResult:
     """Fit the scene's canvas into width x height (aspect kept, centred) and render it.
-    copy_frame=False: a frame from `pool` may stay in its arena until the pool's next frame."""
+    copy_frame=False: a frame from `pool` may stay in its arena until the pool's next frame.
+    progress(tiles, total): tilerast.pool.TilePool.raster's, on a pool's frame."""
     timings = {} if timings is None else timings
     settings = settings.validated()
     max_canvas_check(width, height, settings.max_pixels)   # before flattening allocates
     viewport = Viewport.fit(scene.width, scene.height, width, height)
+    huge = needs_blocks(width, height)   # more than one frame: rendered in blocks
     # with more than one worker, PATH draws are set up and binned on a second thread while
     # the rest of the scene is flattened (tilerast.path_stream)
     stream = (PathStream(viewport.get_matrix(), width, height, settings.sample_rate,
-                         settings.tile_size) if settings.worker_count > 1 else None)
+                         settings.tile_size) if settings.worker_count > 1 and not huge
+              else None)
     t0 = time.perf_counter()
     switch = sys.getswitchinterval()
     try:
@@ -98,7 +103,10 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     finally:
         sys.setswitchinterval(switch)
     timings["flatten"] = time.perf_counter() - t0
-    return render_commands(commands, viewport, settings, pool, timings, copy_frame, stream)
+    if huge:
+        return render_blocks(commands, viewport, settings, pool, timings)
+    return render_commands(commands, viewport, settings, pool, timings, copy_frame, stream,
+                           progress)
 
 
 def font_options(font_dirs=(), system_fonts: bool = True, font_family: str | None = None,
@@ -118,13 +126,14 @@ def render_file(source, *, width: int | None = None, height: int | None = None,
                 scale: float | None = None, settings: RenderSettings = RenderSettings(),
                 image_filter: ImageFilter = ImageFilter.TRILINEAR,
                 pool: TilePool | None = None, copy_frame: bool = True,
-                fonts: FontOptions | None = None) -> Rendered:
+                fonts: FontOptions | None = None, progress=None) -> Rendered:
     timings: dict = {}
     t0 = time.perf_counter()
     scene = load_scene(source, fonts=fonts)
     timings["parse"] = time.perf_counter() - t0
     w, h = output_size(scene, width, height, scale)
-    result = render_scene(scene, w, h, settings, image_filter, pool, timings, copy_frame)
+    result = render_scene(scene, w, h, settings, image_filter, pool, timings, copy_frame,
+                          progress)
     return Rendered(result.image, result, list(scene.warnings) + result.warnings,
                     result.timings)
 

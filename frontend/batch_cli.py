@@ -6,13 +6,13 @@ a terminal, warnings, each failed file with its error, a summary line) and the e
 
     tilerast render DIR|PATTERN|FILE... -o OUT_DIR [--jobs-from LIST] [--skip-existing]
         [--dask tcp://host:8786 | --dask local:N] [--quiet]
-    tilerast render BIG.svg -o BIG.tif --width 100000 [--dask ...]   in bands, never whole
+    tilerast render BIG.svg -o BIG.tif --width 60000 [--dask ...]   in bands, never whole
 
 Several inputs, a folder, a glob pattern (quoted, so that the shell leaves it) or
 --jobs-from go to directory mode (frontend.batch), or with --dask to the cluster
 (frontend.dask_render). One input with a .tif or .tiff output is a canvas rendered in bands
 (tilerast.band) by threads of this process, or by the cluster, into a tiled BigTIFF; there
---max-pixels bounds a band, not the canvas.
+--max-pixels bounds a band, not the canvas (whose sides stay within MAX_CANVAS_SIDE).
 """
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from .batch import Options, find_jobs, is_pattern, run_batch
+from .batch import Options, find_jobs, flatten_for, is_pattern, run_batch
 from .progress import Progress, compile_notice
 
 TIFF_SUFFIXES = (".tif", ".tiff")
@@ -49,7 +49,8 @@ def is_batch(a) -> bool:
 
 
 def _options(a, settings) -> Options:
-    return Options(settings, a.width, a.height, a.scale, a.filter, a.debug_tiles)
+    from .cli import fonts_of
+    return Options(settings, a.width, a.height, a.scale, a.filter, a.debug_tiles, fonts_of(a))
 
 
 def run(a, settings) -> int:
@@ -59,7 +60,14 @@ def run(a, settings) -> int:
 
 
 def run_files(a, settings) -> int:
-    jobs, skipped = find_jobs(list(a.input), Path(a.output), a.jobs_from, a.skip_existing)
+    out = Path(a.output)
+    if len(a.input) == 1 and Path(a.input[0]).is_file() and out.suffix.lower() == ".png" \
+            and not a.jobs_from:   # one file on the cluster, to the file named
+        jobs, skipped = [(Path(a.input[0]), out)], 0
+        if a.skip_existing and out.exists():
+            jobs, skipped = [], 1
+    else:
+        jobs, skipped = find_jobs(list(a.input), out, a.jobs_from, a.skip_existing)
     opts = _options(a, settings)
     if not a.dask:
         compile_notice(a.quiet)
@@ -86,33 +94,34 @@ def run_files(a, settings) -> int:
 def run_canvas(a, settings) -> int:
     """One file's canvas in bands into a BigTIFF, never held whole."""
     from tilerast.band import band_rows
-    from tilerast.commands import ImageFilter
     from tilerast.tiff import TIFF_TILE
     from tilerast.viewport import Viewport
 
     from .api import output_size
-    from .flatten import flatten_scene
+    from .cli import fonts_of
     from .svg import load_scene
     src = Path(a.input[0])
     if not src.is_file():
         raise FileNotFoundError(f"{src}: no such file")
     compile_notice(a.quiet)
-    scene = load_scene(src)
-    for w in scene.warnings:
-        print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
+    scene = load_scene(src, fonts=fonts_of(a))
     width, height = output_size(scene, a.width, a.height, a.scale)
     vp = Viewport.fit(scene.width, scene.height, width, height)
-    cl = flatten_scene(scene, vp.scale, image_filter=ImageFilter[a.filter.upper()],
-                       workers=settings.worker_count)
+    cl = flatten_for(scene, vp, settings, a.filter, settings.worker_count)
+    for w in scene.warnings:   # the parser's and the flattener's
+        print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     step = _lcm(settings.tile_size, TIFF_TILE)
     bands = band_rows(height, step, max(step, _band_rows(width)))
     with Progress(height, "row", a.quiet, desc=src.name, delay=1.0) as bar:
         if a.dask:
             from .dask_render import connect, render_canvas
             with connect(a.dask) as client:
-                render_canvas(cl, vp, settings, client, Path(a.output), bands, bar.update)
+                warnings = render_canvas(cl, vp, settings, client, Path(a.output), bands,
+                                         bar.update)
         else:
-            render_canvas_local(cl, vp, settings, Path(a.output), bands, bar.update)
+            warnings = render_canvas_local(cl, vp, settings, Path(a.output), bands, bar.update)
+    for w in warnings:
+        print(f"tilerast: warning: {src.name}: {w}", file=sys.stderr)
     return 0
 
 
@@ -127,9 +136,10 @@ def _band_rows(width: int) -> int:
     return max(1, BAND_ROWS * 65536 // max(width, 1))
 
 
-def render_canvas_local(cl, viewport, settings, out_path: Path, bands, report=None) -> None:
+def render_canvas_local(cl, viewport, settings, out_path: Path, bands, report=None) -> list:
     """render_canvas on this machine: bands on `settings.worker_count` threads (the kernels
-    release the GIL), at most two a thread in flight, written in order."""
+    release the GIL), at most two a thread in flight, written in order. Returns the setup's
+    warnings."""
     from dataclasses import replace
 
     from tilerast.band import FrameSetup
@@ -163,3 +173,4 @@ def render_canvas_local(cl, viewport, settings, out_path: Path, bands, report=No
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
+    return frame.warnings

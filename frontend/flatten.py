@@ -30,6 +30,7 @@ pop. On the way:
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -46,7 +47,8 @@ from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .layers import has_effects, open_group
-from .scene import Color, FillRule, Group, Image, LinearGradient, Scene, Shape
+from .pattern import pattern_paint
+from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
 from .stroke import stroke_triangles
 from .stroke_batch import device_width, flush_strokes, is_plain_stroke
 from .stroke_outline import stroke_outline
@@ -117,6 +119,8 @@ class _Flattener:
         self.ramps: dict = {}
         self._per_ctm: dict = {}
         self.paint_counts: dict = {}   # paint_count's, by group id
+        self.pattern_tiles: dict = {}   # frontend.pattern's tile images of this flatten
+        self.pattern_roots: list = []
 
     def _local(self, ctm: Affine):
         """(tolerance, keep box) in the shape's own units, computed once per transform:
@@ -165,6 +169,8 @@ class _Flattener:
     def _paint(self, paint, opacity: float, ctm: Affine) -> int:
         if isinstance(paint, Color):
             return self.b.solid_paint((paint.r, paint.g, paint.b, paint.a * opacity))
+        if isinstance(paint, Pattern):
+            return pattern_paint(self, paint, opacity, ctm)
         if isinstance(paint, LinearGradient):
             kind, geom = PaintKind.LINEAR, (paint.x1, paint.y1, paint.x2, paint.y2)
         else:
@@ -326,6 +332,11 @@ class _Flattener:
             if isinstance(node, Image):
                 self.image(node, ctm, opacity, clip)
                 continue
+            if node.filters and has_effects(node):
+                # the filter first, then clip-path, mask and blending, as resvg applies them
+                node = replace(node, children=[Group(node.children, clip=node.clip,
+                                                     filters=node.filters)],
+                               filters=(), clip=None)
             if node.filters:   # a pre-pass and one image draw (frontend.filters.apply)
                 if batch:
                     self._flush(batch, batch_key, ctms)
@@ -408,6 +419,7 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
     draws as they are made (tilerast.commands.CommandListBuilder)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
     f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
+    f.flatten = flatten_scene   # effects draw their content through it (frontend.offscreen)
     f.frame = frame if frame is not None else Frame(
         Affine.scale(view_scale), max(1, math.ceil(scene.width * view_scale)),
         max(1, math.ceil(scene.height * view_scale)))

@@ -34,7 +34,14 @@ def _single(src: Path, out: Path) -> bytes:
     return out.read_bytes()
 
 
+BLUR = """<svg xmlns="http://www.w3.org/2000/svg" width="90" height="40" viewBox="0 0 60 40">
+  <filter id="b"><feGaussianBlur stdDeviation="2"/></filter>
+  <rect x="10" y="8" width="30" height="20" fill="#08c" filter="url(#b)"/></svg>"""
+
+
 def test_folder_mirrors_the_tree_and_equals_single_renders(tree, tmp_path, capsys):
+    (tree / "f").mkdir()
+    (tree / "f/blur.svg").write_text(BLUR)   # a filter's pre-pass, off-centre in its frame
     out = tmp_path / "out"
     assert main(["render", str(tree), "-o", str(out), "--workers", "2"]) == 0
     rel = sorted(str(p.relative_to(tree).with_suffix(".png")) for p in tree.rglob("*.svg"))
@@ -42,7 +49,22 @@ def test_folder_mirrors_the_tree_and_equals_single_renders(tree, tmp_path, capsy
     for r in rel:
         assert (out / r).read_bytes() == _single(tree / Path(r).with_suffix(".svg"),
                                                  tmp_path / "one.png"), r
-    assert "tilerast: 8 done, 0 failed, 0 skipped" in capsys.readouterr().err
+    assert "tilerast: 9 done, 0 failed, 0 skipped" in capsys.readouterr().err
+
+
+def test_a_filter_off_the_pixel_grid_renders_as_alone(tmp_path):
+    # fitted into 121 x 40 the drawing sits 15.5 px right: the blur's pre-pass must be drawn
+    # for that frame, as a single render draws it (a frame of the canvas alone moved 400 px)
+    (tmp_path / "in").mkdir()
+    (tmp_path / "in/blur.svg").write_text(BLUR)
+    (tmp_path / "in/copy.svg").write_text(BLUR)
+    size = ["--width", "121", "--height", "40"]
+    assert main(["render", str(tmp_path / "in"), "-o", str(tmp_path / "out"), "--workers",
+                 "2"] + size) == 0
+    assert main(["render", str(tmp_path / "in/blur.svg"), "-o", str(tmp_path / "one.png"),
+                 "--workers", "1"] + size) == 0
+    for name in ("blur.png", "copy.png"):
+        assert (tmp_path / "out" / name).read_bytes() == (tmp_path / "one.png").read_bytes()
 
 
 def test_patterns_lists_and_skip_existing(tree, tmp_path, capsys):
@@ -130,3 +152,69 @@ def test_the_cache_counts_as_warm_after_a_render():
     from frontend.api import render_svg
     render_svg(batch._WARM_SVG, workers=1)
     assert not progress.cache_is_cold()
+
+
+def test_ctrl_c_ends_the_batch_and_its_workers(tree, tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+    for i in range(120):
+        shutil.copy(ROOT / "svg/samples/tilerast-demo.svg", tree / f"d{i:03d}.svg")
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "frontend.cli", "render", str(tree), "-o",
+                          str(out), "--workers", "2"], stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 300   # a hang guard: the start loads the kernels
+    while not list(out.rglob("d*.png")) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=60)[1]
+    assert p.returncode == 130 and err.strip().splitlines()[-1] == "tilerast: interrupted"
+    assert len(list(out.rglob("d*.png"))) < 120
+    assert not [f for f in out.rglob("*") if f.name.endswith(".tmp")]
+    time.sleep(0.5)   # workers killed by the parent are reaped by then
+    left = []
+    for proc in Path("/proc").iterdir():
+        try:
+            if str(out).encode() in (proc / "cmdline").read_bytes():
+                left.append(proc.name)
+        except OSError:
+            continue
+    assert left == []
+
+
+def test_a_frame_on_a_pool_reports_its_tiles(monkeypatch):
+    from frontend.api import render_svg
+    from tilerast.pool import TilePool
+    from tilerast.render import RenderSettings, render_commands
+    from tests.test_band import _frame
+    demo = ROOT / "svg/samples/tilerast-demo.svg"
+    cl, vp = _frame(demo, 1920, 1280, RenderSettings(workers=2))
+    calls = []
+    with TilePool(2) as pool:
+        pool.start()   # warm: the frame goes to the pool, not in-process
+        image = render_commands(cl, vp, RenderSettings(workers=2), pool,
+                                progress=lambda done, total: calls.append((done, total))).image
+    total = 30 * 20   # 64 px tiles
+    assert calls and calls[-1] == (total, total) and {t for _, t in calls} == {total}
+    assert [d for d, _ in calls] == sorted(d for d, _ in calls)
+    assert (image == render_svg(demo, 1920, 1280)).all()
+    # the command's bar: made at the first report with its total, shown after a second
+    made = []
+
+    class Bar:
+        def __init__(self, total, unit, quiet, delay):
+            made.append((total, unit, quiet, delay))
+            self.n = 0
+
+        def update(self, n):
+            self.n += n
+
+        def close(self):
+            made.append(self.n)
+    monkeypatch.setattr(progress, "Progress", Bar)
+    with progress.TileProgress() as bar:
+        for done in (0, 150, 600):
+            bar.tiles(done, 600)
+    assert made == [(600, "tile", False, 1.0), 600]

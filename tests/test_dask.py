@@ -76,8 +76,8 @@ def test_a_failed_file_is_reported_not_raised(client, tmp_path):
 
 def test_three_band_canvas_equals_the_single_machine_render(client, tmp_path):
     import tifffile
-    cl, vp = _frame(MIXED, 300, 768)
     settings = RenderSettings(tile_size=64, workers=1)
+    cl, vp = _frame(MIXED, 300, 768, settings)
     bands = band_rows(vp.height, 256, 256)
     assert len(bands) == 3
     rows = []
@@ -100,6 +100,10 @@ def test_cli_dask_canvas(tmp_path):
     from PIL import Image
     np.testing.assert_array_equal(tifffile.imread(tmp_path / "m.tif"),
                                   np.asarray(Image.open(tmp_path / "m.png").convert("RGBA")))
+    # one file and a .png on the cluster: that file, not a folder of that name
+    assert main(["render", str(src), "-o", str(tmp_path / "d.png"), "--height", "600",
+                 "--dask", "local:1", "--quiet"]) == 0
+    assert (tmp_path / "d.png").read_bytes() == (tmp_path / "m.png").read_bytes()
 
 
 def test_a_worker_killed_mid_batch_still_gives_every_output_once(client, tmp_path):

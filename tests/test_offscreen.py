@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from frontend.api import render_svg
+from frontend.flatten import flatten_scene
 from frontend.offscreen import premultiplied_float, render_nodes_offscreen
 from frontend.svg import load_scene
 from tilerast.affine import Affine
@@ -18,7 +19,7 @@ def test_offscreen_rect_equals_the_frame_there():
     frame = render_svg(SVG, sample_rate=4, color_space="srgb")
     scene = load_scene(SVG)
     part = render_nodes_offscreen(scene.root.children, scene.root.transform, (7, 5, 25, 20),
-                                  sample_rate=4, color_space="srgb")
+                                  sample_rate=4, color_space="srgb", flatten=flatten_scene)
     assert part.shape == (20, 25, 4)
     assert part[..., 3].any()
     np.testing.assert_array_equal(part, frame[5:25, 7:32])

@@ -41,8 +41,8 @@ _PR_SET_PDEATHSIG = 1
 # Chunks, guided: each takes 1/(_SHARE * workers) of the estimated cost not yet handed out,
 # and no chunk less than 1/_TAIL of a worker's share of the whole, so the first chunks are
 # large (few rounds of the lock) and the last small, and the workers finish within a small
-# chunk of each other. With 24 chunks of equal cost a worker, b_tris10k's two workers ended
-# 8-12 ms apart at 4096^2, a chunk being ~27 ms of work.
+# chunk of each other (equal chunks left them further apart: bench/RESULTS.md, "Measurements
+# behind constants").
 _SHARE = 4
 _TAIL = 100
 
@@ -215,9 +215,12 @@ class TilePool:
     def pids(self) -> list[int]:
         return [p.pid for p in self._procs]
 
-    def raster(self, job, copy: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def raster(self, job, copy: bool = True,
+               progress=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Render `job`; the frame and counters are copies, or with copy=False views of the
-        arena that stay valid until this pool's next frame (the pool may be closed)."""
+        arena that stay valid until this pool's next frame (the pool may be closed).
+        `progress(tiles, total)`, if given, is called about ten times a second while the
+        workers draw, with the tiles handed out to them so far."""
         ntiles = len(job.bins.tri_off) - 1
         arrays = {"sc." + k: getattr(job.scene, k) for k in SetupScene._fields}
         # the tile kernels never read the draw of each PATH edge (the bins' entries carry
@@ -266,7 +269,12 @@ class TilePool:
         try:
             for c in self._conns:
                 c.send(msg)
-            self._wait()
+            cuts, counter, total = v["chunks"], v["counter"], len(job.order)
+            # a chunk counter past the last chunk: workers that found no chunk left
+            self._wait(None if progress is None else
+                       lambda: progress(int(cuts[min(int(counter[0]), len(cuts) - 1)]), total))
+            if progress is not None:
+                progress(total, total)
         except BaseException:
             self.close(abandon=True)  # a frame that did not finish leaves no worker behind
             raise
@@ -274,11 +282,13 @@ class TilePool:
             return v["image"].copy(), v["counts"].copy(), v["worker"].copy()
         return v["image"], v["counts"], v["worker"]
 
-    def _wait(self) -> None:
+    def _wait(self, tick=None) -> None:
         pending = {c: p for c, p in zip(self._conns, self._procs)}
         while pending:
             ready = mp.connection.wait(list(pending) + [p.sentinel for p in pending.values()],
-                                       timeout=1.0)
+                                       timeout=1.0 if tick is None else 0.1)
+            if tick is not None:
+                tick()
             for r in ready:
                 if r in pending:
                     try:

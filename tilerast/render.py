@@ -32,10 +32,7 @@ COLD_POOL_FACTOR = 10.0
 # A pool made for one frame also forks its workers, they take their copy-on-write page faults,
 # and it tears them down: about 0.1 s of CPU on 2 CPUs, some 25,000 units. Two workers save
 # half the work at best (when the other CPU is idle), so it pays from about twice that, and
-# loses when the CPUs are shared. Measured on 2 CPUs: d_image8x at 4096^2 (56,000 units)
-# rasterized in 0.14-0.19 s in-process against 0.31-0.41 s on such a pool while another
-# process kept one CPU busy (and 0.16-0.19 s against 0.2 s when both were idle, before the
-# texel-centre shortcut); b_tris10k at 1024^2 (62,000 units): 0.18 s against 0.22 s.
+# loses when the CPUs are shared (bench/RESULTS.md, "Measurements behind constants").
 OWN_POOL_COST = 100_000.0
 
 
@@ -62,12 +59,13 @@ def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> No
 def render_commands(cl: CommandList, viewport: Viewport,
                     settings: RenderSettings = RenderSettings(), pool=None,
                     timings: dict | None = None, copy_frame: bool = True,
-                    paths=None) -> RenderResult:
+                    paths=None, progress=None) -> RenderResult:
     """Render `cl` as seen through `viewport`: in-process, on `pool` (a TilePool), or on a pool
     of `settings.workers` made for this frame only, when the frame repays forking one.
     copy_frame=False lets a frame from `pool` be a view of its arena, valid until the pool's
     next frame (a pool made for this frame hands its frame over without a copy anyway).
-    `paths`: the path_stream.PathStream cl's builder fed, if any (see prepare)."""
+    `paths`: the path_stream.PathStream cl's builder fed, if any (see prepare).
+    `progress(tiles, total)`: see TilePool.raster (a frame drawn in-process reports none)."""
     from .pool import TilePool  # the pool forks this module's kernels; import it on demand
 
     timings = {} if timings is None else timings
@@ -82,10 +80,10 @@ def render_commands(cl: CommandList, viewport: Viewport,
     workers = pool.workers if pool is not None else settings.worker_count
     if workers > 1 and cost >= need:
         if pool is not None:
-            image, counts, worker = pool.raster(job, copy=copy_frame)
+            image, counts, worker = pool.raster(job, copy=copy_frame, progress=progress)
         else:
             with TilePool(workers) as own:
-                image, counts, worker = own.raster(job, copy=False)
+                image, counts, worker = own.raster(job, copy=False, progress=progress)
         used = workers
     else:
         image = np.zeros((job.height, job.width, 4), np.uint8)

@@ -16,38 +16,29 @@ The steps:
 2. The pre-pass: the group's children are drawn over the layer at device resolution by
    the same pipeline (frontend.offscreen), then turned into premultiplied planes.
 3. Each filter runs over them in turn (frontend.filters.chain).
-4. The planes, as straight RGBA8, become an image placed on whole device pixels and drawn
-   with nearest sampling: each device pixel takes exactly its texel. The group's opacity
+4. The planes, as straight RGBA8 cut to the box of their non-zero alpha, become an image
+   placed on whole device pixels and drawn with nearest sampling: each device pixel takes
+   exactly its texel. The group's opacity
    becomes the image's opacity (resvg applies it after the filter, as here).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from tilerast.affine import Affine
 from tilerast.commands import ImageFilter, Rule
 
-from ..offscreen import premultiplied_float, render_nodes_offscreen
+from ..offscreen import Frame, render_nodes_offscreen
 from ..scene import Group
 from .chain import device_rect, run_filter
 from .halo import filter_halo
-from .pixels import Img, planar, to_rgba8
+from .heap import keep_freed_memory
+from .pixels import Img, planes_from_rgba8, to_rgba8
 
 # Layers above this many pixels are refused with a warning (the element is not drawn): 2^26 px is 1 GiB of float32 planes per buffer, and a chain holds several.
 MAX_LAYER_PIXELS = 1 << 26
-
-
-@dataclass(frozen=True)
-class Frame:
-    """What a pre-pass must match in the frame it ends up in."""
-    to_device: Affine       # world -> device pixels
-    width: int
-    height: int
-    sample_rate: int = 4
-    color_space: str = "linear"
 
 
 def layer_rect(node: Group, ts: Affine, frame: Frame) -> tuple[int, int, int, int] | None:
@@ -78,6 +69,7 @@ def layer_rect(node: Group, ts: Affine, frame: Frame) -> tuple[int, int, int, in
 
 
 def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
+    keep_freed_memory()
     frame: Frame = f.frame
     ts = frame.to_device @ ctm
     if not ts.is_invertible():
@@ -92,8 +84,9 @@ def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
         return
     def render(nodes, to_device, rect):
         rgba = render_nodes_offscreen(nodes, to_device, rect, sample_rate=frame.sample_rate,
-                                      color_space=frame.color_space, warnings=f.warnings)
-        return planar(premultiplied_float(rgba))
+                                      color_space=frame.color_space, warnings=f.warnings,
+                                      flatten=f.flatten)
+        return planes_from_rgba8(rgba)
 
     data = render([Group(node.children, clip=node.clip)], ts, layer)
     for flt in node.filters:
@@ -101,8 +94,13 @@ def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
         if data is None:
             return
     pixels = to_rgba8(Img(data, False, (0, 0, lw, lh)))
-    if not pixels[..., 3].any():
+    rows, cols = np.flatnonzero(pixels[..., 3].any(axis=1)), np.flatnonzero(
+        pixels[..., 3].any(axis=0))
+    if not len(rows):
         return
+    # only the part with alpha is drawn: a blur's tail rounds to 0 well inside its region
+    pixels = pixels[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
+    lx, ly, lh, lw = lx + int(cols[0]), ly + int(rows[0]), pixels.shape[0], pixels.shape[1]
     to_world = frame.to_device.inverse()
     corners = np.array([[lx, ly], [lx + lw, ly], [lx + lw, ly + lh], [lx, ly + lh]],
                        np.float64)

@@ -29,7 +29,9 @@ from tilerast.affine import Affine
 from tilerast.commands import Composite
 
 from .pathdata import SHAPES, shape_geometry
+from .prune import prune
 from .style import INITIAL, compute_style, declared
+from .painting import with_origin
 from .transform import parse_transform
 from .units import Viewport, length_attr, parse_length
 
@@ -139,6 +141,7 @@ class Effects:
         t = Affine() if el.get("transform") is None else parse_transform(el.get("transform"))
         if t is None or not t.is_invertible():
             return INVALID
+        t = with_origin(el.get("transform-origin"), vp, t)
         style = self.style_of(el)
         self.active.add(ref)
         try:
@@ -257,7 +260,6 @@ class Effects:
                          for c in reversed(el)])
         finally:
             self.active.discard(ref)
-        from .resolve import prune   # the walk's own pruning
         prune(content)
         if not content.children:
             return INVALID

@@ -8,7 +8,7 @@ keeps its inherited or initial value (SVG's and CSS's error rule); `inherit` tak
 The cascade itself (presentation attribute < sheet < `style`, then the !important ones)
 is `frontend.svg.css`. `transform` and the `marker` shorthand count only from CSS.
 
-Value kinds: paint = None (none) | Color | CURRENT | UrlPaint; stroke-width = (value, unit);
+Value kinds: paint = None (none) | Color | CURRENT | UrlPaint | one of CONTEXT; stroke-width = (value, unit);
 caps, joins and rules are `frontend.scene` enums; opacities are floats in 0..1; color a Color;
 antialias / smooth_images / hidden booleans; display the keyword; font-size px; transform an
 Affine or None (from CSS only; the attribute is read by the resolver); stroke-dasharray None
@@ -18,6 +18,7 @@ paint-order a permutation of PAINT_ORDER.
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 from typing import NamedTuple
 
 from frontend.scene import Color, FillRule, LineCap, LineJoin
@@ -31,6 +32,7 @@ from .units import DEFAULT_FONT_SIZE, parse_font_size, parse_length, parse_numbe
     parse_opacity
 
 CURRENT = "currentColor"
+CONTEXT = ("context-fill", "context-stroke")   # SVG 2 marker paints: not drawn, warned
 PAINT_ORDER = ("fill", "stroke", "markers")
 
 
@@ -82,11 +84,14 @@ def parse_paint(text: str):
         return None
     if t == CURRENT:
         return CURRENT
+    if t in CONTEXT:
+        return t
     m = _URL.match(t)
     if m:
         rest = m.group(2).strip()
         fallback = MISSING if not rest else parse_paint(rest)
-        if isinstance(fallback, UrlPaint) or (rest and fallback is MISSING):
+        if isinstance(fallback, UrlPaint) or fallback in CONTEXT or \
+                (rest and fallback is MISSING):
             return MISSING   # an invalid fallback makes the whole value invalid, as in resvg
         return UrlPaint(m.group(1).strip(), fallback)
     c = parse_color(t)
@@ -130,6 +135,11 @@ def _transform(t, parent):
 
 
 def _dasharray(t, parent):
+    return _dash_list(t)
+
+
+@lru_cache(maxsize=1024)   # a sheet's classes repeat a few patterns thousands of times
+def _dash_list(t: str):
     """None (solid) or a tuple of lengths; negative or unparsable lists are invalid."""
     t = t.strip()
     if t == "none":

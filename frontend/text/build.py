@@ -5,9 +5,10 @@ element with its computed style and its parent's, the viewport, its transform an
 Group to append to. Output: `build_text(...)` appends one `Group` (the element's transform,
 opacity and id) holding, per span, `Shape`s in draw order as usvg flattens text: overline,
 underline, the glyphs (one path for all of a span's glyphs, fill rule nonzero), then
-line-through. Glyph outlines come from the face's cache in font units and are placed with
+line-through; colour glyphs (SVG documents, CBDT bitmaps) are Groups among the glyphs. Glyph outlines come from the face's cache in font units and are placed with
 one affine per glyph, so fill, stroke, gradients, clips and masks treat text as any path.
-objectBoundingBox paints use the text's box from the font metrics, as usvg does.
+objectBoundingBox paints use the text's box from the font metrics, as usvg does; the Group
+carries that box (`Group.bbox`) for filters.
 """
 from __future__ import annotations
 
@@ -16,13 +17,41 @@ import numpy as np
 from frontend.scene import Fill, Group, PathData, Shape
 from frontend.svg.pathdata import rect_path
 
+from tilerast.affine import Affine
+
 from .chunks import collect_chunks
+from .color import color_glyph
 from .layout import layout_text
 
 
+# glyphs placed per vectorised block: bounds the temporaries (a matrix row per point) to
+# a few MB however long the text is
+_BLOCK = 2048
+
+
+def _glyph_nodes(glyphs, warn) -> list:
+    """A span's glyphs in draw order: runs of outline glyphs as one path each, colour
+    glyphs (frontend.text.color) as Groups placed by the glyph's transform."""
+    out, run = [], []
+    for glyph in glyphs:
+        face, gid, _, m = glyph
+        node = color_glyph(face, gid, warn) if face.color else None
+        if node is None:
+            run.append(glyph)
+            continue
+        if run:
+            out.append(_glyph_path(run))
+            run = []
+        # m maps font units y up; a colour glyph's space is y down
+        out.append(Group([node], transform=m @ Affine.scale(1.0, -1.0)))
+    if run:
+        out.append(_glyph_path(run))
+    return out
+
+
 def _glyph_path(glyphs) -> PathData:
-    """All glyphs of a span as one path: the cached font-unit outlines, each placed by its
-    affine (one vectorised transform for the whole span)."""
+    """Glyphs as one path: the cached font-unit outlines, each placed by its affine, a
+    block of glyphs per numpy transform."""
     verbs, points, mats, counts = [], [], [], []
     for face, gid, variations, m in glyphs:
         v, p = face.outline(gid, variations)
@@ -34,10 +63,16 @@ def _glyph_path(glyphs) -> PathData:
         counts.append(len(p))
     if not verbs:
         return PathData.empty()
-    pts = np.concatenate(points)
-    a, b, c, d, e, f = np.repeat(np.array(mats, np.float64), counts, axis=0).T
-    x, y = pts[:, 0], pts[:, 1]
-    placed = np.column_stack((a * x + c * y + e, b * x + d * y + f))
+    placed = np.empty((sum(counts), 2), np.float64)
+    at = 0
+    for k in range(0, len(points), _BLOCK):
+        pts = np.concatenate(points[k:k + _BLOCK])
+        a, b, c, d, e, f = np.repeat(np.array(mats[k:k + _BLOCK], np.float64),
+                                     counts[k:k + _BLOCK], axis=0).T
+        x, y = pts[:, 0], pts[:, 1]
+        placed[at:at + len(pts), 0] = a * x + c * y + e
+        placed[at:at + len(pts), 1] = b * x + d * y + f
+        at += len(pts)
     return PathData(np.concatenate(verbs), placed)
 
 
@@ -69,6 +104,9 @@ def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) 
     bbox = _bbox_path(boxes)
     aa = (style["text-rendering"] or "") != "optimizeSpeed"
     group = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""))
+    if not bbox.is_empty():
+        (x0, y0), (x1, y1) = bbox.points.min(axis=0), bbox.points.max(axis=0)
+        group.bbox = (float(x0), float(y0), float(x1), float(y1))
     for laid in spans:
         if not laid.span.visible:
             continue
@@ -77,10 +115,13 @@ def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) 
         for kind in ("overline", "underline"):
             if kind in decos:
                 nodes.append((_rects_path(decos[kind][1]), decos[kind][0]))
-        nodes.append((_glyph_path(laid.glyphs), laid.span.style))
+        nodes += [(n, laid.span.style) for n in _glyph_nodes(laid.glyphs, resolver.warn)]
         if "line-through" in decos:
             nodes.append((_rects_path(decos["line-through"][1]), decos["line-through"][0]))
         for path, st in nodes:
+            if isinstance(path, Group):
+                group.children.append(path)
+                continue
             if path.is_empty():
                 continue
             fill, stroke = resolver.paints(st, bbox, vp)
