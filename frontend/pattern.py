@@ -62,7 +62,7 @@ def pattern_paint(fl, paint: Pattern, opacity: float, ctm: Affine) -> int:
         pixels = render_nodes_offscreen([paint.root], Affine.scale(sx, sy), (0, 0, tw, th),
                                         sample_rate=fl.frame.sample_rate,
                                         color_space=fl.frame.color_space,
-                                        warnings=fl.warnings)
+                                        warnings=fl.warnings, flatten=fl.flatten)
         fl.pattern_tiles[key] = pixels
         fl.pattern_roots.append(paint.root)   # keeps id(paint.root) unique meanwhile
     if not np.any(pixels[..., 3]):
