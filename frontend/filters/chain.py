@@ -258,8 +258,10 @@ def run_filter(flt: Filter, ts, layer, source: np.ndarray, warn,
             if rel != (0, 0, ctx.w, ctx.h):
                 img = _clear_outside(img, rel, prim.kind != "offset")
         ctx.results.append((prim.result, img))
-    out = np.zeros(source.shape, np.float32)
     final = to_space(ctx.results[-1][1], False).data
+    if final.shape == source.shape:   # the region is the whole layer (the usual case)
+        return final
+    out = np.zeros(source.shape, np.float32)
     out[:, oy:oy + ctx.h, ox:ox + ctx.w] = final
     return out
 
