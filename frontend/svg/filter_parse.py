@@ -1,7 +1,8 @@
 """The `filter` property into `frontend.filters.model.Filter`s, with usvg's rules.
 
-Input: the element that carries `filter`, its property text, the filtered group's
-object bounding box (x, y, w, h, or None when the content has no area) and the viewport.
+Input: the element that carries `filter`, its property text, a callable giving the
+filtered group's object bounding box (x, y, w, h, or None when the content has no area;
+called only where objectBoundingBox units or a filter function need it) and the viewport.
 Output: `FilterParser.parse(...)` -> a tuple of Filters (empty: draw the element unfiltered)
 or None (the element is not rendered at all).
 
@@ -21,7 +22,9 @@ the groups' contents (and so their bounding boxes) are known.
 """
 from __future__ import annotations
 
+import functools
 import re
+from functools import partial
 from typing import NamedTuple
 
 from frontend.filters.chain import device_rect
@@ -92,6 +95,8 @@ class FilterParser:
         return None if el in self.cut else filter_text(el, self.sheet)
 
     def parse(self, el, text: str, bbox, vp: Viewport, style) -> tuple | None:
+        """`bbox()` gives the content's box (x, y, w, h) or None; it is asked for only
+        when a unit or a function needs it (most exported filters are in user space)."""
         text = text.strip()
         if text == "none" or not text:
             return ()
@@ -111,10 +116,11 @@ class FilterParser:
                 else:
                     filters.append(f)
                 continue
-            if bbox is None:
+            box = bbox()
+            if box is None:
                 self.warn("filter function %s() on an element without area skipped" % name)
                 continue
-            f = function_filter(name, args, bbox, vp, style)
+            f = function_filter(name, args, box, vp, style)
             if f is None:
                 self.warn("filter '%s' does not parse; ignored" % text[:60])
                 return ()
@@ -155,10 +161,10 @@ class FilterParser:
             self.warn("filter '%s' has an invalid region; skipped" % fid)
             return None
         if units == OBB:
-            if bbox is None:
+            if bbox() is None:
                 self.warn("filter '%s' on an element without area skipped" % fid)
                 return None
-            rect = bbox_map(rect, bbox)
+            rect = bbox_map(rect, bbox())
         holder = None
         for link in chain:
             if link.tag != "filter":
@@ -169,7 +175,8 @@ class FilterParser:
                 break
         if holder is None:
             return None
-        prims = self.primitives.collect(holder, prim_units, bbox, tuple(rect), vp)
+        prims = self.primitives.collect(holder, prim_units, bbox() if prim_units == OBB
+                                        else None, tuple(rect), vp)
         if not prims:
             return None
         return Filter(tuple(rect), tuple(prims))
@@ -238,7 +245,8 @@ def resolve_pending(top: Group, parser: FilterParser) -> None:
     for g in reversed(order):
         if isinstance(g.filters, Pending):
             p = g.filters
-            got = parser.parse(p.el, p.text, content_bbox(g), p.vp, p.style)
+            got = parser.parse(p.el, p.text, functools.cache(partial(content_bbox, g)),
+                               p.vp, p.style)
             g.filters = () if got is None else got
             if got is None:
                 g.children = []
