@@ -49,7 +49,7 @@ def is_batch(a) -> bool:
 
 
 def _options(a, settings) -> Options:
-    from .cli import fonts_of
+    from .font_args import fonts_of
     return Options(settings, a.width, a.height, a.scale, a.filter, a.debug_tiles, fonts_of(a))
 
 
@@ -98,7 +98,7 @@ def run_canvas(a, settings) -> int:
     from tilerast.viewport import Viewport
 
     from .api import output_size
-    from .cli import fonts_of
+    from .font_args import fonts_of
     from .svg import load_scene
     src = Path(a.input[0])
     if not src.is_file():

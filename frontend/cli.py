@@ -29,6 +29,8 @@ import time
 import warnings
 from pathlib import Path
 
+from .font_args import add_font_arguments, fonts_of
+
 # numpy, numba and the kernels are imported by main, not here: see there why
 from tilerast.limits import DEFAULT_MAX_PIXELS, DEFAULT_TILE_SIZE, MAX_SAMPLE_RATE, \
     MAX_TILE_SIZE, MIN_TILE_SIZE
@@ -127,15 +129,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--max-pixels", type=_positive_int, default=DEFAULT_MAX_PIXELS, metavar="P",
                    help=f"refuse a canvas of more pixels (default {DEFAULT_MAX_PIXELS})")
     r.add_argument("--timings", action="store_true", help="print per-stage timings")
-    r.add_argument("--font-dir", action="append", default=[], metavar="DIR",
-                   help="also load the fonts in DIR (repeatable)")
-    r.add_argument("--no-system-fonts", action="store_true",
-                   help="do not read the system's fonts (fontconfig's folders)")
-    r.add_argument("--font-family", metavar="F",
-                   help="the family of text with no font-family (default Times New Roman)")
-    for generic in ("serif", "sans-serif", "cursive", "fantasy", "monospace"):
-        r.add_argument(f"--{generic}-family", metavar="F",
-                       help=f"the family that stands for {generic}")
+    add_font_arguments(r)
     from . import batch_cli   # its modules import numpy: see main
     batch_cli.add_arguments(r)
     v = sub.add_parser("view", help="open the interactive viewer")
@@ -156,14 +150,6 @@ def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
     if dst.is_dir():
         return [(src, dst / src.with_suffix(".png").name)]
     return [(src, dst)]
-
-
-def fonts_of(a):
-    """The --font-* options as a `frontend.text.fontdb.FontOptions`."""
-    from .api import font_options
-    return font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
-                        a.sans_serif_family, a.cursive_family, a.fantasy_family,
-                        a.monospace_family)
 
 
 def _render_one(src: Path, dst: Path, a, settings, pool) -> None:

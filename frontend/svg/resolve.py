@@ -100,6 +100,16 @@ class _Resolver:
         from frontend.text.fontdb import FontOptions, font_database
         return font_database(self.font_options or FontOptions())
 
+    def glyph_document(self, data: bytes) -> Scene | None:
+        """An SVG-in-OpenType colour glyph's document as a Scene (None: unreadable); the
+        text code reads glyphs through this, so that it need not import the reader."""
+        from .parse import SvgError, parse_document
+        try:
+            root, warnings = parse_document(data)
+        except SvgError:
+            return None
+        return resolve_document(root, None, warnings, self.font_options)
+
     def warn(self, msg: str) -> None:
         if msg not in self.warned:
             self.warned.add(msg)

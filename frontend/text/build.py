@@ -29,13 +29,14 @@ from .layout import layout_text
 _BLOCK = 2048
 
 
-def _glyph_nodes(glyphs, warn) -> list:
+def _glyph_nodes(glyphs, warn, load_svg) -> list:
     """A span's glyphs in draw order: runs of outline glyphs as one path each, colour
-    glyphs (frontend.text.color) as Groups placed by the glyph's transform."""
+    glyphs (frontend.text.color) as Groups placed by the glyph's transform; `load_svg`
+    reads an SVG-in-OpenType glyph document into a Scene (None: unreadable)."""
     out, run = [], []
     for glyph in glyphs:
         face, gid, _, m = glyph
-        node = color_glyph(face, gid, warn) if face.color else None
+        node = color_glyph(face, gid, warn, load_svg) if face.color else None
         if node is None:
             run.append(glyph)
             continue
@@ -115,7 +116,8 @@ def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) 
         for kind in ("overline", "underline"):
             if kind in decos:
                 nodes.append((_rects_path(decos[kind][1]), decos[kind][0]))
-        nodes += [(n, laid.span.style) for n in _glyph_nodes(laid.glyphs, resolver.warn)]
+        nodes += [(n, laid.span.style) for n in _glyph_nodes(laid.glyphs, resolver.warn,
+                                                        resolver.glyph_document)]
         if "line-through" in decos:
             nodes.append((_rects_path(decos["line-through"][1]), decos["line-through"][0]))
         for path, st in nodes:

@@ -30,23 +30,17 @@ def _find(node, wanted: str):
     return None
 
 
-def _svg_glyph(face, gid: int):
+def _svg_glyph(face, gid: int, load_svg):
     table = face.tt["SVG "]
     for doc in table.docList:
         data, start, end = doc.data, doc.startGlyphID, doc.endGlyphID
         if not start <= gid <= end:
             continue
-        from frontend.svg.parse import SvgError, parse_document
-        from frontend.svg.resolve import resolve_document
         key = ("svgdoc", start)
         scene = face.color_docs.get(key)
         if scene is None:
-            try:
-                raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
-                root, warnings = parse_document(raw)
-                scene = resolve_document(root, None, warnings)
-            except SvgError:
-                scene = False
+            raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+            scene = load_svg(raw) or False
             face.color_docs[key] = scene
         if not scene:
             return None
@@ -110,13 +104,13 @@ def _sbix_glyph(face, gid: int):
     return None
 
 
-def color_glyph(face, gid: int, warn):
+def color_glyph(face, gid: int, warn, load_svg):
     hit = face.color_glyphs.get(gid, _NONE)
     if hit is not _NONE:
         return hit
     node = None
     if "SVG " in face.tt:
-        node = _svg_glyph(face, gid)
+        node = _svg_glyph(face, gid, load_svg)
     elif "CBDT" in face.tt and "CBLC" in face.tt:
         node = _cbdt_glyph(face, gid)
     elif "sbix" in face.tt:
