@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from frontend.scene import Fill, Group, PathData, Shape
+from frontend.svg.painting import paint_order_parts
 from frontend.svg.pathdata import rect_path
 
 from tilerast.affine import Affine
@@ -131,6 +132,8 @@ def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) 
                 fill = Fill(fill.paint, fill.opacity)    # text always fills nonzero
             if fill is None and stroke is None:
                 continue
-            group.children.append(Shape(path, fill, stroke, antialias=aa))
+            # paint-order per span's path, as usvg orders each text path
+            group.children.extend(paint_order_parts(Shape(path, fill, stroke, antialias=aa),
+                                                    st["paint-order"], []))
     if group.children:
         parent.children.append(group)
