@@ -119,6 +119,19 @@ def _wait_for_workers(proc, count: int = 2, timeout: float = 60.0) -> list[int]:
                 % (proc.stderr.read() if proc.poll() is not None else "no workers"))
 
 
+def _shm_left(before: list, wait: float = 5.0) -> list[str]:
+    """Names in /dev/shm that were not there before and stay. Other processes of a parallel
+    run (a Dask cluster starting, a pool's lock) make named semaphores that they unlink a
+    moment later, so a new name must outlast `wait` seconds to count as left behind."""
+    deadline = time.monotonic() + wait
+    while True:
+        now = set(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else set()
+        extra = sorted(now - set(before))
+        if not extra or time.monotonic() > deadline:
+            return extra
+        time.sleep(0.1)
+
+
 def _finish(proc, out: Path, shm: list, seconds: float = 10.0) -> tuple[int, str, float]:
     t = time.monotonic()
     try:
@@ -129,7 +142,7 @@ def _finish(proc, out: Path, shm: list, seconds: float = 10.0) -> tuple[int, str
     took = time.monotonic() - t
     time.sleep(0.2)   # PDEATHSIG delivery is asynchronous
     assert _group(proc.pid) == [], "processes of the command are left behind"
-    assert (sorted(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else []) == shm
+    assert _shm_left(shm) == [], "names left in /dev/shm"
     assert out.read_bytes() == OLD_BYTES
     assert [p.name for p in out.parent.iterdir() if p.name.endswith(".tmp")] == []
     assert "Traceback" not in err
