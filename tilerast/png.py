@@ -20,14 +20,14 @@ alone.
 """
 from __future__ import annotations
 
-import os
 import struct
-import tempfile
 import zlib
 from collections import deque
 from pathlib import Path
 
 import numpy as np
+
+from .atomic import atomic_file
 
 # A MiB of pixels a band: big buffers for zlib, few bands lost to an empty window, little
 # memory in flight (a 16384-wide frame gives 16-row bands).
@@ -112,25 +112,8 @@ def write_png(f, image: np.ndarray, threads: int = 1) -> None:
     _chunk(f, b"IEND", b"")
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def write_png_atomic(image, path: Path, threads: int = 1) -> None:
     """The frame to `path` as a PNG, written beside it and renamed over it when whole, so a
     failed or interrupted write leaves no half file; `threads` compress bands in parallel."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write_png(f, image, threads)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it 0600; a new file gets the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    with atomic_file(path) as tmp, open(tmp, "wb") as f:
+        write_png(f, image, threads)

@@ -13,13 +13,13 @@ or interrupted render leaves no truncated file.
 """
 from __future__ import annotations
 
-import os
-import tempfile
 import zlib
 from pathlib import Path
 from typing import Iterable
 
 import numpy as np
+
+from .atomic import atomic_file
 
 # 256 x 256 x 4 bytes = 256 KiB a tile: big enough for zlib's window to pay, small enough for
 # a viewer to read a region without decoding much beside it (GDAL and libvips default to 256).
@@ -51,21 +51,8 @@ def write_tiff(path: Path, width: int, height: int, bands: Iterable[list],
     """Write the compressed bands (compress_band's lists, in order) as a BigTIFF at `path`."""
     import tifffile
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_file(path) as tmp:
         tiles = (t for band in bands for t in band)
         tifffile.imwrite(tmp, data=tiles, shape=(height, width, 4), dtype=np.uint8,
                          tile=(tile, tile), compression="zlib", photometric="rgb",
                          extrasamples=["unassalpha"], bigtiff=True)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)   # mkstemp makes it 0600
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
