@@ -32,8 +32,6 @@ from tilerast.commands import ImageFilter, Rule
 
 from ..offscreen import premultiplied_float, render_nodes_offscreen
 from ..scene import Group
-from .chain import device_rect, run_filter
-from .halo import filter_halo
 from .pixels import Img, planar, to_rgba8
 
 # Layers above this many pixels are refused with a warning (the element is not drawn): 2^26 px is 1 GiB of float32 planes per buffer, and a chain holds several.
@@ -52,6 +50,9 @@ class Frame:
 
 def layer_rect(node: Group, ts: Affine, frame: Frame) -> tuple[int, int, int, int] | None:
     """The device rectangle (x0, y0, w, h) the filtered group is drawn over, or None."""
+    # the chain's modules (blur, lighting, turbulence...) load only when a filter is drawn
+    from .chain import device_rect
+    from .halo import filter_halo
     xs0, ys0, xs1, ys1 = [], [], [], []
     for f in node.filters:
         x, y, w, h = f.rect
@@ -78,6 +79,7 @@ def layer_rect(node: Group, ts: Affine, frame: Frame) -> tuple[int, int, int, in
 
 
 def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
+    from .chain import run_filter   # loaded only when a filter is drawn (see layer_rect)
     frame: Frame = f.frame
     ts = frame.to_device @ ctm
     if not ts.is_invertible():

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 from frontend.scene import ClipPath, Color, Fill, Group, Mask, Shape
 
-from frontend.text.build import build_text
 from tilerast.affine import Affine
 from tilerast.commands import Composite
 
@@ -186,6 +185,7 @@ class Effects:
     def _clip_text(self, child, style, pstyle, vp, t):
         """A <text> clipPath child: its glyphs (and decorations) filled opaque by the
         clip-rule, unstroked, their opacity ignored, as for a shape."""
+        from frontend.text.build import build_text   # the text modules: only for text clips
         laid = Group()
         build_text(self.r, child, style, pstyle, vp, Affine(), laid)
         node = _opaque_copy(laid, style["clip-rule"])

@@ -24,7 +24,6 @@ from __future__ import annotations
 import re
 from typing import NamedTuple
 
-from frontend.filters.chain import device_rect
 from frontend.filters.model import Filter
 from frontend.scene import Group, Image, Shape
 
@@ -211,6 +210,8 @@ def _box_of(node):
         return None
     if box is None:
         return None
+    # the filter chain (blur, lighting, turbulence...) loads only for a document with filters
+    from frontend.filters.chain import device_rect
     x, y, w, h = device_rect((box[0], box[1], box[2] - box[0], box[3] - box[1]),
                              node.transform)
     return x, y, x + w, y + h

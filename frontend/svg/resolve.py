@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
-from frontend.text.build import build_text
 from tilerast.affine import Affine
 
 from . import unsupported
@@ -335,6 +334,8 @@ class _Resolver:
             elif tag == "image":
                 self.image(el, style, vp, transform, parent)
             elif tag == "text":
+                # the text modules (fonts, shaping, layout) load only for a document with text
+                from frontend.text.build import build_text
                 build_text(self, el, style, pstyle, vp, transform, parent)
             elif tag in CONTAINERS:
                 grp = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""))
