@@ -1,0 +1,111 @@
+"""The whole command against resvg's whole command: process start, parse, render and PNG, as a
+user runs them, every round alternated, medians of the per-round ratios.
+
+Why: a user waits for the whole `tilerast render`, not for one stage (bench/interleaved.py
+times the render stage alone). On a shared machine whose speed drifts within a minute, each
+round times tilerast with 1 worker, with 2 and resvg's CLI seconds apart on the same scene,
+and the ratios are taken within a round.
+
+Input: scene names (default: every scene in ../shared/bench-scenes), `--rounds` (default 3),
+`--tilerast CMD` (the command that starts tilerast, default this interpreter's
+`-m frontend.cli`). Each scene is rendered at 4096^2 with 4x4 samples; h_text with the
+reference fonts (tests/shared_data.REFERENCE_FONTS) on both sides, the others with defaults.
+One untimed run of each command warms the kernel and bytecode caches. Output (stdout): a
+markdown table per scene of the median wall times (s) of 1w, 2w and resvg, the medians of the
+per-round ratios 2w / resvg, 1w / resvg and 1w / 2w, the median of the 2-worker run's
+`--timings` split (ms), and /proc/loadavg before every round.
+
+    python bench/whole_command.py [--rounds 3] [--tilerast ".venv/bin/tilerast"] [scene ...]
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import shlex
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+SCENES = REPO.parent / "shared" / "bench-scenes"
+FONTS = REPO.parent / "shared" / "fonts"
+SIZE, SAMPLES = 4096, 4
+# tests/shared_data.REFERENCE_FONTS, spelled as each command's flags
+GENERICS = {"serif": "Noto Serif", "sans-serif": "Noto Sans", "cursive": "Yellowtail",
+            "fantasy": "Sedgwick Ave Display", "monospace": "Noto Mono"}
+
+
+def tilerast_argv(cmd: list[str], svg: Path, out: Path, workers: int) -> list[str]:
+    argv = cmd + ["render", str(svg), "-o", str(out), "--width", str(SIZE), "--height", str(SIZE),
+                  "--sample-rate", str(SAMPLES), "--workers", str(workers), "--timings"]
+    if svg.stem == "h_text":
+        argv += ["--font-dir", str(FONTS), "--no-system-fonts"]
+        argv += [a for g, f in GENERICS.items() for a in (f"--{g}-family", f)]
+    return argv
+
+
+def resvg_argv(svg: Path, out: Path) -> list[str]:
+    argv = ["resvg", "-w", str(SIZE), "-h", str(SIZE), str(svg), str(out)]
+    if svg.stem == "h_text":
+        argv += ["--use-fonts-dir", str(FONTS), "--skip-system-fonts"]
+        argv += [a for g, f in GENERICS.items() for a in (f"--{g}-family", f)]
+    return argv
+
+
+def timed(argv: list[str]) -> tuple[float, str]:
+    """Wall seconds of the whole process and its stderr (which --timings writes)."""
+    t0 = time.perf_counter()
+    r = subprocess.run(argv, capture_output=True, text=True, timeout=900)   # a hang guard
+    dt = time.perf_counter() - t0
+    if r.returncode != 0:
+        sys.exit(f"{shlex.join(argv)} failed: {r.stderr.strip()[-300:]}")
+    return dt, r.stderr
+
+
+def stages(stderr: str) -> dict[str, float]:
+    """The `--timings` line's stage=ms pairs."""
+    return {k: float(v) for k, v in re.findall(r"(\w+)=([\d.]+)ms", stderr)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("scenes", nargs="*")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--tilerast", default=f"{shlex.quote(sys.executable)} -m frontend.cli")
+    args = ap.parse_args()
+    cmd = shlex.split(args.tilerast)
+    names = args.scenes or sorted(p.stem for p in SCENES.glob("*.svg"))
+    print("| scene | tilerast 1w (s) | tilerast 2w (s) | resvg CLI (s) | 2w / resvg | "
+          "1w / resvg | 1w / 2w | 2w split (ms) | loadavg per round |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as d:
+        out = Path(d) / "out.png"
+        for name in names:
+            svg = SCENES / f"{name}.svg"
+            runs = {"1w": tilerast_argv(cmd, svg, out, 1), "2w": tilerast_argv(cmd, svg, out, 2),
+                    "resvg": resvg_argv(svg, out)}
+            for argv in runs.values():
+                timed(argv)   # warm-up, untimed
+            rows, splits, loads = [], [], []
+            for _ in range(args.rounds):
+                loads.append(Path("/proc/loadavg").read_text().split()[0])
+                t1, _ = timed(runs["1w"])
+                t2, err = timed(runs["2w"])
+                tr, _ = timed(runs["resvg"])
+                rows.append((t1, t2, tr))
+                splits.append(stages(err))
+            m1, m2, mr = (statistics.median(c) for c in zip(*rows))
+            split = " ".join(f"{k} {statistics.median(s.get(k, 0.0) for s in splits):.0f}"
+                             for k in splits[0])
+            print(f"| {name} | {m1:.2f} | {m2:.2f} | {mr:.2f} | "
+                  f"{statistics.median(r[1] / r[2] for r in rows):.2f} | "
+                  f"{statistics.median(r[0] / r[2] for r in rows):.2f} | "
+                  f"{statistics.median(r[0] / r[1] for r in rows):.2f} | {split} | "
+                  f"{' '.join(loads)} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
