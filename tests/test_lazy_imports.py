@@ -15,7 +15,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 FEATURE_PACKAGES = ("uharfbuzz", "fontTools", "tinycss2", "cssselect2", "dask", "distributed",
                     "tqdm", "tifffile", "PIL")
-FEATURE_MODULES = ("frontend.text.build", "frontend.filters.chain")
+FEATURE_MODULES = ("frontend.text.build", "frontend.filters.chain",
+                   "frontend.svg.filter_primitives")
 CHILD = """
 import runpy, sys
 sys.argv = ["tilerast", "render", sys.argv[1], "-o", sys.argv[2]]

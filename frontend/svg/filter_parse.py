@@ -24,11 +24,8 @@ from __future__ import annotations
 import re
 from typing import NamedTuple
 
-from frontend.filters.model import Filter
 from frontend.scene import Group, Image, Shape
 
-from .filter_functions import function_filter, split_functions
-from .filter_primitives import PrimitiveParser
 from .paint import path_bbox
 from .units import Viewport, parse_length, to_user
 
@@ -67,7 +64,8 @@ class FilterParser:
 
     def __init__(self, ids: dict, parent: dict, sheet, warn, element_nodes, base_dir):
         self.ids, self.parent, self.sheet, self.warn = ids, parent, sheet, warn
-        self.primitives = PrimitiveParser(ids, parent, sheet, warn, element_nodes, base_dir)
+        self._primitive_args = (ids, parent, sheet, warn, element_nodes, base_dir)
+        self._primitives = None
         self.cut = self._fe_image_loops()
 
     def _fe_image_loops(self) -> set:
@@ -77,6 +75,7 @@ class FilterParser:
         for fe in self.parent:
             if fe.tag != "feImage":
                 continue
+            from .filter_functions import split_functions   # see parse
             h = (fe.get("href") or fe.get("xlink:href") or "").strip()
             target = self.ids.get(h[1:]) if h.startswith("#") else None
             fid = self.parent[fe].get("id")
@@ -86,6 +85,15 @@ class FilterParser:
                 cut.add(target)
         return cut
 
+    @property
+    def primitives(self):
+        """The <fe*> parser, made at the first <filter> element (a document without filters
+        does not load frontend.svg.filter_primitives)."""
+        if self._primitives is None:
+            from .filter_primitives import PrimitiveParser
+            self._primitives = PrimitiveParser(*self._primitive_args)
+        return self._primitives
+
     def text(self, el) -> str | None:
         """The element's filter property text, None when it has none (or lost it)."""
         return None if el in self.cut else filter_text(el, self.sheet)
@@ -94,6 +102,8 @@ class FilterParser:
         text = text.strip()
         if text == "none" or not text:
             return ()
+        # the filter syntax modules load only for a document that names a filter
+        from .filter_functions import function_filter, split_functions
         items = split_functions(text)
         if items is None:
             self.warn("filter '%s' does not parse; ignored" % text[:60])
@@ -171,6 +181,7 @@ class FilterParser:
         prims = self.primitives.collect(holder, prim_units, bbox, tuple(rect), vp)
         if not prims:
             return None
+        from frontend.filters.model import Filter   # see parse
         return Filter(tuple(rect), tuple(prims))
 
 
