@@ -32,8 +32,6 @@ from tilerast.commands import ImageFilter, Rule
 
 from ..offscreen import Frame, render_nodes_offscreen
 from ..scene import Group
-from .chain import device_rect, run_filter
-from .halo import filter_halo
 from .heap import keep_freed_memory
 from .pixels import Img, planes_from_rgba8, to_rgba8
 
@@ -43,6 +41,9 @@ MAX_LAYER_PIXELS = 1 << 26
 
 def layer_rect(node: Group, ts: Affine, frame: Frame) -> tuple[int, int, int, int] | None:
     """The device rectangle (x0, y0, w, h) the filtered group is drawn over, or None."""
+    # the chain's modules (blur, lighting, turbulence...) load only when a filter is drawn
+    from .chain import device_rect
+    from .halo import filter_halo
     xs0, ys0, xs1, ys1 = [], [], [], []
     for f in node.filters:
         x, y, w, h = f.rect
@@ -69,6 +70,7 @@ def layer_rect(node: Group, ts: Affine, frame: Frame) -> tuple[int, int, int, in
 
 
 def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
+    from .chain import run_filter   # loaded only when a filter is drawn (see layer_rect)
     keep_freed_memory()
     frame: Frame = f.frame
     ts = frame.to_device @ ctm
