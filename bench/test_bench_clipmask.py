@@ -17,11 +17,11 @@ import re
 import shutil
 import subprocess
 import sys
-import threading
 from pathlib import Path
 
 import pytest
 
+from guarded import run_guarded
 from staged import BENCH_SCENES
 
 ROUNDS = 3   # medians of 3: each round is a whole process of several seconds
@@ -33,16 +33,6 @@ def unclipped(svg: Path, out: Path) -> Path:
     text = re.sub(r'\s(?:clip-path|mask)="[^"]*"', "", svg.read_text())
     out.write_text(text)
     return out
-
-
-def _run(argv: list[str]) -> None:
-    p = subprocess.Popen(argv, stdout=subprocess.DEVNULL)
-    watchdog = threading.Timer(600, p.kill)   # a hang guard, not a timing
-    watchdog.start()
-    try:
-        assert p.wait() == 0
-    finally:
-        watchdog.cancel()
 
 
 @pytest.mark.parametrize("case", ["tilerast", "tilerast-unclipped", "resvg-cli"])
@@ -59,7 +49,7 @@ def test_g_clipmask_whole_process(benchmark, bench_scene, tmp_path, case):
             svg = unclipped(svg, tmp_path / "g_unclipped.svg")
         argv = [sys.executable, "-m", "frontend.cli", "render", str(svg), "-o", str(out),
                 "--width", str(SIZE), "--workers", "2", "--sample-rate", "4"]
-    benchmark.pedantic(lambda: _run(argv), rounds=ROUNDS, iterations=1, warmup_rounds=1)
+    benchmark.pedantic(lambda: run_guarded(argv, stdout=subprocess.DEVNULL), rounds=ROUNDS, iterations=1, warmup_rounds=1)
     assert out.stat().st_size > 0
 
 

@@ -20,11 +20,11 @@ import random
 import shutil
 import subprocess
 import sys
-import threading
 import tracemalloc
 from pathlib import Path
 
 import pytest
+from guarded import run_guarded
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"
@@ -70,13 +70,7 @@ def test_h_text_whole_cli(benchmark, tmp_path, tool, size):
     argv = _argv(tool.split("-")[0], size, out)
 
     def render():
-        p = subprocess.Popen(argv, env=env, stderr=subprocess.DEVNULL)
-        watchdog = threading.Timer(600, p.kill)   # a hang guard, not a timing
-        watchdog.start()
-        try:
-            assert p.wait() == 0
-        finally:
-            watchdog.cancel()
+        run_guarded(argv, env=env, stderr=subprocess.DEVNULL)
 
     render()   # warms the kernels and the bytecode, untimed
     benchmark.pedantic(render, rounds=ROUNDS, iterations=1)

@@ -30,6 +30,7 @@ from typing import NamedTuple
 from frontend.scene import Group, Image, Shape
 
 from .paint import path_bbox
+from .prune import groups_bottom_up
 from .units import Viewport, parse_length, to_user
 
 OBB, USER = "objectBoundingBox", "userSpaceOnUse"
@@ -249,12 +250,7 @@ def content_bbox(group: Group):
 def resolve_pending(top: Group, parser: FilterParser) -> None:
     """Parse every Pending filter below `top`, children before parents; a group whose
     filter makes the element unrenderable is emptied (the prune then drops it)."""
-    order, todo = [], [top]
-    while todo:
-        g = todo.pop()
-        order.append(g)
-        todo.extend(c for c in g.children if isinstance(c, Group))
-    for g in reversed(order):
+    for g in groups_bottom_up(top):
         if isinstance(g.filters, Pending):
             p = g.filters
             got = parser.parse(p.el, p.text, functools.cache(partial(content_bbox, g)),

@@ -10,12 +10,18 @@ from __future__ import annotations
 from frontend.scene import Group
 
 
-def prune(top: Group) -> None:
+def groups_bottom_up(top: Group) -> list[Group]:
+    """Every group of the tree under `top` (itself included), children before parents."""
     order, todo = [], [top]
     while todo:
         g = todo.pop()
         order.append(g)
         todo.extend(c for c in g.children if isinstance(c, Group))
-    for g in reversed(order):
+    order.reverse()
+    return order
+
+
+def prune(top: Group) -> None:
+    for g in groups_bottom_up(top):
         g.children = [c for c in g.children
                       if not isinstance(c, Group) or c.children or c.filters]
