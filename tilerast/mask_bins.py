@@ -23,15 +23,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from .commands import Composite, Op
+from .commands import Composite, Op, PaintKind, Rule
 from .jit import njit
 
-OP_PUSH = 3    # Op.PUSH_LAYER
-OP_POP = 4     # Op.POP_LAYER
-OP_PATH = 5    # Op.PATH
-CLIP = 16      # Composite.CLIP
-EVENODD = 1
-PAINT_SOLID = 0
+# the enums as plain ints: numba folds module-level ints into the kernels as constants
+OP_PUSH = int(Op.PUSH_LAYER)
+OP_POP = int(Op.POP_LAYER)
+OP_PATH = int(Op.PATH)
+CLIP = int(Composite.CLIP)
+EVENODD = int(Rule.EVENODD)
+PAINT_SOLID = int(PaintKind.SOLID)
 BIG = np.int32(2**31 - 1)
 
 
