@@ -21,7 +21,6 @@ import glob
 import multiprocessing as mp
 import multiprocessing.connection
 import os
-import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -215,19 +214,13 @@ def warm_up() -> None:
 
 
 def _file_worker(conn, opts: Options, allow_defer: bool) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # the parent handles Ctrl-C
+    from tilerast.pool import become_worker, parent_messages   # loaded by warm_up already
+    become_worker()
     # a worker parses file after file, and parsed trees hold cycles: its collector runs, over
     # the objects made from now on only (the start-up's are frozen, see cli.main)
     gc.freeze()
     gc.enable()
-    while True:
-        try:
-            msg = conn.recv()
-        except (EOFError, OSError):
-            os._exit(0)
-        if msg is None:
-            os._exit(0)
-        src, dst = msg
+    for src, dst in parent_messages(conn):
         try:
             r = render_job(Path(src), Path(dst), opts, allow_defer)
         except Exception as e:   # a bug: still reported for this file only

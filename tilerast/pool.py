@@ -101,13 +101,19 @@ def _raster_views(v: dict, msg: dict, tiles: np.ndarray, scratch: dict) -> None:
                  v["lut"], v["image"], v["counts"])
 
 
-def _worker_main(index: int, conn, arena, lock) -> None:
+def become_worker() -> None:
+    """In a forked worker: Ctrl-C is the parent's to handle, and the kernel kills this
+    process if the parent dies (PDEATHSIG), so no worker outlives the command."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
     except (OSError, AttributeError):
         pass
-    scratch: dict = {}
+
+
+def parent_messages(conn):
+    """The parent's messages on `conn`, one at a time; the worker process ends (exit 0)
+    when the parent sends None or the pipe closes."""
     while True:
         try:
             msg = conn.recv()
@@ -115,6 +121,13 @@ def _worker_main(index: int, conn, arena, lock) -> None:
             os._exit(0)
         if msg is None:
             os._exit(0)
+        yield msg
+
+
+def _worker_main(index: int, conn, arena, lock) -> None:
+    become_worker()
+    scratch: dict = {}
+    for msg in parent_messages(conn):
         try:
             v = _views(arena, msg["layout"])
             order, cuts, counter = v["order"], v["chunks"], v["counter"]
