@@ -1,12 +1,11 @@
 """Offscreen rendering of a piece of a scene: the pre-pass that neighbourhood effects
-(filters, pattern tiles, masks drawn as pictures) start from.
+(filters, pattern tiles) start from.
 
 Input: scene nodes (`Group`, `Shape`, `Image` of `frontend.scene`), the affine that maps
 their user space to device pixels, an integer device rectangle (x0, y0, width, height) and
 the frame's sample rate and colour space. Output: `render_nodes_offscreen` returns an
 (height, width, 4) uint8 array, straight-alpha RGBA, whose pixel (0, 0) is device pixel
-(x0, y0) of the frame; `premultiplied_float` turns it into the (height, width, 4) float32
-premultiplied 0..1 planes that effect kernels work on.
+(x0, y0) of the frame.
 
 The nodes go through the same flatten, bin and raster stages as the frame (in-process, one
 worker), so what an effect sees is exactly what the frame would have drawn there: the same
@@ -67,9 +66,3 @@ def render_nodes_offscreen(nodes: list, to_device: Affine,
         warnings.extend(scene.warnings + result.warnings)
     return result.image
 
-
-def premultiplied_float(rgba: np.ndarray) -> np.ndarray:
-    """(h, w, 4) uint8 straight RGBA -> (h, w, 4) float32 premultiplied, 0..1."""
-    out = rgba.astype(np.float32) / np.float32(255.0)
-    out[..., :3] *= out[..., 3:4]
-    return out

@@ -6,7 +6,7 @@ import numpy as np
 
 from frontend.api import render_svg
 from frontend.flatten import flatten_scene
-from frontend.offscreen import premultiplied_float, render_nodes_offscreen
+from frontend.offscreen import render_nodes_offscreen
 from frontend.svg import load_scene
 from tilerast.affine import Affine
 
@@ -25,8 +25,5 @@ def test_offscreen_rect_equals_the_frame_there():
     np.testing.assert_array_equal(part, frame[5:25, 7:32])
 
 
-def test_offscreen_empty_rect_and_premultiplied():
+def test_offscreen_empty_rect():
     assert render_nodes_offscreen([], Affine(), (0, 0, 0, 5)).shape == (5, 0, 4)
-    px = np.array([[[255, 128, 0, 128]]], np.uint8)
-    pm = premultiplied_float(px)
-    np.testing.assert_allclose(pm[0, 0], [128 / 255, (128 / 255) ** 2, 0, 128 / 255], rtol=1e-6)
