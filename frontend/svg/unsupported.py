@@ -35,7 +35,9 @@ def check(el, warn) -> None:
         warn(msg)
     names = PROPERTIES.keys() & el.attrib.keys()
     style = el.get("style")
-    decls = {n: v for n, v, _ in parse_declarations(style)} if style else {}
+    # most elements' style names none of PROPERTIES: parse only those that may (a substring)
+    decls = {n: v for n, v, _ in parse_declarations(style)} \
+        if style and any(name in style for name in PROPERTIES) else {}
     for name in sorted(names | (PROPERTIES.keys() & decls.keys())):
         value = decls.get(name, el.get(name)) or ""
         if value.strip() not in ("none", "auto"):
