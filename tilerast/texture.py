@@ -84,28 +84,10 @@ def _bicubic_wrap(tex_data, off, w, h, u, v):
     fv = v - 0.5
     i0f = np.floor(fu)
     j0f = np.floor(fv)
-    tx = fu - i0f
-    ty = fv - j0f
-    wx = (_cubic_far(1.0 - tx), _cubic_near(1.0 - tx), _cubic_near(tx), _cubic_far(tx))
-    wy = (_cubic_far(1.0 - ty), _cubic_near(1.0 - ty), _cubic_near(ty), _cubic_far(ty))
-    ib = _wrap(i0f, w) + 2 * w - 1   # + 2w: (ib + i) % w stays a non-negative remainder
-    jb = _wrap(j0f, h) + 2 * h - 1
-    s0 = s1 = s2 = s3 = 0.0
-    for j in range(4):
-        r = off + ((jb + j) % h) * w
-        q0 = q1 = q2 = q3 = 0.0
-        for i in range(4):
-            k = r + (ib + i) % w
-            q0 += wx[i] * float(tex_data[k, 0])
-            q1 += wx[i] * float(tex_data[k, 1])
-            q2 += wx[i] * float(tex_data[k, 2])
-            q3 += wx[i] * float(tex_data[k, 3])
-        s0 += wy[j] * q0
-        s1 += wy[j] * q1
-        s2 += wy[j] * q2
-        s3 += wy[j] * q3
-    a = min(max(s3, 0.0), float(TEXEL_ONE))
-    return (min(max(s0, 0.0), a), min(max(s1, 0.0), a), min(max(s2, 0.0), a), a)
+    # + 2n - 1: the first tap's index, kept non-negative so that % n is a remainder
+    cols = _wrapped4(_wrap(i0f, w) + 2 * w - 1, w)
+    rows = _wrapped4(_wrap(j0f, h) + 2 * h - 1, h)
+    return _mitchell(tex_data, off, w, cols, rows, fu - i0f, fv - j0f)
 
 
 @njit
@@ -186,24 +168,30 @@ def _cubic_far(t):
 
 
 @njit
-def _bicubic(tex_data, off, w, h, u, v):
-    """The 4x4 texels around (u, v) under the Mitchell filter, clamped; raw texel units."""
-    fu = u - 0.5
-    fv = v - 0.5
-    i0f = np.floor(fu)
-    j0f = np.floor(fv)
-    tx = fu - i0f
-    ty = fv - j0f
+def _clamped4(b, n):
+    """The indices b, b + 1, b + 2, b + 3, each clamped to 0..n-1."""
+    return (min(max(b, 0), n - 1), min(max(b + 1, 0), n - 1), min(max(b + 2, 0), n - 1),
+            min(max(b + 3, 0), n - 1))
+
+
+@njit
+def _wrapped4(b, n):
+    """The indices b, b + 1, b + 2, b + 3 modulo n (b >= 0)."""
+    return (b % n, (b + 1) % n, (b + 2) % n, (b + 3) % n)
+
+
+@njit
+def _mitchell(tex_data, off, w, cols, rows, tx, ty):
+    """The 4x4 texels at columns `cols` of rows `rows` under the Mitchell filter, (tx, ty)
+    being the sample's offset from the second tap; clamped to 0 <= colour <= alpha."""
     wx = (_cubic_far(1.0 - tx), _cubic_near(1.0 - tx), _cubic_near(tx), _cubic_far(tx))
     wy = (_cubic_far(1.0 - ty), _cubic_near(1.0 - ty), _cubic_near(ty), _cubic_far(ty))
-    ib = _index(i0f, w) - 1
-    jb = _index(j0f, h) - 1
     s0 = s1 = s2 = s3 = 0.0
     for j in range(4):
-        r = off + min(max(jb + j, 0), h - 1) * w
+        r = off + rows[j] * w
         q0 = q1 = q2 = q3 = 0.0
         for i in range(4):
-            k = r + min(max(ib + i, 0), w - 1)
+            k = r + cols[i]
             q0 += wx[i] * float(tex_data[k, 0])
             q1 += wx[i] * float(tex_data[k, 1])
             q2 += wx[i] * float(tex_data[k, 2])
@@ -214,6 +202,18 @@ def _bicubic(tex_data, off, w, h, u, v):
         s3 += wy[j] * q3
     a = min(max(s3, 0.0), float(TEXEL_ONE))
     return (min(max(s0, 0.0), a), min(max(s1, 0.0), a), min(max(s2, 0.0), a), a)
+
+
+@njit
+def _bicubic(tex_data, off, w, h, u, v):
+    """The 4x4 texels around (u, v) under the Mitchell filter, clamped; raw texel units."""
+    fu = u - 0.5
+    fv = v - 0.5
+    i0f = np.floor(fu)
+    j0f = np.floor(fv)
+    cols = _clamped4(_index(i0f, w) - 1, w)
+    rows = _clamped4(_index(j0f, h) - 1, h)
+    return _mitchell(tex_data, off, w, cols, rows, fu - i0f, fv - j0f)
 
 
 @njit
