@@ -24,7 +24,7 @@ from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
 
 from .blocks import needs_blocks, render_blocks
-from .filters.apply import Frame
+from .offscreen import Frame
 from .flatten import flatten_scene
 from .scene import Scene
 from .svg import load_scene
@@ -92,8 +92,7 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     try:
         if stream is not None:
             sys.setswitchinterval(STREAM_SWITCH_INTERVAL)
-        frame = Frame(viewport.get_matrix(), width, height, settings.sample_rate,
-                      settings.color_space)
+        frame = Frame.of(viewport, settings)
         commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
                                  workers=settings.worker_count, on_paths=stream, frame=frame)
     except BaseException:

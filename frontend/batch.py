@@ -175,12 +175,10 @@ def flatten_for(scene, viewport, settings, image_filter: str = "trilinear", work
     space."""
     from tilerast.commands import ImageFilter
 
-    from .filters.apply import Frame
     from .flatten import flatten_scene
-    frame = Frame(viewport.get_matrix(), viewport.width, viewport.height, settings.sample_rate,
-                  settings.color_space)
+    from .offscreen import Frame
     return flatten_scene(scene, viewport.scale, image_filter=ImageFilter[image_filter.upper()],
-                         workers=workers, frame=frame)
+                         workers=workers, frame=Frame.of(viewport, settings))
 
 
 def clean_temporaries(jobs) -> None:

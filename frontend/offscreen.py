@@ -38,6 +38,12 @@ class Frame:
     sample_rate: int = 4
     color_space: str = "linear"
 
+    @staticmethod
+    def of(viewport: Viewport, settings: RenderSettings) -> "Frame":
+        """The frame a viewport and render settings draw."""
+        return Frame(viewport.get_matrix(), viewport.width, viewport.height,
+                     settings.sample_rate, settings.color_space)
+
 
 def render_nodes_offscreen(nodes: list, to_device: Affine,
                            rect: tuple[int, int, int, int], *, sample_rate: int = 4,
@@ -58,8 +64,7 @@ def render_nodes_offscreen(nodes: list, to_device: Affine,
     # what frontend.api.render_scene does for one worker, step for step
     max_canvas_check(w, h, settings.max_pixels)
     viewport = Viewport.fit(scene.width, scene.height, w, h)
-    frame = Frame(viewport.get_matrix(), w, h, settings.sample_rate, settings.color_space)
-    commands = flatten(scene, viewport.scale, workers=1, frame=frame)
+    commands = flatten(scene, viewport.scale, workers=1, frame=Frame.of(viewport, settings))
     result = (render_blocks(commands, viewport, settings) if needs_blocks(w, h)
               else render_commands(commands, viewport, settings))
     if warnings is not None:
