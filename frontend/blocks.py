@@ -6,13 +6,14 @@ an optional TilePool. Output: the RenderResult of the whole canvas, as render_co
 Why: the backend snaps a frame's geometry to fixed point inside a guard box of +-GUARD_PX
 (2^17) pixels, so one frame may be at most MAX_CANVAS_SIDE (2^16) pixels a side. A larger
 canvas is cut into blocks of BLOCK = MAX_CANVAS_SIDE pixels a side, at fixed multiples of
-BLOCK whatever the tile size or worker count, and each block is rendered through the
-canvas's own world -> screen affine moved by the block's whole-pixel origin, so every block
-sees the same geometry shifted by whole pixels (the shift is applied to the affine's
-translation, in float64: exact where the translation is within a factor of two of the
-origin, else within an ulp of it, some 1e-11 px at these sizes). The output therefore does not
-depend on tile size or worker count; blocks meet with no seam, since each covers its own
-pixels only.
+BLOCK whatever the tile size or worker count. Each block's geometry is the canvas's own:
+setup maps it through the canvas's world -> screen affine, snaps it to the canvas's fixed
+point (int64: any canvas within --max-pixels fits) and moves it by the block's whole-pixel
+origin in integers (BlockViewport.snap_frame, tilerast.setup.setup_commands), where it
+lies within the block's guard box. Each block's pixels are therefore the pixels of the same
+canvas drawn in one frame, whatever the blocks' size, and blocks meet with no seam, since
+each covers its own pixels only. (Gradients and images are looked up through the canvas's
+screen -> texel affine moved by the origin in float64, within an ulp of the canvas's.)
 
 Per-tile counters (--debug-tiles) go into the canvas's tile grid: a block's tile is the
 canvas's tile where its top-left pixel lies. Where the tile size divides BLOCK (every power
@@ -45,6 +46,9 @@ class BlockViewport(Viewport):
 
     def get_matrix(self) -> Affine:
         return Affine.translate(-float(self.x0), -float(self.y0)) @ self.canvas
+
+    def snap_frame(self) -> tuple[Affine, tuple[int, int]]:
+        return self.canvas, (self.x0, self.y0)
 
 
 def needs_blocks(width: int, height: int) -> bool:

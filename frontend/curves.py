@@ -266,29 +266,29 @@ def _all_inside(ctrl, m, box):
 
 
 @njit
-def _flatten_kernel(verbs, points, tolerance, box):
+def flatten_kernel(verbs, points, tolerance, box):
     """flatten_path's kernel: (points, contour starts, closed flags)."""
     n = 2 * len(verbs) + 1
-    ctrl, owner, closed, steps = _scratch(n)
-    ctrl, owner, m, k, total, steps = _pieces(verbs, points, tolerance, box, ctrl, owner,
-                                              closed, steps)
+    ctrl, owner, closed, steps = flatten_scratch(n)
+    ctrl, owner, m, k, total, steps = flatten_pieces(verbs, points, tolerance, box, ctrl, owner,
+                                                     closed, steps)
     out = np.empty((total, 2))
     starts = np.zeros(k + 1, np.int64)
-    q = _evaluate(ctrl, owner, closed, m, k, steps, out, starts)
+    q = evaluate_pieces(ctrl, owner, closed, m, k, steps, out, starts)
     return out[:q].copy(), starts, closed[:k].copy()
 
 
 @njit
-def _scratch(n):
-    """Room for _pieces on a path of up to (n - 1) / 2 verbs: its cubics, their owners, the
+def flatten_scratch(n):
+    """Room for flatten_pieces on a path of up to (n - 1) / 2 verbs: its cubics, their owners, the
     contours' closed flags, the cubics' steps."""
     return (np.empty((n, 4, 2)), np.empty(n, np.int64), np.empty(n, np.bool_),
             np.empty(n, np.int64))
 
 
 @njit
-def _pieces(verbs, points, tolerance, box, ctrl, owner, closed, steps):
-    """A path's cubics (into the scratch arrays of _scratch, or new ones where the keep box
+def flatten_pieces(verbs, points, tolerance, box, ctrl, owner, closed, steps):
+    """A path's cubics (into the scratch arrays of flatten_scratch, or new ones where the keep box
     splits them into more), their steps, and how many cubics, contours and points there
     are: (ctrl, owner, m, k, total, steps)."""
     m, k = _controls(verbs, points, ctrl, owner, closed)
@@ -305,8 +305,8 @@ def _pieces(verbs, points, tolerance, box, ctrl, owner, closed, steps):
 
 
 @njit
-def _evaluate(ctrl, owner, closed, m, k, steps, out, starts):
-    """The points of _pieces' cubics into `out` (at least `total` rows), the k contours'
+def evaluate_pieces(ctrl, owner, closed, m, k, steps, out, starts):
+    """The points of flatten_pieces' cubics into `out` (at least `total` rows), the k contours'
     starts into starts[:k + 1]; returns how many points were written."""
     starts[0] = 0
     q = 0
@@ -340,8 +340,8 @@ def _evaluate(ctrl, owner, closed, m, k, steps, out, starts):
     return q
 
 
-_NO_BOX = np.array([-np.inf, -np.inf, np.inf, np.inf])
-_MOVE = int(Verb.MOVE)
+NO_BOX = np.array([-np.inf, -np.inf, np.inf, np.inf])
+MOVE = int(Verb.MOVE)
 
 
 def flatten_path(path: PathData, tolerance: float, keep_box=None) -> Contours:
@@ -353,9 +353,9 @@ def flatten_path(path: PathData, tolerance: float, keep_box=None) -> Contours:
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance}")
     verbs = np.asarray(path.verbs, np.uint8)
-    if len(verbs) and verbs[0] != _MOVE:
+    if len(verbs) and verbs[0] != MOVE:
         raise ValueError("a path must start with MOVE")
     points = np.ascontiguousarray(np.asarray(path.points, np.float64).reshape(-1, 2))
-    box = _NO_BOX if keep_box is None else np.asarray(keep_box, np.float64)
-    out, starts, closed = _flatten_kernel(verbs, points, float(tolerance), box)
+    box = NO_BOX if keep_box is None else np.asarray(keep_box, np.float64)
+    out, starts, closed = flatten_kernel(verbs, points, float(tolerance), box)
     return Contours(out, starts, closed)

@@ -1,15 +1,15 @@
 """Plain fills in bulk: a run of shapes that are only filled with a colour, at once.
 
 Input: `flush_fills(flattener, shapes, ctms, opacity)` takes the flattener (frontend.flatten
-`_Flattener`: its builder `b`, `_local(ctm)` and `_paint`), shapes that `is_plain_fill`
+`Flattener`'s batch interface: `b`, `local_many`, `shape`), shapes that `is_plain_fill`
 accepts, in draw order, under the transforms of `ctms` ([ctm, count] per stretch of them,
 `add_to_run`), all under one folded group opacity, with no clip. Output: their draws
-appended to the builder, exactly the draws `_Flattener.shape` would append one shape at a
+appended to the builder, exactly the draws `Flattener.shape` would append one shape at a
 time (tests/test_batches.py compares the CommandLists).
 
 Why: a scene of many small filled shapes (b_tris10k: 10,000 triangles) spent ~21 us a shape
 in Python around four small kernel calls (flatten, tessellate, transform, builder); here one
-kernel walks every shape, by the same code (the pieces of `curves._flatten_kernel`,
+kernel walks every shape, by the same code (the pieces of `curves.flatten_kernel`,
 `tessellate.ring_edges`, `_fan_tree`'s test for a lone triangle, the transform's
 arithmetic), writing into arrays it hands back whole, and the builder takes all the draws in
 one call. Each shape has its own tolerance, keep box and transform, so a batch runs on
@@ -20,11 +20,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from tilerast.affine import _apply_into
+from tilerast.affine import apply_points_into
 from tilerast.commands import ALIASED, Op, Rule
 from tilerast.jit import njit
 
-from .curves import _MOVE, _evaluate, _pieces, _scratch
+from .curves import MOVE, evaluate_pieces, flatten_pieces, flatten_scratch
 from .scene import Color, FillRule, Shape
 from .tessellate import ring_edge_count, ring_edges_into
 
@@ -44,7 +44,7 @@ def is_plain_fill(s: Shape) -> bool:
 
 @njit
 def fill_into(shape, starts, edges, ne, tris, nt):
-    """A filled shape's draw as _Flattener.shape makes it from its flattened contours (points
+    """A filled shape's draw as Flattener.shape makes it from its flattened contours (points
     `shape`, contour starts `starts`), appended to the PATH edges edges[:ne] or the FILL
     triangles tris[:nt], which grow as needed: (op, rows, edges, ne, tris, nt), op _NONE
     when there is nothing to fill."""
@@ -54,7 +54,7 @@ def fill_into(shape, starts, edges, ne, tris, nt):
         if rows == 0:
             return _NONE, 0, edges, ne, tris, nt
         if ne + rows > len(edges):
-            edges = _grown(edges, ne, ne + rows)
+            edges = grown_rows(edges, ne, ne + rows)
         ring_edges_into(starts, edges[ne:ne + rows])
         return _PATH, rows, edges, ne + rows, tris, nt
     # a FILL draw of _fan_tree's triangles: at most 3 points hold one, when they are one
@@ -62,7 +62,7 @@ def fill_into(shape, starts, edges, ne, tris, nt):
     if len(starts) != 2 or n != 3 or _area2(shape) == 0.0:
         return _NONE, 0, edges, ne, tris, nt
     if nt == len(tris):
-        tris = _grown(tris, nt, nt + 1)
+        tris = grown_rows(tris, nt, nt + 1)
     tris[nt, 0], tris[nt, 1], tris[nt, 2] = 0, 1, 2
     return _FILL, 1, edges, ne, tris, nt + 1
 
@@ -81,22 +81,22 @@ def _fills(verbs, vstart, points, pstart, tol, box, xform):
     longest = 0
     for i in range(k):
         longest = max(longest, vstart[i + 1] - vstart[i])
-    ctrl0, owner0, closed, steps0 = _scratch(2 * longest + 1)
+    ctrl0, owner0, closed, steps0 = flatten_scratch(2 * longest + 1)
     starts = np.empty(2 * longest + 2, np.int64)
     pts = np.empty((len(points) + 16, 2))   # a polygon keeps its points; curves grow it
     edges = np.empty((len(points) + 16, 2), np.int32)
     tris = np.empty((k + 16, 3), np.int32)
     q = ne = nt = 0
     for i in range(k):
-        ctrl, owner, m, nc, total, steps = _pieces(verbs[vstart[i]:vstart[i + 1]],
-                                                   points[pstart[i]:pstart[i + 1]], tol[i],
-                                                   box[i], ctrl0, owner0, closed, steps0)
+        ctrl, owner, m, nc, total, steps = flatten_pieces(verbs[vstart[i]:vstart[i + 1]],
+                                                          points[pstart[i]:pstart[i + 1]], tol[i],
+                                                          box[i], ctrl0, owner0, closed, steps0)
         if nc == 0:
             continue
         if q + total > len(pts):
-            pts = _grown(pts, q, q + total)
+            pts = grown_rows(pts, q, q + total)
         st = starts[:nc + 1]
-        n = _evaluate(ctrl, owner, closed, m, nc, steps, pts[q:], st)
+        n = evaluate_pieces(ctrl, owner, closed, m, nc, steps, pts[q:], st)
         shape = pts[q:q + n]
         op[i], rows, edges, ne, tris, nt = fill_into(shape, st, edges, ne, tris, nt)
         if op[i] == _NONE:
@@ -104,7 +104,7 @@ def _fills(verbs, vstart, points, pstart, tol, box, xform):
         nrows[i] = rows
         npts[i] = n
         t = xform[i]
-        _apply_into(shape, shape, t[0], t[1], t[2], t[3], t[4], t[5])
+        apply_points_into(shape, shape, t[0], t[1], t[2], t[3], t[4], t[5])
         q += n
     return op, npts, nrows, pts[:q], edges[:ne], tris[:nt]
 
@@ -116,7 +116,7 @@ def _area2(p):
 
 
 @njit
-def _grown(a, used, need):
+def grown_rows(a, used, need):
     """`a` with room for at least `need` rows, its first `used` rows kept."""
     out = np.empty((max(need, 2 * a.shape[0]),) + a.shape[1:], a.dtype)
     out[:used] = a[:used]
@@ -154,7 +154,7 @@ def add_to_run(ctms: list, ctm, count: int) -> None:
 
 def _per_shape(fl, ctms: list) -> tuple:
     """Each shape's tolerance, keep box and transform (rows of 1, 4 and 6), from the
-    stretches of `ctms` (_Flattener.local_many, for each stretch's transform)."""
+    stretches of `ctms` (Flattener.local_many, for each stretch's transform)."""
     xform = np.array([c for c, _ in ctms], np.float64).reshape(-1, 6)
     tol, box = fl.local_many(xform)
     counts = np.array([n for _, n in ctms], np.int64)
@@ -167,7 +167,7 @@ def flush_fills(fl, shapes: list, ctms: list, opacity: float) -> None:
     if len(shapes) >= MIN_BATCH:
         paths = path_arrays(shapes)
         verbs, vstart = paths[:2]
-        if np.all(verbs[vstart[:-1]] == _MOVE):   # else one by one: flatten_path raises
+        if np.all(verbs[vstart[:-1]] == MOVE):   # else one by one: flatten_path raises
             _draw_fills(fl, shapes, (*paths, *_per_shape(fl, ctms)), opacity)
             return
     i = 0
@@ -186,7 +186,7 @@ def _draw_fills(fl, shapes: list, args: tuple, opacity: float) -> None:
     evenodd, even, nonzero = FillRule.EVENODD, int(Rule.EVENODD), int(Rule.NONZERO)
     rules = [even if f.rule == evenodd else nonzero for f in fills]
     flags = [0 if s.antialias else ALIASED for s in kept]
-    # _Flattener._paint's colour: the paint's alpha times (fill opacity times group opacity)
+    # Flattener.paint's colour: the paint's alpha times (fill opacity times group opacity)
     paints = fl.b.solid_paints([(f.paint.r, f.paint.g, f.paint.b,
                                  f.paint.a * (f.opacity * opacity)) for f in fills])
     fl.b.indexed_draws(op[keep], points, npts[keep], nrows[keep], edges, tris, rules, flags,

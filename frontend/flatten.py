@@ -40,7 +40,7 @@ from tilerast.commands import ALIASED, CommandList, CommandListBuilder, ImageFil
 from tilerast.gradient import gradient_ramp, unit_space
 
 from .clip import clip_polygon, clip_segments, clip_triangles
-from .curves import _NO_BOX, Contours, flatten_path
+from .curves import NO_BOX, Contours, flatten_path
 from .dash import MAX_DASHES, dash_contours
 from .filters.apply import Frame, draw_filtered
 from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
@@ -100,7 +100,23 @@ def _nan_max(v) -> float:
     return math.nan if any(x != x for x in v) else max(v)
 
 
-class _Flattener:
+class Flattener:
+    """One flatten's state and the walk that fills its builder (`run`, `shape`, `image`).
+
+    What the stages it hands work to (the fill and stroke batches, layers, filters,
+    patterns, the parallel flatten) may use, and nothing else:
+    - `b`: the CommandListBuilder the draws go to (its `streaming` says whether it hands
+      PATH draws on as they come: a batch then draws in slices);
+    - `local(ctm)` / `local_many(xforms)`: the curve tolerance and keep box, in a shape's
+      own units, under one transform / many;
+    - `paint(paint, opacity, ctm)`: a scene paint as the builder's paint id;
+    - `fill(points, tris, rule, paint, flags, clip)`: world triangles drawn, clipped first;
+    - `shape(s, ctm, opacity, clip)`: one shape drawn, as a batch draws it (its fallback);
+    - `run(stack)`: a stack of nodes walked (layers, the parallel flatten's parts);
+    - `view_scale`, `warnings` (appended to), `frame` and `flatten` (what an offscreen
+      render matches and draws with, set by flatten_scene), `folded_deep`,
+      `pattern_tiles` / `pattern_roots` (frontend.pattern's per-flatten tiles)."""
+
     def __init__(self, view_scale: float, tolerance_px: float, image_filter: ImageFilter,
                  warnings: list[str], canvas_world: np.ndarray, on_paths=None):
         self.b = CommandListBuilder(on_paths)
@@ -122,7 +138,7 @@ class _Flattener:
         self.pattern_tiles: dict = {}   # frontend.pattern's tile images of this flatten
         self.pattern_roots: list = []
 
-    def _local(self, ctm: Affine):
+    def local(self, ctm: Affine):
         """(tolerance, keep box) in the shape's own units, computed once per transform:
         siblings share their parent's."""
         got = self._per_ctm.get(ctm)
@@ -141,11 +157,11 @@ class _Flattener:
         return got
 
     def local_many(self, xform: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """_local for many transforms at once, rows (a, b, c, d, e, f) of `xform`: their
-        tolerances and keep boxes (rows of 4; infinite where _local's is None), by the same
-        arithmetic in numpy (tests/test_batches.py checks them against _local). A fill
+        """local for many transforms at once, rows (a, b, c, d, e, f) of `xform`: their
+        tolerances and keep boxes (rows of 4; infinite where local's is None), by the same
+        arithmetic in numpy (tests/test_batches.py checks them against local). A fill
         batch's shapes may each have a transform of their own: e_xform's 5,462 took 100 ms
-        through _local."""
+        through local."""
         a, b, c, d, e, f = (np.ascontiguousarray(col) for col in xform.T)
         with np.errstate(all="ignore"):   # overflow, inf - inf: as Python's floats do
             half = (a * a + b * b + c * c + d * d) / 2.0   # Affine.max_scale
@@ -153,7 +169,7 @@ class _Flattener:
             g = a * c + b * d
             s = np.sqrt(half + np.sqrt(np.maximum(h * h + g * g, 0.0))) * self.view_scale
             tol = np.where((s > 0) & np.isfinite(s), self.tol_px / s, 1.0)
-            box = np.tile(_NO_BOX, (len(xform), 1))
+            box = np.tile(NO_BOX, (len(xform), 1))
             det = a * d - b * c   # Affine.is_invertible, Affine.inverse, Affine.apply_point
             ok = np.isfinite(det) & (det != 0.0) & np.isfinite(xform).all(axis=1)
             if self._keep_corners is None or not ok.any():
@@ -166,7 +182,7 @@ class _Flattener:
                                 ys.max(axis=1)], axis=1)[ok]
         return tol, box
 
-    def _paint(self, paint, opacity: float, ctm: Affine) -> int:
+    def paint(self, paint, opacity: float, ctm: Affine) -> int:
         if isinstance(paint, Color):
             return self.b.solid_paint((paint.r, paint.g, paint.b, paint.a * opacity))
         if isinstance(paint, Pattern):
@@ -183,7 +199,7 @@ class _Flattener:
         return self.b.gradient_paint(kind, self.ramps[paint.stops], ctm @ paint.transform @ unit,
                                      radial, paint.spread, opacity)
 
-    def _fill(self, points, tris, rule, paint, flags, clip):
+    def fill(self, points, tris, rule, paint, flags, clip) -> None:
         if clip is not None:
             points, tris = clip_triangles(points, tris, clip)
         self.b.fill(points, tris, rule, paint, flags)
@@ -193,9 +209,9 @@ class _Flattener:
             if s.fill is not None:
                 pts = ctm.apply(s.path.points[:1])
                 if clip is None or len(clip_polygon(pts, clip)):
-                    self.b.point(pts, self._paint(s.fill.paint, s.fill.opacity * opacity, ctm))
+                    self.b.point(pts, self.paint(s.fill.paint, s.fill.opacity * opacity, ctm))
             return
-        tol, box = self._local(ctm)
+        tol, box = self.local(ctm)
         contours = flatten_path(s.path, tol, box)
         if len(contours) == 0:
             return
@@ -206,13 +222,13 @@ class _Flattener:
                 edges = fill_edges(contours)
                 if len(edges):
                     self.b.path(ctm.apply(contours.points), edges, rule,
-                                self._paint(s.fill.paint, s.fill.opacity * opacity, ctm), flags)
+                                self.paint(s.fill.paint, s.fill.opacity * opacity, ctm), flags)
             else:
                 pts, tris = fill_triangles(contours)
                 if len(tris):
-                    self._fill(ctm.apply(pts), tris, rule,
-                               self._paint(s.fill.paint, s.fill.opacity * opacity, ctm), flags,
-                               clip)
+                    self.fill(ctm.apply(pts), tris, rule,
+                              self.paint(s.fill.paint, s.fill.opacity * opacity, ctm), flags,
+                              clip)
         if s.stroke is not None and s.stroke.width > 0:
             st = s.stroke
             if st.dashes is not None:
@@ -228,12 +244,12 @@ class _Flattener:
                 edges = ring_edges(loops)
                 if len(edges):
                     self.b.path(ctm.apply(pts), edges, Rule.NONZERO,
-                                self._paint(st.paint, paint_alpha, ctm), flags)
+                                self.paint(st.paint, paint_alpha, ctm), flags)
                 return
             pts, tris = stroke_triangles(contours, st.width, st.cap, st.join, st.miter_limit, tol)
             if len(tris):
-                self._fill(ctm.apply(pts), tris, Rule.UNION,
-                           self._paint(st.paint, paint_alpha, ctm), flags, clip)
+                self.fill(ctm.apply(pts), tris, Rule.UNION,
+                          self.paint(st.paint, paint_alpha, ctm), flags, clip)
 
     def _dashed(self, contours: Contours, st) -> Contours:
         dashed = dash_contours(contours, st.dashes, st.dash_offset)
@@ -258,7 +274,7 @@ class _Flattener:
             seg = clip_segments(seg, clip)
         if len(seg):
             idx = np.arange(2 * len(seg)).reshape(-1, 2)
-            self.b.hairline(seg.reshape(-1, 2), idx, self._paint(st.paint, alpha, ctm), weight,
+            self.b.hairline(seg.reshape(-1, 2), idx, self.paint(st.paint, alpha, ctm), weight,
                            flags)
 
     def image(self, im: Image, ctm: Affine, opacity: float, clip) -> None:
@@ -278,7 +294,7 @@ class _Flattener:
         quad = ctm.apply(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], np.float64))
         filt = self.image_filter if im.smooth else ImageFilter.NEAREST
         paint = self.b.image_paint(im.pixels, to_world, opacity, filt)
-        self._fill(quad, np.array([[0, 1, 2], [0, 2, 3]]), Rule.NONZERO, paint, 0, clip)
+        self.fill(quad, np.array([[0, 1, 2], [0, 2, 3]]), Rule.NONZERO, paint, 0, clip)
 
     def run(self, stack: list) -> None:
         """Walk `stack` (entries: (node, parent ctm, folded opacity, clip polygon, layer
@@ -383,7 +399,7 @@ class _Flattener:
 
 
 def _push_children(stack: list, children: list, ctm, opacity: float, clip, depth: int) -> None:
-    """Push a group's children for _Flattener.run, the first on top. A stretch of plain
+    """Push a group's children for Flattener.run, the first on top. A stretch of plain
     fills with no transform of their own (no clip) goes as one entry, its list of shapes:
     they would join one batch anyway, and b_tris10k's 10,000 polygons spent 13 ms as
     entries of their own."""
@@ -418,7 +434,7 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
     (frontend.flatten_parallel); the result renders the same. `on_paths` is handed the
     draws as they are made (tilerast.commands.CommandListBuilder)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
-    f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
+    f = Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
     f.flatten = flatten_scene   # effects draw their content through it (frontend.offscreen)
     f.frame = frame if frame is not None else Frame(
         Affine.scale(view_scale), max(1, math.ceil(scene.width * view_scale)),

@@ -1,6 +1,6 @@
 """Flattening in parts on forked processes, for scenes large enough to repay a fork.
 
-Input: a fresh flattener (frontend.flatten._Flattener: `run(stack)` walks a stack of
+Input: a fresh flattener (frontend.flatten.Flattener: `run(stack)` walks a stack of
 (node, ctm, opacity, clip, depth) into its builder `b`, noting `warnings` and `folded_deep`),
 the scene's root group, the base transform and a process count. Output: the flattener's
 builder holds the whole scene's draws in the serial order, and its warnings the serial ones.

@@ -1,6 +1,6 @@
 """Flatten a Group's clip-path, mask, mix-blend-mode and isolation into layers.
 
-Input: the flattener (`frontend.flatten._Flattener`), a scene `Group` that `has_effects`,
+Input: the flattener (`frontend.flatten.Flattener`), a scene `Group` that `has_effects`,
 its transform to world space, the opacity folded from above and the flattener's stack.
 Output: `open_group` appends to the CommandList, in the order SVG and CSS compose them
 (content, then clip, then mask, then opacity and blending):

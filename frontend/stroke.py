@@ -24,7 +24,7 @@ The stroke area, as SVG 2 defines it, is the union of
 Hairlines (strokes thinner than a pixel) are the caller's business.
 
 How: two numba kernels and one numpy call, since per-call numpy overhead dominated the many
-small paths of real drawings. `_segments` walks the contours once for the segments, their
+small paths of real drawings. `stroke_segments` walks the contours once for the segments, their
 unit directions and the joins between consecutive segments; np.arctan2 gives the turn of
 every join (numba's libm atan2 and numpy's SIMD one differ in the last bit, and the round
 joins' chords follow the angle); `_emit` counts the output, then writes points and
@@ -55,13 +55,13 @@ def arc_step(h: float, tolerance: float) -> float:
 
 
 @njit
-def _chords(sweep, step):
+def arc_chords(sweep, step):
     """Chords for an arc of `sweep` radians, at least one."""
     return max(int(np.ceil(abs(sweep) / step)), 1)
 
 
 @njit
-def _segments(pts, starts, closed):
+def stroke_segments(pts, starts, closed):
     """Segments (start, end point index) in contour order with their unit directions, and
     the joins (pairs of segments: each contour's consecutive ones, then every loop's last
     with its first) with the cross and dot products of their directions."""
@@ -158,7 +158,7 @@ def _join(points, p, vx, vy, d0x, d0y, d1x, d1y, turn, dot, h, join, limit, step
     ax, ay = vx + side * n0x, vy + side * n0y
     bx, by = vx + side * n1x, vy + side * n1y
     if join == _ROUND_JOIN:
-        return _arc(points, p, vx, vy, side * n0x, side * n0y, turn, _chords(turn, step),
+        return _arc(points, p, vx, vy, side * n0x, side * n0y, turn, arc_chords(turn, step),
                     bx, by)
     # (miter length / width)^2 = 2 / (1 + dot); SVG bevels only when it EXCEEDS limit^2.
     # Written as a product so that a reversal (dot = -1) never fits, without dividing by 0.
@@ -192,7 +192,7 @@ def _sizes(starts, closed, n_seg, turn, cap, join, step):
         if turn[q] == 0.0:               # straight on: the rectangles meet exactly
             continue
         if join == _ROUND_JOIN:
-            n = _chords(turn[q], step)
+            n = arc_chords(turn[q], step)
             npts, ntri = npts + n + 2, ntri + n
         else:
             npts, ntri = npts + 5, ntri + 3   # at most a clipped miter's pentagon
@@ -202,7 +202,7 @@ def _sizes(starts, closed, n_seg, turn, cap, join, step):
         dots += c == 1
         lines += c >= 2 and not closed[i]
     if cap == _ROUND_CAP:
-        n_cap, n_dot = _chords(math.pi, step), _chords(2.0 * math.pi, step)
+        n_cap, n_dot = arc_chords(math.pi, step), arc_chords(2.0 * math.pi, step)
         npts += 2 * lines * (n_cap + 2) + dots * (n_dot + 2)
         ntri += 2 * lines * n_cap + dots * n_dot
     elif cap == _SQUARE:                 # two squares per line and per dot
@@ -215,14 +215,14 @@ def _caps(points, tris, p, t, pts, starts, closed, u, h, cap, step):
     """A round cap's dots, then the caps at line starts, at line ends, and a square cap's
     dots facing +x, then -x. Returns the next point and triangle rows."""
     if cap == _ROUND_CAP:
-        n = _chords(2.0 * math.pi, step)
+        n = arc_chords(2.0 * math.pi, step)
         for i in range(len(closed)):
             if starts[i + 1] - starts[i] == 1:
                 x, y = pts[starts[i], 0], pts[starts[i], 1]
                 f = p
                 p = _arc(points, p, x, y, h, 0.0, 2.0 * math.pi, n, x + h, y + 0.0)
                 t = _fan(points, tris, f, t, p)
-    n = _chords(math.pi, step)
+    n = arc_chords(math.pi, step)
     for end in range(4 if cap == _SQUARE else 2):
         s = 0
         for i in range(len(closed)):
@@ -287,7 +287,7 @@ def stroke_geometry(contours: Contours, width: float, miter_limit: float, tolera
         raise ValueError(f"tolerance must be positive, got {tolerance}")
     starts = np.asarray(contours.starts, np.int64)
     closed = np.asarray(contours.closed, np.bool_)
-    seg, u, joins, cross, dot = _segments(pts, starts, closed)
+    seg, u, joins, cross, dot = stroke_segments(pts, starts, closed)
     return (pts, starts, closed, seg, u, joins, cross, dot, np.arctan2(cross, dot), float(h),
             float(miter_limit), arc_step(h, tolerance))
 

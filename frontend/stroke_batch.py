@@ -2,17 +2,18 @@
 colour, or not filled), at once.
 
 Input: `flush_strokes(flattener, shapes, ctm, opacity)` takes the flattener (frontend.flatten
-`_Flattener`: its builder `b`, `_local(ctm)` and `_paint`), shapes that `is_plain_stroke`
-accepts under `ctm`, in draw order, all under that transform and the folded group opacity,
-with no clip. Output: their draws (each shape's fill, then its stroke) appended to the
-builder, exactly the draws `_Flattener.shape` would append one shape at a time
+`Flattener`'s batch interface: `b`, `local(ctm)`, `paint`, `shape`), shapes that
+`is_plain_stroke` accepts under `ctm`, in draw order, all under that transform and the folded
+group opacity, with no clip. Output: their draws (each shape's fill, then its stroke) appended to the
+builder, exactly the draws `Flattener.shape` would append one shape at a time
 (tests/test_batches.py compares the CommandLists).
 
 Why: c_strokes2k (2,000 stroked polylines) spent ~62 us a shape in Python around five small
 kernel calls (flatten, segments, outline, edges, transform) and the builder, f_tigerlike
 (1,500 filled and stroked curves) more; here two kernels walk every shape by the same code
-(`curves._flatten_kernel`, `tessellate.ring_edges` and `_fan_tree`, `stroke._segments`,
-`stroke_outline._emit`, `affine._apply`), and the builder takes all the draws in one call.
+(`curves.flatten_kernel`, `tessellate.ring_edges` and `_fan_tree`,
+`stroke.stroke_segments`, `stroke_outline.emit_outline`, `affine.apply_points`), and the
+builder takes all the draws in one call.
 The joins' turn angles are one np.arctan2 call between the two kernels, as stroke_geometry
 takes them (numpy's atan2 and numba's differ in the last bit, and round joins follow the
 angle; numpy gives each element the same bits wherever it sits in the array).
@@ -23,15 +24,15 @@ import math
 
 import numpy as np
 
-from tilerast.affine import _apply, _apply_into
+from tilerast.affine import apply_points, apply_points_into
 from tilerast.commands import ALIASED, PATH_CHUNK, Op, Rule
 from tilerast.jit import bind_typed_list, njit
 
-from .curves import _MOVE, _NO_BOX, _flatten_kernel
-from .fill_batch import MIN_BATCH, _grown, fill_into, path_arrays
+from .curves import MOVE, NO_BOX, flatten_kernel
+from .fill_batch import MIN_BATCH, fill_into, grown_rows, path_arrays
 from .scene import Color, FillRule, Shape
-from .stroke import _segments, arc_step
-from .stroke_outline import _emit
+from .stroke import arc_step, stroke_segments
+from .stroke_outline import emit_outline
 from .tessellate import ring_edges
 
 List = None   # numba.typed.List for the kernels, bound when numba loads
@@ -48,7 +49,7 @@ FIRST_SLICE = 64
 
 
 def device_width(s: Shape, ctm, view_scale: float) -> float:
-    """The stroke's width in pixels, as _Flattener.shape reckons it (a stroke under one
+    """The stroke's width in pixels, as Flattener.shape reckons it (a stroke under one
     pixel is a hairline)."""
     return s.stroke.width * math.sqrt(abs(ctm.determinant)) * view_scale
 
@@ -60,20 +61,33 @@ def is_plain_stroke(s: Shape, ctm, view_scale: float) -> bool:
     st = s.stroke
     return ((s.fill is None or type(s.fill.paint) is Color)
             and st is not None and type(st.paint) is Color and not s.point
-            and st.width > 0 and st.dashes is None and len(s.path.verbs) > 0 and s.path.verbs[0] == _MOVE
+            and st.width > 0 and st.dashes is None and len(s.path.verbs) > 0
+            and s.path.verbs[0] == MOVE
             and device_width(s, ctm, view_scale) >= 1.0)
 
 
+# The two kernels take and give their arrays grouped in tuples (tuples of arrays are what a
+# kernel compiled ahead of time takes and hands back, tilerast.aot):
+# - paths: (verbs, vstart, points, pstart), fill_batch.path_arrays';
+# - xform: the Affine's (a, b, c, d, e, f) as a tuple of floats;
+# - fills, per shape i: (op, npts, nrows) (op _NONE: no fill; its point and row counts) and
+#   all fills' (points, PATH edges, FILL triangles), transformed, in shape order;
+# - geometry: (slot, joff, soff, points, starts, closed, seg, u): each shape's slot (-1:
+#   nothing to stroke), its first join (joff), per slot where its rows start (soff columns:
+#   points, contour starts, contours, segments) in the slots' flattened contours and their
+#   segments (stroke_geometry's arrays), end to end;
+# - joins: (cross, turn, dot) of every join, in shape order;
+# - styles: per shape (half width, cap, join, miter limit, arc step), as stroke_geometry
+#   takes them.
+
+
 @njit
-def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
-    """Per shape i: its fill as _Flattener.shape draws it (op, _NONE for none; point and row
-    counts; transformed points and PATH edges or FILL triangles, in shape order); its slot
-    in the stroke arrays (-1: nothing to stroke); per slot, its flattened contours and their
-    segments (stroke_geometry's arrays), end to end, with where each slot's start in them
-    (`soff` columns: points, contour starts, contours, segments); every join's cross and
-    dot products, in shape order (as (n, 1) columns), and the shapes' first join in them.
-    Arrays, not lists, so that a kernel compiled ahead of time (tilerast.jit) can hand
-    them to Python."""
+def _geometry(filled, paths, tol, box, xform):
+    """The fills, the geometry and every join's cross and dot products, as (n, 1) columns:
+    (fills, geometry, cross, dot). Arrays, not lists, so that a kernel compiled ahead of
+    time (tilerast.jit) can hand them to Python."""
+    verbs, vstart, points, pstart = paths
+    a, b, c, d, e, f = xform
     k = len(vstart) - 1
     fop = np.full(k, _NONE, np.uint8)
     fnpts = np.zeros(k, np.int64)
@@ -94,8 +108,8 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
     dot_l = List()
     for i in range(k):
         joff[i + 1] = joff[i]
-        out, starts, closed = _flatten_kernel(verbs[vstart[i]:vstart[i + 1]],
-                                              points[pstart[i]:pstart[i + 1]], tol, box)
+        out, starts, closed = flatten_kernel(verbs[vstart[i]:vstart[i + 1]],
+                                             points[pstart[i]:pstart[i + 1]], tol, box)
         if len(closed) == 0:
             continue
         if filled[i]:
@@ -104,12 +118,12 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
             if fop[i] != _NONE:
                 fnpts[i] = n = out.shape[0]
                 if fq + n > len(fpts):
-                    fpts = _grown(fpts, fq, fq + n)
-                _apply_into(out, fpts[fq:fq + n], a, b, c, d, e, f)
+                    fpts = grown_rows(fpts, fq, fq + n)
+                apply_points_into(out, fpts[fq:fq + n], a, b, c, d, e, f)
                 fq += n
         if out.shape[0] == 0:
             continue
-        seg, u, _, cross, dot = _segments(out, starts, closed)
+        seg, u, _, cross, dot = stroke_segments(out, starts, closed)
         j = slot[i] = len(pts_l)
         joff[i + 1] = joff[i] + len(cross)
         soff[j + 1, 0] = soff[j, 0] + out.shape[0]
@@ -123,19 +137,24 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
         u_l.append(u)
         cross_l.append(cross.reshape(-1, 1))
         dot_l.append(dot.reshape(-1, 1))
-    return (fop, fnpts, fnrows, fpts[:fq], fedges[:fne], ftris[:fnt], slot, joff, soff, _stack(pts_l, 2, np.float64),
-            _stack(starts_l, 1, np.int64).reshape(-1), _stack(closed_l, 1, np.bool_).reshape(-1),
-            _stack(seg_l, 2, np.int64), _stack(u_l, 2, np.float64),
-            _stack(cross_l, 1, np.float64), _stack(dot_l, 1, np.float64))
+    fills = (fop, fnpts, fnrows, fpts[:fq], fedges[:fne], ftris[:fnt])
+    geometry = (slot, joff, soff, _stack(pts_l, 2, np.float64),
+                _stack(starts_l, 1, np.int64).reshape(-1),
+                _stack(closed_l, 1, np.bool_).reshape(-1), _stack(seg_l, 2, np.int64),
+                _stack(u_l, 2, np.float64))
+    return fills, geometry, _stack(cross_l, 1, np.float64), _stack(dot_l, 1, np.float64)
 
 
 @njit
-def _outlines(fop, fnpts, fnrows, fpts, fedges, ftris, slot, joff, soff, spts, sstarts,
-              sclosed, sseg, su, cross, dot, turn, h, cap, join, limit, step, a, b, c, d, e,
-              f):
+def _outlines(fills, geometry, joins, styles, xform):
     """Per shape i, draws 2i (its fill, from _geometry) and 2i + 1 (its stroke): op (_NONE:
     nothing to draw), point and row counts; and all draws' transformed points, PATH edges
     and FILL triangles, in draw order."""
+    fop, fnpts, fnrows, fpts, fedges, ftris = fills
+    slot, joff, soff, spts, sstarts, sclosed, sseg, su = geometry
+    cross, turn, dot = joins
+    h, cap, join, limit, step = styles
+    a, b, c, d, e, f = xform
     k = len(slot)
     op = np.full(2 * k, _NONE, np.uint8)
     npts = np.zeros(2 * k, np.int64)
@@ -160,7 +179,7 @@ def _outlines(fop, fnpts, fnrows, fpts, fedges, ftris, slot, joff, soff, spts, s
             continue
         j0, j1 = joff[i], joff[i + 1]
         p, q = soff[j], soff[j + 1]
-        out, loops = _emit(spts[p[0]:q[0]], sstarts[p[1]:q[1]], sclosed[p[2]:q[2]],
+        out, loops = emit_outline(spts[p[0]:q[0]], sstarts[p[1]:q[1]], sclosed[p[2]:q[2]],
                            sseg[p[3]:q[3]], su[p[3]:q[3]], cross[j0:j1], turn[j0:j1],
                            dot[j0:j1], h[i], cap[i], join[i], limit[i], step[i])
         edges = ring_edges(loops)
@@ -170,7 +189,7 @@ def _outlines(fop, fnpts, fnrows, fpts, fedges, ftris, slot, joff, soff, spts, s
         npts[2 * i + 1] = out.shape[0]
         nrows[2 * i + 1] = edges.shape[0]
         edge_parts.append(edges)
-        pts_parts.append(_apply(out, a, b, c, d, e, f))
+        pts_parts.append(apply_points(out, a, b, c, d, e, f))
     return op, npts, nrows, _stack(pts_parts, 2, np.float64), _stack(edge_parts, 2, np.int32), \
         _stack(tri_parts, 3, np.int32)
 
@@ -191,7 +210,7 @@ def _stack(parts, width, dtype):
 
 
 def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:
-    tol, box = fl._local(ctm)
+    tol, box = fl.local(ctm)
     if len(shapes) < MIN_BATCH or not tol > 0:   # the one-shape path raises on a bad tolerance
         for s in shapes:
             fl.shape(s, ctm, opacity, None)
@@ -209,20 +228,21 @@ def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:
 
 def _draw(fl, shapes: list, ctm, opacity: float, tol: float, box) -> int:
     """Draw the shapes into fl's builder; the PATH edges they made."""
-    keep_box = _NO_BOX if box is None else np.asarray(box, np.float64)
-    *geometry, cross_column, dot_column = _geometry(
-        np.array([s.fill is not None for s in shapes], np.bool_), *path_arrays(shapes),
-        float(tol), keep_box, *ctm)
+    keep_box = NO_BOX if box is None else np.asarray(box, np.float64)
+    xform = tuple(float(v) for v in ctm)
+    fills, geometry, cross_column, dot_column = _geometry(
+        np.array([s.fill is not None for s in shapes], np.bool_), path_arrays(shapes),
+        float(tol), keep_box, xform)
     cross, dot = cross_column[:, 0], dot_column[:, 0]   # contiguous: a column of width 1
     strokes = [s.stroke for s in shapes]
     # as stroke_geometry: half the width, a miter limit of at least 1, the round arcs' step
     h = np.array([0.5 * st.width for st in strokes], np.float64)
     step = np.array([arc_step(hi, tol) if hi > 0 else 1.0 for hi in h.tolist()], np.float64)
+    styles = (h, np.array([int(st.cap) for st in strokes], np.int64),
+              np.array([int(st.join) for st in strokes], np.int64),
+              np.array([max(st.miter_limit, 1.0) for st in strokes], np.float64), step)
     op, npts, nrows, points, edges, tris = _outlines(
-        *geometry, cross, dot, np.arctan2(cross, dot), h,
-        np.array([int(st.cap) for st in strokes], np.int64),
-        np.array([int(st.join) for st in strokes], np.int64),
-        np.array([max(st.miter_limit, 1.0) for st in strokes], np.float64), step, *ctm)
+        fills, geometry, (cross, np.arctan2(cross, dot), dot), styles, xform)
     keep = np.nonzero(op != _NONE)[0]
     rules, flags, paints = [], [], []
     for q in keep.tolist():   # draw 2i: shape i's fill, 2i + 1: its stroke (paints in order)
@@ -230,10 +250,10 @@ def _draw(fl, shapes: list, ctm, opacity: float, tol: float, box) -> int:
         flags.append(0 if s.antialias else ALIASED)
         if q & 1:
             rules.append(Rule.NONZERO)
-            paints.append(fl._paint(s.stroke.paint, s.stroke.opacity * opacity, ctm))
+            paints.append(fl.paint(s.stroke.paint, s.stroke.opacity * opacity, ctm))
         else:
             rules.append(Rule.EVENODD if s.fill.rule == FillRule.EVENODD else Rule.NONZERO)
-            paints.append(fl._paint(s.fill.paint, s.fill.opacity * opacity, ctm))
+            paints.append(fl.paint(s.fill.paint, s.fill.opacity * opacity, ctm))
     fl.b.indexed_draws(op[keep], points, npts[keep], nrows[keep], edges, tris, rules, flags,
                        paints)
     return len(edges)

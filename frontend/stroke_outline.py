@@ -35,7 +35,7 @@ import numpy as np
 
 from frontend.curves import Contours
 from frontend.scene import LineCap, LineJoin
-from frontend.stroke import _chords, stroke_geometry
+from frontend.stroke import arc_chords, stroke_geometry
 from tilerast.jit import njit
 
 _ROUND_CAP, _SQUARE = int(LineCap.ROUND), int(LineCap.SQUARE)
@@ -129,7 +129,7 @@ def _side(points, p, pts, seg, u, seglen, joins_of, cross, turn, dot, s, h, join
             continue
         if how == 5:
             p = _arc_inside(points, p, vx, vy, s * (-u[s0, 1] * h), s * (u[s0, 0] * h),
-                            turn[q], _chords(turn[q], step))
+                            turn[q], arc_chords(turn[q], step))
         elif how >= 3:
             points[p, 0], points[p, 1] = cx, cy
             p += 1
@@ -164,8 +164,8 @@ def _size(starts, closed, n_seg, turn, cap, join, step):
     for q in range(len(turn)):
         npts += 8
         if join == _ROUND_JOIN:
-            npts += _chords(turn[q], step)
-    n_cap, n_dot = _chords(math.pi, step), _chords(2.0 * math.pi, step)
+            npts += arc_chords(turn[q], step)
+    n_cap, n_dot = arc_chords(math.pi, step), arc_chords(2.0 * math.pi, step)
     for i in range(len(closed)):
         c = starts[i + 1] - starts[i]
         if c == 1:
@@ -176,7 +176,7 @@ def _size(starts, closed, n_seg, turn, cap, join, step):
 
 
 @njit
-def _emit(pts, starts, closed, seg, u, cross, turn, dot, h, cap, join, limit, step):
+def emit_outline(pts, starts, closed, seg, u, cross, turn, dot, h, cap, join, limit, step):
     """Every loop's points and the loops' starts (the point count appended)."""
     points = np.empty((_size(starts, closed, len(seg), turn, cap, join, step), 2))
     loops = np.empty(2 * len(closed) + 1, np.int64)
@@ -190,7 +190,7 @@ def _emit(pts, starts, closed, seg, u, cross, turn, dot, h, cap, join, limit, st
         if c >= 2:
             inner += c - 2 + closed[i]
     joins_of = np.empty(max(len(seg), 1), np.int64)   # a contour's joins, vertex order
-    n_cap = _chords(math.pi, step)
+    n_cap = arc_chords(math.pi, step)
     p = nl = 0
     s = j = loop = 0
     for i in range(len(closed)):
@@ -206,7 +206,7 @@ def _emit(pts, starts, closed, seg, u, cross, turn, dot, h, cap, join, limit, st
                     # stroker's dot has (from +x; the other way round)
                     points[p, 0], points[p, 1] = x + h, y + 0.0
                     p = _arc_inside(points, p + 1, x, y, h, 0.0, -2.0 * math.pi,
-                                    _chords(2.0 * math.pi, step))
+                                    arc_chords(2.0 * math.pi, step))
                 else:
                     for dx, dy in ((-h, h), (h, h), (h, -h), (-h, -h)):
                         points[p, 0], points[p, 1] = x + dx, y + dy
@@ -252,5 +252,5 @@ def stroke_outline(contours: Contours, width: float, cap: LineCap, join: LineJoi
     if g is None:
         return np.zeros((0, 2), np.float64), np.zeros(1, np.int64)
     pts, starts, closed, seg, u, _, cross, dot, turn, h, limit, step = g
-    return _emit(pts, starts, closed, seg, u, cross, turn, dot, h, int(cap), int(join), limit,
-                 step)
+    return emit_outline(pts, starts, closed, seg, u, cross, turn, dot, h, int(cap), int(join),
+                        limit, step)

@@ -180,20 +180,20 @@ FALLBACK = """
 import json, sys
 import numpy as np
 from tilerast import aot, jit
-from tilerast.affine import _apply
+from tilerast.affine import apply_points
 from frontend.fill_batch import _fills
-from frontend.curves import _NO_BOX
+from frontend.curves import NO_BOX
 before = "numba" in sys.modules
 pts = np.arange(12.0).reshape(6, 2)
-compiled = _apply(pts, 2.0, 0.5, 0.0, 3.0, 1.0, -1.0)
+compiled = apply_points(pts, 2.0, 0.5, 0.0, 3.0, 1.0, -1.0)
 after_entry = "numba" in sys.modules
-strided = _apply(np.repeat(pts, 2, axis=0)[::2], 2.0, 0.5, 0.0, 3.0, 1.0, -1.0)
+strided = apply_points(np.repeat(pts, 2, axis=0)[::2], 2.0, 0.5, 0.0, 3.0, 1.0, -1.0)
 # two squares as one batch: the kernel calls others, which numba types from the Kernels
 verbs = np.array([0, 1, 1, 1, 4] * 2, np.uint8)
 square = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], np.float64)
 points = np.vstack([square, square + 5])
 starts = (np.array([0, 5, 10]), np.array([0, 4, 8]))
-args = (verbs, starts[0], points, starts[1], np.full(2, 0.1), np.tile(_NO_BOX, (2, 1)),
+args = (verbs, starts[0], points, starts[1], np.full(2, 0.1), np.tile(NO_BOX, (2, 1)),
         np.tile([1.0, 0.0, 0.0, 1.0, 0.0, 0.0], (2, 1)))
 a = _fills(*args)
 b = _fills(verbs, starts[0], np.repeat(points, 2, axis=0)[::2], *args[3:])

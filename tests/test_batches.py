@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 import frontend.fill_batch as fill_batch
 import frontend.flatten as flatten
 import frontend.stroke_batch as stroke_batch
-from frontend.curves import _NO_BOX
+from frontend.curves import NO_BOX
 from frontend.svg import SvgError, load_scene
 from tilerast.affine import Affine
 
@@ -137,14 +137,14 @@ _ENTRIES = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
 @given(xforms=st.lists(st.tuples(*[_ENTRIES] * 6), min_size=1, max_size=8))
 @settings(max_examples=150, deadline=None)
 def test_many_transforms_get_the_tolerance_and_keep_box_of_one_at_a_time(view_scale, xforms):
-    """_Flattener.local_many, what a fill batch under many transforms takes, against
-    _local, which the one-shape path takes: the same numbers, an infinite box for none."""
+    """Flattener.local_many, what a fill batch under many transforms takes, against
+    local, which the one-shape path takes: the same numbers, an infinite box for none."""
     canvas = np.array([[0.0, 0.0], [300.0, 200.0]])
-    fl = flatten._Flattener(view_scale, 0.25, flatten.ImageFilter.TRILINEAR, [], canvas)
+    fl = flatten.Flattener(view_scale, 0.25, flatten.ImageFilter.TRILINEAR, [], canvas)
     xforms += [tuple(Affine.rotate(33.0) @ Affine.scale(2.0, 0.5)), (1, 0, 0, 1, 0, 0)]
     tol, box = fl.local_many(np.array(xforms, np.float64))
     for i, t in enumerate(xforms):
-        one_tol, one_box = fl._local(Affine(*t))
+        one_tol, one_box = fl.local(Affine(*t))
         assert tol[i] == one_tol
-        want = _NO_BOX if one_box is None else one_box
+        want = NO_BOX if one_box is None else one_box
         assert np.array_equal(box[i], want, equal_nan=True), (t, box[i], want)

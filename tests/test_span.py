@@ -1,6 +1,7 @@
-"""raster_tri._span (a row's covered lattice interval, from float estimates made exact) against
-its twin in exact integer division, over the whole range setup allows: vertices anywhere in
-the guard box, rows and windows near the triangle and far from it, both lattice strides."""
+"""raster_tri.triangle_span (a row's covered lattice interval, from float estimates made exact)
+against its twin in exact integer division, over the whole range setup allows: vertices
+anywhere in the guard box, rows and windows near the triangle and far from it, both lattice
+strides."""
 from __future__ import annotations
 
 import numpy as np
@@ -8,7 +9,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from tilerast.limits import FIXED_ONE, GUARD_PX, MAX_SAMPLE_RATE
-from tilerast.raster_tri import HALF, _span, triangle_edges
+from tilerast.raster_tri import HALF, triangle_edges, triangle_span
 
 LATTICE = GUARD_PX * FIXED_ONE   # a setup vertex, in 1/FIXED_ONE px, is within +-LATTICE
 
@@ -57,7 +58,7 @@ def test_span_matches_exact_division(xy, n, row, near, aliased, k0, width):
     else:         # a sample row
         args = (FIXED_ONE, HALF, (row // FIXED_ONE) * step + FIXED_ONE * (row % n) + HALF,
                 k0 * n, (k0 + width) * n)
-    assert_same_span(_span(edges, *args), span_twin(edges, *args))
+    assert_same_span(triangle_span(edges, *args), span_twin(edges, *args))
 
 
 @settings(max_examples=2000, deadline=None)
@@ -75,4 +76,4 @@ def test_span_bound_at_a_large_quotient_edge(a, sign, n, k, rem):
     edges[1] = (0, 0, 0)   # always inside: r = 0
     edges[2] = (0, 0, 0)
     args = (stride, HALF, 0, -k - 8, -k + 8)   # the bound is near -k
-    assert_same_span(_span(edges, *args), span_twin(edges, *args))
+    assert_same_span(triangle_span(edges, *args), span_twin(edges, *args))

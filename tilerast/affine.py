@@ -19,16 +19,16 @@ from .jit import njit
 
 
 @njit
-def _apply(p, a, b, c, d, e, f):
+def apply_points(p, a, b, c, d, e, f):
     # one loop instead of eight numpy calls: shapes are small and many
     out = np.empty_like(p)
-    _apply_into(p, out, a, b, c, d, e, f)
+    apply_points_into(p, out, a, b, c, d, e, f)
     return out
 
 
 @njit
-def _apply_into(p, out, a, b, c, d, e, f):
-    """_apply's points written into `out`, which may be `p` itself."""
+def apply_points_into(p, out, a, b, c, d, e, f):
+    """apply_points's points written into `out`, which may be `p` itself."""
     for i in range(p.shape[0]):
         x = p[i, 0]
         y = p[i, 1]
@@ -98,7 +98,7 @@ class Affine(NamedTuple):
     def apply(self, points: np.ndarray) -> np.ndarray:
         """Transform an (n, 2) float64 array of points (a new array)."""
         p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
-        return _apply(p, *self)
+        return apply_points(p, *self)
 
     def apply_point(self, x: float, y: float) -> tuple[float, float]:
         return (self.a * x + self.c * y + self.e, self.b * x + self.d * y + self.f)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .commands import ALIASED, Rule
 from .intdiv import ceil_div, floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
@@ -28,8 +29,8 @@ from .raster_path import downward
 from .raster_tri import HALF
 from .threads import draw_parts, run_all
 
-EVENODD = 1
-FLAG_ALIASED = 1
+EVENODD = int(Rule.EVENODD)
+FLAG_ALIASED = ALIASED
 # Room for the edge lists to start with, in entries per edge: most edges touch one or two
 # tiles (f_tigerlike at 4096^2 has 1.06 entries an edge, c_strokes2k 1.5)
 ENTRIES_PER_EDGE = 2
@@ -54,8 +55,8 @@ def _x_at(x0, y0, dx, dy, y):
 
 
 @njit
-def _bin_paths(edge_fx, edge_draw, e_start, e_stop, draw_flags, draw_rule, draw_bbox, n,
-               tile_size, tiles_x, tiles_y, ent_edges):
+def bin_path_edges(edge_fx, edge_draw, e_start, e_stop, draw_flags, draw_rule, draw_bbox, n,
+                   tile_size, tiles_x, tiles_y, ent_edges):
     """The path fields of Bins for the draws of edges e_start .. e_stop (whole draws);
     the edge lists go into `ent_edges`, grown here when they need more room."""
     ne = e_stop
@@ -207,11 +208,11 @@ def bin_paths(sc, tiles_x: int, tiles_y: int, tile_size: int, n: int,
     cuts = draw_parts(sc.edge_draw, threads)
     # the edge lists' buffer comes from numpy, which asks for huge pages for big arrays:
     # fewer page faults than the kernel's own allocation
-    parts = run_all([lambda a=a, b=b: _bin_paths(sc.edge_fx, sc.edge_draw, a, b, sc.draw_flags,
-                                                 sc.draw_rule, sc.draw_bbox, n, tile_size,
-                                                 tiles_x, tiles_y,
-                                                 np.empty(ENTRIES_PER_EDGE * (b - a) + 64,
-                                                          np.int32))
+    parts = run_all([lambda a=a, b=b: bin_path_edges(sc.edge_fx, sc.edge_draw, a, b, sc.draw_flags,
+                                                     sc.draw_rule, sc.draw_bbox, n, tile_size,
+                                                     tiles_x, tiles_y,
+                                                     np.empty(ENTRIES_PER_EDGE * (b - a) + 64,
+                                                              np.int32))
                      for a, b in zip(cuts[:-1], cuts[1:])])
     return parts[0] if len(parts) == 1 else merge_runs(parts)
 

@@ -23,12 +23,16 @@ import math
 import numpy as np
 
 from .blend import materialize, split_pixel
+from .commands import Composite
 from .jit import njit
 
-CLIP = 16        # commands.Composite.CLIP
-LUMINANCE = 17   # commands.Composite.LUMINANCE
+CLIP = int(Composite.CLIP)
+LUMINANCE = int(Composite.LUMINANCE)
 MULTIPLY, SCREEN, OVERLAY, DARKEN, LIGHTEN, COLOR_DODGE, COLOR_BURN, HARD_LIGHT, \
-    SOFT_LIGHT, DIFFERENCE, EXCLUSION, HUE, SATURATION, COLOR, LUMINOSITY = range(1, 16)
+    SOFT_LIGHT, DIFFERENCE, EXCLUSION, HUE, SATURATION, COLOR, LUMINOSITY = (
+        int(Composite[name]) for name in (
+            "MULTIPLY SCREEN OVERLAY DARKEN LIGHTEN COLOR_DODGE COLOR_BURN HARD_LIGHT "
+            "SOFT_LIGHT DIFFERENCE EXCLUSION HUE SATURATION COLOR LUMINOSITY").split())
 # resvg's (tiny-skia's) luminance coefficients, the linearRGB ones of SVG 1.1's mask
 LUMA_R, LUMA_G, LUMA_B = 0.2125, 0.7154, 0.0721
 

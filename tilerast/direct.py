@@ -6,7 +6,7 @@ into. Output: the layer's pixels and samples blended in place.
 
 A draw made of a single triangle cannot overlap itself, so its coverage is just "inside the
 triangle": there is nothing to count. The row spans are the same exact integer intervals
-`raster_tri.raster_triangle` computes (`_span`), whole pixels are blended as a run of the
+`raster_tri.raster_triangle` computes (`triangle_span`), whole pixels are blended as a run of the
 planar row and only the pixels at the ends of the spans are blended per sample, so the
 result is bit for bit what stencil-then-cover gives, without writing, summing and clearing
 the stencil over the triangle's box (b_tris10k: most of each box is outside its triangle).
@@ -19,7 +19,7 @@ from .blend import bit_run, blend_pixels, blend_run, materialize
 from .intdiv import floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
-from .raster_tri import HALF, _span, triangle_edges
+from .raster_tri import HALF, triangle_edges, triangle_span
 
 
 @njit
@@ -47,7 +47,7 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
     for y in range(y0, y1):
         prow = (y - oy) * pitch - ox
         if aliased:  # the pixel centre decides for all N*N samples
-            lo, hi = _span(edges, step, HALF * n, y * step + HALF * n, x0, x1)
+            lo, hi = triangle_span(edges, step, HALF * n, y * step + HALF * n, x0, x1)
             if lo < hi:
                 blend_run(col, split, samp, prow + lo, prow + hi, nn, color)
             continue
@@ -58,8 +58,8 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
         a0 = x1
         a1 = x0
         for sy in range(n):
-            lo, hi = _span(edges, FIXED_ONE, HALF, y * step + FIXED_ONE * sy + HALF,
-                           x0 * n, x1 * n)
+            lo, hi = triangle_span(edges, FIXED_ONE, HALF, y * step + FIXED_ONE * sy + HALF,
+                                   x0 * n, x1 * n)
             slo[sy] = lo
             shi[sy] = hi
             if lo >= hi:

@@ -73,8 +73,9 @@ def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
     max_side_check(w, h)
     t0 = time.perf_counter()
     paths = paths.result(cl) if paths is not None else None
-    scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.color_space,
-                                  s.worker_count, paths)
+    world_to_canvas, origin = viewport.snap_frame()
+    scene, stats = setup_commands(cl, world_to_canvas, w, h, s.color_space, s.worker_count,
+                                  paths, origin)
     if stats.dropped_nonfinite and warnings is not None:
         warnings.append(f"{stats.dropped_nonfinite} triangles or lines with non-finite "
                         "coordinates (NaN or infinity) were skipped")

@@ -21,9 +21,9 @@ from typing import NamedTuple
 import numpy as np
 
 from .bin import tile_grid
-from .bin_path import ENTRIES_PER_EDGE, _bin_paths, merge_runs
+from .bin_path import ENTRIES_PER_EDGE, bin_path_edges, merge_runs
 from .commands import CommandList, Op
-from .setup import _edge_pass
+from .setup import edge_pass
 
 
 class PathSetup(NamedTuple):
@@ -92,14 +92,15 @@ class PathStream:
         bbox = np.zeros((len(draws), 4), np.int32)
         bbox[:, 0:2] = np.iinfo(np.int32).max    # as setup starts a PATH draw's box
         ne = len(edges)
-        fx, fx_draw, dropped, cut = _edge_pass(pts, *m, edges, draw, w, h, bbox,
-                                               np.empty((ne + 16, 4), np.int32),
-                                               np.empty(ne + 16, np.int32))
+        # the frame is its own canvas: origin (0, 0) (setup takes no stream for a block)
+        fx, fx_draw, dropped, cut = edge_pass(pts, *m, edges, draw, 0, 0, w, h, bbox,
+                                              np.empty((ne + 16, 4), np.int32),
+                                              np.empty(ne + 16, np.int32))
         binned = bbox.copy()   # empty boxes are zero by the time setup's boxes are binned
         binned[(binned[:, 0] >= binned[:, 2]) | (binned[:, 1] >= binned[:, 3])] = 0
         tiles_x, tiles_y = tile_grid(w, h, tile)
-        bins = _bin_paths(fx, fx_draw, 0, len(fx), flags, rule, binned, n, tile, tiles_x,
-                          tiles_y, np.empty(ENTRIES_PER_EDGE * len(fx) + 64, np.int32))
+        bins = bin_path_edges(fx, fx_draw, 0, len(fx), flags, rule, binned, n, tile, tiles_x,
+                              tiles_y, np.empty(ENTRIES_PER_EDGE * len(fx) + 64, np.int32))
         return first_draw, len(draws), ne, fx, fx_draw, dropped, cut, bbox, bins
 
     def close(self, share: bool = False) -> None:

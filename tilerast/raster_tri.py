@@ -140,7 +140,7 @@ def add_sample(st, p, s, nn, v):
 
 
 @njit
-def _span(edges, stride, offset, py, k0, k1):
+def triangle_span(edges, stride, offset, py, k0, k1):
     """The integers k in [k0, k1) whose lattice point (k * stride + offset, py) is inside all
     three edges: a half-open interval [lo, hi), empty when lo >= hi. Exact integer bounds of
     A * (k * stride + offset) + B * py + C >= 0, so it agrees with the per-sample test.
@@ -229,7 +229,7 @@ def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st
     for y in range(y0, y1):
         rrow = (y - oy) * rp - ox
         if aliased:  # the pixel centre decides, as for N = 1
-            lo, hi = _span(edges, step, HALF * n, y * step + HALF * n, x0, x1)
+            lo, hi = triangle_span(edges, step, HALF * n, y * step + HALF * n, x0, x1)
             if lo >= hi:
                 continue
             st.run_w[rrow + lo] += sign
@@ -245,8 +245,8 @@ def raster_triangle(xy, sign, bbox, aliased, n, ox, oy, tw, th, pitch, edges, st
         a0 = x1
         a1 = x0
         for sy in range(n):
-            lo, hi = _span(edges, FIXED_ONE, HALF, y * step + FIXED_ONE * sy + HALF,
-                           x0 * n, x1 * n)
+            lo, hi = triangle_span(edges, FIXED_ONE, HALF, y * step + FIXED_ONE * sy + HALF,
+                                   x0 * n, x1 * n)
             slo[sy] = lo
             shi[sy] = hi
             if lo >= hi:

@@ -83,8 +83,9 @@ class SetupStats(NamedTuple):
 
 
 @njit
-def _clip_triangle(xs, ys, bound, out_x, out_y):
-    """Sutherland-Hodgman clip of one triangle to the box [-bound, bound]^2.
+def _clip_triangle(xs, ys, cx, cy, bound, out_x, out_y):
+    """Sutherland-Hodgman clip of one triangle to the box [cx - bound, cx + bound] x
+    [cy - bound, cy + bound] (cx, cy, bound: whole numbers, so the box's sides are exact).
 
     An edge is always intersected with its endpoints in a canonical order, so two triangles
     that share an edge get bit-identical clip points and stay watertight."""
@@ -99,11 +100,12 @@ def _clip_triangle(xs, ys, bound, out_x, out_y):
     for plane in range(4):
         axis = plane >> 1
         sgn = 1.0 if (plane & 1) == 0 else -1.0
+        centre = cx if axis == 0 else cy
         m = 0
         for i in range(n):
             j = (i + 1) % n
-            ci = (px[i] if axis == 0 else py[i]) * sgn
-            cj = (px[j] if axis == 0 else py[j]) * sgn
+            ci = ((px[i] if axis == 0 else py[i]) - centre) * sgn
+            cj = ((px[j] if axis == 0 else py[j]) - centre) * sgn
             in_i = ci <= bound
             in_j = cj <= bound
             if in_i:
@@ -115,15 +117,15 @@ def _clip_triangle(xs, ys, bound, out_x, out_y):
                 ax, ay, bx, by = px[i], py[i], px[j], py[j]
                 if (bx < ax) or (bx == ax and by < ay):
                     ax, ay, bx, by = bx, by, ax, ay
-                ca = (ax if axis == 0 else ay) * sgn
-                cb = (bx if axis == 0 else by) * sgn
+                ca = ((ax if axis == 0 else ay) - centre) * sgn
+                cb = ((bx if axis == 0 else by) - centre) * sgn
                 t = (bound - ca) / (cb - ca)
                 if axis == 0:
-                    qx[m] = bound * sgn
+                    qx[m] = centre + bound * sgn
                     qy[m] = ay + t * (by - ay)
                 else:
                     qx[m] = ax + t * (bx - ax)
-                    qy[m] = bound * sgn
+                    qy[m] = centre + bound * sgn
                 m += 1
         n = m
         for i in range(n):
@@ -138,8 +140,9 @@ def _clip_triangle(xs, ys, bound, out_x, out_y):
 
 
 @njit
-def _clip_triangles(coords, draw, bound):
-    """Clip each (x0,y0,x1,y1,x2,y2) row to the guard box and fan the result."""
+def _clip_triangles(coords, draw, ox, oy, bound):
+    """Clip each (x0,y0,x1,y1,x2,y2) row to the guard box around (ox, oy) and fan the
+    result."""
     nt = coords.shape[0]
     out = np.empty((nt * 5, 6))
     out_draw = np.empty(nt * 5, np.int32)
@@ -152,7 +155,7 @@ def _clip_triangles(coords, draw, bound):
         for k in range(3):
             xs[k] = coords[t, 2 * k]
             ys[k] = coords[t, 2 * k + 1]
-        n = _clip_triangle(xs, ys, bound, cx, cy)
+        n = _clip_triangle(xs, ys, float(ox), float(oy), bound, cx, cy)
         for k in range(1, n - 1):
             out[m, 0] = cx[0]
             out[m, 1] = cy[0]
@@ -172,10 +175,12 @@ def _draw_ranges(cl: CommandList, op: Op) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit
-def _triangle_pass(pts, tris, draw, width, height):
-    """One pass over triangles given as (pts, tris): drop non-finite, off-screen, degenerate
-    and empty-box ones; list those beyond the guard box for clipping; snap the rest. Every
-    caller passes tris as int32 (as a CommandList holds them): one compiled specialization.
+def _triangle_pass(pts, tris, draw, ox, oy, width, height):
+    """One pass over triangles given as (pts, tris), in canvas pixels: drop non-finite,
+    off-screen (the screen: width x height from the whole pixel (ox, oy) on), degenerate and
+    empty-box ones; list those beyond the guard box around (ox, oy) for clipping; snap the
+    rest, relative to (ox, oy). Every caller passes tris as int32 (as a CommandList holds
+    them): one compiled specialization.
 
     Returns (xy, bbox, positive, draw, far, dropped): snapped vertices (1/FIXED_ONE px),
     pixel boxes [x0, y0, x1, y1) clipped to the screen, area > 0, the kept triangles' draws,
@@ -205,14 +210,14 @@ def _triangle_pass(pts, tris, draw, width, height):
         x1 = max(c[0], max(c[2], c[4]))
         y0 = min(c[1], min(c[3], c[5]))
         y1 = max(c[1], max(c[3], c[5]))
-        if x1 < 0 or y1 < 0 or x0 > width or y0 > height:
+        if x1 < ox or y1 < oy or x0 > ox + width or y0 > oy + height:
             continue
-        if max(-x0, x1) >= GUARD_PX or max(-y0, y1) >= GUARD_PX:
+        if max(ox - x0, x1 - ox) >= GUARD_PX or max(oy - y0, y1 - oy) >= GUARD_PX:
             far[nfar] = t
             nfar += 1
             continue
-        for k in range(6):
-            xy[m, k] = np.int64(np.rint(c[k] * FIXED_ONE))
+        for k in range(6):   # snapped in the canvas, then moved by whole pixels
+            xy[m, k] = np.int64(np.rint(c[k] * FIXED_ONE)) - (oy if k & 1 else ox) * FIXED_ONE
         area = ((xy[m, 2] - xy[m, 0]) * (xy[m, 5] - xy[m, 1])
                 - (xy[m, 4] - xy[m, 0]) * (xy[m, 3] - xy[m, 1]))
         if area == 0:
@@ -238,32 +243,36 @@ _NO_TRIANGLES = (np.zeros((0, 6), np.int64), np.zeros((0, 4), np.int32), np.zero
                  np.zeros(0, np.int32))
 
 
-def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
-    """FILL triangles in screen space (`pts`: the screen points): dropped, clipped and
-    snapped by `_triangle_pass`."""
+def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int,
+                      origin: tuple[int, int] = (0, 0)):
+    """FILL triangles in screen space (`pts`: the canvas points, the screen from `origin`
+    on): dropped, clipped and snapped by `_triangle_pass`."""
     # the builder appends FILL triangles in draw order, so triangles[i] belongs to draw[i]
     _, draw = _draw_ranges(cl, Op.FILL)
     if len(draw) == 0:   # no kernel call, not even its load from the cache (a few ms)
         return _NO_TRIANGLES[:4] + (0, 0)
-    xy, bbox, pos, tdraw, far, dropped = _triangle_pass(pts, cl.triangles, draw, width, height)
+    ox, oy = origin
+    xy, bbox, pos, tdraw, far, dropped = _triangle_pass(pts, cl.triangles, draw, ox, oy, width,
+                                                        height)
     if len(far):
         coords = pts[cl.triangles[far]].reshape(-1, 6)
-        cc, cd = _clip_triangles(coords, draw[far], float(GUARD_PX - 1))
+        cc, cd = _clip_triangles(coords, draw[far], ox, oy, float(GUARD_PX - 1))
         extra = _triangle_pass(cc.reshape(-1, 2),
                                np.arange(3 * len(cc), dtype=np.int32).reshape(-1, 3), cd,
-                               width, height)
+                               ox, oy, width, height)
         xy, bbox, pos, tdraw = (np.concatenate([u, v]) for u, v in
                                 zip((xy, bbox, pos, tdraw), extra[:4]))
     return xy, bbox, pos, tdraw, dropped, len(far)
 
 
 @njit
-def _put_edge(out, out_draw, m, x0, y0, x1, y1, d):
-    """Snap and append one edge unless it snaps to a point."""
-    out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE))
-    out[m, 1] = np.int64(np.rint(y0 * FIXED_ONE))
-    out[m, 2] = np.int64(np.rint(x1 * FIXED_ONE))
-    out[m, 3] = np.int64(np.rint(y1 * FIXED_ONE))
+def _put_edge(out, out_draw, m, x0, y0, x1, y1, d, ox, oy):
+    """Snap and append one edge (canvas pixels, snapped relative to (ox, oy)) unless it
+    snaps to a point."""
+    out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE)) - ox * FIXED_ONE
+    out[m, 1] = np.int64(np.rint(y0 * FIXED_ONE)) - oy * FIXED_ONE
+    out[m, 2] = np.int64(np.rint(x1 * FIXED_ONE)) - ox * FIXED_ONE
+    out[m, 3] = np.int64(np.rint(y1 * FIXED_ONE)) - oy * FIXED_ONE
     if out[m, 0] == out[m, 2] and out[m, 1] == out[m, 3]:
         return m
     out_draw[m] = d
@@ -271,10 +280,12 @@ def _put_edge(out, out_draw, m, x0, y0, x1, y1, d):
 
 
 @njit
-def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbox, out,
-               out_draw):
+def edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, ox, oy, width, height, draw_bbox, out,
+              out_draw):
     """PATH edges on screen (see SetupScene), from the world points `pts` and the world ->
-    screen affine (ma .. mf, applied here as Affine.apply does, the same arithmetic): those
+    canvas affine (ma .. mf, applied here as Affine.apply does, the same arithmetic), the
+    screen being width x height canvas pixels from the whole pixel (ox, oy) on, its fixed
+    point the canvas's moved by (ox, oy) (tilerast.viewport.Viewport.snap_frame): those
     wholly above, below or right of the screen dropped, the rest snapped; an edge reaching
     beyond the guard box is cut where it crosses its sides first, the part above, below or
     right of it dropped and the part left of it moved onto its left side. A cut point is
@@ -285,10 +296,10 @@ def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbo
     Returns (edge_fx, draw, dropped, cut)."""
     n = edges.shape[0]
     g = GUARD_PX - 1.0
-    xl = -g
-    xr = g
-    yt = -g
-    yb = g
+    xl = ox - g   # the guard box around the origin, in canvas pixels (whole numbers: exact)
+    xr = ox + g
+    yt = oy - g
+    yb = oy + g
     px = np.empty(4)
     py = np.empty(4)
     m = 0
@@ -310,17 +321,17 @@ def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbo
         if not (np.isfinite(x0) and np.isfinite(y0) and np.isfinite(x1) and np.isfinite(y1)):
             dropped += 1
             continue
-        if min(y0, y1) >= height or max(y0, y1) <= 0.0:
+        if min(y0, y1) >= oy + height or max(y0, y1) <= oy:
             continue   # no sample row crossed, no vertex beside a tile
-        if min(x0, x1) >= width:
+        if min(x0, x1) >= ox + width:
             right[draw[e]] = True   # no row crossed left of a sample, no vertex left of a tile
             continue
-        if max(max(abs(x0), abs(x1)), max(abs(y0), abs(y1))) < g:
+        if max(max(abs(x0 - ox), abs(x1 - ox)), max(abs(y0 - oy), abs(y1 - oy))) < g:
             # _put_edge written out: a call per edge taking arrays costs reference counts
-            out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE))
-            out[m, 1] = np.int64(np.rint(y0 * FIXED_ONE))
-            out[m, 2] = np.int64(np.rint(x1 * FIXED_ONE))
-            out[m, 3] = np.int64(np.rint(y1 * FIXED_ONE))
+            out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE)) - ox * FIXED_ONE
+            out[m, 1] = np.int64(np.rint(y0 * FIXED_ONE)) - oy * FIXED_ONE
+            out[m, 2] = np.int64(np.rint(x1 * FIXED_ONE)) - ox * FIXED_ONE
+            out[m, 3] = np.int64(np.rint(y1 * FIXED_ONE)) - oy * FIXED_ONE
             if out[m, 0] != out[m, 2] or out[m, 1] != out[m, 3]:
                 out_draw[m] = draw[e]
                 m += 1
@@ -359,7 +370,7 @@ def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbo
             if min(ax, bx) < xl or (ax == xl and bx == xl):
                 ax = xl
                 bx = xl
-            m = _put_edge(out, out_draw, m, ax, py[i], bx, py[i + 1], draw[e])
+            m = _put_edge(out, out_draw, m, ax, py[i], bx, py[i + 1], draw[e], ox, oy)
     kept = np.zeros(draw_bbox.shape[0], np.bool_)
     for e in range(m):
         d = out_draw[e]
@@ -379,8 +390,9 @@ def _edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, width, height, draw_bbo
 
 
 def _screen_edges(cl: CommandList, m: Affine, width: int, height: int,
-                  draw_bbox: np.ndarray, threads: int):
-    """PATH edges on screen: (edge_fx, edge_draw, dropped, cut); grows draw_bbox by them.
+                  draw_bbox: np.ndarray, threads: int, origin: tuple[int, int] = (0, 0)):
+    """PATH edges on screen (`m`: world -> canvas, the screen from `origin` on):
+    (edge_fx, edge_draw, dropped, cut); grows draw_bbox by them.
     Runs of whole draws go through the edge pass on up to `threads` threads: a draw's rows
     of draw_bbox are written by its run's pass only."""
     _, draw = _draw_ranges(cl, Op.PATH)
@@ -390,10 +402,10 @@ def _screen_edges(cl: CommandList, m: Affine, width: int, height: int,
     cuts = draw_parts(draw, threads)
     # numpy allocates the outputs, not the kernel: numpy asks for huge pages for big arrays
     # (madvise), so writing f_tigerlike's 45 MB of edges takes far fewer page faults
-    parts = run_all([lambda a=a, b=b: _edge_pass(cl.points, *ma, cl.edges[a:b], draw[a:b],
-                                                 width, height, draw_bbox,
-                                                 np.empty((b - a + 16, 4), np.int32),
-                                                 np.empty(b - a + 16, np.int32))
+    parts = run_all([lambda a=a, b=b: edge_pass(cl.points, *ma, cl.edges[a:b], draw[a:b],
+                                                *origin, width, height, draw_bbox,
+                                                np.empty((b - a + 16, 4), np.int32),
+                                                np.empty(b - a + 16, np.int32))
                      for a, b in zip(cuts[:-1], cuts[1:])])
     if len(parts) == 1:
         return parts[0]
@@ -401,8 +413,10 @@ def _screen_edges(cl: CommandList, m: Affine, width: int, height: int,
             sum(p[2] for p in parts), sum(p[3] for p in parts))
 
 
-def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
-    """Each POINT becomes the two triangles of the screen pixel it falls in."""
+def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int,
+                     origin: tuple[int, int]):
+    """Each POINT becomes the two triangles of the pixel it falls in (`pts`: canvas points,
+    the screen from `origin` on)."""
     pid, draw = _draw_ranges(cl, Op.POINT)
     if len(pid) == 0:
         return _NO_TRIANGLES[:4]
@@ -412,18 +426,20 @@ def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int):
     sq = np.stack([p, p + [1.0, 0.0], p + 1.0, p + [0.0, 1.0]], axis=1).reshape(-1, 2)
     base = 4 * np.arange(len(p))[:, None]
     tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]]).astype(np.int32)
-    return _triangle_pass(sq, tris, np.concatenate([draw, draw]), width, height)[:4]
+    return _triangle_pass(sq, tris, np.concatenate([draw, draw]), *origin, width, height)[:4]
 
 
-def _clip_segments(p: np.ndarray, width: int, height: int):
-    """Liang-Barsky clip of (n, 4) segments to the screen; returns the kept rows and mask."""
+def _clip_segments(p: np.ndarray, ox: int, oy: int, width: int, height: int):
+    """Liang-Barsky clip of (n, 4) segments to the screen (width x height from (ox, oy) on);
+    returns the kept rows and mask."""
     x0, y0, x1, y1 = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
     dx, dy = x1 - x0, y1 - y0
     t0 = np.zeros(len(p))
     t1 = np.ones(len(p))
     keep = np.ones(len(p), bool)
     with np.errstate(divide="ignore", invalid="ignore"):
-        for q, r in ((-dx, x0), (dx, width - x0), (-dy, y0), (dy, height - y0)):
+        for q, r in ((-dx, x0 - ox), (dx, (ox + width) - x0), (-dy, y0 - oy),
+                     (dy, (oy + height) - y0)):
             parallel = q == 0
             keep &= ~(parallel & (r < 0))
             t = r / q
@@ -434,7 +450,8 @@ def _clip_segments(p: np.ndarray, width: int, height: int):
     return out, keep
 
 
-def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int):
+def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int,
+                     origin: tuple[int, int]):
     hid, draw = _draw_ranges(cl, Op.HAIRLINE)
     if len(hid) == 0:
         return np.zeros((0, 4), np.int64), np.zeros(0, np.int32), 0
@@ -443,9 +460,9 @@ def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int):
     finite = np.isfinite(p).all(axis=1)
     dropped = int((~finite).sum())
     p, draw = p[finite], draw[finite]
-    p, keep = _clip_segments(p, width, height)
+    p, keep = _clip_segments(p, *origin, width, height)
     p, draw = p[keep], draw[keep]
-    fx = np.rint(p * FIXED_ONE).astype(np.int64)
+    fx = np.rint(p * FIXED_ONE).astype(np.int64) - np.tile(origin, 2) * FIXED_ONE
     moving = (fx[:, 0] != fx[:, 2]) | (fx[:, 1] != fx[:, 3])
     return fx[moving], draw[moving], dropped
 
@@ -481,20 +498,27 @@ def _layer_bboxes(op: np.ndarray, first: np.ndarray, bbox: np.ndarray) -> None:
 
 
 def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height: int,
-                   color_space: str, threads: int = 1,
-                   paths=None) -> tuple[SetupScene, SetupStats]:
+                   color_space: str, threads: int = 1, paths=None,
+                   origin: tuple[int, int] = (0, 0)) -> tuple[SetupScene, SetupStats]:
     """The SetupScene of `cl`; its PATH edges on up to `threads` threads (tilerast.threads),
     with the same result for any count, or taken from `paths` (a path_stream.PathSetup of
-    cl made for this affine and screen)."""
+    cl made for this affine and screen). With an `origin` (whole pixels), `world_to_screen`
+    maps to a larger canvas and the screen is its width x height pixels from `origin` on:
+    geometry is snapped in the canvas's fixed point and moved by the origin in integers, so
+    a block of a canvas has the canvas's coverage, byte for byte (frontend.blocks); paints'
+    screen -> texel affines are the canvas's moved by the origin in float64."""
     color.check_color_space(color_space)
     m = world_to_screen
+    ox, oy = origin = (int(origin[0]), int(origin[1]))
+    # the screen's own affine, for paints (the canvas's where the screen is the canvas)
+    screen_m = m if origin == (0, 0) else Affine.translate(-float(ox), -float(oy)) @ m
     nd = len(cl.draws)
     # once, for triangles, points and hairlines alike; PATH edges map their own points
     others = np.isin(cl.draws["op"], (Op.FILL, Op.POINT, Op.HAIRLINE)).any()
     screen = m.apply(cl.points) if others else np.zeros((0, 2))
     tri, bbox, positive, tri_draw, dropped, clipped = _screen_triangles(cl, screen, width,
-                                                                        height)
-    points = _point_triangles(cl, screen, width, height)
+                                                                        height, origin)
+    points = _point_triangles(cl, screen, width, height, origin)
     if len(points[0]) or clipped:  # appended after the fills: restore draw order
         tri, bbox, positive, tri_draw = (np.concatenate([u, v]) for u, v in
                                          zip((tri, bbox, positive, tri_draw), points))
@@ -503,7 +527,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     rule = cl.draws["rule"]
     sign = np.where(positive, 1, -1).astype(np.int8)
 
-    seg, seg_draw, seg_dropped = _screen_segments(cl, screen, width, height)
+    seg, seg_draw, seg_dropped = _screen_segments(cl, screen, width, height, origin)
     # pixel boxes grown by one pixel: a hairline's filter reaches the row beyond its centre
     seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // FIXED_ONE - 1,
                          np.minimum(seg[:, 1], seg[:, 3]) // FIXED_ONE - 1,
@@ -515,14 +539,15 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_bbox[:, 0:2] = np.iinfo(np.int32).max
     _union_bbox(bbox, tri_draw, draw_bbox)
     _union_bbox(seg_bbox, seg_draw, draw_bbox)
-    if paths is not None and paths.frame[:3] == (tuple(float(v) for v in m), width, height):
+    if paths is not None and origin == (0, 0) and \
+            paths.frame[:3] == (tuple(float(v) for v in m), width, height):
         edge_fx, edge_draw, edge_dropped, edge_cut = (paths.edge_fx, paths.edge_draw,
                                                       paths.dropped, paths.cut)
         rows = np.flatnonzero(cl.draws["op"][:len(paths.bbox)] == Op.PATH)
         draw_bbox[rows] = paths.bbox[rows]   # a PATH draw's box grows by its edges only
     else:
         edge_fx, edge_draw, edge_dropped, edge_cut = _screen_edges(cl, m, width, height,
-                                                                   draw_bbox, threads)
+                                                                   draw_bbox, threads, origin)
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
     op = cl.draws["op"]
@@ -542,9 +567,10 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_color = color.to_blend_space(rgba, color_space)
     draw_opacity = np.where(op == Op.POP_LAYER, cl.draws["alpha"], 1.0).astype(np.float32)
 
-    im = setup_images(cl, m, op, kind, pidx, draw_bbox, color_space)
-    grad, tex_data, tex_info = setup_gradients(cl, m, op, kind, pidx, draw_bbox, color_space,
-                                               im.inv, im.tex, im.tex_data, im.tex_info)
+    im = setup_images(cl, screen_m, op, kind, pidx, draw_bbox, color_space)
+    grad, tex_data, tex_info = setup_gradients(cl, screen_m, op, kind, pidx, draw_bbox,
+                                               color_space, im.inv, im.tex, im.tex_data,
+                                               im.tex_info)
 
     # clipped strokes: their triangles' edges, one PATH draw each (tilerast.union_edges)
     union = (rule == Rule.UNION) & (op == Op.FILL)

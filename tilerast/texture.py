@@ -35,13 +35,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from .commands import IMAGE_REPEAT, ImageFilter
 from .jit import njit
 from .mipmap import TEXEL_ONE
 
-NEAREST = 0
-BILINEAR = 1
-TRILINEAR = 2
-REPEAT = 4   # tilerast.commands.IMAGE_REPEAT
+NEAREST = int(ImageFilter.NEAREST)
+BILINEAR = int(ImageFilter.BILINEAR)
+TRILINEAR = int(ImageFilter.TRILINEAR)
+REPEAT = IMAGE_REPEAT
 _INV_ONE = 1.0 / TEXEL_ONE
 
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from .blend import PAINT_SOLID, composite_layer, cover_draw, cover_hairline, reset_layer
 from .clock import cycles
+from .commands import ALIASED, Op
 from .composite import CLIP, apply_mask, blend_layer
 from .direct import draw_triangle_direct
 from .jit import njit
@@ -25,8 +26,8 @@ from .raster_path import raster_path
 from .raster_tri import M_TILE_W, raster_triangle
 from .resolve import frame_words, resolve_tile
 
-OP_PUSH = 3
-FLAG_ALIASED = 1   # commands.ALIASED
+OP_PUSH = int(Op.PUSH_LAYER)
+FLAG_ALIASED = ALIASED
 BIG = np.iinfo(np.int32).max
 
 

@@ -47,6 +47,12 @@ class Viewport:
     def get_matrix(self) -> Affine:
         return self.ndc_to_screen() @ self.world_to_ndc()
 
+    def snap_frame(self) -> tuple[Affine, tuple[int, int]]:
+        """What setup snaps this screen's geometry by: the world -> canvas affine and the
+        screen's whole-pixel origin in that canvas (tilerast.setup.setup_commands). A
+        screen is its own canvas; a block of a larger one (frontend.blocks) is not."""
+        return self.get_matrix(), (0, 0)
+
     @property
     def scale(self) -> float:
         """Screen pixels per world unit."""

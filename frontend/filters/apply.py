@@ -1,7 +1,7 @@
 """A filtered group on the tile pipeline: pre-pass, primitives, one image draw.
 
-Input: the flattener (frontend.flatten._Flattener: its builder `b`, `warnings`, `frame`
-and `_fill`), the filtered `Group`, its world transform (the group's own included), the
+Input: the flattener (frontend.flatten.Flattener: its builder `b`, `warnings`, `frame`
+and `fill`), the filtered `Group`, its world transform (the group's own included), the
 opacity folded into it and the clip polygon in force. Output: `draw_filtered(...)` adds
 one IMAGE draw (or nothing) to the builder, in draw order, so that binning, clipping and
 layers treat it as any other image.
@@ -109,4 +109,4 @@ def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
     quad = to_world.apply(corners)
     paint = f.b.image_paint(pixels, to_world @ Affine.translate(lx, ly),
                             opacity * node.opacity, ImageFilter.NEAREST)
-    f._fill(quad, np.array([[0, 1, 2], [0, 2, 3]]), Rule.NONZERO, paint, 0, clip)
+    f.fill(quad, np.array([[0, 1, 2], [0, 2, 3]]), Rule.NONZERO, paint, 0, clip)

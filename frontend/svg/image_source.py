@@ -52,7 +52,7 @@ def _rgba(im, w: int, h: int) -> np.ndarray:
     return px if px is not None else np.frombuffer(im.tobytes(), np.uint8).reshape(h, w, 4)
 
 
-def _decode(raw: bytes) -> tuple[np.ndarray | None, str | None]:
+def decode_image(raw: bytes) -> tuple[np.ndarray | None, str | None]:
     try:
         with Image.open(io.BytesIO(raw)) as im:
             w, h = im.size
@@ -88,7 +88,7 @@ def _data_uri(meta: str, payload: str) -> tuple[np.ndarray | None, str | None]:
                 return None, "image: invalid base64 data"
     else:
         raw = unquote_to_bytes(payload)
-    return _decode(raw)
+    return decode_image(raw)
 
 
 def _file(href: str, base_dir: str | None) -> tuple[np.ndarray | None, str | None]:
@@ -109,7 +109,7 @@ def _file(href: str, base_dir: str | None) -> tuple[np.ndarray | None, str | Non
             raw = fh.read()
     except OSError:
         return None, "image: cannot read '%s'" % href[:60]
-    return _decode(raw)
+    return decode_image(raw)
 
 
 def load_image(href: str | None, base_dir: str | None) -> tuple[np.ndarray | None, str | None]:

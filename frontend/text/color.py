@@ -51,7 +51,7 @@ def _svg_glyph(face, gid: int, load_svg):
 
 
 def _cbdt_glyph(face, gid: int):
-    from frontend.svg.image_source import _decode
+    from frontend.svg.image_source import decode_image
     cbdt, cblc = face.tt["CBDT"], face.tt["CBLC"]
     name = face.glyph_order[gid]
     # the largest strike that has the glyph (usvg asks skrifa for the unscaled size)
@@ -69,7 +69,7 @@ def _cbdt_glyph(face, gid: int):
     m = getattr(glyph, "metrics", None)
     if raw is None or m is None:
         return None
-    pixels, _ = _decode(bytes(raw))
+    pixels, _ = decode_image(bytes(raw))
     if pixels is None:
         return None
     h, w = pixels.shape[:2]
@@ -83,13 +83,13 @@ def _sbix_glyph(face, gid: int):
     """usvg's sbix_transform: the largest strike's PNG, its bottom `originOffsetY` pixels
     above the baseline, shifted by the glyph's outline box (0.128 em down when the box's
     bottom is 0 or there is no outline)."""
-    from frontend.svg.image_source import _decode
+    from frontend.svg.image_source import decode_image
     name = face.glyph_order[gid]
     for ppem in sorted(face.tt["sbix"].strikes, reverse=True):
         glyph = face.tt["sbix"].strikes[ppem].glyphs.get(name)
         if glyph is None or glyph.graphicType != "png " or not glyph.imageData:
             continue
-        pixels, _ = _decode(bytes(glyph.imageData))
+        pixels, _ = decode_image(bytes(glyph.imageData))
         if pixels is None:
             return None
         h, w = pixels.shape[:2]
