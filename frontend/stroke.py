@@ -24,8 +24,8 @@ The stroke area, as SVG 2 defines it, is the union of
 Hairlines (strokes thinner than a pixel) are the caller's business.
 
 How: two numba kernels and one numpy call, since per-call numpy overhead dominated the many
-small paths of real drawings. `stroke_segments` walks the contours once for the segments, their
-unit directions and the joins between consecutive segments; np.arctan2 gives the turn of
+small paths of real drawings. `stroke_segments` walks the contours once for the segments,
+their unit directions and the joins between consecutive segments; np.arctan2 gives the turn of
 every join (numba's libm atan2 and numpy's SIMD one differ in the last bit, and the round
 joins' chords follow the angle); `_emit` counts the output, then writes points and
 triangles into arrays of that size. Pieces come out in this order: segment rectangles,

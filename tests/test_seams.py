@@ -5,12 +5,14 @@
   unless the module itself defines `_name` (an attribute of its own class's objects). What
   a stage offers another is public and documented (e.g. frontend.flatten.Flattener's batch
   interface).
+- No kernel takes 20 arguments or more: they come grouped in tuples of arrays.
 - No module copies the values of tilerast.commands' enums and flags by hand: an int literal
   bound to a name of a member (OP_PUSH = 3 for Op.PUSH_LAYER) is a copy that an edit to the
   enum would leave behind.
 - A canvas larger than one frame is drawn in blocks (frontend.blocks), each snapped in the
   canvas's own fixed point shifted by the block's whole-pixel origin: a shape far out and a
-  shape across a block edge give the bytes of the same shape near the origin.
+  shape across a block edge give the bytes of the same shape near the origin, and a vertex
+  on a rounding tie snaps in a block as in the whole canvas.
 """
 from __future__ import annotations
 
@@ -155,6 +157,23 @@ def test_no_module_copies_the_command_enums_by_hand():
                     found.append(f"{rel}:{node.lineno}: {target} = {value}")
     assert not found, "enum values copied by hand (import them from tilerast.commands):\n" \
         + "\n".join(found)
+
+
+# Kernels regrouped with the backend's raster kernels (issue 26 item 9, backend part).
+WIDE_ALLOWED = {("tilerast/blend.py", "_cover_image"), ("tilerast/blend.py", "cover_draw"),
+                ("tilerast/raster_path.py", "raster_path")}
+MAX_KERNEL_ARGS = 19
+
+
+def test_no_kernel_takes_twenty_arguments():
+    """A kernel of 20 arguments or more (stroke_batch._outlines took 28) takes them grouped:
+    tuples of arrays, as stroke_batch's kernels do."""
+    found = [f"{rel}:{node.lineno}: {node.name} ({len(node.args.args)} arguments)"
+             for rel, tree in _sources() for node in ast.walk(tree)
+             if isinstance(node, ast.FunctionDef)
+             and any(isinstance(d, ast.Name) and d.id == "njit" for d in node.decorator_list)
+             and len(node.args.args) > MAX_KERNEL_ARGS and (rel, node.name) not in WIDE_ALLOWED]
+    assert not found, "kernels with 20 or more arguments:\n" + "\n".join(found)
 
 
 def _svg(width: int, height: int, body: str) -> bytes:
