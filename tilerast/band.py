@@ -78,7 +78,9 @@ class FrameSetup:
         max_canvas_check(w, h, w * h)
         self.settings = s
         self.width, self.height = w, h
-        self.scene, stats = setup_commands(cl, viewport.get_matrix(), w, h, s.color_space, 1)
+        world_to_canvas, origin = viewport.snap_frame()
+        self.scene, stats = setup_commands(cl, world_to_canvas, w, h, s.color_space, 1,
+                                           origin=origin)
         self.warnings = []
         if stats.dropped_nonfinite:
             self.warnings.append(f"{stats.dropped_nonfinite} triangles or lines with non-finite "
