@@ -1,21 +1,27 @@
-"""Colour glyphs: SVG-in-OpenType documents, CBDT and sbix bitmaps, as scene nodes.
+"""Colour glyphs: COLR, SVG-in-OpenType documents, CBDT and sbix bitmaps, as scene nodes.
 
 Input: a `Face` and a glyph id. Output: `color_glyph(face, gid)` -> None (draw the outline)
 or a scene node in the glyph's own space (font units, y down, the origin on the baseline at
 the pen position), cached per face and glyph; the caller places it with the glyph's
-transform, as usvg does (text/flatten.rs).
+transform, as usvg does (text/flatten.rs), trying the tables in usvg's order:
+- COLR: frontend.text.colr writes the glyph's layers or paint graph as an SVG document in
+  font units, y up, which is read as an SVG glyph is (and flipped into the glyph's space).
 - SVG table: the document that covers the glyph is read by this renderer's own SVG reader;
   the node with id `glyph<gid>` is the glyph (the whole document when it holds one glyph).
 - CBDT: the strike's PNG becomes an `Image`, scaled from the strike's pixels to font units
   and placed at its bearings (usvg's `cbdt_transform`); sbix likewise (`sbix_transform`).
-A face with an SVG table draws it even where it also has COLR (usvg would paint the COLR
-layers: the same picture, as such fonts carry both). COLR-only glyphs are not drawn in
-colour: their outlines are, with one warning per face.
+A face with both COLR and SVG tables draws COLR, as usvg does.
 """
 from __future__ import annotations
 
+import struct
+
+from fontTools.ttLib import TTLibError
+
 from frontend.scene import Group, Image
 from tilerast.affine import Affine
+
+from .colr import colr_document
 
 _NONE = object()
 
@@ -48,6 +54,24 @@ def _svg_glyph(face, gid: int, load_svg):
             return scene.root
         return _find(scene.root, "glyph%d" % gid)
     return None
+
+
+def _colr_glyph(face, gid: int, warn, load_svg):
+    if face.color_docs.get("colr") is False:
+        return None
+    try:
+        doc = colr_document(face, gid, warn)
+    except (TTLibError, KeyError, IndexError, TypeError, ValueError, AttributeError,
+            struct.error, AssertionError) as exc:
+        warn("font '%s': its COLR table cannot be read (%s); outlines are drawn"
+             % (face.info.families[0], str(exc).split("\n")[0][:80] or type(exc).__name__))
+        face.color_docs["colr"] = False   # warned once: the face draws outlines from now on
+        return None
+    scene = load_svg(doc) if doc is not None else None
+    if scene is None:
+        return None
+    # the document is in font units y up; the caller's placement expects y down
+    return Group([scene.root], transform=Affine.scale(1.0, -1.0))
 
 
 def _cbdt_glyph(face, gid: int):
@@ -109,15 +133,13 @@ def color_glyph(face, gid: int, warn, load_svg):
     if hit is not _NONE:
         return hit
     node = None
-    if "SVG " in face.tt:
+    if "COLR" in face.tt:
+        node = _colr_glyph(face, gid, warn, load_svg)
+    if node is None and "SVG " in face.tt:
         node = _svg_glyph(face, gid, load_svg)
-    elif "CBDT" in face.tt and "CBLC" in face.tt:
+    if node is None and "CBDT" in face.tt and "CBLC" in face.tt:
         node = _cbdt_glyph(face, gid)
-    elif "sbix" in face.tt:
+    if node is None and "sbix" in face.tt:
         node = _sbix_glyph(face, gid)
-    elif "COLR" in face.tt and not face.color_warned:
-        face.color_warned = True
-        warn("font '%s': COLR colour glyphs are drawn as plain outlines"
-             % face.info.families[0])
     face.color_glyphs[gid] = node
     return node
