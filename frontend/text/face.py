@@ -93,7 +93,6 @@ class Face:
         self._hb_fonts: dict = {}
         self._glyph_sets: dict = {}
         self._outlines: dict = {}
-        self._boxes: dict = {}
         self.color = any(t in self.tt for t in ("SVG ", "CBDT", "COLR", "sbix"))
         self.color_glyphs: dict = {}     # frontend.text.color's caches
         self.color_docs: dict = {}
@@ -182,14 +181,3 @@ class Face:
         self._outlines[(gid, key)] = out
         return out
 
-    def outline_box(self, gid: int, variations: tuple = ()) -> tuple:
-        """The outline's control-point box (x0, y0, x1, y1) in font units, cached: it holds
-        the curve (a curve stays in its control points' hull)."""
-        key = (gid, variations)
-        hit = self._boxes.get(key)
-        if hit is None:
-            pts = self.outline(gid, variations)[1]
-            hit = (tuple(map(float, pts.min(axis=0))) + tuple(map(float, pts.max(axis=0)))
-                   if len(pts) else (0.0, 0.0, 0.0, 0.0))
-            self._boxes[key] = hit
-        return hit
