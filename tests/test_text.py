@@ -4,6 +4,7 @@ when a family is missing, a font file is corrupt or there are no fonts at all.""
 from __future__ import annotations
 
 import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -396,3 +397,35 @@ def test_directory_mode_passes_the_font_options(tmp_path):
                      "--font-dir", str(fonts), "--no-system-fonts"]) == 0
         inks.append([np.asarray(Image.open(out / f"{n}.png"))[..., 3].max() for n in "ab"])
     assert inks == [[255, 255], [0, 0]]    # drawn with the fonts given, not without
+
+
+@pytest.mark.parametrize("size", [3, 4, 6])
+def test_small_glyphs_keep_their_weight(size, tmp_path):
+    """No hinting and no stem darkening, as resvg: a line of text a few pixels high covers
+    its outlines' exact area (fontTools' AreaPen, scaled to pixels) from 4 px up, and as
+    much as resvg's render at every size (at 3 px both cover ~5.5 % less than the area,
+    the same pixels: measured 17.25 and 17.30 px^2 of 18.33)."""
+    require(FONTS)
+    text = "Illegible minimum 1il|"
+    tt = TTFont(str(FONTS / SANS))
+    gs, order = tt.getGlyphSet(), tt.getGlyphOrder()
+    scale = size / tt["head"].unitsPerEm
+    exact = 0.0
+    for gid, _ in _hb_shape(str(FONTS / SANS), text):
+        pen = AreaPen(gs)
+        gs[order[gid]].draw(pen)
+        exact += abs(pen.value) * scale * scale   # glyph areas in px^2; none overlap here
+    svg = ('<svg xmlns="http://www.w3.org/2000/svg" width="%d" height="%d"><text x="2" '
+           'y="%d" font-family="Noto Sans" font-size="%d">%s</text></svg>'
+           % (size * 16, size * 2, int(size * 1.5), size, text)).encode()
+    ink = render_svg(svg, color_space="srgb", **REFERENCE_FONTS)[..., 3].sum() / 255.0
+    if size >= 4:
+        assert ink == pytest.approx(exact, rel=0.03)
+    if shutil.which("resvg"):
+        from PIL import Image
+        (tmp_path / "t.svg").write_bytes(svg)
+        subprocess.run(["resvg", "--skip-system-fonts", "--use-fonts-dir", str(FONTS),
+                        str(tmp_path / "t.svg"), str(tmp_path / "t.png")], check=True,
+                       timeout=60, capture_output=True)
+        ref = np.asarray(Image.open(tmp_path / "t.png").convert("RGBA"))[..., 3].sum() / 255.0
+        assert ink == pytest.approx(ref, rel=0.03)
