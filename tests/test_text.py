@@ -3,6 +3,7 @@ space and positions by usvg's rules, scripts that need a fallback font, and what
 when a family is missing, a font file is corrupt or there are no fonts at all."""
 from __future__ import annotations
 
+import math
 import shutil
 import subprocess
 
@@ -429,3 +430,21 @@ def test_small_glyphs_keep_their_weight(size, tmp_path):
                        timeout=60, capture_output=True)
         ref = np.asarray(Image.open(tmp_path / "t.png").convert("RGBA"))[..., 3].sum() / 255.0
         assert ink == pytest.approx(ref, rel=0.03)
+
+
+def test_lengths_along_a_path_are_kurbos_to_their_accuracy():
+    """textpath's arc length and its inverse (kurbo's, as usvg measures): within the
+    accuracy asked of them, and exact where quadrature is (a straight cubic)."""
+    from frontend.text.textpath import _subsegment, arclen, inv_arclen
+    line = np.array([[0.0, 0.0], [10.0, 40 / 3], [20.0, 80 / 3], [30.0, 40.0]])
+    assert arclen(line, 0.5) == pytest.approx(50.0, abs=1e-9)
+    k = 0.5522847498 * 100   # a quarter circle of radius 100 as one cubic
+    quarter = np.array([[100.0, 0.0], [100.0, k], [k, 100.0], [0.0, 100.0]])
+    total = arclen(quarter, 1e-6)
+    assert total == pytest.approx(math.pi * 50, rel=1e-3)
+    for accuracy in (0.5, 0.05):
+        for want in (10.0, total / 2, 150.0):
+            t = inv_arclen(quarter, want, accuracy)
+            assert arclen(_subsegment(quarter, 0.0, t), 1e-9) == pytest.approx(
+                want, abs=accuracy)
+    assert inv_arclen(quarter, total / 2, 1e-6) == pytest.approx(0.5, abs=1e-6)   # symmetry

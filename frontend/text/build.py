@@ -12,6 +12,8 @@ carries that box (`Group.bbox`) for filters.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from frontend.scene import Fill, Group, PathData, Shape
@@ -95,6 +97,16 @@ def _bbox_path(boxes) -> PathData:
     return rect_path(float(x0), float(y0), float(x1 - x0), float(y1 - y0))
 
 
+def _arc_accuracy(ts: Affine) -> float:
+    """usvg's accuracy for lengths along a text path: 0.5 user units over the geometric
+    mean of the text's scales (tiny-skia's get_scale), at least 1. usvg takes the text's
+    absolute transform in the document: here the root viewBox's and the element's own
+    (transforms of groups around the text are not seen; they change only how closely
+    glyphs on a curve follow resvg's, a fraction of a pixel)."""
+    sx, sy = math.hypot(ts.a, ts.c), math.hypot(ts.b, ts.d)
+    return 0.5 / max(math.sqrt(sx * sy), 1.0)
+
+
 def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) -> None:
     db = resolver.fonts
     for msg in db.warnings:
@@ -102,6 +114,7 @@ def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) 
     info = collect_chunks(resolver, el, style, parent_style, vp)
     if not info.chunks:
         return
+    info.arc_accuracy = _arc_accuracy(getattr(resolver, "root_transform", Affine()) @ transform)
     spans, boxes = layout_text(info, db, resolver.warn)
     bbox = _bbox_path(boxes)
     aa = (style["text-rendering"] or "") != "optimizeSpeed"

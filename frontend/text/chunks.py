@@ -83,6 +83,9 @@ class TextInfo:
     dy: list
     rotate: list
     vertical: bool
+    # how closely lengths along a <textPath> are measured (user units): usvg's 0.5 over
+    # the text's scale in the document (layout.place_on_path)
+    arc_accuracy: float = 0.5
 
 
 def parse_families(text: str | None) -> tuple:

@@ -141,7 +141,7 @@ class _Layout(Shaper):
                 boxes.extend(rects)
 
     def place_on_path(self, info, chunk, char_offset, clusters):
-        walker = PathWalker(chunk.path.path)
+        walker = PathWalker(chunk.path.path, info.arc_accuracy)
         start = (chunk.x if not info.vertical else chunk.y) or 0.0
         start += chunk.path.start_offset + _anchor(chunk.anchor, _length(clusters))
         offsets, adv = [], start
