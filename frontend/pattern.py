@@ -8,8 +8,8 @@ its tile cache), a Pattern, the paint's opacity and the shape's world transform.
 tiny-skia samples patterns), or a transparent colour when the tile rounds to no pixels.
 
 As resvg does it (crates/resvg/src/path.rs, render_pattern_pixmap): the tile's size in
-device pixels is its size in pattern space times the lengths of the device images of the
-pattern's x and y axes, rounded; its content is drawn into that many pixels (tile space
+device pixels is its size in pattern space times tiny-skia's `get_scale` of the pattern's
+device transform, rounded; its content is drawn into that many pixels (tile space
 scaled, frontend.offscreen, the frame's sample rate and colour space) and the image is put
 back over the tile rectangle, so the repeats cost one texture lookup a pixel whatever
 their number. A tile of more than MAX_TILE_PIXELS is drawn smaller and magnified. One
@@ -34,11 +34,14 @@ MAX_TILE_PIXELS = 1 << 24
 
 def tile_scale(paint: Pattern, device: Affine) -> tuple[int, int, float, float]:
     """(width, height) of the tile image in pixels (resvg's rounding; may be 0) and the
-    (sx, sy) scale its content is drawn at: the lengths of the device images of the
-    pattern's axes. As in resvg the image is not stretched to the rounded size: a repeat
+    (sx, sy) scale its content is drawn at: tiny-skia's Transform::get_scale of the
+    pattern's device transform, (hypot(a, c), hypot(b, d)): the rows of its matrix, not the
+    images of its axes, which differ under a skew (resvg2 structure2 text-child: a
+    skewX(10) tile is 61 x 38 pixels there, 60 x 38 by the axes' lengths, and the glyphs
+    drift by a pixel a row). As in resvg the image is not stretched to the rounded size: a repeat
     spans width / sx pattern units (37.5 px rounded to 38 makes a 25-unit tile 25.33)."""
     _, _, w, h = paint.rect
-    sx, sy = math.hypot(device.a, device.b), math.hypot(device.c, device.d)
+    sx, sy = math.hypot(device.a, device.c), math.hypot(device.b, device.d)
     tw, th = w * sx, h * sy
     if not (math.isfinite(tw) and math.isfinite(th)):
         return 0, 0, sx, sy

@@ -146,3 +146,20 @@ def test_painting_features_are_identical_for_every_worker_count_and_tile_size(mo
         r = render_file(doc, width=256, settings=RenderSettings(workers=workers, tile_size=tile))
         assert r.result.workers_used == workers
         assert np.array_equal(r.image, ref), (workers, tile)
+
+
+def test_tile_size_under_a_skew_is_tiny_skias_get_scale():
+    """resvg sizes a tile by tiny-skia's Transform::get_scale, (hypot(a, c), hypot(b, d)):
+    under skewX(10) at 1.5x a 40 x 25 tile is 61 x 38 pixels (the axes' images would give
+    60 x 38, and a page of repeats drifts a pixel a row)."""
+    import math
+
+    from frontend.pattern import tile_scale
+    from frontend.scene import Group, Pattern
+    from tilerast.affine import Affine
+    skew = Affine(1.0, 0.0, math.tan(math.radians(10)), 1.0, 0.0, 0.0)
+    tw, th, sx, sy = tile_scale(Pattern(Group(), (0.0, 0.0, 40.0, 25.0), skew),
+                                Affine.scale(1.5) @ skew)
+    assert (tw, th) == (61, 38)
+    assert sx == pytest.approx(1.5 * math.hypot(1.0, math.tan(math.radians(10))))
+    assert sy == pytest.approx(1.5)
