@@ -69,6 +69,7 @@ class _Resolver:
         self.font_options = fonts
         self.warnings = warnings
         self.ids, self.parent = {}, {}
+        self.root_transform = Affine()   # the root viewBox (run): textPath lengths use it
         sheets = []
         for el in root.iter():
             eid = el.get("id")
@@ -284,7 +285,7 @@ class _Resolver:
         wrapped = self.effects.wrap(root, style, Viewport(w, h, style["font-size"]), root_t,
                                     scene_root)
         parent, root_t = wrapped if wrapped is not None else (Group(), root_t)
-        self.root_transform = root_t   # the document's viewBox: text on a path measures by it
+        self.root_transform = root_t
         top = Group(transform=root_t, opacity=style["opacity"], id=root.get("id", ""))
         parent.children.append(top)
         if style["display"] != "none" and wrapped is not None:

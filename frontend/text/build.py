@@ -19,6 +19,7 @@ import numpy as np
 from frontend.scene import Fill, Group, PathData, Shape
 from frontend.svg.painting import paint_order_parts
 from frontend.svg.pathdata import rect_path
+from frontend.svg.transform import parse_transform
 
 from tilerast.affine import Affine
 
@@ -97,12 +98,24 @@ def _bbox_path(boxes) -> PathData:
     return rect_path(float(x0), float(y0), float(x1 - x0), float(y1 - y0))
 
 
+def _document_transform(resolver, el, own: Affine) -> Affine:
+    """The text's transform in the document, as usvg's abs_transform: the root viewBox's,
+    its ancestors' `transform` attributes and its own (nested viewports and <use>
+    offsets are left out: they rarely scale text on a path)."""
+    ts = own
+    anc = resolver.parent.get(el)
+    while anc is not None:
+        t = parse_transform(anc.get("transform"))
+        if t is not None:
+            ts = t @ ts
+        anc = resolver.parent.get(anc)
+    return resolver.root_transform @ ts
+
+
 def _arc_accuracy(ts: Affine) -> float:
     """usvg's accuracy for lengths along a text path: 0.5 user units over the geometric
-    mean of the text's scales (tiny-skia's get_scale), at least 1. usvg takes the text's
-    absolute transform in the document: here the root viewBox's and the element's own
-    (transforms of groups around the text are not seen; they change only how closely
-    glyphs on a curve follow resvg's, a fraction of a pixel)."""
+    mean of the text's scales in the document (tiny-skia's get_scale), at least 1; a text
+    scaled up 100 times measures to 0.005 units."""
     sx, sy = math.hypot(ts.a, ts.c), math.hypot(ts.b, ts.d)
     return 0.5 / max(math.sqrt(sx * sy), 1.0)
 
@@ -114,7 +127,7 @@ def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) 
     info = collect_chunks(resolver, el, style, parent_style, vp)
     if not info.chunks:
         return
-    info.arc_accuracy = _arc_accuracy(getattr(resolver, "root_transform", Affine()) @ transform)
+    info.arc_accuracy = _arc_accuracy(_document_transform(resolver, el, transform))
     spans, boxes = layout_text(info, db, resolver.warn)
     bbox = _bbox_path(boxes)
     aa = (style["text-rendering"] or "") != "optimizeSpeed"
