@@ -3,6 +3,7 @@ and v1 paints, drawn in the palette's colours and compared with resvg's render."
 from __future__ import annotations
 
 import shutil
+import struct
 import subprocess
 
 import numpy as np
@@ -43,17 +44,18 @@ def _glyph(name, paint):
 def build_font(path, v1: bool) -> None:
     """Glyphs 'A'..'D' (U+0041..U+0044) of one em each: `sq` a 800-unit square, `dot` its
     middle 200 units, `bar` its left quarter.
-    v0: A = sq red + dot blue; B = sq in the foreground colour (palette index 0xFFFF).
+    v0: A = sq red + dot blue; B = sq in the foreground colour (palette index 0xFFFF);
+    E = sq in a colour the palette lacks (no colour glyph: its outline is drawn).
     v1 (and A, B as v0): C = sq with a red-to-blue linear gradient left to right and bar
     moved 500 units right in half-transparent green; D = sq yellow multiplied by dot cyan
-    (green in the middle)."""
-    names = [".notdef", "A", "B", "C", "D", "sq", "dot", "bar"]
+    (green in the middle); F = sq with a sweep gradient (not drawn, as in resvg)."""
+    names = [".notdef", "A", "B", "C", "D", "E", "F", "sq", "dot", "bar"]
     fb = FontBuilder(UPEM, isTTF=True)
     fb.setupGlyphOrder(names)
-    fb.setupCharacterMap({0x41 + i: n for i, n in enumerate("ABCD")})
+    fb.setupCharacterMap({0x41 + i: n for i, n in enumerate("ABCDEF")})
     sq, dot, bar = _rect(100, 0, 900, 800), _rect(400, 300, 600, 500), _rect(100, 0, 300, 800)
     fb.setupGlyf({".notdef": _rect(0, 0, 500, 700), "A": sq, "B": sq, "C": sq, "D": sq,
-                  "sq": sq, "dot": dot, "bar": bar})
+                  "E": sq, "F": sq, "sq": sq, "dot": dot, "bar": bar})
     # left side bearings as the boxes' x minima (fontTools draws glyf outlines shifted by
     # lsb - xMin; resvg draws them as stored)
     fb.setupHorizontalMetrics({n: (UPEM, 100 if n not in (".notdef", "dot") else
@@ -65,7 +67,8 @@ def build_font(path, v1: bool) -> None:
                        "psName": family.replace(" ", "") + "-Regular"})
     fb.setupOS2(sTypoAscender=800, sTypoDescender=-200, usWinAscent=800, usWinDescent=200)
     fb.setupPost()
-    glyphs = {"A": [("sq", 0), ("dot", 1)], "B": [("sq", 0xFFFF)]}
+    glyphs = {"A": [("sq", 0), ("dot", 1)], "B": [("sq", 0xFFFF)],
+              "E": [("sq", len(PALETTE))]}   # a palette index past the palette's end
     if v1:
         glyphs["C"] = {"Format": 1, "Layers": [
             _glyph("sq", {"Format": 4, "x0": 100, "y0": 0, "x1": 900, "y1": 0, "x2": 100,
@@ -73,6 +76,11 @@ def build_font(path, v1: bool) -> None:
                               {"StopOffset": 0, "PaletteIndex": 0, "Alpha": 1},
                               {"StopOffset": 1, "PaletteIndex": 1, "Alpha": 1}]}}),
             {"Format": 14, "dx": 500, "dy": 0, "Paint": _glyph("bar", _solid(4))}]}
+        glyphs["F"] = _glyph("sq", {"Format": 8, "centerX": 500, "centerY": 400,
+                                    "startAngle": 0, "endAngle": 360, "ColorLine": {
+                                        "Extend": "pad", "ColorStop": [
+                                            {"StopOffset": 0, "PaletteIndex": 0, "Alpha": 1},
+                                            {"StopOffset": 1, "PaletteIndex": 1, "Alpha": 1}]}})
         glyphs["D"] = {"Format": 32, "CompositeMode": "multiply",
                        "BackdropPaint": _glyph("sq", _solid(2)),
                        "SourcePaint": _glyph("dot", _solid(3))}
@@ -153,3 +161,33 @@ def test_v0_and_v1_glyphs_match_resvg(font_dir, tmp_path):
         # the same pixels but at antialiased edges (the two renderers' coverage differs
         # there by a few levels)
         assert np.mean(np.abs(ref - ours) > 64) < 0.005, family
+
+
+def test_bad_palette_index_draws_the_outline_and_sweep_gradients_warn(font_dir):
+    """A v0 layer past the palette's end: no colour glyph (ttf-parser gives up on it), the
+    outline in the text's fill. A sweep gradient: one warning, nothing drawn for it."""
+    img = _render(font_dir, "Colr Test V0", "E")
+    assert _at(img, 0, 500, 400) == (128, 128, 128, 255)
+    scene = load_scene(SVG.encode() % (b"Colr Test V1", b"FF"),
+                       fonts=FontOptions((str(font_dir),), False))
+    sweep = [w for w in scene.warnings if "sweep gradients" in w]
+    assert len(sweep) == 1 and "Colr Test V1" in sweep[0]
+    img = _render(font_dir, "Colr Test V1", "F")
+    assert img[..., 3].max() == 0
+
+
+def test_unreadable_colr_table_warns_once_and_draws_outlines(font_dir, tmp_path):
+    data = bytearray((font_dir / "colr1.ttf").read_bytes())
+    (count,) = struct.unpack_from(">H", data, 4)
+    for i in range(count):
+        tag, _, off, _ = struct.unpack_from(">4sIII", data, 12 + 16 * i)
+        if tag == b"COLR":   # the v1 header's BaseGlyphList offset, far past the table
+            struct.pack_into(">I", data, off + 14, 0x7FFFFF00)
+    (tmp_path / "bad.ttf").write_bytes(bytes(data))
+    scene = load_scene(SVG.encode() % (b"Colr Test V1", b"CD"),
+                       fonts=FontOptions((str(tmp_path),), False))
+    bad = [w for w in scene.warnings if "COLR table cannot be read" in w]
+    assert len(bad) == 1 and "\n" not in bad[0]
+    img = render_svg(SVG.encode() % (b"Colr Test V1", b"CD"), font_dirs=[tmp_path],
+                     system_fonts=False, color_space="srgb")
+    assert tuple(img[50, 50]) == tuple(img[50, 150]) == (128, 128, 128, 255)   # outlines

@@ -64,7 +64,9 @@ def _colr_glyph(face, gid: int, warn, load_svg):
     except (TTLibError, KeyError, IndexError, TypeError, ValueError, AttributeError,
             struct.error, AssertionError) as exc:
         warn("font '%s': its COLR table cannot be read (%s); outlines are drawn"
-             % (face.info.families[0], str(exc).split("\n")[0][:80] or type(exc).__name__))
+             % (face.info.families[0],
+                str(exc.args[0] if exc.args else "").split("\n")[0][:80]
+                or type(exc).__name__))
         face.color_docs["colr"] = False   # warned once: the face draws outlines from now on
         return None
     scene = load_svg(doc) if doc is not None else None
