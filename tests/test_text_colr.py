@@ -48,14 +48,15 @@ def build_font(path, v1: bool) -> None:
     E = sq in a colour the palette lacks (no colour glyph: its outline is drawn).
     v1 (and A, B as v0): C = sq with a red-to-blue linear gradient left to right and bar
     moved 500 units right in half-transparent green; D = sq yellow multiplied by dot cyan
-    (green in the middle); F = sq with a sweep gradient (not drawn, as in resvg)."""
-    names = [".notdef", "A", "B", "C", "D", "E", "F", "sq", "dot", "bar"]
+    (green in the middle); F = sq with a sweep gradient (not drawn, as in resvg); G = sq
+    red and then G itself again (a cycle)."""
+    names = [".notdef", "A", "B", "C", "D", "E", "F", "G", "sq", "dot", "bar"]
     fb = FontBuilder(UPEM, isTTF=True)
     fb.setupGlyphOrder(names)
-    fb.setupCharacterMap({0x41 + i: n for i, n in enumerate("ABCDEF")})
+    fb.setupCharacterMap({0x41 + i: n for i, n in enumerate("ABCDEFG")})
     sq, dot, bar = _rect(100, 0, 900, 800), _rect(400, 300, 600, 500), _rect(100, 0, 300, 800)
     fb.setupGlyf({".notdef": _rect(0, 0, 500, 700), "A": sq, "B": sq, "C": sq, "D": sq,
-                  "E": sq, "F": sq, "sq": sq, "dot": dot, "bar": bar})
+                  "E": sq, "F": sq, "G": sq, "sq": sq, "dot": dot, "bar": bar})
     # left side bearings as the boxes' x minima (fontTools draws glyf outlines shifted by
     # lsb - xMin; resvg draws them as stored)
     fb.setupHorizontalMetrics({n: (UPEM, 100 if n not in (".notdef", "dot") else
@@ -81,6 +82,8 @@ def build_font(path, v1: bool) -> None:
                                         "Extend": "pad", "ColorStop": [
                                             {"StopOffset": 0, "PaletteIndex": 0, "Alpha": 1},
                                             {"StopOffset": 1, "PaletteIndex": 1, "Alpha": 1}]}})
+        glyphs["G"] = {"Format": 1, "Layers": [_glyph("sq", _solid(0)),
+                                                {"Format": 11, "Glyph": "G"}]}
         glyphs["D"] = {"Format": 32, "CompositeMode": "multiply",
                        "BackdropPaint": _glyph("sq", _solid(2)),
                        "SourcePaint": _glyph("dot", _solid(3))}
@@ -191,3 +194,16 @@ def test_unreadable_colr_table_warns_once_and_draws_outlines(font_dir, tmp_path)
     img = render_svg(SVG.encode() % (b"Colr Test V1", b"CD"), font_dirs=[tmp_path],
                      system_fonts=False, color_space="srgb")
     assert tuple(img[50, 50]) == tuple(img[50, 150]) == (128, 128, 128, 255)   # outlines
+
+
+def test_a_paint_graph_that_cycles_is_cut(font_dir):
+    """PaintColrGlyph back to its own glyph: drawn once, as ttf-parser cuts a cycle."""
+    scene = load_scene(SVG.encode() % (b"Colr Test V1", b"G"),
+                       fonts=FontOptions((str(font_dir),), False))
+    shapes, todo = [], [scene.root]
+    while todo:
+        n = todo.pop()
+        todo.extend(getattr(n, "children", []))
+        if isinstance(n, Shape):
+            shapes.append(n)
+    assert [s.fill.paint for s in shapes] == [Color(1.0, 0.0, 0.0)]

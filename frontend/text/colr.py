@@ -32,7 +32,7 @@ _BLEND = {3: "normal", 13: "screen", 14: "overlay", 15: "darken", 16: "lighten",
           21: "difference", 22: "exclusion", 23: "multiply", 24: "hue", 25: "saturation",
           26: "color", 27: "luminosity"}   # COLR CompositeMode values -> CSS blend modes
 _FOREGROUND = (0, 0, 0, 255)
-_MAX_DEPTH = 64   # paint graphs nest this deep at most; a cycle is cut as ttf-parser cuts it
+_MAX_DEPTH = 64   # paint graphs nest this deep at most (ttf-parser's recursion stack holds 64)
 
 
 def _num(v: float) -> str:
@@ -89,6 +89,7 @@ class _Painter:
         self.transform = Transform()
         self.outline_transform = Transform()
         self.path = ""
+        self.active: set = set()   # ids of the paints being walked: a cycle is cut there
         cpal = face.tt["CPAL"] if "CPAL" in face.tt else None
         self.palette = cpal.palettes[0] if cpal is not None and cpal.palettes else []
 
@@ -156,10 +157,18 @@ class _Painter:
                         % (gid, _matrix(self.outline_transform), self.path))
 
     def walk(self, paint, depth: int = 0) -> None:
-        if depth > _MAX_DEPTH:
-            return
+        if depth > _MAX_DEPTH or id(paint) in self.active:
+            return   # too deep, or a paint inside itself (PaintColrGlyph back to its glyph)
+        self.active.add(id(paint))
+        try:
+            self._walk(paint, depth)
+        finally:
+            self.active.discard(id(paint))
+
+    def _walk(self, paint, depth: int) -> None:
         fmt = paint.Format
-        base = fmt - 1 if 3 <= fmt <= 31 and fmt % 2 == 1 else fmt   # PaintVarX -> PaintX
+        # PaintVarX -> PaintX: the odd formats 3..9 and 13..31 (11 is PaintColrGlyph)
+        base = fmt - 1 if fmt % 2 == 1 and (3 <= fmt <= 9 or 13 <= fmt <= 31) else fmt
         if base == 1:      # PaintColrLayers
             t = self.tables.table
             layers = t.LayerList.Paint if t is not None and t.LayerList is not None else []
