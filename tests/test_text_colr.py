@@ -49,14 +49,17 @@ def build_font(path, v1: bool) -> None:
     v1 (and A, B as v0): C = sq with a red-to-blue linear gradient left to right and bar
     moved 500 units right in half-transparent green; D = sq yellow multiplied by dot cyan
     (green in the middle); F = sq with a sweep gradient (not drawn, as in resvg); G = sq
-    red and then G itself again (a cycle)."""
-    names = [".notdef", "A", "B", "C", "D", "E", "F", "G", "sq", "dot", "bar"]
+    red and then G itself again (a cycle); H = bar turned 45 degrees about the em's middle
+    in blue over sq with a radial gradient; I = bar skewed by 20 degrees, scaled by 0.5
+    about (500, 400), in red."""
+    names = [".notdef", "A", "B", "C", "D", "E", "F", "G", "H", "I", "sq", "dot", "bar"]
     fb = FontBuilder(UPEM, isTTF=True)
     fb.setupGlyphOrder(names)
-    fb.setupCharacterMap({0x41 + i: n for i, n in enumerate("ABCDEFG")})
+    fb.setupCharacterMap({0x41 + i: n for i, n in enumerate("ABCDEFGHI")})
     sq, dot, bar = _rect(100, 0, 900, 800), _rect(400, 300, 600, 500), _rect(100, 0, 300, 800)
     fb.setupGlyf({".notdef": _rect(0, 0, 500, 700), "A": sq, "B": sq, "C": sq, "D": sq,
-                  "E": sq, "F": sq, "G": sq, "sq": sq, "dot": dot, "bar": bar})
+                  "E": sq, "F": sq, "G": sq, "H": sq, "I": sq, "sq": sq, "dot": dot,
+                  "bar": bar})
     # left side bearings as the boxes' x minima (fontTools draws glyf outlines shifted by
     # lsb - xMin; resvg draws them as stored)
     fb.setupHorizontalMetrics({n: (UPEM, 100 if n not in (".notdef", "dot") else
@@ -84,6 +87,17 @@ def build_font(path, v1: bool) -> None:
                                             {"StopOffset": 1, "PaletteIndex": 1, "Alpha": 1}]}})
         glyphs["G"] = {"Format": 1, "Layers": [_glyph("sq", _solid(0)),
                                                 {"Format": 11, "Glyph": "G"}]}
+        stops = {"Extend": "reflect", "ColorStop": [
+            {"StopOffset": 0, "PaletteIndex": 2, "Alpha": 1},
+            {"StopOffset": 1, "PaletteIndex": 0, "Alpha": 1}]}
+        glyphs["H"] = {"Format": 1, "Layers": [
+            _glyph("sq", {"Format": 6, "x0": 500, "y0": 400, "r0": 0, "x1": 500, "y1": 400,
+                          "r1": 300, "ColorLine": stops}),
+            {"Format": 26, "angle": 45, "centerX": 500, "centerY": 400,
+             "Paint": _glyph("bar", _solid(1))}]}
+        glyphs["I"] = {"Format": 22, "scale": 0.5, "centerX": 500, "centerY": 400, "Paint": {
+            "Format": 28, "xSkewAngle": 20, "ySkewAngle": 0,
+            "Paint": _glyph("bar", _solid(0))}}
         glyphs["D"] = {"Format": 32, "CompositeMode": "multiply",
                        "BackdropPaint": _glyph("sq", _solid(2)),
                        "SourcePaint": _glyph("dot", _solid(3))}
@@ -153,7 +167,8 @@ def test_v1_gradient_transform_and_composite(font_dir):
 def test_v0_and_v1_glyphs_match_resvg(font_dir, tmp_path):
     if not shutil.which("resvg"):
         pytest.skip("the resvg binary is not on PATH (pip install resvg-cli)")
-    for family, text in (("Colr Test V0", "AB"), ("Colr Test V1", "CD")):
+    for family, text in (("Colr Test V0", "AB"), ("Colr Test V1", "CD"),
+                         ("Colr Test V1", "HI")):
         svg = tmp_path / "t.svg"
         svg.write_bytes(SVG.encode() % (family.encode(), text.encode()))
         subprocess.run(["resvg", "--skip-system-fonts", "--use-fonts-dir", str(font_dir),
