@@ -6,6 +6,7 @@ and matching families as CSS Fonts 3 says), `face` (one loaded font: metrics, sh
 HarfBuzz, outlines from fontTools, cached), `tree` (the element subtree and its white
 space), `chunks` (text chunks and spans, positions, usvg's rules), `bidi` (visual runs),
 `shaping` (chunks into glyph clusters, font fallback), `layout` (clusters placed: spacing,
-anchors, baselines, decorations), `textpath` (lengths along a path), `color` (SVG and
-bitmap colour glyphs) and `build` (the laid-out spans into scene Shapes).
+anchors, baselines, decorations), `textpath` (lengths along a path, as kurbo measures them),
+`colr` (COLR colour glyphs as SVG documents), `color` (colour glyphs: COLR, SVG and
+bitmaps) and `build` (the laid-out spans into scene Shapes).
 """

@@ -5,7 +5,8 @@ element with its computed style and its parent's, the viewport, its transform an
 Group to append to. Output: `build_text(...)` appends one `Group` (the element's transform,
 opacity and id) holding, per span, `Shape`s in draw order as usvg flattens text: overline,
 underline, the glyphs (one path for all of a span's glyphs, fill rule nonzero), then
-line-through; colour glyphs (SVG documents, CBDT bitmaps) are Groups among the glyphs. Glyph outlines come from the face's cache in font units and are placed with
+line-through; colour glyphs (COLR, SVG documents, CBDT and sbix bitmaps) are Groups among
+the glyphs. Glyph outlines come from the face's cache in font units and are placed with
 one affine per glyph, so fill, stroke, gradients, clips and masks treat text as any path.
 objectBoundingBox paints use the text's box from the font metrics, as usvg does; the Group
 carries that box (`Group.bbox`) for filters.
