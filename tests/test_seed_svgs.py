@@ -35,57 +35,49 @@ K = 8        # reference samples per pixel side
 BLANK_IN_A_BROWSER = {"cmu462/basic/test1.svg", "stanford-cs248/basic/test1.svg"}
 
 # Where this renderer and the reference differ beyond the metric today (measured at 4x4
-# samples, 2026-12-19): strict expected failures, so a fix shows up as an unexpected pass.
+# samples, 2026-12-19; the causes measured 2026-12-20): strict expected failures, so a fix
+# shows up as an unexpected pass. "resvg AA" is resvg's own anti-aliased render at the same
+# zoom, under the same metric against the same reference.
 _IMAGE = "a minified embedded image: resvg resamples it at 8x with its own filter, this " \
          "renderer mip-maps it (trilinear); the image filters differ, not coverage"
-DIFFERS: dict[str, str] = {
-    "cmu462/alpha/04_scotty.svg":
-        f"mad 5.48, bad 0.63 %: {_IMAGE}",
-    "cmu462/alpha/05_sphere.svg":
-        f"mad 1.17, bad 0.02 %, mean alpha +0.34 against the reference; not yet explained",
-    "cmu462/basic/test2.svg":
-        f"mad 1.47, bad 0.00 %, mean alpha -2.81 against the reference; not yet explained",
-    "cmu462/hardcore/01_degenerate_square1.svg":
-        f"mad 1.31, bad 0.03 %: degenerate (zero-area) geometry; not yet explained",
-    "cmu462/hardcore/02_degenerate_square2.svg":
-        f"mad 3.84, bad 2.26 %: degenerate (zero-area) geometry; not yet explained",
-    "cmu462/illustration/02_hexes.svg":
-        f"mad 1.09, bad 0.00 %, mean alpha -0.45 against the reference; not yet explained",
-    "cmu462/illustration/04_sun.svg":
-        f"mad 1.23, bad 0.00 %, mean alpha -0.14 against the reference; not yet explained",
-    "cmu462/illustration/06_sphere.svg":
-        f"mad 1.17, bad 0.02 %, mean alpha +0.34 against the reference; not yet explained",
-    "cmu462/illustration/07_lines.svg":
-        f"mad 1.36, bad 0.00 %, mean alpha -1.14 against the reference; not yet explained",
-    "cmu462/illustration/08_monkeytree.svg":
-        f"mad 1.01, bad 0.04 %, mean alpha -0.51 against the reference; not yet explained",
-    "stanford-cs248/alpha/04_tree.svg":
-        f"mad 7.89, bad 0.01 %: {_IMAGE}",
-    "stanford-cs248/alpha/05_sphere.svg":
-        f"mad 1.17, bad 0.02 %, mean alpha +0.34 against the reference; not yet explained",
-    "stanford-cs248/basic/test2.svg":
-        f"mad 1.47, bad 0.00 %, mean alpha -2.81 against the reference; not yet explained",
+# A stroke under one device pixel is a hairline here, as in resvg's anti-aliased render
+# (tiny-skia's treat_as_hairline): a pixel column along the major axis gets the stroke's
+# width as ink, cos(angle) of the polygon's area; the aliased reference strokes a polygon.
+_HAIRLINE = "strokes thinner than a pixel drawn as hairlines, as resvg's anti-aliased render " \
+            "draws them; the aliased reference strokes polygons"
+# At 8x8 samples these pass (mad below 1.0): the 4x4 rate's sampling error on thin or
+# degenerate geometry, not a coverage rule.
+_SAMPLING = "4x4 sampling error on degenerate or thin geometry (at 8x8 samples"
+_ASPECT = "the 150x75 canvas is not the file's 465x233 aspect, so the two renderers' " \
+          "bottom and right edges lie 0.16 px apart; every difference is on those edges"
+_SPHERE = "mad 1.17, bad 0.02 %, mean alpha +0.34 against the reference, the same at 8x8 " \
+          "samples (not sampling error); 0.31 px half-opaque strokes; not yet explained"
+DIFFERS: dict[str, str] = {}
+for _set in ("cmu462", "stanford-cs248"):
+    DIFFERS.update({
+        f"{_set}/alpha/05_sphere.svg": _SPHERE,
+        f"{_set}/hardcore/01_degenerate_square1.svg":
+            f"mad 1.31, bad 0.03 %: {_SAMPLING}: mad 0.09)",
+        f"{_set}/hardcore/02_degenerate_square2.svg":
+            f"mad 3.84, bad 2.26 %: {_SAMPLING}: mad 0.51)",
+        f"{_set}/illustration/02_hexes.svg": f"mad 1.09, bad 0.00 %: {_ASPECT}",
+        f"{_set}/illustration/04_sun.svg": f"mad 1.23, bad 0.00 %: {_SAMPLING}: mad 0.06)",
+        f"{_set}/illustration/06_sphere.svg": _SPHERE,
+        f"{_set}/basic/test2.svg":
+            f"mad 1.47, bad 0.00 %: {_HAIRLINE} (resvg AA: mad 1.59; ours against resvg AA 0.44)",
+        f"{_set}/illustration/07_lines.svg":
+            f"mad 1.36, bad 0.00 %: {_HAIRLINE} (resvg AA: mad 1.49; ours against resvg AA 0.24)",
+        f"{_set}/illustration/08_monkeytree.svg":
+            f"mad 1.01, bad 0.04 %: {_HAIRLINE} (resvg AA: mad 0.96; ours against resvg AA 0.45)",
+    })
+DIFFERS.update({
+    "cmu462/alpha/04_scotty.svg": f"mad 5.48, bad 0.63 %: {_IMAGE}",
+    "stanford-cs248/alpha/04_tree.svg": f"mad 7.89, bad 0.01 %: {_IMAGE}",
     "stanford-cs248/basic/test3.svg":
-        f"mad 1.64, bad 0.00 %, mean alpha -0.30 against the reference; not yet explained",
-    "stanford-cs248/hardcore/01_degenerate_square1.svg":
-        f"mad 1.31, bad 0.03 %: degenerate (zero-area) geometry; not yet explained",
-    "stanford-cs248/hardcore/02_degenerate_square2.svg":
-        f"mad 3.84, bad 2.26 %: degenerate (zero-area) geometry; not yet explained",
-    "stanford-cs248/illustration/02_hexes.svg":
-        f"mad 1.09, bad 0.00 %, mean alpha -0.45 against the reference; not yet explained",
-    "stanford-cs248/illustration/04_sun.svg":
-        f"mad 1.23, bad 0.00 %, mean alpha -0.14 against the reference; not yet explained",
-    "stanford-cs248/illustration/06_sphere.svg":
-        f"mad 1.17, bad 0.02 %, mean alpha +0.34 against the reference; not yet explained",
-    "stanford-cs248/illustration/07_lines.svg":
-        f"mad 1.36, bad 0.00 %, mean alpha -1.14 against the reference; not yet explained",
-    "stanford-cs248/illustration/08_monkeytree.svg":
-        f"mad 1.01, bad 0.04 %, mean alpha -0.51 against the reference; not yet explained",
-    "stanford-cs248/image/02_alphanumeric.svg":
-        f"mad 10.27, bad 2.06 %: {_IMAGE}",
-    "stanford-cs248/image/03_tile.svg":
-        f"mad 2.80, bad 0.00 %: {_IMAGE}",
-}
+        f"mad 1.64, bad 0.00 %: {_HAIRLINE} (resvg AA: mad 2.12; ours against resvg AA 0.93)",
+    "stanford-cs248/image/02_alphanumeric.svg": f"mad 10.27, bad 2.06 %: {_IMAGE}",
+    "stanford-cs248/image/03_tile.svg": f"mad 2.80, bad 0.00 %: {_IMAGE}",
+})
 
 
 def _id(p):
