@@ -147,6 +147,20 @@ def test_every_unsupported_thing_warns_once_in_one_line_with_the_file_name(tmp_p
     assert sorted(lines) == sorted(f"tilerast: warning: odd.svg: {m}" for m in expected)
 
 
+def test_an_unsupported_property_set_from_a_stylesheet_warns(tmp_path, capsys):
+    """`clip` set by a <style> rule warns as the attribute does; a rule setting it to auto,
+    or a rule for other elements, does not."""
+    from frontend.cli import main
+    from frontend.svg import unsupported
+    warned = f"tilerast: warning: s.svg: {unsupported.PROPERTIES['clip']}"
+    for sheet, expected in ((".c { clip: rect(1px, 2px, 3px, 4px) }", [warned]),
+                            (".c { clip: auto }", []), ("#other { clip: rect(1px) }", [])):
+        svg = tmp_path / "s.svg"
+        svg.write_bytes(_svg(f'<style>{sheet}</style><svg class="c" width="50" height="50"/>'))
+        assert main(["render", str(svg), "-o", str(tmp_path / "o.png"), "--workers", "1"]) == 0
+        assert capsys.readouterr().err.strip().splitlines() == expected, sheet
+
+
 def test_an_opacity_inside_a_clipped_group_rides_on_its_layer():
     """<g clip-path><g opacity> (and <g clip-path opacity>) use one content layer, with the
     bytes of the opacity layer around the clipped group."""

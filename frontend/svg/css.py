@@ -125,6 +125,11 @@ class StyleSheet:
                     (important if imp else normal)[name] = value
             self._matched[wrapper.etree_element] = (normal, important)
 
+    def declares(self, el, names) -> bool:
+        """Whether a rule of the sheet that matches `el` declares a property of `names`."""
+        sheet = self._matched.get(el)
+        return sheet is not None and any(k in names for part in sheet for k in part)
+
     def cascade(self, el, attributes, names) -> dict[str, str]:
         """The declared value of each property of `names` (a set) on `el`, raw strings;
         only those in `attributes` count as presentation attributes."""

@@ -321,7 +321,7 @@ class _Resolver:
         while stack:
             el, pstyle, parent, size, chain, override = stack.pop()
             tag = el.tag
-            unsupported.check(el, self.warn)
+            unsupported.check(el, self.warn, self.sheet)
             if tag not in known or (tag == "symbol" and override is None):
                 continue
             if chain:

@@ -1,13 +1,12 @@
 """What tilerast does not draw yet, in one table: each entry is warned once per document.
 
-Input: an element (from `parse`) and a warn callback. Output: `check(el, warn)` warns, in
-one line each, for an element tag in ELEMENTS or a property in PROPERTIES the element sets
-(as an attribute or in `style`, to anything but `none` or `auto`), so that nothing is dropped
-silently. An entry goes when its feature is drawn.
+Input: an element (from `parse`), a warn callback and the document's StyleSheet. Output:
+`check(el, warn, sheet)` warns, in one line each, for an element tag in ELEMENTS or a
+property in PROPERTIES the element sets (as an attribute, in `style` or from a stylesheet,
+to anything but `none` or `auto`), so that nothing is dropped silently. An entry goes when
+its feature is drawn.
 """
 from __future__ import annotations
-
-from .css import parse_declarations
 
 # tag -> what is not drawn
 ELEMENTS = {
@@ -29,18 +28,21 @@ VALUES = {
 }
 
 
-def check(el, warn) -> None:
+def check(el, warn, sheet) -> None:
+    """Warn for `el`'s tag and for each PROPERTIES entry its cascade (attributes, `style`,
+    the document's StyleSheet `sheet`) sets to anything but none or auto."""
     msg = ELEMENTS.get(el.tag)
     if msg:
         warn(msg)
-    names = PROPERTIES.keys() & el.attrib.keys()
     style = el.get("style")
-    # most elements' style names none of PROPERTIES: parse only those that may (a substring)
-    decls = {n: v for n, v, _ in parse_declarations(style)} \
-        if style and any(name in style for name in PROPERTIES) else {}
-    for name in sorted(names | (PROPERTIES.keys() & decls.keys())):
-        value = decls.get(name, el.get(name)) or ""
-        if value.strip() not in ("none", "auto"):
+    # most elements set none of PROPERTIES: cascade only those that may (a substring test)
+    if not (PROPERTIES.keys() & el.attrib.keys()
+            or style and any(name in style for name in PROPERTIES)
+            or sheet.declares(el, PROPERTIES)):
+        return
+    decls = sheet.cascade(el, PROPERTIES, PROPERTIES)
+    for name in sorted(decls):
+        if decls[name].strip() not in ("none", "auto"):
             warn(PROPERTIES[name])
 
 
