@@ -96,7 +96,6 @@ class Face:
         self.color = any(t in self.tt for t in ("SVG ", "CBDT", "COLR", "sbix"))
         self.color_glyphs: dict = {}     # frontend.text.color's caches
         self.color_docs: dict = {}
-        self.color_warned = False
 
     def _metrics(self, tt) -> None:
         head, hhea = tt["head"], tt["hhea"]
@@ -181,3 +180,4 @@ class Face:
                np.array(pen.points, np.float64).reshape(-1, 2))
         self._outlines[(gid, key)] = out
         return out
+
