@@ -1,13 +1,17 @@
-"""The drop-shadow scene of the filter benchmark: 500 shapes, each with the filter a
-Figma export writes for a drop shadow (bench only).
+"""The scenes of the filter benchmark (bench only): 500 shapes, each with the filter a
+Figma export writes for a drop shadow; and a few large blurred shapes.
 
-Input: a shape count, a canvas size and a seed. Output: `drop_shadow_svg(...)` -> the SVG
-text. Each shape (a rounded rect or a circle, 40-360 px) gets its own filter, in user space
+Input: a shape count, a canvas size and a seed. Output: `drop_shadow_svg(...)` and
+`big_blur_svg(...)` -> the SVG text. Each shape (a rounded rect or a circle, 40-360 px) gets its own filter, in user space
 with a region grown by the shadow's reach, as Figma exports it: feFlood (transparent),
 feColorMatrix (SourceAlpha to hard alpha), feOffset, feGaussianBlur (σ 4..24), feComposite
-out, feColorMatrix (the shadow's colour and opacity), feBlend twice.
+out, feColorMatrix (the shadow's colour and opacity), feBlend twice. The large ones: 8
+translucent shapes of 1000-2400 px, each blurred (σ 8..40) over its own region, the size
+of a background glow; each blur is millions of pixels, the work frontend.filters.bands
+spreads over the pool (the drop shadows are too small for it, and their flatten already
+runs in parts on forked processes).
 
-    python bench/filter_scene.py > drop_shadows.svg
+    python bench/filter_scene.py [big] > scene.svg
 """
 from __future__ import annotations
 
@@ -54,5 +58,26 @@ def drop_shadow_svg(count: int = 500, size: int = 4096, seed: int = 23) -> str:
             % (size, size, size, size, size, size, "".join(defs), "".join(shapes)))
 
 
+def big_blur_svg(count: int = 8, size: int = 4096, seed: int = 23) -> str:
+    rnd = random.Random(seed)
+    defs, shapes = [], []
+    for i in range(count):
+        w, h = rnd.uniform(1000, 2400), rnd.uniform(1000, 2400)
+        x, y = rnd.uniform(-200, size - w + 200), rnd.uniform(-200, size - h + 200)
+        s = rnd.randint(8, 40)
+        defs.append('<filter id="b%d" x="%.1f" y="%.1f" width="%.1f" height="%.1f" '
+                    'filterUnits="userSpaceOnUse"><feGaussianBlur stdDeviation="%d"/>'
+                    '</filter>' % (i, x - 3 * s, y - 3 * s, w + 6 * s, h + 6 * s, s))
+        fill = "#%06x" % rnd.randrange(1 << 24)
+        shapes.append('<ellipse filter="url(#b%d)" cx="%.1f" cy="%.1f" rx="%.1f" ry="%.1f" '
+                      'fill="%s" fill-opacity="0.6"/>' % (i, x + w / 2, y + h / 2, w / 2,
+                                                         h / 2, fill))
+    return ('<svg xmlns="http://www.w3.org/2000/svg" width="%d" height="%d" viewBox="0 0 %d %d">'
+            '<rect width="%d" height="%d" fill="#f4f4f4"/><defs>%s</defs>%s</svg>'
+            % (size, size, size, size, size, size, "".join(defs), "".join(shapes)))
+
+
+SCENES = {"drop-shadows": lambda: drop_shadow_svg(500, 4096), "big": big_blur_svg}
+
 if __name__ == "__main__":
-    sys.stdout.write(drop_shadow_svg())
+    sys.stdout.write(SCENES["big" if sys.argv[1:] == ["big"] else "drop-shadows"]())

@@ -87,25 +87,38 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     stream = (PathStream(viewport.get_matrix(), width, height, settings.sample_rate,
                          settings.tile_size) if settings.worker_count > 1 and not huge
               else None)
-    t0 = time.perf_counter()
-    switch = sys.getswitchinterval()
+    # with more than one worker and no pool given, a pool for this frame, forked only if
+    # the flatten uses it (a filter blur large enough, frontend.filters.bands); the frame
+    # is then drawn on its warm workers
+    own = TilePool(settings.worker_count) if pool is None and settings.worker_count > 1 \
+        and not huge else None
     try:
-        if stream is not None:
-            sys.setswitchinterval(STREAM_SWITCH_INTERVAL)
-        frame = Frame.of(viewport, settings)
-        commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
-                                 workers=settings.worker_count, on_paths=stream, frame=frame)
-    except BaseException:
-        if stream is not None:
-            stream.close()
-        raise
+        t0 = time.perf_counter()
+        switch = sys.getswitchinterval()
+        try:
+            if stream is not None:
+                sys.setswitchinterval(STREAM_SWITCH_INTERVAL)
+            frame = Frame.of(viewport, settings)
+            commands = flatten_scene(scene, viewport.scale, image_filter=image_filter,
+                                     workers=settings.worker_count, on_paths=stream,
+                                     frame=frame, pool=pool or own)
+        except BaseException:
+            if stream is not None:
+                stream.close()
+            raise
+        finally:
+            sys.setswitchinterval(switch)
+        timings["flatten"] = time.perf_counter() - t0
+        if huge:
+            return render_blocks(commands, viewport, settings, pool, timings)
+        if own is not None and own.started:   # closed below: its frame need not be copied
+            return render_commands(commands, viewport, settings, own, timings, False, stream,
+                                   progress)
+        return render_commands(commands, viewport, settings, pool, timings, copy_frame,
+                               stream, progress)
     finally:
-        sys.setswitchinterval(switch)
-    timings["flatten"] = time.perf_counter() - t0
-    if huge:
-        return render_blocks(commands, viewport, settings, pool, timings)
-    return render_commands(commands, viewport, settings, pool, timings, copy_frame, stream,
-                           progress)
+        if own is not None:
+            own.close()
 
 
 def font_options(font_dirs=(), system_fonts: bool = True, font_family: str | None = None,

@@ -410,16 +410,18 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
                   base: Affine = Affine(), workers: int = 1, on_paths=None,
-                  frame: Frame | None = None) -> CommandList:
+                  frame: Frame | None = None, pool=None) -> CommandList:
     """`base` maps the scene's canvas to world space (identity: world = canvas). `frame`
     is the device the CommandList will be drawn on (frontend.filters.apply.Frame; default:
     world scaled by view_scale), which filter pre-passes match pixel for pixel. With
     workers > 1 a large scene is flattened in parts by forked processes
     (frontend.flatten_parallel); the result renders the same. `on_paths` is handed the
-    draws as they are made (tilerast.commands.CommandListBuilder)."""
+    draws as they are made (tilerast.commands.CommandListBuilder). `pool`: the render's
+    TilePool, on which large filter blurs run (frontend.filters.bands)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
     f = _Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
     f.flatten = flatten_scene   # effects draw their content through it (frontend.offscreen)
+    f.pool = pool
     f.frame = frame if frame is not None else Frame(
         Affine.scale(view_scale), max(1, math.ceil(scene.width * view_scale)),
         max(1, math.ceil(scene.height * view_scale)))

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from frontend.api import output_size, render_file
+from frontend.filters import bands
 from frontend.flatten import flatten_scene
 from frontend.svg import load_scene
 from tilerast import render as render_mod
@@ -104,3 +105,36 @@ def test_chunks_cover_the_tile_order_once_and_shrink(workers):
     assert share[0] > 4 * share[-2] and share[-2] <= smallest + costs.max()
     assert len(cuts) - 1 <= workers * pool_mod._TAIL
     assert list(pool_mod._chunks(order[:0], costs[:0], workers)) == [0]
+
+
+# small, exact and box blurs, one axis each way, a rotated filtered group
+FILTER_SVG = b"""<svg xmlns="http://www.w3.org/2000/svg" width="160" height="120">
+<filter id="s" x="-0.3" y="-0.3" width="1.6" height="1.6"><feOffset dx="3" dy="5"/>
+<feGaussianBlur stdDeviation="6 2.5"/><feColorMatrix values="0 0 0 0 0 0 0 0 0 0
+0 0 0 0 0 0 0 0 0.5 0"/><feBlend in="SourceGraphic"/></filter>
+<filter id="e"><feGaussianBlur stdDeviation="1.3 0.7"/></filter>
+<rect x="10" y="10" width="80" height="50" rx="9" fill="#c33" filter="url(#s)"/>
+<circle cx="110" cy="75" r="30" fill="#36c" filter="url(#e)"/>
+<g filter="url(#s)" transform="rotate(20 80 60)"><circle cx="60" cy="90" r="15" fill="#3a3"/>
+</g></svg>"""
+
+
+def _render_filters(tile, workers=1, pool=None):
+    settings = RenderSettings(sample_rate=2, tile_size=tile, workers=workers)
+    return render_file(FILTER_SVG, settings=settings, pool=pool).image
+
+
+def test_filter_scene_identical_for_every_worker_count_and_tile_size(pool, monkeypatch):
+    """Filter blurs cut into bands on the pool's workers (frontend.filters.bands) change
+    no byte either."""
+    ref = _render_filters(64)
+    calls = []
+    real = TilePool.run_bands
+    monkeypatch.setattr(TilePool, "run_bands",
+                        lambda self, *a, **k: calls.append(1) or real(self, *a, **k))
+    monkeypatch.setattr(bands, "POOL_PIXELS", 0)            # every blur on the pool
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)  # and the frame
+    for tile in (16, 37, 128):
+        assert np.array_equal(_render_filters(tile, pool=pool), ref), f"tile {tile}, given pool"
+        assert np.array_equal(_render_filters(tile, workers=2), ref), f"tile {tile}, own pool"
+    assert len(calls) == 3 * 6   # the three filtered elements' blurs, in each of 6 renders

@@ -7,7 +7,8 @@ resvg's approximations stated and bounded:
   at σ = 4, where the odd box widths overshoot the variance most; under 0.6 % from σ =
   10 up), and the impulse response keeps its sum;
 - the recursive filter (σ < 2): at most 6 % of full scale on a unit step (measured
-  5.3 % at σ = 1, beside the edge; 1/255 of it is resvg's truncation to 8 bits).
+  5.3 % at σ = 1, beside the edge; 1/255 of it is resvg's truncation to 8 bits); its
+  kernels give the bytes of resvg's loop, written out per pixel.
 """
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ import numpy as np
 import pytest
 
 from frontend.filters import color, compose, pixels
-from frontend.filters.blur import _box_cols, box_sizes, gaussian_blur
+from frontend.filters.blur import IIR_STEPS, _box_cols, box_sizes, gaussian_blur, plan
 from frontend.filters.lighting import _lighting, light_in_buffer
 from frontend.filters.morphology import _convolve, _window_rows, morphology
 from frontend.filters.turbulence import _turbulence, lattice
@@ -48,6 +49,33 @@ def test_box_kernel_matches_a_direct_box_convolution():
         _box_cols(src, dst, r)
         np.testing.assert_allclose(dst, naive_box(src.transpose(0, 2, 1), r)
                                    .transpose(0, 2, 1), atol=1e-6)
+
+
+def naive_iir(planes: np.ndarray, sx: float, sy: float) -> np.ndarray:
+    """resvg's gaussianiir2d as written there: per plane, the causal and anti-causal
+    passes along each row, then along each column, then the scale and the 8-bit cut."""
+    p = plan(sx, sy)
+    out = planes.astype(np.float64)
+    for buf in out:
+        h, w = buf.shape
+        for nu, lines in ((p.nu_x if sx > 0 else 0.0, buf), (p.nu_y if sy > 0 else 0.0, buf.T)):
+            if nu == 0.0:
+                continue
+            for line in lines:
+                for _ in range(IIR_STEPS):
+                    for x in range(1, len(line)):
+                        line[x] += nu * line[x - 1]
+                    for x in range(len(line) - 1, 0, -1):
+                        line[x - 1] += nu * line[x]
+        buf[...] = np.clip(np.floor(buf * p.post * 255.0), 0.0, 255.0) / 255.0
+    return out.astype(np.float32)
+
+
+@pytest.mark.parametrize("sx,sy", [(1.0, 1.0), (0.3, 1.9), (1.5, 0.0), (0.0, 0.7)])
+def test_recursive_blur_matches_resvgs_loop(sx, sy):
+    src = RNG.random((4, 7, 12)).astype(np.float32)
+    assert not plan(sx, sy).box
+    np.testing.assert_array_equal(gaussian_blur(src, sx, sy), naive_iir(src, sx, sy))
 
 
 def test_box_sizes_sum_to_the_variance():

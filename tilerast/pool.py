@@ -16,6 +16,9 @@ How it is built:
   warm. If a frame needs a bigger arena, the pool forks a new set of workers around one.
 - Tiles are handed out heaviest first in chunks of shrinking cost through a counter in the
   arena under a lock, so a worker that finishes early takes the next chunk.
+- The same workers also run band work for the frontend (`run_bands`: a task function, the
+  number of bands, arrays in the arena), claimed band by band through the same counter;
+  it is how a filter's blur is spread over the pool.
 - A worker that dies fails the frame with `WorkerError` within a second; workers ignore SIGINT
   (the parent handles Ctrl-C) and are killed by the kernel if the parent dies (PDEATHSIG).
 """
@@ -124,20 +127,35 @@ def parent_messages(conn):
         yield msg
 
 
+def _claim(counter, lock) -> int:
+    """The next chunk or band of the frame or step: the shared counter, incremented."""
+    with lock:
+        c = int(counter[0])
+        counter[0] = c + 1
+    return c
+
+
+def _run_bands(v: dict, msg: dict, lock) -> None:
+    """One step of band work: task(views, band, bands, *args) for each band this worker
+    claims, until none is left."""
+    task, bands, args = msg["task"], msg["bands"], msg["args"]
+    while (c := _claim(v["counter"], lock)) < bands:
+        task(v, c, bands, *args)
+
+
 def _worker_main(index: int, conn, arena, lock) -> None:
     become_worker()
     scratch: dict = {}
     for msg in parent_messages(conn):
         try:
             v = _views(arena, msg["layout"])
+            if "task" in msg:
+                _run_bands(v, msg, lock)
+                conn.send(("done", index))
+                continue
             order, cuts, counter = v["order"], v["chunks"], v["counter"]
             nchunks = len(cuts) - 1
-            while True:
-                with lock:
-                    c = int(counter[0])
-                    counter[0] = c + 1
-                if c >= nchunks:
-                    break
+            while (c := _claim(counter, lock)) < nchunks:
                 tiles = order[cuts[c]:cuts[c + 1]]
                 _raster_views(v, msg, tiles, scratch)
                 v["worker"][tiles] = index
@@ -160,6 +178,7 @@ class TilePool:
         self._arena = None
         self._capacity = 0
         self._lock = None
+        self._owner = os.getpid()   # a process forked from the owner must not use it
 
     def __enter__(self) -> "TilePool":
         return self
@@ -224,6 +243,12 @@ class TilePool:
     def started(self) -> bool:
         """Whether the workers are forked (the next frame pays no fork)."""
         return bool(self._procs)
+
+    @property
+    def usable_here(self) -> bool:
+        """Whether this process owns the pool (a process forked from its owner, such as a
+        flatten part's, holds a copy of it whose workers are not its own)."""
+        return os.getpid() == self._owner
 
     def pids(self) -> list[int]:
         return [p.pid for p in self._procs]
@@ -294,6 +319,43 @@ class TilePool:
         if copy:
             return v["image"].copy(), v["counts"].copy(), v["worker"].copy()
         return v["image"], v["counts"], v["worker"]
+
+    def run_bands(self, steps, arrays: dict, outputs: dict,
+                  scratch: dict | None = None) -> dict:
+        """Run band work on the workers: for each step (task, bands, args) in turn,
+        task(views, band, bands, *args) for every band in range(bands), each band on the
+        worker that claims it, the next step only once every band of this one is done.
+        `views` maps the names of `arrays` (copied into the arena) and of `outputs`
+        (name -> (shape, dtype), made in the arena, not cleared: the bands write all of
+        them) and of `scratch` (the same, for buffers between steps) to arena views.
+        `task` must be a module-level function (it is sent by name);
+        its kernels should be compiled or loaded in this process first, so that workers
+        forked here start warm. Returns a copy of each output."""
+        arrays = dict(arrays, counter=np.zeros(1, np.int64))
+        sized = [(n, a.shape, a.dtype) for n, a in arrays.items()] + \
+            [(n, tuple(shape), np.dtype(dt))
+             for n, (shape, dt) in {**(scratch or {}), **outputs}.items()]
+        layout, off = {}, 0
+        for name, shape, dt in sized:
+            layout[name] = (dt.str, shape, off)
+            off += _aligned(int(np.prod(shape)) * dt.itemsize)
+        if off > self._capacity or not self._procs:
+            self._new_arena(max(off, self._capacity * 2))
+            self._fork()
+        v = _views(self._arena, layout)
+        for name, a in arrays.items():
+            v[name][...] = a
+        try:
+            for task, bands, args in steps:
+                v["counter"][0] = 0
+                for c in self._conns:
+                    c.send({"layout": layout, "task": task, "bands": int(bands),
+                            "args": tuple(args)})
+                self._wait()
+        except BaseException:
+            self.close(abandon=True)   # as a frame that did not finish
+            raise
+        return {name: v[name].copy() for name in outputs}
 
     def _wait(self, tick=None) -> None:
         pending = {c: p for c, p in zip(self._conns, self._procs)}

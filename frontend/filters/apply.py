@@ -1,7 +1,7 @@
 """A filtered group on the tile pipeline: pre-pass, primitives, one image draw.
 
-Input: the flattener (frontend.flatten._Flattener: its builder `b`, `warnings`, `frame`
-and `_fill`), the filtered `Group`, its world transform (the group's own included), the
+Input: the flattener (frontend.flatten._Flattener: its builder `b`, `warnings`, `frame`,
+`pool` (the render's TilePool or None) and `_fill`), the filtered `Group`, its world transform (the group's own included), the
 opacity folded into it and the clip polygon in force. Output: `draw_filtered(...)` adds
 one IMAGE draw (or nothing) to the builder, in draw order, so that binning, clipping and
 layers treat it as any other image.
@@ -15,7 +15,8 @@ The steps:
    and time follow the visible part of the region, never the whole region.
 2. The pre-pass: the group's children are drawn over the layer at device resolution by
    the same pipeline (frontend.offscreen), then turned into premultiplied planes.
-3. Each filter runs over them in turn (frontend.filters.chain).
+3. Each filter runs over them in turn (frontend.filters.chain); large blurs run on the
+   render's pool (frontend.filters.bands).
 4. The planes, as straight RGBA8 cut to the box of their non-zero alpha, become an image
    placed on whole device pixels and drawn with nearest sampling: each device pixel takes
    exactly its texel. The group's opacity
@@ -92,7 +93,7 @@ def draw_filtered(f, node: Group, ctm: Affine, opacity: float, clip) -> None:
 
     data = render([Group(node.children, clip=node.clip)], ts, layer)
     for flt in node.filters:
-        data = run_filter(flt, ts, layer, data, f.warnings.append, render)
+        data = run_filter(flt, ts, layer, data, f.warnings.append, render, f.pool)
         if data is None:
             return
     pixels = to_rgba8(Img(data, False, (0, 0, lw, lh)))

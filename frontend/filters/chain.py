@@ -26,7 +26,8 @@ import numpy as np
 from tilerast.affine import Affine
 
 from . import color, compose
-from .blur import device_sigmas, gaussian_blur
+from .bands import blur
+from .blur import device_sigmas
 from .lighting import lighting
 from .morphology import convolve, morphology
 from .turbulence import displacement, turbulence
@@ -60,8 +61,9 @@ def intersect(a, b):
 class Context:
     """The state of one filter run: the region, the source and the named results."""
 
-    def __init__(self, ts, region, source: np.ndarray, render=None):
+    def __init__(self, ts, region, source: np.ndarray, render=None, pool=None):
         self.ts, self.region = ts, region   # region: absolute (x0, y0, x1, y1)
+        self.pool = pool   # the render's TilePool, for blurs large enough (filters.bands)
         self.render = render   # (nodes, user -> device, device rect) -> planes, for feImage
         self.h, self.w = region[3] - region[1], region[2] - region[0]
         self.source = source
@@ -97,7 +99,7 @@ def _blur(ctx, p):
     if sig is None:
         return src
     src = to_space(src, p.linear)
-    return _full(ctx, gaussian_blur(src.data, *sig), p.linear)
+    return _full(ctx, blur(src.data, *sig, ctx.pool), p.linear)
 
 
 def _offset(ctx, p):
@@ -119,7 +121,7 @@ def _drop_shadow(ctx, p):
     shadow = src.data
     sig = device_sigmas(p.params["sx"], p.params["sy"], ctx.ts)
     if sig is not None:
-        shadow = gaussian_blur(shadow, *sig)
+        shadow = blur(shadow, *sig, ctx.pool)
     r, g, b, a = p.params["color"]
     flood = np.empty_like(shadow)
     alpha = np.clip(shadow[3], 0.0, 1.0) * np.float32(round(a * 255.0) / 255.0)
@@ -228,7 +230,7 @@ PRIMITIVES = {
 
 
 def run_filter(flt: Filter, ts, layer, source: np.ndarray, warn,
-               render=None) -> np.ndarray | None:
+               render=None, pool=None) -> np.ndarray | None:
     lx, ly, lw, lh = layer
     bounds = (lx, ly, lx + lw, ly + lh)
     region = int_rect(device_rect(flt.rect, ts))
@@ -237,7 +239,7 @@ def run_filter(flt: Filter, ts, layer, source: np.ndarray, warn,
         return None
     ox, oy = region[0] - lx, region[1] - ly
     ctx = Context(ts, region, source[:, oy:oy + region[3] - region[1],
-                                     ox:ox + region[2] - region[0]], render)
+                                     ox:ox + region[2] - region[0]], render, pool)
     for prim in flt.primitives:
         fn = PRIMITIVES.get(prim.kind)
         if fn is None:

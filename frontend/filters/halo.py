@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from .blur import BOX_SIGMA, box_sizes, device_sigmas
+from .blur import device_sigmas, plan, reach
 
 # A displacement can move a pixel by half its scale; lighting reads the 3 x 3 neighbours.
 _ONE_PIXEL = ("diffuse", "specular")
@@ -20,10 +20,8 @@ def blur_reach(sx: float, sy: float, ts) -> int:
     sig = device_sigmas(sx, sy, ts)
     if sig is None:
         return 0
-    s = max(sig)
-    if max(sig) >= BOX_SIGMA:   # five box passes: their radii add up
-        return sum((size - 1) // 2 for size in box_sizes(s)) + 1
-    return int(math.ceil(3.0 * s)) + 1
+    box = plan(*sig).box
+    return max(reach(sig[0], box), reach(sig[1], box)) + 1
 
 
 def primitive_halo(kind: str, params: dict, ts) -> int | None:
