@@ -125,19 +125,16 @@ def _render_filters(tile, workers=1, pool=None):
 
 
 def test_filter_scene_identical_for_every_worker_count_and_tile_size(pool, monkeypatch):
-    """Filter blurs and colour conversions cut into bands on the pool's workers
-    (frontend.filters.bands) change no byte either."""
+    """Filter blurs cut into bands on the pool's workers (frontend.filters.bands) change
+    no byte either."""
     ref = _render_filters(64)
-    steps = []   # the band tasks run on the pools
+    calls = []
     real = TilePool.run_bands
-    monkeypatch.setattr(TilePool, "run_bands", lambda self, work, *a, **k:
-                        steps.extend(t.__name__ for t, _, _ in work) or real(self, work, *a, **k))
+    monkeypatch.setattr(TilePool, "run_bands",
+                        lambda self, *a, **k: calls.append(1) or real(self, *a, **k))
     monkeypatch.setattr(bands, "POOL_PIXELS", 0)            # every blur on the pool
     monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)  # and the frame
     for tile in (16, 37, 128):
         assert np.array_equal(_render_filters(tile, pool=pool), ref), f"tile {tile}, given pool"
         assert np.array_equal(_render_filters(tile, workers=2), ref), f"tile {tile}, own pool"
-    # the three filtered elements' blurs, two axes each, in each of the 6 renders, and
-    # their conversions to linear light and back
-    assert steps.count("_x_band") == steps.count("_y_band") == 3 * 6
-    assert steps.count("_convert_band") >= 2 * 3 * 6
+    assert len(calls) == 3 * 6   # the three filtered elements' blurs, in each of 6 renders

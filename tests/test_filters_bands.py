@@ -1,4 +1,4 @@
-"""Filter blurs and colour conversions spread over the pool (frontend.filters.bands, TilePool.run_bands): the same
+"""Filter blurs spread over the pool (frontend.filters.bands, TilePool.run_bands): the same
 bytes as in one piece for every band count, worker count and tile size, small blurs kept
 in-process, and a failing band task reported as the pool reports a failing tile. A whole
 filtered scene on the pool is in tests/test_determinism.py."""
@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from frontend.filters import bands, pixels
+from frontend.filters import bands
 from frontend.filters.blur import gaussian_blur, plan
 from tilerast.pool import TilePool, WorkerError
 
@@ -52,23 +52,6 @@ def test_pool_blur_gives_the_bytes_of_one_piece(sx, sy, pool, monkeypatch):
     data = RNG.random((4, 40, 29)).astype(np.float32)
     got = bands.blur(data, sx, sy, pool)
     assert pool.started and np.array_equal(got, gaussian_blur(data, sx, sy))
-
-
-@pytest.mark.parametrize("linear", [True, False])
-def test_pool_conversion_gives_the_bytes_of_one_piece(linear, pool, monkeypatch):
-    data = RNG.random((4, 37, 23)).astype(np.float32)
-    data[:3] *= data[3]   # premultiplied
-    data[:, 5, 7] = 0.0   # and a transparent pixel
-    img = pixels.Img(data, not linear, (0, 0, 23, 37))
-    want = pixels.to_space(img, linear).data
-    for n in (1, 2, 5, 37):
-        v = {"src": data, "out": np.empty_like(data)}
-        for b in range(n):
-            bands._convert_band(v, b, n, linear)
-        assert np.array_equal(v["out"], want), n
-    monkeypatch.setattr(bands, "POOL_PIXELS", 0)
-    got = bands.to_space(img, linear, pool)
-    assert got.linear == linear and np.array_equal(got.data, want)
 
 
 def test_small_blurs_and_foreign_pools_stay_in_process(pool):

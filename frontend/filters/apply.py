@@ -1,9 +1,8 @@
 """A filtered group on the tile pipeline: pre-pass, primitives, one image draw.
 
 Input: the flattener (frontend.flatten._Flattener: its builder `b`, `warnings`, `frame`,
-`pool` (the render's TilePool or None) and `_fill`), the filtered `Group`, its world
-transform (the group's own included), the opacity folded into it and the clip polygon in
-force. Output: `draw_filtered(...)` adds
+`pool` (the render's TilePool or None) and `_fill`), the filtered `Group`, its world transform (the group's own included), the
+opacity folded into it and the clip polygon in force. Output: `draw_filtered(...)` adds
 one IMAGE draw (or nothing) to the builder, in draw order, so that binning, clipping and
 layers treat it as any other image.
 

@@ -1,12 +1,9 @@
-"""The heavy filter work spread over the render's worker pool, band by band: the blur and
-the colour-space conversions around it.
+"""feGaussianBlur spread over the render's worker pool, band by band.
 
-Input: (4, h, w) float32 premultiplied planes (or an `Img` of them), the device
-deviations sx, sy or the target colour space, and the render's `tilerast.pool.TilePool`
-or None. Output: `blur(data, sx, sy, pool)` -> the blurred planes, a new array with the
-bytes of `blur.gaussian_blur(data, sx, sy)`; `to_space(img, linear, pool)` -> the Img of
-`pixels.to_space(img, linear)`; the same bytes for every pool, worker count and band
-count.
+Input: (4, h, w) float32 premultiplied planes, the device deviations sx, sy, and the
+render's `tilerast.pool.TilePool` or None. Output: `blur(data, sx, sy, pool)` -> the
+blurred planes, a new array with the bytes of `blur.gaussian_blur(data, sx, sy)` for
+every pool, worker count and band count.
 
 How: one `TilePool.run_bands` call of two steps over the planes copied into the pool's
 arena. The x step cuts the rows into bands: a worker takes a band, blurs its rows
@@ -14,7 +11,7 @@ arena. The x step cuts the rows into bands: a worker takes a band, blurs its row
 step then cuts the columns into bands, each blurred along y into the output. Every output
 pixel is summed from its own row or column in the same order as in one piece
 (frontend.filters.blur), so the cut changes no byte. The middle buffer never leaves the
-arena. A conversion is one step over bands of rows (each pixel on its own).
+arena.
 
 When: only for planes of at least POOL_PIXELS pixels, on a pool this process owns with
 more than one worker; smaller blurs stay in this process, where copying the planes in
@@ -25,10 +22,8 @@ from __future__ import annotations
 import numpy as np
 
 from .blur import Plan, along_x, along_y, gaussian_blur, plan
-from .pixels import Img, convert_planes
-from .pixels import to_space as to_space_here
 
-# Below this many pixels (a 512² layer) the work stays in-process. A blur of a 512² layer
+# Below this many pixels (a 512² layer) a blur stays in-process. A blur of a 512² layer
 # takes some 60 ms here; a round of band work on a warm pool of two costs about 1 ms
 # (bench/RESULTS.md, "Filter blurs on the pool"), and a cold pool first forks (30-50 ms).
 POOL_PIXELS = 1 << 18
@@ -54,47 +49,22 @@ def _y_band(v: dict, band: int, bands: int, sy: float, p: Plan, src_name: str) -
     v["out"][:, :, j0:j1] = along_y(src[:, :, j0:j1], sy, p.nu_y, p, last=True)
 
 
-def _convert_band(v: dict, band: int, bands: int, linear: bool) -> None:
-    src = v["src"]
-    i0, i1 = _cut(src.shape[1], band, bands)
-    v["out"][:, i0:i1, :] = convert_planes(np.ascontiguousarray(src[:, i0:i1, :]), linear)
-
-
 def on_pool(shape, pool) -> bool:
-    """Whether work on planes of `shape` goes to `pool`."""
+    """Whether a blur of planes of `shape` goes to `pool`."""
     return (pool is not None and pool.workers > 1 and pool.usable_here
             and shape[1] * shape[2] >= POOL_PIXELS)
 
 
-def _warm_up() -> None:
-    """The kernels loaded here before any band work, so that workers forked from now on
-    start warm."""
-    global _warm
-    if not _warm:
-        tiny = np.zeros((4, 2, 2), np.float32)
-        gaussian_blur(tiny, 1.0, 2.0)
-        gaussian_blur(tiny, 1.0, 1.0)
-        convert_planes(tiny, True)
-        _warm = True
-
-
-def to_space(img: Img, linear: bool, pool=None) -> Img:
-    """pixels.to_space(img, linear), on `pool`'s workers where it repays them."""
-    if img.linear == linear or not on_pool(img.data.shape, pool):
-        return to_space_here(img, linear)
-    _warm_up()
-    c, h, w = img.data.shape
-    src = np.ascontiguousarray(img.data, dtype=np.float32)
-    out = pool.run_bands([(_convert_band, min(h, pool.workers * BANDS_PER_WORKER), (linear,))],
-                         {"src": src}, {"out": ((c, h, w), np.float32)})["out"]
-    return Img(out, linear, img.sub)
-
-
 def blur(data: np.ndarray, sx: float, sy: float, pool=None) -> np.ndarray:
     """gaussian_blur(data, sx, sy), on `pool`'s workers where it repays them."""
+    global _warm
     if (sx <= 0 and sy <= 0) or not on_pool(data.shape, pool):
         return gaussian_blur(data, sx, sy)
-    _warm_up()
+    if not _warm:   # the kernels loaded here first: workers forked from now on start warm
+        tiny = np.zeros((1, 2, 2), np.float32)
+        gaussian_blur(tiny, 1.0, 2.0)
+        gaussian_blur(tiny, 1.0, 1.0)
+        _warm = True
     c, h, w = data.shape
     p = plan(sx, sy)
     steps = []

@@ -26,13 +26,13 @@ import numpy as np
 from tilerast.affine import Affine
 
 from . import color, compose
-from .bands import blur, to_space
+from .bands import blur
 from .blur import device_sigmas
 from .lighting import lighting
 from .morphology import convolve, morphology
 from .turbulence import displacement, turbulence
 from .model import SOURCE_ALPHA, SOURCE_GRAPHIC, Filter, Primitive
-from .pixels import Img
+from .pixels import Img, to_space
 
 
 def device_rect(rect, ts) -> tuple[float, float, float, float]:
@@ -83,7 +83,7 @@ class Context:
 
     def inputs(self, prim: Primitive, linear: bool | None = None) -> list[Img]:
         imgs = [self.input(n) for n in prim.inputs]
-        return imgs if linear is None else [to_space(i, linear, self.pool) for i in imgs]
+        return imgs if linear is None else [to_space(i, linear) for i in imgs]
 
     def scale(self) -> tuple[float, float]:
         return math.hypot(self.ts.a, self.ts.c), math.hypot(self.ts.b, self.ts.d)
@@ -98,7 +98,7 @@ def _blur(ctx, p):
     sig = device_sigmas(p.params["sx"], p.params["sy"], ctx.ts)
     if sig is None:
         return src
-    src = to_space(src, p.linear, ctx.pool)
+    src = to_space(src, p.linear)
     return _full(ctx, blur(src.data, *sig, ctx.pool), p.linear)
 
 
@@ -130,7 +130,7 @@ def _drop_shadow(ctx, p):
     flood[3] = alpha
     # resvg converts the sRGB-valued flood as if it were in the other space (into_srgb /
     # into_linear_rgb on the shadow pixmap); the references show it, so it is kept
-    flood = to_space(Img(flood, not p.linear, (0, 0, ctx.w, ctx.h)), p.linear, ctx.pool).data
+    flood = to_space(Img(flood, not p.linear, (0, 0, ctx.w, ctx.h)), p.linear).data
     moved = compose.offset(flood, p.params["dx"] * sx, p.params["dy"] * sy)
     return _full(ctx, compose.over(src.data, moved), p.linear)
 
@@ -260,7 +260,7 @@ def run_filter(flt: Filter, ts, layer, source: np.ndarray, warn,
             if rel != (0, 0, ctx.w, ctx.h):
                 img = _clear_outside(img, rel, prim.kind != "offset")
         ctx.results.append((prim.result, img))
-    final = to_space(ctx.results[-1][1], False, ctx.pool).data
+    final = to_space(ctx.results[-1][1], False).data
     if final.shape == source.shape:   # the region is the whole layer (the usual case)
         return final
     out = np.zeros(source.shape, np.float32)

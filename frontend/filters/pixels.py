@@ -69,17 +69,12 @@ def _convert(data, out, to_linear):
                 out[c, y, x] = v * a
 
 
-def convert_planes(data: np.ndarray, linear: bool) -> np.ndarray:
-    """(4, h, w) premultiplied planes into linear light (linear True) or sRGB, a new array."""
-    out = np.empty_like(data)
-    _convert(data, out, linear)
-    return out
-
-
 def to_space(img: Img, linear: bool) -> Img:
     if img.linear == linear:
         return img
-    return Img(convert_planes(img.data, linear), linear, img.sub)
+    out = np.empty_like(img.data)
+    _convert(img.data, out, linear)
+    return Img(out, linear, img.sub)
 
 
 @njit
