@@ -23,9 +23,10 @@ import numpy as np
 
 from .blur import Plan, along_x, along_y, gaussian_blur, plan
 
-# Below this many pixels (a 512² layer) a blur stays in-process. A blur of a 512² layer
-# takes some 60 ms here; a round of band work on a warm pool of two costs about 1 ms
-# (bench/RESULTS.md, "Filter blurs on the pool"), and a cold pool first forks (30-50 ms).
+# Below this many pixels (a 512² layer) a blur stays in-process: at 256² the pool lost
+# (14.0 ms in-process, 15.1 ms on a warm pool of two), from 384² up it won (512²: 67.6 ->
+# 46.2 ms; bench/filter_blur_pool.py, bench/RESULTS.md "Filter blurs on the pool"), and
+# 512² keeps a margin for a busier machine; a cold pool first forks (30-50 ms).
 POOL_PIXELS = 1 << 18
 # Bands per worker and step: more than one, so that a worker slowed by other load leaves
 # the rest of its share to the others (they claim bands from a shared counter).
