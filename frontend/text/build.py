@@ -5,18 +5,22 @@ element with its computed style and its parent's, the viewport, its transform an
 Group to append to. Output: `build_text(...)` appends one `Group` (the element's transform,
 opacity and id) holding, per span, `Shape`s in draw order as usvg flattens text: overline,
 underline, the glyphs (one path for all of a span's glyphs, fill rule nonzero), then
-line-through; colour glyphs (SVG documents, CBDT bitmaps) are Groups among the glyphs. Glyph outlines come from the face's cache in font units and are placed with
+line-through; colour glyphs (COLR, SVG documents, CBDT and sbix bitmaps) are Groups among
+the glyphs. Glyph outlines come from the face's cache in font units and are placed with
 one affine per glyph, so fill, stroke, gradients, clips and masks treat text as any path.
 objectBoundingBox paints use the text's box from the font metrics, as usvg does; the Group
 carries that box (`Group.bbox`) for filters.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from frontend.scene import Fill, Group, PathData, Shape
 from frontend.svg.painting import paint_order_parts
 from frontend.svg.pathdata import rect_path
+from frontend.svg.transform import parse_transform
 
 from tilerast.affine import Affine
 
@@ -95,6 +99,28 @@ def _bbox_path(boxes) -> PathData:
     return rect_path(float(x0), float(y0), float(x1 - x0), float(y1 - y0))
 
 
+def _document_transform(resolver, el, own: Affine) -> Affine:
+    """The text's transform in the document, as usvg's abs_transform: the root viewBox's,
+    its ancestors' `transform` attributes and its own (nested viewports and <use>
+    offsets are left out: they rarely scale text on a path)."""
+    ts = own
+    anc = resolver.parent.get(el)
+    while anc is not None:
+        t = parse_transform(anc.get("transform"))
+        if t is not None:
+            ts = t @ ts
+        anc = resolver.parent.get(anc)
+    return resolver.root_transform @ ts
+
+
+def _arc_accuracy(ts: Affine) -> float:
+    """usvg's accuracy for lengths along a text path: 0.5 user units over the geometric
+    mean of the text's scales in the document (tiny-skia's get_scale), at least 1; a text
+    scaled up 100 times measures to 0.005 units."""
+    sx, sy = math.hypot(ts.a, ts.c), math.hypot(ts.b, ts.d)
+    return 0.5 / max(math.sqrt(sx * sy), 1.0)
+
+
 def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) -> None:
     db = resolver.fonts
     for msg in db.warnings:
@@ -102,6 +128,7 @@ def build_text(resolver, el, style, parent_style, vp, transform, parent: Group) 
     info = collect_chunks(resolver, el, style, parent_style, vp)
     if not info.chunks:
         return
+    info.arc_accuracy = _arc_accuracy(_document_transform(resolver, el, transform))
     spans, boxes = layout_text(info, db, resolver.warn)
     bbox = _bbox_path(boxes)
     aa = (style["text-rendering"] or "") != "optimizeSpeed"
