@@ -222,29 +222,42 @@ def marker_vertices(segs, kind: str) -> list[tuple[tuple, int]]:
 
 
 class MarkerPlacer:
-    def __init__(self, ids: dict, resolve_content, warn):
+    def __init__(self, ids: dict, resolve_content, warn, mentions_context):
         self.ids, self.resolve_content, self.warn = ids, resolve_content, warn
+        self.mentions_context = mentions_context   # marker -> context paints in its content
         self.chain: tuple = ()      # the markers whose content is being resolved
         self._content: dict = {}
         self._bounds: dict = {}     # content bounds, by id of the content group
         self._layouts: dict = {}
         self._bakeable: dict = {}
+        self._contextual: dict = {}
 
-    def content(self, marker) -> Group:
-        key = (id(marker), tuple(id(m) for m in self.chain))
+    def _uses_context(self, marker) -> bool:
+        """Whether the marker's content (or what it inherits from the marker's ancestors)
+        paints with context-fill / context-stroke: only then is its content resolved per
+        context (an arrowhead of its own colour is resolved once for every path)."""
+        if id(marker) not in self._contextual:
+            self._contextual[id(marker)] = self.mentions_context(marker)
+        return self._contextual[id(marker)]
+
+    def content(self, marker, context=None) -> Group:
+        """The marker's content resolved once per chain of markers and context (None: its
+        content has no context paints)."""
+        key = (id(marker), tuple(id(m) for m in self.chain),
+               None if context is None else context.key())
         got = self._content.get(key)
         if got is None:
             outer = self.chain
             self.chain = outer + (marker,)
             try:
-                got = self._content[key] = self.resolve_content(marker)
+                got = self._content[key] = (self.resolve_content(marker, context), context)
             finally:
                 self.chain = outer
-        return got
+        return got[0]
 
     def _layout(self, marker, scale: float, vp):
-        """(sx, sy, ref, clip, content, orient) of a marker at this stroke scale, or None
-        when it draws nothing (computed once per marker, scale and viewport)."""
+        """(sx, sy, ref, clip, orient) of a marker at this stroke scale, or None when it
+        draws nothing (computed once per marker, scale and viewport)."""
         mw = length_attr(marker.get("markerWidth"), vp, "x", 3.0)
         mh = length_attr(marker.get("markerHeight"), vp, "y", 3.0)
         if not (scale > 0 and mw > 0 and mh > 0):
@@ -261,14 +274,21 @@ class MarkerPlacer:
             clip = (0.0, 0.0, mw, mh)
         if (marker.get("overflow") or "hidden").strip() not in ("hidden", "scroll"):
             clip = None
-        content = self.content(marker)
+        return sx, sy, ref, clip, _orient(marker.get("orient"))
+
+    def _content_clip(self, marker, clip, context):
+        """(content, clip) for one instance: the clip dropped when the content lies inside
+        it (clipping would only cost time); None when the content draws nothing."""
+        content = self.content(marker, context)
         if not content.children:
             return None
         if clip is not None and _inside(content, clip, self._bounds):
-            clip = None   # nothing to cut: clipping would only cost time
-        return sx, sy, ref, clip, content, _orient(marker.get("orient"))
+            clip = None
+        return content, clip
 
-    def place(self, el, style, path: PathData, vp) -> list:
+    def place(self, el, style, path: PathData, vp, context=None) -> list:
+        """The marker instances of a shape; `context` (frontend.svg.context_paint) holds
+        the shape's paints for context-fill / context-stroke in its markers."""
         refs = [(kind, style["marker-" + kind]) for kind in ("start", "mid", "end")]
         refs = [(k, r, self.ids.get(r)) for k, r in refs if r is not None]
         for _, r, m in refs:
@@ -294,7 +314,8 @@ class MarkerPlacer:
                 self._layouts[key] = self._layout(marker, scale, vp)
             if self._layouts[key] is None:
                 continue
-            sx, sy, ref, clip, content, orient = self._layouts[key]
+            sx, sy, ref, box, orient = self._layouts[key]
+            ctx = context if context is not None and self._uses_context(marker) else None
             for p, idx in marker_vertices(segs, kind):
                 if isinstance(orient, float):
                     angle = orient
@@ -303,6 +324,11 @@ class MarkerPlacer:
                     if orient == "auto-start-reverse" and idx == 0:
                         angle = (angle + 180.0) % 360.0
                 t = _instance(p, angle, sx, sy, ref)
+                # a gradient or pattern context is seen from inside this instance's transform
+                got = self._content_clip(marker, box, None if ctx is None else ctx.under(t))
+                if got is None:
+                    continue
+                content, clip = got
                 baked = None if clip is not None else self._baked(content)
                 if baked is None:
                     out.append(Group([content], transform=t, clip=clip))

@@ -20,7 +20,8 @@ from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
-from . import unsupported
+from . import context_paint, unsupported
+from .context_paint import CONTEXT_KEY, Context
 from .effects import Effects
 from .filter_parse import FilterParser, Pending, resolve_pending
 from .markers import MarkerPlacer, has_markers
@@ -86,7 +87,8 @@ class _Resolver:
         self.fe_images: set = set()   # elements being resolved for feImage (recursion)
         self.images = {}
         self.use_nodes = 0
-        self.markers = MarkerPlacer(self.ids, self.children_group, self.warn)
+        self.markers = MarkerPlacer(self.ids, self.children_group, self.warn,
+                                    context_paint.MarkerTest(self.parent, self.declared))
         self.servers.patterns = PatternServer(self.ids, self.children_group,
                                               lambda el: declared(el, self.sheet), self.warn)
         self.size = (100.0, 100.0)   # the viewport of the element being resolved
@@ -114,6 +116,9 @@ class _Resolver:
             self.warned.add(msg)
             self.warnings.append(msg)
 
+    def declared(self, el) -> dict:
+        return declared(el, self.sheet)
+
     def unsupported(self, key: str) -> None:
         unsupported.warn_feature(key, self.warn)
 
@@ -122,9 +127,9 @@ class _Resolver:
         """A style's paint as a scene paint (None: nothing); url() goes to the paint servers."""
         if value is CURRENT:
             return style["color"]
-        if value in CONTEXT:
-            unsupported.warn_feature("context-paint", self.warn)
-            return None
+        if value in CONTEXT:   # none without a context element, as in usvg
+            ctx = style.get(CONTEXT_KEY)
+            return None if ctx is None else ctx.paint(value)
         if not isinstance(value, UrlPaint):
             return value
         return self.servers.paint(value, style, path, vp)
@@ -174,7 +179,12 @@ class _Resolver:
         fill, stroke = self.paints(style, path, vp, el.tag != "line", not point, el)
         markers = []
         if has_markers(style) and not point:
-            markers = self.markers.place(el, style, path, vp)
+            # the markers' context: the path's paints (a line's fill too, though not drawn)
+            cfill = self.paints(style, path, vp, True, False, el)[0] if el.tag == "line" \
+                else fill
+            ctx = Context(cfill.paint if cfill is not None else None,
+                          stroke.paint if stroke is not None else None)
+            markers = self.markers.place(el, style, path, vp, ctx)
         if fill is None and stroke is None and not markers:
             return
         node = Shape(path, fill, stroke, transform, style["shape-rendering"], point,
@@ -187,11 +197,11 @@ class _Resolver:
         parent.children.append(Group(parts, transform=transform, opacity=style["opacity"],
                                      id=el.get("id", "")))
 
-    def children_group(self, el) -> Group:
+    def children_group(self, el, context: Context | None = None) -> Group:
         """A marker's or pattern's children as a Group, styled where `el` stands in the
-        document."""
+        document (with `context` for their context paints)."""
         grp = Group()
-        style = self.servers.document_style(el)
+        style = context_paint.with_context(self.servers.document_style(el), context)
         self.walk([(c, style, grp, self.size, (), None) for c in reversed(el)])
         prune(grp)
         return grp
@@ -270,7 +280,8 @@ class _Resolver:
         if target.tag in ("svg", "symbol"):
             size = (length_attr(el.get("width"), vp, "x", None),
                     length_attr(el.get("height"), vp, "y", None))
-        return (target, style, grp, (vp.width, vp.height), chain + (target,), size)
+        frame = (target, style, grp, (vp.width, vp.height), chain + (target,), size)
+        return (target, context_paint.use_style(self, style, vp, frame)) + frame[2:]
 
     # ------------------------------------------------------------------ the walk
     def run(self, root) -> Scene:
@@ -339,6 +350,7 @@ class _Resolver:
             transform = self.element_transform(el, style, vp) if tag != "symbol" else Affine()
             if not transform.is_invertible():
                 continue   # a degenerate transform renders nothing, as in resvg
+            style = context_paint.descend(style, transform)
             wrapped = self.effects.wrap(el, style, vp, transform, parent)
             if wrapped is None:
                 continue   # an invalid clip-path or mask reference: not rendered

@@ -32,7 +32,7 @@ from .units import DEFAULT_FONT_SIZE, parse_font_size, parse_length, parse_numbe
     parse_opacity
 
 CURRENT = "currentColor"
-CONTEXT = ("context-fill", "context-stroke")   # SVG 2 marker paints: not drawn, warned
+CONTEXT = ("context-fill", "context-stroke")   # SVG 2: frontend.svg.context_paint
 PAINT_ORDER = ("fill", "stroke", "markers")
 
 

@@ -24,8 +24,6 @@ VALUES = {
                        "the element is drawn unclipped",
     "mask-value": "mask values other than url(#id) are not supported: the element is drawn "
                   "unmasked",
-    "context-paint": "context-fill / context-stroke paints are not supported: nothing is "
-                     "painted with them",
 }
 
 

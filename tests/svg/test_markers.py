@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from frontend.scene import Group, Shape
+from frontend.scene import Color, Group, Shape
 from frontend.svg.markers import marker_vertices, segments, vertex_angle
 from frontend.svg.pathdata import parse_path
 
@@ -104,10 +104,11 @@ def test_paint_order_stroke_first_and_markers_between():
     assert math.isfinite(leaves(scene)[0][1].a)
 
 
-def test_context_paint_is_warned_not_silent():
+def test_context_paint_is_drawn_not_warned():
     scene = svg('<marker id="m"><rect width="3" height="3" fill="context-stroke"/></marker>'
                 '<path d="M 10 10 L 50 10" stroke="black" marker-end="url(#m)"/>')
-    assert any("context-fill / context-stroke" in w for w in scene.warnings)
+    assert not scene.warnings
+    assert leaves(scene)[1][0].fill.paint == Color(0.0, 0.0, 0.0)
 
 
 def test_marker_reference_to_nothing_is_warned():
