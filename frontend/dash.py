@@ -183,26 +183,40 @@ def dash_count(contours: Contours, dashes) -> float:
                   len(d))[1]
 
 
-def dash_contours(contours: Contours, dashes, offset: float) -> Contours | None:
-    d = np.asarray(dashes, np.float64)
-    total = float(d.sum())
-    if len(contours) == 0:
-        return contours
-    _, count, splits = _sizes(contours.points, contours.starts, contours.closed, total,
-                              len(d))
-    if not count <= MAX_DASHES:
-        return None
-    phase = offset % total
+def dash_phase(d: np.ndarray, offset: float) -> tuple[int, float]:
+    """(the pattern entry the dashing starts in, what is left of it) for `offset`."""
+    phase = offset % float(d.sum())
     i = 0
     while phase >= d[i] and not (d[i] == 0.0 and phase == 0.0):
         phase -= d[i]
         i = (i + 1) % len(d)
         if phase < 0.0:   # float rounding at an entry's end
             phase = 0.0
-    cap = 2 * len(contours.points) + 2 * splits + 4 * len(contours) + 4
-    out = np.empty((cap, 2), np.float64)
-    ostarts = np.zeros(splits + 2 * len(contours) + 2, np.int64)
+    return i, float(d[i] - phase)
+
+
+@njit
+def dash_arrays(pts, starts, closed, d, i0, rem0):
+    """The dashes of the contours (pts, starts, closed) as (True, points, starts, closed),
+    or (False, the contours) when the pattern makes more than MAX_DASHES; `i0`, `rem0`
+    from dash_phase. One shape's dashing, for dash_contours and the batched strokes of
+    frontend.stroke_batch alike."""
+    _, count, splits = _sizes(pts, starts, closed, d.sum(), len(d))
+    if not count <= MAX_DASHES:
+        return False, pts, starts, closed
+    nc0 = len(closed)
+    out = np.empty((2 * len(pts) + 2 * splits + 4 * nc0 + 4, 2), np.float64)
+    ostarts = np.zeros(splits + 2 * nc0 + 2, np.int64)
     oclosed = np.zeros(len(ostarts) - 1, np.bool_)
-    np_, nc = _dash_kernel(contours.points, contours.starts, contours.closed, d, i,
-                           d[i] - phase, out, ostarts, oclosed)
-    return Contours(out[:np_].copy(), ostarts[:nc + 1].copy(), oclosed[:nc].copy())
+    np_, nc = _dash_kernel(pts, starts, closed, d, i0, rem0, out, ostarts, oclosed)
+    return True, out[:np_].copy(), ostarts[:nc + 1].copy(), oclosed[:nc].copy()
+
+
+def dash_contours(contours: Contours, dashes, offset: float) -> Contours | None:
+    d = np.asarray(dashes, np.float64)
+    if len(contours) == 0:
+        return contours
+    i, rem = dash_phase(d, offset)
+    ok, pts, starts, closed = dash_arrays(contours.points, contours.starts, contours.closed,
+                                          d, i, rem)
+    return Contours(pts, starts, closed) if ok else None

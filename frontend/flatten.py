@@ -50,7 +50,7 @@ from .layers import has_effects, open_group
 from .pattern import pattern_paint
 from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
 from .stroke import stroke_triangles
-from .stroke_batch import device_width, flush_strokes, is_plain_stroke
+from .stroke_batch import device_width, flush_strokes, is_plain_stroke, joins_stroke_run
 from .stroke_outline import stroke_outline
 from .tessellate import fill_edges, fill_triangles, ring_edges
 from tilerast.limits import GUARD_PX, MAX_LAYER_DEPTH
@@ -300,6 +300,9 @@ class _Flattener:
                 key = None
                 if type(node) is list:   # a run of plain fills, under `parent` itself
                     shapes, ctm, key = node, parent, (flush_fills, None, opacity)
+                    if batch_key == (flush_strokes, ctm, opacity) and \
+                            all(map(joins_stroke_run, shapes)):
+                        key = batch_key   # fills amid plain strokes stay in their run
                 else:
                     # most nodes have no transform of their own: the product is the parent's
                     ctm = parent if node.transform == _IDENTITY else parent @ node.transform
@@ -307,6 +310,9 @@ class _Flattener:
                         shapes = (node,)
                         if is_plain_fill(node):
                             key = (flush_fills, None, opacity)
+                            if batch_key == (flush_strokes, ctm, opacity) and \
+                                    joins_stroke_run(node):
+                                key = batch_key
                         elif is_plain_stroke(node, ctm, self.view_scale):
                             key = (flush_strokes, ctm, opacity)
                 if key is not None:

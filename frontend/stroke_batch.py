@@ -28,8 +28,9 @@ from tilerast.commands import ALIASED, PATH_CHUNK, Op, Rule
 from tilerast.jit import bind_typed_list, njit
 
 from .curves import _MOVE, _NO_BOX, _flatten_kernel
+from .dash import MAX_DASHES, dash_arrays, dash_phase
 from .fill_batch import MIN_BATCH, _grown, fill_into, path_arrays
-from .scene import Color, FillRule, Shape
+from .scene import Color, FillRule, Shape, Stroke
 from .stroke import _segments, arc_step
 from .stroke_outline import _emit
 from .tessellate import ring_edges
@@ -45,6 +46,7 @@ _NONE = np.uint8(255)
 # workers: flatten + setup + bin 566 ms in one slice); the first slice, this many shapes,
 # measures the edges a shape makes.
 FIRST_SLICE = 64
+_NO_STROKE = Stroke(Color(0.0, 0.0, 0.0), 0.0)   # a filled shape's: h = 0 draws no stroke
 
 
 def device_width(s: Shape, ctm, view_scale: float) -> float:
@@ -60,20 +62,30 @@ def is_plain_stroke(s: Shape, ctm, view_scale: float) -> bool:
     st = s.stroke
     return ((s.fill is None or type(s.fill.paint) is Color)
             and st is not None and type(st.paint) is Color and not s.point
-            and st.width > 0 and st.dashes is None and len(s.path.verbs) > 0 and s.path.verbs[0] == _MOVE
+            and st.width > 0 and len(s.path.verbs) > 0 and s.path.verbs[0] == _MOVE
             and device_width(s, ctm, view_scale) >= 1.0)
 
 
+def joins_stroke_run(s: Shape) -> bool:
+    """A plain fill (fill_batch.is_plain_fill) that a run of plain strokes takes as one of
+    its shapes, with nothing to stroke: a marker between dashed lines (bench/painting_scene)
+    then does not cut the run into runs of one."""
+    return s.stroke is None and s.path.verbs[0] == _MOVE
+
+
 @njit
-def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f):
+def _geometry(filled, verbs, vstart, points, pstart, dashes, doff, dphase, tol, box, a, b, c,
+              d, e, f):
     """Per shape i: its fill as _Flattener.shape draws it (op, _NONE for none; point and row
     counts; transformed points and PATH edges or FILL triangles, in shape order); its slot
     in the stroke arrays (-1: nothing to stroke); per slot, its flattened contours and their
     segments (stroke_geometry's arrays), end to end, with where each slot's start in them
     (`soff` columns: points, contour starts, contours, segments); every join's cross and
-    dot products, in shape order (as (n, 1) columns), and the shapes' first join in them.
-    Arrays, not lists, so that a kernel compiled ahead of time (tilerast.jit) can hand
-    them to Python."""
+    dot products, in shape order (as (n, 1) columns), and the shapes' first join in them;
+    last, per shape, whether its dash pattern was dropped for making too many dashes.
+    Shape i is dashed by dashes[doff[i]:doff[i + 1]] (none: solid) from dphase[i] (entry,
+    remainder: dash.dash_phase; entry -1: filled, not stroked). Arrays, not lists, so that
+    a kernel compiled ahead of time (tilerast.jit) can hand them to Python."""
     k = len(vstart) - 1
     fop = np.full(k, _NONE, np.uint8)
     fnpts = np.zeros(k, np.int64)
@@ -83,6 +95,7 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
     ftris = np.empty((16, 3), np.int32)
     fq = fne = fnt = 0
     slot = np.full(k, -1, np.int64)
+    solid = np.zeros(k, np.bool_)
     joff = np.zeros(k + 1, np.int64)
     soff = np.zeros((k + 1, 4), np.int64)
     pts_l = List()
@@ -107,8 +120,15 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
                     fpts = _grown(fpts, fq, fq + n)
                 _apply_into(out, fpts[fq:fq + n], a, b, c, d, e, f)
                 fq += n
-        if out.shape[0] == 0:
+        if out.shape[0] == 0 or dphase[i, 0] < 0:
             continue
+        if doff[i + 1] > doff[i]:
+            ok, out, starts, closed = dash_arrays(out, starts, closed,
+                                                  dashes[doff[i]:doff[i + 1]],
+                                                  int(dphase[i, 0]), dphase[i, 1])
+            solid[i] = not ok
+            if len(closed) == 0:
+                continue
         seg, u, _, cross, dot = _segments(out, starts, closed)
         j = slot[i] = len(pts_l)
         joff[i + 1] = joff[i] + len(cross)
@@ -126,7 +146,7 @@ def _geometry(filled, verbs, vstart, points, pstart, tol, box, a, b, c, d, e, f)
     return (fop, fnpts, fnrows, fpts[:fq], fedges[:fne], ftris[:fnt], slot, joff, soff, _stack(pts_l, 2, np.float64),
             _stack(starts_l, 1, np.int64).reshape(-1), _stack(closed_l, 1, np.bool_).reshape(-1),
             _stack(seg_l, 2, np.int64), _stack(u_l, 2, np.float64),
-            _stack(cross_l, 1, np.float64), _stack(dot_l, 1, np.float64))
+            _stack(cross_l, 1, np.float64), _stack(dot_l, 1, np.float64), solid)
 
 
 @njit
@@ -207,14 +227,36 @@ def flush_strokes(fl, shapes: list, ctm, opacity: float) -> None:
         n = max(MIN_BATCH, int(PATH_CHUNK * len(part) / max(edges, 1)))
 
 
+def _dash_arrays(shapes: list) -> tuple:
+    """The shapes' dash patterns for _geometry: all lengths end to end, each shape's first
+    in them (and the total at the end), and its phase (dash.dash_phase) as (entry,
+    remainder; entry -1: not stroked)."""
+    lengths, doff, phase = [], [0], []
+    for s in shapes:
+        st = s.stroke
+        if st is not None and st.dashes is not None:
+            d = np.asarray(st.dashes, np.float64)
+            lengths.append(d)
+            phase.append(dash_phase(d, st.dash_offset))
+            doff.append(doff[-1] + len(d))
+        else:   # solid, or (entry -1) not stroked at all
+            phase.append((0 if st is not None else -1, 0.0))
+            doff.append(doff[-1])
+    return (np.concatenate(lengths) if lengths else np.zeros(0, np.float64),
+            np.array(doff, np.int64), np.array(phase, np.float64).reshape(-1, 2))
+
+
 def _draw(fl, shapes: list, ctm, opacity: float, tol: float, box) -> int:
     """Draw the shapes into fl's builder; the PATH edges they made."""
     keep_box = _NO_BOX if box is None else np.asarray(box, np.float64)
-    *geometry, cross_column, dot_column = _geometry(
+    *geometry, cross_column, dot_column, solid = _geometry(
         np.array([s.fill is not None for s in shapes], np.bool_), *path_arrays(shapes),
-        float(tol), keep_box, *ctm)
+        *_dash_arrays(shapes), float(tol), keep_box, *ctm)
+    if solid.any():
+        fl.warnings.append("a dash pattern of more than %d dashes was drawn solid"
+                           % MAX_DASHES)
     cross, dot = cross_column[:, 0], dot_column[:, 0]   # contiguous: a column of width 1
-    strokes = [s.stroke for s in shapes]
+    strokes = [s.stroke or _NO_STROKE for s in shapes]
     # as stroke_geometry: half the width, a miter limit of at least 1, the round arcs' step
     h = np.array([0.5 * st.width for st in strokes], np.float64)
     step = np.array([arc_step(hi, tol) if hi > 0 else 1.0 for hi in h.tolist()], np.float64)

@@ -148,3 +148,28 @@ def test_many_transforms_get_the_tolerance_and_keep_box_of_one_at_a_time(view_sc
         assert tol[i] == one_tol
         want = _NO_BOX if one_box is None else one_box
         assert np.array_equal(box[i], want, equal_nan=True), (t, box[i], want)
+
+
+def test_dashed_strokes_and_the_fills_between_them_batch_as_one_by_one(monkeypatch):
+    """Dashed strokes (closed and open, offsets, a zero-length dash with round caps, a
+    pattern past the dash cap) and marker fills between them: one run of the stroke batch
+    gives the CommandList of one shape at a time."""
+    import sys
+    sys.path.insert(0, str(REPO / "bench"))
+    from painting_scene import map_svg
+    extra = ('<polygon points="10,10 90,12 50,80" fill="none" stroke="#123" stroke-width="3" '
+             'stroke-dasharray="7 3 0 3" stroke-linecap="round" stroke-dashoffset="-4"/>'
+             '<path d="M 5 5 C 40 90 80 -30 99 60 Z" fill="#abc" stroke="#321" '
+             'stroke-width="2" stroke-dasharray="5" stroke-dashoffset="2.5"/>'
+             '<path d="M 0 50 H 1000" stroke="red" stroke-dasharray="0.0004"/>')
+    doc = map_svg(count=40).replace("</svg>", extra + "</svg>").encode()
+    scene = load_scene(doc)
+    for scale in (1.0, 3.7):
+        single, batched, drawn = _variants(scene, scale, "strokes", monkeypatch)
+        for a in batched:
+            for name in FIELDS:
+                x, y = getattr(a, name), getattr(single, name)
+                assert x.shape == y.shape and x.tobytes() == y.tobytes(), (scale, name)
+        assert drawn >= 3 * 40 + 3   # the strokes and their markers' fills
+    # the path past the dash cap warns in each of the 6 flattens (3 variants, 2 scales)
+    assert sum("drawn solid" in w for w in scene.warnings) == 6
