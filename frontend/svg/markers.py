@@ -27,6 +27,8 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
+
 from frontend.scene import Color, Group, PathData, Shape, Verb
 
 from tilerast.affine import Affine
@@ -37,6 +39,7 @@ from .units import length_attr, to_user
 
 _ANGLE_UNITS = {"": 1.0, "deg": 1.0, "grad": 0.9, "rad": 180.0 / math.pi, "turn": 360.0}
 _ANGLE = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)(deg|grad|rad|turn)?")
+_MOVE, _LINE = int(Verb.MOVE), int(Verb.LINE)
 _EPS = 1e-9   # resvg compares control points with 4-ulp f32 equality; this is as strict
 
 
@@ -190,19 +193,27 @@ def _instance(p, angle: float, sx: float, sy: float, ref) -> Affine:
     return Affine(a, b, c, d, p[0] - a * ref[0] - c * ref[1], p[1] - b * ref[0] - d * ref[1])
 
 
+def _placed(t: Affine, pts):
+    """t.apply(pts) for a marker shape's few points, in numpy: a kernel call costs more
+    than the arithmetic (the same products and sums in the same order: the same bits)."""
+    x, y = pts[:, 0], pts[:, 1]
+    out = np.empty_like(pts)
+    out[:, 0] = t.a * x + t.c * y + t.e
+    out[:, 1] = t.b * x + t.d * y + t.f
+    return out
+
+
 def _ends(path: PathData):
     """The segments that start and end markers read, for a path of one MOVE and LINEs
     (polylines, lines): the first two and the last two, in `segments`' form (the end
     angle only looks at the last segment and the vertex before it). None otherwise."""
     verbs = path.verbs
     n = len(verbs)
-    if n < 3 or verbs[0] != Verb.MOVE or not (verbs[1:] == Verb.LINE).all():
+    # plain ints: comparing an array with an IntEnum member goes through the enum each time
+    if n < 3 or verbs[0] != _MOVE or (verbs[1:] != _LINE).any():
         return None
-    pts = path.points
-    first = [("M", tuple(pts[0].tolist())), ("L", tuple(pts[1].tolist()))]
-    if n == 3:
-        return first + [("L", tuple(pts[2].tolist()))]
-    return first + [("L", tuple(pts[n - 2].tolist())), ("L", tuple(pts[n - 1].tolist()))]
+    p = path.points[[0, 1, n - 2, n - 1] if n > 3 else [0, 1, 2]].tolist()
+    return [("M", tuple(p[0]))] + [("L", tuple(q)) for q in p[1:]]
 
 
 def marker_vertices(segs, kind: str) -> list[tuple[tuple, int]]:
@@ -333,8 +344,8 @@ class MarkerPlacer:
                 if baked is None:
                     out.append(Group([content], transform=t, clip=clip))
                 else:   # the instance's own copy of the geometry, in the shape's units
-                    out.extend(Shape(PathData(sh.path.verbs, t.apply(sh.path.points)), sh.fill,
-                                     None, sh.transform, sh.antialias, False, sh.id)
+                    out.extend(Shape(PathData(sh.path.verbs, _placed(t, sh.path.points)),
+                                     sh.fill, None, sh.transform, sh.antialias, False, sh.id)
                                for sh in baked)
         return out
 
