@@ -98,20 +98,31 @@ def mentions_context(elements, declared) -> bool:
     return False
 
 
-class MarkerTest:
-    """marker -> whether its content, or what it inherits from the marker's ancestors,
-    paints with context paints (frontend.svg.markers resolves only such content once per
-    context)."""
+class ContextTest:
+    """Whether context paints are used at all below an element, cached per element (a
+    document may <use> one subtree thousands of times): `subtree(el)` for a <use>'s target,
+    `marker(m)` for a marker's content and what it inherits from the marker's ancestors
+    (frontend.svg.markers resolves only such content once per context)."""
 
     def __init__(self, parent: dict, declared):
         self.parent, self.declared = parent, declared
+        self._subtree: dict = {}
+        self._marker: dict = {}
 
-    def __call__(self, marker) -> bool:
-        elements, anc = list(marker.iter()), self.parent.get(marker)
-        while anc is not None:
-            elements.append(anc)
-            anc = self.parent.get(anc)
-        return mentions_context(elements, self.declared)
+    def subtree(self, el) -> bool:
+        if id(el) not in self._subtree:
+            self._subtree[id(el)] = (el, mentions_context(el.iter(), self.declared))
+        return self._subtree[id(el)][1]
+
+    def marker(self, marker) -> bool:
+        if id(marker) not in self._marker:
+            ancestors, anc = [], self.parent.get(marker)
+            while anc is not None:
+                ancestors.append(anc)
+                anc = self.parent.get(anc)
+            self._marker[id(marker)] = (marker, self.subtree(marker) or mentions_context(
+                ancestors, self.declared))
+        return self._marker[id(marker)][1]
 
 
 def use_style(resolver, style: dict, vp, frame: tuple) -> dict:
@@ -120,7 +131,7 @@ def use_style(resolver, style: dict, vp, frame: tuple) -> dict:
     resolver's walk frame for the target. objectBoundingBox paints take the box of what the
     use draws, found by resolving the target once more with stand-in paints."""
     target = frame[0]
-    if not mentions_context(target.iter(), resolver.declared):
+    if not resolver.contexts.subtree(target):
         return style
     box = None
     if isinstance(style["fill"], UrlPaint) or isinstance(style["stroke"], UrlPaint):

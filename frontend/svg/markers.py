@@ -235,21 +235,14 @@ def marker_vertices(segs, kind: str) -> list[tuple[tuple, int]]:
 class MarkerPlacer:
     def __init__(self, ids: dict, resolve_content, warn, mentions_context):
         self.ids, self.resolve_content, self.warn = ids, resolve_content, warn
-        self.mentions_context = mentions_context   # marker -> context paints in its content
+        # marker -> whether its content paints with context paints (cached by the caller):
+        # only then is the content resolved once per context, not once for every path
+        self.mentions_context = mentions_context
         self.chain: tuple = ()      # the markers whose content is being resolved
         self._content: dict = {}
         self._bounds: dict = {}     # content bounds, by id of the content group
         self._layouts: dict = {}
         self._bakeable: dict = {}
-        self._contextual: dict = {}
-
-    def _uses_context(self, marker) -> bool:
-        """Whether the marker's content (or what it inherits from the marker's ancestors)
-        paints with context-fill / context-stroke: only then is its content resolved per
-        context (an arrowhead of its own colour is resolved once for every path)."""
-        if id(marker) not in self._contextual:
-            self._contextual[id(marker)] = self.mentions_context(marker)
-        return self._contextual[id(marker)]
 
     def content(self, marker, context=None) -> Group:
         """The marker's content resolved once per chain of markers and context (None: its
@@ -326,7 +319,7 @@ class MarkerPlacer:
             if self._layouts[key] is None:
                 continue
             sx, sy, ref, box, orient = self._layouts[key]
-            ctx = context if context is not None and self._uses_context(marker) else None
+            ctx = context if context is not None and self.mentions_context(marker) else None
             for p, idx in marker_vertices(segs, kind):
                 if isinstance(orient, float):
                     angle = orient

@@ -87,8 +87,9 @@ class _Resolver:
         self.fe_images: set = set()   # elements being resolved for feImage (recursion)
         self.images = {}
         self.use_nodes = 0
+        self.contexts = context_paint.ContextTest(self.parent, self.declared)
         self.markers = MarkerPlacer(self.ids, self.children_group, self.warn,
-                                    context_paint.MarkerTest(self.parent, self.declared))
+                                    self.contexts.marker)
         self.servers.patterns = PatternServer(self.ids, self.children_group,
                                               lambda el: declared(el, self.sheet), self.warn)
         self.size = (100.0, 100.0)   # the viewport of the element being resolved

@@ -126,3 +126,15 @@ def test_marker_without_context_paints_is_shared_by_every_path():
         '<path d="M 10 %d L 50 %d" stroke="%s" marker-end="url(#m)"/>' % (y, y, c)
         for y, c in ((10, "red"), (30, "blue"))))
     assert [n.fill.paint for n, _, _ in leaves(scene)][1::2] == [RED, BLUE]
+
+
+def test_a_used_subtree_is_searched_for_context_paints_once(monkeypatch):
+    from frontend.svg import context_paint
+    calls = []
+    real = context_paint.mentions_context
+    monkeypatch.setattr(context_paint, "mentions_context",
+                        lambda els, declared: calls.append(1) or real(els, declared))
+    scene = svg('<defs><g id="g">' + '<rect width="1" height="1" fill="red"/>' * 20
+                + '</g></defs>' + '<use href="#g" fill="blue"/>' * 50)
+    assert len(leaves(scene)) == 20 * 50
+    assert len(calls) == 1, "one search of the target, not one per use"
