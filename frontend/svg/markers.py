@@ -27,6 +27,8 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
+
 from frontend.scene import Color, Group, PathData, Shape, Verb
 
 from tilerast.affine import Affine
@@ -37,6 +39,7 @@ from .units import length_attr, to_user
 
 _ANGLE_UNITS = {"": 1.0, "deg": 1.0, "grad": 0.9, "rad": 180.0 / math.pi, "turn": 360.0}
 _ANGLE = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)(deg|grad|rad|turn)?")
+_MOVE, _LINE = int(Verb.MOVE), int(Verb.LINE)
 _EPS = 1e-9   # resvg compares control points with 4-ulp f32 equality; this is as strict
 
 
@@ -190,19 +193,27 @@ def _instance(p, angle: float, sx: float, sy: float, ref) -> Affine:
     return Affine(a, b, c, d, p[0] - a * ref[0] - c * ref[1], p[1] - b * ref[0] - d * ref[1])
 
 
+def _placed(t: Affine, pts):
+    """t.apply(pts) for a marker shape's few points, in numpy: a kernel call costs more
+    than the arithmetic (the same products and sums in the same order: the same bits)."""
+    x, y = pts[:, 0], pts[:, 1]
+    out = np.empty_like(pts)
+    out[:, 0] = t.a * x + t.c * y + t.e
+    out[:, 1] = t.b * x + t.d * y + t.f
+    return out
+
+
 def _ends(path: PathData):
     """The segments that start and end markers read, for a path of one MOVE and LINEs
     (polylines, lines): the first two and the last two, in `segments`' form (the end
     angle only looks at the last segment and the vertex before it). None otherwise."""
     verbs = path.verbs
     n = len(verbs)
-    if n < 3 or verbs[0] != Verb.MOVE or not (verbs[1:] == Verb.LINE).all():
+    # plain ints: comparing an array with an IntEnum member goes through the enum each time
+    if n < 3 or verbs[0] != _MOVE or (verbs[1:] != _LINE).any():
         return None
-    pts = path.points
-    first = [("M", tuple(pts[0].tolist())), ("L", tuple(pts[1].tolist()))]
-    if n == 3:
-        return first + [("L", tuple(pts[2].tolist()))]
-    return first + [("L", tuple(pts[n - 2].tolist())), ("L", tuple(pts[n - 1].tolist()))]
+    p = path.points[[0, 1, n - 2, n - 1] if n > 3 else [0, 1, 2]].tolist()
+    return [("M", tuple(p[0]))] + [("L", tuple(q)) for q in p[1:]]
 
 
 def marker_vertices(segs, kind: str) -> list[tuple[tuple, int]]:
@@ -222,29 +233,35 @@ def marker_vertices(segs, kind: str) -> list[tuple[tuple, int]]:
 
 
 class MarkerPlacer:
-    def __init__(self, ids: dict, resolve_content, warn):
+    def __init__(self, ids: dict, resolve_content, warn, mentions_context):
         self.ids, self.resolve_content, self.warn = ids, resolve_content, warn
+        # marker -> whether its content paints with context paints (cached by the caller):
+        # only then is the content resolved once per context, not once for every path
+        self.mentions_context = mentions_context
         self.chain: tuple = ()      # the markers whose content is being resolved
         self._content: dict = {}
         self._bounds: dict = {}     # content bounds, by id of the content group
         self._layouts: dict = {}
         self._bakeable: dict = {}
 
-    def content(self, marker) -> Group:
-        key = (id(marker), tuple(id(m) for m in self.chain))
+    def content(self, marker, context=None) -> Group:
+        """The marker's content resolved once per chain of markers and context (None: its
+        content has no context paints)."""
+        key = (id(marker), tuple(id(m) for m in self.chain),
+               None if context is None else context.key())
         got = self._content.get(key)
         if got is None:
             outer = self.chain
             self.chain = outer + (marker,)
             try:
-                got = self._content[key] = self.resolve_content(marker)
+                got = self._content[key] = (self.resolve_content(marker, context), context)
             finally:
                 self.chain = outer
-        return got
+        return got[0]
 
     def _layout(self, marker, scale: float, vp):
-        """(sx, sy, ref, clip, content, orient) of a marker at this stroke scale, or None
-        when it draws nothing (computed once per marker, scale and viewport)."""
+        """(sx, sy, ref, clip, orient) of a marker at this stroke scale, or None when it
+        draws nothing (computed once per marker, scale and viewport)."""
         mw = length_attr(marker.get("markerWidth"), vp, "x", 3.0)
         mh = length_attr(marker.get("markerHeight"), vp, "y", 3.0)
         if not (scale > 0 and mw > 0 and mh > 0):
@@ -261,14 +278,21 @@ class MarkerPlacer:
             clip = (0.0, 0.0, mw, mh)
         if (marker.get("overflow") or "hidden").strip() not in ("hidden", "scroll"):
             clip = None
-        content = self.content(marker)
+        return sx, sy, ref, clip, _orient(marker.get("orient"))
+
+    def _content_clip(self, marker, clip, context):
+        """(content, clip) for one instance: the clip dropped when the content lies inside
+        it (clipping would only cost time); None when the content draws nothing."""
+        content = self.content(marker, context)
         if not content.children:
             return None
         if clip is not None and _inside(content, clip, self._bounds):
-            clip = None   # nothing to cut: clipping would only cost time
-        return sx, sy, ref, clip, content, _orient(marker.get("orient"))
+            clip = None
+        return content, clip
 
-    def place(self, el, style, path: PathData, vp) -> list:
+    def place(self, el, style, path: PathData, vp, context=None) -> list:
+        """The marker instances of a shape; `context` (frontend.svg.context_paint) holds
+        the shape's paints for context-fill / context-stroke in its markers."""
         refs = [(kind, style["marker-" + kind]) for kind in ("start", "mid", "end")]
         refs = [(k, r, self.ids.get(r)) for k, r in refs if r is not None]
         for _, r, m in refs:
@@ -294,7 +318,8 @@ class MarkerPlacer:
                 self._layouts[key] = self._layout(marker, scale, vp)
             if self._layouts[key] is None:
                 continue
-            sx, sy, ref, clip, content, orient = self._layouts[key]
+            sx, sy, ref, box, orient = self._layouts[key]
+            ctx = context if context is not None and self.mentions_context(marker) else None
             for p, idx in marker_vertices(segs, kind):
                 if isinstance(orient, float):
                     angle = orient
@@ -303,12 +328,17 @@ class MarkerPlacer:
                     if orient == "auto-start-reverse" and idx == 0:
                         angle = (angle + 180.0) % 360.0
                 t = _instance(p, angle, sx, sy, ref)
+                # a gradient or pattern context is seen from inside this instance's transform
+                got = self._content_clip(marker, box, None if ctx is None else ctx.under(t))
+                if got is None:
+                    continue
+                content, clip = got
                 baked = None if clip is not None else self._baked(content)
                 if baked is None:
                     out.append(Group([content], transform=t, clip=clip))
                 else:   # the instance's own copy of the geometry, in the shape's units
-                    out.extend(Shape(PathData(sh.path.verbs, t.apply(sh.path.points)), sh.fill,
-                                     None, sh.transform, sh.antialias, False, sh.id)
+                    out.extend(Shape(PathData(sh.path.verbs, _placed(t, sh.path.points)),
+                                     sh.fill, None, sh.transform, sh.antialias, False, sh.id)
                                for sh in baked)
         return out
 
