@@ -9,9 +9,11 @@ How it is run (`run_batch`): the parent loads the kernels by rendering a tiny dr
 forks a pool of file workers once for the whole batch. Each worker parses, flattens, sets up
 and bins a whole file itself and, where the cost model (tilerast.bin.tile_costs) puts the
 frame below `POOL_COST`, rasterizes it in-process and writes its PNG (beside its destination,
-renamed into place); only a few words of metadata come back. A file above it is handed back
-and rendered after the small ones by the parent through one TilePool of all the workers, as
-a single large file is. A worker that dies fails the file it was drawing (the others of its
+renamed into place); only a few words of metadata come back. A file above it comes back as
+its flattened frame (`Deferred`: the CommandList and viewport, so it is parsed and flattened
+once) and is rendered after the small ones by the parent through one TilePool of all the
+workers, as a single large file is (past DEFER_BYTES of held frames, it is parsed again
+there instead). A frame of more than one block renders in blocks (frontend.blocks). A worker that dies fails the file it was drawing (the others of its
 share go to the next worker); Ctrl-C kills the workers at once.
 """
 from __future__ import annotations
@@ -21,6 +23,7 @@ import glob
 import multiprocessing as mp
 import multiprocessing.connection
 import os
+import pickle
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,6 +39,10 @@ SUFFIXES = (".svg", ".svgz")
 # tile pool: about 1 s of work, where a lone worker finishing it would leave the others idle
 # at the end of a batch (a small icon is 100-2,000 units).
 POOL_COST = 250_000.0
+# The deferred files' frames (CommandLists) the parent keeps until the tile pool's turn, in
+# pickled bytes: beyond it a large file is parsed and flattened again there rather than held
+# (a 1 s file's frame is a few MiB to some tens; a batch of many stays within memory).
+DEFER_BYTES = 512 << 20
 # Files a worker holds at once: one drawing, one waiting, so it never waits for the parent.
 _QUEUE = 2
 _WARM_SVG = (b'<svg xmlns="http://www.w3.org/2000/svg" width="16" height="16">'
@@ -129,8 +136,8 @@ def find_jobs(inputs: list[str], out: Path, jobs_from: str | None = None,
 
 def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -> dict:
     """Render one file in this process and write its PNG. Returns its metadata: status
-    ("done", "failed", or "defer" when allow_defer and the frame is worth the tile pool),
-    warnings, seconds."""
+    ("done", "failed", or "defer" when allow_defer and the frame is worth the tile pool:
+    then "frame" holds what the parent renders it from, see `Deferred`), warnings, seconds."""
     import numpy as np
 
     from tilerast.png import write_png_atomic
@@ -139,6 +146,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     from tilerast.viewport import Viewport
 
     from .api import output_size
+    from .blocks import needs_blocks
     from .svg import SvgError, load_scene
     t0 = time.perf_counter()
     try:
@@ -149,9 +157,11 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
         vp = Viewport.fit(scene.width, scene.height, w, h)
         cl = flatten_for(scene, vp, s, opts.image_filter)
         warnings = list(scene.warnings)
+        if needs_blocks(w, h):   # more than one frame: blocks, as a single render does
+            return _blocks_or_defer(cl, vp, warnings, src, dst, opts, allow_defer, t0)
         job = prepare(cl, vp, s, {}, warnings)
         if allow_defer and float(job.costs.sum()) >= POOL_COST:
-            return {"status": "defer", "src": str(src), "warnings": [], "seconds": 0.0}
+            return _deferred(cl, vp, warnings[:len(scene.warnings)], src)
         image = np.zeros((h, w, 4), np.uint8)
         counts = np.zeros((len(job.bins.tri_off) - 1, 5), np.int64)
         raster_in_process(job, image, counts)
@@ -167,6 +177,28 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
                 "seconds": time.perf_counter() - t0, "warnings": []}
     return {"status": "done", "src": str(src), "warnings": warnings,
             "seconds": time.perf_counter() - t0}
+
+
+@dataclass
+class Deferred:
+    """A file a worker parsed and flattened whose frame is worth the tile pool: the parent
+    renders it from this (never parsing it again): its CommandList, viewport and the
+    parser's and flattener's warnings."""
+    commands: object   # tilerast.commands.CommandList
+    viewport: object   # tilerast.viewport.Viewport
+    warnings: list
+
+
+def _deferred(cl, vp, warnings: list, src: Path) -> dict:
+    return {"status": "defer", "src": str(src), "warnings": [], "seconds": 0.0,
+            "frame": Deferred(cl, vp, warnings)}
+
+
+def _blocks_or_defer(cl, vp, warnings, src, dst, opts, allow_defer, t0) -> dict:
+    if allow_defer:
+        return _deferred(cl, vp, warnings, src)
+    r = _render_frame(Deferred(cl, vp, warnings), dst, opts, None)
+    return {"status": "done", "src": str(src), "warnings": r, "seconds": time.perf_counter() - t0}
 
 
 def flatten_for(scene, viewport, settings, image_filter: str = "trilinear", workers: int = 1):
@@ -266,7 +298,7 @@ class FilePool:
             for c in live:
                 if c in ready or proc[c].sentinel in ready:
                     try:
-                        r = c.recv()
+                        data = c.recv_bytes()
                     except (EOFError, OSError):   # the worker died drawing its oldest job
                         lost = held.pop(c)
                         clean_temporaries(lost[:1])
@@ -280,6 +312,8 @@ class FilePool:
                         for other in held:
                             feed(other)
                         continue
+                    r = pickle.loads(data)
+                    r["bytes"] = len(data)
                     held[c].pop(0)
                     feed(c)
                     yield r
@@ -312,11 +346,17 @@ def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summ
     summary = Summary()
     workers = min(opts.settings.worker_count, len(jobs))
     report = report or (lambda r: None)
-    deferred = []
+    deferred = []   # (source, Deferred or None)
+    kept = 0   # bytes of the deferred frames held
 
     def take(r):
+        nonlocal kept
         if r["status"] == "defer":
-            deferred.append(r["src"])
+            frame = r.get("frame")
+            if frame is not None and kept + r.get("bytes", 0) > DEFER_BYTES:
+                frame = None   # parsed again when its turn comes
+            kept += r.get("bytes", 0) if frame is not None else 0
+            deferred.append((r["src"], frame))
             return
         if r["status"] == "done":
             summary.done += 1
@@ -343,30 +383,56 @@ def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summ
     return summary
 
 
-def _render_deferred(sources: list[str], dst_of: dict, opts: Options, take) -> None:
-    """The large files, one after another, each through one tile pool for them all."""
+def _render_frame(d: Deferred, dst: Path, opts: Options, pool) -> list:
+    """A flattened file's frame rendered (on `pool` where it repays it, in blocks where it
+    is more than one frame) and written as a PNG; returns its warnings."""
+    from tilerast.png import write_png_atomic
+    from tilerast.render import render_commands
+
+    from .blocks import needs_blocks, render_blocks
+    vp = d.viewport
+    if needs_blocks(vp.width, vp.height):
+        result = render_blocks(d.commands, vp, opts.settings, pool)
+    else:
+        result = render_commands(d.commands, vp, opts.settings, pool, copy_frame=False)
+    image = result.image
+    if opts.debug_tiles:
+        from tilerast.debug import tile_overlay
+        image = tile_overlay(image, result)
+    write_png_atomic(image, dst, opts.settings.worker_count)
+    return list(d.warnings) + result.warnings
+
+
+def _render_deferred(deferred: list, dst_of: dict, opts: Options, take) -> None:
+    """The large files, one after another, each through one tile pool for them all: from
+    the frame a worker flattened, or parsed again here where none was kept."""
     from tilerast.pool import TilePool, WorkerError
 
-    from .api import render_file
-    from tilerast.png import write_png_atomic
     from .svg import SvgError
-    from tilerast.commands import ImageFilter
     with TilePool(opts.settings.worker_count) as pool:
-        for src in sources:
+        for src, frame in deferred:
             t0 = time.perf_counter()
-            dst = dst_of[Path(src)]
             try:
-                r = render_file(Path(src), width=opts.width, height=opts.height,
-                                scale=opts.scale, settings=opts.settings,
-                                image_filter=ImageFilter[opts.image_filter.upper()], pool=pool,
-                                copy_frame=False, fonts=opts.fonts)
-                image = r.image
-                if opts.debug_tiles:
-                    from tilerast.debug import tile_overlay
-                    image = tile_overlay(r.image, r.result)
-                write_png_atomic(image, dst, opts.settings.worker_count)
-                take({"status": "done", "src": src, "warnings": r.warnings,
+                if frame is None:
+                    frame = _flattened(Path(src), opts)
+                warnings = _render_frame(frame, dst_of[Path(src)], opts, pool)
+                take({"status": "done", "src": src, "warnings": warnings,
                       "seconds": time.perf_counter() - t0})
             except (SvgError, WorkerError, ValueError, OSError, MemoryError) as e:
                 take({"status": "failed", "src": src, "error": _one_line(e), "warnings": [],
                       "seconds": time.perf_counter() - t0})
+
+
+def _flattened(src: Path, opts: Options) -> Deferred:
+    from tilerast.setup import max_canvas_check
+    from tilerast.viewport import Viewport
+
+    from .api import output_size
+    from .svg import load_scene
+    scene = load_scene(src, fonts=opts.fonts)
+    w, h = output_size(scene, opts.width, opts.height, opts.scale)
+    max_canvas_check(w, h, opts.settings.max_pixels)
+    vp = Viewport.fit(scene.width, scene.height, w, h)
+    cl = flatten_for(scene, vp, opts.settings, opts.image_filter,
+                     opts.settings.worker_count)
+    return Deferred(cl, vp, list(scene.warnings))

@@ -131,6 +131,47 @@ def test_large_files_go_to_the_tile_pool_and_a_dead_worker_fails_one_file(tree, 
     assert (out / "a/s0.png").read_bytes() == _single(tree / "a/s0.svg", tmp_path / "0.png")
 
 
+def test_a_large_file_is_parsed_once_its_workers_frame_goes_to_the_pool(tree, tmp_path,
+                                                                         monkeypatch):
+    out = tmp_path / "out"
+    jobs, _ = batch.find_jobs([str(tree)], out)
+    parent = os.getpid()
+    pooled = []
+    import frontend.api
+    import frontend.svg
+    import tilerast.render
+    real_load, real_render = frontend.svg.load_scene, tilerast.render.render_commands
+
+    def load_scene(source, **k):   # the workers are forked with it too: this pid counts
+        assert os.getpid() != parent or isinstance(source, bytes), \
+            "a deferred file was parsed again in the parent"   # (bytes: the warm-up drawing)
+        return real_load(source, **k)
+
+    def render_commands(cl, vp, settings, pool=None, *a, **k):
+        pooled.append(pool is not None)
+        return real_render(cl, vp, settings, pool, *a, **k)
+
+    monkeypatch.setattr(frontend.svg, "load_scene", load_scene)
+    monkeypatch.setattr(frontend.api, "load_scene", load_scene)
+    monkeypatch.setattr(tilerast.render, "render_commands", render_commands)
+    monkeypatch.setattr(batch, "POOL_COST", 0.0)   # every file is worth the tile pool
+    from tilerast.render import RenderSettings
+    summary = batch.run_batch(jobs, batch.Options(RenderSettings(workers=2)))
+    assert summary.done == 8 and not summary.failed
+    assert pooled == [True] * 8
+    monkeypatch.undo()
+    for src, dst in jobs:
+        assert dst.read_bytes() == _single(src, tmp_path / "one.png"), src
+    # past the memory bound no frame is held: each is parsed again when its turn comes
+    monkeypatch.setattr(batch, "POOL_COST", 0.0)
+    monkeypatch.setattr(batch, "DEFER_BYTES", 0)
+    shutil.rmtree(out)
+    summary = batch.run_batch(jobs, batch.Options(RenderSettings(workers=2)))
+    assert summary.done == 8
+    for src, dst in jobs:
+        assert dst.read_bytes() == _single(src, tmp_path / "one.png"), src
+
+
 def test_progress_is_silent_off_a_terminal_and_the_notice_says_so_once(tree, tmp_path,
                                                                         capsys, monkeypatch):
     assert main(["render", str(tree), "-o", str(tmp_path / "o"), "--workers", "1",
