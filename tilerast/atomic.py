@@ -9,26 +9,38 @@ as it was.
 from __future__ import annotations
 
 import os
-import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
+_NEW_FILE = os.O_WRONLY | os.O_CREAT | os.O_EXCL
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+
+def _create_beside(path: Path) -> str:
+    """A new empty file `.NAME.XXXXXXXX.tmp` in path's folder (made if missing), with the
+    mode a new file gets (0666 less the umask, as open() gives it: no chmod needed). A
+    random name, not the process id, as tempfile.mkstemp names it: processes on several
+    machines may write one shared folder; os.open with O_EXCL is most of mkstemp's cost
+    without its name generator (a batch writes thousands of small files)."""
+    for attempt in range(100):
+        tmp = os.path.join(path.parent, f".{path.name}.{os.urandom(4).hex()}.tmp")
+        try:
+            os.close(os.open(tmp, _NEW_FILE, 0o666))
+            return tmp
+        except FileExistsError:
+            continue
+        except FileNotFoundError:
+            if attempt:
+                raise
+            path.parent.mkdir(parents=True, exist_ok=True)
+    raise FileExistsError(f"no free temporary name beside {path}")
 
 
 @contextmanager
 def atomic_file(path: Path):
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    tmp = _create_beside(path)
     try:
         yield tmp
-        os.chmod(tmp, 0o666 & ~_umask())   # mkstemp makes it 0600
         os.replace(tmp, path)
     except BaseException:
         try:
