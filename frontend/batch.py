@@ -45,12 +45,27 @@ POOL_COST = 250_000.0
 DEFER_BYTES = 512 << 20
 # Files a worker holds at once: one drawing, one waiting, so it never waits for the parent.
 _QUEUE = 2
-_WARM_SVG = (b'<svg xmlns="http://www.w3.org/2000/svg" width="16" height="16">'
-             b'<linearGradient id="g"><stop offset="0" stop-color="red"/>'
-             b'<stop offset="1" stop-color="blue"/></linearGradient>'
-             b'<rect width="16" height="16" fill="url(#g)"/>'
-             b'<path d="M1 1 C 5 9 9 1 15 15" stroke="black" fill="none"/>'
-             b'<circle cx="8" cy="8" r="4" fill="green" opacity="0.5"/></svg>')
+# The warm-up drawing: what small icons use most (plain and translucent fills batched, a
+# concave polygon's tessellation, a gradient, strokes, a hairline, an embedded image drawn
+# smaller than its pixels), so that the kernels are loaded once before the file workers fork;
+# a kernel first met in a worker loads there, in each worker again (40-170 ms apiece, which
+# was 0.34 s of CPU a worker over 300 icons before the fills, triangles and image were here).
+_WARM_SVG = ('<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink"'
+             ' width="16" height="16">'
+             '<linearGradient id="g"><stop offset="0" stop-color="red"/>'
+             '<stop offset="1" stop-color="blue"/></linearGradient>'
+             '<rect width="16" height="16" fill="url(#g)"/>'
+             '<rect x="2" y="2" width="5" height="5" fill="#0a0"/>'
+             '<polygon points="1,1 15,2 8,8 14,14 2,13" fill="#00f" fill-opacity="0.7"/>'
+             '<polygon points="3,9 6,15 1,15" fill="#f0f"/>'
+             '<path d="M1 1 C 5 9 9 1 15 15" stroke="black" fill="none"/>'
+             '<line x1="0" y1="8" x2="16" y2="9" stroke="#000" stroke-width="0.2"/>'
+             + "".join(f'<rect x="{i}" y="{i % 5}" width="1" height="2" fill="#{i:x}{i:x}0"/>'
+                       for i in range(16))   # a batch of plain fills (fill_batch.MIN_BATCH)
+             + '<image x="8" y="0" width="2" height="2" xlink:href="data:image/png;base64,'
+             'iVBORw0KGgoAAAANSUhEUgAAAAgAAAAICAYAAADED76LAAAAIklEQVR4XmNk+M/w/z/jfwbG/4wM2GmwPC5'
+             'JRgagzDAwAQAxMmf1MFghVgAAAABJRU5ErkJggg=="/>'   # an 8 x 8 checkerboard
+             '<circle cx="8" cy="8" r="4" fill="green" opacity="0.5"/></svg>').encode()
 
 
 class BatchUsageError(ValueError):
