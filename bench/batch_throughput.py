@@ -103,9 +103,12 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="tilerast-icons-") as tmp:
         tmp = Path(tmp)
         files = make_icons(tmp / "icons", a.files)
-        print("loadavg before:", open("/proc/loadavg").read().strip())
-        # one warm run loads the kernels into the cache and the files into the page cache
-        tilerast_cli(tmp / "icons", tmp / "warm", a.width, ["--workers", "2", "--quiet"])
+        print(time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), "loadavg before:",
+              open("/proc/loadavg").read().strip())
+        # a warm run on the first folder of 100 loads the kernels into the cache (the files
+        # are in the page cache: just written)
+        tilerast_cli(tmp / "icons" / "set00", tmp / "warm", a.width,
+                     ["--workers", "2", "--quiet"])
         rows = {}
         rows["resvg loop"] = resvg_loop(files, tmp / "resvg", a.width)
         rows["tilerast 1w"] = tilerast_cli(tmp / "icons", tmp / "t1", a.width,
@@ -115,16 +118,18 @@ def main() -> None:
         rows["dask local:2 cli"] = tilerast_cli(tmp / "icons", tmp / "d", a.width,
                                                 ["--dask", "local:2", "--quiet"])
         rows["dask local:2 api"] = dask_api(files, tmp / "icons", tmp / "da", a.width)
-        print("loadavg after:", open("/proc/loadavg").read().strip())
+        print(time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), "loadavg after:",
+              open("/proc/loadavg").read().strip())
     print(f"\n{a.files} icons at {a.width} px wide\n")
-    print("| configuration | wall s | files/s | CPU s | failed | resvg loop wall / this wall "
-          "| this wall / tilerast 2w wall |")
-    print("|---|---|---|---|---|---|---|")
+    print("| configuration | wall s | files/s | CPU s | CPU ms a file | failed "
+          "| this wall / resvg loop wall | this wall / tilerast 2w wall |")
+    print("|---|---|---|---|---|---|---|---|")
     base, two = rows["resvg loop"][0], rows["tilerast 2w"][0]
     for name, (dt, failed, cpu) in rows.items():
+        per = "-" if cpu is None else f"{cpu / a.files * 1e3:.1f}"
         cpu = "-" if cpu is None else f"{cpu:.2f}"
-        print(f"| {name} | {dt:.2f} | {a.files / dt:.0f} | {cpu} | {failed} | {base / dt:.2f} "
-              f"| {dt / two:.2f} |")
+        print(f"| {name} | {dt:.2f} | {a.files / dt:.0f} | {cpu} | {per} | {failed} "
+              f"| {dt / base:.2f} | {dt / two:.2f} |")
 
 
 if __name__ == "__main__":
