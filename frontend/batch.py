@@ -3,7 +3,8 @@
 Input: the inputs of `tilerast render` (directories, glob patterns, files, or a list of
 paths from --jobs-from) and an output folder; the render options. Output: one PNG per input,
 at the input's path relative to its root (a directory, a pattern's folder, the list's common
-folder), and a `Summary` (done, failed with their one-line errors, skipped, seconds).
+folder; frontend.batch_jobs finds them), and a `Summary` (done, failed with their one-line
+errors, skipped, seconds).
 
 How it is run (`run_batch`): the parent loads the kernels by rendering a tiny drawing, then
 forks a pool of file workers once for the whole batch. Each worker parses, flattens, sets up
@@ -19,7 +20,6 @@ share go to the next worker); Ctrl-C kills the workers at once.
 from __future__ import annotations
 
 import gc
-import glob
 import multiprocessing as mp
 import multiprocessing.connection
 import os
@@ -29,12 +29,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+# the inputs' side, named here too: the API is frontend.batch
+from .batch_jobs import SUFFIXES, BatchUsageError, find_jobs, is_pattern  # noqa: F401
+
 if TYPE_CHECKING:   # numpy and the kernels are imported where a file is rendered
     from tilerast.frame import RenderSettings
 
     from .text.fontdb import FontOptions
 
-SUFFIXES = (".svg", ".svgz")
 # Above this estimated cost (units of about 4 us, tilerast.bin.tile_costs) a file is worth the
 # tile pool: about 1 s of work, where a lone worker finishing it would leave the others idle
 # at the end of a batch (a small icon is 100-2,000 units).
@@ -68,10 +70,6 @@ _WARM_SVG = ('<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3
              '<circle cx="8" cy="8" r="4" fill="green" opacity="0.5"/></svg>').encode()
 
 
-class BatchUsageError(ValueError):
-    """Inputs that name no file to render, or an output that cannot hold them."""
-
-
 @dataclass(frozen=True)
 class Options:
     """What every file of a batch is rendered with."""
@@ -94,59 +92,6 @@ class Summary:
     def line(self) -> str:
         return (f"{self.done} done, {len(self.failed)} failed, {self.skipped} skipped, "
                 f"{self.seconds:.1f} s")
-
-
-def is_pattern(text: str) -> bool:
-    return any(c in text for c in "*?[")
-
-
-def _svgs_below(folder: Path) -> list[Path]:
-    return sorted(p for p in folder.rglob("*") if p.suffix.lower() in SUFFIXES and p.is_file())
-
-
-def find_jobs(inputs: list[str], out: Path, jobs_from: str | None = None,
-              skip_existing: bool = False) -> tuple[list[tuple[Path, Path]], int]:
-    """(source, destination) pairs for the inputs, and how many were skipped as existing."""
-    if out.exists() and not out.is_dir():
-        raise BatchUsageError(f"{out} is a file; the output of several files must be a folder")
-    pairs: list[tuple[Path, Path]] = []
-    for text in inputs:
-        if is_pattern(text):
-            fixed = []   # the pattern's folder: its parts before the first with a wildcard
-            for part in Path(text).parts:
-                if is_pattern(part):
-                    break
-                fixed.append(part)
-            root = Path(*fixed) if fixed else Path(".")
-            files = sorted(Path(p) for p in glob.glob(text, recursive=True)
-                           if Path(p).is_file())
-            pairs += [(f, f.relative_to(root)) for f in files]
-        elif Path(text).is_dir():
-            pairs += [(f, f.relative_to(text)) for f in _svgs_below(Path(text))]
-        elif Path(text).is_file():
-            pairs.append((Path(text), Path(Path(text).name)))
-        else:
-            raise BatchUsageError(f"{text}: no such file or folder")
-    if jobs_from is not None:
-        lines = Path(jobs_from).read_text().splitlines()
-        files = [Path(t.strip()) for t in lines if t.strip() and not t.lstrip().startswith("#")]
-        if files:
-            root = Path(os.path.commonpath([f.resolve().parent for f in files]))
-            pairs += [(f, f.resolve().relative_to(root)) for f in files]
-    if not pairs:
-        raise BatchUsageError("no .svg files to render in " + ", ".join(
-            inputs + ([jobs_from] if jobs_from else [])))
-    jobs, seen = [], set()
-    for src, rel in pairs:
-        dst = out / rel.with_suffix(".png")
-        if dst in seen:
-            continue   # named twice (a folder and a pattern over it): rendered once
-        seen.add(dst)
-        jobs.append((src, dst))
-    if skip_existing:
-        kept = [(s, d) for s, d in jobs if not d.exists()]
-        return kept, len(jobs) - len(kept)
-    return jobs, 0
 
 
 def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -> dict:
