@@ -172,6 +172,24 @@ def test_a_large_file_is_parsed_once_its_workers_frame_goes_to_the_pool(tree, tm
         assert dst.read_bytes() == _single(src, tmp_path / "one.png"), src
 
 
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_canvas_wider_than_a_frame_renders_in_blocks_as_alone(tree, tmp_path, monkeypatch,
+                                                                 workers):
+    # a frame's side made 128 px (blocks of 128): a 300 px render is three blocks wide, as a
+    # canvas past 65,536 px is; forked workers see the same limits
+    import frontend.blocks
+    import tilerast.setup
+    monkeypatch.setattr(tilerast.setup, "MAX_CANVAS_SIDE", 128)
+    monkeypatch.setattr(frontend.blocks, "BLOCK", 128)
+    out = tmp_path / "out"
+    assert main(["render", str(tree / "a"), "-o", str(out), "--width", "300", "--workers",
+                 str(workers), "--quiet"]) == 0
+    for src in sorted((tree / "a").glob("*.svg")):
+        assert main(["render", str(src), "-o", str(tmp_path / "one.png"), "--width", "300",
+                     "--workers", "1"]) == 0
+        assert (out / (src.stem + ".png")).read_bytes() == (tmp_path / "one.png").read_bytes()
+
+
 def test_progress_is_silent_off_a_terminal_and_the_notice_says_so_once(tree, tmp_path,
                                                                         capsys, monkeypatch):
     assert main(["render", str(tree), "-o", str(tmp_path / "o"), "--workers", "1",
