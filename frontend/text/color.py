@@ -1,21 +1,27 @@
-"""Colour glyphs: SVG-in-OpenType documents, CBDT and sbix bitmaps, as scene nodes.
+"""Colour glyphs: COLR, SVG-in-OpenType documents, CBDT and sbix bitmaps, as scene nodes.
 
 Input: a `Face` and a glyph id. Output: `color_glyph(face, gid)` -> None (draw the outline)
 or a scene node in the glyph's own space (font units, y down, the origin on the baseline at
 the pen position), cached per face and glyph; the caller places it with the glyph's
-transform, as usvg does (text/flatten.rs).
+transform, as usvg does (text/flatten.rs), trying the tables in usvg's order:
+- COLR: frontend.text.colr writes the glyph's layers or paint graph as an SVG document in
+  font units, y up, which is read as an SVG glyph is (and flipped into the glyph's space).
 - SVG table: the document that covers the glyph is read by this renderer's own SVG reader;
   the node with id `glyph<gid>` is the glyph (the whole document when it holds one glyph).
 - CBDT: the strike's PNG becomes an `Image`, scaled from the strike's pixels to font units
   and placed at its bearings (usvg's `cbdt_transform`); sbix likewise (`sbix_transform`).
-A face with an SVG table draws it even where it also has COLR (usvg would paint the COLR
-layers: the same picture, as such fonts carry both). COLR-only glyphs are not drawn in
-colour: their outlines are, with one warning per face.
+A face with both COLR and SVG tables draws COLR, as usvg does.
 """
 from __future__ import annotations
 
+import struct
+
+from fontTools.ttLib import TTLibError
+
 from frontend.scene import Group, Image
 from tilerast.affine import Affine
+
+from .colr import colr_document
 
 _NONE = object()
 
@@ -50,8 +56,28 @@ def _svg_glyph(face, gid: int, load_svg):
     return None
 
 
+def _colr_glyph(face, gid: int, warn, load_svg):
+    if face.color_docs.get("colr") is False:
+        return None
+    try:
+        doc = colr_document(face, gid, warn)
+    except (TTLibError, KeyError, IndexError, TypeError, ValueError, AttributeError,
+            struct.error, AssertionError) as exc:
+        warn("font '%s': its COLR table cannot be read (%s); outlines are drawn"
+             % (face.info.families[0],
+                str(exc.args[0] if exc.args else "").split("\n")[0][:80]
+                or type(exc).__name__))
+        face.color_docs["colr"] = False   # warned once: the face draws outlines from now on
+        return None
+    scene = load_svg(doc) if doc is not None else None
+    if scene is None:
+        return None
+    # the document is in font units y up; the caller's placement expects y down
+    return Group([scene.root], transform=Affine.scale(1.0, -1.0))
+
+
 def _cbdt_glyph(face, gid: int):
-    from frontend.svg.image_source import _decode
+    from frontend.svg.image_source import decode_image
     cbdt, cblc = face.tt["CBDT"], face.tt["CBLC"]
     name = face.glyph_order[gid]
     # the largest strike that has the glyph (usvg asks skrifa for the unscaled size)
@@ -69,7 +95,7 @@ def _cbdt_glyph(face, gid: int):
     m = getattr(glyph, "metrics", None)
     if raw is None or m is None:
         return None
-    pixels, _ = _decode(bytes(raw))
+    pixels, _ = decode_image(bytes(raw))
     if pixels is None:
         return None
     h, w = pixels.shape[:2]
@@ -83,13 +109,13 @@ def _sbix_glyph(face, gid: int):
     """usvg's sbix_transform: the largest strike's PNG, its bottom `originOffsetY` pixels
     above the baseline, shifted by the glyph's outline box (0.128 em down when the box's
     bottom is 0 or there is no outline)."""
-    from frontend.svg.image_source import _decode
+    from frontend.svg.image_source import decode_image
     name = face.glyph_order[gid]
     for ppem in sorted(face.tt["sbix"].strikes, reverse=True):
         glyph = face.tt["sbix"].strikes[ppem].glyphs.get(name)
         if glyph is None or glyph.graphicType != "png " or not glyph.imageData:
             continue
-        pixels, _ = _decode(bytes(glyph.imageData))
+        pixels, _ = decode_image(bytes(glyph.imageData))
         if pixels is None:
             return None
         h, w = pixels.shape[:2]
@@ -109,15 +135,13 @@ def color_glyph(face, gid: int, warn, load_svg):
     if hit is not _NONE:
         return hit
     node = None
-    if "SVG " in face.tt:
+    if "COLR" in face.tt:
+        node = _colr_glyph(face, gid, warn, load_svg)
+    if node is None and "SVG " in face.tt:
         node = _svg_glyph(face, gid, load_svg)
-    elif "CBDT" in face.tt and "CBLC" in face.tt:
+    if node is None and "CBDT" in face.tt and "CBLC" in face.tt:
         node = _cbdt_glyph(face, gid)
-    elif "sbix" in face.tt:
+    if node is None and "sbix" in face.tt:
         node = _sbix_glyph(face, gid)
-    elif "COLR" in face.tt and not face.color_warned:
-        face.color_warned = True
-        warn("font '%s': COLR colour glyphs are drawn as plain outlines"
-             % face.info.families[0])
     face.color_glyphs[gid] = node
     return node
