@@ -13,12 +13,12 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tilerast.commands import ImageFilter
 from tilerast.path_stream import PathStream
-from tilerast.pool import TilePool
 from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
@@ -28,7 +28,11 @@ from .offscreen import Frame
 from .flatten import flatten_scene
 from .scene import Scene
 from .svg import load_scene
-from .text.fontdb import FontOptions
+
+if TYPE_CHECKING:   # a render on a pool is handed the pool; text is drawn where a file has it
+    from tilerast.pool import TilePool
+
+    from .text.fontdb import FontOptions
 
 
 # While PATH draws are set up on a second thread during the flatten, the GIL changes hands
@@ -114,6 +118,7 @@ def font_options(font_dirs=(), system_fonts: bool = True, font_family: str | Non
                  monospace_family: str | None = None) -> FontOptions:
     """The fonts text is drawn with: extra folders, whether the system's fonts are read,
     the default family and the families standing for the generic ones."""
+    from .text.fontdb import FontOptions
     if isinstance(font_dirs, (str, bytes)) or hasattr(font_dirs, "__fspath__"):
         font_dirs = (font_dirs,)
     return FontOptions(tuple(os.fspath(d) for d in font_dirs), bool(system_fonts),

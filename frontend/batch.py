@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import gc
 import glob
-import multiprocessing as mp
-import multiprocessing.connection
 import os
 import time
 from dataclasses import dataclass, field
@@ -234,6 +232,7 @@ class FilePool:
     """Forked workers that each render whole files (render_job), fed a few at a time."""
 
     def __init__(self, workers: int, opts: Options, allow_defer: bool) -> None:
+        import multiprocessing as mp   # here: a single file's command never forks file workers
         ctx = mp.get_context("fork")
         self.procs, self.conns = [], []
         for i in range(workers):
@@ -248,6 +247,7 @@ class FilePool:
 
     def run(self, jobs: list[tuple[Path, Path]]):
         """Yield each job's metadata as it comes (in the order they finish)."""
+        from multiprocessing.connection import wait
         todo = list(reversed(jobs))
         held = self._held = {c: [] for c in self.conns}   # jobs sent to a worker, oldest first
         proc = dict(zip(self.conns, self.procs))
@@ -262,7 +262,7 @@ class FilePool:
             feed(c)
         while any(held.values()):
             live = [c for c in held if held[c]]
-            ready = mp.connection.wait(live + [proc[c].sentinel for c in live], timeout=1.0)
+            ready = wait(live + [proc[c].sentinel for c in live], timeout=1.0)
             for c in live:
                 if c in ready or proc[c].sentinel in ready:
                     try:

@@ -17,7 +17,6 @@ Several inputs, a folder, a glob pattern (quoted, so that the shell leaves it) o
 from __future__ import annotations
 
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from .batch import Options, find_jobs, flatten_for, is_pattern, run_batch
@@ -141,6 +140,8 @@ def render_canvas_local(cl, viewport, settings, out_path: Path, bands, report=No
     release the GIL), at most two a thread in flight, written in order. Returns the setup's
     warnings."""
     from dataclasses import replace
+
+    from concurrent.futures import ThreadPoolExecutor
 
     from tilerast.band import FrameSetup
     from tilerast.tiff import compress_band, write_tiff

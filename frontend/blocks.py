@@ -22,6 +22,7 @@ tile across a block edge adds up the counters of the two block tiles it overlaps
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -29,9 +30,11 @@ from tilerast.affine import Affine
 from tilerast.bin import tile_grid
 from tilerast.commands import CommandList
 from tilerast.limits import MAX_CANVAS_SIDE
-from tilerast.pool import TilePool
 from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.viewport import Viewport
+
+if TYPE_CHECKING:   # imported where a huge canvas makes its pool
+    from tilerast.pool import TilePool
 
 BLOCK = MAX_CANVAS_SIDE
 
@@ -63,6 +66,8 @@ def render_blocks(cl: CommandList, viewport: Viewport, settings: RenderSettings,
     warnings: list = []
     used = 1
     own = pool is None and settings.worker_count > 1
+    if own:
+        from tilerast.pool import TilePool
     pool = TilePool(settings.worker_count) if own else pool   # one pool for every block
     try:
         for y0 in range(0, h, BLOCK):

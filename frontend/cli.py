@@ -186,7 +186,6 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
 
 def cmd_render(a, startup_done=lambda: None) -> int:
     from . import batch_cli
-    from .batch import BatchUsageError
     from .progress import compile_notice
     from tilerast.render import RenderSettings
     settings = RenderSettings(sample_rate=a.sample_rate, tile_size=a.tile_size,
@@ -194,16 +193,36 @@ def cmd_render(a, startup_done=lambda: None) -> int:
                               background=a.background, max_pixels=a.max_pixels).validated()
     if batch_cli.is_batch(a) or batch_cli.is_canvas(a):   # folders, patterns, --dask, .tif
         startup_done()
+        from .batch import BatchUsageError
         try:
-            return batch_cli.run(a, settings)
+            rc = batch_cli.run(a, settings)
         except BatchUsageError as e:   # inputs that name no file, an output that is a file
             raise UsageError(str(e)) from None
+        _compile_in_background(a.quiet)
+        return rc
     compile_notice(a.quiet)
     # a pool is made for the frame only if the frame repays forking one
     # (tilerast.render.OWN_POOL_COST)
     for src, dst in _jobs(Path(a.input[0]), Path(a.output)):
         _render_one(src, dst, a, settings, None)
+    _compile_in_background(a.quiet)
     return 0
+
+
+def _compile_in_background(quiet: bool) -> None:
+    """After a render on numba's JIT: compile the kernels ahead of time, once, in the
+    background (tilerast.aot.start_background_build), so that later renders start fast
+    without anyone running `tilerast compile`."""
+    from tilerast import jit
+    if jit.AOT_LOADED:   # the usual case: nothing more to import
+        return
+    from tilerast import aot
+
+    from .precompile import HARVEST_MODULE
+    if aot.start_background_build(HARVEST_MODULE) and not quiet:
+        print("tilerast: compiling the kernels ahead of time in the background (nice 19, a "
+              f"few minutes, once per version; {aot.BACKGROUND_ENV}=0 turns it off): later "
+              "renders start without numba", file=sys.stderr)
 
 
 def _one_line(e: BaseException) -> str:
@@ -234,9 +253,18 @@ def main(argv: list[str] | None = None) -> int:
             gc.enable()
 
 
+def _failures() -> tuple:
+    """The errors that mean a file could not be rendered, not a bug: those of the SVG reader
+    and the tile pool are among them once their modules are loaded (an error of a module
+    that was not imported cannot have been raised), so start-up imports neither for this."""
+    kinds = [ValueError, OSError, MemoryError]
+    for module, name in (("frontend.svg.parse", "SvgError"), ("tilerast.pool", "WorkerError")):
+        if module in sys.modules:
+            kinds.append(getattr(sys.modules[module], name))
+    return tuple(kinds)
+
+
 def _main(argv: list[str] | None, startup_done) -> int:
-    from .svg import SvgError
-    from tilerast.pool import WorkerError
     # numpy's overflow and invalid-value RuntimeWarnings are two lines each and say nothing
     # to a user; what they lead to (skipped geometry) is reported as one warning line
     warnings.simplefilter("ignore", RuntimeWarning)
@@ -259,10 +287,11 @@ def _main(argv: list[str] | None, startup_done) -> int:
     except KeyboardInterrupt:
         print("tilerast: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except (SvgError, WorkerError, ValueError, OSError, MemoryError) as e:
-        print(f"tilerast: error: {_one_line(e)}", file=sys.stderr)
-        return EXIT_FAILED
-    except Exception as e:  # a bug: still one line, and the exit status says it failed
+    except Exception as e:
+        if isinstance(e, _failures()):
+            print(f"tilerast: error: {_one_line(e)}", file=sys.stderr)
+            return EXIT_FAILED
+        # a bug: still one line, and the exit status says it failed
         print(f"tilerast: internal error: {type(e).__name__}: {_one_line(e)}", file=sys.stderr)
         return EXIT_FAILED
 

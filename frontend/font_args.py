@@ -22,7 +22,11 @@ def add_font_arguments(r) -> None:
 
 
 def fonts_of(a):
-    """The --font-* options as a `frontend.text.fontdb.FontOptions`."""
+    """The --font-* options as a `frontend.text.fontdb.FontOptions`; None when none was
+    given (the default fonts: the text modules then load only for a document with text)."""
+    if not (a.font_dir or a.no_system_fonts or a.font_family
+            or any(getattr(a, f"{g.replace('-', '_')}_family") for g in GENERIC_FAMILIES)):
+        return None
     from .api import font_options   # numpy and the renderer: not needed to parse arguments
     return font_options(a.font_dir, not a.no_system_fonts, a.font_family, a.serif_family,
                         a.sans_serif_family, a.cursive_family, a.fantasy_family,

@@ -127,9 +127,12 @@ def harvest() -> None:
                 render_svg(data, 40, 40, sample_rate=4, workers=workers, image_filter=f)
 
 
+HARVEST_MODULE = "frontend.precompile"
+
+
 def build(force: bool = False) -> int:
     """`tilerast compile`: the compiled module for these sources, unless it is there already."""
-    return aot.build("frontend.precompile", force)
+    return aot.build(HARVEST_MODULE, force)
 
 
 if __name__ == "__main__":

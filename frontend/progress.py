@@ -86,7 +86,7 @@ def cache_is_cold() -> bool:
     """Whether no kernel of this version has been compiled yet (numba's index files, or the
     ahead-of-time module, in tilerast.jit's cache folder)."""
     from tilerast import jit   # names the folder without importing numba
-    if os.environ.get("NUMBA_DISABLE_JIT") == "1":
+    if os.environ.get("NUMBA_DISABLE_JIT") == "1" or jit.AOT_LOADED:
         return False
     return not (glob.glob(os.path.join(jit.CACHE_DIR, "**", "*.nbi"), recursive=True)
                 or jit.aot_built())
@@ -95,5 +95,7 @@ def cache_is_cold() -> bool:
 def compile_notice(quiet: bool = False) -> None:
     """Say once, before a first render on a cold cache, that it compiles and for how long."""
     if not quiet and cache_is_cold():
+        from tilerast.aot import BACKGROUND_ENV
         print(f"tilerast: compiling the kernels on first use (about {COMPILE_MINUTES} minutes "
-              "on 2 CPUs, once per version; later runs load them)", file=sys.stderr)
+              "on 2 CPUs, once per version; later runs load them), then all of them ahead of "
+              f"time in the background ({BACKGROUND_ENV}=0 turns that off)", file=sys.stderr)

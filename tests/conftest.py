@@ -12,6 +12,9 @@ import os
 import pytest
 
 os.environ.setdefault("TILERAST_AOT", "0")
+# no render of the suite starts tilerast.aot's background compile (but where
+# tests/test_background_compile.py asks for one)
+os.environ.setdefault("TILERAST_BACKGROUND_COMPILE", "0")
 
 
 @pytest.fixture(scope="session")

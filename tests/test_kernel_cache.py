@@ -2,7 +2,8 @@
 
 - the key changes with every module that defines a kernel, in any subpackage, and with the
   modules those import (a kernel freezes their constants and inlines their functions), and
-  stays with a module no kernel reads (the command line);
+  stays with a module no kernel reads (the command line, and the tooling that compiles and
+  loads kernels: tilerast.jit, whose options are keyed on their own, and tilerast.aot);
 - a cache under the shared temp folder is this user's own: a folder planted there by someone
   else (another owner, or writable by others) is not used;
 - making a new kernels-<hash> folder removes all but the newest few.
@@ -46,8 +47,9 @@ def test_the_key_is_the_same_in_any_checkout(copy):
 def test_every_kernel_module_and_what_it_imports_changes_the_key(copy):
     before = jit.sources_hash(copy)
     rel = {f.relative_to(copy[0].parent).as_posix() for f in jit.keyed_files(copy)}
+    tooling = {copy[0] / name for name in jit._TOOLING}   # jit.py defines njit
     kernels = {f.relative_to(copy[0].parent).as_posix() for root in copy
-               for f in root.rglob("*.py") if b"njit" in f.read_bytes()}
+               for f in root.rglob("*.py") if b"njit" in f.read_bytes() and f not in tooling}
     # a kernel under a subpackage (the base64 decoder), and what a kernel freezes: the
     # frontend's enums (frontend.scene) and the backend's limits
     assert {"frontend/svg/b64decode.py", "frontend/scene.py", "tilerast/limits.py"} <= rel
@@ -59,7 +61,7 @@ def test_every_kernel_module_and_what_it_imports_changes_the_key(copy):
 
 def test_a_module_no_kernel_reads_leaves_the_key(copy):
     before = jit.sources_hash(copy)
-    for name in ("frontend/cli.py", "frontend/viewer.py", "tilerast/aot.py"):
+    for name in ("frontend/cli.py", "frontend/viewer.py", "tilerast/aot.py", "tilerast/jit.py"):
         assert _edited(copy[0].parent / name, copy) == before, name
 
 
@@ -107,3 +109,28 @@ def test_a_new_cache_prunes_all_but_the_newest(tmp_path):
                                                            Path(path).name])
     jit.cache_dir(str(base))   # the folder exists now: nothing more goes
     assert sorted(p.name for p in base.iterdir()) == kept
+
+
+def test_the_memoized_hashes_follow_every_edit(copy, tmp_path):
+    """_memo_hashes keeps (sources hash, tooling hash) per fingerprint of the modules' sizes and
+    times; an edited, added or removed module is a new fingerprint, so hashed anew."""
+    base = str(tmp_path / "memo")
+    first = jit._memo_hashes(copy, base)
+    assert first == (jit.sources_hash(copy), jit.tooling_hash())
+    assert jit._memo_hashes(copy, base) == first and len(os.listdir(base)) == 1
+    kernel = copy[0] / "raster_tri.py"
+    text = kernel.read_bytes()
+    try:
+        kernel.write_bytes(text.replace(b"M_TOUCHED = 0", b"M_TOUCHED = 9"))   # the same size
+        os.utime(kernel, ns=(os.stat(kernel).st_atime_ns, os.stat(kernel).st_mtime_ns + 1))
+        edited = jit._memo_hashes(copy, base)
+        assert edited[0] == jit.sources_hash(copy) != first[0]
+    finally:
+        kernel.write_bytes(text)
+    added = copy[1] / "svg" / "new_kernel.py"
+    added.write_text("from tilerast.jit import njit\n")
+    try:
+        assert jit._memo_hashes(copy, base)[0] == jit.sources_hash(copy) != first[0]
+    finally:
+        added.unlink()
+    assert jit._memo_hashes(copy, base) == first

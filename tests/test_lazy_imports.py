@@ -1,6 +1,9 @@
 """A plain document pays only for what it uses: a whole `tilerast render` of one rectangle, in a
 fresh interpreter, imports none of the packages that only text, CSS, filters' extras, directory
-mode or other image formats need (they load at their point of use).
+mode, a tile pool or other image formats need (they load at their point of use): not the font
+database nor its font-file reader (default fonts are not looked up without text), not the
+tile pool nor multiprocessing (a frame this small is drawn in-process), not concurrent.futures
+(PNG bands and canvas bands on threads).
 
 Input: a one-rectangle SVG written to a temporary folder; output: the top-level package names
 in the child's sys.modules after the command ran, printed by the child.
@@ -14,9 +17,10 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 FEATURE_PACKAGES = ("uharfbuzz", "fontTools", "tinycss2", "cssselect2", "dask", "distributed",
-                    "tqdm", "tifffile", "PIL")
+                    "tqdm", "tifffile", "PIL", "multiprocessing", "concurrent")
 FEATURE_MODULES = ("frontend.text.build", "frontend.filters.chain",
-                   "frontend.svg.filter_primitives")
+                   "frontend.svg.filter_primitives", "frontend.text.fontdb",
+                   "frontend.text.sfnt", "tilerast.pool")
 CHILD = """
 import runpy, sys
 sys.argv = ["tilerast", "render", sys.argv[1], "-o", sys.argv[2]]

@@ -14,9 +14,20 @@ How: the harvest runs with TILERAST_AOT=record, where every kernel is a tilerast
 that notes the argument types of each call made to it from Python; numba.pycc then compiles
 each noted (kernel, argument types) with tilerast.jit.OPTIONS (numpy's error model, the GIL
 released) for this CPU. A call with types the harvest never made goes to numba, as before.
+
+In the background (`start_background_build`, which `tilerast render` calls after it has
+written its output when it ran on numba): `python -m tilerast.aot harvest_module` runs
+`build` detached from the command (its own session), at the lowest priority (nice 19), its
+output in the log `compile-<build tag>.log` of the cache folder. The log is made with an
+exclusive lock that the compile's processes hold until they end, and its last line says how
+it ended: a render starts the compile only where no log is, or where the one there is
+unlocked and unfinished (a compile that was killed). So it runs once per build, a failed one
+included (`tilerast compile` then says why). BACKGROUND_ENV=0 turns it off (the test suite
+does: tests/conftest.py).
 """
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import importlib.util
 import inspect
@@ -31,6 +42,9 @@ import time
 from typing import Callable
 
 from . import jit
+
+BACKGROUND_ENV = "TILERAST_BACKGROUND_COMPILE"   # "0": a render never starts the compile
+_ENDED = "tilerast: the background compile ended with exit status "
 
 
 def prerequisites() -> str | None:
@@ -180,3 +194,75 @@ def record_and_compile(harvest: Callable[[], None]) -> int:
           f"{time.perf_counter() - t0:.0f} s (the harvest took {t1 - t0:.0f} s)"
           + (f"; left to numba: {', '.join(left)}" if left else ""))
     return 0
+
+
+def background_log() -> str:
+    """The background compile's log for this build (sources, Python, numpy, CPU, tooling)."""
+    return os.path.join(jit.CACHE_DIR, f"compile-{jit.build_tag()}.log")
+
+
+def _claim(log: str) -> int | None:
+    """The log, open and locked, if this process is to start the compile (none was started
+    for this build, or the one started was killed before it ended), else None."""
+    try:
+        fd = os.open(log, os.O_RDWR | os.O_CREAT, 0o600)
+    except OSError:
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        size = os.fstat(fd).st_size   # the last line says how a compile ended
+        ended = _ENDED.encode() in os.pread(fd, 4096, max(0, size - 4096))
+    except OSError:   # locked: a compile is running
+        ended = True
+    if ended:
+        os.close(fd)
+        return None
+    os.ftruncate(fd, 0)
+    return fd
+
+
+def start_background_build(harvest_module: str) -> bool:
+    """Start the compile in the background unless it is turned off (BACKGROUND_ENV=0, or
+    tilerast.jit's AOT_ENV, or numba's JIT disabled), the kernels run on a compiled module
+    already, or a compile for this build is running or has ended; True if it was started.
+    The log's lock passes to the compile as its standard output and is released when the
+    last of its processes ends."""
+    if os.environ.get(BACKGROUND_ENV) == "0" or os.environ.get(jit.AOT_ENV) in ("0", "record") \
+            or os.environ.get("NUMBA_DISABLE_JIT") == "1" or jit.AOT_LOADED:
+        return False
+    fd = _claim(background_log())
+    if fd is None:
+        return False
+    try:
+        os.write(fd, f"tilerast: compiling the kernels ahead of time in the background, "
+                     f"started {time.strftime('%Y-%m-%d %H:%M:%S')}\n".encode())
+        # the packages this process imported, first on the compile's path (a checkout run
+        # with `python -m frontend.cli` is not installed)
+        path = os.path.dirname(os.path.dirname(os.path.abspath(jit.__file__)))
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            [path] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+        subprocess.Popen([sys.executable, "-m", "tilerast.aot", harvest_module],
+                         stdin=subprocess.DEVNULL, stdout=fd, stderr=subprocess.STDOUT,
+                         env=env, start_new_session=True)
+        return True
+    except OSError:
+        return False
+    finally:
+        os.close(fd)
+
+
+def _background(harvest_module: str) -> int:
+    """The background compile's process: build at the lowest priority, then say how it ended
+    (the log's last line)."""
+    os.nice(19)   # the user's own work first: the kernels still run on numba meanwhile
+    try:
+        rc = build(harvest_module)
+    except Exception as e:   # a bug, said in the log (an interrupted one ends unsaid: reruns)
+        print(f"tilerast: internal error: {type(e).__name__}: {e}", flush=True)
+        rc = 1
+    print(f"{_ENDED}{rc}", flush=True)
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(_background(sys.argv[1]))

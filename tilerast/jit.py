@@ -26,20 +26,20 @@ module off (numba from the start, as without one).
 """
 from __future__ import annotations
 
-import hashlib
 import importlib.machinery
 import importlib.util
 import json
 import os
-import platform
-import re
-import shutil
 import stat
 import sys
-import tempfile
+import zlib
 from pathlib import Path
 
 import numpy as np
+
+# hashlib (OpenSSL), re, shutil, tempfile and platform are imported where they are used: a
+# process that finds its sources hash memoized (_memo_hashes) and its compiled module needs
+# none of them
 
 OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
 AOT_ENV = "TILERAST_AOT"   # "0": no ahead-of-time kernels; "record": tilerast.aot's harvest
@@ -51,8 +51,7 @@ KERNEL_PACKAGES = ("tilerast", "frontend")
 _TOOLING = ("jit.py", "aot.py")
 _BACKEND = Path(__file__).resolve().parent
 # `from .x import`, `from ..x.y import`, `from frontend.x import`, `import tilerast.x`
-_IMPORT = re.compile(rb"^[ \t]*(?:from[ \t]+(\.*[\w.]*)[ \t]+import|import[ \t]+([\w.]+))",
-                     re.MULTILINE)
+_IMPORT = rb"^[ \t]*(?:from[ \t]+(\.*[\w.]*)[ \t]+import|import[ \t]+([\w.]+))"
 # how many kernels-<hash> folders a cache keeps (the newest): a few checkouts or branches
 # switched between keep their compiled kernels, and old ones do not pile up
 KEEP_CACHES = 4
@@ -74,12 +73,14 @@ def keyed_files(roots: list[Path]) -> list[Path]:
     """The sources the kernel cache is keyed on: every module of the backend but the
     tooling (kernels freeze the constants of any of them), every module below the other
     roots (roots[0] is the backend) that defines a kernel, and, transitively, the project
-    modules those import."""
+    modules those import (the tooling, which kernel modules import for `njit`, but whose
+    OPTIONS are keyed on their own, left out)."""
+    import re
     files = {f: f.read_bytes() for root in roots for f in sorted(root.rglob("*.py"))}
     backend = roots[0]
-    keyed = {f for f in files if backend in f.parents
-             and not (f.parent == backend and f.name in _TOOLING)} | \
-            {f for f, text in files.items() if b"njit" in text}
+    tooling = {backend / name for name in _TOOLING}
+    keyed = {f for f in files if backend in f.parents and f not in tooling} | \
+            {f for f, text in files.items() if b"njit" in text and f not in tooling}
     by_module = {}
     for root in roots:
         for f in files:
@@ -91,7 +92,7 @@ def keyed_files(roots: list[Path]) -> list[Path]:
         f = todo.pop()
         package = ".".join(f.relative_to(next(r for r in roots if r in f.parents).parent)
                            .parent.parts)
-        for rel, plain in _IMPORT.findall(files[f]):
+        for rel, plain in re.findall(_IMPORT, files[f], re.MULTILINE):
             name = (rel or plain).decode()
             if name.startswith("."):
                 dots = len(name) - len(name.lstrip("."))
@@ -100,13 +101,14 @@ def keyed_files(roots: list[Path]) -> list[Path]:
             while name and name not in by_module:
                 name = name.rpartition(".")[0]
             g = by_module.get(name)
-            if g is not None and g not in keyed:
+            if g is not None and g not in keyed and g not in tooling:
                 keyed.add(g)
                 todo.append(g)
     return sorted(keyed)
 
 
 def sources_hash(roots: list[Path]) -> str:
+    import hashlib
     h = hashlib.sha256(repr(sorted(OPTIONS.items())).encode())
     for f in keyed_files(roots):   # named from its package: the same key in any checkout
         root = next(r for r in roots if r in f.parents)
@@ -115,7 +117,70 @@ def sources_hash(roots: list[Path]) -> str:
     return h.hexdigest()[:16]
 
 
-SOURCES_HASH = sources_hash(_package_roots())
+def tooling_hash() -> str:
+    """This module's and tilerast.aot's code: what a compiled module's entries are keyed by."""
+    import hashlib
+    return hashlib.sha256(b"".join((_BACKEND / f).read_bytes() for f in _TOOLING)) \
+        .hexdigest()[:12]
+
+
+def _base() -> str:
+    """Where the kernel caches go: NUMBA_CACHE_DIR, else the user's cache folder."""
+    return os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "tilerast")
+
+
+def _fingerprint(roots: list[Path]) -> bytes:
+    """The path, size and modification time of every module under the roots: what the
+    hashes are computed from, found with one stat a file instead of reading them all."""
+    lines, todo = [], [str(r) for r in roots]
+    while todo:
+        with os.scandir(todo.pop()) as entries:
+            for e in entries:
+                if e.name.endswith(".py") and e.is_file():
+                    st = e.stat()
+                    lines.append(f"{e.path} {st.st_size} {st.st_mtime_ns}")
+                elif e.is_dir() and e.name != "__pycache__":
+                    todo.append(e.path)
+    return "\n".join(sorted(lines)).encode()
+
+
+# how many memos of (sources hash, tooling hash) a cache base keeps: one a checkout state
+KEEP_MEMOS = 16
+
+
+def _memo_hashes(roots: list[Path], base: str) -> tuple[str, str]:
+    """(sources_hash, tooling_hash) of the roots. Hashing reads and parses every module
+    (~25 ms, most of a small render's start-up), so the pair is kept in the cache base in a
+    file named after the modules' fingerprint, and recomputed only when a module was added,
+    removed or written since. Where base cannot be written it is computed every time."""
+    fp = _fingerprint(roots)
+    memo = os.path.join(base, f"sources-{zlib.crc32(fp):08x}{zlib.adler32(fp):08x}")
+    try:
+        with open(memo) as f:
+            sources, tooling = f.read().split()
+        if len(sources) == 16 and len(tooling) == 12:
+            return sources, tooling
+    except (OSError, ValueError):
+        pass
+    sources, tooling = sources_hash(roots), tooling_hash()
+    try:
+        os.makedirs(base, exist_ok=True)
+        tmp = f"{memo}.{os.getpid()}.tmp"
+        with open(tmp, "w") as f:
+            f.write(f"{sources} {tooling}\n")
+        os.replace(tmp, memo)   # a reader sees the whole memo or none
+        old = sorted((e for e in os.scandir(base) if e.name.startswith("sources-")
+                      and not e.name.endswith(".tmp")),
+                     key=lambda e: e.stat().st_mtime, reverse=True)
+        for e in old[KEEP_MEMOS:]:
+            os.unlink(e.path)
+    except OSError:
+        pass
+    return sources, tooling
+
+
+SOURCES_HASH, TOOLING_HASH = _memo_hashes(_package_roots(), _base())
 
 
 def _private_dir(path: str) -> bool:
@@ -133,6 +198,8 @@ def _private_dir(path: str) -> bool:
 
 def _prune(base: str, keep: str) -> None:
     """Remove the kernels-<hash> folders of `base` but the KEEP_CACHES newest (and `keep`)."""
+    import re
+    import shutil
     try:
         old = [e for e in os.scandir(base) if re.fullmatch(r"kernels-[0-9a-f]{16}", e.name)
                and e.is_dir(follow_symlinks=False) and e.path != keep]
@@ -149,8 +216,7 @@ def cache_dir(base: str | None = None) -> str:
     under the system temp folder (made 0700, its owner and mode checked: the compiled module
     is native code), else a fresh private one for this process."""
     if base is None:
-        base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
-            os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "tilerast")
+        base = _base()
     path = os.path.join(base, "kernels-" + SOURCES_HASH)
     try:
         os.makedirs(base, exist_ok=True)
@@ -161,6 +227,7 @@ def cache_dir(base: str | None = None) -> str:
         return path
     except OSError:
         pass
+    import tempfile
     shared = os.path.join(tempfile.gettempdir(), f"tilerast-{os.getuid()}")
     path = os.path.join(shared, "kernels-" + SOURCES_HASH)
     if _private_dir(shared) and _private_dir(path):
@@ -178,17 +245,17 @@ def build_tag() -> str:
     instruction set (it is compiled for the CPU it is built on), and this module's and
     tilerast.aot's code (the keys of its entries; tilerast.aot.build also rebuilds when the
     harvest that chose them changed)."""
-    tooling = hashlib.sha256(b"".join((_BACKEND / f).read_bytes() for f in _TOOLING))
-    cpu = platform.machine()
+    cpu = os.uname().machine
     try:
-        with open("/proc/cpuinfo") as f:
-            flags = next((line for line in f if line.startswith("flags")), "")
-        cpu += "-" + hashlib.sha256(flags.encode()).hexdigest()[:12]
+        with open("/proc/cpuinfo", "rb") as f:
+            flags = next((line for line in f if line.startswith(b"flags")), b"")
+        cpu += f"-{zlib.crc32(flags):08x}"
     except OSError:
+        import platform
         cpu += "-" + platform.processor()
     numpy_version = ".".join(np.__version__.split(".")[:2])
     return f"py{sys.version_info[0]}.{sys.version_info[1]}-numpy{numpy_version}-{cpu}-" \
-           f"{tooling.hexdigest()[:12]}"
+           f"{TOOLING_HASH}"
 
 
 _ARRAY_KEYS: dict = {}

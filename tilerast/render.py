@@ -66,8 +66,6 @@ def render_commands(cl: CommandList, viewport: Viewport,
     next frame (a pool made for this frame hands its frame over without a copy anyway).
     `paths`: the path_stream.PathStream cl's builder fed, if any (see prepare).
     `progress(tiles, total)`: see TilePool.raster (a frame drawn in-process reports none)."""
-    from .pool import TilePool  # the pool forks this module's kernels; import it on demand
-
     timings = {} if timings is None else timings
     warnings: list = []
     job = prepare(cl, viewport, settings, timings, warnings, paths)
@@ -82,6 +80,8 @@ def render_commands(cl: CommandList, viewport: Viewport,
         if pool is not None:
             image, counts, worker = pool.raster(job, copy=copy_frame, progress=progress)
         else:
+            # the pool forks this module's kernels (and imports multiprocessing): on demand
+            from .pool import TilePool
             with TilePool(workers) as own:
                 image, counts, worker = own.raster(job, copy=False, progress=progress)
         used = workers
