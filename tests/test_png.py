@@ -74,3 +74,41 @@ def test_sub_filter_bytes():
 def test_rejects_other_layouts(shape, dtype):
     with pytest.raises(ValueError):
         png.write_png(io.BytesIO(), np.zeros(shape, dtype))
+
+
+def _every_band_compressed(img: np.ndarray) -> bytes:
+    """The file as the writer made it before it reused repeated bands: each band compressed."""
+    h, w = img.shape[:2]
+    rows = _rows_a_band(w)
+    buf = io.BytesIO()
+    buf.write(png._SIGNATURE)
+    png._chunk(buf, b"IHDR", png.struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0))
+    adler, prefix, starts = 1, png._ZLIB_HEADER, range(0, h, rows)
+    for y in starts:
+        data, band_adler, n = png._band(img, y, min(y + rows, h))
+        adler = png.adler32_combine(adler, band_adler, n)
+        suffix = png.struct.pack(">I", adler) if y == starts[-1] else b""
+        png._chunk(buf, b"IDAT", prefix + data + suffix)
+        prefix = b""
+    png._chunk(buf, b"IEND", b"")
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_repeated_bands_reuse_their_bytes_and_give_the_same_file(threads):
+    """Flat bands, a band that repeats a far earlier one, one that differs only past its first
+    row, and a last band equal to the others: the same file as every band compressed."""
+    w, rows = 300, _rows_a_band(300)
+    img = np.zeros((7 * rows + 5, w, 4), np.uint8)
+    img[:] = (51, 102, 204, 255)
+    rng = np.random.default_rng(3)
+    img[rows:2 * rows] = rng.integers(0, 256, (rows, w, 4), np.uint8)
+    img[4 * rows:5 * rows] = img[rows:2 * rows]          # repeats band 1
+    img[5 * rows + 3, 7] = (0, 0, 0, 0)                   # band 5: first row as band 0's
+    bands = [(img, y, min(y + rows, len(img))) for y in range(0, len(img), rows)]
+    assert png._repeats(img, bands) == [None, None, 0, 0, 1, None, 0, None]
+    data = _encoded(img, threads)
+    assert data == _every_band_compressed(img)
+    assert np.array_equal(_decoded(data), img)
+    flat = np.full((3 * rows, w, 4), 9, np.uint8)   # a_rect: one colour
+    assert _encoded(flat, threads) == _every_band_compressed(flat)

@@ -11,7 +11,10 @@ own as raw deflate, ended by a sync flush (the last band by the final block), so
 joined in order are one deflate stream, as pigz builds one. The zlib header goes before the
 first band and the stream's Adler-32, combined from the bands' own, after the last. zlib
 compresses outside Python's lock, so threads scale; a band starts with an empty window, which
-costs well under 1 % of size at a MiB a band.
+costs well under 1 % of size at a MiB a band. Since a band's compressed bytes depend on its
+rows alone, a band whose rows repeat an earlier band's (the flat background of a mostly empty
+canvas; a_rect, one flat colour, is 64 such bands at 4096^2) reuses that band's bytes instead
+of compressing them again: the same file, for the cost of a comparison.
 
 Why not Pillow: its encoder tries filters per row, which is slower for files of about the
 same size (bench/RESULTS.md), and it builds the compressed image in memory beside the frame,
@@ -77,6 +80,24 @@ def _band(image: np.ndarray, y0: int, y1: int) -> tuple[bytes, int, int]:
     return data, zlib.adler32(rows), rows.size
 
 
+def _repeats(image: np.ndarray, bands: list) -> list:
+    """For each band, the index of an earlier band with the same rows, else None (the last
+    band never: it ends the stream, compressed with Z_FINISH). Bands are matched by their
+    height and first row, then compared whole: a drawing's bands differ in their first row,
+    so they cost a hash of one row each."""
+    first: dict = {}
+    out: list = []
+    for i, (_, y0, y1) in enumerate(bands):
+        match = None
+        if i < len(bands) - 1:
+            key = (y1 - y0, image[y0].tobytes())
+            j = first.setdefault(key, i)
+            if j != i and np.array_equal(image[y0:y1], image[bands[j][1]:bands[j][2]]):
+                match = j
+        out.append(match)
+    return out
+
+
 def _in_order(fn, args: list, threads: int):
     """fn(*a) for every a, in order, at most 2 per thread computed ahead of the one yielded."""
     if threads <= 1 or len(args) <= 1:
@@ -103,8 +124,15 @@ def write_png(f, image: np.ndarray, threads: int = 1) -> None:
     _chunk(f, b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0))  # 8-bit RGBA
     rows = max(1, BAND_BYTES // (w * 4))
     bands = [(image, y, min(y + rows, h)) for y in range(0, h, rows)]
+    repeats = _repeats(image, bands)
+    fresh = _in_order(_band, [b for b, r in zip(bands, repeats) if r is None], threads)
+    kept: dict = {j: None for j in repeats if j is not None}   # the bands repeated later
     adler, prefix = 1, _ZLIB_HEADER
-    for i, (data, band_adler, length) in enumerate(_in_order(_band, bands, threads)):
+    for i, r in enumerate(repeats):
+        band = next(fresh) if r is None else kept[r]
+        if i in kept:
+            kept[i] = band
+        data, band_adler, length = band
         adler = adler32_combine(adler, band_adler, length)
         suffix = struct.pack(">I", adler) if i == len(bands) - 1 else b""
         _chunk(f, b"IDAT", prefix + data + suffix)
