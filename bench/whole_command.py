@@ -10,7 +10,9 @@ Input: scene names (default: every scene in ../shared/bench-scenes), `--rounds` 
 `--tilerast CMD` (the command that starts tilerast, default this interpreter's
 `-m frontend.cli`). Each scene is rendered at 4096^2 with 4x4 samples; h_text with the
 reference fonts (tests/shared_data.REFERENCE_FONTS) on both sides, the others with defaults.
-One untimed run of each command warms the kernel and bytecode caches. Output (stdout): a
+One untimed run of each command warms the kernel and bytecode caches (tilerast runs without
+PYTHONDONTWRITEBYTECODE, as an installed package, whose bytecode pip writes; `--source` keeps
+it). Output (stdout): a
 markdown table per scene of the median wall times (s) of 1w, 2w and resvg, the medians of the
 per-round ratios 2w / resvg, 1w / resvg and 1w / 2w, the median of the 2-worker run's
 `--timings` split (ms), and /proc/loadavg before every round.
@@ -20,6 +22,7 @@ per-round ratios 2w / resvg, 1w / resvg and 1w / 2w, the median of the 2-worker 
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import shlex
 import statistics
@@ -55,10 +58,11 @@ def resvg_argv(svg: Path, out: Path) -> list[str]:
     return argv
 
 
-def timed(argv: list[str]) -> tuple[float, str]:
+def timed(argv: list[str], env: dict | None = None) -> tuple[float, str]:
     """Wall seconds of the whole process and its stderr (which --timings writes)."""
     t0 = time.perf_counter()
-    r = subprocess.run(argv, capture_output=True, text=True, timeout=900)   # a hang guard
+    r = subprocess.run(argv, capture_output=True, text=True, env=env,
+                       timeout=900)   # a hang guard
     dt = time.perf_counter() - t0
     if r.returncode != 0:
         sys.exit(f"{shlex.join(argv)} failed: {r.stderr.strip()[-300:]}")
@@ -75,7 +79,15 @@ def main() -> None:
     ap.add_argument("scenes", nargs="*")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--tilerast", default=f"{shlex.quote(sys.executable)} -m frontend.cli")
+    ap.add_argument("--source", action="store_true",
+                    help="keep PYTHONDONTWRITEBYTECODE for tilerast if set: a checkout's modules "
+                         "are then compiled from source at every start")
     args = ap.parse_args()
+    # as installed (pip writes the bytecode at install): a checkout's bytecode is written by
+    # the warm-up run and read by the timed ones
+    env = dict(os.environ)
+    if not args.source:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
     cmd = shlex.split(args.tilerast)
     names = args.scenes or sorted(p.stem for p in SCENES.glob("*.svg"))
     print("| scene | tilerast 1w (s) | tilerast 2w (s) | resvg CLI (s) | 2w / resvg | "
@@ -88,12 +100,12 @@ def main() -> None:
             runs = {"1w": tilerast_argv(cmd, svg, out, 1), "2w": tilerast_argv(cmd, svg, out, 2),
                     "resvg": resvg_argv(svg, out)}
             for argv in runs.values():
-                timed(argv)   # warm-up, untimed
+                timed(argv, env)   # warm-up, untimed
             rows, splits, loads = [], [], []
             for _ in range(args.rounds):
                 loads.append(Path("/proc/loadavg").read_text().split()[0])
-                t1, _ = timed(runs["1w"])
-                t2, err = timed(runs["2w"])
+                t1, _ = timed(runs["1w"], env)
+                t2, err = timed(runs["2w"], env)
                 tr, _ = timed(runs["resvg"])
                 rows.append((t1, t2, tr))
                 splits.append(stages(err))
