@@ -18,7 +18,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tilerast.commands import ImageFilter
-from tilerast.path_stream import PathStream
 from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
@@ -87,10 +86,12 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     viewport = Viewport.fit(scene.width, scene.height, width, height)
     huge = needs_blocks(width, height)   # more than one frame: rendered in blocks
     # with more than one worker, PATH draws are set up and binned on a second thread while
-    # the rest of the scene is flattened (tilerast.path_stream)
-    stream = (PathStream(viewport.get_matrix(), width, height, settings.sample_rate,
-                         settings.tile_size) if settings.worker_count > 1 and not huge
-              else None)
+    # the rest of the scene is flattened (tilerast.path_stream; it imports queue, threading)
+    stream = None
+    if settings.worker_count > 1 and not huge:
+        from tilerast.path_stream import PathStream
+        stream = PathStream(viewport.get_matrix(), width, height, settings.sample_rate,
+                            settings.tile_size)
     t0 = time.perf_counter()
     switch = sys.getswitchinterval()
     try:

@@ -13,7 +13,6 @@ mapped to the process.
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 
 MMAP_BYTES = 64 << 20    # blocks up to a 2048² region's planes come from the heap
 TRIM_BYTES = 256 << 20   # freed memory kept before the heap is given back
@@ -26,6 +25,7 @@ def keep_freed_memory() -> None:
     if _done:
         return
     _done = True
+    import ctypes.util   # here: it imports subprocess, and a render without filters never asks
     try:
         libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
         mallopt = libc.mallopt

@@ -24,8 +24,8 @@ reads every byte of markup, so the entity and DTD rules are unchanged.
 """
 from __future__ import annotations
 
+import os
 import re
-import secrets
 from xml.etree.ElementTree import ParseError
 
 import defusedxml.ElementTree as DET
@@ -97,7 +97,8 @@ def _lift_values(data: bytes) -> tuple[bytes, dict, str]:
     and the placeholders' common prefix."""
     lifted: dict = {}
     parts = []
-    prefix = "data:tilerast-lifted-%s-" % secrets.token_hex(8)
+    # secrets.token_hex's bytes, without importing secrets (hmac, hashlib: OpenSSL) to start
+    prefix = "data:tilerast-lifted-%s-" % os.urandom(8).hex()
     pos = done = 0
     while True:
         at = data.find(b"data:", pos)
