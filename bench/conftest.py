@@ -15,6 +15,8 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+# a benchmark times the kernels as the cache holds them: no compile in the background meanwhile
+os.environ.setdefault("TILERAST_BACKGROUND_COMPILE", "0")
 
 from staged import BENCH_SCENES  # noqa: E402
 

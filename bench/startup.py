@@ -10,7 +10,8 @@ other standard library) so that two checkouts can be compared part by part.
 Input: checkouts (folders holding frontend/ and tilerast/; default: this one), `--runs N`
 (default 5). Every run runs each checkout in turn (alternated), in a fresh interpreter with
 the checkout first on sys.path, once plain (wall and CPU time of the whole command: on a
-busy machine the CPU time is the steadier figure) and once under -X importtime. By default PYTHONDONTWRITEBYTECODE is dropped from the children's environment:
+busy machine the CPU time is the steadier figure) and once under -X importtime; and each round `python -c pass` and `python -c "import numpy"`, the floor.
+By default PYTHONDONTWRITEBYTECODE is dropped from the children's environment:
 an installed package has its bytecode written at install (pip), and so has a checkout after
 the untimed first run; `--source` keeps it. The kernel cache is NUMBA_CACHE_DIR as set. Output (stdout): a markdown
 table of the medians (ms) per part and checkout, the module count, and /proc/loadavg.
@@ -69,14 +70,16 @@ def _cpu() -> float:
 
 
 def run(checkout: Path, svg: Path, out: Path, importtime: bool,
-        source: bool = False) -> tuple[float, float, str]:
-    """Wall seconds, CPU seconds (user + system) and stderr of one command; source: with
-    PYTHONDONTWRITEBYTECODE as the environment has it, else without (bytecode cached)."""
-    env = dict(os.environ, PYTHONPATH=str(checkout))
+        source: bool = False, code: str | None = None) -> tuple[float, float, str]:
+    """Wall seconds, CPU seconds (user + system) and stderr of one command (the render, or
+    `code` in its place); source: with PYTHONDONTWRITEBYTECODE as the environment has it,
+    else without (bytecode cached)."""
+    env = dict(os.environ, PYTHONPATH=str(checkout), TILERAST_BACKGROUND_COMPILE="0")
     if not source:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
     argv = [sys.executable] + (["-X", "importtime"] if importtime else []) + \
-        ["-c", CHILD, "render", str(svg), "-o", str(out)]
+        (["-c", code] if code is not None else
+         ["-c", CHILD, "render", str(svg), "-o", str(out)])
     t0, c0 = time.perf_counter(), _cpu()
     r = subprocess.run(argv, env=env, cwd=checkout, capture_output=True, text=True,
                        timeout=600)   # a hang guard: a cold kernel cache compiles for minutes
@@ -100,6 +103,7 @@ def main() -> None:
     parts: dict[str, dict[str, list]] = {n: {} for n in names}
     counts: dict[str, list] = {n: [] for n in names}
     loads = []
+    floors: dict[str, list] = {"python -c pass": [], "python -c 'import numpy'": []}
     with tempfile.TemporaryDirectory() as tmp:
         svg, out = Path(tmp) / "one.svg", Path(tmp) / "one.png"
         svg.write_text(SVG)
@@ -107,6 +111,8 @@ def main() -> None:
             run(c.resolve(), svg, out, False, args.source)
         for _ in range(args.runs):
             loads.append(Path("/proc/loadavg").read_text().split()[0])
+            for name, code in zip(floors, ("pass", "import numpy")):   # the floor, each round
+                floors[name].append(run(REPO, svg, out, False, args.source, code)[:2])
             for c, n in zip(args.checkouts, names):
                 wall, cpu, _ = run(c.resolve(), svg, out, False, args.source)
                 walls[n].append(wall * 1000)
@@ -131,6 +137,10 @@ def main() -> None:
         f"**{med(walls[n]):.0f}**" for n in names) + " |")
     print("| whole command, CPU (user + system) | " + " | ".join(
         f"{med(cpus[n]):.0f}" for n in names) + " |")
+    for name, v in floors.items():
+        print(f"| {name}: wall, CPU (the floor) | " + " | ".join(
+            [f"{med(w for w, _ in v) * 1000:.0f}, {med(c for _, c in v) * 1000:.0f}"]
+            * len(names)) + " |")
     print(f"\nload (1 min) before each run: {' '.join(loads)}")
 
 

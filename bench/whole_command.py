@@ -85,7 +85,9 @@ def main() -> None:
     args = ap.parse_args()
     # as installed (pip writes the bytecode at install): a checkout's bytecode is written by
     # the warm-up run and read by the timed ones
-    env = dict(os.environ)
+    # the kernels as the cache holds them (`tilerast compile` first for the compiled module):
+    # no compile in the background while the rounds run
+    env = dict(os.environ, TILERAST_BACKGROUND_COMPILE="0")
     if not args.source:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
     cmd = shlex.split(args.tilerast)
