@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import fcntl
 import os
+import tempfile
 import time
 from pathlib import Path
 
@@ -86,6 +87,21 @@ def test_a_compile_turned_off_is_not_started(cache, monkeypatch, env):
 
 def test_compiled_kernels_start_no_compile(cache, monkeypatch):
     monkeypatch.setattr(jit, "AOT_LOADED", True)
+    assert not aot.start_background_build("frontend.precompile")
+    assert not os.path.exists(aot.background_log())
+
+
+def test_a_cache_of_this_process_alone_starts_no_compile(tmp_path, monkeypatch):
+    """Where no cache folder could be written, each process has its own (jit.cache_dir's last
+    resort): a compile into it would be lost, and started again by every render."""
+    monkeypatch.delenv("TILERAST_AOT", raising=False)
+    monkeypatch.setenv(aot.BACKGROUND_ENV, "1")
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    monkeypatch.setattr(jit, "_private_dir", lambda path: False)   # no shared one either
+    monkeypatch.setattr(jit, "CACHE_DIR", jit.cache_dir(str(blocked / "cache")))
+    assert os.path.basename(jit.CACHE_DIR).startswith(jit.PROCESS_CACHE_PREFIX)
     assert not aot.start_background_build("frontend.precompile")
     assert not os.path.exists(aot.background_log())
 

@@ -224,12 +224,14 @@ def _claim(log: str) -> int | None:
 def start_background_build(harvest_module: str) -> bool:
     """Start the compile in the background unless it is turned off (BACKGROUND_ENV=0, or
     tilerast.jit's AOT_ENV, or numba's JIT disabled), the kernels run on a compiled module
-    already, or a compile for this build is running or has ended; True if it was started.
+    already, the cache is this process's own (no folder could be written), or a compile for
+    this build is running or has ended; True if it was started.
     The log's lock passes to the compile as its standard output and is released when the
     last of its processes ends."""
     if os.environ.get(BACKGROUND_ENV) == "0" or os.environ.get(jit.AOT_ENV) in ("0", "record") \
-            or os.environ.get("NUMBA_DISABLE_JIT") == "1" or jit.AOT_LOADED:
-        return False
+            or os.environ.get("NUMBA_DISABLE_JIT") == "1" or jit.AOT_LOADED \
+            or os.path.basename(jit.CACHE_DIR).startswith(jit.PROCESS_CACHE_PREFIX):
+        return False   # (a cache of this process alone: what it compiled would go with it)
     fd = _claim(background_log())
     if fd is None:
         return False

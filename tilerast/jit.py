@@ -210,6 +210,11 @@ def _prune(base: str, keep: str) -> None:
         pass
 
 
+# the name of a cache made for one process (nothing else could be written): what is compiled
+# into it goes with the process
+PROCESS_CACHE_PREFIX = "tilerast-kernels-"
+
+
 def cache_dir(base: str | None = None) -> str:
     """The kernel cache folder for these sources: under NUMBA_CACHE_DIR when it is set, else
     under the user's cache folder; when that cannot be written, a folder of this user's own
@@ -232,7 +237,7 @@ def cache_dir(base: str | None = None) -> str:
     path = os.path.join(shared, "kernels-" + SOURCES_HASH)
     if _private_dir(shared) and _private_dir(path):
         return path
-    return tempfile.mkdtemp(prefix="tilerast-kernels-")   # 0700, new: nothing planted
+    return tempfile.mkdtemp(prefix=PROCESS_CACHE_PREFIX)   # 0700, new: nothing planted
 
 
 CACHE_DIR = cache_dir()
