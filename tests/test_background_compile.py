@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 
 from frontend import cli
-from tilerast import aot, jit
+from tilerast import aot, jit, kernel_cache
 
 RECT = '<svg xmlns="http://www.w3.org/2000/svg" width="4" height="4"><rect width="3" ' \
        'height="3" fill="#369"/></svg>'
@@ -32,7 +32,7 @@ def cache(tmp_path, monkeypatch) -> Path:
     """A kernel cache of its own (this process's and the compile's), background compiles on."""
     base = tmp_path / "cache"
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(base))
-    monkeypatch.setattr(jit, "CACHE_DIR", jit.cache_dir(str(base)))
+    monkeypatch.setattr(jit, "CACHE_DIR", kernel_cache.cache_dir(jit.SOURCES_HASH, str(base)))
     monkeypatch.delenv("TILERAST_AOT", raising=False)
     monkeypatch.setenv(aot.BACKGROUND_ENV, "1")
     monkeypatch.setenv("CC", "/nonexistent/cc")
@@ -92,16 +92,17 @@ def test_compiled_kernels_start_no_compile(cache, monkeypatch):
 
 
 def test_a_cache_of_this_process_alone_starts_no_compile(tmp_path, monkeypatch):
-    """Where no cache folder could be written, each process has its own (jit.cache_dir's last
-    resort): a compile into it would be lost, and started again by every render."""
+    """Where no cache folder could be written, each process has its own (the last resort of
+    kernel_cache.cache_dir): a compile into it would be lost, and started again by every
+    render."""
     monkeypatch.delenv("TILERAST_AOT", raising=False)
     monkeypatch.setenv(aot.BACKGROUND_ENV, "1")
     blocked = tmp_path / "a-file"
     blocked.write_text("")
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    monkeypatch.setattr(jit, "_private_dir", lambda path: False)   # no shared one either
-    monkeypatch.setattr(jit, "CACHE_DIR", jit.cache_dir(str(blocked / "cache")))
-    assert os.path.basename(jit.CACHE_DIR).startswith(jit.PROCESS_CACHE_PREFIX)
+    monkeypatch.setattr(kernel_cache, "_private_dir", lambda path: False)   # no shared one either
+    monkeypatch.setattr(jit, "CACHE_DIR", kernel_cache.cache_dir(jit.SOURCES_HASH, str(blocked / "cache")))
+    assert os.path.basename(jit.CACHE_DIR).startswith(kernel_cache.PROCESS_CACHE_PREFIX)
     assert not aot.start_background_build("frontend.precompile")
     assert not os.path.exists(aot.background_log())
 

@@ -1,4 +1,4 @@
-"""The kernel cache (tilerast.jit): what its key covers, where it lives, what it keeps.
+"""The kernel cache (tilerast.kernel_cache, as tilerast.jit uses it): what its key covers, where it lives, what it keeps.
 
 - the key changes with every module that defines a kernel, in any subpackage, and with the
   modules those import (a kernel freezes their constants and inlines their functions), and
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from tilerast import jit
+from tilerast import jit, kernel_cache
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -26,28 +26,28 @@ REPO = Path(__file__).resolve().parents[1]
 def copy(tmp_path_factory) -> list[Path]:
     """A copy of the packages, to edit."""
     root = tmp_path_factory.mktemp("src")
-    for name in jit.KERNEL_PACKAGES:
+    for name in kernel_cache.KERNEL_PACKAGES:
         shutil.copytree(REPO / name, root / name, ignore=shutil.ignore_patterns("__pycache__"))
-    return [root / name for name in jit.KERNEL_PACKAGES]
+    return [root / name for name in kernel_cache.KERNEL_PACKAGES]
 
 
 def _edited(path: Path, roots: list[Path]) -> str:
     text = path.read_bytes()
     path.write_bytes(text + b"\n# an edit\n")
     try:
-        return jit.sources_hash(roots)
+        return kernel_cache.sources_hash(roots)
     finally:
         path.write_bytes(text)
 
 
 def test_the_key_is_the_same_in_any_checkout(copy):
-    assert jit.sources_hash(copy) == jit.SOURCES_HASH
+    assert kernel_cache.sources_hash(copy) == jit.SOURCES_HASH
 
 
 def test_every_kernel_module_and_what_it_imports_changes_the_key(copy):
-    before = jit.sources_hash(copy)
-    rel = {f.relative_to(copy[0].parent).as_posix() for f in jit.keyed_files(copy)}
-    tooling = {copy[0] / name for name in jit._TOOLING}   # jit.py defines njit
+    before = kernel_cache.sources_hash(copy)
+    rel = {f.relative_to(copy[0].parent).as_posix() for f in kernel_cache.keyed_files(copy)}
+    tooling = {copy[0] / name for name in kernel_cache.TOOLING}   # jit.py names njit
     kernels = {f.relative_to(copy[0].parent).as_posix() for root in copy
                for f in root.rglob("*.py") if b"njit" in f.read_bytes() and f not in tooling}
     # a kernel under a subpackage (the base64 decoder), and what a kernel freezes: the
@@ -56,11 +56,11 @@ def test_every_kernel_module_and_what_it_imports_changes_the_key(copy):
     assert kernels <= rel
     for name in sorted(rel):
         assert _edited(copy[0].parent / name, copy) != before, name
-    assert jit.sources_hash(copy) == before
+    assert kernel_cache.sources_hash(copy) == before
 
 
 def test_a_module_no_kernel_reads_leaves_the_key(copy):
-    before = jit.sources_hash(copy)
+    before = kernel_cache.sources_hash(copy)
     for name in ("frontend/cli.py", "frontend/viewer.py", "tilerast/aot.py", "tilerast/jit.py"):
         assert _edited(copy[0].parent / name, copy) == before, name
 
@@ -74,7 +74,7 @@ def _planted(tmp_path, monkeypatch, mode: int, owner: int | None) -> tuple[str, 
         os.chown(shared, owner, -1)
     blocked = tmp_path / "a-file"
     blocked.write_text("")   # a cache base that cannot be made, even by root
-    return jit.cache_dir(str(blocked / "cache")), shared
+    return kernel_cache.cache_dir(jit.SOURCES_HASH, str(blocked / "cache")), shared
 
 
 def test_a_private_temp_cache_is_used(tmp_path, monkeypatch):
@@ -103,34 +103,34 @@ def test_a_new_cache_prunes_all_but_the_newest(tmp_path):
         (base / name).mkdir()
         os.utime(base / name, (1_000_000 + i, 1_000_000 + i))
     (base / "kernels-other").mkdir()   # not a cache folder's name: left alone
-    path = jit.cache_dir(str(base))
+    path = kernel_cache.cache_dir(jit.SOURCES_HASH, str(base))
     kept = sorted(p.name for p in base.iterdir())
-    assert kept == sorted(names[-(jit.KEEP_CACHES - 1):] + ["kernels-other",
+    assert kept == sorted(names[-(kernel_cache.KEEP_CACHES - 1):] + ["kernels-other",
                                                            Path(path).name])
-    jit.cache_dir(str(base))   # the folder exists now: nothing more goes
+    kernel_cache.cache_dir(jit.SOURCES_HASH, str(base))   # the folder exists now: nothing more goes
     assert sorted(p.name for p in base.iterdir()) == kept
 
 
 def test_the_memoized_hashes_follow_every_edit(copy, tmp_path):
-    """_memo_hashes keeps (sources hash, tooling hash) per fingerprint of the modules' sizes and
+    """memo_hashes keeps (sources hash, tooling hash) per fingerprint of the modules' sizes and
     times; an edited, added or removed module is a new fingerprint, so hashed anew."""
     base = str(tmp_path / "memo")
-    first = jit._memo_hashes(copy, base)
-    assert first == (jit.sources_hash(copy), jit.tooling_hash())
-    assert jit._memo_hashes(copy, base) == first and len(os.listdir(base)) == 1
+    first = kernel_cache.memo_hashes(copy, base)
+    assert first == (kernel_cache.sources_hash(copy), kernel_cache.tooling_hash())
+    assert kernel_cache.memo_hashes(copy, base) == first and len(os.listdir(base)) == 1
     kernel = copy[0] / "raster_tri.py"
     text = kernel.read_bytes()
     try:
         kernel.write_bytes(text.replace(b"M_TOUCHED = 0", b"M_TOUCHED = 9"))   # the same size
         os.utime(kernel, ns=(os.stat(kernel).st_atime_ns, os.stat(kernel).st_mtime_ns + 1))
-        edited = jit._memo_hashes(copy, base)
-        assert edited[0] == jit.sources_hash(copy) != first[0]
+        edited = kernel_cache.memo_hashes(copy, base)
+        assert edited[0] == kernel_cache.sources_hash(copy) != first[0]
     finally:
         kernel.write_bytes(text)
     added = copy[1] / "svg" / "new_kernel.py"
     added.write_text("from tilerast.jit import njit\n")
     try:
-        assert jit._memo_hashes(copy, base)[0] == jit.sources_hash(copy) != first[0]
+        assert kernel_cache.memo_hashes(copy, base)[0] == kernel_cache.sources_hash(copy) != first[0]
     finally:
         added.unlink()
-    assert jit._memo_hashes(copy, base) == first
+    assert kernel_cache.memo_hashes(copy, base) == first

@@ -41,7 +41,7 @@ import tempfile
 import time
 from typing import Callable
 
-from . import jit
+from . import jit, kernel_cache
 
 BACKGROUND_ENV = "TILERAST_BACKGROUND_COMPILE"   # "0": a render never starts the compile
 _ENDED = "tilerast: the background compile ended with exit status "
@@ -230,7 +230,7 @@ def start_background_build(harvest_module: str) -> bool:
     last of its processes ends."""
     if os.environ.get(BACKGROUND_ENV) == "0" or os.environ.get(jit.AOT_ENV) in ("0", "record") \
             or os.environ.get("NUMBA_DISABLE_JIT") == "1" or jit.AOT_LOADED \
-            or os.path.basename(jit.CACHE_DIR).startswith(jit.PROCESS_CACHE_PREFIX):
+            or os.path.basename(jit.CACHE_DIR).startswith(kernel_cache.PROCESS_CACHE_PREFIX):
         return False   # (a cache of this process alone: what it compiled would go with it)
     fd = _claim(background_log())
     if fd is None:

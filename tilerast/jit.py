@@ -7,21 +7,16 @@ Kernels are compiled with numba, cached on disk (`cache=True`) and release the G
 stays off: the renderer promises byte-identical output for every tile size and worker count,
 and that needs IEEE arithmetic without reassociation or fused multiply-adds.
 
-The cache lives in a folder named after a hash of the kernel sources (keyed_files: every
-backend module, every module of the packages in KERNEL_PACKAGES, subpackages included, that
-defines a kernel, and the modules those import), under NUMBA_CACHE_DIR when it is set, else
-under the user's cache folder (~/.cache/tilerast), which keeps the newest KEEP_CACHES such
-folders. numba checks only the timestamp of a kernel's own file, so a kernel that inlines a
-changed function or constant from another module would otherwise keep running the old code;
-a new hash starts a fresh cache. A cache under the shared temp folder (when the home one is
-not writable) is this user's own, made 0700 and checked: it holds native code.
+Where the compiled code lives (a folder per hash of the kernel sources) is
+tilerast.kernel_cache's to say.
 
-Ahead of time (tilerast.aot, `tilerast compile`): importing numba and loading even cached
-kernels costs a process about 0.7 s, more than a small render. When that folder holds an
-extension module of the kernels compiled for the argument types the pipeline passes them
-(the same numba options, so the same bytes), `@njit` gives a `Kernel` that calls it, and
-numba is imported only if a call's argument types have no compiled entry: that call, and
-any after it with such types, go to the numba dispatcher as before. TILERAST_AOT=0 turns the
+Ahead of time (tilerast.aot: `tilerast compile`, or started in the background by the first
+render on numba): importing numba and loading even cached kernels costs a process about
+0.7 s, more than a small render. When that folder holds an extension module of the kernels
+compiled for the argument types the pipeline passes them (the same numba options, so the
+same bytes), `@njit` gives a `Kernel` that calls it, and numba is imported only if a call's
+argument types have no compiled entry: that call, and any after it with such types, go to
+the numba dispatcher as before. TILERAST_AOT=0 turns the
 module off (numba from the start, as without one).
 """
 from __future__ import annotations
@@ -30,217 +25,18 @@ import importlib.machinery
 import importlib.util
 import json
 import os
-import stat
 import sys
 import zlib
-from pathlib import Path
 
 import numpy as np
 
-# hashlib (OpenSSL), re, shutil, tempfile and platform are imported where they are used: a
-# process that finds its sources hash memoized (_memo_hashes) and its compiled module needs
-# none of them
+from . import kernel_cache
+from .kernel_cache import OPTIONS   # noqa: F401 (tilerast.aot compiles with them)
 
-OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
 AOT_ENV = "TILERAST_AOT"   # "0": no ahead-of-time kernels; "record": tilerast.aot's harvest
-# The packages whose modules define kernels or hold what kernels freeze (constants, enums),
-# found by name (nothing is imported): this one, and the SVG frontend if it is installed.
-KERNEL_PACKAGES = ("tilerast", "frontend")
-# the modules that make and load the compiled module, not kernels: a change to them is a new
-# compiled module (build_tag), not a new numba cache
-_TOOLING = ("jit.py", "aot.py")
-_BACKEND = Path(__file__).resolve().parent
-# `from .x import`, `from ..x.y import`, `from frontend.x import`, `import tilerast.x`
-_IMPORT = rb"^[ \t]*(?:from[ \t]+(\.*[\w.]*)[ \t]+import|import[ \t]+([\w.]+))"
-# how many kernels-<hash> folders a cache keeps (the newest): a few checkouts or branches
-# switched between keep their compiled kernels, and old ones do not pile up
-KEEP_CACHES = 4
-
-
-def _package_roots() -> list[Path]:
-    roots = []
-    for name in KERNEL_PACKAGES:
-        try:
-            spec = importlib.util.find_spec(name)
-        except (ImportError, ValueError):
-            spec = None
-        if spec is not None and spec.submodule_search_locations:
-            roots.append(Path(list(spec.submodule_search_locations)[0]).resolve())
-    return roots
-
-
-def keyed_files(roots: list[Path]) -> list[Path]:
-    """The sources the kernel cache is keyed on: every module of the backend but the
-    tooling (kernels freeze the constants of any of them), every module below the other
-    roots (roots[0] is the backend) that defines a kernel, and, transitively, the project
-    modules those import (the tooling, which kernel modules import for `njit`, but whose
-    OPTIONS are keyed on their own, left out)."""
-    import re
-    files = {f: f.read_bytes() for root in roots for f in sorted(root.rglob("*.py"))}
-    backend = roots[0]
-    tooling = {backend / name for name in _TOOLING}
-    keyed = {f for f in files if backend in f.parents and f not in tooling} | \
-            {f for f, text in files.items() if b"njit" in text and f not in tooling}
-    by_module = {}
-    for root in roots:
-        for f in files:
-            if root in f.parents:
-                parts = f.relative_to(root.parent).with_suffix("").parts
-                by_module[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = f
-    todo = list(keyed)
-    while todo:
-        f = todo.pop()
-        package = ".".join(f.relative_to(next(r for r in roots if r in f.parents).parent)
-                           .parent.parts)
-        for rel, plain in re.findall(_IMPORT, files[f], re.MULTILINE):
-            name = (rel or plain).decode()
-            if name.startswith("."):
-                dots = len(name) - len(name.lstrip("."))
-                up = package.split(".")[:len(package.split(".")) - (dots - 1)]
-                name = ".".join(up + [name.lstrip(".")] if name.lstrip(".") else up)
-            while name and name not in by_module:
-                name = name.rpartition(".")[0]
-            g = by_module.get(name)
-            if g is not None and g not in keyed and g not in tooling:
-                keyed.add(g)
-                todo.append(g)
-    return sorted(keyed)
-
-
-def sources_hash(roots: list[Path]) -> str:
-    import hashlib
-    h = hashlib.sha256(repr(sorted(OPTIONS.items())).encode())
-    for f in keyed_files(roots):   # named from its package: the same key in any checkout
-        root = next(r for r in roots if r in f.parents)
-        h.update(f.relative_to(root.parent).as_posix().encode())
-        h.update(f.read_bytes())
-    return h.hexdigest()[:16]
-
-
-def tooling_hash() -> str:
-    """This module's and tilerast.aot's code: what a compiled module's entries are keyed by."""
-    import hashlib
-    return hashlib.sha256(b"".join((_BACKEND / f).read_bytes() for f in _TOOLING)) \
-        .hexdigest()[:12]
-
-
-def _base() -> str:
-    """Where the kernel caches go: NUMBA_CACHE_DIR, else the user's cache folder."""
-    return os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "tilerast")
-
-
-def _fingerprint(roots: list[Path]) -> bytes:
-    """The path, size and modification time of every module under the roots: what the
-    hashes are computed from, found with one stat a file instead of reading them all."""
-    lines, todo = [], [str(r) for r in roots]
-    while todo:
-        with os.scandir(todo.pop()) as entries:
-            for e in entries:
-                if e.name.endswith(".py") and e.is_file():
-                    st = e.stat()
-                    lines.append(f"{e.path} {st.st_size} {st.st_mtime_ns}")
-                elif e.is_dir() and e.name != "__pycache__":
-                    todo.append(e.path)
-    return "\n".join(sorted(lines)).encode()
-
-
-# how many memos of (sources hash, tooling hash) a cache base keeps: one a checkout state
-KEEP_MEMOS = 16
-
-
-def _memo_hashes(roots: list[Path], base: str) -> tuple[str, str]:
-    """(sources_hash, tooling_hash) of the roots. Hashing reads and parses every module
-    (~25 ms, most of a small render's start-up), so the pair is kept in the cache base in a
-    file named after the modules' fingerprint, and recomputed only when a module was added,
-    removed or written since. Where base cannot be written it is computed every time."""
-    fp = _fingerprint(roots)
-    memo = os.path.join(base, f"sources-{zlib.crc32(fp):08x}{zlib.adler32(fp):08x}")
-    try:
-        with open(memo) as f:
-            sources, tooling = f.read().split()
-        if len(sources) == 16 and len(tooling) == 12:
-            return sources, tooling
-    except (OSError, ValueError):
-        pass
-    sources, tooling = sources_hash(roots), tooling_hash()
-    try:
-        os.makedirs(base, exist_ok=True)
-        tmp = f"{memo}.{os.getpid()}.tmp"
-        with open(tmp, "w") as f:
-            f.write(f"{sources} {tooling}\n")
-        os.replace(tmp, memo)   # a reader sees the whole memo or none
-        old = sorted((e for e in os.scandir(base) if e.name.startswith("sources-")
-                      and not e.name.endswith(".tmp")),
-                     key=lambda e: e.stat().st_mtime, reverse=True)
-        for e in old[KEEP_MEMOS:]:
-            os.unlink(e.path)
-    except OSError:
-        pass
-    return sources, tooling
-
-
-SOURCES_HASH, TOOLING_HASH = _memo_hashes(_package_roots(), _base())
-
-
-def _private_dir(path: str) -> bool:
-    """Make `path` (a folder only this user may write), or check that it is one: native code
-    is loaded from the kernel cache, so a folder another user could write must not hold it."""
-    try:
-        os.mkdir(path, 0o700)
-    except FileExistsError:
-        pass
-    except OSError:
-        return False
-    st = os.lstat(path)
-    return stat.S_ISDIR(st.st_mode) and st.st_uid == os.getuid() and not st.st_mode & 0o022
-
-
-def _prune(base: str, keep: str) -> None:
-    """Remove the kernels-<hash> folders of `base` but the KEEP_CACHES newest (and `keep`)."""
-    import re
-    import shutil
-    try:
-        old = [e for e in os.scandir(base) if re.fullmatch(r"kernels-[0-9a-f]{16}", e.name)
-               and e.is_dir(follow_symlinks=False) and e.path != keep]
-        old.sort(key=lambda e: e.stat(follow_symlinks=False).st_mtime, reverse=True)
-        for e in old[KEEP_CACHES - 1:]:
-            shutil.rmtree(e.path, ignore_errors=True)
-    except OSError:
-        pass
-
-
-# the name of a cache made for one process (nothing else could be written): what is compiled
-# into it goes with the process
-PROCESS_CACHE_PREFIX = "tilerast-kernels-"
-
-
-def cache_dir(base: str | None = None) -> str:
-    """The kernel cache folder for these sources: under NUMBA_CACHE_DIR when it is set, else
-    under the user's cache folder; when that cannot be written, a folder of this user's own
-    under the system temp folder (made 0700, its owner and mode checked: the compiled module
-    is native code), else a fresh private one for this process."""
-    if base is None:
-        base = _base()
-    path = os.path.join(base, "kernels-" + SOURCES_HASH)
-    try:
-        os.makedirs(base, exist_ok=True)
-        made = not os.path.isdir(path)
-        os.makedirs(path, exist_ok=True)
-        if made:
-            _prune(base, path)
-        return path
-    except OSError:
-        pass
-    import tempfile
-    shared = os.path.join(tempfile.gettempdir(), f"tilerast-{os.getuid()}")
-    path = os.path.join(shared, "kernels-" + SOURCES_HASH)
-    if _private_dir(shared) and _private_dir(path):
-        return path
-    return tempfile.mkdtemp(prefix=PROCESS_CACHE_PREFIX)   # 0700, new: nothing planted
-
-
-CACHE_DIR = cache_dir()
+SOURCES_HASH, TOOLING_HASH = kernel_cache.memo_hashes(kernel_cache.package_roots(),
+                                                      kernel_cache.base())
+CACHE_DIR = kernel_cache.cache_dir(SOURCES_HASH)
 AOT_MODULE = "tilerast_kernels_" + SOURCES_HASH
 AOT_MANIFEST = os.path.join(CACHE_DIR, AOT_MODULE + ".json")
 
@@ -256,7 +52,7 @@ def build_tag() -> str:
             flags = next((line for line in f if line.startswith(b"flags")), b"")
         cpu += f"-{zlib.crc32(flags):08x}"
     except OSError:
-        import platform
+        import platform   # not at start-up: /proc/cpuinfo is there on Linux
         cpu += "-" + platform.processor()
     numpy_version = ".".join(np.__version__.split(".")[:2])
     return f"py{sys.version_info[0]}.{sys.version_info[1]}-numpy{numpy_version}-{cpu}-" \
