@@ -10,11 +10,13 @@ other standard library) so that two checkouts can be compared part by part.
 Input: checkouts (folders holding frontend/ and tilerast/; default: this one), `--runs N`
 (default 5). Every run runs each checkout in turn (alternated), in a fresh interpreter with
 the checkout first on sys.path, once plain (wall and CPU time of the whole command: on a
-busy machine the CPU time is the steadier figure) and once under -X importtime; and each round `python -c pass` and `python -c "import numpy"`, the floor.
-By default PYTHONDONTWRITEBYTECODE is dropped from the children's environment:
-an installed package has its bytecode written at install (pip), and so has a checkout after
-the untimed first run; `--source` keeps it. The kernel cache is NUMBA_CACHE_DIR as set. Output (stdout): a markdown
-table of the medians (ms) per part and checkout, the module count, and /proc/loadavg.
+busy machine the CPU time is the steadier figure) and once under -X importtime; and each
+round `python -c pass` and `python -c "import numpy"`, the floor. PYTHONDONTWRITEBYTECODE is
+dropped from the children's environment (an installed package has its bytecode written at
+install, by pip, and so has a checkout after the untimed first run; `--source` keeps it),
+and no background compile starts. The kernel cache is NUMBA_CACHE_DIR as set. Output
+(stdout): a markdown table of the medians (ms) per part and checkout, the module count, and
+/proc/loadavg.
 
     python bench/startup.py [--runs 5] [CHECKOUT ...]
 """

@@ -101,7 +101,8 @@ def test_a_cache_of_this_process_alone_starts_no_compile(tmp_path, monkeypatch):
     blocked.write_text("")
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     monkeypatch.setattr(kernel_cache, "_private_dir", lambda path: False)   # no shared one either
-    monkeypatch.setattr(jit, "CACHE_DIR", kernel_cache.cache_dir(jit.SOURCES_HASH, str(blocked / "cache")))
+    monkeypatch.setattr(jit, "CACHE_DIR",
+                        kernel_cache.cache_dir(jit.SOURCES_HASH, str(blocked / "cache")))
     assert os.path.basename(jit.CACHE_DIR).startswith(kernel_cache.PROCESS_CACHE_PREFIX)
     assert not aot.start_background_build("frontend.precompile")
     assert not os.path.exists(aot.background_log())

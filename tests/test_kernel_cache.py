@@ -1,4 +1,5 @@
-"""The kernel cache (tilerast.kernel_cache, as tilerast.jit uses it): what its key covers, where it lives, what it keeps.
+"""The kernel cache (tilerast.kernel_cache, as tilerast.jit uses it): what its key covers, where
+it lives, what it keeps.
 
 - the key changes with every module that defines a kernel, in any subpackage, and with the
   modules those import (a kernel freezes their constants and inlines their functions), and
@@ -130,7 +131,8 @@ def test_the_memoized_hashes_follow_every_edit(copy, tmp_path):
     added = copy[1] / "svg" / "new_kernel.py"
     added.write_text("from tilerast.jit import njit\n")
     try:
-        assert kernel_cache.memo_hashes(copy, base)[0] == kernel_cache.sources_hash(copy) != first[0]
+        again = kernel_cache.memo_hashes(copy, base)[0]
+        assert again == kernel_cache.sources_hash(copy) != first[0]
     finally:
         added.unlink()
     assert kernel_cache.memo_hashes(copy, base) == first

@@ -191,7 +191,8 @@ def _prune(base_dir: str, keep: str) -> None:
     import re
     import shutil
     try:
-        old = [e for e in os.scandir(base_dir) if re.fullmatch(r"kernels-[0-9a-f]{16}", e.name)
+        old = [e for e in os.scandir(base_dir)
+               if re.fullmatch(r"kernels-[0-9a-f]{16}", e.name)
                and e.is_dir(follow_symlinks=False) and e.path != keep]
         old.sort(key=lambda e: e.stat(follow_symlinks=False).st_mtime, reverse=True)
         for e in old[KEEP_CACHES - 1:]:
@@ -206,10 +207,10 @@ PROCESS_CACHE_PREFIX = "tilerast-kernels-"
 
 
 def cache_dir(key: str, base_dir: str | None = None) -> str:
-    """The kernel cache folder for the sources hash `key`: under NUMBA_CACHE_DIR when it is set, else
-    under the user's cache folder; when that cannot be written, a folder of this user's own
-    under the system temp folder (made 0700, its owner and mode checked: the compiled module
-    is native code), else a fresh private one for this process."""
+    """The kernel cache folder for the sources hash `key`: under NUMBA_CACHE_DIR when it is
+    set, else under the user's cache folder; when that cannot be written, a folder of this
+    user's own under the system temp folder (made 0700, its owner and mode checked: the
+    compiled module is native code), else a fresh private one for this process."""
     if base_dir is None:
         base_dir = base()
     path = os.path.join(base_dir, "kernels-" + key)
