@@ -18,7 +18,11 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
     tilerast compile [--force]     the kernels, ahead of time: renders then start faster
 
 A PNG is written to a temporary file beside its destination and renamed into place, so a
-failed render never leaves half a file nor destroys an existing one.
+failed render never leaves half a file nor destroys an existing one. A render that ran on
+numba's JIT then starts the kernels' ahead-of-time compile in the background, once
+(tilerast.aot.start_background_build; TILERAST_BACKGROUND_COMPILE=0 turns it off). Start-up
+imports only what the file needs: numpy and the kernels are imported by main, the tile
+pool, directory mode and the fonts where they are used.
 """
 from __future__ import annotations
 
