@@ -13,12 +13,11 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tilerast.commands import ImageFilter
-from tilerast.path_stream import PathStream
-from tilerast.pool import TilePool
 from tilerast.render import RenderResult, RenderSettings, render_commands
 from tilerast.setup import max_canvas_check
 from tilerast.viewport import Viewport
@@ -28,7 +27,11 @@ from .offscreen import Frame
 from .flatten import flatten_scene
 from .scene import Scene
 from .svg import load_scene
-from .text.fontdb import FontOptions
+
+if TYPE_CHECKING:   # a render on a pool is handed the pool; text is drawn where a file has it
+    from tilerast.pool import TilePool
+
+    from .text.fontdb import FontOptions
 
 
 # While PATH draws are set up on a second thread during the flatten, the GIL changes hands
@@ -83,15 +86,19 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
     viewport = Viewport.fit(scene.width, scene.height, width, height)
     huge = needs_blocks(width, height)   # more than one frame: rendered in blocks
     # with more than one worker, PATH draws are set up and binned on a second thread while
-    # the rest of the scene is flattened (tilerast.path_stream)
-    stream = (PathStream(viewport.get_matrix(), width, height, settings.sample_rate,
-                         settings.tile_size) if settings.worker_count > 1 and not huge
-              else None)
+    # the rest of the scene is flattened (tilerast.path_stream; it imports queue, threading)
+    stream = None
+    if settings.worker_count > 1 and not huge:
+        from tilerast.path_stream import PathStream
+        stream = PathStream(viewport.get_matrix(), width, height, settings.sample_rate,
+                            settings.tile_size)
     # with more than one worker and no pool given, a pool for this frame, forked only if
     # the flatten uses it (a filter blur large enough, frontend.filters.bands); the frame
     # is then drawn on its warm workers
-    own = TilePool(settings.worker_count) if pool is None and settings.worker_count > 1 \
-        and not huge else None
+    own = None
+    if pool is None and settings.worker_count > 1 and not huge:
+        from tilerast.pool import TilePool
+        own = TilePool(settings.worker_count)
     try:
         t0 = time.perf_counter()
         switch = sys.getswitchinterval()
@@ -127,6 +134,7 @@ def font_options(font_dirs=(), system_fonts: bool = True, font_family: str | Non
                  monospace_family: str | None = None) -> FontOptions:
     """The fonts text is drawn with: extra folders, whether the system's fonts are read,
     the default family and the families standing for the generic ones."""
+    from .text.fontdb import FontOptions
     if isinstance(font_dirs, (str, bytes)) or hasattr(font_dirs, "__fspath__"):
         font_dirs = (font_dirs,)
     return FontOptions(tuple(os.fspath(d) for d in font_dirs), bool(system_fonts),

@@ -20,8 +20,6 @@ share go to the next worker); Ctrl-C kills the workers at once.
 from __future__ import annotations
 
 import gc
-import multiprocessing as mp
-import multiprocessing.connection
 import os
 import pickle
 import time
@@ -226,6 +224,7 @@ class FilePool:
     """Forked workers that each render whole files (render_job), fed a few at a time."""
 
     def __init__(self, workers: int, opts: Options, allow_defer: bool) -> None:
+        import multiprocessing as mp   # here: a single file's command never forks file workers
         ctx = mp.get_context("fork")
         self.procs, self.conns = [], []
         for i in range(workers):
@@ -240,6 +239,7 @@ class FilePool:
 
     def run(self, jobs: list[tuple[Path, Path]]):
         """Yield each job's metadata as it comes (in the order they finish)."""
+        from multiprocessing.connection import wait
         todo = list(reversed(jobs))
         held = self._held = {c: [] for c in self.conns}   # jobs sent to a worker, oldest first
         proc = dict(zip(self.conns, self.procs))
@@ -254,7 +254,7 @@ class FilePool:
             feed(c)
         while any(held.values()):
             live = [c for c in held if held[c]]
-            ready = mp.connection.wait(live + [proc[c].sentinel for c in live], timeout=1.0)
+            ready = wait(live + [proc[c].sentinel for c in live], timeout=1.0)
             for c in live:
                 if c in ready or proc[c].sentinel in ready:
                     try:
