@@ -92,13 +92,11 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
         from tilerast.path_stream import PathStream
         stream = PathStream(viewport.get_matrix(), width, height, settings.sample_rate,
                             settings.tile_size)
-    # with more than one worker and no pool given, a pool for this frame, forked only if
-    # the flatten uses it (a filter blur large enough, frontend.filters.bands); the frame
-    # is then drawn on its warm workers
-    own = None
-    if pool is None and settings.worker_count > 1 and not huge:
-        from tilerast.pool import TilePool
-        own = TilePool(settings.worker_count)
+    # with more than one worker and no pool given, a pool for this frame, made and forked
+    # only if the flatten uses it (a filter blur large enough, frontend.filters.bands); the
+    # frame is then drawn on its warm workers
+    own = _PoolOnDemand(settings.worker_count) \
+        if pool is None and settings.worker_count > 1 and not huge else None
     try:
         t0 = time.perf_counter()
         switch = sys.getswitchinterval()
@@ -118,14 +116,37 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
         timings["flatten"] = time.perf_counter() - t0
         if huge:
             return render_blocks(commands, viewport, settings, pool, timings)
-        if own is not None and own.started:   # closed below: its frame need not be copied
-            return render_commands(commands, viewport, settings, own, timings, False, stream,
-                                   progress)
+        if own is not None and own.pool is not None and own.pool.started:
+            # closed below: its frame need not be copied
+            return render_commands(commands, viewport, settings, own.pool, timings, False,
+                                   stream, progress)
         return render_commands(commands, viewport, settings, pool, timings, copy_frame,
                                stream, progress)
     finally:
-        if own is not None:
-            own.close()
+        if own is not None and own.pool is not None:
+            own.pool.close()
+
+
+class _PoolOnDemand:
+    """A TilePool of `workers` made on first use of any of its attributes but `workers`, so
+    that a frame whose flatten needs none never imports the pool (tests/test_lazy_imports).
+    As the pool's own, it is usable only in the process that made it: a flatten part forked
+    from it (frontend.flatten_parallel) makes no pool of its own."""
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        self.pool = None
+        self._owner = os.getpid()
+
+    @property
+    def usable_here(self) -> bool:
+        return os.getpid() == self._owner and self.__getattr__("usable_here")
+
+    def __getattr__(self, name):
+        if self.pool is None:
+            from tilerast.pool import TilePool
+            self.pool = TilePool(self.workers)
+        return getattr(self.pool, name)
 
 
 def font_options(font_dirs=(), system_fonts: bool = True, font_family: str | None = None,

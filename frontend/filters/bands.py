@@ -52,8 +52,8 @@ def _y_band(v: dict, band: int, bands: int, sy: float, p: Plan, src_name: str) -
 
 def on_pool(shape, pool) -> bool:
     """Whether a blur of planes of `shape` goes to `pool`."""
-    return (pool is not None and pool.workers > 1 and pool.usable_here
-            and shape[1] * shape[2] >= POOL_PIXELS)
+    return (pool is not None and pool.workers > 1 and shape[1] * shape[2] >= POOL_PIXELS
+            and pool.usable_here)
 
 
 def blur(data: np.ndarray, sx: float, sy: float, pool=None) -> np.ndarray:
