@@ -27,9 +27,13 @@ from tilerast.affine import Affine
 from tilerast.commands import Composite
 from tilerast.limits import MAX_LAYER_DEPTH
 
+from . import clip_cull
 from .scene import Group, Image, PathData, Shape
 from .svg.paint import path_bbox
 
+# content farther than this outside its clips' and masks' box is not drawn (frontend.clip_cull):
+# a hairline reaches one device pixel past its line, the fixed-point snap 1/512 px
+CULL_MARGIN_PX = 2.0
 DEEP = (f"clip paths and masks nested deeper than {MAX_LAYER_DEPTH} layers were ignored")
 
 
@@ -103,6 +107,13 @@ def open_group(f, node: Group, ctm: Affine, opacity: float, clip, depth: int, st
         fade *= inner.opacity
         if inner.clip_path is not None:
             clips.append((inner.clip_path, inner_ctm, inner.children))
+    children = inner.children
+    box = clip_cull.bound(clips, node.mask, ctm, node.children, CULL_MARGIN_PX / f.view_scale,
+                          content_box)
+    if box is not None:
+        if clip_cull.is_empty(box):
+            return   # an empty clip or mask region: the group shows nothing
+        children = clip_cull.cull(children, inner_ctm, box)
     f.b.push_layer(Composite(node.blend))
     child_depth = depth + 1
 
@@ -115,7 +126,7 @@ def open_group(f, node: Group, ctm: Affine, opacity: float, clip, depth: int, st
 
     stack.append(close)
     stack.append(pop_marker)
-    for child in reversed(inner.children):
+    for child in reversed(children):
         stack.append((child, inner_ctm, 1.0, clip, child_depth))
 
 
