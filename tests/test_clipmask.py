@@ -130,7 +130,8 @@ def test_every_composite_matches_its_naive_twin(mode, cs):
 
 def test_cull_drops_what_the_clip_hides_and_what_it_covers_whole():
     """Per tile: the content outside the clip's box is not binned at all, a tile the clip
-    misses (inside its box) loses the group, a tile it covers whole loses the clip layer."""
+    misses (inside its box) loses the group, a tile it covers whole loses the clip layer
+    (and here the group's layer: tests/test_clip_tiles.py)."""
     w = h = 256
     b = CommandListBuilder()
     b.push_layer()
@@ -148,9 +149,10 @@ def test_cull_drops_what_the_clip_hides_and_what_it_covers_whole():
     tiles_x = 8
     # outside the clip's box [16, 176): nothing at all
     assert per_tile[7 * tiles_x + 7] == 0 and np.diff(bins.layer_off)[7 * tiles_x + 7] == 0
-    # tile (1, 1) = [32, 64)^2 lies inside the ring whole: content only, no clip layer
+    # tile (1, 1) = [32, 64)^2 lies inside the ring whole: content only, no clip layer, and
+    # (its content one opaque fill) no layer for the group either
     t = 1 * tiles_x + 1
-    assert per_tile[t] == 1 and np.diff(bins.layer_off)[t] == 2
+    assert per_tile[t] == 1 and np.diff(bins.layer_off)[t] == 0
     # tile (0, 0) meets the ring's edge: content, clip draw and both layers
     assert per_tile[0] == 2 and np.diff(bins.layer_off)[0] == 4
     img = _render(cl, w, h, 4, 32)

@@ -34,7 +34,7 @@ LUMA_R, LUMA_G, LUMA_B = 0.2125, 0.7154, 0.0721
 
 
 @njit
-def _mask_factor(mode, r, g, b, a, lut):
+def mask_factor(mode, r, g, b, a, lut):
     if mode == CLIP or a <= 0.0:
         return a
     top = lut.shape[0] - 1
@@ -64,7 +64,7 @@ def apply_mask(ts, l, mode, tw, th, pitch, nn, lut):
     m = l + 1
     if ts.mode[m] == 0:
         k = ts.const[m]
-        f = _mask_factor(mode, k[0], k[1], k[2], k[3], lut)
+        f = mask_factor(mode, k[0], k[1], k[2], k[3], lut)
         if f == 1.0:
             return
         if ts.mode[l] == 0:
@@ -84,7 +84,7 @@ def apply_mask(ts, l, mode, tw, th, pitch, nn, lut):
             p = y * pitch + x
             mb = ts.split[m, p]
             if mb < 0:
-                f = _mask_factor(mode, ts.col[m, 0, p], ts.col[m, 1, p], ts.col[m, 2, p],
+                f = mask_factor(mode, ts.col[m, 0, p], ts.col[m, 1, p], ts.col[m, 2, p],
                                  ts.col[m, 3, p], lut)
                 if f == 1.0:
                     continue
@@ -97,7 +97,7 @@ def apply_mask(ts, l, mode, tw, th, pitch, nn, lut):
             db = split_pixel(col, split, samp, ts.nblk, l, p, nn)
             for k in range(nn):
                 q = mb * nn + k
-                f = _mask_factor(mode, ts.samp[m, 0, q], ts.samp[m, 1, q], ts.samp[m, 2, q],
+                f = mask_factor(mode, ts.samp[m, 0, q], ts.samp[m, 1, q], ts.samp[m, 2, q],
                                  ts.samp[m, 3, q], lut)
                 for c in range(4):
                     samp[c, db * nn + k] *= f

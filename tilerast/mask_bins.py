@@ -15,6 +15,10 @@ Input: the draws' ops, `rule`s (a layer's `Composite`) and pixel boxes; after bi
   * M draws nothing in the tile: L is zero there, so L and all inside it go;
   * a CLIP M has an opaque solid PATH entry that covers the tile whole (no edge, its
     backdrop inside by its rule): M is all ones there, so M and its draws go;
+  * a LUMINANCE M whose last entry in the tile is such a PATH entry painted opaque white all
+    over the tile (a PAD gradient whose ramp is white over every entry the tile's pixel
+    centres read, tilerast.mask_white: a vignette's plateau), or solid opaque white, which
+    is a factor of exactly 1: M and its draws go too;
   * otherwise (partly covered) everything stays: only such tiles carry the mask layer.
   Each dropped computation gives exactly the bits it would have (x * 1 = x, 0 over d = d),
   so the output stays byte-identical for every tile size.
@@ -25,12 +29,15 @@ import numpy as np
 
 from .commands import Composite, Op, PaintKind, Rule
 from .jit import njit
+from .mask_white import white_spans, white_tile
 
 # the enums as plain ints: numba folds module-level ints into the kernels as constants
 OP_PUSH = int(Op.PUSH_LAYER)
 OP_POP = int(Op.POP_LAYER)
 OP_PATH = int(Op.PATH)
 CLIP = int(Composite.CLIP)
+LINEAR = int(PaintKind.LINEAR)
+RADIAL = int(PaintKind.RADIAL)
 EVENODD = int(Rule.EVENODD)
 PAINT_SOLID = int(PaintKind.SOLID)
 BIG = np.int32(2**31 - 1)
@@ -148,6 +155,23 @@ def _structure(op):
 
 
 @njit
+def _first_masks(op, rule, partner):
+    """Per layer push, its first mask layer's push (they come last in it), else its pop."""
+    first = partner.copy()
+    stack = np.empty(op.shape[0] + 1, np.int64)
+    top = 0
+    for d in range(op.shape[0]):
+        if op[d] == OP_PUSH:
+            if top > 0 and rule[d] >= CLIP:
+                first[stack[top - 1]] = min(first[stack[top - 1]], d)
+            stack[top] = d
+            top += 1
+        elif op[d] == OP_POP:
+            top -= 1
+    return first
+
+
+@njit
 def _inside(bbox, d, tx, ty, tile_size):
     """Whether tile (tx, ty) meets the pixel box of draw d."""
     x0 = tx * tile_size
@@ -175,13 +199,74 @@ def _count_in(draws, keep, a, b, m, e):
 
 
 @njit
-def _keep_masks(off, draws, keep, op, rule, kind, color, bbox, partner, parent, path_ent,
-                ent_eoff, ent_backdrop, tile_size, tiles_x):
+def _kept(draws, keep, off, t, m, e, lo, hi, nr):
+    """The kept entries of draws m < d < e in tile t, outside the ranges dropped so far:
+    their count per list (triangles, segments, layers, paths) and the last draw among them."""
+    counts = np.zeros(4, np.int64)
+    last = np.int64(-1)
+    for k in range(4):
+        _, i, j = _count_in(draws[k], keep[k], off[k][t], off[k][t + 1], m, e)
+        for q in range(i, j):
+            if keep[k][q] and not _dropped(draws[k][q], lo, hi, nr):
+                counts[k] += 1
+                last = max(last, draws[k][q])
+    return counts, last
+
+
+@njit
+def _full_entry(d, m, t, draws, keep, off, op, rule, parent, path_ent, ent_eoff,
+                ent_backdrop):
+    """Whether draw d is a PATH of layer m whose entry in tile t covers it whole."""
+    if parent[d] != m or op[d] != OP_PATH:
+        return False
+    _, j0, j1 = _count_in(draws[3], keep[3], off[3][t], off[3][t + 1], d - 1, d + 1)
+    for j in range(j0, j1):
+        q = path_ent[j]
+        if keep[3][j] and ent_eoff[q] == ent_eoff[q + 1] and _covered(ent_backdrop[q], rule[d]):
+            return True
+    return False
+
+
+@njit
+def _direct(m, e, t, draws, keep, off, kind, color, lo, hi, nr):
+    """Whether layer m's draws in tile t (its masks all dropped) give the same bits drawn
+    straight into the layer below: only fills with a solid paint, no hairline, no layer, all
+    but the first opaque. Per sample, then, either the last draw covering it is opaque (its
+    colour, either way), or one draw covers it, src + dst (1 - a) either way: src over the
+    empty layer is src, and the layer's composite is that same source-over."""
+    counts, _ = _kept(draws, keep, off, t, m, e, lo, hi, nr)
+    if counts[1] != 0 or counts[2] != 0:
+        return False
+    first = np.int64(-1)
+    for k in (0, 3):
+        _, i, j = _count_in(draws[k], keep[k], off[k][t], off[k][t + 1], m, e)
+        for q in range(i, j):
+            d = draws[k][q]
+            if keep[k][q] and not _dropped(d, lo, hi, nr) and (first < 0 or d < first):
+                first = d
+    for k in (0, 3):
+        _, i, j = _count_in(draws[k], keep[k], off[k][t], off[k][t + 1], m, e)
+        for q in range(i, j):
+            d = draws[k][q]
+            if not keep[k][q] or _dropped(d, lo, hi, nr):
+                continue
+            if kind[d] != PAINT_SOLID or (d != first and color[d, 3] != 1.0):
+                return False
+    return True
+
+
+@njit
+def _keep_masks(off, draws, keep, op, rule, kind, color, opacity, bbox, partner, parent,
+                first_mask, path_ent, ent_eoff, ent_backdrop, grads, tile_size, tiles_x):
     """keep[k][i]: entry i of list k (triangles, segments, layers, paths; `off` and `draws`
-    its CSR offsets and each entry's draw) changes a pixel (module docstring)."""
+    its CSR offsets and each entry's draw) changes a pixel (module docstring); `grads` the
+    gradient draws' (inverse affine, parameters, white_spans)."""
+    inv, grad, span, cum, white_one = grads
     ntiles = off[0].shape[0] - 1
     lo = np.empty(op.shape[0] + 1, np.int64)   # a tile's dropped draw ranges
     hi = np.empty(op.shape[0] + 1, np.int64)
+    solo = np.empty(op.shape[0] + 1, np.int64)   # layer entries dropped on their own
+    partial = np.full(op.shape[0], -1, np.int64)   # tile where a layer keeps a mask
     for t in range(ntiles):
         tx = t % tiles_x
         ty = t // tiles_x
@@ -197,22 +282,28 @@ def _keep_masks(off, draws, keep, op, rule, kind, color, bbox, partner, parent, 
             if not keep[2][i] or op[m] != OP_PUSH or rule[m] < CLIP:
                 continue
             e = partner[m]
-            count = 0
-            for k in range(3):
-                c, _, _ = _count_in(draws[k], keep[k], off[k][t], off[k][t + 1], m, e)
-                count += c
-            c, j0, j1 = _count_in(draws[3], keep[3], off[3][t], off[3][t + 1], m, e)
-            count += c
+            counts, last = _kept(draws, keep, off, t, m, e, lo, hi, 0)
             whole = False
-            for j in range(j0, j1):
-                d = draws[3][j]
-                q = path_ent[j]
-                if keep[3][j] and rule[m] == CLIP and parent[d] == m and op[d] == OP_PATH \
-                        and kind[d] == PAINT_SOLID and color[d, 3] == 1.0 \
-                        and ent_eoff[q] == ent_eoff[q + 1] and _covered(ent_backdrop[q], rule[d]):
-                    whole = True
-                    break
-            if count == 0:
+            if rule[m] == CLIP:   # an opaque solid fill over the whole tile, anywhere in it
+                _, j0, j1 = _count_in(draws[3], keep[3], off[3][t], off[3][t + 1], m, e)
+                for j in range(j0, j1):
+                    d = draws[3][j]
+                    if kind[d] == PAINT_SOLID and color[d, 3] == 1.0 and _full_entry(
+                            d, m, t, draws, keep, off, op, rule, parent, path_ent, ent_eoff,
+                            ent_backdrop):
+                        whole = True
+                        break
+            elif last >= 0 and _full_entry(last, m, t, draws, keep, off, op, rule, parent,
+                                           path_ent, ent_eoff, ent_backdrop):
+                # the last paint is opaque white all over: a factor of exactly 1
+                if kind[last] == PAINT_SOLID:
+                    whole = white_one and color[last, 0] == 1.0 and \
+                        color[last, 1] == 1.0 and color[last, 2] == 1.0 and color[last, 3] == 1.0
+                else:
+                    whole = (kind[last] == LINEAR or kind[last] == RADIAL) and \
+                        color[last, 3] == 1.0 and \
+                        white_tile(last, tx, ty, tile_size, kind, grad, inv, span, cum)
+            if counts[0] + counts[1] + counts[2] + counts[3] == 0:
                 lo[nr] = parent[m]
                 hi[nr] = partner[parent[m]]
                 nr += 1
@@ -220,11 +311,34 @@ def _keep_masks(off, draws, keep, op, rule, kind, color, bbox, partner, parent, 
                 lo[nr] = m
                 hi[nr] = e
                 nr += 1
-        if nr == 0:
+            else:
+                partial[parent[m]] = t
+        # 3. each other layer: with nothing drawn in it here it is zero (a no-op); with its
+        # masks gone and draws that give the same bits straight below, it needs no layer
+        ns = 0
+        for i in range(off[2][t], off[2][t + 1]):
+            m = draws[2][i]
+            if not keep[2][i] or op[m] != OP_PUSH or rule[m] >= CLIP or _dropped(m, lo, hi, nr):
+                continue
+            counts, _ = _kept(draws, keep, off, t, m, first_mask[m], lo, hi, nr)
+            if counts[0] + counts[1] + counts[3] == 0:
+                lo[nr] = m
+                hi[nr] = partner[m]
+                nr += 1
+            elif rule[m] == 0 and opacity[partner[m]] == 1.0 and partial[m] != t and \
+                    _direct(m, partner[m], t, draws, keep, off, kind, color, lo, hi, nr):
+                solo[ns] = m
+                solo[ns + 1] = partner[m]
+                ns += 2
+        if nr == 0 and ns == 0:
             continue
         for k in range(4):
             for i in range(off[k][t], off[k][t + 1]):
                 keep[k][i] = keep[k][i] and not _dropped(draws[k][i], lo, hi, nr)
+        for i in range(off[2][t], off[2][t + 1]):
+            for r in range(ns):
+                if draws[2][i] == solo[r]:
+                    keep[2][i] = False
 
 
 @njit
@@ -246,6 +360,7 @@ def _compact(off: np.ndarray, ids: np.ndarray, keep: np.ndarray):
 def cull_bins(bins, sc, tile_size: int, width: int):
     """`bins` without what the scene's mask layers make invisible (module docstring)."""
     partner, parent = _structure(sc.draw_op)
+    first_mask = _first_masks(sc.draw_op, sc.draw_rule, partner)
     off = (bins.tri_off, bins.seg_off, bins.layer_off, bins.path_off)
     off64 = tuple(o.astype(np.int64) for o in off)   # one type: the kernel indexes the tuple
     ids = (bins.tri_ids, bins.seg_ids, bins.layer_ids, bins.path_ent)
@@ -254,9 +369,11 @@ def cull_bins(bins, sc, tile_size: int, width: int):
              bins.ent_draw[bins.path_ent].astype(np.int64))
     keep = tuple(np.ones(len(a), np.bool_) for a in ids)
     tiles_x = (width + tile_size - 1) // tile_size
+    grads = (np.ascontiguousarray(sc.draw_inv, np.float64),
+             np.ascontiguousarray(sc.draw_grad, np.float64), *white_spans(sc, parent))
     _keep_masks(off64, draws, keep, sc.draw_op, sc.draw_rule, sc.draw_kind, sc.draw_color,
-                sc.draw_bbox, partner, parent, bins.path_ent, bins.ent_eoff, bins.ent_backdrop,
-                tile_size, tiles_x)
+                sc.draw_opacity, sc.draw_bbox, partner, parent, first_mask, bins.path_ent,
+                bins.ent_eoff, bins.ent_backdrop, grads, tile_size, tiles_x)
     (tri_off, tri_ids), (seg_off, seg_ids), (layer_off, layer_ids), (path_off, path_ent) = (
         _compact(o, i, k) for o, i, k in zip(off, ids, keep))
     return bins._replace(tri_off=tri_off, tri_ids=tri_ids, seg_off=seg_off, seg_ids=seg_ids,
