@@ -87,6 +87,38 @@ def test_the_group_keeps_its_layer_where_translucent_draws_overlap():
     assert (layers == 2).all()   # the group's push and pop; the clip layer is gone
 
 
+@pytest.mark.parametrize("background", [(0.0, 0.0, 0.0, 0.0), (0.3, 0.5, 0.7, 0.6)])
+def test_a_group_first_on_a_transparent_frame_needs_no_layer_where_its_clip_is_whole(
+        background):
+    """Overlapping translucent fills, clipped, with nothing under them: over a transparent
+    frame the layer below is zero, so the group draws straight into it (no layer entries
+    in the tiles its clip covers whole); over a coloured background it keeps its layer.
+    Both give the naive renderer's bytes."""
+    rng = np.random.default_rng(3)
+    w, h = 64, 48
+    b = CommandListBuilder()
+    b.push_layer()
+    for _ in range(5):
+        b.path(*_ring(_star(*(rng.random(2) * [w, h]), 8, 28, turn=rng.random())),
+               Rule.NONZERO, b.solid_paint((*rng.random(3), 0.3 + 0.5 * rng.random())))
+    b.push_layer(Composite.CLIP)
+    b.path(*_ring(_rect(4, 4, w - 8, h - 8)), Rule.NONZERO, b.solid_paint((0, 0, 0, 1)))
+    b.pop_layer(1.0)
+    b.pop_layer(1.0)
+    cl = b.build()
+    vp = Viewport.fit(w, h, w, h)
+    sc, _ = setup_commands(cl, vp.get_matrix(), w, h, "srgb")
+    expected = naive_render(sc, w, h, 2, "srgb", background)
+    for tile in TILES:
+        got = render_commands(cl, vp, RenderSettings(sample_rate=2, tile_size=tile,
+                                                     color_space="srgb",
+                                                     background=background)).image
+        assert np.array_equal(got, expected), f"tile {tile}"
+    bins = bin_commands(sc, w, h, 16, 2, clear=background[3] == 0.0)
+    inner = np.diff(bins.layer_off).reshape(3, 4)[1, 1:3]   # tiles inside the clip whole
+    assert (inner == (0 if background[3] == 0.0 else 2)).all()
+
+
 def _vignette(body: str, size: int = 128) -> bytes:
     return _svg('<radialGradient id="g" cx="64" cy="64" r="64" gradientUnits="userSpaceOnUse">'
                 '<stop offset="0" stop-color="#fff"/><stop offset="0.6" stop-color="#fff"/>'

@@ -94,7 +94,8 @@ class FrameSetup:
             raise ValueError(f"band rows {row0}..{row1} are not whole tile rows of the frame")
         max_canvas_check(w, row1 - row0, s.max_pixels)
         sc = restrict_rows(self.scene, row0, row1)
-        bins = bin_commands(sc, w, self.height, t, s.sample_rate, 1)
+        bins = bin_commands(sc, w, self.height, t, s.sample_rate, 1,
+                            clear=not self.background.any())
         tiles_x, tiles_y = tile_grid(w, self.height, t)
         tiles = np.arange(row0 // t * tiles_x, min(tiles_y, -(-row1 // t)) * tiles_x,
                           dtype=np.int32)

@@ -118,10 +118,11 @@ def tile_grid(width: int, height: int, tile_size: int) -> tuple[int, int]:
 
 
 def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: int = 1,
-                 paths=None) -> Bins:
+                 paths=None, clear: bool = False) -> Bins:
     """The Bins of `sc`; its PATH draws on up to `threads` threads (bin_path.bin_paths), or
     taken from `paths` (a path_stream.PathSetup) where it binned exactly sc's PATH edges and
-    boxes for this frame."""
+    boxes for this frame. `clear`: the frame starts transparent (a layer opened over
+    nothing there is drawn without one: tilerast.mask_bins)."""
     tiles_x, tiles_y = tile_grid(width, height, tile_size)
     if paths is not None and _streamed(paths, sc, width, height, tile_size, n):
         path_fields = paths.bins
@@ -139,7 +140,7 @@ def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: i
     layer_off, layer_ids = _bin_boxes(sc.draw_bbox, is_layer, tile_size, tiles_x, ntiles)
     bins = Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids, *path_fields)
     if has_masks(sc.draw_op, sc.draw_rule):
-        bins = cull_bins(bins, sc, tile_size, width)
+        bins = cull_bins(bins, sc, tile_size, width, clear)
     return bins
 
 

@@ -79,12 +79,13 @@ def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
         warnings.append(f"{stats.dropped_nonfinite} triangles or lines with non-finite "
                         "coordinates (NaN or infinity) were skipped")
     t1 = time.perf_counter()
-    bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate, s.worker_count, paths)
+    bg = color.to_blend_space(np.array([s.background]), s.color_space)[0]
+    bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate, s.worker_count, paths,
+                        clear=not bg.any())
     costs = tile_costs(bins, scene, s.tile_size)
     order = np.argsort(-costs, kind="stable").astype(np.int32)
     t2 = time.perf_counter()
     timings["setup"] = t1 - t0
     timings["bin"] = t2 - t1
-    bg = color.to_blend_space(np.array([s.background]), s.color_space)[0]
     return RasterJob(scene, bins, order, costs, bg, color.encode_lut(s.color_space),
                      s.sample_rate, s.tile_size, w, h, layer_depth(scene.draw_op) + 1)

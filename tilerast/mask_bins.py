@@ -9,7 +9,7 @@ Input: the draws' ops, `rule`s (a layer's `Composite`) and pixel boxes; after bi
   each mask layer directly inside it (outside its mask a layer is zero); a mask layer's
   box is then the box of the layer it masks, so that every tile the masked layer opens in
   applies the mask.
-- `cull_bins(bins, sc, tile_size, width, height)`: the Bins without the entries that cannot
+- `cull_bins(bins, sc, tile_size, width, clear)`: the Bins without the entries that cannot
   change a pixel. An entry of a draw outside the box of a layer around it goes (culled
   before any rasterization); then per tile, for each mask layer M of a layer L there:
   * M draws nothing in the tile: L is zero there, so L and all inside it go;
@@ -20,6 +20,15 @@ Input: the draws' ops, `rule`s (a layer's `Composite`) and pixel boxes; after bi
     centres read, tilerast.mask_white: a vignette's plateau), or solid opaque white, which
     is a factor of exactly 1: M and its draws go too;
   * otherwise (partly covered) everything stays: only such tiles carry the mask layer.
+  Then per tile, for each other layer L there:
+  * L draws nothing in the tile (its masks aside): L is zero, so L and its masks go (a
+    mask renders only in the tiles its content touches);
+  * L kept no mask there, has opacity 1 and normal blending, and either the layer below is
+    still zero where L opens (nothing before it there; at the top, a transparent frame) or
+    L's draws there are solid fills, all opaque but the first: L's push and pop go and its
+    draws go straight into the layer below, the same bits (`_clear_below`, `_direct`).
+    Source-over is associative only in exact arithmetic: a translucent fill over another
+    rounds differently in a layer than over the backdrop, so there the layer stays.
   Each dropped computation gives exactly the bits it would have (x * 1 = x, 0 over d = d),
   so the output stays byte-identical for every tile size.
 """
@@ -256,11 +265,25 @@ def _direct(m, e, t, draws, keep, off, kind, color, lo, hi, nr):
 
 
 @njit
+def _clear_below(m, t, draws, keep, off, parent, lo, hi, nr, clear):
+    """Whether the layer below layer m is still all zero where m opens in tile t: nothing
+    drawn in it before m (below the top, only with a `clear` background). Then m's draws
+    give the same bits straight into it: over zero is the source, and m's composite over
+    zero is the source again (src + 0 (1 - a))."""
+    p = parent[m]
+    if p < 0 and not clear:
+        return False
+    counts, _ = _kept(draws, keep, off, t, p, m, lo, hi, nr)
+    return counts[0] + counts[1] + counts[2] + counts[3] == 0
+
+
+@njit
 def _keep_masks(off, draws, keep, op, rule, kind, color, opacity, bbox, partner, parent,
-                first_mask, path_ent, ent_eoff, ent_backdrop, grads, tile_size, tiles_x):
+                first_mask, path_ent, ent_eoff, ent_backdrop, grads, clear, tile_size, tiles_x):
     """keep[k][i]: entry i of list k (triangles, segments, layers, paths; `off` and `draws`
     its CSR offsets and each entry's draw) changes a pixel (module docstring); `grads` the
-    gradient draws' (inverse affine, parameters, white_spans)."""
+    gradient draws' (inverse affine, parameters, white_spans); `clear`: the frame starts
+    transparent."""
     inv, grad, span, cum, white_one = grads
     ntiles = off[0].shape[0] - 1
     lo = np.empty(op.shape[0] + 1, np.int64)   # a tile's dropped draw ranges
@@ -325,8 +348,9 @@ def _keep_masks(off, draws, keep, op, rule, kind, color, opacity, bbox, partner,
                 lo[nr] = m
                 hi[nr] = partner[m]
                 nr += 1
-            elif rule[m] == 0 and opacity[partner[m]] == 1.0 and partial[m] != t and \
-                    _direct(m, partner[m], t, draws, keep, off, kind, color, lo, hi, nr):
+            elif rule[m] == 0 and opacity[partner[m]] == 1.0 and partial[m] != t and (
+                    _clear_below(m, t, draws, keep, off, parent, lo, hi, nr, clear) or
+                    _direct(m, partner[m], t, draws, keep, off, kind, color, lo, hi, nr)):
                 solo[ns] = m
                 solo[ns + 1] = partner[m]
                 ns += 2
@@ -357,8 +381,9 @@ def _compact(off: np.ndarray, ids: np.ndarray, keep: np.ndarray):
     return new_off, ids[keep]
 
 
-def cull_bins(bins, sc, tile_size: int, width: int):
-    """`bins` without what the scene's mask layers make invisible (module docstring)."""
+def cull_bins(bins, sc, tile_size: int, width: int, clear: bool = False):
+    """`bins` without what the scene's mask layers make invisible (module docstring);
+    `clear`: the frame's background is transparent (zero in every channel)."""
     partner, parent = _structure(sc.draw_op)
     first_mask = _first_masks(sc.draw_op, sc.draw_rule, partner)
     off = (bins.tri_off, bins.seg_off, bins.layer_off, bins.path_off)
@@ -373,7 +398,7 @@ def cull_bins(bins, sc, tile_size: int, width: int):
              np.ascontiguousarray(sc.draw_grad, np.float64), *white_spans(sc, parent))
     _keep_masks(off64, draws, keep, sc.draw_op, sc.draw_rule, sc.draw_kind, sc.draw_color,
                 sc.draw_opacity, sc.draw_bbox, partner, parent, first_mask, bins.path_ent,
-                bins.ent_eoff, bins.ent_backdrop, grads, tile_size, tiles_x)
+                bins.ent_eoff, bins.ent_backdrop, grads, bool(clear), tile_size, tiles_x)
     (tri_off, tri_ids), (seg_off, seg_ids), (layer_off, layer_ids), (path_off, path_ent) = (
         _compact(o, i, k) for o, i, k in zip(off, ids, keep))
     return bins._replace(tri_off=tri_off, tri_ids=tri_ids, seg_off=seg_off, seg_ids=seg_ids,
