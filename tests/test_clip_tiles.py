@@ -157,3 +157,42 @@ def test_a_mask_is_rendered_only_in_the_tiles_its_content_touches():
     everything = _layers_per_tile(sc, w, h, 16)
     assert masks[0, 0] > 0 and masks[7, 7] > 0
     assert masks.sum() == masks[0, 0] + masks[7, 7] and everything[3, 3] == 0
+
+
+@pytest.mark.parametrize("transform", ["", ' gradientTransform="rotate(30 64 64) scale(1 0.6)"'])
+def test_white_tile_against_every_pixel_shade(transform):
+    """mask_white.white_tile says a tile is white only where the gradient kernel shades
+    every pixel centre of it opaque white (its brute-force twin), and says so for the
+    tiles well inside the plateau."""
+    from tilerast.gradient import sample_gradient
+    from tilerast.mask_bins import _structure
+    from tilerast.mask_white import white_spans, white_tile
+
+    w = h = 128
+    svg = _vignette('<rect width="128" height="128" fill="#c33"/>').replace(
+        b'gradientUnits="userSpaceOnUse"', b'gradientUnits="userSpaceOnUse"' + transform.encode())
+    vp = Viewport.fit(w, h, w, h)
+    sc, _ = setup_commands(flatten_scene(load_scene(svg)), vp.get_matrix(), w, h, "srgb")
+    span, cum, white_one = white_spans(sc, _structure(sc.draw_op)[1])
+    assert white_one
+    d = int(np.flatnonzero(span[:, 0] >= 0)[0])
+    inv = np.ascontiguousarray(sc.draw_inv, np.float64)
+    grad = np.ascontiguousarray(sc.draw_grad, np.float64)
+    out = np.empty(4, np.float32)
+    tile, said, whites = 8, 0, 0
+    for ty in range(h // tile):
+        for tx in range(w // tile):
+            white = True
+            for y in range(ty * tile, ty * tile + tile):
+                for x in range(tx * tile, tx * tile + tile):
+                    sample_gradient(sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d],
+                                    sc.draw_grad[d], sc.draw_kind[d], sc.draw_color[d, 3],
+                                    x + 0.5, y + 0.5, out)
+                    white &= bool((out == 1.0).all())
+            says = white_tile(d, tx, ty, tile, sc.draw_kind, grad, inv, span, cum)
+            assert white or not says, (tx, ty)
+            said += says
+            whites += white
+    # the corner test misses only tiles whose farthest corner reads the plateau's last
+    # entry (i + 1 beyond it by the 1e-6 margin): nearly all white tiles are found
+    assert whites >= 16 and said >= 0.8 * whites
