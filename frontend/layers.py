@@ -108,8 +108,8 @@ def open_group(f, node: Group, ctm: Affine, opacity: float, clip, depth: int, st
         if inner.clip_path is not None:
             clips.append((inner.clip_path, inner_ctm, inner.children))
     children = inner.children
-    box = clip_cull.bound(clips, node.mask, ctm, node.children, CULL_MARGIN_PX / f.view_scale,
-                          content_box)
+    margin = CULL_MARGIN_PX / f.view_scale if f.view_scale > 0 else np.inf
+    box = clip_cull.bound(clips, node.mask, ctm, node.children, margin, content_box)
     if box is not None:
         if clip_cull.is_empty(box):
             return   # an empty clip or mask region: the group shows nothing
