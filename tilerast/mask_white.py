@@ -13,12 +13,13 @@ factor (tilerast.composite.mask_factor) is checked to be exactly 1, not assumed.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .color import encode_lut
 from .commands import Composite, Op, PaintKind, Spread
 from .composite import mask_factor
-from .gradient import _radial_t
 from .jit import njit
 from .mipmap import TEXEL_ONE
 
@@ -63,10 +64,12 @@ def white_spans(sc, parent):
 def white_tile(d, tx, ty, tile_size, kind, grad, inv, span, cum):
     """Whether draw d's PAD gradient reads only opaque white ramp entries at every pixel
     centre of tile (tx, ty): its t at the tile's corner centres (t is affine for LINEAR; for
-    a RADIAL one with its focus at its centre it grows with the distance from it, so it is
-    largest at a corner and at least 0), widened by 1e-6 of an entry against rounding."""
-    if span[d, 0] < 0 or grad[d, 3] != PAD or \
-            (kind[d] == RADIAL and (grad[d, 0] != 0.0 or grad[d, 1] != 0.0)):
+    a RADIAL one with its focus at its centre t = (|p| - r0) / (1 - r0), the root
+    tilerast.gradient takes there, grows with the distance from it, so it is largest at a
+    corner, and PAD makes it at least 0), widened by 1e-6 of an entry against rounding."""
+    r0 = grad[d, 2]
+    if span[d, 0] < 0 or grad[d, 3] != PAD or (kind[d] == RADIAL and (
+            grad[d, 0] != 0.0 or grad[d, 1] != 0.0 or not 0.0 <= r0 < 1.0)):
         return False
     smin = np.inf
     smax = -np.inf
@@ -77,7 +80,7 @@ def white_tile(d, tx, ty, tile_size, kind, grad, inv, span, cum):
             y = ty * tile_size + 0.5 + cy * (tile_size - 1)
             u = inv[d, 0] * x + inv[d, 2] * y + inv[d, 4]
             v = inv[d, 1] * x + inv[d, 3] * y + inv[d, 5]
-            t = _radial_t(u, v, 0.0, 0.0, grad[d, 2]) if kind[d] == RADIAL else u
+            t = (math.sqrt(u * u + v * v) - r0) / (1.0 - r0) if kind[d] == RADIAL else u
             if not np.isfinite(t):
                 return False
             smin = min(smin, t)
