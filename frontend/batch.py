@@ -3,51 +3,71 @@
 Input: the inputs of `tilerast render` (directories, glob patterns, files, or a list of
 paths from --jobs-from) and an output folder; the render options. Output: one PNG per input,
 at the input's path relative to its root (a directory, a pattern's folder, the list's common
-folder), and a `Summary` (done, failed with their one-line errors, skipped, seconds).
+folder; frontend.batch_jobs finds them), and a `Summary` (done, failed with their one-line
+errors, skipped, seconds).
 
 How it is run (`run_batch`): the parent loads the kernels by rendering a tiny drawing, then
 forks a pool of file workers once for the whole batch. Each worker parses, flattens, sets up
 and bins a whole file itself and, where the cost model (tilerast.bin.tile_costs) puts the
 frame below `POOL_COST`, rasterizes it in-process and writes its PNG (beside its destination,
-renamed into place); only a few words of metadata come back. A file above it is handed back
-and rendered after the small ones by the parent through one TilePool of all the workers, as
-a single large file is. A worker that dies fails the file it was drawing (the others of its
+renamed into place); only a few words of metadata come back. A file above it comes back as
+its flattened frame (`Deferred`: the CommandList and viewport, so it is parsed and flattened
+once) and is rendered after the small ones by the parent through one TilePool of all the
+workers, as a single large file is (past DEFER_BYTES of held frames, it is parsed again
+there instead). A frame of more than one block renders in blocks (frontend.blocks). A worker that dies fails the file it was drawing (the others of its
 share go to the next worker); Ctrl-C kills the workers at once.
 """
 from __future__ import annotations
 
 import gc
-import glob
 import multiprocessing as mp
 import multiprocessing.connection
 import os
+import pickle
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+# the inputs' side, named here too: the API is frontend.batch
+from .batch_jobs import SUFFIXES, BatchUsageError, find_jobs, is_pattern  # noqa: F401
 
 if TYPE_CHECKING:   # numpy and the kernels are imported where a file is rendered
     from tilerast.frame import RenderSettings
 
     from .text.fontdb import FontOptions
 
-SUFFIXES = (".svg", ".svgz")
 # Above this estimated cost (units of about 4 us, tilerast.bin.tile_costs) a file is worth the
 # tile pool: about 1 s of work, where a lone worker finishing it would leave the others idle
 # at the end of a batch (a small icon is 100-2,000 units).
 POOL_COST = 250_000.0
+# The deferred files' frames (CommandLists) the parent keeps until the tile pool's turn, in
+# pickled bytes: beyond it a large file is parsed and flattened again there rather than held
+# (a 1 s file's frame is a few MiB to some tens; a batch of many stays within memory).
+DEFER_BYTES = 512 << 20
 # Files a worker holds at once: one drawing, one waiting, so it never waits for the parent.
 _QUEUE = 2
-_WARM_SVG = (b'<svg xmlns="http://www.w3.org/2000/svg" width="16" height="16">'
-             b'<linearGradient id="g"><stop offset="0" stop-color="red"/>'
-             b'<stop offset="1" stop-color="blue"/></linearGradient>'
-             b'<rect width="16" height="16" fill="url(#g)"/>'
-             b'<path d="M1 1 C 5 9 9 1 15 15" stroke="black" fill="none"/>'
-             b'<circle cx="8" cy="8" r="4" fill="green" opacity="0.5"/></svg>')
-
-
-class BatchUsageError(ValueError):
-    """Inputs that name no file to render, or an output that cannot hold them."""
+# The warm-up drawing: what small icons use most (plain and translucent fills batched, a
+# concave polygon's tessellation, a gradient, strokes, a hairline, an embedded image drawn
+# smaller than its pixels), so that the kernels are loaded once before the file workers fork;
+# a kernel first met in a worker loads there, in each worker again (40-170 ms apiece, which
+# was 0.34 s of CPU a worker over 300 icons before the fills, triangles and image were here).
+_WARM_SVG = ('<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink"'
+             ' width="16" height="16">'
+             '<linearGradient id="g"><stop offset="0" stop-color="red"/>'
+             '<stop offset="1" stop-color="blue"/></linearGradient>'
+             '<rect width="16" height="16" fill="url(#g)"/>'
+             '<rect x="2" y="2" width="5" height="5" fill="#0a0"/>'
+             '<polygon points="1,1 15,2 8,8 14,14 2,13" fill="#00f" fill-opacity="0.7"/>'
+             '<polygon points="3,9 6,15 1,15" fill="#f0f"/>'
+             '<path d="M1 1 C 5 9 9 1 15 15" stroke="black" fill="none"/>'
+             '<line x1="0" y1="8" x2="16" y2="9" stroke="#000" stroke-width="0.2"/>'
+             + "".join(f'<rect x="{i}" y="{i % 5}" width="1" height="2" fill="#{i:x}{i:x}0"/>'
+                       for i in range(16))   # a batch of plain fills (fill_batch.MIN_BATCH)
+             + '<image x="8" y="0" width="2" height="2" xlink:href="data:image/png;base64,'
+             'iVBORw0KGgoAAAANSUhEUgAAAAgAAAAICAYAAADED76LAAAAIklEQVR4XmNk+M/w/z/jfwbG/4wM2GmwPC5'
+             'JRgagzDAwAQAxMmf1MFghVgAAAABJRU5ErkJggg=="/>'   # an 8 x 8 checkerboard
+             '<circle cx="8" cy="8" r="4" fill="green" opacity="0.5"/></svg>').encode()
 
 
 @dataclass(frozen=True)
@@ -74,63 +94,10 @@ class Summary:
                 f"{self.seconds:.1f} s")
 
 
-def is_pattern(text: str) -> bool:
-    return any(c in text for c in "*?[")
-
-
-def _svgs_below(folder: Path) -> list[Path]:
-    return sorted(p for p in folder.rglob("*") if p.suffix.lower() in SUFFIXES and p.is_file())
-
-
-def find_jobs(inputs: list[str], out: Path, jobs_from: str | None = None,
-              skip_existing: bool = False) -> tuple[list[tuple[Path, Path]], int]:
-    """(source, destination) pairs for the inputs, and how many were skipped as existing."""
-    if out.exists() and not out.is_dir():
-        raise BatchUsageError(f"{out} is a file; the output of several files must be a folder")
-    pairs: list[tuple[Path, Path]] = []
-    for text in inputs:
-        if is_pattern(text):
-            fixed = []   # the pattern's folder: its parts before the first with a wildcard
-            for part in Path(text).parts:
-                if is_pattern(part):
-                    break
-                fixed.append(part)
-            root = Path(*fixed) if fixed else Path(".")
-            files = sorted(Path(p) for p in glob.glob(text, recursive=True)
-                           if Path(p).is_file())
-            pairs += [(f, f.relative_to(root)) for f in files]
-        elif Path(text).is_dir():
-            pairs += [(f, f.relative_to(text)) for f in _svgs_below(Path(text))]
-        elif Path(text).is_file():
-            pairs.append((Path(text), Path(Path(text).name)))
-        else:
-            raise BatchUsageError(f"{text}: no such file or folder")
-    if jobs_from is not None:
-        lines = Path(jobs_from).read_text().splitlines()
-        files = [Path(t.strip()) for t in lines if t.strip() and not t.lstrip().startswith("#")]
-        if files:
-            root = Path(os.path.commonpath([f.resolve().parent for f in files]))
-            pairs += [(f, f.resolve().relative_to(root)) for f in files]
-    if not pairs:
-        raise BatchUsageError("no .svg files to render in " + ", ".join(
-            inputs + ([jobs_from] if jobs_from else [])))
-    jobs, seen = [], set()
-    for src, rel in pairs:
-        dst = out / rel.with_suffix(".png")
-        if dst in seen:
-            continue   # named twice (a folder and a pattern over it): rendered once
-        seen.add(dst)
-        jobs.append((src, dst))
-    if skip_existing:
-        kept = [(s, d) for s, d in jobs if not d.exists()]
-        return kept, len(jobs) - len(kept)
-    return jobs, 0
-
-
 def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -> dict:
     """Render one file in this process and write its PNG. Returns its metadata: status
-    ("done", "failed", or "defer" when allow_defer and the frame is worth the tile pool),
-    warnings, seconds."""
+    ("done", "failed", or "defer" when allow_defer and the frame is worth the tile pool:
+    then "frame" holds what the parent renders it from, see `Deferred`), warnings, seconds."""
     import numpy as np
 
     from tilerast.png import write_png_atomic
@@ -139,6 +106,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     from tilerast.viewport import Viewport
 
     from .api import output_size
+    from .blocks import needs_blocks
     from .svg import SvgError, load_scene
     t0 = time.perf_counter()
     try:
@@ -149,9 +117,11 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
         vp = Viewport.fit(scene.width, scene.height, w, h)
         cl = flatten_for(scene, vp, s, opts.image_filter)
         warnings = list(scene.warnings)
+        if needs_blocks(w, h):   # more than one frame: blocks, as a single render does
+            return _blocks_or_defer(cl, vp, warnings, src, dst, opts, allow_defer, t0)
         job = prepare(cl, vp, s, {}, warnings)
         if allow_defer and float(job.costs.sum()) >= POOL_COST:
-            return {"status": "defer", "src": str(src), "warnings": [], "seconds": 0.0}
+            return _deferred(cl, vp, warnings[:len(scene.warnings)], src)
         image = np.zeros((h, w, 4), np.uint8)
         counts = np.zeros((len(job.bins.tri_off) - 1, 5), np.int64)
         raster_in_process(job, image, counts)
@@ -167,6 +137,28 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
                 "seconds": time.perf_counter() - t0, "warnings": []}
     return {"status": "done", "src": str(src), "warnings": warnings,
             "seconds": time.perf_counter() - t0}
+
+
+@dataclass
+class Deferred:
+    """A file a worker parsed and flattened whose frame is worth the tile pool: the parent
+    renders it from this (never parsing it again): its CommandList, viewport and the
+    parser's and flattener's warnings."""
+    commands: object   # tilerast.commands.CommandList
+    viewport: object   # tilerast.viewport.Viewport
+    warnings: list
+
+
+def _deferred(cl, vp, warnings: list, src: Path) -> dict:
+    return {"status": "defer", "src": str(src), "warnings": [], "seconds": 0.0,
+            "frame": Deferred(cl, vp, warnings)}
+
+
+def _blocks_or_defer(cl, vp, warnings, src, dst, opts, allow_defer, t0) -> dict:
+    if allow_defer:
+        return _deferred(cl, vp, warnings, src)
+    r = _render_frame(Deferred(cl, vp, warnings), dst, opts, None)
+    return {"status": "done", "src": str(src), "warnings": r, "seconds": time.perf_counter() - t0}
 
 
 def flatten_for(scene, viewport, settings, image_filter: str = "trilinear", workers: int = 1):
@@ -266,7 +258,7 @@ class FilePool:
             for c in live:
                 if c in ready or proc[c].sentinel in ready:
                     try:
-                        r = c.recv()
+                        data = c.recv_bytes()
                     except (EOFError, OSError):   # the worker died drawing its oldest job
                         lost = held.pop(c)
                         clean_temporaries(lost[:1])
@@ -280,6 +272,8 @@ class FilePool:
                         for other in held:
                             feed(other)
                         continue
+                    r = pickle.loads(data)
+                    r["bytes"] = len(data)
                     held[c].pop(0)
                     feed(c)
                     yield r
@@ -312,11 +306,17 @@ def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summ
     summary = Summary()
     workers = min(opts.settings.worker_count, len(jobs))
     report = report or (lambda r: None)
-    deferred = []
+    deferred = []   # (source, Deferred or None)
+    kept = 0   # bytes of the deferred frames held
 
     def take(r):
+        nonlocal kept
         if r["status"] == "defer":
-            deferred.append(r["src"])
+            frame = r.get("frame")
+            if frame is not None and kept + r.get("bytes", 0) > DEFER_BYTES:
+                frame = None   # parsed again when its turn comes
+            kept += r.get("bytes", 0) if frame is not None else 0
+            deferred.append((r["src"], frame))
             return
         if r["status"] == "done":
             summary.done += 1
@@ -343,30 +343,56 @@ def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summ
     return summary
 
 
-def _render_deferred(sources: list[str], dst_of: dict, opts: Options, take) -> None:
-    """The large files, one after another, each through one tile pool for them all."""
+def _render_frame(d: Deferred, dst: Path, opts: Options, pool) -> list:
+    """A flattened file's frame rendered (on `pool` where it repays it, in blocks where it
+    is more than one frame) and written as a PNG; returns its warnings."""
+    from tilerast.png import write_png_atomic
+    from tilerast.render import render_commands
+
+    from .blocks import needs_blocks, render_blocks
+    vp = d.viewport
+    if needs_blocks(vp.width, vp.height):
+        result = render_blocks(d.commands, vp, opts.settings, pool)
+    else:
+        result = render_commands(d.commands, vp, opts.settings, pool, copy_frame=False)
+    image = result.image
+    if opts.debug_tiles:
+        from tilerast.debug import tile_overlay
+        image = tile_overlay(image, result)
+    write_png_atomic(image, dst, opts.settings.worker_count)
+    return list(d.warnings) + result.warnings
+
+
+def _render_deferred(deferred: list, dst_of: dict, opts: Options, take) -> None:
+    """The large files, one after another, each through one tile pool for them all: from
+    the frame a worker flattened, or parsed again here where none was kept."""
     from tilerast.pool import TilePool, WorkerError
 
-    from .api import render_file
-    from tilerast.png import write_png_atomic
     from .svg import SvgError
-    from tilerast.commands import ImageFilter
     with TilePool(opts.settings.worker_count) as pool:
-        for src in sources:
+        for src, frame in deferred:
             t0 = time.perf_counter()
-            dst = dst_of[Path(src)]
             try:
-                r = render_file(Path(src), width=opts.width, height=opts.height,
-                                scale=opts.scale, settings=opts.settings,
-                                image_filter=ImageFilter[opts.image_filter.upper()], pool=pool,
-                                copy_frame=False, fonts=opts.fonts)
-                image = r.image
-                if opts.debug_tiles:
-                    from tilerast.debug import tile_overlay
-                    image = tile_overlay(r.image, r.result)
-                write_png_atomic(image, dst, opts.settings.worker_count)
-                take({"status": "done", "src": src, "warnings": r.warnings,
+                if frame is None:
+                    frame = _flattened(Path(src), opts)
+                warnings = _render_frame(frame, dst_of[Path(src)], opts, pool)
+                take({"status": "done", "src": src, "warnings": warnings,
                       "seconds": time.perf_counter() - t0})
             except (SvgError, WorkerError, ValueError, OSError, MemoryError) as e:
                 take({"status": "failed", "src": src, "error": _one_line(e), "warnings": [],
                       "seconds": time.perf_counter() - t0})
+
+
+def _flattened(src: Path, opts: Options) -> Deferred:
+    from tilerast.setup import max_canvas_check
+    from tilerast.viewport import Viewport
+
+    from .api import output_size
+    from .svg import load_scene
+    scene = load_scene(src, fonts=opts.fonts)
+    w, h = output_size(scene, opts.width, opts.height, opts.scale)
+    max_canvas_check(w, h, opts.settings.max_pixels)
+    vp = Viewport.fit(scene.width, scene.height, w, h)
+    cl = flatten_for(scene, vp, opts.settings, opts.image_filter,
+                     opts.settings.worker_count)
+    return Deferred(cl, vp, list(scene.warnings))

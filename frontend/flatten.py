@@ -50,7 +50,7 @@ from .layers import has_effects, open_group
 from .pattern import pattern_paint
 from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
 from .stroke import stroke_triangles
-from .stroke_batch import device_width, flush_strokes, is_plain_stroke
+from .stroke_batch import device_width, flush_strokes, is_plain_stroke, joins_stroke_run
 from .stroke_outline import stroke_outline
 from .tessellate import fill_edges, fill_triangles, ring_edges
 from tilerast.limits import GUARD_PX, MAX_LAYER_DEPTH
@@ -316,6 +316,9 @@ class Flattener:
                 key = None
                 if type(node) is list:   # a run of plain fills, under `parent` itself
                     shapes, ctm, key = node, parent, (flush_fills, None, opacity)
+                    if batch_key == (flush_strokes, ctm, opacity) and \
+                            all(map(joins_stroke_run, shapes)):
+                        key = batch_key   # fills amid plain strokes stay in their run
                 else:
                     # most nodes have no transform of their own: the product is the parent's
                     ctm = parent if node.transform == _IDENTITY else parent @ node.transform
@@ -323,6 +326,9 @@ class Flattener:
                         shapes = (node,)
                         if is_plain_fill(node):
                             key = (flush_fills, None, opacity)
+                            if batch_key == (flush_strokes, ctm, opacity) and \
+                                    joins_stroke_run(node):
+                                key = batch_key
                         elif is_plain_stroke(node, ctm, self.view_scale):
                             key = (flush_strokes, ctm, opacity)
                 if key is not None:
@@ -426,16 +432,18 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
                   tolerance_px: float = DEFAULT_TOLERANCE_PX,
                   image_filter: ImageFilter = ImageFilter.TRILINEAR,
                   base: Affine = Affine(), workers: int = 1, on_paths=None,
-                  frame: Frame | None = None) -> CommandList:
+                  frame: Frame | None = None, pool=None) -> CommandList:
     """`base` maps the scene's canvas to world space (identity: world = canvas). `frame`
     is the device the CommandList will be drawn on (frontend.filters.apply.Frame; default:
     world scaled by view_scale), which filter pre-passes match pixel for pixel. With
     workers > 1 a large scene is flattened in parts by forked processes
     (frontend.flatten_parallel); the result renders the same. `on_paths` is handed the
-    draws as they are made (tilerast.commands.CommandListBuilder)."""
+    draws as they are made (tilerast.commands.CommandListBuilder). `pool`: the render's
+    TilePool, on which large filter blurs run (frontend.filters.bands)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
     f = Flattener(view_scale, tolerance_px, image_filter, scene.warnings, canvas, on_paths)
     f.flatten = flatten_scene   # effects draw their content through it (frontend.offscreen)
+    f.pool = pool
     f.frame = frame if frame is not None else Frame(
         Affine.scale(view_scale), max(1, math.ceil(scene.width * view_scale)),
         max(1, math.ceil(scene.height * view_scale)))
