@@ -1,0 +1,89 @@
+"""The compile profile: which kernels numba compiles, for which signatures, and how long each
+takes, on an empty kernel cache.
+
+Input: `python bench/compile_profile.py scene FILE.svg [--size 256]` (one first render, as
+`tilerast render FILE.svg -o OUT.png --width SIZE --height SIZE` makes it) or
+`python bench/compile_profile.py full` (what the test suite's kernel warm-up compiles:
+tests/conftest.py kernel_cache, the compile corpus rendered once and a tile pool started).
+Run it with NUMBA_CACHE_DIR set to an empty folder. Output: one JSON line on stdout,
+{"wall": s, "cpu": s, "numba_import": s, "compiles": [[kernel, signature, inclusive s,
+exclusive s], ...]}, and with --table a table of the slowest compiles on stderr. Compile
+times are CPU seconds of the compiling thread (time.thread_time): on a loaded machine wall
+time measures the neighbours too.
+
+How: numba.core.event's "numba:compile" event brackets each compile of a dispatcher for one
+signature, a callee's compile nested inside its caller's; a compile's exclusive time is its
+own minus its callees'. Disk-cache loads are not compiles and do not appear.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from collections import defaultdict
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("what", choices=("scene", "full"))
+    ap.add_argument("svg", nargs="?")
+    ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--table", action="store_true")
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    c0 = time.process_time()
+    os.environ.setdefault("TILERAST_AOT", "0")   # numba's JIT, whatever the cache holds
+    import numba   # noqa: F401   (tilerast.jit imports it too; timed apart)
+    import numba.core.event as ev
+    t_import = time.perf_counter() - t0
+
+    compiles, stack = [], []
+
+    class Listener(ev.Listener):
+        def on_start(self, event):
+            stack.append([time.thread_time(), 0.0])
+
+        def on_end(self, event):
+            start, children = stack.pop()
+            took = time.thread_time() - start
+            if stack:
+                stack[-1][1] += took
+            d = event.data["dispatcher"]
+            name = f"{d.py_func.__module__}.{d.py_func.__qualname__}"
+            sig = "(" + ", ".join(map(str, event.data["args"])) + ")"
+            compiles.append([name, sig, round(took, 3), round(took - children, 3)])
+
+    ev.register("numba:compile", Listener())
+    if args.what == "scene":
+        from frontend.cli import main as cli
+        with tempfile.TemporaryDirectory() as tmp:
+            rc = cli(["render", args.svg, "-o", os.path.join(tmp, "out.png"),
+                      "--width", str(args.size), "--height", str(args.size)])
+        if rc:
+            return rc
+    else:
+        sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+        import tests.conftest as conftest
+        conftest.kernel_cache.__wrapped__()
+    wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
+    print(json.dumps({"wall": round(wall, 2), "cpu": round(cpu, 2),
+                      "numba_import": round(t_import, 2), "compiles": compiles}))
+    if args.table:
+        per = defaultdict(lambda: [0, 0.0])
+        for name, _, _, excl in compiles:
+            per[name][0] += 1
+            per[name][1] += excl
+        total = sum(c[3] for c in compiles)
+        print(f"wall {wall:.1f} s, CPU {cpu:.1f} s, {len(compiles)} compiles of "
+              f"{len(per)} kernels, {total:.1f} CPU s compiling", file=sys.stderr)
+        for name, (n, s) in sorted(per.items(), key=lambda kv: -kv[1][1])[:40]:
+            print(f"{s:7.2f} s {n:3d}x {name}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
