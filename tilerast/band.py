@@ -10,7 +10,7 @@ and every paint's screen -> texel affine is the frame's. A band then only narrow
 boxes of triangles, hairlines and draws (layers included) to its rows and drops what they
 leave empty; the binner, given the whole frame's size, numbers the tiles as the frame does
 (the same ids, the same origins) and finds entries only in the band's tile rows; the tile
-kernel writes the band's tiles into a buffer of the band's rows (tile.raster_rows). Every
+kernel writes the band's tiles into a buffer of the band's rows (tile.raster_tiles). Every
 tile of the band thus sees the same entries, in the same order, with the same coordinates
 as in the whole frame. The memory a band needs is its rows, its bins and the frame's
 geometry: never the frame.
@@ -28,7 +28,7 @@ from .commands import CommandList
 from .raster_tri import new_stencil
 from .frame import RenderSettings
 from .setup import SetupScene, layer_depth, max_canvas_check, setup_commands
-from .tile import raster_rows
+from .tile import raster_tiles
 from .viewport import Viewport
 
 
@@ -100,7 +100,7 @@ class FrameSetup:
                           dtype=np.int32)
         out = np.zeros((row1 - row0, w, 4), np.uint8)
         counts = np.zeros((tiles_x * tiles_y, 5), np.int64)
-        raster_rows(tiles, sc, bins, new_stencil(t, s.sample_rate),
-                    new_tile_state(self.layers, t, s.sample_rate), s.sample_rate, t, w,
-                    self.height, self.background, self.lut, out, counts, row0)
+        raster_tiles(tiles, sc, bins, new_stencil(t, s.sample_rate),
+                     new_tile_state(self.layers, t, s.sample_rate), s.sample_rate, t, w,
+                     self.height, self.background, self.lut, out, counts, row0)
         return out

@@ -31,6 +31,19 @@ PAINT_SOLID = 0
 PAINT_IMAGE = 1
 
 
+class Paint(NamedTuple):
+    """A draw's paint as the cover loops take it (built per draw by tilerast.tile)."""
+    kind: int             # PAINT_SOLID, PAINT_IMAGE or a gradient kind (tilerast.gradient)
+    color: np.ndarray     # (4,) float32: the colour, premultiplied; an image's opacity in [3]
+    tex_data: np.ndarray  # the scene's texel and gradient-stop arena (SetupScene.tex_data)
+    tex_info: np.ndarray  # its table of textures (SetupScene.tex_info)
+    tex: int              # the image's or gradient's entry in tex_info
+    inv: np.ndarray       # the inverse transform, pixel centre to paint space
+    filt: int             # the image filter (commands.ImageFilter)
+    lod: float            # the mip level of detail
+    grad: np.ndarray      # the gradient's geometry and spread
+
+
 class TileState(NamedTuple):
     mode: np.ndarray    # (L,) int32
     const: np.ndarray   # (L, 4) float32
@@ -212,12 +225,15 @@ def _covered(w, rule):
 
 
 @njit
-def _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, px, py, out):
+def _paint_at(paint, px, py, out):
+    """The paint's premultiplied colour at the centre of pixel (px, py), into out (4,)."""
+    kind, color = paint.kind, paint.color
     if kind == PAINT_IMAGE:
-        sample_image(tex_data, tex_info, tex, inv, filt, lod, color[3], px + 0.5, py + 0.5, out)
+        sample_image(paint.tex_data, paint.tex_info, paint.tex, paint.inv, paint.filt,
+                     paint.lod, color[3], px + 0.5, py + 0.5, out)
     elif kind != PAINT_SOLID:
-        sample_gradient(tex_data, tex_info, tex, inv, grad, kind, color[3], px + 0.5, py + 0.5,
-                        out)
+        sample_gradient(paint.tex_data, paint.tex_info, paint.tex, paint.inv, paint.grad, kind,
+                        color[3], px + 0.5, py + 0.5, out)
     else:
         for c in range(4):
             out[c] = color[c]
@@ -297,9 +313,11 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
 
 
 @njit
-def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
-                 nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch, paint, pix, bits):
-    """The region loop for an image or gradient paint: shaded once per covered pixel."""
+def _cover_image(st, ts, l, rule, paint, nn, tile_w, rect, region, out, pix, bits):
+    """The region loop for an image or gradient paint: shaded once per covered pixel (into
+    out (4,)) of region (rx0, ry0, rx1, ry1)."""
+    ox, oy, _, _, pitch = rect
+    rx0, ry0, rx1, ry1 = region
     rp = pitch + 1
     col = ts.col[l]
     split = ts.split[l]
@@ -317,23 +335,25 @@ def _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, fil
             bk = st.blk_of[p]
             if bk < 0 and not _covered(w, rule):
                 continue
-            _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, ox + x,
-                      oy + y, paint)
+            _paint_at(paint, ox + x, oy + y, out)
             m = full if bk < 0 else _split_bits(st.samp_w, bk, w, rule, nn)
             if m == full:
-                blend_run(col, split, samp, p, p + 1, nn, paint)
+                blend_run(col, split, samp, p, p + 1, nn, out)
             else:
                 pix[0] = p
                 bits[0] = m
-                blend_pixels(col, split, samp, ts.nblk, l, nn, paint, pix, bits, 1)
+                blend_pixels(col, split, samp, ts.nblk, l, nn, out, pix, bits, 1)
         st.run_w[y * rp + xe] = 0
 
 
 @njit
-def _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn, ox, oy, tw,
-                      th, pitch, paint):
+def _cover_image_tile(ts, l, paint, nn, rect, out):
     """An image over the whole tile: shaded a row at a time (texture.sample_image_row), then
-    composited like blend_run, with the planes hoisted as in _cover_solid."""
+    composited like blend_run, with the planes hoisted as in _cover_solid; out (4,) is
+    scratch."""
+    ox, oy, tw, th, pitch = rect
+    tex_data, tex_info, tex, inv = paint.tex_data, paint.tex_info, paint.tex, paint.inv
+    filt, lod, alpha = paint.filt, paint.lod, paint.color[3]
     row = np.empty((4, tw), np.float32)
     col = ts.col[l]
     c0 = col[0]
@@ -343,14 +363,14 @@ def _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn,
     split = ts.split[l]
     samp = ts.samp[l]
     for y in range(th):
-        sample_image_row(tex_data, tex_info, tex, inv, filt, lod, color[3], ox, oy + y, tw, row)
+        sample_image_row(tex_data, tex_info, tex, inv, filt, lod, alpha, ox, oy + y, tw, row)
         p0 = y * pitch
         for x in range(tw):
             p = p0 + x
             if split[p] >= 0:
                 for c in range(4):
-                    paint[c] = row[c, x]
-                blend_run(col, split, samp, p, p + 1, nn, paint)
+                    out[c] = row[c, x]
+                blend_run(col, split, samp, p, p + 1, nn, out)
                 continue
             ia = np.float32(1.0) - row[3, x]
             c0[p] = row[0, x] + c0[p] * ia
@@ -360,11 +380,13 @@ def _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn,
 
 
 @njit
-def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
-               n, ox, oy, tw, th, pitch, pix, bits):
-    """Turn the stencil into coverage, blend the paint, and clear the stencil. `pix` (T,)
+def cover_draw(st, ts, l, rule, paint, n, rect, pix, bits):
+    """Turn the stencil into coverage, blend the paint (a Paint) into layer l, and clear the
+    stencil; rect is the tile's (ox, oy, tw, th, pitch) (raster_tri.TileRect). `pix` (T,)
     int32 and `bits` (T,) uint64 are scratch (the tile's: an allocation a call cost more
     than a solid tile's blend)."""
+    ox, oy, tw, th, pitch = rect
+    kind, color = paint.kind, paint.color
     nn = n * n
     meta = st.meta
     tile_w = meta[M_TILE_W]
@@ -373,20 +395,17 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
         if tile_w != 0 and _covered(tile_w, rule):
             if kind == PAINT_IMAGE:
                 materialize(ts, l)
-                _cover_image_tile(ts, l, color, tex_data, tex_info, tex, inv, filt, lod, nn,
-                                  ox, oy, tw, th, pitch, np.empty(4, np.float32))
+                _cover_image_tile(ts, l, paint, nn, rect, np.empty(4, np.float32))
             elif kind != PAINT_SOLID:
-                paint = np.empty(4, np.float32)
+                out = np.empty(4, np.float32)
                 materialize(ts, l)
                 col = ts.col[l]
                 split = ts.split[l]
                 samp = ts.samp[l]
                 for y in range(th):
                     for x in range(tw):
-                        _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad,
-                                  ox + x, oy + y, paint)
-                        blend_run(col, split, samp, y * pitch + x, y * pitch + x + 1, nn,
-                                  paint)
+                        _paint_at(paint, ox + x, oy + y, out)
+                        blend_run(col, split, samp, y * pitch + x, y * pitch + x + 1, nn, out)
             else:
                 blend_whole_layer(ts, l, tw, th, pitch, nn, color)
     else:
@@ -394,8 +413,7 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
             rx0, ry0, rx1, ry1 = 0, 0, tw, th
         materialize(ts, l)
         if kind != PAINT_SOLID:
-            _cover_image(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt, lod,
-                         grad, nn, tile_w, ox, oy, rx0, ry0, rx1, ry1, pitch,
+            _cover_image(st, ts, l, rule, paint, nn, tile_w, rect, (rx0, ry0, rx1, ry1),
                          np.empty(4, np.float32), pix, bits)
         else:
             _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, pix,
@@ -410,13 +428,13 @@ def cover_draw(st, ts, l, rule, kind, color, tex_data, tex_info, tex, inv, filt,
 
 
 @njit
-def cover_hairline(st, ts, l, kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, n,
-                   ox, oy, pitch):
-    """Blend a hairline draw: each pixel it touched gets its paint at the accumulated coverage
-    (at most 1) over all its samples; then the coverage is cleared."""
+def cover_hairline(st, ts, l, paint, n, rect):
+    """Blend a hairline draw: each pixel it touched gets its paint (a Paint) at the
+    accumulated coverage (at most 1) over all its samples; then the coverage is cleared."""
+    ox, oy, _, _, pitch = rect
     nn = n * n
     meta = st.meta
-    paint = np.empty(4, np.float32)
+    out = np.empty(4, np.float32)
     one = np.float32(1.0)
     if meta[M_RY0] < meta[M_RY1]:
         materialize(ts, l)
@@ -433,11 +451,10 @@ def cover_hairline(st, ts, l, kind, color, tex_data, tex_info, tex, inv, filt, l
                 continue
             st.pix_a[p] = 0
             a = min(a, one)
-            _paint_at(kind, color, tex_data, tex_info, tex, inv, filt, lod, grad, ox + x,
-                      oy + y, paint)
+            _paint_at(paint, ox + x, oy + y, out)
             for c in range(4):
-                paint[c] = paint[c] * a
-            blend_run(col, split, samp, p, p + 1, nn, paint)
+                out[c] = out[c] * a
+            blend_run(col, split, samp, p, p + 1, nn, out)
     meta[M_RX0] = meta[M_RY0] = 1 << 30
     meta[M_RX1] = meta[M_RY1] = 0
 

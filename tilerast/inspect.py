@@ -6,7 +6,7 @@ blend space (row sy, column sx is the sample at (x + (sx + 0.5)/N, y + (sy + 0.5
 sample encoded on its own to straight RGBA8, and the resolved pixel as the frame shows it.
 
 The frame is set up and binned as for a render, then only the tile holding the pixel is
-rasterized, in-process, with the same kernel the pool runs (`tile.raster_tile`). Its
+rasterized, in-process, with the same kernel the pool runs (`tile.raster_tiles`). Its
 `TileState` then holds what the tile resolved from: a layer-0 constant (`mode == 0`), a
 pixel's own sample block (`split >= 0`: `samp[0, c, b*nn:(b+1)*nn]`), or one colour for all
 its samples (`col[0, c, p]`). So the samples shown are exactly those the frame averaged.
@@ -23,7 +23,7 @@ from .commands import CommandList
 from .raster_tri import new_stencil
 from .render import RenderSettings, prepare
 from .resolve import encode_pixel
-from .tile import raster_tile, tile_scratch
+from .tile import raster_tiles
 from .viewport import Viewport
 
 
@@ -61,8 +61,8 @@ def inspect_pixel(cl: CommandList, viewport: Viewport, settings: RenderSettings,
     ts = new_tile_state(job.layers, t, n)
     frame = np.zeros((job.height, job.width, 4), np.uint8)
     counts = np.zeros((tiles_x * tiles_y, 5), np.int64)
-    raster_tile(tile, job.scene, job.bins, st, ts, n, t, job.width, job.height,
-                job.background, job.lut, frame, counts, tile_scratch(t, n, frame), 0)
+    raster_tiles(np.array([tile], np.int32), job.scene, job.bins, st, ts, n, t, job.width,
+                 job.height, job.background, job.lut, frame, counts, 0)
     nn = n * n
     p = (y % t) * t + x % t   # the tile's planes have a row pitch of tile_size
     if ts.mode[0] == 0:

@@ -98,7 +98,7 @@ def _raster_views(v: dict, msg: dict, tiles: np.ndarray, scratch: dict) -> None:
         scratch[key] = (new_stencil(t, n), new_tile_state(layers, t, n))
     st, ts = scratch[key]
     raster_tiles(tiles, sc, bins, st, ts, n, t, msg["width"], msg["height"], v["background"],
-                 v["lut"], v["image"], v["counts"])
+                 v["lut"], v["image"], v["counts"], 0)
 
 
 def become_worker() -> None:

@@ -121,14 +121,18 @@ def _sort_row(dlist, c, base):
 
 
 @njit
-def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, ox, oy, tw, th, pitch, st,
-                w, vals, direct, ts, l, rule, color, pix, bits):
-    """The draw's edges edge_ids[lo:hi] in this tile (see the module docstring): their
-    winding numbers into the stencil, or with `direct` (a solid paint) the paint blended
-    into layer l of the tile state right away, as cover_draw would blend that stencil, bit
-    for bit, without writing it. `w` (N,) and `vals` (N*N,) int64, `pix` (T,) int32 and
-    `bits` (T,) uint64 are scratch. Aliased draws take one sample at the pixel centre, as
-    on the triangle path."""
+def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scratch, direct,
+                target):
+    """The draw's edges edge_ids[lo:hi] in the tile rect (a raster_tri.TileRect; see the
+    module docstring): their winding numbers into the stencil, or with `direct` (a solid
+    paint) the paint blended right away as cover_draw would blend that stencil, bit for bit,
+    without writing it: target (ts, l, rule, color) is the tile state, its layer, the fill
+    rule and the colour. scratch (w, vals, pix, bits): `w` (N,) and `vals` (N*N,) int64,
+    `pix` (T,) int32 and `bits` (T,) uint64. Aliased draws take one sample at the pixel
+    centre, as on the triangle path."""
+    ox, oy, tw, th, pitch = rect
+    w, vals, pix, bits = scratch
+    ts, l, rule, color = target
     m = 1 if aliased else n
     mshift = log2_or_minus1(m)
     nn = n * n

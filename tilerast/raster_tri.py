@@ -33,6 +33,16 @@ M_RX1 = 4
 M_RY1 = 5
 
 
+class TileRect(NamedTuple):
+    """A tile of the frame as the draw kernels take it: its first pixel's frame position,
+    its size (the frame's last tiles are cut short) and the row pitch of its scratch."""
+    ox: int      # frame x of the tile's first pixel
+    oy: int      # frame y
+    tw: int      # width in pixels, <= tile size
+    th: int      # height
+    pitch: int   # pixels per row of the tile's scratch arrays (the tile size)
+
+
 class Stencil(NamedTuple):
     pix_w: np.ndarray    # (T*T,) int32
     run_w: np.ndarray    # (T*(T+1),) int32, runs of whole pixels: +w at the start, -w past the end

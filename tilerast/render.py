@@ -53,7 +53,7 @@ def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> No
     st = new_stencil(job.tile_size, job.sample_rate)
     ts = new_tile_state(job.layers, job.tile_size, job.sample_rate)
     raster_tiles(job.order, job.scene, job.bins, st, ts, job.sample_rate, job.tile_size,
-                 job.width, job.height, job.background, job.lut, out, counts)
+                 job.width, job.height, job.background, job.lut, out, counts, 0)
 
 
 def render_commands(cl: CommandList, viewport: Viewport,

@@ -1,7 +1,7 @@
-"""The tile kernel: one tile's bin, in draw order, rasterized, blended and resolved.
+"""The tile kernel: each tile's bin, in draw order, rasterized, blended and resolved.
 
-Input: a tile id, the `SetupScene`, the `Bins`, this worker's scratch (`Stencil`,
-`TileState`) and the output frame. Output: the tile's pixels in the frame and its counters
+Input: tile ids, the `SetupScene`, the `Bins`, this worker's scratch (`Stencil`,
+`TileState`) and the output frame. Output: the tiles' pixels in the frame and their counters
 (`counts[t] = draws touched, partial triangles, full triangles, segments, CPU cycles`).
 
 The tile walks four sorted lists of its bin at once: triangle entries, segment entries, path
@@ -15,14 +15,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .blend import PAINT_SOLID, composite_layer, cover_draw, cover_hairline, reset_layer
+from .blend import PAINT_SOLID, Paint, composite_layer, cover_draw, cover_hairline, reset_layer
 from .clock import cycles
 from .composite import CLIP, apply_mask, blend_layer
 from .direct import draw_triangle_direct
 from .jit import njit
 from .raster_line import raster_segment
 from .raster_path import raster_path
-from .raster_tri import M_TILE_W, raster_triangle
+from .raster_tri import M_TILE_W, TileRect, raster_triangle
 from .resolve import frame_words, resolve_tile
 
 OP_PUSH = 3
@@ -39,6 +39,13 @@ def _lone_partial(sc, bins, ti, te, d):
 
 
 @njit
+def _paint(sc, d):
+    """Draw d's paint, as the cover loops take it."""
+    return Paint(sc.draw_kind[d], sc.draw_color[d], sc.tex_data, sc.tex_info, sc.draw_tex[d],
+                 sc.draw_inv[d], sc.draw_filter[d], sc.draw_lod[d], sc.draw_grad[d])
+
+
+@njit
 def tile_scratch(tile_size, n, out):
     """A tile's scratch arrays, made once per run of tiles (allocations per tile cost a
     microsecond a tile): edge functions, a row's partly covered pixels and their coverage
@@ -51,131 +58,115 @@ def tile_scratch(tile_size, n, out):
 
 
 @njit
-def raster_tile(t, sc, bins, st, ts, n, tile_size, width, height, background, lut, out, counts,
-                scratch, row0):
-    """Tile t of the width x height frame; its pixels go to out's rows from frame row row0 on
-    (0: `out` is the frame; a band's first row: `out` holds that band, tilerast.band)."""
-    start = cycles()
+def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
+                 counts, row0):
+    """Tiles `tiles` of the width x height frame, one after the other; their pixels go to
+    out's rows from frame row row0 on (0: `out` is the frame; a band's first row: `out` holds
+    that band, tilerast.band). The one tile kernel, for in-process runs, pool workers, bands
+    and the pixel inspector: numba compiles and optimizes a kernel's whole call tree with it,
+    so each entry of its own would be that tree once more."""
+    edges, pix, bits, wrow, wvals, rgba, codes, words = tile_scratch(tile_size, n, out)
     tiles_x = (width + tile_size - 1) // tile_size
-    ox = (t % tiles_x) * tile_size
-    oy = (t // tiles_x) * tile_size
-    tw = min(tile_size, width - ox)
-    th = min(tile_size, height - oy)
     pitch = tile_size
     nn = n * n
-    # typed int64 from the start: numba compiles a callee once per argument type it sees
-    # while typing, and a depth first typed Literal[int](0) compiled every layer kernel twice
-    depth = np.int64(0)
-    reset_layer(ts, depth, background[0], background[1], background[2], background[3])
-    edges, pix, bits, wrow, wvals, rgba, codes, words = scratch
-    ti = bins.tri_off[t]
-    te = bins.tri_off[t + 1]
-    si = bins.seg_off[t]
-    se = bins.seg_off[t + 1]
-    li = bins.layer_off[t]
-    le = bins.layer_off[t + 1]
-    pi = bins.path_off[t]
-    pe = bins.path_off[t + 1]
-    ndraws = 0
-    npartial = 0
-    nfull = 0
-    while True:
-        dt = sc.tri_draw[bins.tri_ids[ti] >> 1] if ti < te else BIG
-        ds = sc.seg_draw[bins.seg_ids[si]] if si < se else BIG
-        dl = bins.layer_ids[li] if li < le else BIG
-        dp = bins.ent_draw[bins.path_ent[pi]] if pi < pe else BIG
-        d = min(min(dt, dp), min(ds, dl))
-        if d == BIG:
-            break
-        ndraws += 1
-        if d == dl:
-            li += 1
-            if sc.draw_op[d] == OP_PUSH:
-                depth += 1
-                reset_layer(ts, depth, 0.0, 0.0, 0.0, 0.0)
-            else:
-                depth -= 1
-                mode = sc.draw_rule[d]
-                if mode == 0:
-                    composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
-                elif mode >= CLIP:
-                    apply_mask(ts, depth, mode, tw, th, pitch, nn, lut)
-                else:
-                    blend_layer(ts, depth, mode, sc.draw_opacity[d], tw, th, pitch, nn)
-            continue
-        aliased = (sc.draw_flags[d] & FLAG_ALIASED) != 0
-        if d == ds:   # a hairline draw: pixel coverage, not winding
-            while si < se and sc.seg_draw[bins.seg_ids[si]] == d:
-                raster_segment(sc.seg_fx[bins.seg_ids[si]], aliased, ox, oy, tw, th, pitch, st)
-                si += 1
-            cover_hairline(st, ts, depth, sc.draw_kind[d], sc.draw_color[d], sc.tex_data,
-                           sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
-                           sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, pitch)
-            continue
-        if d == dt and sc.draw_kind[d] == PAINT_SOLID and _lone_partial(sc, bins, ti, te, d):
-            # one triangle cannot overlap itself: blend it directly, without the stencil
-            tri = bins.tri_ids[ti] >> 1
-            draw_triangle_direct(sc.tri_xy[tri], sc.tri_bbox[tri], aliased, n, ox, oy, tw, th,
-                                 pitch, edges, ts, depth, sc.draw_color[d], pix, bits)
-            npartial += 1
-            ti += 1
-            continue
-        if d == dp:
-            k = bins.path_ent[pi]
-            pi += 1
-            e0 = bins.ent_eoff[k]
-            e1 = bins.ent_eoff[k + 1]
-            if e0 == e1:   # no edge in the tile: inside all over
-                st.meta[M_TILE_W] += bins.ent_backdrop[k]
-                nfull += 1
-            else:
-                # a solid paint is blended as the scanlines are walked; others need cover_draw
-                solid = sc.draw_kind[d] == PAINT_SOLID
-                raster_path(sc.edge_fx, bins.ent_edges, e0, e1, bins.ent_backdrop[k], aliased,
-                            n, ox, oy, tw, th, pitch, st, wrow, wvals, solid, ts, depth,
-                            sc.draw_rule[d], sc.draw_color[d], pix, bits)
-                npartial += 1
-                if solid:
-                    continue
-        while ti < te:
-            e = bins.tri_ids[ti]
-            tri = e >> 1
-            if sc.tri_draw[tri] != d:
+    for i in range(tiles.shape[0]):
+        t = tiles[i]
+        start = cycles()
+        ox = (t % tiles_x) * tile_size
+        oy = (t // tiles_x) * tile_size
+        tw = min(tile_size, width - ox)
+        th = min(tile_size, height - oy)
+        rect = TileRect(ox, oy, tw, th, pitch)
+        # typed int64 from the start: numba compiles a callee once per argument type it
+        # sees while typing, and a depth first typed Literal[int](0) compiled every layer
+        # kernel twice
+        depth = np.int64(0)
+        reset_layer(ts, depth, background[0], background[1], background[2], background[3])
+        ti = bins.tri_off[t]
+        te = bins.tri_off[t + 1]
+        si = bins.seg_off[t]
+        se = bins.seg_off[t + 1]
+        li = bins.layer_off[t]
+        le = bins.layer_off[t + 1]
+        pi = bins.path_off[t]
+        pe = bins.path_off[t + 1]
+        ndraws = 0
+        npartial = 0
+        nfull = 0
+        while True:
+            dt = sc.tri_draw[bins.tri_ids[ti] >> 1] if ti < te else BIG
+            ds = sc.seg_draw[bins.seg_ids[si]] if si < se else BIG
+            dl = bins.layer_ids[li] if li < le else BIG
+            dp = bins.ent_draw[bins.path_ent[pi]] if pi < pe else BIG
+            d = min(min(dt, dp), min(ds, dl))
+            if d == BIG:
                 break
-            if e & 1:
-                st.meta[M_TILE_W] += sc.tri_sign[tri]
-                nfull += 1
-            else:
-                raster_triangle(sc.tri_xy[tri], sc.tri_sign[tri], sc.tri_bbox[tri], aliased,
-                                n, ox, oy, tw, th, pitch, edges, st)
+            ndraws += 1
+            if d == dl:
+                li += 1
+                if sc.draw_op[d] == OP_PUSH:
+                    depth += 1
+                    zero = np.float32(0.0)   # the background's type: one reset_layer
+                    reset_layer(ts, depth, zero, zero, zero, zero)
+                else:
+                    depth -= 1
+                    mode = sc.draw_rule[d]
+                    if mode == 0:
+                        composite_layer(ts, depth, sc.draw_opacity[d], tw, th, pitch, nn)
+                    elif mode >= CLIP:
+                        apply_mask(ts, depth, mode, tw, th, pitch, nn, lut)
+                    else:
+                        blend_layer(ts, depth, mode, sc.draw_opacity[d], tw, th, pitch, nn)
+                continue
+            aliased = (sc.draw_flags[d] & FLAG_ALIASED) != 0
+            if d == ds:   # a hairline draw: pixel coverage, not winding
+                while si < se and sc.seg_draw[bins.seg_ids[si]] == d:
+                    raster_segment(sc.seg_fx[bins.seg_ids[si]], aliased, ox, oy, tw, th, pitch, st)
+                    si += 1
+                cover_hairline(st, ts, depth, _paint(sc, d), n, rect)
+                continue
+            if d == dt and sc.draw_kind[d] == PAINT_SOLID and _lone_partial(sc, bins, ti, te, d):
+                # one triangle cannot overlap itself: blend it directly, without the stencil
+                tri = bins.tri_ids[ti] >> 1
+                draw_triangle_direct(sc.tri_xy[tri], sc.tri_bbox[tri], aliased, n, ox, oy, tw, th,
+                                     pitch, edges, ts, depth, sc.draw_color[d], pix, bits)
                 npartial += 1
-            ti += 1
-        cover_draw(st, ts, depth, sc.draw_rule[d], sc.draw_kind[d], sc.draw_color[d],
-                   sc.tex_data, sc.tex_info, sc.draw_tex[d], sc.draw_inv[d], sc.draw_filter[d],
-                   sc.draw_lod[d], sc.draw_grad[d], n, ox, oy, tw, th, pitch, pix, bits)
-    resolve_tile(ts, nn, ox, oy - row0, tw, th, pitch, lut, out, words, rgba, codes)
-    counts[t, 0] = ndraws
-    counts[t, 1] = npartial
-    counts[t, 2] = nfull
-    counts[t, 3] = se - bins.seg_off[t]
-    counts[t, 4] = cycles() - start
-
-
-@njit
-def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
-                 counts):
-    scratch = tile_scratch(tile_size, n, out)
-    for i in range(tiles.shape[0]):
-        raster_tile(tiles[i], sc, bins, st, ts, n, tile_size, width, height, background, lut,
-                    out, counts, scratch, 0)
-
-
-@njit
-def raster_rows(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
-                counts, row0):
-    """raster_tiles for tiles of one band of the frame: `out` holds the frame's rows from
-    row0 on (a multiple of tile_size) and every tile lies in it."""
-    scratch = tile_scratch(tile_size, n, out)
-    for i in range(tiles.shape[0]):
-        raster_tile(tiles[i], sc, bins, st, ts, n, tile_size, width, height, background, lut,
-                    out, counts, scratch, row0)
+                ti += 1
+                continue
+            if d == dp:
+                k = bins.path_ent[pi]
+                pi += 1
+                e0 = bins.ent_eoff[k]
+                e1 = bins.ent_eoff[k + 1]
+                if e0 == e1:   # no edge in the tile: inside all over
+                    st.meta[M_TILE_W] += bins.ent_backdrop[k]
+                    nfull += 1
+                else:
+                    # a solid paint is blended as the scanlines are walked; others need cover_draw
+                    solid = sc.draw_kind[d] == PAINT_SOLID
+                    raster_path(sc.edge_fx, bins.ent_edges, e0, e1, bins.ent_backdrop[k], aliased,
+                                n, rect, st, (wrow, wvals, pix, bits), solid,
+                                (ts, depth, sc.draw_rule[d], sc.draw_color[d]))
+                    npartial += 1
+                    if solid:
+                        continue
+            while ti < te:
+                e = bins.tri_ids[ti]
+                tri = e >> 1
+                if sc.tri_draw[tri] != d:
+                    break
+                if e & 1:
+                    st.meta[M_TILE_W] += sc.tri_sign[tri]
+                    nfull += 1
+                else:
+                    raster_triangle(sc.tri_xy[tri], sc.tri_sign[tri], sc.tri_bbox[tri], aliased,
+                                    n, ox, oy, tw, th, pitch, edges, st)
+                    npartial += 1
+                ti += 1
+            cover_draw(st, ts, depth, sc.draw_rule[d], _paint(sc, d), n, rect, pix, bits)
+        resolve_tile(ts, nn, ox, oy - row0, tw, th, pitch, lut, out, words, rgba, codes)
+        counts[t, 0] = ndraws
+        counts[t, 1] = npartial
+        counts[t, 2] = nfull
+        counts[t, 3] = se - bins.seg_off[t]
+        counts[t, 4] = cycles() - start
