@@ -3,9 +3,11 @@ compiled ahead of time that let a render start without numba.
 
 Input: `@njit` on a kernel. Output: a callable that runs the kernel's machine code.
 
-Kernels are compiled with numba, cached on disk (`cache=True`) and release the GIL. fastmath
-stays off: the renderer promises byte-identical output for every tile size and worker count,
-and that needs IEEE arithmetic without reassociation or fused multiply-adds.
+Kernels are compiled with numba, cached on disk (`cache=True`) and release the GIL. A call
+from one kernel to another is typed by its arguments' types, not their values (`_dispatcher`:
+one compiled version, not one per constant). fastmath stays off: the renderer promises
+byte-identical output for every tile size and worker count, and that needs IEEE arithmetic
+without reassociation or fused multiply-adds.
 
 The cache lives in a folder named after a hash of the kernel sources (keyed_files: every
 backend module, every module of the packages in KERNEL_PACKAGES, subpackages included, that
@@ -300,7 +302,7 @@ class Kernel:
     @property
     def dispatcher(self):
         if self._dispatcher is None:
-            self._dispatcher = load_numba().njit(**OPTIONS)(self.py_func)
+            self._dispatcher = _dispatcher(self.py_func)
         return self._dispatcher
 
     def __call__(self, *args):
@@ -357,10 +359,33 @@ _AOT = _load_aot()
 AOT_LOADED = _AOT is not None
 
 
+def _dispatcher(py_func):
+    """The numba dispatcher of a kernel. A call from another kernel with a constant argument
+    (`f(a, 0)`) is typed Literal[int](0), and numba would compile the callee (and its call
+    tree) once per constant and once more for a variable there: typed by the types alone,
+    one version serves them all (a kernel whose typing needs the values still gets them)."""
+    numba = load_numba()
+    from numba.core import errors, types
+    d = numba.njit(**OPTIONS)(py_func)
+    by_value = d.get_call_template
+
+    def get_call_template(args, kws):
+        plain = tuple(map(types.unliteral, args))
+        if plain != tuple(args):
+            try:
+                return by_value(plain, {k: types.unliteral(v) for k, v in kws.items()})
+            except errors.TypingError:
+                pass
+        return by_value(args, kws)
+
+    d.get_call_template = get_call_template
+    return d
+
+
 def njit(py_func):
     if _AOT is not None or RECORDED is not None:
         return Kernel(py_func, (_AOT or {}).get(kernel_id(py_func), {}))
-    return load_numba().njit(**OPTIONS)(py_func)
+    return _dispatcher(py_func)
 
 
 if _AOT is None and RECORDED is None:
