@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from frontend.scene import PathData, Verb
+from tilerast.bin_path import copy_rows
 from tilerast.jit import njit
 
 # More steps than this for one segment means the curve spans ~3e9 tolerances (the caller
@@ -216,39 +217,44 @@ def _refine_far(ctrl, m, owner, box):
     stack = np.empty((4 * MAX_FAR_DEPTH + 8, 4, 2))
     depth = np.empty(4 * MAX_FAR_DEPTH + 8, np.int64)
     q = 0
+    # arrays are copied element by element, not as `stack[0] = ctrl[i]`: see
+    # tilerast.bin_path.copy_rows
     for i in range(m):
         top = 0
-        stack[0] = ctrl[i]
+        copy_rows(stack, ctrl[i:i + 1], 1)
         depth[0] = 0
         top = 1
         while top > 0:
             top -= 1
-            c = stack[top].copy()
+            c = stack[top]
             side = _box_side(c, box)
             if side == 0 and depth[top] < MAX_FAR_DEPTH:
                 d = depth[top] + 1
-                l01 = (c[0] + c[1]) * 0.5
-                l12 = (c[1] + c[2]) * 0.5
-                l23 = (c[2] + c[3]) * 0.5
-                a = (l01 + l12) * 0.5
-                b = (l12 + l23) * 0.5
-                mid = (a + b) * 0.5
-                stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3] = mid, b, l23, c[3]
-                stack[top + 1, 0], stack[top + 1, 1] = c[0], l01
-                stack[top + 1, 2], stack[top + 1, 3] = a, mid
+                for k in range(2):
+                    c0, c1, c2, c3 = c[0, k], c[1, k], c[2, k], c[3, k]
+                    l01 = (c0 + c1) * 0.5
+                    l12 = (c1 + c2) * 0.5
+                    l23 = (c2 + c3) * 0.5
+                    a = (l01 + l12) * 0.5
+                    b = (l12 + l23) * 0.5
+                    mid = (a + b) * 0.5
+                    stack[top, 0, k], stack[top, 1, k] = mid, b
+                    stack[top, 2, k], stack[top, 3, k] = l23, c3
+                    stack[top + 1, 0, k], stack[top + 1, 1, k] = c0, l01
+                    stack[top + 1, 2, k], stack[top + 1, 3, k] = a, mid
                 depth[top] = d
                 depth[top + 1] = d
                 top += 2                 # the left half is on top: pieces come out in order
                 continue
             if q == out.shape[0]:
                 grown = np.empty((2 * q, 4, 2))
-                grown[:q] = out[:q]
+                copy_rows(grown, out, q)
                 out = grown
                 g2 = np.empty(2 * q, np.int64)
-                g2[:q] = own[:q]
+                copy_rows(g2, own, q)
                 own = g2
             if side == 1:
-                out[q] = c
+                copy_rows(out[q:q + 1], stack[top:top + 1], 1)
             else:
                 _chord(c, out[q])
             own[q] = owner[i]

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from tilerast.affine import _apply_into
+from tilerast.bin_path import copy_rows
 from tilerast.commands import ALIASED, Op, Rule
 from tilerast.jit import njit
 
@@ -119,7 +120,7 @@ def _area2(p):
 def _grown(a, used, need):
     """`a` with room for at least `need` rows, its first `used` rows kept."""
     out = np.empty((max(need, 2 * a.shape[0]),) + a.shape[1:], a.dtype)
-    out[:used] = a[:used]
+    copy_rows(out, a, used)
     return out
 
 

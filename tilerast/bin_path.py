@@ -42,8 +42,20 @@ def grow(a, need):
     if need <= a.shape[0]:
         return a
     b = np.empty((max(need, 2 * a.shape[0]),) + a.shape[1:], a.dtype)
-    b[:a.shape[0]] = a
+    copy_rows(b, a, a.shape[0])
     return b
+
+
+@njit
+def copy_rows(dst, src, rows):
+    """dst[:rows] = src[:rows] for C-contiguous arrays of one row shape, element by element:
+    numba's array assignment checks the shapes with an error message whose formatting code
+    costs a process on an empty kernel cache some 5 s of compile (bench/RESULTS.md)."""
+    d = dst.reshape(dst.size)
+    s = src.reshape(src.size)
+    per_row = src.size // src.shape[0] if src.shape[0] else 0
+    for i in range(rows * per_row):
+        d[i] = s[i]
 
 
 @njit

@@ -108,11 +108,13 @@ def merge_by_draw(a_fx, a_draw, b_fx, b_draw):
     j = 0
     for k in range(n):
         if j >= b_fx.shape[0] or (i < a_fx.shape[0] and a_draw[i] <= b_draw[j]):
-            fx[k, :] = a_fx[i]
+            for c in range(4):   # not fx[k] = a_fx[i]: see bin_path.copy_rows
+                fx[k, c] = a_fx[i, c]
             draw[k] = a_draw[i]
             i += 1
         else:
-            fx[k, :] = b_fx[j]
+            for c in range(4):
+                fx[k, c] = b_fx[j, c]
             draw[k] = b_draw[j]
             j += 1
     return fx, draw
