@@ -40,9 +40,12 @@ def _lone_partial(sc, bins, ti, te, d):
 
 @njit
 def _paint(sc, d):
-    """Draw d's paint, as the cover loops take it."""
-    return Paint(sc.draw_kind[d], sc.draw_color[d], sc.tex_data, sc.tex_info, sc.draw_tex[d],
-                 sc.draw_inv[d], sc.draw_filter[d], sc.draw_lod[d], sc.draw_grad[d])
+    """Draw d's paint, as the cover loops take it. The texture row as int64, the type of the
+    next level's row (t + 1) and of a row passed from Python: the samplers are compiled for
+    one type, not for both."""
+    return Paint(sc.draw_kind[d], sc.draw_color[d], sc.tex_data, sc.tex_info,
+                 np.int64(sc.draw_tex[d]), sc.draw_inv[d], sc.draw_filter[d], sc.draw_lod[d],
+                 sc.draw_grad[d])
 
 
 @njit
