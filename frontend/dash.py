@@ -52,8 +52,8 @@ def _dash_kernel(pts, starts, closed, dashes, i0, rem0, out, ostarts, oclosed):
         i, rem = i0, rem0
         on = i % 2 == 0
         if n == 1:
-            if on:
-                out[np_] = pts[a0]
+            if on:   # points copied by coordinate: see tilerast.bin_path.copy_rows
+                out[np_, 0], out[np_, 1] = pts[a0, 0], pts[a0, 1]
                 np_ += 1
                 ostarts[nc + 1] = np_
                 oclosed[nc] = False
@@ -64,7 +64,7 @@ def _dash_kernel(pts, starts, closed, dashes, i0, rem0, out, ostarts, oclosed):
         first_len = rem0
         cur = 0                     # points in the dash being written (0: none open)
         if on and not hold:
-            out[np_] = pts[a0]
+            out[np_, 0], out[np_, 1] = pts[a0, 0], pts[a0, 1]
             np_ += 1
             cur = 1
         m = n if is_closed else n - 1
@@ -112,7 +112,7 @@ def _dash_kernel(pts, starts, closed, dashes, i0, rem0, out, ostarts, oclosed):
                 cur += 1
         if is_closed and hold:       # never left the first dash: the contour is solid
             for k in range(n):
-                out[np_ + k] = pts[a0 + k]
+                out[np_ + k, 0], out[np_ + k, 1] = pts[a0 + k, 0], pts[a0 + k, 1]
             np_ += n
             ostarts[nc + 1] = np_
             oclosed[nc] = True
@@ -123,7 +123,7 @@ def _dash_kernel(pts, starts, closed, dashes, i0, rem0, out, ostarts, oclosed):
                 nc -= 1
                 cur = np_ - ostarts[nc]
             if cur == 0:
-                out[np_] = pts[a0]
+                out[np_, 0], out[np_, 1] = pts[a0, 0], pts[a0, 1]
                 np_ += 1
                 cur = 1
             left = first_len
