@@ -26,7 +26,6 @@ import numpy as np
 import frontend.blocks as blocks
 import tilerast.commands as commands
 from frontend.api import render_svg
-from tilerast.affine import Affine
 from tilerast.commands import CommandListBuilder, Rule
 from tilerast.limits import FIXED_ONE, GUARD_PX
 from tilerast.frame import prepare
@@ -39,13 +38,7 @@ PACKAGES = ("frontend", "tilerast")
 # The public API of the standard library that happens to start with an underscore.
 STDLIB_PUBLIC = {"_exit", "_replace", "_fields", "_asdict", "_make", "_fields_"}
 # (module path, private name it may take from another module), each with its reason.
-ALLOWED = {
-    # tilerast/blend.py's kernels are regrouped with the backend's raster kernels (issue 26
-    # item 9, backend part); raster_path's use of its winding test goes public with it
-    ("tilerast/raster_path.py", "_covered"),
-}
-# Modules whose enum copies go with that same change (EVENODD, PAINT_SOLID, PAINT_IMAGE).
-COPIES_ALLOWED = {"tilerast/blend.py"}
+ALLOWED: set[tuple[str, str]] = set()
 
 
 def _sources():
@@ -144,7 +137,7 @@ def test_no_module_copies_the_command_enums_by_hand():
     prefixes = ("OP_", "FLAG_", "PAINT_", "KIND_", "RULE_", "COMP_", "FILTER_")
     found = []
     for rel, tree in _sources():
-        if rel == "tilerast/commands.py" or rel in COPIES_ALLOWED:
+        if rel == "tilerast/commands.py":
             continue
         for node in tree.body:
             if not isinstance(node, ast.Assign):
@@ -159,9 +152,6 @@ def test_no_module_copies_the_command_enums_by_hand():
         + "\n".join(found)
 
 
-# Kernels regrouped with the backend's raster kernels (issue 26 item 9, backend part).
-WIDE_ALLOWED = {("tilerast/blend.py", "_cover_image"), ("tilerast/blend.py", "cover_draw"),
-                ("tilerast/raster_path.py", "raster_path")}
 MAX_KERNEL_ARGS = 19
 
 
@@ -172,7 +162,7 @@ def test_no_kernel_takes_twenty_arguments():
              for rel, tree in _sources() for node in ast.walk(tree)
              if isinstance(node, ast.FunctionDef)
              and any(isinstance(d, ast.Name) and d.id == "njit" for d in node.decorator_list)
-             and len(node.args.args) > MAX_KERNEL_ARGS and (rel, node.name) not in WIDE_ALLOWED]
+             and len(node.args.args) > MAX_KERNEL_ARGS]
     assert not found, "kernels with 20 or more arguments:\n" + "\n".join(found)
 
 

@@ -21,14 +21,15 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .commands import PaintKind, Rule
 from .jit import njit
 from .raster_tri import M_RX0, M_RX1, M_RY0, M_RY1, M_TILE_W, M_TOUCHED
 from .gradient import sample_gradient
 from .texture import sample_image, sample_image_row
 
-EVENODD = 1
-PAINT_SOLID = 0
-PAINT_IMAGE = 1
+EVENODD = int(Rule.EVENODD)
+PAINT_SOLID = int(PaintKind.SOLID)
+PAINT_IMAGE = int(PaintKind.IMAGE)
 
 
 class Paint(NamedTuple):
@@ -218,7 +219,7 @@ def blend_whole_layer(ts, l, tw, th, pitch, nn, color):
 
 
 @njit
-def _covered(w, rule):
+def covered(w, rule):
     if rule == EVENODD:
         return (w & 1) != 0
     return w != 0
@@ -258,7 +259,7 @@ def _split_bits(samp_w, bk, w, rule, nn):
     """The covered samples of a pixel with per-sample counts (block bk), as a bit mask."""
     m = np.uint64(0)
     for k in range(nn):
-        if _covered(w + samp_w[bk * nn + k], rule):
+        if covered(w + samp_w[bk * nn + k], rule):
             m |= np.uint64(1) << np.uint64(k)
     return m
 
@@ -294,7 +295,7 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
             pix_w[p] = 0
             bk = blk_of[p]
             m = _split_bits(samp_w, bk, w, rule, nn) if bk >= 0 else (
-                full if _covered(w, rule) else np.uint64(0))
+                full if covered(w, rule) else np.uint64(0))
             if m == full:
                 if start < 0:
                     start = p
@@ -333,7 +334,7 @@ def _cover_image(st, ts, l, rule, paint, nn, tile_w, rect, region, out, pix, bit
             w = tile_w + st.pix_w[p] + run
             st.pix_w[p] = 0
             bk = st.blk_of[p]
-            if bk < 0 and not _covered(w, rule):
+            if bk < 0 and not covered(w, rule):
                 continue
             _paint_at(paint, ox + x, oy + y, out)
             m = full if bk < 0 else _split_bits(st.samp_w, bk, w, rule, nn)
@@ -392,7 +393,7 @@ def cover_draw(st, ts, l, rule, paint, n, rect, pix, bits):
     tile_w = meta[M_TILE_W]
     rx0, ry0, rx1, ry1 = meta[M_RX0], meta[M_RY0], meta[M_RX1], meta[M_RY1]
     if rx0 >= rx1:  # no partial pixels: the tile is covered uniformly
-        if tile_w != 0 and _covered(tile_w, rule):
+        if tile_w != 0 and covered(tile_w, rule):
             if kind == PAINT_IMAGE:
                 materialize(ts, l)
                 _cover_image_tile(ts, l, paint, nn, rect, np.empty(4, np.float32))

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .blend import _covered, bit_run, blend_pixels, blend_run, full_bits, materialize
+from .blend import bit_run, blend_pixels, blend_run, covered, full_bits, materialize
 from .intdiv import ceil_div, floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
@@ -205,7 +205,7 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scrat
                     if w[s] != w[0]:
                         uniform = False
                 if uniform:
-                    cb = full if _covered(w[0], rule) else np.uint64(0)
+                    cb = full if covered(w[0], rule) else np.uint64(0)
                     if w[0] != 0:
                         if not direct:
                             run_w[rrow + x] += w[0]
@@ -216,7 +216,7 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scrat
                     cb = np.uint64(0)
                     if direct:
                         for sy in range(n):
-                            if _covered(w[sy], rule):
+                            if covered(w[sy], rule):
                                 cb |= bit_run(sy * n, n)
                     else:
                         for xp in range(x, xd):
@@ -266,7 +266,7 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scrat
                         a = (y * m + sy) * apitch + xd * m + sx
                         w[sy] += acc[a]
                         acc[a] = 0
-                        if _covered(w[sy], rule):
+                        if covered(w[sy], rule):
                             cb |= np.uint64(1) << np.uint64(sy * m + sx)
                 if m < n and cb:   # aliased: the centre's coverage is every sample's
                     cb = full
