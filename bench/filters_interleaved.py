@@ -16,21 +16,15 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 from filter_scene import SCENES
+from guarded import wall
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def wall(argv: list[str], env=None) -> float:
-    t0 = time.perf_counter()
-    subprocess.run(argv, env=env, check=True, timeout=900, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
 
 
 def main() -> None:

@@ -27,11 +27,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from frontend.scene import Color, Group, PathData, Shape, Verb
+from frontend.scene import Color, Group, PathData, Verb
 
 from tilerast.affine import Affine
 
-from .paint import path_bbox
+from .paint import group_bounds
 from .style import UrlPaint
 
 CONTEXT_KEY = "-context"        # not a CSS name, so no sheet or attribute can set it
@@ -137,35 +137,10 @@ def use_style(resolver, style: dict, vp, frame: tuple) -> dict:
     if isinstance(style["fill"], UrlPaint) or isinstance(style["stroke"], UrlPaint):
         probe = Group()
         resolver.walk([(target, with_context(style, PLACEHOLDER), probe) + frame[3:]])
-        box = fill_bounds(probe)
+        box = group_bounds(probe)   # usvg's Group.bounding_box: fills only
     fill, stroke = resolver.paints(style, box_path(box) if box else PathData.empty(), vp)
     return with_context(style, Context(fill.paint if fill is not None else None,
                                        stroke.paint if stroke is not None else None))
-
-
-def fill_bounds(group) -> tuple | None:
-    """The box (x0, y0, x1, y1) of the fill geometry of a Group's shapes in its own units
-    (usvg's Group.bounding_box: transformed boxes of the paths, strokes not included)."""
-    box = None
-    todo = [(group, Affine())]
-    while todo:
-        g, t = todo.pop()
-        for c in g.children:
-            ct = t @ c.transform
-            if isinstance(c, Group):
-                todo.append((c, ct))
-                continue
-            if not isinstance(c, Shape):
-                continue
-            b = path_bbox(c.path)
-            if b is None:
-                continue
-            corners = ct.apply(np.array([[b[0], b[1]], [b[2], b[1]], [b[2], b[3]],
-                                         [b[0], b[3]]], np.float64))
-            one = (*corners.min(axis=0).tolist(), *corners.max(axis=0).tolist())
-            box = one if box is None else (min(box[0], one[0]), min(box[1], one[1]),
-                                           max(box[2], one[2]), max(box[3], one[3]))
-    return box
 
 
 def box_path(box) -> PathData:

@@ -33,7 +33,7 @@ from frontend.scene import Color, Group, PathData, Shape, Verb
 
 from tilerast.affine import Affine
 
-from .paint import path_bbox
+from .paint import group_bounds
 from .transform import parse_aspect, parse_view_box, view_box_transform
 from .units import length_attr, to_user
 
@@ -356,38 +356,11 @@ class MarkerPlacer:
         return self._bakeable[id(content)]
 
 
-def _paint_bounds(group: Group):
-    """(x0, y0, x1, y1) that holds everything `group` paints in its own units, or None
-    when that is not known cheaply (images, or groups that clip are taken whole)."""
-    box = None
-    todo = [(group, Affine())]
-    while todo:
-        g, t = todo.pop()
-        for c in g.children:
-            ct = t @ c.transform
-            if isinstance(c, Group):
-                todo.append((c, ct))
-                continue
-            if not isinstance(c, Shape):
-                return None
-            b = path_bbox(c.path)
-            if b is None:
-                continue
-            grow = 0.0
-            if c.stroke is not None:   # the farthest a miter, square cap or join reaches
-                grow = c.stroke.width / 2 * max(c.stroke.miter_limit, math.sqrt(2.0))
-            x0, y0, x1, y1 = b[0] - grow, b[1] - grow, b[2] + grow, b[3] + grow
-            pts = [ct.apply_point(x, y) for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
-            xs, ys = [p[0] for p in pts], [p[1] for p in pts]
-            one = (min(xs), min(ys), max(xs), max(ys))
-            box = one if box is None else (min(box[0], one[0]), min(box[1], one[1]),
-                                           max(box[2], one[2]), max(box[3], one[3]))
-    return box if box is not None else (0.0, 0.0, 0.0, 0.0)
-
-
 def _inside(content: Group, clip, cache: dict) -> bool:
     if id(content) not in cache:
-        cache[id(content)] = _paint_bounds(content)
+        # the box of all the content paints; None (images or text, not known cheaply, or
+        # nothing with a box): the clip stays
+        cache[id(content)] = group_bounds(content, strokes=True, shapes_only=True)
     box = cache[id(content)]
     x, y, w, h = clip
     return box is not None and x <= box[0] and y <= box[1] and box[2] <= x + w \

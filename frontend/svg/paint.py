@@ -29,7 +29,8 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from frontend.scene import Color, LinearGradient, PathData, RadialGradient, Spread, Verb
+from frontend.scene import (Color, Group, LinearGradient, PathData, RadialGradient, Shape,
+                            Spread, Verb)
 
 from tilerast.affine import Affine
 
@@ -102,6 +103,40 @@ def path_bbox(path: PathData) -> tuple[float, float, float, float] | None:
             xs.append(cur[0])
             ys.append(cur[1])
     return min(xs), min(ys), max(xs), max(ys)
+
+
+def group_bounds(group: Group, strokes: bool = False, shapes_only: bool = False):
+    """The box (x0, y0, x1, y1) of a Group's shapes in its own units (usvg's bounding box:
+    the transformed boxes of the paths), None when it has none. `strokes`: each path's box
+    grown by the farthest its stroke reaches (a miter, square cap or join); `shapes_only`:
+    None as soon as a child is neither a Group nor a Shape (an image or text, whose box is
+    not known cheaply)."""
+    box = None
+    todo = [(group, Affine())]
+    while todo:
+        g, t = todo.pop()
+        for c in g.children:
+            ct = t @ c.transform
+            if isinstance(c, Group):
+                todo.append((c, ct))
+                continue
+            if not isinstance(c, Shape):
+                if shapes_only:
+                    return None
+                continue
+            b = path_bbox(c.path)
+            if b is None:
+                continue
+            grow = 0.0
+            if strokes and c.stroke is not None:
+                grow = c.stroke.width / 2 * max(c.stroke.miter_limit, math.sqrt(2.0))
+            x0, y0, x1, y1 = b[0] - grow, b[1] - grow, b[2] + grow, b[3] + grow
+            pts = [ct.apply_point(x, y) for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
+            xs, ys = [q[0] for q in pts], [q[1] for q in pts]
+            one = (min(xs), min(ys), max(xs), max(ys))
+            box = one if box is None else (min(box[0], one[0]), min(box[1], one[1]),
+                                           max(box[2], one[2]), max(box[3], one[3]))
+    return box
 
 
 class PaintServers:
