@@ -87,13 +87,15 @@ def reach(node, ctm: Affine):
 
 def _clip_box(cp, m: Affine, content):
     """The world box of clip path `cp`'s fill geometry (its children under `m` and its
-    transform, in the box `content` for objectBoundingBox units), within its own clip-path's."""
+    transform, in the box `content()` for objectBoundingBox units), within its own
+    clip-path's (whose units are its own)."""
     box = EMPTY
-    if cp.bbox_units and content is None:
-        return EMPTY
     t = m @ cp.transform
     if cp.bbox_units:
-        x, y, w, h = content
+        got = content()
+        if got is None:
+            return EMPTY
+        x, y, w, h = got
         t = t @ Affine(w, 0.0, 0.0, h, x, y)
     for child in cp.children:
         b = reach(child, t)
@@ -109,12 +111,13 @@ def _clip_box(cp, m: Affine, content):
 
 def _mask_box(mask, m: Affine, content):
     """The world box of the mask's region (nothing is drawn outside it), within its own
-    mask's."""
+    mask's (whose units are its own; `content()`: the box for objectBoundingBox units)."""
     x, y, w, h = mask.rect
     if mask.bbox_units:
-        if content is None:
+        got = content()
+        if got is None:
             return EMPTY
-        bx, by, bw, bh = content
+        bx, by, bw, bh = got
         x, y, w, h = bx + x * bw, by + y * bh, w * bw, h * bh
     box = _rect_box(m, x, y, w, h)
     if mask.mask is not None:
@@ -136,11 +139,11 @@ def bound(clips: list, mask, ctm: Affine, kids: list, margin: float, content_box
         return boxes[key]
 
     for cp, m, children in clips:
-        b = _clip_box(cp, m, content(children) if cp.bbox_units else None)
+        b = _clip_box(cp, m, lambda children=children: content(children))
         if b is not None:
             box = b if box is None else _meet(box, b)
     if mask is not None:
-        b = _mask_box(mask, ctm, content(kids) if mask.bbox_units else None)
+        b = _mask_box(mask, ctm, lambda: content(kids))
         box = b if box is None else _meet(box, b)
     if box is None or is_empty(box):
         return box if box is None else EMPTY

@@ -79,3 +79,26 @@ def test_culling_leaves_the_image_as_it_was(monkeypatch, tile):
     assert len(flatten_scene(load_scene(svg)).draws) > kept   # something was culled
     assert np.array_equal(culled, full)
     assert culled[..., 3].any()
+
+
+@pytest.mark.parametrize("case", ["mask", "clip"])
+def test_a_nested_mask_or_clip_in_its_own_units_bounds_by_the_content_box(monkeypatch, case):
+    """A userSpaceOnUse mask (clipPath) whose own mask (clip-path) is in objectBoundingBox
+    units (resvg's masking/mask/mask-on-self): the inner one's box is the content's, not
+    empty, so nothing is culled that shows, and the image is the one drawn without the cull."""
+    content = '<rect x="20" y="20" width="60" height="60" fill="#0a0"/>'
+    if case == "mask":
+        defs = ('<mask id="inner"><rect x="30" y="30" width="40" height="40" fill="#888"/>'
+                '</mask><mask id="outer" mask="url(#inner)" maskUnits="userSpaceOnUse">'
+                '<rect x="20" y="20" width="60" height="60" fill="#fff"/></mask>')
+        svg = _svg(f'{defs}<g mask="url(#outer)">{content}</g>')
+    else:
+        defs = ('<clipPath id="inner" clipPathUnits="objectBoundingBox">'
+                '<rect x="0.25" y="0.25" width="0.5" height="0.5"/></clipPath>'
+                '<clipPath id="outer" clip-path="url(#inner)">'
+                '<rect x="10" y="10" width="80" height="80"/></clipPath>')
+        svg = _svg(f'{defs}<g clip-path="url(#outer)">{content}</g>')
+    culled = render_svg(svg, color_space="srgb")
+    assert culled[50, 50, 3] > 0   # the middle shows: the gray mask, the inner clip's square
+    monkeypatch.setattr(clip_cull, "cull", lambda children, ctm, box: list(children))
+    assert np.array_equal(culled, render_svg(svg, color_space="srgb"))
