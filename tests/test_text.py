@@ -422,14 +422,15 @@ def test_small_glyphs_keep_their_weight(size, tmp_path):
     ink = render_svg(svg, color_space="srgb", **REFERENCE_FONTS)[..., 3].sum() / 255.0
     if size >= 4:
         assert ink == pytest.approx(exact, rel=0.03)
-    if shutil.which("resvg"):
-        from PIL import Image
-        (tmp_path / "t.svg").write_bytes(svg)
-        subprocess.run(["resvg", "--skip-system-fonts", "--use-fonts-dir", str(FONTS),
-                        str(tmp_path / "t.svg"), str(tmp_path / "t.png")], check=True,
-                       timeout=60, capture_output=True)
-        ref = np.asarray(Image.open(tmp_path / "t.png").convert("RGBA"))[..., 3].sum() / 255.0
-        assert ink == pytest.approx(ref, rel=0.03)
+    if not shutil.which("resvg"):
+        pytest.skip("the resvg binary is not on PATH (pip install resvg-cli)")
+    from PIL import Image
+    (tmp_path / "t.svg").write_bytes(svg)
+    subprocess.run(["resvg", "--skip-system-fonts", "--use-fonts-dir", str(FONTS),
+                    str(tmp_path / "t.svg"), str(tmp_path / "t.png")], check=True,
+                   timeout=60, capture_output=True)
+    ref = np.asarray(Image.open(tmp_path / "t.png").convert("RGBA"))[..., 3].sum() / 255.0
+    assert ink == pytest.approx(ref, rel=0.03)
 
 
 def test_lengths_along_a_path_are_kurbos_to_their_accuracy():
