@@ -12,8 +12,6 @@ mapped to the process.
 """
 from __future__ import annotations
 
-import ctypes
-
 MMAP_BYTES = 64 << 20    # blocks up to a 2048² region's planes come from the heap
 TRIM_BYTES = 256 << 20   # freed memory kept before the heap is given back
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3   # glibc's mallopt parameters

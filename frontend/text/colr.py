@@ -24,7 +24,6 @@ import math
 
 from fontTools.misc.transform import Transform
 
-from frontend.scene import Verb
 
 _EXTEND = {0: "pad", 1: "repeat", 2: "reflect"}
 _BLEND = {3: "normal", 13: "screen", 14: "overlay", 15: "darken", 16: "lighten",

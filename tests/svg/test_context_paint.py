@@ -1,7 +1,6 @@
 """context-fill / context-stroke (frontend.svg.context_paint): the paints a marker or a <use>
 copy takes from its context element, as usvg resolves them (the expected values follow
 from the rules in the module docstring; resvg's own tests painting/context/* agree)."""
-import numpy as np
 import pytest
 
 from frontend.scene import Color, LinearGradient, Pattern
