@@ -54,12 +54,27 @@ def _index(f, n):
 
 
 @njit
+def _cell(u, v):
+    """The texel cell whose centre is at or before (u, v), floored, and the offset into it:
+    (i0f, j0f, tx, ty), what the bilinear and bicubic filters read their taps from."""
+    fu = u - 0.5
+    fv = v - 0.5
+    i0f = np.floor(fu)
+    j0f = np.floor(fv)
+    return i0f, j0f, fu - i0f, fv - j0f
+
+
+@njit
+def _texel(tex_data, k):
+    return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
+            float(tex_data[k, 3]))
+
+
+@njit
 def _nearest(tex_data, off, w, h, u, v):
     i = min(max(_index(np.floor(u), w), 0), w - 1)
     j = min(max(_index(np.floor(v), h), 0), h - 1)
-    k = off + j * w + i
-    return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
-            float(tex_data[k, 3]))
+    return _texel(tex_data, off + j * w + i)
 
 
 @njit
@@ -73,22 +88,17 @@ def _wrap(f, n):
 
 @njit
 def _nearest_wrap(tex_data, off, w, h, u, v):
-    k = off + _wrap(np.floor(v), h) * w + _wrap(np.floor(u), w)
-    return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
-            float(tex_data[k, 3]))
+    return _texel(tex_data, off + _wrap(np.floor(v), h) * w + _wrap(np.floor(u), w))
 
 
 @njit
 def _bicubic_wrap(tex_data, off, w, h, u, v):
     """_bicubic with the texel grid repeating in both directions."""
-    fu = u - 0.5
-    fv = v - 0.5
-    i0f = np.floor(fu)
-    j0f = np.floor(fv)
+    i0f, j0f, tx, ty = _cell(u, v)
     # + 2n - 1: the first tap's index, kept non-negative so that % n is a remainder
     cols = _wrapped4(_wrap(i0f, w) + 2 * w - 1, w)
     rows = _wrapped4(_wrap(j0f, h) + 2 * h - 1, h)
-    return _mitchell(tex_data, off, w, cols, rows, fu - i0f, fv - j0f)
+    return _mitchell(tex_data, off, w, cols, rows, tx, ty)
 
 
 @njit
@@ -103,21 +113,23 @@ def _sample_wrap(tex_data, off, w, h, f, u, v):
 @njit
 def _bilinear_wrap(tex_data, off, w, h, u, v):
     """_bilinear with the texel grid repeating in both directions."""
-    fu = u - 0.5
-    fv = v - 0.5
-    i0f = np.floor(fu)
-    j0f = np.floor(fv)
-    tx = fu - i0f
-    ty = fv - j0f
+    i0f, j0f, tx, ty = _cell(u, v)
     i0 = _wrap(i0f, w)
     j0 = _wrap(j0f, h)
     i1 = i0 + 1 if i0 + 1 < w else 0
     j1 = j0 + 1 if j0 + 1 < h else 0
     r0 = off + j0 * w
     r1 = off + j1 * w
-    a, b, c, d = r0 + i0, r0 + i1, r1 + i0, r1 + i1
-    return (_lerp2(tex_data, a, b, c, d, 0, tx, ty), _lerp2(tex_data, a, b, c, d, 1, tx, ty),
-            _lerp2(tex_data, a, b, c, d, 2, tx, ty), _lerp2(tex_data, a, b, c, d, 3, tx, ty))
+    return _lerp4(tex_data, r0 + i0, r0 + i1, r1 + i0, r1 + i1, tx, ty)
+
+
+@njit
+def _lerp4(tex_data, k00, k10, k01, k11, tx, ty):
+    """The four channels of texels k00, k10 (the row above), k01, k11 mixed by (tx, ty)."""
+    return (_lerp2(tex_data, k00, k10, k01, k11, 0, tx, ty),
+            _lerp2(tex_data, k00, k10, k01, k11, 1, tx, ty),
+            _lerp2(tex_data, k00, k10, k01, k11, 2, tx, ty),
+            _lerp2(tex_data, k00, k10, k01, k11, 3, tx, ty))
 
 
 @njit
@@ -130,12 +142,7 @@ def _lerp2(tex_data, k00, k10, k01, k11, c, tx, ty):
 @njit
 def _bilinear(tex_data, off, w, h, u, v):
     """The four texels around (u, v), horizontal then vertical, in raw texel units."""
-    fu = u - 0.5
-    fv = v - 0.5
-    i0f = np.floor(fu)
-    j0f = np.floor(fv)
-    tx = fu - i0f
-    ty = fv - j0f
+    i0f, j0f, tx, ty = _cell(u, v)
     ib = _index(i0f, w)
     jb = _index(j0f, h)
     i0 = min(max(ib, 0), w - 1)
@@ -146,13 +153,9 @@ def _bilinear(tex_data, off, w, h, u, v):
     if tx == 0.0 and ty == 0.0:
         # on a texel centre (an image drawn 1:1 or 2**-l:1 on the pixel grid): the lerps
         # below give this texel, bit for bit (t * 1.0 + t' * 0.0 is t), in a third the time
-        k = r0 + i0
-        return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
-                float(tex_data[k, 3]))
+        return _texel(tex_data, r0 + i0)
     r1 = off + j1 * w
-    a, b, c, d = r0 + i0, r0 + i1, r1 + i0, r1 + i1
-    return (_lerp2(tex_data, a, b, c, d, 0, tx, ty), _lerp2(tex_data, a, b, c, d, 1, tx, ty),
-            _lerp2(tex_data, a, b, c, d, 2, tx, ty), _lerp2(tex_data, a, b, c, d, 3, tx, ty))
+    return _lerp4(tex_data, r0 + i0, r0 + i1, r1 + i0, r1 + i1, tx, ty)
 
 
 @njit
@@ -208,13 +211,10 @@ def _mitchell(tex_data, off, w, cols, rows, tx, ty):
 @njit
 def _bicubic(tex_data, off, w, h, u, v):
     """The 4x4 texels around (u, v) under the Mitchell filter, clamped; raw texel units."""
-    fu = u - 0.5
-    fv = v - 0.5
-    i0f = np.floor(fu)
-    j0f = np.floor(fv)
+    i0f, j0f, tx, ty = _cell(u, v)
     cols = _clamped4(_index(i0f, w) - 1, w)
     rows = _clamped4(_index(j0f, h) - 1, h)
-    return _mitchell(tex_data, off, w, cols, rows, fu - i0f, fv - j0f)
+    return _mitchell(tex_data, off, w, cols, rows, tx, ty)
 
 
 @njit
