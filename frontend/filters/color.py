@@ -20,7 +20,7 @@ import numpy as np
 
 from tilerast.jit import njit
 
-from .pixels import unpremultiply
+from .pixels import straight, unpremultiply
 
 
 def _premultiply(rgb: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -56,9 +56,9 @@ def _matrix(data, out, m):
             a = data[3, y, x]
             r = g = b = 0.0
             if a > 0:
-                r = min(max(data[0, y, x] / a, 0.0), 1.0)
-                g = min(max(data[1, y, x] / a, 0.0), 1.0)
-                b = min(max(data[2, y, x] / a, 0.0), 1.0)
+                r = straight(data, 0, y, x, a)
+                g = straight(data, 1, y, x, a)
+                b = straight(data, 2, y, x, a)
             na = min(max(m[3, 0] * r + m[3, 1] * g + m[3, 2] * b + m[3, 3] * a + m[3, 4],
                          0.0), 1.0)
             for c in range(3):

@@ -44,6 +44,13 @@ def planes_from_rgba8(rgba: np.ndarray) -> np.ndarray:
 
 
 @njit
+def straight(data, c, y, x, a):
+    """Channel c of the premultiplied planes at (y, x), unpremultiplied by its alpha a > 0
+    and clamped to 0..1."""
+    return min(max(data[c, y, x] / a, 0.0), 1.0)
+
+
+@njit
 def _srgb_to_linear(c):
     return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
 
@@ -64,7 +71,7 @@ def _convert(data, out, to_linear):
             for c in range(3):
                 v = 0.0
                 if a > 0:
-                    v = min(max(data[c, y, x] / a, 0.0), 1.0)
+                    v = straight(data, c, y, x, a)
                     v = _srgb_to_linear(v) if to_linear else _linear_to_srgb(v)
                 out[c, y, x] = v * a
 
@@ -90,7 +97,7 @@ def _to_rgba8(data, out):
                     out[y, x, c] = 0
                 continue
             for c in range(3):
-                v = min(max(data[c, y, x] / a, 0.0), 1.0)
+                v = straight(data, c, y, x, a)
                 out[y, x, c] = np.uint8(np.floor(v * 255.0 + 0.5))
             out[y, x, 3] = np.uint8(a8)
 
