@@ -139,8 +139,8 @@ class _PoolOnDemand:
         self._owner = os.getpid()
 
     @property
-    def usable_here(self) -> bool:
-        return os.getpid() == self._owner and self.__getattr__("usable_here")
+    def usable_here(self) -> bool:   # TilePool.usable_here of the pool it makes here
+        return os.getpid() == self._owner
 
     def __getattr__(self, name):
         if self.pool is None:
