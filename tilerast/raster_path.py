@@ -97,9 +97,9 @@ def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, 
         if k <= 0:
             row_start[j] += d
         elif k < cols:
-            acc[j * apitch + k] += d
             y = floor_div(j, m, mshift)
             x = floor_div(k, m, mshift)
+            acc[(y * apitch + k) * m + j - y * m] += d
             p = y * pitch + x
             if dirty[p] == 0:
                 dirty[p] = 1
@@ -243,16 +243,23 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scrat
                 break
             p = prow + xd
             dirty[p] = 0
+            # the pixel's M*M crossings are one block of acc, column by column; each sample
+            # row's winding is summed in a register (w[sy] += in the array was a store and
+            # a reload per sample, the dearest instructions of the tiger's raster)
+            ab = (y * apitch + xd * m) * m
             if not direct:
-                same = True
-                for sx in range(m):
-                    for sy in range(m):
-                        a = (y * m + sy) * apitch + xd * m + sx
-                        w[sy] += acc[a]
+                for sy in range(m):
+                    ws = w[sy]
+                    for sx in range(m):
+                        a = ab + sx * m + sy
+                        ws += acc[a]
                         acc[a] = 0
-                        vals[sy * m + sx] = w[sy]
-                        if w[sy] != vals[0]:
-                            same = False
+                        vals[sy * m + sx] = ws
+                    w[sy] = ws
+                same = True
+                for k in range(1, m * m):
+                    if vals[k] != vals[0]:
+                        same = False
                 if same:
                     pix_w[p] += vals[0]
                 else:
@@ -261,13 +268,15 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scrat
                             add_sample(st, p, k, nn, vals[k])
             else:   # only which samples are covered matters: their bits, straight away
                 cb = np.uint64(0)
-                for sx in range(m):
-                    for sy in range(m):
-                        a = (y * m + sy) * apitch + xd * m + sx
-                        w[sy] += acc[a]
+                for sy in range(m):
+                    ws = w[sy]
+                    for sx in range(m):
+                        a = ab + sx * m + sy
+                        ws += acc[a]
                         acc[a] = 0
-                        if covered(w[sy], rule):
+                        if covered(ws, rule):
                             cb |= np.uint64(1) << np.uint64(sy * m + sx)
+                    w[sy] = ws
                 if m < n and cb:   # aliased: the centre's coverage is every sample's
                     cb = full
             if m < n:   # aliased: the centre's winding is every sample's

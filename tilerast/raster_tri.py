@@ -54,7 +54,8 @@ class Stencil(NamedTuple):
     meta: np.ndarray     # (8,) int64
     pix_a: np.ndarray    # (T*T,) float32, a hairline draw's coverage per pixel
     # scanline scratch of a PATH draw (tilerast.raster_path), all zero between draws
-    acc: np.ndarray      # (T*N * (T*N + 1),) int32, crossings per sample row and column
+    acc: np.ndarray      # (T*N * (T*N + 1),) int32, crossings per sample: pixel row y,
+                         # sample column k, sample row sy at ((y*(cols+1) + k)*M + sy)
     row_start: np.ndarray  # (T*N,) int32, crossings left of the row's first sample
     ray: np.ndarray      # (T*N,) int32, winding steps carried down the tile's left side
     dirty: np.ndarray    # (T*T,) uint8, pixels with a crossing inside
