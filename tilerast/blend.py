@@ -167,10 +167,8 @@ def blend_run(col, split, samp, p0, p1, nn, color):
 @njit
 def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
     """Blend `color` over part of pixels pix[:count]: over the samples k of pixel pix[i]
-    whose bit (bits[i] >> k) & 1 is set. A pixel without samples of its own gets them as
-    split_pixel gives them, copies of its colour, here blended as they are written: one
-    pass, not a copy and then a blend of the copy (the same values: the blend reads what the
-    copy would have stored)."""
+    whose bit (bits[i] >> k) & 1 is set. Each pixel gets its own N*N samples first, as
+    split_pixel gives them (written out here: a call per pixel cost more than the copy)."""
     ia = np.float32(1.0) - color[3]
     one = np.float32(1.0)
     zero = np.float32(0.0)
@@ -178,26 +176,23 @@ def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
         p = pix[i]
         m = bits[i]
         s = split[p]
-        # A sample outside the mask gets 0 + old * 1, which is old (a colour is never -0):
-        # arithmetic, not `new if bit else old`, which LLVM makes a masked store (vmaskmovps,
-        # microcoded on AMD's first Zen: 100 ns a pixel so, 58 this way). Unsigned indices,
-        # so the loops vectorize (as in blend_run).
         if s < 0:
             if s <= -2:
                 s = -(s + 2)
             else:
                 s = nblk[l]
                 nblk[l] = s + 1
-            split[p] = s
             k0 = np.uint64(s) * np.uint64(nn)
             for c in range(4):
-                v = color[c]
-                old = col[c, p]
+                v = col[c, p]
                 cu = np.uint64(c)
                 for j in range(nn):
-                    on = (m >> np.uint64(j)) & np.uint64(1)
-                    samp[cu, k0 + np.uint64(j)] = (v if on else zero) + old * (ia if on else one)
-            continue
+                    samp[cu, k0 + np.uint64(j)] = v
+            split[p] = s
+        # A sample outside the mask gets 0 + old * 1, which is old (a colour is never -0):
+        # arithmetic, not `new if bit else old`, which LLVM makes a masked store (vmaskmovps,
+        # microcoded on AMD's first Zen: 100 ns a pixel so, 58 this way). Unsigned indices,
+        # so the loops vectorize (as in blend_run).
         k0 = np.uint64(s) * np.uint64(nn)
         for c in range(4):
             v = color[c]
