@@ -108,7 +108,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     from .svg import SvgError, load_scene
     t0 = time.perf_counter()
     try:
-        scene = load_scene(src, fonts=opts.fonts)
+        scene = load_scene(src, base_dir=_base_dir(src), fonts=opts.fonts)
         w, h = output_size(scene, opts.width, opts.height, opts.scale)
         s = opts.settings
         max_canvas_check(w, h, s.max_pixels)
@@ -122,7 +122,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
             return _deferred(cl, vp, warnings[:len(scene.warnings)], src)
         image = np.zeros((h, w, 4), np.uint8)
         counts = np.zeros((len(job.bins.tri_off) - 1, 5), np.int64)
-        raster_in_process(job, image, counts)
+        raster_in_process(job, image, counts, _scratch)
         if opts.debug_tiles:
             from tilerast.bin import tile_grid
             from tilerast.debug import tile_overlay
@@ -135,6 +135,25 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
                 "seconds": time.perf_counter() - t0, "warnings": []}
     return {"status": "done", "src": str(src), "warnings": warnings,
             "seconds": time.perf_counter() - t0}
+
+
+# The raster's stencil and tile state, kept from file to file (tilerast.render.raster_in_process)
+_scratch: dict = {}
+# The folders files were read from, resolved (symbolic links followed), by the name given:
+# load_scene resolves each file's path for its relative <image> references, a few system
+# calls a path component, where a batch's files share a few folders.
+_resolved: dict = {}
+
+
+def _base_dir(src: Path):
+    """The folder `src`'s relative references are read from, as load_scene finds it (the
+    resolved file's folder), resolved once per folder; None (load_scene's own) for a link."""
+    if os.path.islink(src):
+        return None
+    folder = _resolved.get(src.parent)
+    if folder is None:
+        folder = _resolved[src.parent] = src.parent.resolve()
+    return folder
 
 
 @dataclass

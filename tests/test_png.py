@@ -112,3 +112,30 @@ def test_repeated_bands_reuse_their_bytes_and_give_the_same_file(threads):
     assert np.array_equal(_decoded(data), img)
     flat = np.full((3 * rows, w, 4), 9, np.uint8)   # a_rect: one colour
     assert _encoded(flat, threads) == _every_band_compressed(flat)
+
+
+@pytest.mark.parametrize("h, w", [(1, 1), (64, 64), (37, 91), (_rows_a_band(300), 300),
+                                  (_rows_a_band(300) + 1, 300)])
+def test_small_frame_in_one_call_is_the_band_writers_file(h, w, tmp_path):
+    rng = np.random.default_rng(h * 7 + w)
+    img = rng.integers(0, 256, (h, w, 4), dtype=np.uint8)
+    img[h // 3:] = img[0, 0]   # flat rows as well as noisy ones
+    assert png.is_small(img) == (h <= _rows_a_band(w))
+    if png.is_small(img):
+        assert png.small_png(img) == _encoded(img, 1)
+    png.write_png_atomic(img, tmp_path / "a.png", 2)
+    assert (tmp_path / "a.png").read_bytes() == _encoded(img, 1)
+    assert [p.name for p in tmp_path.iterdir()] == ["a.png"]   # no temporary left
+
+
+def test_atomic_write_leaves_the_old_file_when_it_fails(tmp_path, monkeypatch):
+    from tilerast import atomic
+    dst = tmp_path / "a.png"
+    dst.write_bytes(b"old")
+
+    def full_disk(fd, data):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(atomic.os, "write", full_disk)
+    with pytest.raises(OSError):
+        png.write_png_atomic(np.zeros((4, 4, 4), np.uint8), dst)
+    assert dst.read_bytes() == b"old" and [p.name for p in tmp_path.iterdir()] == ["a.png"]

@@ -4,7 +4,8 @@ Input: the destination path. Output: `atomic_file(path)`, a context manager that
 temporary path beside `path` (same folder, so the rename cannot cross file systems); when
 the block ends normally the file gets the mode a new file would have and is renamed over
 `path`, and when it raises (an error, Ctrl-C) the temporary is removed and `path` is left
-as it was.
+as it was. `write_atomic(path, data)`: the same for bytes already in memory, written through
+the descriptor that created the temporary (a small file: one open, one write).
 """
 from __future__ import annotations
 
@@ -15,16 +16,20 @@ from pathlib import Path
 _NEW_FILE = os.O_WRONLY | os.O_CREAT | os.O_EXCL
 
 
-def _create_beside(path: Path) -> str:
+def _create_beside(path: Path, keep_open: bool = False):
     """A new empty file `.NAME.XXXXXXXX.tmp` in path's folder (made if missing), with the
     mode a new file gets (0666 less the umask, as open() gives it: no chmod needed). A
     random name, not the process id, as tempfile.mkstemp names it: processes on several
     machines may write one shared folder; os.open with O_EXCL is most of mkstemp's cost
-    without its name generator (a batch writes thousands of small files)."""
+    without its name generator (a batch writes thousands of small files). keep_open: returns
+    (name, descriptor open for writing) instead."""
     for attempt in range(100):
         tmp = os.path.join(path.parent, f".{path.name}.{os.urandom(4).hex()}.tmp")
         try:
-            os.close(os.open(tmp, _NEW_FILE, 0o666))
+            fd = os.open(tmp, _NEW_FILE, 0o666)
+            if keep_open:
+                return tmp, fd
+            os.close(fd)
             return tmp
         except FileExistsError:
             continue
@@ -41,6 +46,26 @@ def atomic_file(path: Path):
     tmp = _create_beside(path)
     try:
         yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """`data` as the file `path`, appearing whole or not at all (as atomic_file writes it)."""
+    path = Path(path)
+    tmp, fd = _create_beside(path, keep_open=True)
+    try:
+        try:
+            view = memoryview(data)
+            while view:   # os.write may write less than asked (a signal, a full disk)
+                view = view[os.write(fd, view):]
+        finally:
+            os.close(fd)
         os.replace(tmp, path)
     except BaseException:
         try:

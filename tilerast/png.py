@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_file
+from .atomic import atomic_file, write_atomic
 
 # A MiB of pixels a band: big buffers for zlib, few bands lost to an empty window, little
 # memory in flight (a 16384-wide frame gives 16-row bands).
@@ -140,8 +140,33 @@ def write_png(f, image: np.ndarray, threads: int = 1) -> None:
     _chunk(f, b"IEND", b"")
 
 
+def small_png(image: np.ndarray) -> bytes:
+    """The PNG write_png writes for a frame of one band, built in memory: its rows
+    compressed by one zlib.compress call, which gives the same bytes as the band path (the
+    same header for level 3, one raw deflate stream ended by Z_FINISH, its Adler-32), for a
+    fraction of the calls (a 64 px icon's whole PNG takes about 50 us)."""
+    h, w = image.shape[:2]
+    head = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)
+    data = zlib.compress(filter_band(image), ZLIB_LEVEL)
+    parts = [_SIGNATURE]
+    for kind, body in ((b"IHDR", head), (b"IDAT", data), (b"IEND", b"")):
+        parts += [struct.pack(">I", len(body)), kind, body,
+                  struct.pack(">I", zlib.crc32(body, zlib.crc32(kind)) & 0xFFFFFFFF)]
+    return b"".join(parts)
+
+
+def is_small(image: np.ndarray) -> bool:
+    """A valid frame that write_png writes as one band."""
+    return (image.ndim == 3 and image.shape[2] == 4 and image.dtype == np.uint8
+            and image.shape[0] * image.shape[1] > 0
+            and image.shape[0] <= max(1, BAND_BYTES // (image.shape[1] * 4)))
+
+
 def write_png_atomic(image, path: Path, threads: int = 1) -> None:
     """The frame to `path` as a PNG, written beside it and renamed over it when whole, so a
     failed or interrupted write leaves no half file; `threads` compress bands in parallel."""
+    if is_small(image):   # one band: the file in memory, one write
+        write_atomic(path, small_png(image))
+        return
     with atomic_file(path) as tmp, open(tmp, "wb") as f:
         write_png(f, image, threads)

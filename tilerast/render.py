@@ -49,9 +49,20 @@ class RenderResult:
     warnings: list = field(default_factory=list)   # one line each: what setup had to skip
 
 
-def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray) -> None:
-    st = new_stencil(job.tile_size, job.sample_rate)
-    ts = new_tile_state(job.layers, job.tile_size, job.sample_rate)
+def raster_in_process(job: RasterJob, out: np.ndarray, counts: np.ndarray,
+                      scratch: dict | None = None) -> None:
+    """`scratch`: a dict kept by a caller that renders frame after frame, where the stencil
+    and tile state are kept for the next frame of the same tile size, sample rate and layer
+    depth, as a pool worker keeps them (the kernels leave them ready for the next tile)."""
+    key = (job.tile_size, job.sample_rate, job.layers)
+    kept = None if scratch is None else scratch.get(key)
+    if kept is None:
+        kept = (new_stencil(job.tile_size, job.sample_rate),
+                new_tile_state(job.layers, job.tile_size, job.sample_rate))
+        if scratch is not None:
+            scratch.clear()
+            scratch[key] = kept
+    st, ts = kept
     raster_tiles(job.order, job.scene, job.bins, st, ts, job.sample_rate, job.tile_size,
                  job.width, job.height, job.background, job.lut, out, counts, 0)
 
