@@ -10,7 +10,8 @@ How it is run (`run_batch`): the parent loads the kernels by rendering a tiny dr
 forks a pool of file workers once for the whole batch. Each worker parses, flattens, sets up
 and bins a whole file itself and, where the cost model (tilerast.bin.tile_costs) puts the
 frame below `POOL_COST`, rasterizes it in-process and writes its PNG (beside its destination,
-renamed into place); only a few words of metadata come back. A file above it comes back as
+renamed into place); files go out in chunks (chunk_size) and only a few words of
+metadata a file come back, one message a chunk. A file above it comes back as
 its flattened frame (`Deferred`: the CommandList and viewport, so it is parsed and flattened
 once) and is rendered after the small ones by the parent through one TilePool of all the
 workers, as a single large file is (past DEFER_BYTES of held frames, it is parsed again
@@ -43,8 +44,13 @@ POOL_COST = 250_000.0
 # pickled bytes: beyond it a large file is parsed and flattened again there rather than held
 # (a 1 s file's frame is a few MiB to some tens; a batch of many stays within memory).
 DEFER_BYTES = 512 << 20
-# Files a worker holds at once: one drawing, one waiting, so it never waits for the parent.
+# Chunks of files a worker holds at once: one drawing, one waiting, so it never waits for
+# the parent.
 _QUEUE = 2
+# Files a message to a worker holds, and its report back (chunk_size): per message the
+# parent wakes, unpickles and feeds, about 0.2 ms of its CPU a file when each file was one
+# (2-worker batch of 64 px icons, bench/RESULTS.md), on the CPUs the workers share.
+CHUNK_FILES = 16
 # The warm-up drawing: what small icons use most (plain and translucent fills batched, a
 # concave polygon's tessellation, a gradient, strokes, a hairline, an embedded image drawn
 # smaller than its pixels), so that the kernels are loaded once before the file workers fork;
@@ -141,8 +147,14 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
 _scratch: dict = {}
 # The folders files were read from, resolved (symbolic links followed), by the name given:
 # load_scene resolves each file's path for its relative <image> references, a few system
-# calls a path component, where a batch's files share a few folders.
+# calls a path component, where a batch's files share a few folders. Forgotten at the start
+# of each batch (new_batch): a folder may have moved between two.
 _resolved: dict = {}
+
+
+def new_batch() -> None:
+    """Forget the folders resolved by earlier batches of this process."""
+    _resolved.clear()
 
 
 def _base_dir(src: Path):
@@ -220,36 +232,51 @@ def warm_up() -> None:
     render_svg(_WARM_SVG, workers=1)
 
 
-def _file_worker(conn, opts: Options, allow_defer: bool) -> None:
+def _file_worker(conn, opts: Options, allow_defer: bool, drawing, slot: int) -> None:
     from tilerast.pool import become_worker, parent_messages   # loaded by warm_up already
     become_worker()
     # a worker parses file after file, and parsed trees hold cycles: its collector runs, over
     # the objects made from now on only (the start-up's are frozen, see cli.main)
     gc.freeze()
     gc.enable()
-    for src, dst in parent_messages(conn):
+    for chunk in parent_messages(conn):
+        out = []
+        for i, (src, dst) in enumerate(chunk):
+            drawing[slot] = i   # which file of the chunk, should this process die on it
+            try:
+                out.append(render_job(Path(src), Path(dst), opts, allow_defer))
+            except Exception as e:   # a bug: still reported for this file only
+                out.append({"status": "failed", "src": src, "seconds": 0.0, "warnings": [],
+                            "error": f"internal error: {type(e).__name__}: {_one_line(e)}"})
         try:
-            r = render_job(Path(src), Path(dst), opts, allow_defer)
-        except Exception as e:   # a bug: still reported for this file only
-            r = {"status": "failed", "src": src, "seconds": 0.0, "warnings": [],
-                 "error": f"internal error: {type(e).__name__}: {_one_line(e)}"}
-        try:
-            conn.send(r)
+            conn.send(out)
         except OSError:
             os._exit(1)
+        drawing[slot] = -1   # between chunks (a death now is blamed on the next's first)
+
+
+def chunk_size(jobs: int, workers: int) -> int:
+    """Files sent to a worker in one message and reported back in one: up to CHUNK_FILES,
+    fewer where the batch is small, so that every worker gets a share to the end."""
+    return max(1, min(CHUNK_FILES, jobs // (workers * 8)))
 
 
 class FilePool:
-    """Forked workers that each render whole files (render_job), fed a few at a time."""
+    """Forked workers that each render whole files (render_job), fed a few chunks at a
+    time. Each worker notes in shared memory which file of its chunk it is drawing: one that
+    dies fails that file, and the rest of its chunks go to the others (the files it had
+    finished are drawn again: their reports were in the lost message)."""
 
     def __init__(self, workers: int, opts: Options, allow_defer: bool) -> None:
         import multiprocessing as mp   # here: a single file's command never forks file workers
         ctx = mp.get_context("fork")
+        self.drawing = ctx.RawArray("q", workers)   # per worker, its chunk's file in hand
         self.procs, self.conns = [], []
         for i in range(workers):
             parent, child = ctx.Pipe()
-            p = ctx.Process(target=_file_worker, args=(child, opts, allow_defer), daemon=True,
-                            name=f"tilerast-files-{i}")
+            p = ctx.Process(target=_file_worker, args=(child, opts, allow_defer,
+                                                       self.drawing, i),
+                            daemon=True, name=f"tilerast-files-{i}")
             p.start()
             child.close()
             self.procs.append(p)
@@ -257,17 +284,19 @@ class FilePool:
         self._held: dict = {}
 
     def run(self, jobs: list[tuple[Path, Path]]):
-        """Yield each job's metadata as it comes (in the order they finish)."""
+        """Yield each job's metadata as it comes (in the order their chunks finish)."""
         from multiprocessing.connection import wait
-        todo = list(reversed(jobs))
-        held = self._held = {c: [] for c in self.conns}   # jobs sent to a worker, oldest first
+        size = chunk_size(len(jobs), len(self.conns))
+        todo = [jobs[i:i + size] for i in range(0, len(jobs), size)][::-1]
+        held = self._held = {c: [] for c in self.conns}   # chunks sent to a worker, oldest first
         proc = dict(zip(self.conns, self.procs))
+        slot = {c: i for i, c in enumerate(self.conns)}
 
         def feed(c):
             while todo and len(held[c]) < _QUEUE:
-                job = todo.pop()
-                c.send((str(job[0]), str(job[1])))
-                held[c].append(job)
+                chunk = todo.pop()
+                c.send([(str(s), str(d)) for s, d in chunk])
+                held[c].append(chunk)
 
         for c in self.conns:
             feed(c)
@@ -278,24 +307,28 @@ class FilePool:
                 if c in ready or proc[c].sentinel in ready:
                     try:
                         data = c.recv_bytes()
-                    except (EOFError, OSError):   # the worker died drawing its oldest job
+                    except (EOFError, OSError):   # the worker died drawing its oldest chunk
                         lost = held.pop(c)
-                        clean_temporaries(lost[:1])
+                        at = min(max(int(self.drawing[slot[c]]), 0), len(lost[0]) - 1)
+                        dead = lost[0][at]
+                        clean_temporaries([dead])
                         proc[c].join(timeout=1.0)
                         code = proc[c].exitcode
-                        yield {"status": "failed", "src": str(lost[0][0]), "warnings": [],
+                        yield {"status": "failed", "src": str(dead[0]), "warnings": [],
                                "seconds": 0.0, "error": f"render worker died (exit {code})"}
-                        todo.extend(reversed(lost[1:]))
+                        rest = lost[0][:at] + lost[0][at + 1:]
+                        todo.extend(reversed([ch for ch in [rest] + lost[1:] if ch]))
                         if not held:
                             raise RuntimeError("every render worker died")
                         for other in held:
                             feed(other)
                         continue
-                    r = pickle.loads(data)
-                    r["bytes"] = len(data)
+                    results = pickle.loads(data)
+                    for r in results:   # a deferred frame weighs its whole message (DEFER_BYTES)
+                        r["bytes"] = len(data) if r["status"] == "defer" else 0
                     held[c].pop(0)
                     feed(c)
-                    yield r
+                    yield from results
 
     def close(self, kill: bool = False) -> None:
         """End the workers; kill=True (Ctrl-C, an error): at once, and the temporaries of
@@ -315,13 +348,15 @@ class FilePool:
             c.close()
         self.procs, self.conns = [], []
         if kill:
-            clean_temporaries([job for jobs in self._held.values() for job in jobs])
+            clean_temporaries([job for chunks in self._held.values() for chunk in chunks
+                               for job in chunk])
 
 
 def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summary:
     """Render every job; `report(metadata)` is called for each file as it finishes (warnings,
     progress). Files that fail are listed in the summary, never raised."""
     t0 = time.perf_counter()
+    new_batch()
     summary = Summary()
     workers = min(opts.settings.worker_count, len(jobs))
     report = report or (lambda r: None)

@@ -31,7 +31,7 @@ from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
-from .batch import BatchUsageError, Options, Summary, clean_temporaries, render_job
+from .batch import BatchUsageError, Options, Summary, clean_temporaries, new_batch, render_job
 
 BATCH_FILES = 400
 # Tasks per worker at least, where the files allow, so that a fast worker takes over a slow
@@ -74,6 +74,7 @@ def _warm() -> None:
 
 def _render_files(jobs: list, opts: Options) -> list:
     """A task: render these (source, destination) files in this worker's process."""
+    new_batch()
     return [render_job(Path(s), Path(d), opts) for s, d in jobs]
 
 

@@ -131,6 +131,34 @@ def test_large_files_go_to_the_tile_pool_and_a_dead_worker_fails_one_file(tree, 
     assert (out / "a/s0.png").read_bytes() == _single(tree / "a/s0.svg", tmp_path / "0.png")
 
 
+def test_a_worker_dying_inside_a_chunk_fails_its_file_and_every_other_is_drawn_once(
+        tree, tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    jobs, _ = batch.find_jobs([str(tree)], out)
+    real = batch.render_job
+
+    def render_job(src, dst, opts, allow_defer=False):
+        if src.name == "s4.svg":
+            os._exit(3)   # the middle of a chunk of three: s3, s4, s5
+        return real(src, dst, opts, allow_defer)
+
+    monkeypatch.setattr(batch, "render_job", render_job)
+    monkeypatch.setattr(batch, "chunk_size", lambda jobs, workers: 3)
+    seen = []
+    from tilerast.render import RenderSettings
+    summary = batch.run_batch(jobs, batch.Options(RenderSettings(workers=2)), seen.append)
+    assert summary.done == 7 and [Path(s).name for s, _ in summary.failed] == ["s4.svg"]
+    assert sorted(Path(r["src"]).name for r in seen) == sorted(f"s{i}.svg" for i in range(8))
+    assert len(_outputs(out)) == 7 and not (out / "b/c/s4.png").exists()
+    assert (out / "b/c/s5.png").read_bytes() == _single(tree / "b/c/s5.svg", tmp_path / "5.png")
+
+
+def test_chunks_leave_every_worker_a_share():
+    assert batch.chunk_size(8, 2) == 1
+    assert batch.chunk_size(2000, 2) == batch.CHUNK_FILES
+    assert 1 < batch.chunk_size(100, 2) < batch.CHUNK_FILES
+
+
 def test_a_large_file_is_parsed_once_its_workers_frame_goes_to_the_pool(tree, tmp_path,
                                                                          monkeypatch):
     out = tmp_path / "out"
