@@ -4,8 +4,9 @@ Input: `--files N` icons made as batch_throughput.make_icons makes them, rendere
 px wide. Output (stdout), measured in CPU time (time.process_time: on a shared machine wall
 time measures the share this process got):
 - per stage, in this process, the mean CPU ms a file over a second pass (the first loads
-  what a file meets first): parse and resolve, flatten, setup and binning, raster, PNG
-  written; and the sources that cost most over that pass;
+  what a file meets first), each stage called as a file worker calls it (batch.render_job):
+  parse and resolve, flatten, setup and binning, raster, PNG written; and the sources that
+  cost most over that pass;
 - with `--workers K`: `run_batch` as directory mode runs it, each file worker under cProfile
   (CPU time), the parent's CPU during the batch, and the workers' profile, cumulative, top
   `--top` rows (IPC, kernel loads after the fork, the pipeline).
@@ -33,7 +34,7 @@ def stages(jobs, width: int) -> None:
     import numpy as np
 
     from frontend.api import output_size
-    from frontend.batch import flatten_for
+    from frontend.batch import flatten_for, reference_folder
     from frontend.svg import load_scene
     from tilerast.png import write_png_atomic
     from tilerast.render import RenderSettings, prepare, raster_in_process
@@ -41,10 +42,11 @@ def stages(jobs, width: int) -> None:
     s = RenderSettings(workers=1)
     total, per_source = collections.defaultdict(float), collections.defaultdict(float)
     clock = time.process_time
+    scratch: dict = {}   # kept from file to file, as a file worker keeps it
     for rnd in range(2):
         for src, dst in jobs:
             t = [clock()]
-            scene = load_scene(src)
+            scene = load_scene(src, base_dir=reference_folder(src))
             t.append(clock())
             w, h = output_size(scene, width, None, None)
             vp = Viewport.fit(scene.width, scene.height, w, h)
@@ -53,7 +55,8 @@ def stages(jobs, width: int) -> None:
             job = prepare(cl, vp, s, {}, [])
             t.append(clock())
             image = np.zeros((h, w, 4), np.uint8)
-            raster_in_process(job, image, np.zeros((len(job.bins.tri_off) - 1, 5), np.int64))
+            raster_in_process(job, image, np.zeros((len(job.bins.tri_off) - 1, 5), np.int64),
+                              scratch)
             t.append(clock())
             write_png_atomic(image, dst.with_name(f"{dst.stem}.{rnd}.png"))
             t.append(clock())

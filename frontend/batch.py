@@ -114,7 +114,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     from .svg import SvgError, load_scene
     t0 = time.perf_counter()
     try:
-        scene = load_scene(src, base_dir=_base_dir(src), fonts=opts.fonts)
+        scene = load_scene(src, base_dir=reference_folder(src), fonts=opts.fonts)
         w, h = output_size(scene, opts.width, opts.height, opts.scale)
         s = opts.settings
         max_canvas_check(w, h, s.max_pixels)
@@ -157,7 +157,7 @@ def new_batch() -> None:
     _resolved.clear()
 
 
-def _base_dir(src: Path):
+def reference_folder(src: Path):
     """The folder `src`'s relative references are read from, as load_scene finds it (the
     resolved file's folder), resolved once per folder; None (load_scene's own) for a link."""
     if os.path.islink(src):
