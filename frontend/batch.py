@@ -10,19 +10,18 @@ How it is run (`run_batch`): the parent loads the kernels by rendering a tiny dr
 forks a pool of file workers once for the whole batch. Each worker parses, flattens, sets up
 and bins a whole file itself and, where the cost model (tilerast.bin.tile_costs) puts the
 frame below `POOL_COST`, rasterizes it in-process and writes its PNG (beside its destination,
-renamed into place); files go out in chunks (chunk_size) and only a few words of
-metadata a file come back, one message a chunk. A file above it comes back as
+renamed into place); files go out in chunks and only a few words of metadata a file come
+back, one message a chunk (frontend.batch_pool). A file above it comes back as
 its flattened frame (`Deferred`: the CommandList and viewport, so it is parsed and flattened
 once) and is rendered after the small ones by the parent through one TilePool of all the
 workers, as a single large file is (past DEFER_BYTES of held frames, it is parsed again
-there instead). A frame of more than one block renders in blocks (frontend.blocks). A worker that dies fails the file it was drawing (the others of its
-share go to the next worker); Ctrl-C kills the workers at once.
+there instead). A frame of more than one block renders in blocks (frontend.blocks). A worker
+that dies fails the file it was drawing (the others of its share go to the next worker);
+Ctrl-C kills the workers at once.
 """
 from __future__ import annotations
 
-import gc
 import os
-import pickle
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,6 +29,7 @@ from typing import TYPE_CHECKING
 
 # the inputs' side, named here too: the API is frontend.batch
 from .batch_jobs import SUFFIXES, BatchUsageError, find_jobs, is_pattern  # noqa: F401
+from .batch_pool import FilePool, clean_temporaries, one_line  # noqa: F401 (API too)
 
 if TYPE_CHECKING:   # numpy and the kernels are imported where a file is rendered
     from tilerast.frame import RenderSettings
@@ -44,13 +44,6 @@ POOL_COST = 250_000.0
 # pickled bytes: beyond it a large file is parsed and flattened again there rather than held
 # (a 1 s file's frame is a few MiB to some tens; a batch of many stays within memory).
 DEFER_BYTES = 512 << 20
-# Chunks of files a worker holds at once: one drawing, one waiting, so it never waits for
-# the parent.
-_QUEUE = 2
-# Files a message to a worker holds, and its report back (chunk_size): per message the
-# parent wakes, unpickles and feeds, about 0.2 ms of its CPU a file when each file was one
-# (2-worker batch of 64 px icons, bench/RESULTS.md), on the CPUs the workers share.
-CHUNK_FILES = 16
 # The warm-up drawing: what small icons use most (plain and translucent fills batched, a
 # concave polygon's tessellation, a gradient, strokes, a hairline, an embedded image drawn
 # smaller than its pixels), so that the kernels are loaded once before the file workers fork;
@@ -137,7 +130,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
                                                      np.zeros(tx * ty, np.int16)))
         write_png_atomic(image, dst)
     except (SvgError, ValueError, OSError, MemoryError) as e:
-        return {"status": "failed", "src": str(src), "error": _one_line(e),
+        return {"status": "failed", "src": str(src), "error": one_line(e),
                 "seconds": time.perf_counter() - t0, "warnings": []}
     return {"status": "done", "src": str(src), "warnings": warnings,
             "seconds": time.perf_counter() - t0}
@@ -202,154 +195,11 @@ def flatten_for(scene, viewport, settings, image_filter: str = "trilinear", work
                          workers=workers, frame=Frame.of(viewport, settings))
 
 
-def clean_temporaries(jobs) -> None:
-    """Remove the temporaries a killed or lost worker may have left beside the jobs' outputs
-    (write_png_atomic's `.NAME.XXXXXXXX.tmp`)."""
-    for folder in {Path(d).parent for _, d in jobs}:
-        names = {f".{Path(d).name}." for s, d in jobs if Path(d).parent == folder}
-        try:
-            entries = os.listdir(folder)
-        except OSError:
-            continue
-        for e in entries:
-            if e.endswith(".tmp") and e.startswith(".") and \
-                    e[:e.rfind(".", 0, len(e) - 4) + 1] in names:
-                try:
-                    os.unlink(folder / e)
-                except OSError:
-                    pass
-
-
-def _one_line(e: BaseException) -> str:
-    text = str(e).strip().splitlines()
-    return text[0] if text else type(e).__name__
-
-
 def warm_up() -> None:
     """Load (or compile) the kernels a small file needs, so that workers forked next start
     with them."""
     from .api import render_svg
     render_svg(_WARM_SVG, workers=1)
-
-
-def _file_worker(conn, opts: Options, allow_defer: bool, drawing, slot: int) -> None:
-    from tilerast.pool import become_worker, parent_messages   # loaded by warm_up already
-    become_worker()
-    # a worker parses file after file, and parsed trees hold cycles: its collector runs, over
-    # the objects made from now on only (the start-up's are frozen, see cli.main)
-    gc.freeze()
-    gc.enable()
-    for chunk in parent_messages(conn):
-        out = []
-        for i, (src, dst) in enumerate(chunk):
-            drawing[slot] = i   # which file of the chunk, should this process die on it
-            try:
-                out.append(render_job(Path(src), Path(dst), opts, allow_defer))
-            except Exception as e:   # a bug: still reported for this file only
-                out.append({"status": "failed", "src": src, "seconds": 0.0, "warnings": [],
-                            "error": f"internal error: {type(e).__name__}: {_one_line(e)}"})
-        try:
-            conn.send(out)
-        except OSError:
-            os._exit(1)
-        drawing[slot] = -1   # between chunks (a death now is blamed on the next's first)
-
-
-def chunk_size(jobs: int, workers: int) -> int:
-    """Files sent to a worker in one message and reported back in one: up to CHUNK_FILES,
-    fewer where the batch is small, so that every worker gets a share to the end."""
-    return max(1, min(CHUNK_FILES, jobs // (workers * 8)))
-
-
-class FilePool:
-    """Forked workers that each render whole files (render_job), fed a few chunks at a
-    time. Each worker notes in shared memory which file of its chunk it is drawing: one that
-    dies fails that file, and the rest of its chunks go to the others (the files it had
-    finished are drawn again: their reports were in the lost message)."""
-
-    def __init__(self, workers: int, opts: Options, allow_defer: bool) -> None:
-        import multiprocessing as mp   # here: a single file's command never forks file workers
-        ctx = mp.get_context("fork")
-        self.drawing = ctx.RawArray("q", workers)   # per worker, its chunk's file in hand
-        self.procs, self.conns = [], []
-        for i in range(workers):
-            parent, child = ctx.Pipe()
-            p = ctx.Process(target=_file_worker, args=(child, opts, allow_defer,
-                                                       self.drawing, i),
-                            daemon=True, name=f"tilerast-files-{i}")
-            p.start()
-            child.close()
-            self.procs.append(p)
-            self.conns.append(parent)
-        self._held: dict = {}
-
-    def run(self, jobs: list[tuple[Path, Path]]):
-        """Yield each job's metadata as it comes (in the order their chunks finish)."""
-        from multiprocessing.connection import wait
-        size = chunk_size(len(jobs), len(self.conns))
-        todo = [jobs[i:i + size] for i in range(0, len(jobs), size)][::-1]
-        held = self._held = {c: [] for c in self.conns}   # chunks sent to a worker, oldest first
-        proc = dict(zip(self.conns, self.procs))
-        slot = {c: i for i, c in enumerate(self.conns)}
-
-        def feed(c):
-            while todo and len(held[c]) < _QUEUE:
-                chunk = todo.pop()
-                c.send([(str(s), str(d)) for s, d in chunk])
-                held[c].append(chunk)
-
-        for c in self.conns:
-            feed(c)
-        while any(held.values()):
-            live = [c for c in held if held[c]]
-            ready = wait(live + [proc[c].sentinel for c in live], timeout=1.0)
-            for c in live:
-                if c in ready or proc[c].sentinel in ready:
-                    try:
-                        data = c.recv_bytes()
-                    except (EOFError, OSError):   # the worker died drawing its oldest chunk
-                        lost = held.pop(c)
-                        at = min(max(int(self.drawing[slot[c]]), 0), len(lost[0]) - 1)
-                        dead = lost[0][at]
-                        clean_temporaries([dead])
-                        proc[c].join(timeout=1.0)
-                        code = proc[c].exitcode
-                        yield {"status": "failed", "src": str(dead[0]), "warnings": [],
-                               "seconds": 0.0, "error": f"render worker died (exit {code})"}
-                        rest = lost[0][:at] + lost[0][at + 1:]
-                        todo.extend(reversed([ch for ch in [rest] + lost[1:] if ch]))
-                        if not held:
-                            raise RuntimeError("every render worker died")
-                        for other in held:
-                            feed(other)
-                        continue
-                    results = pickle.loads(data)
-                    for r in results:   # a deferred frame weighs its whole message (DEFER_BYTES)
-                        r["bytes"] = len(data) if r["status"] == "defer" else 0
-                    held[c].pop(0)
-                    feed(c)
-                    yield from results
-
-    def close(self, kill: bool = False) -> None:
-        """End the workers; kill=True (Ctrl-C, an error): at once, and the temporaries of
-        the files they were drawing removed."""
-        for c in self.conns:
-            try:
-                c.send(None)
-            except OSError:
-                pass
-        for p in self.procs:
-            if not kill:
-                p.join(timeout=2.0)
-            if p.is_alive():
-                p.kill()
-                p.join(timeout=1.0)
-        for c in self.conns:
-            c.close()
-        self.procs, self.conns = [], []
-        if kill:
-            clean_temporaries([job for chunks in self._held.values() for chunk in chunks
-                               for job in chunk])
 
 
 def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summary:
@@ -383,7 +233,7 @@ def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summ
             take(render_job(src, dst, opts))
     else:
         warm_up()
-        pool = FilePool(workers, opts, allow_defer=True)
+        pool = FilePool(workers, opts, render_job)
         try:
             for r in pool.run(jobs):
                 take(r)
@@ -433,7 +283,7 @@ def _render_deferred(deferred: list, dst_of: dict, opts: Options, take) -> None:
                 take({"status": "done", "src": src, "warnings": warnings,
                       "seconds": time.perf_counter() - t0})
             except (SvgError, WorkerError, ValueError, OSError, MemoryError) as e:
-                take({"status": "failed", "src": src, "error": _one_line(e), "warnings": [],
+                take({"status": "failed", "src": src, "error": one_line(e), "warnings": [],
                       "seconds": time.perf_counter() - t0})
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from frontend import batch, progress
+from frontend import batch, batch_pool, progress
 from frontend.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -143,7 +143,7 @@ def test_a_worker_dying_inside_a_chunk_fails_its_file_and_every_other_is_drawn_o
         return real(src, dst, opts, allow_defer)
 
     monkeypatch.setattr(batch, "render_job", render_job)
-    monkeypatch.setattr(batch, "chunk_size", lambda jobs, workers: 3)
+    monkeypatch.setattr(batch_pool, "chunk_size", lambda jobs, workers: 3)
     seen = []
     from tilerast.render import RenderSettings
     summary = batch.run_batch(jobs, batch.Options(RenderSettings(workers=2)), seen.append)
@@ -154,9 +154,9 @@ def test_a_worker_dying_inside_a_chunk_fails_its_file_and_every_other_is_drawn_o
 
 
 def test_chunks_leave_every_worker_a_share():
-    assert batch.chunk_size(8, 2) == 1
-    assert batch.chunk_size(2000, 2) == batch.CHUNK_FILES
-    assert 1 < batch.chunk_size(100, 2) < batch.CHUNK_FILES
+    assert batch_pool.chunk_size(8, 2) == 1
+    assert batch_pool.chunk_size(2000, 2) == batch_pool.CHUNK_FILES
+    assert 1 < batch_pool.chunk_size(100, 2) < batch_pool.CHUNK_FILES
 
 
 def test_a_large_file_is_parsed_once_its_workers_frame_goes_to_the_pool(tree, tmp_path,
