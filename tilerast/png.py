@@ -14,7 +14,9 @@ compresses outside Python's lock, so threads scale; a band starts with an empty 
 costs well under 1 % of size at a MiB a band. Since a band's compressed bytes depend on its
 rows alone, a band whose rows repeat an earlier band's (the flat background of a mostly empty
 canvas; a_rect, one flat colour, is 64 such bands at 4096^2) reuses that band's bytes instead
-of compressing them again: the same file, for the cost of a comparison.
+of compressing them again: the same file, for the cost of a comparison. A frame of one band
+(an icon) is built in memory by one zlib.compress call (small_png: the same bytes) and
+written in one write.
 
 Why not Pillow: its encoder tries filters per row, which is slower for files of about the
 same size (bench/RESULTS.md), and it builds the compressed image in memory beside the frame,
