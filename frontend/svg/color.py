@@ -104,6 +104,8 @@ def _hex(digits: str) -> Color | None:
     if n not in (3, 4, 6, 8):
         return None
     v = int(digits, 16)
+    if n == 6:   # the common #rrggbb, without the general case's lists
+        return Color((v >> 16) / 255.0, ((v >> 8) & 255) / 255.0, (v & 255) / 255.0, 1.0)
     if n < 6:   # #rgb(a): each digit doubled, 0xf -> 0xff
         vals = [((v >> (4 * i)) & 15) * 17 for i in range(n - 1, -1, -1)]
     else:

@@ -217,6 +217,29 @@ def declared(el, sheet: StyleSheet) -> dict[str, str]:
     return out
 
 
+# (property, raw text) -> parsed value (MISSING included), for the properties whose value does
+# not depend on the parent's style: a document repeats a few fill, opacity and stroke strings
+# thousands of times. The values are immutable (tuples, enums, frozen dataclasses, Affine), so
+# elements share them. 1 << 16 entries (a few MB) bound a long directory run; past it the
+# cache starts again.
+_VALUES: dict = {}
+_VALUES_MAX = 1 << 16
+_UNCACHED = _FIRST   # font-size and color read the parent's style
+
+
+def _parse_value(name: str, text: str, out: dict, parent: dict):
+    """`text` parsed as property `name`'s value (MISSING when invalid); not for `inherit`."""
+    if name in _UNCACHED:
+        return _PARSERS[name](text, parent)
+    key = (name, text)
+    value = _VALUES.get(key, _VALUES)   # the dict itself: "not cached", never a value
+    if value is _VALUES:
+        if len(_VALUES) >= _VALUES_MAX:
+            _VALUES.clear()
+        value = _VALUES[key] = _PARSERS[name](text, out)
+    return value
+
+
 def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:
     """The computed style of `el` given its parent's."""
     out = parent | _NOT_INHERITED_INITIAL
@@ -228,7 +251,7 @@ def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:
         if text.strip() == "inherit":
             out[name] = parent[name]
             continue
-        value = _PARSERS[name](text, out if name not in _FIRST else parent)
+        value = _parse_value(name, text, out, parent)
         if value is not MISSING:
             out[name] = value
     return out

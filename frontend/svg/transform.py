@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import re
+from functools import lru_cache
 from typing import NamedTuple
 
 from tilerast.affine import Affine
@@ -30,7 +31,17 @@ _ARITY = {"matrix": (6,), "translate": (1, 2), "scale": (1, 2), "rotate": (1, 3)
           "skewX": (1,), "skewY": (1,)}
 
 
+# The form nearly every file writes, numbers apart by commas and/or whitespace: all of them
+# are read in one findall. Anything else (numbers run together as in "1-2", stray commas)
+# goes through the general loop below.
+_PLAIN_BODY = re.compile(r"(?:%s)(?:(?:%s,%s|[ \t\r\n]+)(?:%s))*" % (NUMBER, _WSP, _WSP, NUMBER))
+_NUMBER = re.compile(NUMBER)
+
+
 def _numbers(body: str) -> list[float] | None:
+    if _PLAIN_BODY.fullmatch(body):
+        out = list(map(float, _NUMBER.findall(body)))
+        return out if all(map(math.isfinite, out)) else None
     out, pos = [], 0
     while pos < len(body):
         m = _ARGS.match(body, pos)
@@ -40,7 +51,16 @@ def _numbers(body: str) -> list[float] | None:
         pos = m.end()
     if body.rstrip().endswith(","):
         return None
-    return out if all(math.isfinite(v) for v in out) else None
+    return out if all(map(math.isfinite, out)) else None
+
+
+@lru_cache(maxsize=4096)   # "scale(0.72)", "translate(10,0)": items recur across lists
+def _item(name: str, body: str) -> Affine | None:
+    """One transform function with its argument text, or None when the arguments are bad."""
+    args = _numbers(body)
+    if args is None or len(args) not in _ARITY[name]:
+        return None
+    return _one(name, args)
 
 
 def _one(name: str, a: list[float]) -> Affine:
@@ -57,6 +77,7 @@ def _one(name: str, a: list[float]) -> Affine:
     return Affine.skew_y(a[0])
 
 
+@lru_cache(maxsize=4096)   # the same transform string recurs across many elements
 def parse_transform(text: str | None) -> Affine | None:
     """A transform list as one `Affine` (leftmost applied last), or None when invalid."""
     if text is None:
@@ -68,10 +89,10 @@ def parse_transform(text: str | None) -> Affine | None:
         m = _ITEM.match(text, pos)
         if not m:
             return None
-        name, args = m.group(1), _numbers(m.group(2))
-        if args is None or len(args) not in _ARITY[name]:
+        item = _item(m.group(1), m.group(2))
+        if item is None:
             return None
-        result = result @ _one(name, args)
+        result = result @ item
         pos = m.end()
         if pos == n:
             break
@@ -80,7 +101,7 @@ def parse_transform(text: str | None) -> Affine | None:
             pos = sep.end()
             if pos == n:
                 return None   # a trailing comma
-    if not all(math.isfinite(v) for v in result):
+    if not all(map(math.isfinite, result)):
         return None
     return result
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from functools import lru_cache
 
 NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 _LENGTH = re.compile(r"\s*(%s)\s*(px|mm|cm|in|pt|pc|q|em|ex|%%)?\s*" % NUMBER, re.I)
@@ -48,6 +49,7 @@ class Viewport:
         return math.sqrt((self.width ** 2 + self.height ** 2) / 2.0)
 
 
+@lru_cache(maxsize=4096)   # attribute values repeat across elements
 def parse_number(text: str | None) -> float | None:
     if text is None:
         return None
@@ -58,6 +60,7 @@ def parse_number(text: str | None) -> float | None:
     return v if math.isfinite(v) else None
 
 
+@lru_cache(maxsize=4096)
 def parse_length(text: str | None) -> Length | None:
     """`text` as (value, unit), or None when it is not a length."""
     if text is None:
@@ -91,6 +94,7 @@ def length_attr(text: str | None, vp: Viewport, axis: str, default: float | None
     return default if ln is None else to_user(ln, vp, axis)
 
 
+@lru_cache(maxsize=4096)
 def parse_opacity(text: str | None) -> float | None:
     """A number or a percentage, clamped to 0..1; None when invalid."""
     if text is None:
