@@ -3,7 +3,8 @@
 Input: the attribute string. Output:
 - `parse_path(d)` -> (PathData, error). PathData holds only absolute MOVE / LINE / QUAD /
   CUBIC / CLOSE; arcs are cubics of at most 90 degrees each. `error` is None, or a one-line
-  message: SVG's error rule keeps everything before the first bad segment.
+  message: SVG's error rule keeps everything before the first bad segment. The commands
+  and their numbers come from `frontend.svg.pathscan`; this module draws them.
 - `parse_points(text)` -> (points (n, 2) float64, error): the numbers up to the first bad
   token, an odd trailing coordinate dropped.
 Neither raises on any input string.
@@ -18,14 +19,9 @@ import numpy as np
 
 from frontend.scene import VERB_POINTS, PathData, Verb
 
+from .pathscan import scan_path
 from .units import NUMBER, Viewport, length_attr
 
-_NUM = re.compile(r"[ \t\r\n]*(%s)[ \t\r\n]*,?[ \t\r\n]*" % NUMBER)
-_FLAG = re.compile(r"[ \t\r\n]*([01])[ \t\r\n]*,?[ \t\r\n]*")
-_CMD = re.compile(r"[ \t\r\n]*([MmZzLlHhVvCcSsQqTtAa])[ \t\r\n]*")
-_TAIL = re.compile(r"[ \t\r\n]*\Z")
-_ARGS = {"m": "nn", "l": "nn", "h": "n", "v": "n", "c": "nnnnnn", "s": "nnnn",
-         "q": "nnnn", "t": "nn", "a": "nnnffnn", "z": ""}
 
 _POINT_SPLIT = re.compile("(%s)" % NUMBER)
 _POINT_SEP = re.compile(r"[ \t\r\n]*,?[ \t\r\n]*")
@@ -89,44 +85,13 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
     pts: list[tuple[float, float]] = []
     if not d:
         return PathData.empty(), None
-    pos = 0
     cx = cy = sx = sy = 0.0          # current point, subpath start
     last_ctrl = None                 # reflected control point source for S / T
     last_cmd = ""
-    cmd = None
-    error = None
+    errors: list[str] = []
     open_subpath = False             # a MOVE is emitted and not yet closed
-    while True:
-        m = _CMD.match(d, pos)
-        if m:
-            cmd = m.group(1)
-            pos = m.end()
-        elif _TAIL.match(d, pos):
-            break
-        elif cmd is None or cmd in "zZ":
-            error = "path data: expected a command at offset %d" % pos
-            break
-        elif cmd == "M":
-            cmd = "L"   # implicit commands after a moveto are linetos
-        elif cmd == "m":
-            cmd = "l"
-        if not verbs and cmd not in "Mm":
-            error = "path data must begin with a moveto"
-            break
+    for cmd, args in scan_path(d, errors):
         lc = cmd.lower()
-        args = []
-        for kind in _ARGS[lc]:
-            am = (_NUM if kind == "n" else _FLAG).match(d, pos)
-            if not am:
-                break
-            v = float(am.group(1))
-            if not math.isfinite(v):
-                break
-            args.append(v)
-            pos = am.end()
-        if len(args) != len(_ARGS[lc]):
-            error = "path data: bad arguments for '%s' at offset %d" % (cmd, pos)
-            break
         rel = cmd.islower()
         ox, oy = (cx, cy) if rel else (0.0, 0.0)
         if lc != "m" and lc != "z" and not open_subpath:
@@ -196,6 +161,7 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
             cx, cy = x, y
         last_ctrl = ctrl
         last_cmd = lc
+    error = errors[0] if errors else None
     path = _build(verbs, pts)
     bad = ~np.isfinite(path.points).all(axis=1)
     if bad.any():   # coordinates that overflowed to infinity: an error at that segment
