@@ -39,9 +39,15 @@ _NUMBER = re.compile(NUMBER)
 
 
 def _numbers(body: str) -> list[float] | None:
+    """A transform function's arguments, or None when they are not a list of numbers."""
     if _PLAIN_BODY.fullmatch(body):
         out = list(map(float, _NUMBER.findall(body)))
         return out if all(map(math.isfinite, out)) else None
+    return _numbers_in_turn(body)
+
+
+def _numbers_in_turn(body: str) -> list[float] | None:
+    """`_numbers` for any text, one number at a time (numbers run together, stray commas)."""
     out, pos = [], 0
     while pos < len(body):
         m = _ARGS.match(body, pos)

@@ -5,6 +5,7 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from frontend.scene import PathData, Verb
+from frontend.svg import pathscan
 from frontend.svg.pathdata import parse_path, parse_points
 
 M, L, Q, C, Z = Verb.MOVE, Verb.LINE, Verb.QUAD, Verb.CUBIC, Verb.CLOSE
@@ -180,3 +181,29 @@ def test_overflow_to_infinity_is_an_error():
     p, err = parse_path("M 0 0 L 10 10 m 1e308 0 l 1e308 0 L 5 5")
     assert err is not None and np.isfinite(p.points).all()
     assert verbs(p) == [M, L]
+
+
+PLAIN_PIECES = ["M", "m", "L", "l", "H", "h", "V", "v", "C", "c", "S", "s", "Q", "q", "T", "t",
+                "Z", "z", "A", "1", "-2.5", ".5", "3.", "1e3", "-1E-2", "1e400", "1-2", "1.5.5",
+                " ", ",", ", ", " , ", "\n", "\t", ",,", "e", "+", "x"]
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(st.sampled_from(PLAIN_PIECES), max_size=30).map("".join))
+def test_plain_reader_gives_the_token_readers_commands(d):
+    """The string-method reader accepts only text the token reader reads without an error,
+    and reads the same commands and numbers from it."""
+    plain = pathscan._plain_commands(d)
+    errors = []
+    tokens = list(pathscan._scan(d, errors))
+    if plain is not None:
+        assert errors == [] and plain == tokens
+
+
+def test_plain_reader_reads_the_common_forms():
+    for d in ("M10 10 L20 10 l0 10 H5 h5 V0 v5 z", "M1,2 C3,4 5,6 7,8 S1 2 3 4Z",
+              "m 10 10 20 20 10 -10", " M 1 2 Q 3 4 5 6 T 7 8 \n"):
+        assert pathscan._plain_commands(d) == list(pathscan._scan(d, [])), d
+    for d in ("M1-2 3 4", "M1 2 A 1 1 0 0 1 3 4", "M,1 2", "M1 2,,3 4", "L1 2", "M1 2 3",
+              "M1 2 Z 3", "M 1e400 0"):
+        assert pathscan._plain_commands(d) is None, d

@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from frontend.scene import Color
+from frontend.svg import transform
 from frontend.svg.color import parse_color
 from frontend.svg.transform import Aspect, fit_rect, parse_aspect, parse_transform, \
     parse_view_box, view_box_transform
@@ -138,3 +139,13 @@ def test_view_box_transform_maps_corners():
 
 def test_colour_type():
     assert isinstance(parse_color("red"), Color)
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(st.sampled_from(["1", "-2.5", ".5", "3.", "1e3", "-1E-2", "1e400", " ", ",",
+                                 ", ", "\n", ",,", "-", "e"]), max_size=12).map("".join))
+def test_plain_transform_arguments_read_as_the_general_loop(body):
+    """The one-findall reading of plain arguments gives the numbers the token loop gives."""
+    fast = transform._numbers(body)
+    if transform._PLAIN_BODY.fullmatch(body):
+        assert fast == transform._numbers_in_turn(body)
