@@ -26,6 +26,8 @@ from .units import NUMBER, Viewport, length_attr
 _POINT_SPLIT = re.compile("(%s)" % NUMBER)
 _POINT_SEP = re.compile(r"[ \t\r\n]*,?[ \t\r\n]*")
 _PLAIN_SEPS = frozenset({"", " ", ",", ", "})   # valid, and all that most files use
+_NOT_PLAIN = re.compile(r"[^0-9.eE+\-, \t\r\n]")
+_BAD_COMMA = re.compile(r"(?:\A|,)[ \t\r\n]*,")
 
 _VERB_POINTS = np.array([VERB_POINTS[Verb(i)] for i in range(len(Verb))], np.int64)
 _M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CUBIC), \
@@ -180,6 +182,39 @@ def parse_points(text: str | None) -> tuple[np.ndarray, str | None]:
     the three-point lists that many-element documents repeat ten thousand times."""
     if not text:
         return np.zeros((0, 2), np.float64), None
+    values = _plain_numbers(text)
+    error = None
+    if values is None:
+        values, error = _numbers_in_turn(text)
+    nums = np.array(values, np.float64)
+    # Only a number past 1.8e308 is not finite; then the sum is not either (which it may
+    # also be for finite numbers: the array decides).
+    if not math.isfinite(sum(values)):
+        bad = ~np.isfinite(nums)
+        if bad.any():
+            nums = nums[:int(np.argmax(bad))]
+            error = "points: a number is out of range"
+    if len(nums) % 2:
+        nums = nums[:-1]
+        error = error or "points: an odd number of coordinates, the last one is ignored"
+    return nums.reshape(-1, 2), error
+
+
+def _plain_numbers(text: str) -> list[float] | None:
+    """The numbers of a list in the plain form (whitespace and/or one comma between whole
+    numbers, no comma first), read with str.split and float; None for any other text. With
+    the characters limited to digits, signs, points and e/E, float() accepts exactly what
+    the grammar's number matches, and "1-2" (two numbers to the grammar) is no float."""
+    if _NOT_PLAIN.search(text) or _BAD_COMMA.search(text):
+        return None
+    try:
+        return list(map(float, text.replace(",", " ").split()))
+    except ValueError:
+        return None
+
+
+def _numbers_in_turn(text: str) -> tuple[list[float], str | None]:
+    """The numbers of any point list up to its first bad separator, and the error there."""
     # Split once in C: parts alternate separator, number, separator, ..., separator. Only the
     # few distinct separators are validated in Python, so 200,000 points stay fast.
     parts = _POINT_SPLIT.split(text)
@@ -194,19 +229,7 @@ def parse_points(text: str | None) -> tuple[np.ndarray, str | None]:
     if bad_seps:
         count = next(i for i, sep in enumerate(seps) if sep in bad_seps)
         error = "points: invalid data after %d numbers" % count
-    values = list(map(float, parts[1:2 * count:2]))   # numpy's doubles, correctly rounded
-    nums = np.array(values, np.float64)
-    # Only a number past 1.8e308 is not finite; then the sum is not either (which it may
-    # also be for finite numbers: the array decides).
-    if not math.isfinite(sum(values)):
-        bad = ~np.isfinite(nums)
-        if bad.any():
-            nums = nums[:int(np.argmax(bad))]
-            error = "points: a number is out of range"
-    if len(nums) % 2:
-        nums = nums[:-1]
-        error = error or "points: an odd number of coordinates, the last one is ignored"
-    return nums.reshape(-1, 2), error
+    return list(map(float, parts[1:2 * count:2])), error   # numpy's doubles, correctly rounded
 
 
 # The cubic handle length that best approximates a quarter circle of radius 1.

@@ -5,7 +5,7 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from frontend.scene import PathData, Verb
-from frontend.svg import pathscan
+from frontend.svg import pathdata, pathscan
 from frontend.svg.pathdata import parse_path, parse_points
 
 M, L, Q, C, Z = Verb.MOVE, Verb.LINE, Verb.QUAD, Verb.CUBIC, Verb.CLOSE
@@ -207,3 +207,14 @@ def test_plain_reader_reads_the_common_forms():
     for d in ("M1-2 3 4", "M1 2 A 1 1 0 0 1 3 4", "M,1 2", "M1 2,,3 4", "L1 2", "M1 2 3",
               "M1 2 Z 3", "M 1e400 0"):
         assert pathscan._plain_commands(d) is None, d
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(st.sampled_from(["1", "-2.5", ".5", "3.", "1e3", "-1E-2", "1e400", "1-2",
+                                 "1.5.5", " ", ",", ", ", "\n", ",,", "e", "x"]),
+                max_size=16).map("".join))
+def test_plain_point_numbers_are_the_split_readers(text):
+    """str.split reads a plain list as the separator-checking split does, with no error."""
+    plain = pathdata._plain_numbers(text)
+    if plain is not None:
+        assert (plain, None) == pathdata._numbers_in_turn(text)
