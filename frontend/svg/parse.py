@@ -7,6 +7,9 @@ attributes as "xml:...". Elements of foreign namespaces (inkscape, sodipodi, rdf
 the tag "" so the resolver skips them with their subtrees; foreign attributes are dropped.
 Raises `SvgError` when there is nothing to render: empty or binary input, malformed XML,
 any entity declaration or external reference (defusedxml), or a root that is not <svg>.
+A document with no `<!DOCTYPE` (so no entity declarations and no external references, the
+usual SVG) is read by ElementTree's C tree builder, which gives the same tree and the same
+errors; one with a doctype, or NUL bytes (UTF-16), is read by defusedxml.
 
 Leniency, as browsers' error recovery for hand-written files: a document without the SVG
 `xmlns` is read as SVG; undeclared prefixes (`xlink:href` without `xmlns:xlink`, ...) are
@@ -26,6 +29,7 @@ from __future__ import annotations
 
 import os
 import re
+from xml.etree import ElementTree
 from xml.etree.ElementTree import ParseError
 
 import defusedxml.ElementTree as DET
@@ -71,6 +75,13 @@ def _declare_prefixes(data: bytes) -> bytes | None:
 
 
 def _fromstring(data: bytes):
+    if b"<!DOCTYPE" not in data and b"\x00" not in data:
+        # No document type declaration, so nothing can declare an entity or reference an
+        # external one, and the C tree builder reads it (defusedxml's tree builder is Python
+        # code per element: 10,000 elements cost it 20-40 ms more). Its trees and errors are
+        # defusedxml's (every SVG of the repository and ../shared compared). UTF-16 text,
+        # whose "<!DOCTYPE" has NUL bytes between its letters, goes to defusedxml.
+        return ElementTree.fromstring(data)
     try:
         return DET.fromstring(data, forbid_dtd=False, forbid_entities=True,
                               forbid_external=True)
@@ -168,10 +179,18 @@ def _local(name: str) -> tuple[str, str]:
 
 def _normalise(root) -> None:
     """Rewrite tags and attribute keys to local names, in place, without recursion."""
+    tags: dict = {}   # "{ns}rect" -> "rect": a document has a few dozen distinct tags
     for el in root.iter():
-        ns, local = _local(el.tag) if isinstance(el.tag, str) else ("#", "")
-        el.tag = local if ns in ("", SVG_NS) else ""
-        if not any(key[0] == "{" for key in el.attrib):
+        tag = el.tag
+        local = tags.get(tag)
+        if local is None:
+            ns, local = _local(tag) if isinstance(tag, str) else ("#", "")
+            local = tags[tag] = local if ns in ("", SVG_NS) else ""
+        el.tag = local
+        attrib = el.attrib
+        # "{" sorts after every ASCII letter, so no key starts with it when the largest is
+        # below it (a non-ASCII name goes the long way, which is right for any key)
+        if not attrib or max(attrib) < "{":
             continue   # local names already (most elements)
         attrs = {}
         for key, value in el.attrib.items():

@@ -36,6 +36,10 @@ _ARITY = {"matrix": (6,), "translate": (1, 2), "scale": (1, 2), "rotate": (1, 3)
 # goes through the general loop below.
 _PLAIN_BODY = re.compile(r"(?:%s)(?:(?:%s,%s|[ \t\r\n]+)(?:%s))*" % (NUMBER, _WSP, _WSP, NUMBER))
 _NUMBER = re.compile(NUMBER)
+# a whole list of items apart by nothing, whitespace or one comma: what the loop in
+# parse_transform accepts when every item's arguments are good (the items are delimited by
+# their parentheses, so findall splits the list where the loop does)
+_PLAIN_LIST = re.compile(r"(?:%s)(?:,?(?:%s))*" % (_ITEM.pattern, _ITEM.pattern))
 
 
 def _numbers(body: str) -> list[float] | None:
@@ -91,6 +95,13 @@ def parse_transform(text: str | None) -> Affine | None:
     result, pos, n = Affine(), 0, len(text)
     if not text.strip():
         return result
+    if _PLAIN_LIST.fullmatch(text):   # items read in one findall, not matched one by one
+        for name, body in _ITEM.findall(text):
+            item = _item(name, body)
+            if item is None:
+                return None
+            result = result @ item
+        return result if all(map(math.isfinite, result)) else None
     while True:
         m = _ITEM.match(text, pos)
         if not m:
