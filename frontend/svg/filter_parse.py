@@ -207,6 +207,8 @@ _FILTER = frozenset({"filter"})
 def filter_text(el, sheet) -> str | None:
     """The element's `filter` property text (style attribute, sheet, attribute), or None
     when it has none (`filter` is not inherited)."""
+    if "style" not in el.attrib and not sheet.declares(el, _FILTER):
+        return el.get("filter")   # the attribute alone: the cascade of most elements
     return sheet.cascade(el, _FILTER, _FILTER).get("filter")
 
 
