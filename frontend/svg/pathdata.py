@@ -26,8 +26,8 @@ from .units import NUMBER, Viewport, length_attr
 _POINT_SPLIT = re.compile("(%s)" % NUMBER)
 _POINT_SEP = re.compile(r"[ \t\r\n]*,?[ \t\r\n]*")
 _PLAIN_SEPS = frozenset({"", " ", ",", ", "})   # valid, and all that most files use
-_NOT_PLAIN = re.compile(r"[^0-9.eE+\-, \t\r\n]")
-_BAD_COMMA = re.compile(r"(?:\A|,)[ \t\r\n]*,")
+# a character no plain list has, or a comma first or after a comma
+_NOT_PLAIN = re.compile(r"[^0-9.eE+\-, \t\r\n]|(?:\A|,)[ \t\r\n]*,")
 
 _VERB_POINTS = np.array([VERB_POINTS[Verb(i)] for i in range(len(Verb))], np.int64)
 _M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CUBIC), \
@@ -205,7 +205,7 @@ def _plain_numbers(text: str) -> list[float] | None:
     numbers, no comma first), read with str.split and float; None for any other text. With
     the characters limited to digits, signs, points and e/E, float() accepts exactly what
     the grammar's number matches, and "1-2" (two numbers to the grammar) is no float."""
-    if _NOT_PLAIN.search(text) or _BAD_COMMA.search(text):
+    if _NOT_PLAIN.search(text):
         return None
     try:
         return list(map(float, text.replace(",", " ").split()))

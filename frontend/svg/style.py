@@ -228,15 +228,14 @@ _UNCACHED = _FIRST   # font-size and color read the parent's style
 
 
 def _parse_value(name: str, text: str, out: dict, parent: dict):
-    """`text` parsed as property `name`'s value (MISSING when invalid); not for `inherit`."""
+    """`text` parsed as property `name`'s value (MISSING when invalid), not found in _VALUES
+    (whose own object stands for "not cached" there: it is never a value); not for
+    `inherit`."""
     if name in _UNCACHED:
         return _PARSERS[name](text, parent)
-    key = (name, text)
-    value = _VALUES.get(key, _VALUES)   # the dict itself: "not cached", never a value
-    if value is _VALUES:
-        if len(_VALUES) >= _VALUES_MAX:
-            _VALUES.clear()
-        value = _VALUES[key] = _PARSERS[name](text, out)
+    if len(_VALUES) >= _VALUES_MAX:
+        _VALUES.clear()
+    value = _VALUES[(name, text)] = _PARSERS[name](text, out)
     return value
 
 
@@ -248,10 +247,12 @@ def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:
     names = sorted(decls, key=lambda n: n not in _FIRST) if _FIRST & decls.keys() else decls
     for name in names:
         text = decls[name]
-        if text.strip() == "inherit":
-            out[name] = parent[name]
-            continue
-        value = _parse_value(name, text, out, parent)
+        value = _VALUES.get((name, text), _VALUES)   # a hit: parsed before, never `inherit`
+        if value is _VALUES:
+            if text.strip() == "inherit":
+                out[name] = parent[name]
+                continue
+            value = _parse_value(name, text, out, parent)
         if value is not MISSING:
             out[name] = value
     return out
