@@ -70,3 +70,47 @@ def test_namespaces_are_stripped_and_foreign_elements_dropped():
     assert root[1].attrib == {"id": "r", "width": "3", "height": "3"}
     assert root[2].get("xlink:href") == "#r"
     assert len(load_scene(doc).root.children) == 2
+
+
+def _tree(root):
+    return [(el.tag, tuple(el.attrib.items()), el.text, el.tail) for el in root.iter()]
+
+
+def _read_both(data: bytes):
+    """(tree or error) from defusedxml's reader and from parse's own choice of reader."""
+    import defusedxml.ElementTree as DET
+
+    from frontend.svg import parse
+    out = []
+    for read in (lambda d: DET.fromstring(d, forbid_dtd=False, forbid_entities=True,
+                                          forbid_external=True), parse._fromstring):
+        try:
+            out.append(_tree(read(data)))
+        except Exception as exc:   # the error, type and text, is what is compared
+            out.append((type(exc).__name__, str(exc)))
+    return out
+
+
+def test_the_c_tree_builder_reads_as_defusedxml():
+    """Documents without a doctype take ElementTree's C reader: the same trees and errors."""
+    from pathlib import Path
+    files = sorted((Path(__file__).resolve().parents[2] / "svg").rglob("*.svg"))
+    docs = [f.read_bytes() for f in files] + [
+        b'<svg xmlns="http://www.w3.org/2000/svg"><g id="a" x:y="1" xmlns:x="urn:x">t</g>'
+        b'<!-- c --><?pi x?><rect/> tail</svg>',
+        b'<svg xmlns="http://www.w3.org/2000/svg"><g>&undefined;</g></svg>',
+        b'<svg xmlns="http://www.w3.org/2000/svg"><g xlink:href="#a"/></svg>',
+        b'<svg><rect width="1"></svg>', b"<?xml version='1.0' encoding='latin-1'?><svg>\xe9</svg>"]
+    assert len(docs) > 40
+    for data in docs:
+        defused, own = _read_both(data)
+        assert own == defused, data[:80]
+
+
+def test_a_doctype_still_goes_to_defusedxml():
+    from frontend.svg import parse
+    with pytest.raises(SvgError, match="refused"):
+        parse._fromstring(BILLION_LAUGHS)
+    with pytest.raises(SvgError, match="refused"):   # UTF-16: its doctype's bytes are apart
+        parse._fromstring(BILLION_LAUGHS.decode().replace('version="1.0"', 'version="1.0" '
+                          'encoding="UTF-16"').encode("utf-16"))
