@@ -75,12 +75,34 @@ def parse_declarations(text: str) -> list[tuple[str, str, bool]]:
     return _longhands(out)
 
 
+def _simple(prelude) -> bool:
+    """Whether a selector list uses only type, class, id and universal selectors and the
+    descendant and child combinators (no attributes, pseudo-classes or siblings)."""
+    return all(t.type in ("ident", "hash", "whitespace", "comment")
+               or (t.type == "literal" and t.value in (".", ">", ",", "*"))
+               for t in prelude)
+
+
+def _declarations(hits):
+    """(normal, !important) declarations of cssselect2 matches (sorted by specificity,
+    then order), each a dict in cascade order; None for no match."""
+    if not hits:
+        return None
+    normal, important = {}, {}
+    for _spec, _order, _pseudo, decls in hits:
+        for name, value, imp in decls:
+            (important if imp else normal)[name] = value
+    return normal, important
+
+
 class StyleSheet:
     """The rules of every <style> element, matched against every element of `root`."""
 
     def __init__(self, texts: list[str], root=None, warn=None):
         # element -> (normal declarations, !important ones), each a dict in cascade order
         self._matched: dict = {}
+        self._cut: dict = {}   # see _only
+        self._declares: dict = {}
         if not texts or root is None:
             return
         import cssselect2
@@ -88,6 +110,7 @@ class StyleSheet:
         warn = warn or (lambda msg: None)
         matcher = cssselect2.Matcher()
         rules = 0
+        simple = True   # every selector `_simple`: matched once per key (_match_by_key)
         for text in texts:
             for rule in tinycss2.parse_stylesheet(text, skip_comments=True,
                                                   skip_whitespace=True):
@@ -107,6 +130,7 @@ class StyleSheet:
                     warn("CSS selector '%s' is not supported (%s); its rule is skipped"
                          % (tinycss2.serialize(rule.prelude).strip()[:60], exc))
                     continue
+                simple = simple and _simple(rule.prelude)
                 for sel in selectors:
                     if sel.pseudo_element is not None:
                         warn("CSS pseudo-elements are not supported; skipped")
@@ -115,20 +139,55 @@ class StyleSheet:
                     rules += 1
         if not rules:
             return
+        if simple:
+            self._match_by_key(matcher, root)
+            return
         for wrapper in cssselect2.ElementWrapper.from_xml_root(root).iter_subtree():
-            hits = matcher.match(wrapper)   # sorted by specificity, then order
-            if not hits:
-                continue
-            normal, important = {}, {}
-            for _spec, _order, _pseudo, decls in hits:
-                for name, value, imp in decls:
-                    (important if imp else normal)[name] = value
-            self._matched[wrapper.etree_element] = (normal, important)
+            got = _declarations(matcher.match(wrapper))
+            if got is not None:
+                self._matched[wrapper.etree_element] = got
+
+    def _match_by_key(self, matcher, root) -> None:
+        """Match a sheet of `_simple` selectors once per distinct (tag, class, id, parent's
+        key): such selectors see nothing else of an element and its ancestors, so the
+        first element of a key stands for all of them (5,000 classed polylines match
+        five times, not 5,000). The stand-in's wrapper hangs under its parent key's
+        stand-in, whose ancestors have the same keys as the element's own."""
+        from cssselect2 import ElementWrapper
+        wrapper = ElementWrapper.from_xml_root(root)
+        got = _declarations(matcher.match(wrapper))
+        if got is not None:
+            self._matched[root] = got
+        keys: dict = {}   # key -> (its number, the stand-in's wrapper, its declarations)
+        stack = [(root, -1, wrapper)]
+        while stack:
+            el, parent_key, parent_wrapper = stack.pop()
+            for child in el:
+                if not isinstance(child.tag, str):   # comments, processing instructions
+                    continue
+                key = (child.tag, child.get("class"), child.get("id"), parent_key)
+                entry = keys.get(key)
+                if entry is None:
+                    w = ElementWrapper(child, parent=parent_wrapper, index=0, previous=None,
+                                       in_html_document=False)
+                    entry = keys[key] = (len(keys), w, _declarations(matcher.match(w)))
+                if entry[2] is not None:
+                    self._matched[child] = entry[2]
+                if len(child):
+                    stack.append((child, entry[0], entry[1]))
+
 
     def declares(self, el, names) -> bool:
         """Whether a rule of the sheet that matches `el` declares a property of `names`."""
         sheet = self._matched.get(el)
-        return sheet is not None and any(k in names for part in sheet for k in part)
+        if sheet is None:
+            return False
+        key = (id(sheet), id(names))
+        got = self._declares.get(key)
+        if got is None or got[0] is not names:   # `names` held: its id is not reused
+            got = self._declares[key] = (names, any(k in names for part in sheet
+                                                    for k in part))
+        return got[1]
 
     def cascade(self, el, attributes, names) -> dict[str, str]:
         """The declared value of each property of `names` (a set) on `el`, raw strings;
@@ -136,14 +195,28 @@ class StyleSheet:
         out = {k: v for k, v in el.attrib.items() if k in attributes}
         sheet = self._matched.get(el)
         style = el.get("style")
-        decls = parse_declarations(style) if style else ()
         if sheet is not None:
-            out.update((k, v) for k, v in sheet[0].items() if k in names)
-        important = {}
-        for name, value, imp in decls:
-            if name in names:
-                (important if imp else out)[name] = value
+            sheet = self._only(sheet, names)
+            out.update(sheet[0])
+        if style:
+            important = {}
+            for name, value, imp in parse_declarations(style):
+                if name in names:
+                    (important if imp else out)[name] = value
         if sheet is not None:
-            out.update((k, v) for k, v in sheet[1].items() if k in names)
-        out.update(important)
+            out.update(sheet[1])
+        if style:
+            out.update(important)
         return out
+
+    def _only(self, sheet: tuple, names) -> tuple:
+        """A matched (normal, important) pair cut to `names`; cached for a frozenset of
+        names (elements of one key share their pair)."""
+        if type(names) is not frozenset:
+            return tuple({k: v for k, v in part.items() if k in names} for part in sheet)
+        key = (id(sheet), names)   # `sheet` lives in self._matched: its id is not reused
+        got = self._cut.get(key)
+        if got is None:
+            got = self._cut[key] = tuple({k: v for k, v in part.items() if k in names}
+                                         for part in sheet)
+        return got

@@ -41,6 +41,9 @@ _ANGLE_UNITS = {"": 1.0, "deg": 1.0, "grad": 0.9, "rad": 180.0 / math.pi, "turn"
 _ANGLE = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)(deg|grad|rad|turn)?")
 _MOVE, _LINE = int(Verb.MOVE), int(Verb.LINE)
 _EPS = 1e-9   # resvg compares control points with 4-ulp f32 equality; this is as strict
+# a polyline's verbs as bytes (MOVE, then LINEs), sliced to a path's length; longer paths
+# than this take the general walk (`segments`)
+_POLYLINE = bytes([_MOVE]) + bytes([_LINE]) * 4095
 
 
 def _orient(text: str | None):
@@ -193,14 +196,15 @@ def _instance(p, angle: float, sx: float, sy: float, ref) -> Affine:
     return Affine(a, b, c, d, p[0] - a * ref[0] - c * ref[1], p[1] - b * ref[0] - d * ref[1])
 
 
-def _placed(t: Affine, pts):
-    """t.apply(pts) for a marker shape's few points, in numpy: a kernel call costs more
-    than the arithmetic (the same products and sums in the same order: the same bits)."""
-    x, y = pts[:, 0], pts[:, 1]
-    out = np.empty_like(pts)
-    out[:, 0] = t.a * x + t.c * y + t.e
-    out[:, 1] = t.b * x + t.d * y + t.f
-    return out
+def _placed(t, xy) -> np.ndarray:
+    """A marker shape's points under the instance transform `t` (a, b, c, d, e, f); `xy`
+    is the shape's points as a flat list of Python floats. Python arithmetic, not numpy's
+    or a kernel's: a call for a few points costs more than the arithmetic (the same
+    products and sums in the same order as Affine.apply: the same bits)."""
+    a, b, c, d, e, f = t
+    it = iter(xy)
+    return np.array([(a * x + c * y + e, b * x + d * y + f) for x, y in zip(it, it)],
+                    np.float64).reshape(-1, 2)
 
 
 def _ends(path: PathData):
@@ -209,10 +213,11 @@ def _ends(path: PathData):
     angle only looks at the last segment and the vertex before it). None otherwise."""
     verbs = path.verbs
     n = len(verbs)
-    # plain ints: comparing an array with an IntEnum member goes through the enum each time
-    if n < 3 or verbs[0] != _MOVE or (verbs[1:] != _LINE).any():
+    # the verbs' bytes against a polyline's: one comparison, not an array test per verb
+    if n < 3 or verbs.dtype != np.uint8 or verbs.tobytes() != _POLYLINE[:n]:
         return None
-    p = path.points[[0, 1, n - 2, n - 1] if n > 3 else [0, 1, 2]].tolist()
+    pts = path.points
+    p = pts[:2].tolist() + pts[max(n - 2, 2):n].tolist()
     return [("M", tuple(p[0]))] + [("L", tuple(q)) for q in p[1:]]
 
 
@@ -243,6 +248,8 @@ class MarkerPlacer:
         self._bounds: dict = {}     # content bounds, by id of the content group
         self._layouts: dict = {}
         self._bakeable: dict = {}
+        self._ref_sets: dict = {}   # (start, mid, end) references -> _refs
+        self._plans: dict = {}      # see _plan
 
     def content(self, marker, context=None) -> Group:
         """The marker's content resolved once per chain of markers and context (None: its
@@ -290,18 +297,66 @@ class MarkerPlacer:
             clip = None
         return content, clip
 
+    def _refs(self, style) -> tuple:
+        """((kind, marker), ...) that a style's marker properties name, and whether a mid
+        marker is among them; a reference to no <marker> is warned. Cached by the three
+        references (a sheet gives thousands of shapes the same ones)."""
+        key = (style["marker-start"], style["marker-mid"], style["marker-end"])
+        got = self._ref_sets.get(key)
+        if got is None:
+            refs = []
+            for kind, r in zip(("start", "mid", "end"), key):
+                m = None if r is None else self.ids.get(r)
+                if r is not None and (m is None or m.tag != "marker"):
+                    self.warn("marker reference '#%s' is not a <marker>; no marker drawn"
+                              % r[:60])
+                elif r is not None:
+                    refs.append((kind, m))
+            got = self._ref_sets[key] = (tuple(refs), any(k == "mid" for k, _ in refs))
+        return got
+
+    def _plan(self, marker, style, vp):
+        """[sx, sy, ref, clip, orient, context matters, shared] of a marker on a shape of
+        this stroke width and viewport, or None when it draws nothing; `shared` is filled
+        at the first instance that needs no context: (content, clip, baked shapes) or
+        False when the content draws nothing."""
+        key = (id(marker), style["stroke-width"], vp.width, vp.height, vp.font_size,
+               self.chain)
+        if key not in self._plans:
+            if (marker.get("markerUnits") or "").strip() == "userSpaceOnUse":
+                scale = 1.0
+            else:
+                scale = to_user(style["stroke-width"], vp, "xy")
+            lkey = (id(marker), scale, vp.width, vp.height, vp.font_size, self.chain)
+            if lkey not in self._layouts:
+                self._layouts[lkey] = self._layout(marker, scale, vp)
+            layout = self._layouts[lkey]
+            self._plans[key] = None if layout is None else \
+                [*layout, self.mentions_context(marker), None]
+        return self._plans[key]
+
+    def _shared(self, marker, plan):
+        """The plan's content, clip and baked shapes for instances without a context
+        (resolved at the first such instance, as the content is)."""
+        if plan[6] is None:
+            got = self._content_clip(marker, plan[3], None)
+            if got is None:
+                plan[6] = False
+            else:
+                content, clip = got
+                baked = None if clip is not None else self._baked(content)
+                if baked is not None:   # the points as Python floats, for _placed
+                    baked = [(sh, sh.path.points.ravel().tolist()) for sh in baked]
+                plan[6] = (content, clip, baked)
+        return plan[6]
+
     def place(self, el, style, path: PathData, vp, context=None) -> list:
         """The marker instances of a shape; `context` (frontend.svg.context_paint) holds
         the shape's paints for context-fill / context-stroke in its markers."""
-        refs = [(kind, style["marker-" + kind]) for kind in ("start", "mid", "end")]
-        refs = [(k, r, self.ids.get(r)) for k, r in refs if r is not None]
-        for _, r, m in refs:
-            if m is None or m.tag != "marker":
-                self.warn("marker reference '#%s' is not a <marker>; no marker drawn" % r[:60])
-        refs = [(k, m) for k, _, m in refs if m is not None and m.tag == "marker"]
+        refs, has_mid = self._refs(style)
         if not refs:
             return []
-        segs = _ends(path) if all(k != "mid" for k, _ in refs) else None
+        segs = None if has_mid else _ends(path)
         if segs is None:
             segs = segments(path)
         out = []
@@ -309,17 +364,11 @@ class MarkerPlacer:
             if marker in self.chain:
                 self.warn("recursive marker '%s' skipped" % marker.get("id", ""))
                 continue
-            if (marker.get("markerUnits") or "").strip() == "userSpaceOnUse":
-                scale = 1.0
-            else:
-                scale = to_user(style["stroke-width"], vp, "xy")
-            key = (id(marker), scale, vp.width, vp.height, vp.font_size, self.chain)
-            if key not in self._layouts:
-                self._layouts[key] = self._layout(marker, scale, vp)
-            if self._layouts[key] is None:
+            plan = self._plan(marker, style, vp)
+            if plan is None:
                 continue
-            sx, sy, ref, box, orient = self._layouts[key]
-            ctx = context if context is not None and self.mentions_context(marker) else None
+            sx, sy, ref, box, orient, mentions, _ = plan
+            ctx = context if context is not None and mentions else None
             for p, idx in marker_vertices(segs, kind):
                 if isinstance(orient, float):
                     angle = orient
@@ -328,18 +377,27 @@ class MarkerPlacer:
                     if orient == "auto-start-reverse" and idx == 0:
                         angle = (angle + 180.0) % 360.0
                 t = _instance(p, angle, sx, sy, ref)
-                # a gradient or pattern context is seen from inside this instance's transform
-                got = self._content_clip(marker, box, None if ctx is None else ctx.under(t))
-                if got is None:
-                    continue
-                content, clip = got
-                baked = None if clip is not None else self._baked(content)
+                if ctx is None:
+                    shared = self._shared(marker, plan)
+                    if not shared:
+                        continue
+                    content, clip, baked = shared
+                else:
+                    # a gradient or pattern context is seen from inside this instance's
+                    # transform
+                    got = self._content_clip(marker, box, ctx.under(t))
+                    if got is None:
+                        continue
+                    content, clip = got
+                    baked = None if clip is not None else self._baked(content)
+                    if baked is not None:
+                        baked = [(sh, sh.path.points.ravel().tolist()) for sh in baked]
                 if baked is None:
                     out.append(Group([content], transform=t, clip=clip))
                 else:   # the instance's own copy of the geometry, in the shape's units
-                    out.extend(Shape(PathData(sh.path.verbs, _placed(t, sh.path.points)),
-                                     sh.fill, None, sh.transform, sh.antialias, False, sh.id)
-                               for sh in baked)
+                    out.extend(Shape(PathData(sh.path.verbs, _placed(t, xy)), sh.fill, None,
+                                     sh.transform, sh.antialias, False, sh.id)
+                               for sh, xy in baked)
         return out
 
     def _baked(self, content: Group):

@@ -134,3 +134,38 @@ def test_css_color_4(text, rgba):
                                   "notacolour", "hsl(10% 20% 30%)"])
 def test_invalid_colours(text):
     assert parse_color(text) is None
+
+
+KEYED_DOC = (b'<svg xmlns="http://www.w3.org/2000/svg"><style>%s</style>'
+             b'<g class="a"><g id="k"><rect class="c"/><rect class="c d"/><circle/></g>'
+             b'<rect class="c"/><g class="b"><rect class="c" style="fill: blue"/></g></g>'
+             b'<rect class="c"/><g class="b"><rect class="d"/><rect class="c"/></g></svg>')
+KEYED_SHEET = (b".c { fill: red } .a .c { fill: green } .a > .c { stroke: blue } "
+               b"#k * { opacity: 0.5 } g.b > rect.c { fill: navy !important } "
+               b".d, circle { stroke-width: 3 }")
+
+
+@pytest.mark.parametrize("extra,why", [
+    (b"", "the same sheet, matched once per (tag, class, id, parent chain)"),
+    (b"rect:first-child { stroke: black }", "a pseudo-class: every element matched alone"),
+    (b"[class~=d] { fill: yellow }", "an attribute selector: every element matched alone"),
+])
+def test_keyed_matching_equals_per_element_matching(extra, why):
+    """A sheet of type, class, id, universal, descendant and child selectors is matched
+    once per element key; the cascade of every element must equal cssselect2's matching
+    of that element alone (the same sheet with an attribute rule that matches nothing
+    forces the per-element walk)."""
+    from frontend.svg.css import StyleSheet
+    from frontend.svg.parse import parse_document
+    from frontend.svg.style import PRESENTATION
+    names = PRESENTATION | {"marker"}
+    sheet_text = KEYED_SHEET + b" " + extra
+    root, _ = parse_document(KEYED_DOC % sheet_text)
+    forced, _ = parse_document(KEYED_DOC % (sheet_text + b" [data-none] { fill: red }"))
+    keyed = StyleSheet(["".join(root[0].itertext())], root)
+    alone = StyleSheet(["".join(forced[0].itertext())], forced)
+    got = [keyed.cascade(el, PRESENTATION, names) for el in root.iter()]
+    want = [alone.cascade(el, PRESENTATION, names) for el in forced.iter()]
+    assert got == want, why
+    assert any(g.get("fill") == "green" for g in got) and \
+        any(g.get("fill") == "navy" for g in got), "the sheet matched nothing"
