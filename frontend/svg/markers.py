@@ -207,6 +207,19 @@ def _placed(t, xy) -> np.ndarray:
                     np.float64).reshape(-1, 2)
 
 
+def _bakeable(sh: Shape, turn: Affine | None) -> tuple:
+    """(shape, its points as a flat list of Python floats for _placed, and under a fixed
+    orient (`turn`: the instance transform at the origin) the points turned and scaled,
+    (a x + c y, b x + d y), to which an instance only adds its (e, f): the same sums in
+    the same order as _placed, so the same bits, in one numpy call)."""
+    pts = sh.path.points
+    turned = None
+    if turn is not None:
+        x, y = pts[:, 0], pts[:, 1]
+        turned = np.stack((turn.a * x + turn.c * y, turn.b * x + turn.d * y), axis=1)
+    return sh, pts.ravel().tolist(), turned
+
+
 def _ends(path: PathData):
     """The segments that start and end markers read, for a path of one MOVE and LINEs
     (polylines, lines): the first two and the last two, in `segments`' form (the end
@@ -345,8 +358,11 @@ class MarkerPlacer:
             else:
                 content, clip = got
                 baked = None if clip is not None else self._baked(content)
-                if baked is not None:   # the points as Python floats, for _placed
-                    baked = [(sh, sh.path.points.ravel().tolist()) for sh in baked]
+                if baked is not None:
+                    sx, sy, ref, _, orient = plan[:5]
+                    turn = _instance((0.0, 0.0), orient, sx, sy, ref) \
+                        if isinstance(orient, float) else None
+                    baked = [_bakeable(sh, turn) for sh in baked]
                 plan[6] = (content, clip, baked)
         return plan[6]
 
@@ -391,13 +407,14 @@ class MarkerPlacer:
                     content, clip = got
                     baked = None if clip is not None else self._baked(content)
                     if baked is not None:
-                        baked = [(sh, sh.path.points.ravel().tolist()) for sh in baked]
+                        baked = [_bakeable(sh, None) for sh in baked]
                 if baked is None:
                     out.append(Group([content], transform=t, clip=clip))
                 else:   # the instance's own copy of the geometry, in the shape's units
-                    out.extend(Shape(PathData(sh.path.verbs, _placed(t, xy)), sh.fill, None,
-                                     sh.transform, sh.antialias, False, sh.id)
-                               for sh, xy in baked)
+                    out.extend(Shape(PathData(sh.path.verbs, _placed(t, xy) if turned is None
+                                              else turned + (t.e, t.f)),
+                                     sh.fill, None, sh.transform, sh.antialias, False, sh.id)
+                               for sh, xy, turned in baked)
         return out
 
     def _baked(self, content: Group):
