@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from frontend.scene import Group, Shape
+from frontend.scene import Shape
 
 from tilerast.affine import Affine
 
@@ -37,7 +37,7 @@ def paint_order_parts(shape: Shape, order: tuple, markers: list) -> list:
     """The nodes that paint `shape` and its markers in `order` (resvg's reading of SVG 2's
     paint-order: markers first or last keep the path whole, its fill and stroke in the
     order of the other two; markers in the middle split it into a fill and a stroke)."""
-    mk = [Group(markers)] if markers else []
+    mk = markers   # the instances themselves: a group around them would only be walked
 
     def single(kind: str) -> list:
         if kind == "fill" and shape.fill is not None:
