@@ -252,13 +252,18 @@ def _dash_arrays(shapes: list) -> tuple:
     in them (and the total at the end), and its phase (dash.dash_phase) as (entry,
     remainder; entry -1: not stroked)."""
     lengths, doff, phase = [], [0], []
+    known: dict = {}   # (dashes, offset) -> (lengths, phase): a sheet repeats a few patterns
     for s in shapes:
         st = s.stroke
         if st is not None and st.dashes is not None:
-            d = np.asarray(st.dashes, np.float64)
-            lengths.append(d)
-            phase.append(dash_phase(d, st.dash_offset))
-            doff.append(doff[-1] + len(d))
+            key = (st.dashes, st.dash_offset)
+            got = known.get(key)
+            if got is None:
+                d = np.asarray(st.dashes, np.float64)
+                got = known[key] = (d, dash_phase(d, st.dash_offset))
+            lengths.append(got[0])
+            phase.append(got[1])
+            doff.append(doff[-1] + len(got[0]))
         else:   # solid, or (entry -1) not stroked at all
             phase.append((0 if st is not None else -1, 0.0))
             doff.append(doff[-1])
@@ -280,7 +285,10 @@ def _draw(fl, shapes: list, ctm, opacity: float, tol: float, box) -> int:
     strokes = [s.stroke or _NO_STROKE for s in shapes]
     # as stroke_geometry: half the width, a miter limit of at least 1, the round arcs' step
     h = np.array([0.5 * st.width for st in strokes], np.float64)
-    step = np.array([arc_step(hi, tol) if hi > 0 else 1.0 for hi in h.tolist()], np.float64)
+    steps: dict = {}   # half width -> its step: a run repeats a few widths
+    step = np.array([steps[hi] if hi in steps
+                     else steps.setdefault(hi, arc_step(hi, tol) if hi > 0 else 1.0)
+                     for hi in h.tolist()], np.float64)
     styles = (h, np.array([int(st.cap) for st in strokes], np.int64),
               np.array([int(st.join) for st in strokes], np.int64),
               np.array([max(st.miter_limit, 1.0) for st in strokes], np.float64), step)
