@@ -263,6 +263,7 @@ class MarkerPlacer:
         self._bakeable: dict = {}
         self._ref_sets: dict = {}   # (start, mid, end) references -> _refs
         self._plans: dict = {}      # see _plan
+        self._shape_plans: dict = {}   # see _shape_plan
 
     def content(self, marker, context=None) -> Group:
         """The marker's content resolved once per chain of markers and context (None: its
@@ -369,20 +370,19 @@ class MarkerPlacer:
     def place(self, el, style, path: PathData, vp, context=None) -> list:
         """The marker instances of a shape; `context` (frontend.svg.context_paint) holds
         the shape's paints for context-fill / context-stroke in its markers."""
-        refs, has_mid = self._refs(style)
-        if not refs:
+        key = (style["marker-start"], style["marker-mid"], style["marker-end"],
+               style["stroke-width"], vp.width, vp.height, vp.font_size, self.chain)
+        got = self._shape_plans.get(key)
+        if got is None:
+            got = self._shape_plans[key] = self._shape_plan(style, vp)
+        plans, has_mid = got
+        if not plans:
             return []
         segs = None if has_mid else _ends(path)
         if segs is None:
             segs = segments(path)
         out = []
-        for kind, marker in refs:
-            if marker in self.chain:
-                self.warn("recursive marker '%s' skipped" % marker.get("id", ""))
-                continue
-            plan = self._plan(marker, style, vp)
-            if plan is None:
-                continue
+        for kind, marker, plan in plans:
             sx, sy, ref, box, orient, mentions, _ = plan
             ctx = context if context is not None and mentions else None
             for p, idx in marker_vertices(segs, kind):
@@ -411,11 +411,27 @@ class MarkerPlacer:
                 if baked is None:
                     out.append(Group([content], transform=t, clip=clip))
                 else:   # the instance's own copy of the geometry, in the shape's units
-                    out.extend(Shape(PathData(sh.path.verbs, _placed(t, xy) if turned is None
-                                              else turned + (t.e, t.f)),
-                                     sh.fill, None, sh.transform, sh.antialias, False, sh.id)
-                               for sh, xy, turned in baked)
+                    for sh, xy, turned in baked:
+                        pts = _placed(t, xy) if turned is None else turned + (t.e, t.f)
+                        out.append(Shape(PathData(sh.path.verbs, pts), sh.fill, None,
+                                         sh.transform, sh.antialias, False, sh.id))
         return out
+
+    def _shape_plan(self, style, vp) -> tuple:
+        """([(kind, marker, _plan), ...], whether a mid marker is among them) for a shape
+        of this style's marker references and stroke width in this viewport and chain:
+        recursive markers warned and left out, as are those that draw nothing. Its
+        warnings are the same on every shape of the key, and warn() keeps one of each."""
+        refs, has_mid = self._refs(style)
+        plans = []
+        for kind, marker in refs:
+            if marker in self.chain:
+                self.warn("recursive marker '%s' skipped" % marker.get("id", ""))
+                continue
+            plan = self._plan(marker, style, vp)
+            if plan is not None:
+                plans.append((kind, marker, plan))
+        return plans, has_mid
 
     def _baked(self, content: Group):
         """The content's shapes when they can take the instance transform into their
