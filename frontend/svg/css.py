@@ -13,7 +13,9 @@ descendant, child, sibling, :first-child, :not(), ...); a selector it cannot com
 skipped with a warning, and so are pseudo-elements. At-rules are skipped with a warning
 naming them: `@import` is refused (nothing is fetched), @media and the rest are not
 applied. Matching runs once per document for every element, when the sheet is built; a
-document without <style> costs nothing here.
+document without <style> costs nothing here. A sheet of type, class, id and universal
+selectors with descendant and child combinators only (the common case) is matched once
+per distinct (tag, class, id, parent's key) and shared by the elements of a key.
 
 The `font` shorthand becomes its longhands where it is declared.
 `style=""` attributes go through `parse_declarations`: a plain `a: b; c: d` (the common

@@ -1,11 +1,11 @@
-"""Markers (frontend.svg.markers): vertex angles at corners, cusps and curve ends, and the
-marker groups the resolver makes."""
+"""Markers (frontend.svg.marker_geometry, frontend.svg.markers): vertex angles at
+corners, cusps and curve ends, and the marker groups the resolver makes."""
 import math
 
 import pytest
 
 from frontend.scene import Color, Group, Shape
-from frontend.svg.markers import marker_vertices, segments, vertex_angle
+from frontend.svg.marker_geometry import marker_vertices, segments, vertex_angle
 from frontend.svg.pathdata import parse_path
 
 from .helpers import leaves, svg
