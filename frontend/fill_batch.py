@@ -40,7 +40,7 @@ def is_plain_fill(s: Shape) -> bool:
     whole run at once: indexing a shape's verbs took half of this test's time.)"""
     f = s.fill
     return (f is not None and type(f.paint) is Color and not s.point
-            and (s.stroke is None or not s.stroke.width > 0) and len(s.path.verbs) > 0)
+            and (s.stroke is None or not s.stroke.width > 0) and not s.path.is_empty())
 
 
 @njit

@@ -46,6 +46,7 @@ from .filters.apply import Frame, draw_filtered
 from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
+from .glyph_cache import GlyphPath, fill_glyph_path, flush_fills_and_glyphs
 from .layers import has_effects, open_group
 from .pattern import pattern_paint
 from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
@@ -211,6 +212,11 @@ class Flattener:
                 if clip is None or len(clip_polygon(pts, clip)):
                     self.b.point(pts, self.paint(s.fill.paint, s.fill.opacity * opacity, ctm))
             return
+        if type(s.path) is GlyphPath and clip is None and s.fill is not None and \
+                fill_glyph_path(self, s, ctm, opacity):   # text's fill, from the glyph cache
+            if s.stroke is None or not s.stroke.width > 0:
+                return
+            s = replace(s, fill=None)
         tol, box = self.local(ctm)
         contours = flatten_path(s.path, tol, box)
         if len(contours) == 0:
@@ -401,6 +407,9 @@ class Flattener:
 
     def _flush(self, batch: list, key: tuple, ctms: list) -> None:
         flush, ctm, opacity = key
+        if flush is flush_fills:   # text's glyph paths among them go to the glyph cache
+            flush_fills_and_glyphs(self, batch, ctms, opacity, flush)
+            return
         flush(self, batch, ctms if ctm is None else ctm, opacity)
 
 

@@ -9,7 +9,7 @@ recording from the first import, so the harvest runs in a process of its own.
 
 The corpus: batched and lone fills and strokes, hairlines, layers, clips, gradients, images
 under each filter, more PATH edges than a setup chunk, every sample rate, both colour spaces,
-one and two workers, and the viewer's pixel inspector.
+one and two workers, the viewer's pixel inspector, and the glyph cache's placement.
 """
 from __future__ import annotations
 
@@ -125,6 +125,18 @@ def harvest() -> None:
             for f in ImageFilter:
                 render_svg(data, 200, 130, sample_rate=4, workers=workers, image_filter=f)
                 render_svg(data, 40, 40, sample_rate=4, workers=workers, image_filter=f)
+    _place_glyph_square()
+
+
+def _place_glyph_square() -> None:
+    """The glyph cache's placement kernel, as frontend.glyph_cache calls it (the corpus
+    has no fonts, so no text): one square glyph, two instances, one of them off the box."""
+    from frontend.glyph_place import place_glyphs
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    place_glyphs(square, np.array([0, 4], np.int64), np.array([0, 1], np.int64),
+                 np.array([[0.0, 0.0, 1.0, 1.0]]), np.zeros(2, np.int64),
+                 np.array([[9.0, 0, 0, -9, 5, 20], [9.0, 0, 0, -9, 500, 20]]),
+                 np.array([0, 2], np.int64), np.array([0.0, 0.0, 96.0, 96.0]))
 
 
 HARVEST_MODULE = "frontend.precompile"

@@ -11,7 +11,9 @@ Output: what the fast kernels must produce, bit for bit:
 - `naive_render`: a full-frame W*N x H*N sample buffer, every draw blended per sample, layers
   composited per sample (source-over, the blend modes, clip and luminance masks);
 - `gradient_colors`: a gradient paint at pixel centres, solved per pixel in plain numpy;
-- `plain_base64`: base64 text read six bits a character, or None where it is not plain.
+- `plain_base64`: base64 text read six bits a character, or None where it is not plain;
+- `place_glyphs`: cached glyphs' contours placed instance by instance, each as its ring of
+  edges, an instance dropped when its placed box lies beyond a side of the keep box.
 """
 from __future__ import annotations
 
@@ -456,3 +458,28 @@ def plain_base64(text: bytes) -> bytes | None:
         return None
     bits = "".join(format(alphabet.index(c), "06b") for c in data)
     return bytes(int(bits[i:i + 8], 2) for i in range(0, len(bits) - 7, 8))
+
+
+def place_glyphs(points, starts, first, box, glyph, xf, sstart, keep):
+    """frontend.glyph_place.place_glyphs, one instance and one contour at a time."""
+    counts, out, edges = [], [], []
+    for s in range(len(sstart) - 1):
+        n = 0
+        for i in range(sstart[s], sstart[s + 1]):
+            g = glyph[i]
+            a, b, c, d, e, f = xf[i]
+            x0, y0, x1, y1 = box[g]
+            corners = [(a * x + c * y + e, b * x + d * y + f) for x in (x0, x1) for y in (y0, y1)]
+            cx = [p[0] for p in corners]
+            cy = [p[1] for p in corners]
+            if max(cx) < keep[0] or max(cy) < keep[1] or min(cx) > keep[2] or min(cy) > keep[3]:
+                continue
+            for k in range(first[g], first[g + 1]):
+                ring = points[starts[k]:starts[k + 1]]
+                m = len(ring)
+                out += [(a * x + c * y + e, b * x + d * y + f) for x, y in ring]
+                edges += [(n + j, n + (j + 1) % m) for j in range(m)]
+                n += m
+        counts.append(n)
+    return (np.array(counts, np.int64), np.array(out, np.float64).reshape(-1, 2),
+            np.array(edges, np.int64).reshape(-1, 2))

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from frontend.glyph_cache import GlyphPath
 from frontend.scene import Fill, Group, PathData, Shape
 from frontend.svg.painting import paint_order_parts
 from frontend.svg.pathdata import rect_path
@@ -27,11 +28,6 @@ from tilerast.affine import Affine
 from .chunks import collect_chunks
 from .color import color_glyph
 from .layout import layout_text
-
-
-# glyphs placed per vectorised block: bounds the temporaries (a matrix row per point) to
-# a few MB however long the text is
-_BLOCK = 2048
 
 
 def _glyph_nodes(glyphs, warn, load_svg) -> list:
@@ -55,31 +51,15 @@ def _glyph_nodes(glyphs, warn, load_svg) -> list:
     return out
 
 
-def _glyph_path(glyphs) -> PathData:
-    """Glyphs as one path: the cached font-unit outlines, each placed by its affine, a
-    block of glyphs per numpy transform."""
-    verbs, points, mats, counts = [], [], [], []
-    for face, gid, variations, m in glyphs:
-        v, p = face.outline(gid, variations)
-        if len(v) == 0:
-            continue
-        verbs.append(v)
-        points.append(p)
-        mats.append(m)
-        counts.append(len(p))
-    if not verbs:
-        return PathData.empty()
-    placed = np.empty((sum(counts), 2), np.float64)
-    at = 0
-    for k in range(0, len(points), _BLOCK):
-        pts = np.concatenate(points[k:k + _BLOCK])
-        a, b, c, d, e, f = np.repeat(np.array(mats[k:k + _BLOCK], np.float64),
-                                     counts[k:k + _BLOCK], axis=0).T
-        x, y = pts[:, 0], pts[:, 1]
-        placed[at:at + len(pts), 0] = a * x + c * y + e
-        placed[at:at + len(pts), 1] = b * x + d * y + f
-        at += len(pts)
-    return PathData(np.concatenate(verbs), placed)
+def _glyph_path(glyphs) -> GlyphPath:
+    """Glyphs as one path of instances (frontend.glyph_cache): each glyph's font (face and
+    variations), id and affine from font units to user space."""
+    fonts: dict = {}
+    font_of = np.fromiter((fonts.setdefault((g[0], g[2]), len(fonts)) for g in glyphs),
+                          np.int64, len(glyphs))
+    gids = np.fromiter((g[1] for g in glyphs), np.int64, len(glyphs))
+    mats = np.array([g[3] for g in glyphs], np.float64).reshape(-1, 6)
+    return GlyphPath(list(fonts), font_of, gids, mats)
 
 
 def _rects_path(rects) -> PathData:
