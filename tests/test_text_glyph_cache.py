@@ -248,3 +248,13 @@ def test_glyphs_flattened_together_are_those_flattened_one_by_one():
         if len(pa):
             np.testing.assert_array_equal(together.box[x], [*pa.min(axis=0), *pa.max(axis=0)])
     assert together.n_points == alone.n_points > 0
+
+
+def test_text_renders_the_same_bytes_for_every_worker_count_and_tile_size():
+    require(FONTS)
+    svg = _page("Tile-parallel text, every glyph cached: AVA WAW 0123", 17.0, _MIXED)
+    ARENA.clear()
+    first = render_svg(svg, 400, 120, workers=1, tile_size=64, **REFERENCE_FONTS)
+    for workers, tile in ((2, 16), (2, 64), (1, 32)):
+        again = render_svg(svg, 400, 120, workers=workers, tile_size=tile, **REFERENCE_FONTS)
+        assert again.tobytes() == first.tobytes(), (workers, tile)
