@@ -70,12 +70,15 @@ class GlyphPath(PathData):
         set_(self, "font_of", font_of)
         set_(self, "gids", gids)
         set_(self, "mats", mats)
-        set_(self, "_empty", not any(
-            len(face.outline(int(g), var)[0])
-            for f, (face, var) in enumerate(fonts) for g in np.unique(gids[font_of == f])))
 
     def is_empty(self) -> bool:
-        return self._empty
+        """No instance has an outline (spaces only); found at the first inked glyph."""
+        empty = self.__dict__.get("_empty")
+        if empty is None:
+            empty = not any(len(self.fonts[f][0].outline(g, self.fonts[f][1])[0])
+                            for f, g in zip(self.font_of.tolist(), self.gids.tolist()))
+            object.__setattr__(self, "_empty", empty)
+        return empty
 
     def __getattr__(self, name):
         # called only for attributes not set: verbs and points before first use
