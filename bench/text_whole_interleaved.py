@@ -10,9 +10,11 @@ in each round and compared by the medians of the per-round ratios.
 Cases: ../shared/bench-scenes/h_text.svg at 1024^2 and 4096^2 (4x4 samples, 2 workers,
 as issue 22 times it) and bench/test_bench_text.py's page of 100,000 characters (one span,
 1000x100). Input: `--rounds` (default 5), `--tilerast NAME=DIR` (repeatable; the first is
-the base of the ratios). Output (stdout): per case a markdown row of median wall times
-(s) per command, the median per-round ratios of each to the first and to resvg, and
-/proc/loadavg before each case.
+the base of the ratios). Output (stdout): per case two markdown rows, of wall times and of
+CPU times (user + system of the command and the children it waited for: on a loaded
+machine the wall time is mostly waiting for a CPU), each the medians (s) per command and
+the median per-round ratios of each to the first and to resvg; /proc/loadavg before each
+case.
 
     python bench/text_whole_interleaved.py --tilerast before=/path/to/main --tilerast after=.
 """
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -40,6 +43,11 @@ def _argv(repo: Path | None, svg: Path, size: tuple, out: Path) -> list[str]:
     return [sys.executable, "-m", "frontend.cli", "render", str(svg), "-o", str(out),
             "--width", str(w), "--height", str(h), "--sample-rate", "4", "--workers", "2",
             "--font-dir", str(FONTS), "--no-system-fonts", *FAMILIES]
+
+
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def _env(repo: Path) -> dict:
@@ -70,22 +78,27 @@ def main() -> None:
             print(f"<!-- loadavg {open('/proc/loadavg').read().strip()} -->", flush=True)
             out = Path(tmp) / "out.png"
             runs = {n: [] for n in names}
+            cpus = {n: [] for n in names}
             for n, repo in sides:   # warm: kernels loaded, bytecode written
                 subprocess.run(_argv(repo, svg, size, out), env=_env(repo) if repo else None,
                                cwd=repo, check=True, capture_output=True, timeout=900)
             for _ in range(args.rounds):
                 for n, repo in sides:
+                    c = _children_cpu()
                     t = time.perf_counter()
                     subprocess.run(_argv(repo, svg, size, out), env=_env(repo) if repo else None,
                                    cwd=repo, check=True, capture_output=True, timeout=900)
                     runs[n].append(time.perf_counter() - t)
-            med = [statistics.median(runs[n]) for n in names]
+                    cpus[n].append(_children_cpu() - c)
+            for kind, got in (("wall", runs), ("CPU", cpus)):
+                med = [statistics.median(got[n]) for n in names]
 
-            def ratio(a, b):
-                return statistics.median(x / y for x, y in zip(runs[a], runs[b]))
-            print(f"| {label} | " + " | ".join(f"{m:.2f}" for m in med) + " | " +
-                  " | ".join(f"{ratio(n, names[0]):.2f}" for n in names[1:-1]) + " | " +
-                  " | ".join(f"{ratio(n, 'resvg'):.2f}" for n in names[:-1]) + " |", flush=True)
+                def ratio(a, b):
+                    return statistics.median(x / y for x, y in zip(got[a], got[b]))
+                print(f"| {label}, {kind} | " + " | ".join(f"{m:.2f}" for m in med) + " | " +
+                      " | ".join(f"{ratio(n, names[0]):.2f}" for n in names[1:-1]) + " | " +
+                      " | ".join(f"{ratio(n, 'resvg'):.2f}" for n in names[:-1]) + " |",
+                      flush=True)
         print(f"<!-- loadavg {open('/proc/loadavg').read().strip()} -->")
 
 

@@ -146,7 +146,7 @@ class GlyphArena:
             index = self.tables[key] = grown
         got = index[gids]
         if (got < 0).any():
-            new = np.unique(gids[got < 0])
+            new = _distinct(gids[got < 0])
             index[new] = self._add([face.outline(g, var) for g in new.tolist()],
                                    tol / 2.0 ** (k / CLASS_STEPS))
             got = index[gids]
@@ -201,6 +201,25 @@ class GlyphArena:
                 box[inked, 2 + axis] = np.maximum.reduceat(points[:, axis], at)
         self.box[j:j + g] = box
         self.n_points, self.n_contours, self.n_glyphs = q + n, kc + nc, j + g
+
+
+def _distinct(a: np.ndarray) -> np.ndarray:
+    """The sorted distinct values of `a`. (np.unique imports numpy.ma on its first call,
+    30-40 ms of a text render's first flatten.)"""
+    s = np.sort(a)
+    return s[np.concatenate([[True], s[1:] != s[:-1]])]
+
+
+def _groups(key: np.ndarray):
+    """(value, index of its rows) per distinct value of `key`, in sorted order: a sort,
+    not a comparison per value, so a text with a scale per glyph stays linear."""
+    if key.min() == key.max():   # one font at one scale: most text
+        yield int(key[0]), slice(None)
+        return
+    order = np.argsort(key, kind="stable")
+    cuts = np.flatnonzero(np.diff(key[order])) + 1
+    for rows in np.split(order, cuts):
+        yield int(key[rows[0]]), rows
 
 
 def _room(a: np.ndarray, need: int) -> np.ndarray:
@@ -334,13 +353,8 @@ def draw_glyph_fills(fl, shapes: list, table: InstanceTable, first: int, end: in
     with np.errstate(divide="ignore"):
         k = np.maximum(np.ceil(CLASS_STEPS * np.log2(scale)), MIN_CLASS).astype(np.int64)
     key = (fid << _KEY_SHIFT) + (k - MIN_CLASS)
-    if key.min() == key.max():   # one font at one scale: most text
-        groups, inverse = key[:1], None
-    else:
-        groups, inverse = np.unique(key, return_inverse=True)
     glyph = np.empty(len(gids), np.int64)
-    for j, g in enumerate(groups.tolist()):
-        sel = slice(None) if inverse is None else inverse == j
+    for g, sel in _groups(key):
         face, var = table.fonts[g >> _KEY_SHIFT]
         glyph[sel] = ARENA.lookup(face, var, (g & ((1 << _KEY_SHIFT) - 1)) + MIN_CLASS,
                                   fl.tol_px, gids[sel])
