@@ -9,7 +9,7 @@
 - 100,000 characters in one <text> (one span, and the same text in 1,000 tspans): parse and
   layout to scene paths, timed; the peak Python memory of one more, untimed run is recorded
   (extra_info) and guarded: a layout that went quadratic or kept per-character copies of
-  outlines would blow it.
+  outlines would blow it; and their flatten stage with the glyph cache warm.
 
     python -m pytest bench/test_bench_text.py --benchmark-columns=median,min,max
 """
@@ -77,7 +77,7 @@ def test_h_text_whole_cli(benchmark, tmp_path, tool, size):
     assert out.stat().st_size > 0
 
 
-def _page(tspans: int) -> bytes:
+def page_of_text(tspans: int) -> bytes:
     rnd = random.Random(7)
     words = "tile raster glyph kerning baseline anchor winding resolve".split()
     text = ""
@@ -101,7 +101,7 @@ def test_100k_characters_in_one_element(benchmark, tspans):
     from frontend.api import font_options
     from frontend.svg import load_scene
     benchmark.group = "100k characters, parse + layout"
-    svg = _page(tspans)
+    svg = page_of_text(tspans)
     fonts = font_options(font_dirs=[str(FONTS)], system_fonts=False)
     scene = benchmark.pedantic(lambda: load_scene(svg, fonts=fonts), rounds=ROUNDS,
                                iterations=1, warmup_rounds=1)
@@ -114,3 +114,18 @@ def test_100k_characters_in_one_element(benchmark, tspans):
         tracemalloc.stop()
     benchmark.extra_info["peak_python_bytes"] = peak
     assert peak < PEAK_BYTES, f"peak {peak / 2**20:.0f} MiB"
+
+
+@pytest.mark.parametrize("tspans", [1, 1000])
+def test_100k_characters_flatten(benchmark, tspans):
+    """The flatten stage of the same page, the glyph cache warm (a page after the first):
+    its glyphs placed from the arena of flattened glyphs (frontend.glyph_cache)."""
+    from frontend.api import font_options
+    from frontend.flatten import flatten_scene
+    from frontend.svg import load_scene
+    benchmark.group = "100k characters, flatten"
+    scene = load_scene(page_of_text(tspans), fonts=font_options(font_dirs=[str(FONTS)],
+                                                                 system_fonts=False))
+    commands = benchmark.pedantic(lambda: flatten_scene(scene, 1.0), rounds=ROUNDS,
+                                  iterations=1, warmup_rounds=1)
+    assert len(commands.edges) > 100_000

@@ -38,7 +38,7 @@ from frontend.svg import load_scene  # noqa: E402
 from tests.shared_data import BENCH_SCENES, REFERENCE_FONTS  # noqa: E402
 
 sys.path.insert(0, str(REPO / "bench"))
-from test_bench_text import _page  # noqa: E402
+from test_bench_text import page_of_text  # noqa: E402
 
 
 def _cpu() -> float:
@@ -79,8 +79,8 @@ def main() -> None:
     fonts = font_options(**REFERENCE_FONTS)
     cases = [("h_text 1024^2", (BENCH_SCENES / "h_text.svg").read_bytes(), 1.0),
              ("h_text 4096^2", (BENCH_SCENES / "h_text.svg").read_bytes(), 4.0),
-             ("100k characters, one span", _page(1), 1.0),
-             ("100k characters, 1,000 tspans", _page(1000), 1.0)]
+             ("100k characters, one span", page_of_text(1), 1.0),
+             ("100k characters, 1,000 tspans", page_of_text(1000), 1.0)]
     print("| case | in place ms | cached ms | cached / in place | first (arena empty) ms "
           "| placing outlines ms | glyph instances | arena points |")
     print("|---|---|---|---|---|---|---|---|")

@@ -32,7 +32,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "bench"))
-from test_bench_text import FAMILIES, FONTS, SCENE, _page  # noqa: E402
+from test_bench_text import FAMILIES, FONTS, SCENE, page_of_text  # noqa: E402
 
 
 def _argv(repo: Path | None, svg: Path, size: tuple, out: Path) -> list[str]:
@@ -66,7 +66,7 @@ def main() -> None:
     sides.append(("resvg", None))
     with tempfile.TemporaryDirectory() as tmp:
         page = Path(tmp) / "page100k.svg"
-        page.write_bytes(_page(1))
+        page.write_bytes(page_of_text(1))
         cases = [("h_text 1024^2", SCENE, (1024, 1024)), ("h_text 4096^2", SCENE, (4096, 4096)),
                  ("100k characters 1000x100", page, (1000, 100))]
         names = [n for n, _ in sides]
