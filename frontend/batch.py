@@ -10,18 +10,18 @@ How it is run (`run_batch`): the parent loads the kernels by rendering a tiny dr
 forks a pool of file workers once for the whole batch. Each worker parses, flattens, sets up
 and bins a whole file itself and, where the cost model (tilerast.bin.tile_costs) puts the
 frame below `POOL_COST`, rasterizes it in-process and writes its PNG (beside its destination,
-renamed into place); only a few words of metadata come back. A file above it comes back as
+renamed into place); files go out in chunks and only a few words of metadata a file come
+back, one message a chunk (frontend.batch_pool). A file above it comes back as
 its flattened frame (`Deferred`: the CommandList and viewport, so it is parsed and flattened
 once) and is rendered after the small ones by the parent through one TilePool of all the
 workers, as a single large file is (past DEFER_BYTES of held frames, it is parsed again
-there instead). A frame of more than one block renders in blocks (frontend.blocks). A worker that dies fails the file it was drawing (the others of its
-share go to the next worker); Ctrl-C kills the workers at once.
+there instead). A frame of more than one block renders in blocks (frontend.blocks). A worker
+that dies fails the file it was drawing (the others of its share go to the next worker);
+Ctrl-C kills the workers at once.
 """
 from __future__ import annotations
 
-import gc
 import os
-import pickle
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 
 # the inputs' side, named here too: the API is frontend.batch
 from .batch_jobs import SUFFIXES, BatchUsageError, find_jobs, is_pattern  # noqa: F401
+from .batch_pool import FilePool, clean_temporaries, one_line  # noqa: F401 (API too)
 
 if TYPE_CHECKING:   # numpy and the kernels are imported where a file is rendered
     from tilerast.frame import RenderSettings
@@ -43,8 +44,6 @@ POOL_COST = 250_000.0
 # pickled bytes: beyond it a large file is parsed and flattened again there rather than held
 # (a 1 s file's frame is a few MiB to some tens; a batch of many stays within memory).
 DEFER_BYTES = 512 << 20
-# Files a worker holds at once: one drawing, one waiting, so it never waits for the parent.
-_QUEUE = 2
 # The warm-up drawing: what small icons use most (plain and translucent fills batched, a
 # concave polygon's tessellation, a gradient, strokes, a hairline, an embedded image drawn
 # smaller than its pixels), so that the kernels are loaded once before the file workers fork;
@@ -108,7 +107,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
     from .svg import SvgError, load_scene
     t0 = time.perf_counter()
     try:
-        scene = load_scene(src, fonts=opts.fonts)
+        scene = load_scene(src, base_dir=reference_folder(src), fonts=opts.fonts)
         w, h = output_size(scene, opts.width, opts.height, opts.scale)
         s = opts.settings
         max_canvas_check(w, h, s.max_pixels)
@@ -122,7 +121,7 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
             return _deferred(cl, vp, warnings[:len(scene.warnings)], src)
         image = np.zeros((h, w, 4), np.uint8)
         counts = np.zeros((len(job.bins.tri_off) - 1, 5), np.int64)
-        raster_in_process(job, image, counts)
+        raster_in_process(job, image, counts, _scratch)
         if opts.debug_tiles:
             from tilerast.bin import tile_grid
             from tilerast.debug import tile_overlay
@@ -131,10 +130,35 @@ def render_job(src: Path, dst: Path, opts: Options, allow_defer: bool = False) -
                                                      np.zeros(tx * ty, np.int16)))
         write_png_atomic(image, dst)
     except (SvgError, ValueError, OSError, MemoryError) as e:
-        return {"status": "failed", "src": str(src), "error": _one_line(e),
+        return {"status": "failed", "src": str(src), "error": one_line(e),
                 "seconds": time.perf_counter() - t0, "warnings": []}
     return {"status": "done", "src": str(src), "warnings": warnings,
             "seconds": time.perf_counter() - t0}
+
+
+# The raster's stencil and tile state, kept from file to file (tilerast.render.raster_in_process)
+_scratch: dict = {}
+# The folders files were read from, resolved (symbolic links followed), by the name given:
+# load_scene resolves each file's path for its relative <image> references, a few system
+# calls a path component, where a batch's files share a few folders. Forgotten at the start
+# of each batch (new_batch): a folder may have moved between two.
+_resolved: dict = {}
+
+
+def new_batch() -> None:
+    """Forget the folders resolved by earlier batches of this process."""
+    _resolved.clear()
+
+
+def reference_folder(src: Path):
+    """The folder `src`'s relative references are read from, as load_scene finds it (the
+    resolved file's folder), resolved once per folder; None (load_scene's own) for a link."""
+    if os.path.islink(src):
+        return None
+    folder = _resolved.get(src.parent)
+    if folder is None:
+        folder = _resolved[src.parent] = src.parent.resolve()
+    return folder
 
 
 @dataclass
@@ -171,29 +195,6 @@ def flatten_for(scene, viewport, settings, image_filter: str = "trilinear", work
                          workers=workers, frame=Frame.of(viewport, settings))
 
 
-def clean_temporaries(jobs) -> None:
-    """Remove the temporaries a killed or lost worker may have left beside the jobs' outputs
-    (write_png_atomic's `.NAME.XXXXXXXX.tmp`)."""
-    for folder in {Path(d).parent for _, d in jobs}:
-        names = {f".{Path(d).name}." for s, d in jobs if Path(d).parent == folder}
-        try:
-            entries = os.listdir(folder)
-        except OSError:
-            continue
-        for e in entries:
-            if e.endswith(".tmp") and e.startswith(".") and \
-                    e[:e.rfind(".", 0, len(e) - 4) + 1] in names:
-                try:
-                    os.unlink(folder / e)
-                except OSError:
-                    pass
-
-
-def _one_line(e: BaseException) -> str:
-    text = str(e).strip().splitlines()
-    return text[0] if text else type(e).__name__
-
-
 def warm_up() -> None:
     """Load (or compile) the kernels a small file needs, so that workers forked next start
     with them."""
@@ -201,108 +202,11 @@ def warm_up() -> None:
     render_svg(_WARM_SVG, workers=1)
 
 
-def _file_worker(conn, opts: Options, allow_defer: bool) -> None:
-    from tilerast.pool import become_worker, parent_messages   # loaded by warm_up already
-    become_worker()
-    # a worker parses file after file, and parsed trees hold cycles: its collector runs, over
-    # the objects made from now on only (the start-up's are frozen, see cli.main)
-    gc.freeze()
-    gc.enable()
-    for src, dst in parent_messages(conn):
-        try:
-            r = render_job(Path(src), Path(dst), opts, allow_defer)
-        except Exception as e:   # a bug: still reported for this file only
-            r = {"status": "failed", "src": src, "seconds": 0.0, "warnings": [],
-                 "error": f"internal error: {type(e).__name__}: {_one_line(e)}"}
-        try:
-            conn.send(r)
-        except OSError:
-            os._exit(1)
-
-
-class FilePool:
-    """Forked workers that each render whole files (render_job), fed a few at a time."""
-
-    def __init__(self, workers: int, opts: Options, allow_defer: bool) -> None:
-        import multiprocessing as mp   # here: a single file's command never forks file workers
-        ctx = mp.get_context("fork")
-        self.procs, self.conns = [], []
-        for i in range(workers):
-            parent, child = ctx.Pipe()
-            p = ctx.Process(target=_file_worker, args=(child, opts, allow_defer), daemon=True,
-                            name=f"tilerast-files-{i}")
-            p.start()
-            child.close()
-            self.procs.append(p)
-            self.conns.append(parent)
-        self._held: dict = {}
-
-    def run(self, jobs: list[tuple[Path, Path]]):
-        """Yield each job's metadata as it comes (in the order they finish)."""
-        from multiprocessing.connection import wait
-        todo = list(reversed(jobs))
-        held = self._held = {c: [] for c in self.conns}   # jobs sent to a worker, oldest first
-        proc = dict(zip(self.conns, self.procs))
-
-        def feed(c):
-            while todo and len(held[c]) < _QUEUE:
-                job = todo.pop()
-                c.send((str(job[0]), str(job[1])))
-                held[c].append(job)
-
-        for c in self.conns:
-            feed(c)
-        while any(held.values()):
-            live = [c for c in held if held[c]]
-            ready = wait(live + [proc[c].sentinel for c in live], timeout=1.0)
-            for c in live:
-                if c in ready or proc[c].sentinel in ready:
-                    try:
-                        data = c.recv_bytes()
-                    except (EOFError, OSError):   # the worker died drawing its oldest job
-                        lost = held.pop(c)
-                        clean_temporaries(lost[:1])
-                        proc[c].join(timeout=1.0)
-                        code = proc[c].exitcode
-                        yield {"status": "failed", "src": str(lost[0][0]), "warnings": [],
-                               "seconds": 0.0, "error": f"render worker died (exit {code})"}
-                        todo.extend(reversed(lost[1:]))
-                        if not held:
-                            raise RuntimeError("every render worker died")
-                        for other in held:
-                            feed(other)
-                        continue
-                    r = pickle.loads(data)
-                    r["bytes"] = len(data)
-                    held[c].pop(0)
-                    feed(c)
-                    yield r
-
-    def close(self, kill: bool = False) -> None:
-        """End the workers; kill=True (Ctrl-C, an error): at once, and the temporaries of
-        the files they were drawing removed."""
-        for c in self.conns:
-            try:
-                c.send(None)
-            except OSError:
-                pass
-        for p in self.procs:
-            if not kill:
-                p.join(timeout=2.0)
-            if p.is_alive():
-                p.kill()
-                p.join(timeout=1.0)
-        for c in self.conns:
-            c.close()
-        self.procs, self.conns = [], []
-        if kill:
-            clean_temporaries([job for jobs in self._held.values() for job in jobs])
-
-
 def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summary:
     """Render every job; `report(metadata)` is called for each file as it finishes (warnings,
     progress). Files that fail are listed in the summary, never raised."""
     t0 = time.perf_counter()
+    new_batch()
     summary = Summary()
     workers = min(opts.settings.worker_count, len(jobs))
     report = report or (lambda r: None)
@@ -329,7 +233,7 @@ def run_batch(jobs: list[tuple[Path, Path]], opts: Options, report=None) -> Summ
             take(render_job(src, dst, opts))
     else:
         warm_up()
-        pool = FilePool(workers, opts, allow_defer=True)
+        pool = FilePool(workers, opts, render_job)
         try:
             for r in pool.run(jobs):
                 take(r)
@@ -379,7 +283,7 @@ def _render_deferred(deferred: list, dst_of: dict, opts: Options, take) -> None:
                 take({"status": "done", "src": src, "warnings": warnings,
                       "seconds": time.perf_counter() - t0})
             except (SvgError, WorkerError, ValueError, OSError, MemoryError) as e:
-                take({"status": "failed", "src": src, "error": _one_line(e), "warnings": [],
+                take({"status": "failed", "src": src, "error": one_line(e), "warnings": [],
                       "seconds": time.perf_counter() - t0})
 
 

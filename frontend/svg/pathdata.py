@@ -3,7 +3,8 @@
 Input: the attribute string. Output:
 - `parse_path(d)` -> (PathData, error). PathData holds only absolute MOVE / LINE / QUAD /
   CUBIC / CLOSE; arcs are cubics of at most 90 degrees each. `error` is None, or a one-line
-  message: SVG's error rule keeps everything before the first bad segment.
+  message: SVG's error rule keeps everything before the first bad segment. The commands
+  and their numbers come from `frontend.svg.pathscan`; this module draws them.
 - `parse_points(text)` -> (points (n, 2) float64, error): the numbers up to the first bad
   token, an odd trailing coordinate dropped.
 Neither raises on any input string.
@@ -12,23 +13,21 @@ from __future__ import annotations
 
 import math
 import re
+from itertools import chain
 
 import numpy as np
 
 from frontend.scene import VERB_POINTS, PathData, Verb
 
+from .pathscan import scan_path
 from .units import NUMBER, Viewport, length_attr
 
-_NUM = re.compile(r"[ \t\r\n]*(%s)[ \t\r\n]*,?[ \t\r\n]*" % NUMBER)
-_FLAG = re.compile(r"[ \t\r\n]*([01])[ \t\r\n]*,?[ \t\r\n]*")
-_CMD = re.compile(r"[ \t\r\n]*([MmZzLlHhVvCcSsQqTtAa])[ \t\r\n]*")
-_TAIL = re.compile(r"[ \t\r\n]*\Z")
-_ARGS = {"m": "nn", "l": "nn", "h": "n", "v": "n", "c": "nnnnnn", "s": "nnnn",
-         "q": "nnnn", "t": "nn", "a": "nnnffnn", "z": ""}
 
 _POINT_SPLIT = re.compile("(%s)" % NUMBER)
 _POINT_SEP = re.compile(r"[ \t\r\n]*,?[ \t\r\n]*")
 _PLAIN_SEPS = frozenset({"", " ", ",", ", "})   # valid, and all that most files use
+# a character no plain list has, or a comma first or after a comma
+_NOT_PLAIN = re.compile(r"[^0-9.eE+\-, \t\r\n]|(?:\A|,)[ \t\r\n]*,")
 
 _VERB_POINTS = np.array([VERB_POINTS[Verb(i)] for i in range(len(Verb))], np.int64)
 _M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CUBIC), \
@@ -88,44 +87,13 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
     pts: list[tuple[float, float]] = []
     if not d:
         return PathData.empty(), None
-    pos = 0
     cx = cy = sx = sy = 0.0          # current point, subpath start
     last_ctrl = None                 # reflected control point source for S / T
     last_cmd = ""
-    cmd = None
-    error = None
+    errors: list[str] = []
     open_subpath = False             # a MOVE is emitted and not yet closed
-    while True:
-        m = _CMD.match(d, pos)
-        if m:
-            cmd = m.group(1)
-            pos = m.end()
-        elif _TAIL.match(d, pos):
-            break
-        elif cmd is None or cmd in "zZ":
-            error = "path data: expected a command at offset %d" % pos
-            break
-        elif cmd == "M":
-            cmd = "L"   # implicit commands after a moveto are linetos
-        elif cmd == "m":
-            cmd = "l"
-        if not verbs and cmd not in "Mm":
-            error = "path data must begin with a moveto"
-            break
+    for cmd, args in scan_path(d, errors):
         lc = cmd.lower()
-        args = []
-        for kind in _ARGS[lc]:
-            am = (_NUM if kind == "n" else _FLAG).match(d, pos)
-            if not am:
-                break
-            v = float(am.group(1))
-            if not math.isfinite(v):
-                break
-            args.append(v)
-            pos = am.end()
-        if len(args) != len(_ARGS[lc]):
-            error = "path data: bad arguments for '%s' at offset %d" % (cmd, pos)
-            break
         rel = cmd.islower()
         ox, oy = (cx, cy) if rel else (0.0, 0.0)
         if lc != "m" and lc != "z" and not open_subpath:
@@ -195,6 +163,7 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
             cx, cy = x, y
         last_ctrl = ctrl
         last_cmd = lc
+    error = errors[0] if errors else None
     path = _build(verbs, pts)
     bad = ~np.isfinite(path.points).all(axis=1)
     if bad.any():   # coordinates that overflowed to infinity: an error at that segment
@@ -213,21 +182,10 @@ def parse_points(text: str | None) -> tuple[np.ndarray, str | None]:
     the three-point lists that many-element documents repeat ten thousand times."""
     if not text:
         return np.zeros((0, 2), np.float64), None
-    # Split once in C: parts alternate separator, number, separator, ..., separator. Only the
-    # few distinct separators are validated in Python, so 200,000 points stay fast.
-    parts = _POINT_SPLIT.split(text)
-    seps = parts[0::2]
-    distinct = set(seps)
-    bad_seps = set() if distinct <= _PLAIN_SEPS else \
-        {sep for sep in distinct if not _POINT_SEP.fullmatch(sep)}
-    if "," in seps[0]:
-        bad_seps.add(seps[0])
+    values = _plain_numbers(text)
     error = None
-    count = len(parts) // 2
-    if bad_seps:
-        count = next(i for i, sep in enumerate(seps) if sep in bad_seps)
-        error = "points: invalid data after %d numbers" % count
-    values = list(map(float, parts[1:2 * count:2]))   # numpy's doubles, correctly rounded
+    if values is None:
+        values, error = _numbers_in_turn(text)
     nums = np.array(values, np.float64)
     # Only a number past 1.8e308 is not finite; then the sum is not either (which it may
     # also be for finite numbers: the array decides).
@@ -242,12 +200,47 @@ def parse_points(text: str | None) -> tuple[np.ndarray, str | None]:
     return nums.reshape(-1, 2), error
 
 
+def _plain_numbers(text: str) -> list[float] | None:
+    """The numbers of a list in the plain form (whitespace and/or one comma between whole
+    numbers, no comma first), read with str.split and float; None for any other text. With
+    the characters limited to digits, signs, points and e/E, float() accepts exactly what
+    the grammar's number matches, and "1-2" (two numbers to the grammar) is no float."""
+    if _NOT_PLAIN.search(text):
+        return None
+    try:
+        return list(map(float, text.replace(",", " ").split()))
+    except ValueError:
+        return None
+
+
+def _numbers_in_turn(text: str) -> tuple[list[float], str | None]:
+    """The numbers of any point list up to its first bad separator, and the error there."""
+    # Split once in C: parts alternate separator, number, separator, ..., separator. Only the
+    # few distinct separators are validated in Python, so 200,000 points stay fast.
+    parts = _POINT_SPLIT.split(text)
+    seps = parts[0::2]
+    distinct = set(seps)
+    bad_seps = set() if distinct <= _PLAIN_SEPS else \
+        {sep for sep in distinct if not _POINT_SEP.fullmatch(sep)}
+    if "," in seps[0]:
+        bad_seps.add(seps[0])
+    error = None
+    count = len(parts) // 2
+    if bad_seps:
+        count = next(i for i, sep in enumerate(seps) if sep in bad_seps)
+        error = "points: invalid data after %d numbers" % count
+    return list(map(float, parts[1:2 * count:2])), error   # numpy's doubles, correctly rounded
+
+
 # The cubic handle length that best approximates a quarter circle of radius 1.
 KAPPA = 0.5522847498307936
 
 
 def _build(verbs: list[int], pts: list[tuple[float, float]]) -> PathData:
-    return PathData(np.array(verbs, np.uint8), np.array(pts, np.float64).reshape(-1, 2))
+    # fromiter over the flattened pairs: a fifth faster than np.array's nested-sequence
+    # discovery for the 4-17 points of a basic shape, the same doubles
+    flat = np.fromiter(chain.from_iterable(pts), np.float64, 2 * len(pts))
+    return PathData(np.array(verbs, np.uint8), flat.reshape(-1, 2))
 
 
 def rect_path(x: float, y: float, w: float, h: float, rx: float = 0.0, ry: float = 0.0

@@ -217,6 +217,28 @@ def declared(el, sheet: StyleSheet) -> dict[str, str]:
     return out
 
 
+# (property, raw text) -> parsed value (MISSING included), for the properties whose value does
+# not depend on the parent's style: a document repeats a few fill, opacity and stroke strings
+# thousands of times. The values are immutable (tuples, enums, frozen dataclasses, Affine), so
+# elements share them. 1 << 16 entries (a few MB) bound a long directory run; past it the
+# cache starts again.
+_VALUES: dict = {}
+_VALUES_MAX = 1 << 16
+_UNCACHED = _FIRST   # font-size and color read the parent's style
+
+
+def _parse_value(name: str, text: str, out: dict, parent: dict):
+    """`text` parsed as property `name`'s value (MISSING when invalid), not found in _VALUES
+    (whose own object stands for "not cached" there: it is never a value); not for
+    `inherit`."""
+    if name in _UNCACHED:
+        return _PARSERS[name](text, parent)
+    if len(_VALUES) >= _VALUES_MAX:
+        _VALUES.clear()
+    value = _VALUES[(name, text)] = _PARSERS[name](text, out)
+    return value
+
+
 def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:
     """The computed style of `el` given its parent's."""
     out = parent | _NOT_INHERITED_INITIAL
@@ -225,10 +247,12 @@ def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:
     names = sorted(decls, key=lambda n: n not in _FIRST) if _FIRST & decls.keys() else decls
     for name in names:
         text = decls[name]
-        if text.strip() == "inherit":
-            out[name] = parent[name]
-            continue
-        value = _PARSERS[name](text, out if name not in _FIRST else parent)
+        value = _VALUES.get((name, text), _VALUES)   # a hit: parsed before, never `inherit`
+        if value is _VALUES:
+            if text.strip() == "inherit":
+                out[name] = parent[name]
+                continue
+            value = _parse_value(name, text, out, parent)
         if value is not MISSING:
             out[name] = value
     return out
