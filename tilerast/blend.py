@@ -191,7 +191,7 @@ def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
             split[p] = s
         # A sample outside the mask gets 0 + old * 1, which is old (a colour is never -0):
         # arithmetic, not `new if bit else old`, which LLVM makes a masked store (vmaskmovps,
-        # microcoded on AMD's first Zen: 100 ns a pixel so, 58 this way). Unsigned indices,
+        # slow on this project's benchmark EPYC: 100 ns a pixel so, 58 this way). Unsigned indices,
         # so the loops vectorize (as in blend_run).
         k0 = np.uint64(s) * np.uint64(nn)
         for c in range(4):
