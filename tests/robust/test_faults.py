@@ -181,21 +181,39 @@ def test_killed_command_takes_its_workers_with_it(job):
     _finish(proc, out, shm, seconds=1.0)
 
 
-def test_failed_png_write_leaves_the_old_file(tmp_path, monkeypatch):
-    from tilerast import png
-    svg = tmp_path / "a.svg"
-    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="8" height="8">'
-                   '<rect width="8" height="8"/></svg>')
-    out = tmp_path / "a.png"
-    out.write_bytes(OLD_BYTES)
+def _disk_full_after_three_bytes(monkeypatch):
+    """Both PNG paths fail as a full disk does, after part of the file is out: the band
+    writer in its first IDAT chunk, the one-band writer in its single os.write."""
+    from tilerast import atomic, png
     whole_chunk = png._chunk
 
-    def disk_full_in_the_pixels(f, kind, data):   # signature and header written, then ENOSPC
+    def chunk(f, kind, data):
         if kind == b"IDAT":
             f.write(data[:3])
             raise OSError("No space left on device")
         whole_chunk(f, kind, data)
-    monkeypatch.setattr(png, "_chunk", disk_full_in_the_pixels)
+
+    class FullDiskOs:   # the os module as tilerast.atomic sees it, but for its write
+        def __getattr__(self, name):
+            return getattr(os, name)
+
+        def write(self, fd, data):
+            os.write(fd, bytes(data[:3]))
+            raise OSError("No space left on device")
+    monkeypatch.setattr(png, "_chunk", chunk)
+    monkeypatch.setattr(atomic, "os", FullDiskOs())
+
+
+# 8 px is one band (written in memory, one write); 1024 px is 4 MiB, four bands of the
+# streaming writer.
+@pytest.mark.parametrize("size", [8, 1024])
+def test_failed_png_write_leaves_the_old_file(tmp_path, monkeypatch, size):
+    svg = tmp_path / "a.svg"
+    svg.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}">'
+                   f'<rect width="{size}" height="{size}"/></svg>')
+    out = tmp_path / "a.png"
+    out.write_bytes(OLD_BYTES)
+    _disk_full_after_three_bytes(monkeypatch)
     assert cli.main(["render", str(svg), "-o", str(out), "--workers", "1"]) == 1
     assert out.read_bytes() == OLD_BYTES
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png", "a.svg"]
