@@ -5,7 +5,8 @@ Input: `python bench/compile_profile.py scene FILE.svg [--size 256]` (one first 
 `tilerast render FILE.svg -o OUT.png --width SIZE --height SIZE` makes it) or
 `python bench/compile_profile.py full` (what the test suite's kernel warm-up compiles:
 tests/conftest.py kernel_cache, the compile corpus rendered once and a tile pool started).
-Run it with NUMBA_CACHE_DIR set to an empty folder. Output: one JSON line on stdout,
+Run it with NUMBA_CACHE_DIR set to an empty folder (and TILERAST_BACKGROUND_COMPILE=0, or a
+scene's first render starts `tilerast compile` in the background, which competes for the CPUs). Output: one JSON line on stdout,
 {"wall": s, "cpu": s, "numba_import": s, "compiles": [[kernel, signature, inclusive s,
 exclusive s], ...]}, and with --table a table of the slowest compiles on stderr. Compile
 times are CPU seconds of the compiling thread (time.thread_time): on a loaded machine wall
@@ -78,8 +79,11 @@ def main() -> int:
             per[name][0] += 1
             per[name][1] += excl
         total = sum(c[3] for c in compiles)
+        # the tile kernel's compiles, each with its whole call tree (one per variant drawn)
+        tree = sum(c[2] for c in compiles if c[0].startswith("tilerast.tile.raster_tiles"))
         print(f"wall {wall:.1f} s, CPU {cpu:.1f} s, {len(compiles)} compiles of "
-              f"{len(per)} kernels, {total:.1f} CPU s compiling", file=sys.stderr)
+              f"{len(per)} kernels, {total:.1f} CPU s compiling, {tree:.1f} of them the tile "
+              "kernel's tree", file=sys.stderr)
         for name, (n, s) in sorted(per.items(), key=lambda kv: -kv[1][1])[:40]:
             print(f"{s:7.2f} s {n:3d}x {name}", file=sys.stderr)
     return 0

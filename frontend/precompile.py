@@ -62,7 +62,7 @@ def corpus() -> list[str]:
     walk = 48 + np.cumsum(rng.normal(0, 1.5, (3, 70_000, 2)), axis=1) % 60
     many_edges = "".join(f'<polygon points="{" ".join(f"{x:.1f},{y:.1f}" for x, y in part)}"'
                          ' fill="#4a4" fill-opacity="0.5"/>' for part in walk)
-    return [
+    scenes = [
         head + '<rect width="96" height="96" fill="#36c"/></svg>',
         head + many_edges + '</svg>',
         head + '<rect width="96" height="96" fill="white"/>' + tris + '</svg>',
@@ -96,6 +96,10 @@ def corpus() -> list[str]:
         'style="image-rendering:pixelated"/>'
         '</svg>',
     ]
+    # the richest scene first: a process warming up on numba (tests/conftest.py) draws it
+    # with the full tile kernel and then the rest with it too (tilerast.tile.tile_variant),
+    # rather than compiling the smaller variants first
+    return scenes[::-1]
 
 
 def harvest() -> None:

@@ -226,13 +226,15 @@ def covered(w, rule):
 
 
 @njit
-def _paint_at(paint, px, py, out):
-    """The paint's premultiplied colour at the centre of pixel (px, py), into out (4,)."""
+def _paint_at(paint, px, py, out, shaded):
+    """The paint's premultiplied colour at the centre of pixel (px, py), into out (4,).
+    shaded=None: the frame's paints are all solid, and the samplers are left out of the
+    compile (numba prunes a branch on an argument typed None: tilerast.tile)."""
     kind, color = paint.kind, paint.color
-    if kind == PAINT_IMAGE:
+    if shaded is not None and kind == PAINT_IMAGE:
         sample_image(paint.tex_data, paint.tex_info, paint.tex, paint.inv, paint.filt,
                      paint.lod, color[3], px + 0.5, py + 0.5, out)
-    elif kind != PAINT_SOLID:
+    elif shaded is not None and kind != PAINT_SOLID:
         sample_gradient(paint.tex_data, paint.tex_info, paint.tex, paint.inv, paint.grad, kind,
                         color[3], px + 0.5, py + 0.5, out)
     else:
@@ -314,7 +316,7 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
 
 
 @njit
-def _cover_image(st, ts, l, rule, paint, nn, tile_w, rect, region, out, pix, bits):
+def _cover_image(st, ts, l, rule, paint, nn, tile_w, rect, region, out, pix, bits, shaded):
     """The region loop for an image or gradient paint: shaded once per covered pixel (into
     out (4,)) of region (rx0, ry0, rx1, ry1)."""
     ox, oy, _, _, pitch = rect
@@ -336,7 +338,7 @@ def _cover_image(st, ts, l, rule, paint, nn, tile_w, rect, region, out, pix, bit
             bk = st.blk_of[p]
             if bk < 0 and not covered(w, rule):
                 continue
-            _paint_at(paint, ox + x, oy + y, out)
+            _paint_at(paint, ox + x, oy + y, out, shaded)
             m = full if bk < 0 else _split_bits(st.samp_w, bk, w, rule, nn)
             if m == full:
                 blend_run(col, split, samp, p, p + 1, nn, out)
@@ -381,11 +383,11 @@ def _cover_image_tile(ts, l, paint, nn, rect, out):
 
 
 @njit
-def cover_draw(st, ts, l, rule, paint, n, rect, pix, bits):
+def cover_draw(st, ts, l, rule, paint, n, rect, pix, bits, shaded):
     """Turn the stencil into coverage, blend the paint (a Paint) into layer l, and clear the
     stencil; rect is the tile's (ox, oy, tw, th, pitch) (raster_tri.TileRect). `pix` (T,)
     int32 and `bits` (T,) uint64 are scratch (the tile's: an allocation a call cost more
-    than a solid tile's blend)."""
+    than a solid tile's blend). shaded=None: a frame of solid paints (see _paint_at)."""
     ox, oy, tw, th, pitch = rect
     kind, color = paint.kind, paint.color
     nn = n * n
@@ -394,10 +396,10 @@ def cover_draw(st, ts, l, rule, paint, n, rect, pix, bits):
     rx0, ry0, rx1, ry1 = meta[M_RX0], meta[M_RY0], meta[M_RX1], meta[M_RY1]
     if rx0 >= rx1:  # no partial pixels: the tile is covered uniformly
         if tile_w != 0 and covered(tile_w, rule):
-            if kind == PAINT_IMAGE:
+            if shaded is not None and kind == PAINT_IMAGE:
                 materialize(ts, l)
                 _cover_image_tile(ts, l, paint, nn, rect, np.empty(4, np.float32))
-            elif kind != PAINT_SOLID:
+            elif shaded is not None and kind != PAINT_SOLID:
                 out = np.empty(4, np.float32)
                 materialize(ts, l)
                 col = ts.col[l]
@@ -405,7 +407,7 @@ def cover_draw(st, ts, l, rule, paint, n, rect, pix, bits):
                 samp = ts.samp[l]
                 for y in range(th):
                     for x in range(tw):
-                        _paint_at(paint, ox + x, oy + y, out)
+                        _paint_at(paint, ox + x, oy + y, out, shaded)
                         blend_run(col, split, samp, y * pitch + x, y * pitch + x + 1, nn, out)
             else:
                 blend_whole_layer(ts, l, tw, th, pitch, nn, color)
@@ -413,9 +415,9 @@ def cover_draw(st, ts, l, rule, paint, n, rect, pix, bits):
         if tile_w != 0:
             rx0, ry0, rx1, ry1 = 0, 0, tw, th
         materialize(ts, l)
-        if kind != PAINT_SOLID:
+        if shaded is not None and kind != PAINT_SOLID:
             _cover_image(st, ts, l, rule, paint, nn, tile_w, rect, (rx0, ry0, rx1, ry1),
-                         np.empty(4, np.float32), pix, bits)
+                         np.empty(4, np.float32), pix, bits, shaded)
         else:
             _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, pix,
                          bits)
@@ -429,9 +431,10 @@ def cover_draw(st, ts, l, rule, paint, n, rect, pix, bits):
 
 
 @njit
-def cover_hairline(st, ts, l, paint, n, rect):
+def cover_hairline(st, ts, l, paint, n, rect, shaded):
     """Blend a hairline draw: each pixel it touched gets its paint (a Paint) at the
-    accumulated coverage (at most 1) over all its samples; then the coverage is cleared."""
+    accumulated coverage (at most 1) over all its samples; then the coverage is cleared.
+    shaded=None: a frame of solid paints (see _paint_at)."""
     ox, oy, _, _, pitch = rect
     nn = n * n
     meta = st.meta
@@ -452,7 +455,7 @@ def cover_hairline(st, ts, l, paint, n, rect):
                 continue
             st.pix_a[p] = 0
             a = min(a, one)
-            _paint_at(paint, ox + x, oy + y, out)
+            _paint_at(paint, ox + x, oy + y, out, shaded)
             for c in range(4):
                 out[c] = out[c] * a
             blend_run(col, split, samp, p, p + 1, nn, out)

@@ -37,7 +37,7 @@ from .bin import Bins
 from .blend import new_tile_state
 from .raster_tri import new_stencil
 from .setup import SetupScene
-from .tile import raster_tiles
+from .tile import raster_tiles, variant_ready
 
 _ALIGN = 64
 _PR_SET_PDEATHSIG = 1
@@ -302,6 +302,10 @@ class TilePool:
                 # workers start warm
                 _raster_views(v, msg, np.zeros(0, np.int32), {})
                 self._fork()
+            elif not variant_ready(job.scene, job.bins):
+                # a tile kernel variant the workers were not forked with: compiled here once,
+                # and the workers load it from the cache, rather than each compiling it
+                _raster_views(v, msg, np.zeros(0, np.int32), {})
         finally:
             _inherited = {}
         try:

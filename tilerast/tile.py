@@ -10,11 +10,17 @@ the CommandList's order. A FILL draw first accumulates its winding in the stenci
 draw its edges' winding, tilerast.raster_path), then `cover_draw` blends it; a HAIRLINE
 draw accumulates pixel coverage, then `cover_hairline` blends it; PUSH_LAYER / POP_LAYER
 open and composite layers (source-over, a blend mode or a mask: tilerast.composite).
+
+`raster_tiles` runs the kernel's variant that has what the frame holds (VARIANTS): on an
+empty kernel cache a first render compiles only that part of the call tree.
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
+from . import jit
 from .blend import PAINT_SOLID, Paint, composite_layer, cover_draw, cover_hairline, reset_layer
 from .clock import cycles
 from .commands import ALIASED, Op
@@ -29,6 +35,26 @@ from .resolve import frame_words, resolve_tile
 OP_PUSH = int(Op.PUSH_LAYER)
 FLAG_ALIASED = ALIASED
 BIG = np.iinfo(np.int32).max
+
+# The tile kernel's variants. numba compiles every callee a kernel can reach, taken or not,
+# and the whole tree took 24-46 s of a first render on an empty cache, whatever the frame
+# drew (bench/RESULTS.md). A feature argument typed None is a compile-time constant: numba
+# prunes the branches that test it (`x is not None`) before typing them, so their callees are
+# never compiled. The features, in the kernel's argument order: triangle entries, hairline
+# segments, image or gradient paints, layers (groups, clips, masks, blend modes).
+FEATURES = ("tris", "hairlines", "shaded", "layers")
+# What a frame holds rounds up to the first of these that has it all, each one the one before
+# plus more: four compiled variants at most, not one per combination (sixteen), and the
+# last has every feature, the kernel `tilerast compile` builds and the compiled module serves.
+VARIANTS = ((False, False, False, False),   # solid fills of paths (a_rect, e_xform, text)
+            (True, True, False, False),     # + triangles and hairlines (b_tris10k, strokes)
+            (True, True, True, False),      # + images and gradients (d_image8x)
+            (True, True, True, True))       # + layers: the full kernel
+FULL = VARIANTS[-1]
+_called: set = set()   # the variants this process called (and so compiled or loaded)
+# A file in numba's cache folder for these sources, written once the full variant is in it:
+# from then on every frame takes it (a load, not one more variant's compile).
+FULL_MARK = "tile_kernel_full"
 
 
 @njit
@@ -62,13 +88,14 @@ def tile_scratch(tile_size, n, out):
 
 
 @njit
-def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
-                 counts, row0):
+def raster_tiles_kernel(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut,
+                        out, counts, row0, tris, hairlines, shaded, layers):
     """Tiles `tiles` of the width x height frame, one after the other; their pixels go to
     out's rows from frame row row0 on (0: `out` is the frame; a band's first row: `out` holds
     that band, tilerast.band). The one tile kernel, for in-process runs, pool workers, bands
     and the pixel inspector: numba compiles and optimizes a kernel's whole call tree with it,
-    so each entry of its own would be that tree once more."""
+    so each entry of its own would be that tree once more. `tris`, `hairlines`, `shaded`,
+    `layers`: True, or None where the frame has no such entries (see raster_tiles)."""
     edges, pix, bits, wrow, wvals, rgba, codes, words = tile_scratch(tile_size, n, out)
     tiles_x = (width + tile_size - 1) // tile_size
     pitch = tile_size
@@ -98,15 +125,17 @@ def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, backgroun
         npartial = 0
         nfull = 0
         while True:
-            dt = sc.tri_draw[bins.tri_ids[ti] >> 1] if ti < te else BIG
-            ds = sc.seg_draw[bins.seg_ids[si]] if si < se else BIG
-            dl = bins.layer_ids[li] if li < le else BIG
+            dt = sc.tri_draw[bins.tri_ids[ti] >> 1] if tris is not None and ti < te else BIG
+            # a feature left out of the kernel (None) has no entries to take: the bins are
+            # the frame's, and raster_tiles picks a variant with every feature they hold
+            ds = sc.seg_draw[bins.seg_ids[si]] if hairlines is not None and si < se else BIG
+            dl = bins.layer_ids[li] if layers is not None and li < le else BIG
             dp = bins.ent_draw[bins.path_ent[pi]] if pi < pe else BIG
             d = min(min(dt, dp), min(ds, dl))
             if d == BIG:
                 break
             ndraws += 1
-            if d == dl:
+            if layers is not None and d == dl:
                 li += 1
                 if sc.draw_op[d] == OP_PUSH:
                     depth += 1
@@ -123,13 +152,14 @@ def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, backgroun
                         blend_layer(ts, depth, mode, sc.draw_opacity[d], tw, th, pitch, nn)
                 continue
             aliased = (sc.draw_flags[d] & FLAG_ALIASED) != 0
-            if d == ds:   # a hairline draw: pixel coverage, not winding
+            if hairlines is not None and d == ds:   # a hairline draw: coverage, not winding
                 while si < se and sc.seg_draw[bins.seg_ids[si]] == d:
                     raster_segment(sc.seg_fx[bins.seg_ids[si]], aliased, ox, oy, tw, th, pitch, st)
                     si += 1
-                cover_hairline(st, ts, depth, _paint(sc, d), n, rect)
+                cover_hairline(st, ts, depth, _paint(sc, d), n, rect, shaded)
                 continue
-            if d == dt and sc.draw_kind[d] == PAINT_SOLID and _lone_partial(sc, bins, ti, te, d):
+            if tris is not None and d == dt and sc.draw_kind[d] == PAINT_SOLID and \
+                    _lone_partial(sc, bins, ti, te, d):
                 # one triangle cannot overlap itself: blend it directly, without the stencil
                 tri = bins.tri_ids[ti] >> 1
                 draw_triangle_direct(sc.tri_xy[tri], sc.tri_bbox[tri], aliased, n, ox, oy, tw, th,
@@ -154,7 +184,7 @@ def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, backgroun
                     npartial += 1
                     if solid:
                         continue
-            while ti < te:
+            while tris is not None and ti < te:
                 e = bins.tri_ids[ti]
                 tri = e >> 1
                 if sc.tri_draw[tri] != d:
@@ -167,10 +197,59 @@ def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, backgroun
                                     n, ox, oy, tw, th, pitch, edges, st)
                     npartial += 1
                 ti += 1
-            cover_draw(st, ts, depth, sc.draw_rule[d], _paint(sc, d), n, rect, pix, bits)
+            cover_draw(st, ts, depth, sc.draw_rule[d], _paint(sc, d), n, rect, pix, bits, shaded)
         resolve_tile(ts, nn, ox, oy - row0, tw, th, pitch, lut, out, words, rgba, codes)
         counts[t, 0] = ndraws
         counts[t, 1] = npartial
         counts[t, 2] = nfull
         counts[t, 3] = se - bins.seg_off[t]
         counts[t, 4] = cycles() - start
+
+
+def frame_features(sc, bins) -> tuple:
+    """Which of FEATURES the frame's bins and draws hold (True) or lack (False)."""
+    return (bins.tri_ids.shape[0] > 0, bins.seg_ids.shape[0] > 0,
+            bool((sc.draw_kind != PAINT_SOLID).any()), bins.layer_ids.shape[0] > 0)
+
+
+def _covers(variant, needs) -> bool:
+    return all(v or not f for v, f in zip(variant, needs))
+
+
+def tile_variant(sc, bins) -> tuple:
+    """The variant that draws this frame: one this process has already called that has every
+    feature the frame holds, else the first of VARIANTS that has them. The full one wherever
+    the compiled module serves the kernel or its harvest records it (tilerast.aot)."""
+    kernel = raster_tiles_kernel
+    if jit.RECORDED is not None or (isinstance(kernel, jit.Kernel) and kernel.entries):
+        return FULL
+    if FULL not in _called and os.path.exists(os.path.join(jit.CACHE_DIR, FULL_MARK)):
+        _called.add(FULL)
+    needs = frame_features(sc, bins)
+    for variant in _called:
+        if _covers(variant, needs):
+            return variant
+    return next(v for v in VARIANTS if _covers(v, needs))
+
+
+def variant_ready(sc, bins) -> bool:
+    """Whether this process has called the variant that draws this frame (a pool's parent
+    compiles a new one before its workers, which then load it from the cache)."""
+    return tile_variant(sc, bins) in _called
+
+
+def raster_tiles(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut, out,
+                 counts, row0) -> None:
+    """raster_tiles_kernel on the variant that draws this frame (tile_variant): a choice made
+    once per run of tiles, in Python, never per tile or per draw."""
+    variant = tile_variant(sc, bins)
+    flags = tuple(True if f else None for f in variant)
+    raster_tiles_kernel(tiles, sc, bins, st, ts, n, tile_size, width, height, background, lut,
+                        out, counts, row0, *flags)
+    if variant not in _called:
+        _called.add(variant)
+        if variant == FULL and not isinstance(raster_tiles_kernel, jit.Kernel):
+            try:
+                open(os.path.join(jit.CACHE_DIR, FULL_MARK), "a").close()
+            except OSError:   # a read-only cache: the variants are chosen as without it
+                pass
