@@ -83,12 +83,16 @@ def test_a_variant_draws_as_the_full_kernel(index, n):
 
 
 def test_a_variant_called_once_serves_the_frames_it_covers(monkeypatch):
+    """and a frame it does not cover takes the full kernel."""
     monkeypatch.setattr(tile, "_called", {tile.VARIANTS[2]})
     monkeypatch.setattr(tile, "FULL_MARK", "no such file")
     job = _job(SCENES[0], 1)
     assert tile.tile_variant(job.scene, job.bins) == tile.VARIANTS[2]
     assert tile.variant_ready(job.scene, job.bins)
     monkeypatch.setattr(tile, "_called", {tile.VARIANTS[0]})
+    # a second kind of frame in one process takes the full kernel, not the next variant
+    tris = _job(SCENES[1], 1)
+    assert tile.tile_variant(tris.scene, tris.bins) == tile.FULL
     layered = _job(HEAD + '<g opacity="0.5"><rect width="9" height="9"/>'
                           '<rect x="4" width="9" height="9" fill="red"/></g></svg>', 1)
     assert tile.tile_variant(layered.scene, layered.bins) == tile.FULL

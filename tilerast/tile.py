@@ -218,8 +218,9 @@ def _covers(variant, needs) -> bool:
 
 def tile_variant(sc, bins) -> tuple:
     """The variant that draws this frame: one this process has already called that has every
-    feature the frame holds, else the first of VARIANTS that has them. The full one wherever
-    the compiled module serves the kernel or its harvest records it (tilerast.aot)."""
+    feature the frame holds, else for a process's first frame the first of VARIANTS that has
+    them, for a later one the full kernel. The full one wherever the compiled module serves
+    the kernel or its harvest records it (tilerast.aot)."""
     kernel = raster_tiles_kernel
     if jit.RECORDED is not None or (isinstance(kernel, jit.Kernel) and kernel.entries):
         return FULL
@@ -229,6 +230,10 @@ def tile_variant(sc, bins) -> tuple:
     for variant in _called:
         if _covers(variant, needs):
             return variant
+    if _called:
+        # a process drawing a second kind of frame (a directory of files, a viewer) is likely
+        # to meet more: the full kernel now, not each variant in turn (at most two compiles)
+        return FULL
     return next(v for v in VARIANTS if _covers(v, needs))
 
 
