@@ -28,7 +28,6 @@ axis, such as Noto Sans, is another font at every font size anyway.)
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 

@@ -9,7 +9,6 @@ import pytest
 from frontend.api import render_svg
 from frontend.curves import Contours
 from frontend.dash import MAX_DASHES, dash_contours
-from frontend.scene import Color, PathData, Shape, Stroke, Verb
 
 # unit steps with rational lengths: axis steps and 3-4-5 triangles
 STEPS = [(1, 0), (0, 1), (-1, 0), (0, -1), (3, 4), (-4, 3), (3, -4), (-3, -4)]

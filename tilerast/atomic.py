@@ -41,11 +41,10 @@ def _create_beside(path: Path, keep_open: bool = False):
 
 
 @contextmanager
-def atomic_file(path: Path):
-    path = Path(path)
-    tmp = _create_beside(path)
+def _into_place(tmp: str, path: Path):
+    """Renames `tmp` over `path` when the block ends normally; removes it when it raises."""
     try:
-        yield tmp
+        yield
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -53,23 +52,24 @@ def atomic_file(path: Path):
         except FileNotFoundError:
             pass
         raise
+
+
+@contextmanager
+def atomic_file(path: Path):
+    path = Path(path)
+    tmp = _create_beside(path)
+    with _into_place(tmp, path):
+        yield tmp
 
 
 def write_atomic(path: Path, data: bytes) -> None:
     """`data` as the file `path`, appearing whole or not at all (as atomic_file writes it)."""
     path = Path(path)
     tmp, fd = _create_beside(path, keep_open=True)
-    try:
+    with _into_place(tmp, path):
         try:
             view = memoryview(data)
             while view:   # os.write may write less than asked (a signal, a full disk)
                 view = view[os.write(fd, view):]
         finally:
             os.close(fd)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
