@@ -155,19 +155,8 @@ class FilePool:
     def close(self, kill: bool = False) -> None:
         """End the workers; kill=True (Ctrl-C, an error): at once, and the temporaries of
         the files they were drawing removed."""
-        for c in self.conns:
-            try:
-                c.send(None)
-            except OSError:
-                pass
-        for p in self.procs:
-            if not kill:
-                p.join(timeout=2.0)
-            if p.is_alive():
-                p.kill()
-                p.join(timeout=1.0)
-        for c in self.conns:
-            c.close()
+        from tilerast.pool import stop_workers   # once a batch
+        stop_workers(self.procs, self.conns, None if kill else 2.0)
         self.procs, self.conns = [], []
         if kill:
             clean_temporaries([job for chunks in self._held.values() for chunk in chunks

@@ -207,19 +207,7 @@ class TilePool:
         """End the workers: each is asked to exit and given a second, or, with abandon=True
         (a frame left unfinished: Ctrl-C, a dead worker), killed at once, as the tiles it is
         drawing are of no use (a worker finishes its chunk before it reads a message)."""
-        for c in self._conns:
-            try:
-                c.send(None)
-            except OSError:
-                pass
-        for p in self._procs:
-            if not abandon:
-                p.join(timeout=1.0)   # its second to read the message and exit
-            if p.is_alive():
-                p.kill()
-                p.join(timeout=1.0)
-        for c in self._conns:
-            c.close()
+        stop_workers(self._procs, self._conns, None if abandon else 1.0)
         self._procs, self._conns = [], []
         # Dropped, not closed: frames handed out without a copy hold the mapping (numpy keeps
         # the mmap as their base, without a buffer export that close() would see), and it is
@@ -380,6 +368,25 @@ class TilePool:
             for c, p in list(pending.items()):
                 if not p.is_alive() and not c.poll():
                     _raise_dead(p, wait=0.0)
+
+
+def stop_workers(procs: list, conns: list, grace: float | None) -> None:
+    """Ends forked workers: each is sent None (its exit message) and given `grace` seconds to
+    leave, or, with grace=None, killed at once; a worker still alive then is killed. Then
+    their pipes are closed. The tile pool and directory mode's file pool both end so."""
+    for c in conns:
+        try:
+            c.send(None)
+        except OSError:
+            pass
+    for p in procs:
+        if grace is not None:
+            p.join(timeout=grace)
+        if p.is_alive():
+            p.kill()
+            p.join(timeout=1.0)
+    for c in conns:
+        c.close()
 
 
 def _raise_dead(p, wait: float) -> None:
