@@ -25,6 +25,7 @@ alone.
 """
 from __future__ import annotations
 
+import io
 import struct
 import zlib
 from collections import deque
@@ -51,6 +52,17 @@ def _chunk(f, kind: bytes, data: bytes) -> None:
     f.write(kind)
     f.write(data)
     f.write(struct.pack(">I", zlib.crc32(data, zlib.crc32(kind)) & 0xFFFFFFFF))
+
+
+def _start(f, w: int, h: int) -> None:
+    """The signature and the header of an 8-bit RGBA image, w x h."""
+    f.write(_SIGNATURE)
+    _chunk(f, b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0))
+
+
+def _band_rows(w: int) -> int:
+    """Rows a band of a w-wide frame holds: BAND_BYTES of pixels, at least one row."""
+    return max(1, BAND_BYTES // (w * 4))
 
 
 def filter_band(band: np.ndarray) -> np.ndarray:
@@ -122,9 +134,8 @@ def write_png(f, image: np.ndarray, threads: int = 1) -> None:
     h, w = image.shape[:2]
     if h == 0 or w == 0:
         raise ValueError(f"write_png wants at least one pixel, not {w} x {h}")
-    f.write(_SIGNATURE)
-    _chunk(f, b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0))  # 8-bit RGBA
-    rows = max(1, BAND_BYTES // (w * 4))
+    _start(f, w, h)
+    rows = _band_rows(w)
     bands = [(image, y, min(y + rows, h)) for y in range(0, h, rows)]
     repeats = _repeats(image, bands)
     fresh = _in_order(_band, [b for b, r in zip(bands, repeats) if r is None], threads)
@@ -148,20 +159,18 @@ def small_png(image: np.ndarray) -> bytes:
     same header for level 3, one raw deflate stream ended by Z_FINISH, its Adler-32), for a
     fraction of the calls (a 64 px icon's whole PNG takes about 50 us)."""
     h, w = image.shape[:2]
-    head = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)
-    data = zlib.compress(filter_band(image), ZLIB_LEVEL)
-    parts = [_SIGNATURE]
-    for kind, body in ((b"IHDR", head), (b"IDAT", data), (b"IEND", b"")):
-        parts += [struct.pack(">I", len(body)), kind, body,
-                  struct.pack(">I", zlib.crc32(body, zlib.crc32(kind)) & 0xFFFFFFFF)]
-    return b"".join(parts)
+    buf = io.BytesIO()
+    _start(buf, w, h)
+    _chunk(buf, b"IDAT", zlib.compress(filter_band(image), ZLIB_LEVEL))
+    _chunk(buf, b"IEND", b"")
+    return buf.getvalue()
 
 
 def is_small(image: np.ndarray) -> bool:
     """A valid frame that write_png writes as one band."""
     return (image.ndim == 3 and image.shape[2] == 4 and image.dtype == np.uint8
             and image.shape[0] * image.shape[1] > 0
-            and image.shape[0] <= max(1, BAND_BYTES // (image.shape[1] * 4)))
+            and image.shape[0] <= _band_rows(image.shape[1]))
 
 
 def write_png_atomic(image, path: Path, threads: int = 1) -> None:
