@@ -18,7 +18,6 @@ paint-order a permutation of PAINT_ORDER.
 from __future__ import annotations
 
 import re
-from functools import lru_cache
 from typing import NamedTuple
 
 from frontend.scene import Color, FillRule, LineCap, LineJoin
@@ -135,11 +134,6 @@ def _transform(t, parent):
 
 
 def _dasharray(t, parent):
-    return _dash_list(t)
-
-
-@lru_cache(maxsize=1024)   # a sheet's classes repeat a few patterns thousands of times
-def _dash_list(t: str):
     """None (solid) or a tuple of lengths; negative or unparsable lists are invalid."""
     t = t.strip()
     if t == "none":
