@@ -87,40 +87,45 @@ def _one(name: str, a: list[float]) -> Affine:
     return Affine.skew_y(a[0])
 
 
-@lru_cache(maxsize=4096)   # the same transform string recurs across many elements
-def parse_transform(text: str | None) -> Affine | None:
-    """A transform list as one `Affine` (leftmost applied last), or None when invalid."""
-    if text is None:
-        return Affine()
-    result, pos, n = Affine(), 0, len(text)
-    if not text.strip():
-        return result
-    if _PLAIN_LIST.fullmatch(text):   # items read in one findall, not matched one by one
-        for name, body in _ITEM.findall(text):
-            item = _item(name, body)
-            if item is None:
-                return None
-            result = result @ item
-        return result if all(map(math.isfinite, result)) else None
+def _split_items(text: str) -> list[tuple[str, str]] | None:
+    """A transform list's (function, argument text) pairs, or None when it is not a list of
+    items apart by whitespace or one comma. The plain form (_PLAIN_LIST) is split by one
+    findall; anything else item by item."""
+    if _PLAIN_LIST.fullmatch(text):
+        return _ITEM.findall(text)
+    out, pos, n = [], 0, len(text)
     while True:
         m = _ITEM.match(text, pos)
         if not m:
             return None
-        item = _item(m.group(1), m.group(2))
-        if item is None:
-            return None
-        result = result @ item
+        out.append((m.group(1), m.group(2)))
         pos = m.end()
         if pos == n:
-            break
+            return out
         sep = _SEP.match(text, pos)
         if sep:
             pos = sep.end()
             if pos == n:
                 return None   # a trailing comma
-    if not all(map(math.isfinite, result)):
+
+
+@lru_cache(maxsize=4096)   # the same transform string recurs across many elements
+def parse_transform(text: str | None) -> Affine | None:
+    """A transform list as one `Affine` (leftmost applied last), or None when invalid."""
+    if text is None:
+        return Affine()
+    result = Affine()
+    if not text.strip():
+        return result
+    items = _split_items(text)
+    if items is None:
         return None
-    return result
+    for name, body in items:
+        item = _item(name, body)
+        if item is None:
+            return None
+        result = result @ item
+    return result if all(map(math.isfinite, result)) else None
 
 
 def parse_view_box(text: str | None) -> tuple[float, float, float, float] | None:
