@@ -26,7 +26,6 @@ import re
 
 from .units import NUMBER
 
-_WSP = " \t\r\n"
 _NUM = re.compile(r"[ \t\r\n]*(%s)[ \t\r\n]*,?[ \t\r\n]*" % NUMBER)
 _FLAG = re.compile(r"[ \t\r\n]*([01])[ \t\r\n]*,?[ \t\r\n]*")
 _CMD = re.compile(r"[ \t\r\n]*([MmZzLlHhVvCcSsQqTtAa])[ \t\r\n]*")
