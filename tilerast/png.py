@@ -9,13 +9,14 @@ How: every band of rows (about BAND_BYTES of pixels) is filtered (PNG filter 1, 
 byte minus the byte one pixel to its left, which makes flat areas zeros) and compressed on its
 own as raw deflate, ended by a sync flush (the last band by the final block), so the bands
 joined in order are one deflate stream, as pigz builds one. The zlib header goes before the
-first band and the stream's Adler-32, combined from the bands' own, after the last. zlib
-compresses outside Python's lock, so threads scale; a band starts with an empty window, which
+first band and the stream's Adler-32, combined from the bands' own, after the last. The
+deflate is zlib-ng's (the `zlib-ng` package: zlib's format and API, SIMD match finding),
+which compresses outside Python's lock, so threads scale; a band starts with an empty window, which
 costs well under 1 % of size at a MiB a band. Since a band's compressed bytes depend on its
 rows alone, a band whose rows repeat an earlier band's (the flat background of a mostly empty
 canvas; a_rect, one flat colour, is 64 such bands at 4096^2) reuses that band's bytes instead
 of compressing them again: the same file, for the cost of a comparison. A frame of one band
-(an icon) is built in memory by one zlib.compress call (small_png: the same bytes) and
+(an icon) is built in memory by one compress call (small_png: the same bytes) and
 written in one write.
 
 Why not Pillow: its encoder tries filters per row, which is slower for files of about the
@@ -27,23 +28,26 @@ from __future__ import annotations
 
 import io
 import struct
-import zlib
 from collections import deque
 from pathlib import Path
 
 import numpy as np
+from zlib_ng import zlib_ng as zlib
 
 from .atomic import atomic_file, write_atomic
 
 # A MiB of pixels a band: big buffers for zlib, few bands lost to an empty window, little
 # memory in flight (a 16384-wide frame gives 16-row bands).
 BAND_BYTES = 1 << 20
-# zlib level 3, not zlib's and Pillow's default 6: about twice as fast for files about a tenth
-# larger (bench/RESULTS.md, "Measurements behind constants"). The CLI writes every PNG at it.
-ZLIB_LEVEL = 3
+# zlib-ng level 2: on seven bench scenes' 4096^2 frames (b..h) the whole writer takes 2.0-2.9x
+# less CPU than with zlib's level 3, the level used before, for files 6 % smaller in all
+# (smaller on six, 4 % larger on d_image8x's photograph); level 1 is 30 % faster again but 37 % larger, and the
+# run-length strategy fast but twice the size on text (bench/RESULTS.md, "PNG encode with
+# zlib-ng"). The CLI writes every PNG at it.
+ZLIB_LEVEL = 2
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _FILTER_SUB = 1
-_ZLIB_HEADER = b"\x78\x5e"   # deflate, 32 KiB window, "fast" level class; a multiple of 31
+_ZLIB_HEADER = b"\x78\x5e"   # deflate, 32 KiB window, "fast" level class (2-5); a multiple of 31
 _ADLER_BASE = 65521
 
 
@@ -155,8 +159,8 @@ def write_png(f, image: np.ndarray, threads: int = 1) -> None:
 
 def small_png(image: np.ndarray) -> bytes:
     """The PNG write_png writes for a frame of one band, built in memory: its rows
-    compressed by one zlib.compress call, which gives the same bytes as the band path (the
-    same header for level 3, one raw deflate stream ended by Z_FINISH, its Adler-32), for a
+    compressed by one compress call, which gives the same bytes as the band path (the
+    same header for level 2, one raw deflate stream ended by Z_FINISH, its Adler-32), for a
     fraction of the calls (a 64 px icon's whole PNG takes about 50 us)."""
     h, w = image.shape[:2]
     buf = io.BytesIO()

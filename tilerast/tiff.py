@@ -13,20 +13,21 @@ or interrupted render leaves no truncated file.
 """
 from __future__ import annotations
 
-import zlib
 from pathlib import Path
 from typing import Iterable
 
 import numpy as np
+from zlib_ng import zlib_ng as zlib
 
 from .atomic import atomic_file
 
 # 256 x 256 x 4 bytes = 256 KiB a tile: big enough for zlib's window to pay, small enough for
 # a viewer to read a region without decoding much beside it (GDAL and libvips default to 256).
 TIFF_TILE = 256
-# zlib level 3, as for PNG output (tilerast.png.ZLIB_LEVEL: about twice level 6's speed for
-# files 7-14 % larger)
-ZLIB_LEVEL = 3
+# zlib-ng level 2, as for PNG output (tilerast.png.ZLIB_LEVEL): on 256^2 tiles of four bench
+# scenes' 4096^2 frames 2.3x faster than zlib's level 3, the level used before, for files
+# 0-16 % larger (h_text's the most)
+ZLIB_LEVEL = 2
 
 
 def compress_band(band: np.ndarray, tile: int = TIFF_TILE, level: int = ZLIB_LEVEL) -> list:
