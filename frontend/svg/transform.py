@@ -114,9 +114,62 @@ def parse_transform(text: str | None) -> Affine | None:
     """A transform list as one `Affine` (leftmost applied last), or None when invalid."""
     if text is None:
         return Affine()
-    result = Affine()
     if not text.strip():
-        return result
+        return Affine()
+    got = _plain_transform(text)
+    return _general_transform(text) if got is _GENERAL else got
+
+
+_GENERAL = object()   # _plain_transform's "not the plain form: ask the general reader"
+_WS = " \t\r\n"
+# one item of plain numbers with what follows it up to the next item: whitespace, at most
+# one comma; the whole match is captured so that findall's items can be seen to cover the text
+_PLAIN_ITEM = re.compile(r"((matrix|translate|scale|rotate|skewX|skewY)%s\(%s(%s)%s\)%s,?%s)"
+                         % (_WSP, _WSP, _PLAIN_BODY.pattern, _WSP, _WSP, _WSP))
+
+
+def _plain_transform(text: str):
+    """The list in the form nearly every file writes (valid items of plain numbers, apart
+    by whitespace or one comma) as an `Affine`, with the general reader's arithmetic, in
+    half its time (e_xform: 5,461 distinct lists, no cache hit); `_GENERAL` for anything
+    else, invalid lists included."""
+    start = len(text) - len(text.lstrip(_WS))
+    items = _PLAIN_ITEM.findall(text, start)
+    # findall skips what does not match: the items are the whole text only when their
+    # lengths add up to it
+    if sum(len(m[0]) for m in items) != len(text) - start or text.rstrip(_WS)[-1:] == ",":
+        return _GENERAL
+    a, b, c, d, e, f = 1.0, 0.0, 0.0, 1.0, 0.0, 0.0
+    for _, name, body in items:
+        args = list(map(float, body.replace(",", " ").split()))
+        n = len(args)
+        if n not in _ARITY[name]:
+            return _GENERAL
+        # the item as _one makes it, then `result @ item` as Affine.__matmul__ computes it;
+        # an infinite number (past 1.8e308) makes translate and scale infinite, which the
+        # finite check at the end sees, and the rest raise on it
+        if name == "translate":
+            m = (1.0, 0.0, 0.0, 1.0, args[0], args[1] if n == 2 else 0.0)
+        elif name == "scale":
+            m = (args[0], 0.0, 0.0, args[1] if n == 2 else args[0], 0.0, 0.0)
+        elif not all(map(math.isfinite, args)):
+            return _GENERAL
+        elif name == "rotate" and n == 1:
+            r = math.radians(args[0])
+            cs, sn = math.cos(r), math.sin(r)
+            m = (cs, sn, -sn, cs, 0.0, 0.0)
+        else:
+            m = _one(name, args)
+        ma, mb, mc, md, me, mf = m
+        a, b, c, d, e, f = (a * ma + c * mb, b * ma + d * mb, a * mc + c * md, b * mc + d * md,
+                            a * me + c * mf + e, b * me + d * mf + f)
+    result = Affine(a, b, c, d, e, f)
+    return result if items and all(map(math.isfinite, result)) else _GENERAL
+
+
+def _general_transform(text: str) -> Affine | None:
+    """parse_transform for any non-blank text, one item at a time."""
+    result = Affine()
     items = _split_items(text)
     if items is None:
         return None
