@@ -27,7 +27,11 @@ _POINT_SPLIT = re.compile("(%s)" % NUMBER)
 _POINT_SEP = re.compile(r"[ \t\r\n]*,?[ \t\r\n]*")
 _PLAIN_SEPS = frozenset({"", " ", ",", ", "})   # valid, and all that most files use
 # a character no plain list has, or a comma first or after a comma
-_NOT_PLAIN = re.compile(r"[^0-9.eE+\-, \t\r\n]|(?:\A|,)[ \t\r\n]*,")
+# what makes a number list not plain: another character, or two commas with only whitespace
+# between them (a comma first is tested with lstrip; one alternation here, searched at every
+# position, cost four times the two simple searches)
+_NOT_PLAIN_CHAR = re.compile(r"[^0-9.eE+\-, \t\r\n]")
+_TWO_COMMAS = re.compile(r",[ \t\r\n]*,")
 
 _VERB_POINTS = np.array([VERB_POINTS[Verb(i)] for i in range(len(Verb))], np.int64)
 _M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CUBIC), \
@@ -205,7 +209,8 @@ def _plain_numbers(text: str) -> list[float] | None:
     numbers, no comma first), read with str.split and float; None for any other text. With
     the characters limited to digits, signs, points and e/E, float() accepts exactly what
     the grammar's number matches, and "1-2" (two numbers to the grammar) is no float."""
-    if _NOT_PLAIN.search(text):
+    if _NOT_PLAIN_CHAR.search(text) or _TWO_COMMAS.search(text) or \
+            text.lstrip(" \t\r\n").startswith(","):
         return None
     try:
         return list(map(float, text.replace(",", " ").split()))
@@ -272,12 +277,24 @@ def ellipse_path(cx: float, cy: float, rx: float, ry: float) -> PathData:
 def poly_path(points: np.ndarray, closed: bool) -> PathData:
     """A polyline (or a polygon when `closed`) through `points`, built without a Python loop."""
     n = len(points)
-    verbs = np.empty(n + (1 if closed else 0), np.uint8)
-    verbs[:] = _L   # not np.full, whose Python set-up costs more than a triangle's verbs
-    verbs[0] = _M
-    if closed:
-        verbs[-1] = _Z
-    return PathData(verbs, np.ascontiguousarray(points, np.float64))
+    template = _POLY_VERBS.get((n, closed))
+    if template is None:
+        template = np.empty(n + (1 if closed else 0), np.uint8)
+        template[:] = _L
+        template[0] = _M
+        if closed:
+            template[-1] = _Z
+        if n <= _POLY_CACHED:
+            _POLY_VERBS[(n, closed)] = template
+        else:
+            return PathData(template, np.ascontiguousarray(points, np.float64))
+    # a copy of the verbs made before: a fifth of making them (10,000 triangles), and each
+    # path owns its arrays as before
+    return PathData(template.copy(), np.ascontiguousarray(points, np.float64))
+
+
+_POLY_VERBS: dict = {}   # (point count, closed) -> the verbs of such a polyline or polygon
+_POLY_CACHED = 64        # short lists recur (triangles, quads); a long one is its own
 
 
 SHAPES = frozenset({"rect", "circle", "ellipse", "line", "polyline", "polygon", "path"})
