@@ -179,6 +179,10 @@ class StyleSheet:
                     stack.append((child, entry[0], entry[1]))
 
 
+    def matches(self, el) -> bool:
+        """Whether a rule of the sheet matches `el` (declaring anything)."""
+        return el in self._matched
+
     def declares(self, el, names) -> bool:
         """Whether a rule of the sheet that matches `el` declares a property of `names`."""
         sheet = self._matched.get(el)

@@ -44,6 +44,13 @@ from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
 MAX_USE_NODES = 20_000
 MAX_USE_DEPTH = 64         # nested <use> expansions; real files stay in single digits
 CONTAINERS = {"g", "a", "switch"}
+IDENTITY = Affine()   # the transform of an element without one, known to be invertible
+# The attributes through which an element gets an effect (Effects.wrap: clip-path, mask,
+# and the CSS-only mix-blend-mode and isolation, which need a style attribute or a sheet), a
+# filter (FilterParser.text) or an unsupported property (unsupported.check). An element of a
+# known tag with none of them and no sheet rule has nothing for those three to do (its
+# non-inherited properties are the initial ones), so the walk skips them: 2-3 us an element.
+_EFFECT_KEYS = frozenset({"style", "clip-path", "mask", "filter"} | unsupported.PROPERTIES.keys())
 
 
 def intrinsic_size(root) -> tuple[float, float, tuple | None]:
@@ -138,6 +145,9 @@ class _Resolver:
 
     # ------------------------------------------------------------------ elements
     def element_transform(self, el, style, vp) -> Affine:
+        if style["transform"] is None and "transform" not in el.attrib and \
+                "transform-origin" not in el.attrib:
+            return IDENTITY   # most elements: no Affine made, compared or tested
         if style["transform"] is not None:
             t = style["transform"]
         else:
@@ -164,8 +174,10 @@ class _Resolver:
         stroke = None
         stroke_paint = None if el is not None and patterns.recursive(el, "stroke") else \
             self.paint(style["stroke"], style, path, vp)
+        if stroke_paint is None or not strokable:
+            return fill, stroke
         width = to_user(style["stroke-width"], vp, "xy")
-        if stroke_paint is not None and width > 0 and strokable:
+        if width > 0:
             dashes, offset = dash_pattern(style, vp)
             stroke = Stroke(stroke_paint, width, style["stroke-opacity"],
                             style["stroke-linecap"], style["stroke-linejoin"],
@@ -332,11 +344,17 @@ class _Resolver:
 
     def walk(self, stack) -> None:
         known = SHAPES | CONTAINERS | {"svg", "use", "image", "symbol", "text"}
+        vp_key = (None, None)
         while stack:
             el, pstyle, parent, size, chain, override = stack.pop()
             tag = el.tag
-            unsupported.check(el, self.warn, self.sheet)
-            if tag not in known or (tag == "symbol" and override is None):
+            plain = tag in known and tag not in unsupported.ELEMENTS and \
+                _EFFECT_KEYS.isdisjoint(el.attrib) and not self.sheet.matches(el)
+            if not plain:
+                unsupported.check(el, self.warn, self.sheet)
+                if tag not in known:
+                    continue
+            if tag == "symbol" and override is None:
                 continue
             if chain:
                 self.use_nodes += 1
@@ -347,19 +365,24 @@ class _Resolver:
             style = compute_style(el, pstyle, self.sheet)
             if style["display"] == "none":
                 continue
-            vp = Viewport(size[0], size[1], style["font-size"])
+            if size is not vp_key[0] or style["font-size"] is not vp_key[1]:
+                # the same objects as the last element's (siblings and children share
+                # their parent's size tuple and inherit its font-size object): its viewport
+                vp_key = (size, style["font-size"])
+                vp = Viewport(size[0], size[1], style["font-size"])
             self.size = size
             # SVG 1.1 has no transform on <symbol>, and resvg's tests ignore it
-            transform = self.element_transform(el, style, vp) if tag != "symbol" else Affine()
-            if not transform.is_invertible():
+            transform = self.element_transform(el, style, vp) if tag != "symbol" else IDENTITY
+            if transform is not IDENTITY and not transform.is_invertible():
                 continue   # a degenerate transform renders nothing, as in resvg
             style = context_paint.descend(style, transform)
-            wrapped = self.effects.wrap(el, style, vp, transform, parent)
-            if wrapped is None:
-                continue   # an invalid clip-path or mask reference: not rendered
-            parent, transform = wrapped
-            children = None
-            ftext = self.filters.text(el)
+            children = ftext = None
+            if not plain:
+                wrapped = self.effects.wrap(el, style, vp, transform, parent)
+                if wrapped is None:
+                    continue   # an invalid clip-path or mask reference: not rendered
+                parent, transform = wrapped
+                ftext = self.filters.text(el)
             if ftext is not None and ftext.strip() != "none" and tag != "svg":
                 # the filtered element's own group; it takes the transform and opacity
                 grp = Group(transform=transform, opacity=style["opacity"], id=el.get("id", ""),
@@ -394,4 +417,13 @@ class _Resolver:
 
 def resolve_document(root, base_dir: str | None, warnings: list[str], fonts=None) -> Scene:
     """`fonts`: a `frontend.text.fontdb.FontOptions` (None: the defaults)."""
-    return _Resolver(root, base_dir, warnings, fonts).run(root)
+    resolver = _Resolver(root, base_dir, warnings, fonts)
+    try:
+        return resolver.run(root)
+    finally:
+        # The resolver and its helpers refer to each other (Effects.r, bound methods and
+        # lambdas handed to PaintServers, MarkerPlacer, ...), a cycle that holds the id and
+        # parent maps and through them the whole element tree: only the cycle collector
+        # would free it (10,000 elements of b_tris10k), and every collection until then
+        # walks them. Emptying the resolver breaks the cycle, so the tree goes now.
+        resolver.__dict__.clear()
