@@ -3,11 +3,12 @@ any text a fast reader either declines (and the general reader decides) or gives
 the general reader's value, bit for bit (signed zeros included)."""
 from __future__ import annotations
 
+import re
 import struct
 
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from frontend.svg import transform
+from frontend.svg import pathdata, transform
 
 MANY = settings(max_examples=3000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -61,3 +62,21 @@ def test_plain_transform_takes_the_common_forms():
         got = transform._plain_transform(text)
         assert got is not transform._GENERAL, text
         assert _bits(got) == _bits(transform._general_transform(text)), text
+
+
+_OLD_NOT_PLAIN = re.compile(r"[^0-9.eE+\-, \t\r\n]|(?:\A|,)[ \t\r\n]*,")   # one search
+
+
+def _plain_numbers_reference(text):
+    if _OLD_NOT_PLAIN.search(text):
+        return None
+    try:
+        return list(map(float, text.replace(",", " ").split()))
+    except ValueError:
+        return None
+
+
+@MANY
+@given(st.text(alphabet="0123456789.,,,   e-+\t\nx", max_size=30))
+def test_plain_numbers_test_is_the_single_search(text):
+    assert pathdata._plain_numbers(text) == _plain_numbers_reference(text), text
