@@ -85,7 +85,7 @@ def parse_paint(text: str):
         return CURRENT
     if t in CONTEXT:
         return t
-    m = _URL.match(t)
+    m = _URL.match(t) if t.startswith("url(") else None   # most paints are colours: no regex
     if m:
         rest = m.group(2).strip()
         fallback = MISSING if not rest else parse_paint(rest)
@@ -238,7 +238,8 @@ def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:
     out = parent | _NOT_INHERITED_INITIAL
     decls = declared(el, sheet)
     # font-size and color first: em lengths and currentColor depend on them.
-    names = sorted(decls, key=lambda n: n not in _FIRST) if _FIRST & decls.keys() else decls
+    names = decls if _FIRST.isdisjoint(decls) else \
+        sorted(decls, key=lambda n: n not in _FIRST)
     for name in names:
         text = decls[name]
         value = _VALUES.get((name, text), _VALUES)   # a hit: parsed before, never `inherit`
