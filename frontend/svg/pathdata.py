@@ -26,13 +26,13 @@ from .units import NUMBER, Viewport, length_attr
 _POINT_SPLIT = re.compile("(%s)" % NUMBER)
 _POINT_SEP = re.compile(r"[ \t\r\n]*,?[ \t\r\n]*")
 _PLAIN_SEPS = frozenset({"", " ", ",", ", "})   # valid, and all that most files use
-# a character no plain list has, or a comma first or after a comma
 # what makes a number list not plain: another character, or two commas with only whitespace
 # between them (a comma first is tested with lstrip; one alternation here, searched at every
 # position, cost four times the two simple searches)
 _NOT_PLAIN_CHAR = re.compile(r"[^0-9.eE+\-, \t\r\n]")
 _TWO_COMMAS = re.compile(r",[ \t\r\n]*,")
 
+_CASE = {c: (c.lower(), c.islower()) for c in "MmZzLlHhVvCcSsQqTtAa"}   # (lower, relative)
 _VERB_POINTS = np.array([VERB_POINTS[Verb(i)] for i in range(len(Verb))], np.int64)
 _M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CUBIC), \
     int(Verb.CLOSE)
@@ -41,12 +41,16 @@ _M, _L, _Q, _C, _Z = int(Verb.MOVE), int(Verb.LINE), int(Verb.QUAD), int(Verb.CU
 def _arc_to_cubics(x0, y0, rx, ry, phi_deg, large, sweep, x, y) -> list[tuple]:
     """SVG 2 appendix B.2.4 endpoint-to-centre conversion, then one cubic per <= 90 degrees.
     Returns control/end point triples; a zero radius gives an empty list (the caller draws a
-    line), equal endpoints give nothing at all."""
+    line), equal endpoints give nothing at all, and None when the centre form cannot be
+    computed in doubles (a radius whose square is 0, near 1e-160, or radii near 1.8e308):
+    the caller draws a line, as resvg (kurbo) does for radii up to 1e-5."""
     phi = math.radians(phi_deg % 360.0)
     cphi, sphi = math.cos(phi), math.sin(phi)
     dx2, dy2 = (x0 - x) / 2.0, (y0 - y) / 2.0
     x1p, y1p = cphi * dx2 + sphi * dy2, -sphi * dx2 + cphi * dy2
     rx, ry = abs(rx), abs(ry)
+    if rx * rx == 0.0 or ry * ry == 0.0:
+        return None
     lam = (x1p * x1p) / (rx * rx) + (y1p * y1p) / (ry * ry)
     if lam > 1.0:   # radii too small: scale them up until the ellipse just fits (B.2.5)
         s = math.sqrt(lam)
@@ -63,6 +67,8 @@ def _arc_to_cubics(x0, y0, rx, ry, phi_deg, large, sweep, x, y) -> list[tuple]:
     vx, vy = (-x1p - cxp) / rx, (-y1p - cyp) / ry
     theta1 = math.atan2(uy, ux)
     dtheta = math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
+    if not math.isfinite(dtheta):   # NaN: the segment count below cannot be computed
+        return None
     if not sweep and dtheta > 0:
         dtheta -= 2 * math.pi
     elif sweep and dtheta < 0:
@@ -97,15 +103,26 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
     errors: list[str] = []
     open_subpath = False             # a MOVE is emitted and not yet closed
     for cmd, args in scan_path(d, errors):
-        lc = cmd.lower()
-        rel = cmd.islower()
+        lc, rel = _CASE[cmd]
         ox, oy = (cx, cy) if rel else (0.0, 0.0)
-        if lc != "m" and lc != "z" and not open_subpath:
+        if not open_subpath and lc != "m" and lc != "z":
             verbs.append(_M)       # drawing after a closepath starts at the subpath start
             pts.append((cx, cy))
             open_subpath = True
         ctrl = None
-        if lc == "m":
+        # the commonest commands tested first (a tiger-like file is mostly curves and lines)
+        if lc == "c":
+            p1 = (args[0] + ox, args[1] + oy)
+            p2 = (args[2] + ox, args[3] + oy)
+            cx, cy = args[4] + ox, args[5] + oy
+            verbs.append(_C)
+            pts.extend((p1, p2, (cx, cy)))
+            ctrl = p2
+        elif lc == "l":
+            cx, cy = args[0] + ox, args[1] + oy
+            verbs.append(_L)
+            pts.append((cx, cy))
+        elif lc == "m":
             cx, cy = args[0] + ox, args[1] + oy
             sx, sy = cx, cy
             if verbs and verbs[-1] == _M:
@@ -119,25 +136,18 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
                 verbs.append(_Z)
             cx, cy = sx, sy
             open_subpath = False
-        elif lc in "lhv":
-            if lc == "l":
-                cx, cy = args[0] + ox, args[1] + oy
-            elif lc == "h":
+        elif lc in "hv":
+            if lc == "h":
                 cx = args[0] + ox
             else:
                 cy = args[0] + oy
             verbs.append(_L)
             pts.append((cx, cy))
-        elif lc in "cs":
-            if lc == "c":
-                p1 = (args[0] + ox, args[1] + oy)
-                rest = args[2:]
-            else:
-                p1 = (2 * cx - last_ctrl[0], 2 * cy - last_ctrl[1]) \
-                    if last_cmd in "cs" and last_ctrl else (cx, cy)
-                rest = args
-            p2 = (rest[0] + ox, rest[1] + oy)
-            cx, cy = rest[2] + ox, rest[3] + oy
+        elif lc == "s":
+            p1 = (2 * cx - last_ctrl[0], 2 * cy - last_ctrl[1]) \
+                if last_cmd in "cs" and last_ctrl else (cx, cy)
+            p2 = (args[0] + ox, args[1] + oy)
+            cx, cy = args[2] + ox, args[3] + oy
             verbs.append(_C)
             pts.extend((p1, p2, (cx, cy)))
             ctrl = p2
@@ -155,13 +165,16 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
             ctrl = p1
         else:   # arc
             x, y = args[5] + ox, args[6] + oy
-            if args[0] == 0.0 or args[1] == 0.0:
+            tris = None
+            if args[0] != 0.0 and args[1] != 0.0 and (x, y) != (cx, cy):
+                tris = _arc_to_cubics(cx, cy, args[0], args[1], args[2], args[3] != 0.0,
+                                      args[4] != 0.0, x, y)
+            if tris is None:   # a zero radius, or radii too large to compute: a line
                 if (x, y) != (cx, cy):
                     verbs.append(_L)
                     pts.append((x, y))
-            elif (x, y) != (cx, cy):
-                for tri in _arc_to_cubics(cx, cy, args[0], args[1], args[2],
-                                          args[3] != 0.0, args[4] != 0.0, x, y):
+            else:
+                for tri in tris:
                     verbs.append(_C)
                     pts.extend(tri)
             cx, cy = x, y
@@ -169,8 +182,8 @@ def parse_path(d: str | None) -> tuple[PathData, str | None]:
         last_cmd = lc
     error = errors[0] if errors else None
     path = _build(verbs, pts)
-    bad = ~np.isfinite(path.points).all(axis=1)
-    if bad.any():   # coordinates that overflowed to infinity: an error at that segment
+    if not np.isfinite(path.points).all():   # coordinates that overflowed to infinity:
+        bad = ~np.isfinite(path.points).all(axis=1)   # an error at the first such segment
         ends = np.cumsum(_VERB_POINTS[path.verbs])
         cut = int(np.searchsorted(ends, int(np.argmax(bad)), side="right"))
         keep = int(ends[cut - 1]) if cut else 0

@@ -218,3 +218,13 @@ def test_plain_point_numbers_are_the_split_readers(text):
     plain = pathdata._plain_numbers(text)
     if plain is not None:
         assert (plain, None) == pathdata._numbers_in_turn(text)
+
+
+def test_arcs_beyond_double_range_are_lines():
+    """Radii whose centre form overflows or whose squares underflow raised before; the arc is
+    flat in the limit, a line to its endpoint (resvg draws radii up to 1e-5 as lines)."""
+    for r in ("1e308 1e308", "13 1e-320", "1e-170 5"):
+        path, err = parse_path("M0 0 A %s 0 1 1 10 5 L 20 0" % r)
+        assert err is None
+        assert list(path.verbs) == [Verb.MOVE, Verb.LINE, Verb.LINE]
+        assert path.points.tolist() == [[0, 0], [10, 5], [20, 0]]
