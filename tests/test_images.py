@@ -353,7 +353,7 @@ def test_decoded_pixels_are_pillows_rgba_for_every_mode(mode, view, monkeypatch)
     """Pillow's storage seen without a copy (RGB as RGBX), and the copies where a Pillow
     cannot export it, give what convert gives."""
     if not view:
-        monkeypatch.setattr(image_source, "pixels_view", lambda im: None)
+        monkeypatch.setattr(pillow_pixels, "pixels_view", lambda im: None)
     src = Image.fromarray(np.random.default_rng(2).integers(0, 256, (7, 9, 4), np.uint8), "RGBA")
     buf = io.BytesIO()
     src.convert(mode).save(buf, format="TIFF" if mode == "CMYK" else "PNG")

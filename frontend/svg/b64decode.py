@@ -1,7 +1,8 @@
 """Base64 text of a data: URI into bytes, in one pass over the text.
 
-Input: the payload as bytes (ASCII). Output: `decode_plain(text)` -> the decoded bytes, or None
-when the text is not plain base64, and the caller decodes it the lenient way (binascii).
+Input: the payload as bytes (ASCII), or any buffer of them. Output: `decode_plain(text)` -> the
+decoded bytes (as a memoryview: a 16 MB image is not copied again), or None when the text is
+not plain base64, and the caller decodes it the lenient way (binascii).
 
 Plain base64 here: the alphabet A-Z a-z 0-9 + / and whitespace (" \\t\\n\\r\\f\\v", which SVG
 files wrap long payloads with), then at most the padding the length calls for ('=' after 2 or
@@ -74,7 +75,7 @@ def _decode(text, table, out):
     return -1
 
 
-def decode_plain(text: bytes) -> bytes | None:
+def decode_plain(text) -> memoryview | None:
     out = np.empty(len(text) // 4 * 3 + 3, np.uint8)
     n = _decode(np.frombuffer(text, np.uint8), _TABLE, out)
-    return out[:n].tobytes() if n >= 0 else None
+    return memoryview(out)[:n] if n >= 0 else None

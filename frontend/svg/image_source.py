@@ -9,6 +9,10 @@ Safety rules: only `data:` URIs (base64 or percent-encoded) and relative paths t
 inside `base_dir` (no absolute paths, no `..` escapes, no symlink escapes, no URL schemes
 such as http: or file:). An image whose header promises more than `MAX_PIXELS` pixels is
 refused before its pixels are decoded; truncated or corrupt data is a warning.
+
+Decoders: 8-bit RGB and RGBA PNGs (most embedded images) by frontend.svg.png_decode, which
+is faster than Pillow and gives Pillow's pixels; every other file, and a PNG that module
+leaves (other formats, broken data), by Pillow, imported only then.
 """
 from __future__ import annotations
 
@@ -20,15 +24,14 @@ import re
 from urllib.parse import unquote, unquote_to_bytes
 
 import numpy as np
-from PIL import Image, UnidentifiedImageError
 
+from . import png_decode
 from .b64decode import decode_plain
-from .pillow_pixels import one_block, pixels_view
 
 MAX_PIXELS = 2 ** 26          # 64 Mpx: 256 MiB of RGBA, far above any sane SVG image
 MAX_FILE_BYTES = 256 << 20    # a compressed image larger than this is refused unread
 
-_DATA = re.compile(r"\s*data:([^,]*?),(.*)\Z", re.S | re.I)
+_DATA = re.compile(r"\s*data:([^,]*?),", re.S | re.I)   # the payload is what follows
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
 _WHITESPACE = b" \t\n\r\f\v"
 
@@ -39,6 +42,7 @@ def _rgba(im, w: int, h: int) -> np.ndarray:
     Pillow's own storage where it can export it (pillow_pixels), else one copy. Pillow keeps
     an RGB pixel in four bytes, the fourth 255, so an RGB image's storage is its RGBA; the
     fourth byte is checked rather than assumed."""
+    from .pillow_pixels import one_block, pixels_view
     if im.mode == "RGB":
         px = pixels_view(im)
         if px is None:
@@ -52,7 +56,23 @@ def _rgba(im, w: int, h: int) -> np.ndarray:
     return px if px is not None else np.frombuffer(im.tobytes(), np.uint8).reshape(h, w, 4)
 
 
-def decode_image(raw: bytes) -> tuple[np.ndarray | None, str | None]:
+def decode_image(raw) -> tuple[np.ndarray | None, str | None]:
+    """An image file's bytes (any buffer) -> (pixels, None) or (None, warning)."""
+    png = png_decode.read_header(raw)
+    if png is not None:   # the common PNG, decoded here (frontend.svg.png_decode)
+        if png.width * png.height > MAX_PIXELS:
+            return None, "image: %dx%d is over the %d-pixel limit" % (
+                png.width, png.height, MAX_PIXELS)
+        pixels = png_decode.decode_pixels(raw, png)
+        if pixels is not None:
+            return pixels, None
+    return _pillow_decode(raw)
+
+
+def _pillow_decode(raw) -> tuple[np.ndarray | None, str | None]:
+    """Every other image, and a PNG frontend.svg.png_decode leaves to Pillow."""
+    from PIL import Image, UnidentifiedImageError   # 20-40 ms: only for such images
+    from .pillow_pixels import one_block
     try:
         with Image.open(io.BytesIO(raw)) as im:
             w, h = im.size
@@ -71,23 +91,28 @@ def decode_image(raw: bytes) -> tuple[np.ndarray | None, str | None]:
             if str(exc) else "image: cannot decode"
 
 
-def _data_uri(meta: str, payload: str) -> tuple[np.ndarray | None, str | None]:
+def _data_uri(href: str, meta: str, start: int) -> tuple[np.ndarray | None, str | None]:
+    """The image of a data: URI whose payload is href[start:] (not sliced out: a 4096^2
+    image's payload is 21 MB, each copy of it a few ms)."""
     meta_l = meta.lower()
     if "svg" in meta_l:
         return None, "image: SVG images are not supported"
     if meta_l.rstrip().endswith(";base64"):
         # percent-escapes inside base64 are rare, so unquote only when there is one
-        text = (unquote(payload) if "%" in payload else payload).encode("latin-1", "replace")
-        raw = decode_plain(text)
+        if href.find("%", start) >= 0:
+            text, start = unquote(href[start:]).encode("latin-1", "replace"), 0
+        else:   # latin-1 keeps one byte per character, so the payload stays at `start`
+            text = href.encode("latin-1", "replace")
+        raw = decode_plain(memoryview(text)[start:])
         if raw is None:   # not plain base64: decoded leniently, as browsers do
-            text = text.translate(None, _WHITESPACE)
+            text = text[start:].translate(None, _WHITESPACE)
             text += b"=" * (-len(text) % 4)   # tolerate missing padding
             try:
                 raw = base64.b64decode(text, validate=False)
             except (binascii.Error, ValueError):
                 return None, "image: invalid base64 data"
     else:
-        raw = unquote_to_bytes(payload)
+        raw = unquote_to_bytes(href[start:])
     return decode_image(raw)
 
 
@@ -117,7 +142,7 @@ def load_image(href: str | None, base_dir: str | None) -> tuple[np.ndarray | Non
         return None, "image: no href"
     m = _DATA.match(href)
     if m:
-        return _data_uri(m.group(1), m.group(2))
+        return _data_uri(href, m.group(1), m.end())
     if _SCHEME.match(href.strip()):
         return None, "image: only data: URIs and relative files are loaded, not '%s'" \
             % href.strip()[:40]
