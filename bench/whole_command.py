@@ -12,12 +12,15 @@ Input: scene names (default: every scene in ../shared/bench-scenes), `--rounds` 
 reference fonts (tests/shared_data.REFERENCE_FONTS) on both sides, the others with defaults.
 One untimed run of each command warms the kernel and bytecode caches (tilerast runs without
 PYTHONDONTWRITEBYTECODE, as an installed package, whose bytecode pip writes; `--source` keeps
-it). Output (stdout): a
+it). `--baseline CMD` also times another tilerast (an older checkout) on 2 workers in every
+round, between this one's 2w and resvg, and adds its median, the median per-round ratio
+2w / baseline 2w and its split. Output (stdout): a
 markdown table per scene of the median wall times (s) of 1w, 2w and resvg, the medians of the
 per-round ratios 2w / resvg, 1w / resvg and 1w / 2w, the median of the 2-worker run's
 `--timings` split (ms), and /proc/loadavg before every round.
 
-    python bench/whole_command.py [--rounds 3] [--tilerast ".venv/bin/tilerast"] [scene ...]
+    python bench/whole_command.py [--rounds 3] [--tilerast ".venv/bin/tilerast"]
+        [--baseline "env PYTHONPATH=../old python -P -m frontend.cli"] [scene ...]
 """
 from __future__ import annotations
 
@@ -79,6 +82,8 @@ def main() -> None:
     ap.add_argument("scenes", nargs="*")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--tilerast", default=f"{shlex.quote(sys.executable)} -m frontend.cli")
+    ap.add_argument("--baseline", help="another tilerast command (an older checkout), timed on "
+                    "2 workers in every round beside this one")
     ap.add_argument("--source", action="store_true",
                     help="keep PYTHONDONTWRITEBYTECODE for tilerast if set: a checkout's modules "
                          "are then compiled from source at every start")
@@ -92,32 +97,44 @@ def main() -> None:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
     cmd = shlex.split(args.tilerast)
     names = args.scenes or sorted(p.stem for p in SCENES.glob("*.svg"))
+    base = " baseline 2w (s) | 2w / baseline 2w | baseline 2w split (ms) |" if args.baseline else ""
     print("| scene | tilerast 1w (s) | tilerast 2w (s) | resvg CLI (s) | 2w / resvg | "
-          "1w / resvg | 1w / 2w | 2w split (ms) | loadavg per round |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "1w / resvg | 1w / 2w | 2w split (ms) |" + base + " loadavg per round |")
+    print("|---|---|---|---|---|---|---|---|" + "---|" * (3 if args.baseline else 0) + "---|")
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "out.png"
         for name in names:
             svg = SCENES / f"{name}.svg"
             runs = {"1w": tilerast_argv(cmd, svg, out, 1), "2w": tilerast_argv(cmd, svg, out, 2),
                     "resvg": resvg_argv(svg, out)}
+            if args.baseline:
+                runs["base"] = tilerast_argv(shlex.split(args.baseline), svg, out, 2)
             for argv in runs.values():
                 timed(argv, env)   # warm-up, untimed
-            rows, splits, loads = [], [], []
+            rows, splits, loads, based = [], [], [], []
             for _ in range(args.rounds):
                 loads.append(Path("/proc/loadavg").read_text().split()[0])
                 t1, _ = timed(runs["1w"], env)
                 t2, err = timed(runs["2w"], env)
+                if args.baseline:
+                    tb, berr = timed(runs["base"], env)
+                    based.append((t2 / tb, tb, stages(berr)))
                 tr, _ = timed(runs["resvg"])
                 rows.append((t1, t2, tr))
                 splits.append(stages(err))
             m1, m2, mr = (statistics.median(c) for c in zip(*rows))
             split = " ".join(f"{k} {statistics.median(s.get(k, 0.0) for s in splits):.0f}"
                              for k in splits[0])
+            cols = ""
+            if based:
+                bsplit = " ".join(f"{k} {statistics.median(b[2].get(k, 0.0) for b in based):.0f}"
+                                  for k in based[0][2])
+                cols = (f" {statistics.median(b[1] for b in based):.2f} | "
+                        f"{statistics.median(b[0] for b in based):.2f} | {bsplit} |")
             print(f"| {name} | {m1:.2f} | {m2:.2f} | {mr:.2f} | "
                   f"{statistics.median(r[1] / r[2] for r in rows):.2f} | "
                   f"{statistics.median(r[0] / r[2] for r in rows):.2f} | "
-                  f"{statistics.median(r[0] / r[1] for r in rows):.2f} | {split} | "
+                  f"{statistics.median(r[0] / r[1] for r in rows):.2f} | {split} |{cols} "
                   f"{' '.join(loads)} |", flush=True)
 
 

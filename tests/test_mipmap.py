@@ -126,3 +126,22 @@ def test_zoom_and_repeated_frames_never_rebuild(monkeypatch):
         render_commands(cl, vp, RenderSettings(sample_rate=2, workers=1))
         vp = vp.zoom(1.7, 16, 16)
     assert builds == [1]
+
+
+@pytest.mark.parametrize("cs", ["linear", "srgb"])
+@pytest.mark.parametrize("shape", [(1, 1), (2, 5), (7, 3), (9, 8), (17, 6)])
+def test_levels_built_in_bands_on_threads_are_the_one_band_levels(cs, shape, monkeypatch):
+    """Every band split (as short as one row: _MIN_BAND_TEXELS = 1) gives the naive twin's
+    levels, odd heights (the last band's clamp) included."""
+    monkeypatch.setattr(mipmap, "_MIN_BAND_TEXELS", 1)
+    px = np.random.default_rng(shape[0] * 7 + shape[1]).integers(0, 256, (*shape, 4), np.uint8)
+    for threads in (2, 3, 4, 16):
+        for first in (0, 1):   # level 1 straight from the pixels, or through level 0
+            chain = mipmap.build_mip_chain(px, cs)
+            expect = naive_texels(px, cs)
+            levels = [chain.level(i, threads) for i in range(first, len(chain))]
+            if first:
+                expect = naive_box(expect)
+            for lv in levels:
+                assert np.array_equal(lv, expect), (threads, first)
+                expect = naive_box(expect) if lv.shape[:2] != (1, 1) else None

@@ -19,6 +19,7 @@ read level 0 only (they are the unfiltered baselines).
 The arena holds only the levels this frame's draws read (consecutive levels of one image in
 consecutive rows), taken from each image's cached mip chain (tilerast.mipmap): a frame never
 rebuilds a chain, and a large image drawn small sends only its small levels to the workers.
+A level no frame read before is built on up to `threads` threads (setup's thread count).
 """
 from __future__ import annotations
 
@@ -60,7 +61,7 @@ def _levels_read(filt: int, lod: float, nlevels: int) -> tuple[float, int, int]:
 
 
 def setup_images(cl, m: Affine, op: np.ndarray, kind: np.ndarray, pidx: np.ndarray,
-                 draw_bbox: np.ndarray, color_space: str) -> ImageSetup:
+                 draw_bbox: np.ndarray, color_space: str, threads: int = 1) -> ImageSetup:
     nd = len(op)
     inv_all = np.zeros((nd, 6))
     inv_all[:, 0] = inv_all[:, 3] = 1.0
@@ -88,7 +89,7 @@ def setup_images(cl, m: Affine, op: np.ndarray, kind: np.ndarray, pidx: np.ndarr
         chain = mip_chain(cl.images[img], color_space)
         first_row[img] = rows - a
         for level in range(a, b + 1):
-            lv = chain[level]
+            lv = chain.level(level, threads)   # built here on first use, in bands
             info.append((offset, lv.shape[1], lv.shape[0], level))
             parts.append(lv.reshape(-1, 4))
             offset += lv.shape[0] * lv.shape[1]

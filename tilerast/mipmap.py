@@ -3,7 +3,8 @@
 Input: an (h, w, 4) uint8 straight sRGB image (one of `CommandList.images`) and the colour
 space. Output: `mip_chain(pixels, color_space)` -> a `MipChain`, the sequence of (h_l, w_l, 4)
 uint16 levels, level 0 the image itself, each next level half the size (odd sizes rounded
-up), down to 1x1. Each level is made when it is first read (see MipChain).
+up), down to 1x1. Each level is made when it is first read (see MipChain), in bands of rows
+on up to `threads` threads where `MipChain.level(l, threads)` asks for it.
 
 Texel format: premultiplied RGBA in the blend space (linear light or sRGB-encoded) as uint16,
 `TEXEL_ONE` = 1.0. Eight bytes a texel instead of sixteen for float32: a 4096^2 image and its
@@ -31,10 +32,15 @@ import numpy as np
 
 from . import color
 from .jit import njit
+from .threads import run_all
 
 TEXEL_ONE = 65535
 # The alpha channel: a/255 in 16 bits is a * 257 exactly (65535 = 255 * 257).
 _ALPHA_STEP = TEXEL_ONE // 255
+
+# A band below this many texels costs more in its thread (~0.1 ms to start and join) than
+# it saves: a level's texel takes some 5-10 ns, so 2**16 of them are about 0.5 ms.
+_MIN_BAND_TEXELS = 1 << 16
 
 _cache: dict = {}
 
@@ -124,11 +130,16 @@ class MipChain(Sequence):
     def __getitem__(self, level):
         if isinstance(level, slice):
             return [self[i] for i in range(*level.indices(len(self)))]
+        return self.level(level)
+
+    def level(self, level: int, threads: int = 1) -> np.ndarray:
+        """Level `level`, built (on up to `threads` threads, the same texels for any count)
+        if no draw read it before."""
         level = range(len(self._levels))[level]
         lv = self._levels[level]
         if lv is None:
             if level >= 2:
-                below = self[level - 1]
+                below = self.level(level - 1, threads)
             else:
                 pixels = self._pixels()
                 if pixels is None:
@@ -136,15 +147,32 @@ class MipChain(Sequence):
                 below = np.ascontiguousarray(pixels, dtype=np.uint8)
             w, h = self._sizes[level]
             lv = np.empty((h, w, 4), np.uint16)
-            if level == 0:
-                _to_texels(below, self._table, lv)
-            elif level == 1:
-                _to_texels_down(below, self._table, lv)
-            else:
-                _box_down(below, lv)
+            _build_level(level, below, self._table, lv, threads)
             lv.flags.writeable = False  # shared by every frame that draws this image
             self._levels[level] = lv
         return lv
+
+
+def _build_level(level: int, below: np.ndarray, table: np.ndarray, lv: np.ndarray,
+                 threads: int) -> None:
+    """Fill `lv` from the level below (the image's pixels for levels 0 and 1) in bands of
+    whole output rows, one per thread. A band of output rows [a, b) reads rows [a, b) of
+    the pixels (level 0) or [2a, 2b) of the level below: a band that ends before the last
+    row has both rows of its last box, and the last band ends where the whole level ends,
+    so its edge clamp is the whole level's; the bands' texels are the one-band texels."""
+    h = lv.shape[0]
+    k = max(1, min(int(threads), lv.shape[0] * lv.shape[1] // _MIN_BAND_TEXELS))
+    cuts = [h * i // k for i in range(k + 1)]
+
+    def band(a, b):
+        if level == 0:
+            return lambda: _to_texels(below[a:b], table, lv[a:b])
+        src = below[2 * a:min(2 * b, below.shape[0])]
+        if level == 1:
+            return lambda: _to_texels_down(src, table, lv[a:b])
+        return lambda: _box_down(src, lv[a:b])
+
+    run_all([band(a, b) for a, b in zip(cuts, cuts[1:]) if b > a])
 
 
 def level_sizes(width: int, height: int) -> list[tuple[int, int]]:

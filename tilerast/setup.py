@@ -567,7 +567,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     draw_color = color.to_blend_space(rgba, color_space)
     draw_opacity = np.where(op == Op.POP_LAYER, cl.draws["alpha"], 1.0).astype(np.float32)
 
-    im = setup_images(cl, screen_m, op, kind, pidx, draw_bbox, color_space)
+    im = setup_images(cl, screen_m, op, kind, pidx, draw_bbox, color_space, threads)
     grad, tex_data, tex_info = setup_gradients(cl, screen_m, op, kind, pidx, draw_bbox,
                                                color_space, im.inv, im.tex, im.tex_data,
                                                im.tex_info)
