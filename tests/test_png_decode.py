@@ -166,6 +166,7 @@ def _left_to_pillow() -> dict:
     z[50] ^= 0xFF   # inside the zlib stream
     saved["corrupt stream"] = bytes(z)
     saved["short stream"] = make_png(5, 6, 2, stream[:-3])
+    saved["long stream"] = make_png(5, 6, 2, stream + stream[:16], idat_size=9)
     saved["unknown filter type"] = make_png(5, 6, 2, b"\x07" + stream[1:])
     return saved
 

@@ -112,13 +112,14 @@ def _inflate(buf: memoryview, idat: list, total: int, pieces: queue.SimpleQueue)
         n = 0
         for start, end in idat:
             data = buf[start:end]
-            while data and not d.eof:
+            while data and not d.eof and n <= total:
                 piece = d.decompress(data, _PIECE)
                 data = d.unconsumed_tail
                 n += len(piece)
-                if n > total:
-                    break
-                pieces.put(piece)
+                if n <= total:
+                    pieces.put(piece)
+            if d.eof or n > total:   # the rows are all there, or the stream is too long
+                break
         ok = d.eof and n == total
     except Exception:   # the inflate library's error, or memory: Pillow decides (and says)
         ok = False
