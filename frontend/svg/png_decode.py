@@ -47,8 +47,9 @@ except ImportError:   # a dependency, but an install may lack its wheel: the nex
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _BPP = {2: 3, 6: 4}   # colour type -> bytes per pixel at bit depth 8
 _TO_PILLOW = (b"PLTE", b"tRNS", b"acTL")
-# 1 MiB of output per piece: a few dozen hand-overs for a large image (each costs ~0.1 ms),
-# and small enough that the unfiltering starts after ~2 ms of inflate
+# At most 1 MiB of output per piece, so the unfiltering starts after ~2 ms of inflate; an
+# IDAT chunk is mostly smaller (d_image8x's 248 chunks of 64 KB give ~200 KB each, a
+# hand-over each, a few microseconds of CPU apiece)
 _PIECE = 1 << 20
 
 
