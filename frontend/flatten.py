@@ -266,22 +266,25 @@ class Flattener:
         return dashed
 
     def _hairline(self, contours: Contours, ctm, st, alpha, weight, flags, clip) -> None:
-        segs = []
-        for i in range(len(contours)):
-            c = contours.contour(i)
-            if len(c) < 2:
-                continue
-            ring = np.vstack([c, c[:1]]) if contours.closed[i] else c
-            segs.append(np.hstack([ring[:-1], ring[1:]]))
-        if not segs:
+        # each segment is a pair of indices into the contours' points (point i to the next,
+        # a closed contour's last back to its first), found for all contours at once: a
+        # stack of arrays per contour cost a small icon's hairlines 0.1-0.3 ms a frame
+        starts = contours.starts
+        n = np.diff(starts)
+        lines = n >= 2   # a lone point draws no hairline
+        if not lines.any():
             return
-        seg = ctm.apply(np.vstack(segs).reshape(-1, 2)).reshape(-1, 4)
+        nxt = np.arange(1, starts[-1] + 1)
+        nxt[starts[:-1][n == 1]] = -1
+        nxt[starts[1:][lines] - 1] = np.where(contours.closed[lines], starts[:-1][lines], -1)
+        first = np.flatnonzero(nxt >= 0)
+        pairs = np.stack([first, nxt[first]], axis=1)
+        pts = ctm.apply(contours.points)
         if clip is not None:
-            seg = clip_segments(seg, clip)
-        if len(seg):
-            idx = np.arange(2 * len(seg)).reshape(-1, 2)
-            self.b.hairline(seg.reshape(-1, 2), idx, self.paint(st.paint, alpha, ctm), weight,
-                           flags)
+            seg = clip_segments(pts[pairs].reshape(-1, 4), clip)
+            pts, pairs = seg.reshape(-1, 2), np.arange(2 * len(seg)).reshape(-1, 2)
+        if len(pairs):
+            self.b.hairline(pts, pairs, self.paint(st.paint, alpha, ctm), weight, flags)
 
     def image(self, im: Image, ctm: Affine, opacity: float, clip) -> None:
         ih, iw = im.pixels.shape[:2]

@@ -134,9 +134,15 @@ def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: i
                                           tiles_x, ntiles)
     else:   # no kernel call, not even its load from the cache (a few ms)
         tri_off, tri_ids = np.zeros(ntiles + 1, np.int64), np.zeros(0, np.int32)
-    seg_off, seg_ids = _bin_boxes(sc.seg_bbox, np.ones(len(sc.seg_bbox), np.bool_), tile_size,
-                                  tiles_x, ntiles)
+    if len(sc.seg_bbox):
+        seg_off, seg_ids = _bin_boxes(sc.seg_bbox, np.ones(len(sc.seg_bbox), np.bool_),
+                                      tile_size, tiles_x, ntiles)
+    else:
+        seg_off, seg_ids = np.zeros(ntiles + 1, np.int64), np.zeros(0, np.int32)
     is_layer = (sc.draw_op == Op.PUSH_LAYER) | (sc.draw_op == Op.POP_LAYER)
+    if not is_layer.any():   # no layer: no mask either
+        return Bins(tri_off, tri_ids, seg_off, seg_ids, np.zeros(ntiles + 1, np.int64),
+                    np.zeros(0, np.int32), *path_fields)
     layer_off, layer_ids = _bin_boxes(sc.draw_bbox, is_layer, tile_size, tiles_x, ntiles)
     bins = Bins(tri_off, tri_ids, seg_off, seg_ids, layer_off, layer_ids, *path_fields)
     if has_masks(sc.draw_op, sc.draw_rule):
@@ -161,26 +167,34 @@ def _streamed(paths, sc, width: int, height: int, tile_size: int, n: int) -> boo
 # about 45 ns; a unit of the estimate is about 4 us (a tile's resolve, or a full triangle
 # entry, measured on a_rect and d_image8x): a shaded pixel weighs 1/90 of a unit.
 _SHADED_PIXEL = 1.0 / 90.0
+_NO_IDS = np.zeros(0, np.int64)   # the tiles of no entries (tile_costs)
 
 
 def tile_costs(bins: Bins, sc, tile_size: int) -> np.ndarray:
     """A cost estimate per tile for scheduling heaviest first: partial triangles and path
     entries weigh most, and a draw with an image or gradient paint weighs the pixels of the
-    tile it shades."""
+    tile it shades. A term with no entries is skipped (adding its zeros changes no value):
+    a small icon's frame has few kinds of entry, and each numpy call costs microseconds."""
     ntiles = len(bins.tri_off) - 1
     tris = bins.tri_ids
-    partial = (tris & 1) == 0
-    tile_of = np.repeat(np.arange(ntiles), np.diff(bins.tri_off))
-    cost = np.bincount(tile_of, weights=np.where(partial, 4.0, 1.0),
-                       minlength=ntiles).astype(np.float64)
-    cost += np.diff(bins.seg_off) * 2.0 + np.diff(bins.layer_off) * 8.0 + 1.0
+    cost = np.diff(bins.seg_off) * 2.0 + np.diff(bins.layer_off) * 8.0 + 1.0
+    tile_of = _NO_IDS
+    if len(tris):
+        partial = (tris & 1) == 0
+        tile_of = np.repeat(np.arange(ntiles), np.diff(bins.tri_off))
+        cost = np.bincount(tile_of, weights=np.where(partial, 4.0, 1.0),
+                           minlength=ntiles).astype(np.float64) + cost
     # a PATH entry walks the tile's rows and blends what it covers, about 4 units, plus its
     # edges' crossings; a whole-tile entry weighs what a full triangle does
     ent = bins.path_ent
-    edges = np.diff(bins.ent_eoff)[ent]
-    path_tile = np.repeat(np.arange(ntiles), np.diff(bins.path_off))
-    cost += np.bincount(path_tile, weights=np.where(edges > 0, 4.0 + 0.4 * edges, 1.0),
-                        minlength=ntiles)
+    path_tile = _NO_IDS
+    if len(ent):
+        edges = np.diff(bins.ent_eoff)[ent]
+        path_tile = np.repeat(np.arange(ntiles), np.diff(bins.path_off))
+        cost += np.bincount(path_tile, weights=np.where(edges > 0, 4.0 + 0.4 * edges, 1.0),
+                            minlength=ntiles)
+    if not (sc.draw_kind != PaintKind.SOLID).any():
+        return cost
     draw = np.concatenate([sc.tri_draw[tris >> 1], bins.ent_draw[ent]]).astype(np.int64)
     tile_of = np.concatenate([tile_of, path_tile])
     shaded = sc.draw_kind[draw] != PaintKind.SOLID
@@ -189,3 +203,4 @@ def tile_costs(bins: Bins, sc, tile_size: int) -> np.ndarray:
         cost += np.bincount(pairs // len(sc.draw_kind), minlength=ntiles) \
             * (tile_size * tile_size * _SHADED_PIXEL)
     return cost
+

@@ -63,6 +63,19 @@ class RasterJob:
     layers: int
 
 
+# the background in the blend space, by (straight colour, colour space): the same few values
+# for every frame of a batch, where converting one took a tenth of a small icon's setup
+_backgrounds: dict = {}
+
+
+def _blend_background(rgba: tuple, color_space: str) -> np.ndarray:
+    key = (tuple(rgba), color_space)
+    bg = _backgrounds.get(key)
+    if bg is None:
+        bg = _backgrounds[key] = color.to_blend_space(np.array([key[0]]), color_space)[0]
+    return bg
+
+
 def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
             timings: dict, warnings: list | None = None, paths=None) -> RasterJob:
     """Setup and binning; `paths`: a path_stream.PathStream that cl's builder fed, whose
@@ -80,7 +93,7 @@ def prepare(cl: CommandList, viewport: Viewport, settings: RenderSettings,
         warnings.append(f"{stats.dropped_nonfinite} triangles or lines with non-finite "
                         "coordinates (NaN or infinity) were skipped")
     t1 = time.perf_counter()
-    bg = color.to_blend_space(np.array([s.background]), s.color_space)[0]
+    bg = _blend_background(s.background, s.color_space).copy()
     bins = bin_commands(scene, w, h, s.tile_size, s.sample_rate, s.worker_count, paths,
                         clear=not bg.any())
     costs = tile_costs(bins, scene, s.tile_size)

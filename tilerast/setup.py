@@ -241,6 +241,12 @@ def _triangle_pass(pts, tris, draw, ox, oy, width, height):
 # _triangle_pass's (xy, bbox, positive, draw) when there is no triangle
 _NO_TRIANGLES = (np.zeros((0, 6), np.int64), np.zeros((0, 4), np.int32), np.zeros(0, np.bool_),
                  np.zeros(0, np.int32))
+# no hairline segments: (seg_fx, seg_draw, seg_bbox), as _screen_segments makes them
+_NO_SEGMENTS = (np.zeros((0, 4), np.int64), np.zeros(0, np.int32), np.zeros((0, 4), np.int32))
+_FILL, _HAIRLINE, _POINT = int(Op.FILL), int(Op.HAIRLINE), int(Op.POINT)
+_PUSH_LAYER, _POP_LAYER = int(Op.PUSH_LAYER), int(Op.POP_LAYER)
+_POINT_OPS = {_FILL, _POINT, _HAIRLINE}   # the draws whose points setup maps once
+_INT32_MAX = np.iinfo(np.int32).max
 
 
 def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int,
@@ -452,9 +458,10 @@ def _clip_segments(p: np.ndarray, ox: int, oy: int, width: int, height: int):
 
 def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int,
                      origin: tuple[int, int]):
+    """(seg_fx, seg_draw, seg_bbox, dropped): the HAIRLINE segments on screen."""
     hid, draw = _draw_ranges(cl, Op.HAIRLINE)
     if len(hid) == 0:
-        return np.zeros((0, 4), np.int64), np.zeros(0, np.int32), 0
+        return _NO_SEGMENTS + (0,)
     # as with triangles, segments are stored in draw order
     p = pts[cl.segments].reshape(-1, 4)
     finite = np.isfinite(p).all(axis=1)
@@ -464,7 +471,14 @@ def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int,
     p, draw = p[keep], draw[keep]
     fx = np.rint(p * FIXED_ONE).astype(np.int64) - np.tile(origin, 2) * FIXED_ONE
     moving = (fx[:, 0] != fx[:, 2]) | (fx[:, 1] != fx[:, 3])
-    return fx[moving], draw[moving], dropped
+    seg, draw = fx[moving], draw[moving]
+    # pixel boxes grown by one pixel: a hairline's filter reaches the row beyond its centre
+    seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // FIXED_ONE - 1,
+                         np.minimum(seg[:, 1], seg[:, 3]) // FIXED_ONE - 1,
+                         np.maximum(seg[:, 0], seg[:, 2]) // FIXED_ONE + 2,
+                         np.maximum(seg[:, 1], seg[:, 3]) // FIXED_ONE + 2], axis=1)
+    seg_bbox = np.clip(seg_bbox, 0, [width, height, width, height]).astype(np.int32)
+    return seg, draw.astype(np.int32), seg_bbox, dropped
 
 
 def _union_bbox(bbox: np.ndarray, owner: np.ndarray, out: np.ndarray) -> None:
@@ -513,12 +527,17 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     # the screen's own affine, for paints (the canvas's where the screen is the canvas)
     screen_m = m if origin == (0, 0) else Affine.translate(-float(ox), -float(oy)) @ m
     nd = len(cl.draws)
+    op = cl.draws["op"]
+    # the ops the list holds: a stage with nothing to do is skipped, not run on empty arrays
+    # (a small icon's frame is a few draws, and each numpy call costs more than its work)
+    present = set(np.unique(op).tolist())
     # once, for triangles, points and hairlines alike; PATH edges map their own points
-    others = np.isin(cl.draws["op"], (Op.FILL, Op.POINT, Op.HAIRLINE)).any()
+    others = bool(present & _POINT_OPS)
     screen = m.apply(cl.points) if others else np.zeros((0, 2))
     tri, bbox, positive, tri_draw, dropped, clipped = _screen_triangles(cl, screen, width,
                                                                         height, origin)
-    points = _point_triangles(cl, screen, width, height, origin)
+    points = _point_triangles(cl, screen, width, height, origin) if _POINT in present \
+        else _NO_TRIANGLES[:4]
     if len(points[0]) or clipped:  # appended after the fills: restore draw order
         tri, bbox, positive, tri_draw = (np.concatenate([u, v]) for u, v in
                                          zip((tri, bbox, positive, tri_draw), points))
@@ -527,16 +546,11 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     rule = cl.draws["rule"]
     sign = np.where(positive, 1, -1).astype(np.int8)
 
-    seg, seg_draw, seg_dropped = _screen_segments(cl, screen, width, height, origin)
-    # pixel boxes grown by one pixel: a hairline's filter reaches the row beyond its centre
-    seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // FIXED_ONE - 1,
-                         np.minimum(seg[:, 1], seg[:, 3]) // FIXED_ONE - 1,
-                         np.maximum(seg[:, 0], seg[:, 2]) // FIXED_ONE + 2,
-                         np.maximum(seg[:, 1], seg[:, 3]) // FIXED_ONE + 2], axis=1)
-    seg_bbox = np.clip(seg_bbox, 0, [width, height, width, height]).astype(np.int32)
+    seg, seg_draw, seg_bbox, seg_dropped = _screen_segments(cl, screen, width, height, origin) \
+        if _HAIRLINE in present else _NO_SEGMENTS + (0,)
 
     draw_bbox = np.zeros((nd, 4), np.int32)
-    draw_bbox[:, 0:2] = np.iinfo(np.int32).max
+    draw_bbox[:, 0:2] = _INT32_MAX
     _union_bbox(bbox, tri_draw, draw_bbox)
     _union_bbox(seg_bbox, seg_draw, draw_bbox)
     if paths is not None and origin == (0, 0) and \
@@ -550,22 +564,24 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
                                                                    draw_bbox, threads, origin)
     empty = (draw_bbox[:, 0] >= draw_bbox[:, 2]) | (draw_bbox[:, 1] >= draw_bbox[:, 3])
     draw_bbox[empty] = 0
-    op = cl.draws["op"]
-    if has_masks(op, rule):   # clipped and masked layers: tilerast.mask_bins
-        if not layer_boxes(op, rule, draw_bbox):
-            raise ValueError("a mask layer must come after everything else in the layer it "
-                             "masks")
-    else:
-        _layer_bboxes(op, cl.draws["first"], draw_bbox)
+    if _PUSH_LAYER in present:
+        if has_masks(op, rule):   # clipped and masked layers: tilerast.mask_bins
+            if not layer_boxes(op, rule, draw_bbox):
+                raise ValueError("a mask layer must come after everything else in the layer "
+                                 "it masks")
+        else:
+            _layer_bboxes(op, cl.draws["first"], draw_bbox)
 
     paints = cl.paints
     pidx = np.maximum(cl.draws["paint"], 0)
     kind = paints["kind"][pidx] if len(paints) else np.zeros(nd, np.uint8)
     rgba = paints["color"][pidx].astype(np.float64) if len(paints) else np.zeros((nd, 4))
-    weight = np.where(op == Op.HAIRLINE, cl.draws["alpha"], 1.0)
-    rgba[:, 3] *= np.clip(weight, 0.0, 1.0)
+    if _HAIRLINE in present:
+        weight = np.where(op == Op.HAIRLINE, cl.draws["alpha"], 1.0)
+        rgba[:, 3] *= np.clip(weight, 0.0, 1.0)
     draw_color = color.to_blend_space(rgba, color_space)
-    draw_opacity = np.where(op == Op.POP_LAYER, cl.draws["alpha"], 1.0).astype(np.float32)
+    draw_opacity = np.where(op == Op.POP_LAYER, cl.draws["alpha"], 1.0).astype(np.float32) \
+        if _POP_LAYER in present else np.ones(nd, np.float32)
 
     im = setup_images(cl, screen_m, op, kind, pidx, draw_bbox, color_space)
     grad, tex_data, tex_info = setup_gradients(cl, screen_m, op, kind, pidx, draw_bbox,
@@ -573,8 +589,8 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
                                                im.tex_info)
 
     # clipped strokes: their triangles' edges, one PATH draw each (tilerast.union_edges)
-    union = (rule == Rule.UNION) & (op == Op.FILL)
-    if union.any():
+    union = (rule == Rule.UNION) & (op == Op.FILL) if _FILL in present else None
+    if union is not None and union.any():
         u_fx, u_draw, keep = union_edges(tri, positive, tri_draw, union)
         tri, sign, tri_draw, bbox = tri[keep], sign[keep], tri_draw[keep], bbox[keep]
         edge_fx, edge_draw = merge_by_draw(edge_fx, edge_draw.astype(np.int32), u_fx, u_draw)
@@ -583,7 +599,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
         tri_xy=np.ascontiguousarray(tri), tri_sign=sign, tri_draw=tri_draw,
         tri_bbox=np.ascontiguousarray(bbox),
         edge_fx=np.ascontiguousarray(edge_fx), edge_draw=edge_draw,
-        seg_fx=np.ascontiguousarray(seg), seg_draw=seg_draw.astype(np.int32),
+        seg_fx=np.ascontiguousarray(seg), seg_draw=seg_draw,
         seg_bbox=np.ascontiguousarray(seg_bbox),
         draw_op=np.array(op), draw_rule=rule.copy(), draw_flags=cl.draws["flags"].copy(),
         draw_color=draw_color, draw_opacity=draw_opacity, draw_bbox=draw_bbox,
@@ -597,6 +613,8 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
 
 def layer_depth(draw_op: np.ndarray) -> int:
     """Deepest nesting of layers (0 when the scene has none)."""
+    if not (draw_op == Op.PUSH_LAYER).any():
+        return 0
     step = np.where(draw_op == Op.PUSH_LAYER, 1, np.where(draw_op == Op.POP_LAYER, -1, 0))
     return int(np.cumsum(step).max()) if len(step) else 0
 
