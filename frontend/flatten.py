@@ -23,9 +23,10 @@ pop. On the way:
   as one image (frontend.filters.apply);
 - a group with a clip-path, mask, blend mode or isolation is a layer with mask layers
   (frontend.layers);
-- consecutive plain colour fills (frontend.fill_batch), under any transforms, and plain
-  strokes under one transform (frontend.stroke_batch) are drawn in bulk, to the same
-  CommandList as one at a time.
+- consecutive plain colour fills (frontend.fill_batch), under any transforms, plain
+  strokes under one transform (frontend.stroke_batch) and plain hairlines under one
+  transform (frontend.hairline_batch) are drawn in bulk, to the same CommandList as one at
+  a time.
 """
 from __future__ import annotations
 
@@ -47,6 +48,7 @@ from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .glyph_cache import GlyphPath, fill_glyph_path, flush_fills_and_glyphs
+from .hairline_batch import flush_hairlines, is_plain_hairline, segment_pairs
 from .layers import has_effects, open_group
 from .pattern import pattern_paint
 from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
@@ -266,19 +268,11 @@ class Flattener:
         return dashed
 
     def _hairline(self, contours: Contours, ctm, st, alpha, weight, flags, clip) -> None:
-        # each segment is a pair of indices into the contours' points (point i to the next,
-        # a closed contour's last back to its first), found for all contours at once: a
-        # stack of arrays per contour cost a small icon's hairlines 0.1-0.3 ms a frame
-        starts = contours.starts
-        n = np.diff(starts)
-        lines = n >= 2   # a lone point draws no hairline
-        if not lines.any():
+        # index pairs into the contours' points, found for all contours at once: a stack
+        # of arrays per contour cost a small icon's hairlines 0.1-0.3 ms a frame
+        pairs = segment_pairs(contours.starts, contours.closed)
+        if len(pairs) == 0:   # lone points draw no hairline
             return
-        nxt = np.arange(1, starts[-1] + 1)
-        nxt[starts[:-1][n == 1]] = -1
-        nxt[starts[1:][lines] - 1] = np.where(contours.closed[lines], starts[:-1][lines], -1)
-        first = np.flatnonzero(nxt >= 0)
-        pairs = np.stack([first, nxt[first]], axis=1)
         pts = ctm.apply(contours.points)
         if clip is not None:
             seg = clip_segments(pts[pairs].reshape(-1, 4), clip)
@@ -340,6 +334,8 @@ class Flattener:
                                 key = batch_key
                         elif is_plain_stroke(node, ctm, self.view_scale):
                             key = (flush_strokes, ctm, opacity)
+                        elif is_plain_hairline(node, ctm, self.view_scale):
+                            key = (flush_hairlines, ctm, opacity)
                 if key is not None:
                     if batch and batch_key != key:
                         self._flush(batch, batch_key, ctms)

@@ -1,5 +1,5 @@
-"""Plain fills and plain strokes drawn in bulk (frontend.fill_batch, frontend.stroke_batch)
-give the CommandList of one shape at a time.
+"""Plain fills, strokes and hairlines drawn in bulk (frontend.fill_batch,
+frontend.stroke_batch, frontend.hairline_batch) give the CommandList of one shape at a time.
 
 Every SVG shipped in the repository (svg/, the robustness corpus) and the seed and bench SVGs
 of ../shared is flattened at two view scales with the batch (its minimum size set to 1, so
@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 
 import frontend.fill_batch as fill_batch
 import frontend.flatten as flatten
+import frontend.hairline_batch as hairline_batch
 import frontend.stroke_batch as stroke_batch
 from frontend.curves import NO_BOX
 from frontend.svg import SvgError, load_scene
@@ -30,7 +31,11 @@ OWN = sorted((REPO / "svg").rglob("*.svg")) + sorted((REPO / "tests").rglob("*.s
 FIELDS = ("points", "triangles", "segments", "edges", "draws", "paints")
 # batch: (its module, the test that admits a shape, the flush that draws a run)
 BATCHES = {"fills": (fill_batch, "is_plain_fill", "flush_fills"),
-           "strokes": (stroke_batch, "is_plain_stroke", "flush_strokes")}
+           "strokes": (stroke_batch, "is_plain_stroke", "flush_strokes"),
+           "hairlines": (hairline_batch, "is_plain_hairline", "flush_hairlines")}
+# the shapes each batch must have drawn in the repository's SVGs and in the shared ones: the
+# repository's hold few plain strokes and fewer hairlines
+MIN_DRAWN = {"fills": (30, 1000), "strokes": (30, 1000), "hairlines": (5, 100)}
 
 
 def _variants(scene, scale, batch, monkeypatch):
@@ -81,7 +86,7 @@ def _same(files, batch, monkeypatch):
 @pytest.mark.parametrize("batch", sorted(BATCHES))
 def test_batched_shapes_equal_one_by_one_on_the_repository_svgs(batch, monkeypatch):
     checked, shapes = _same(OWN, batch, monkeypatch)
-    assert checked > 50 and shapes >= 30   # the repository's SVGs hold few plain strokes
+    assert checked > 50 and shapes >= MIN_DRAWN[batch][0]
 
 
 @pytest.mark.parametrize("batch", sorted(BATCHES))
@@ -90,7 +95,7 @@ def test_batched_shapes_equal_one_by_one_on_the_seed_and_bench_svgs(batch, monke
     if not files:
         pytest.skip("../shared is absent (the seed and bench SVGs live beside the project)")
     checked, shapes = _same(files, batch, monkeypatch)
-    assert checked >= len(files) and shapes > 1000
+    assert checked >= len(files) and shapes >= MIN_DRAWN[batch][1]
 
 
 def test_a_fill_batch_takes_the_plain_fills_only():
@@ -128,6 +133,45 @@ def test_a_stroke_batch_takes_the_plain_strokes_of_a_pixel_or_more_only():
     assert not plain(Shape(line, stroke=Stroke(grad)), one, 1.0)
     assert not plain(Shape(line, fill=Fill(grad), stroke=Stroke(red)), one, 1.0)
 
+
+
+def test_a_hairline_batch_takes_unfilled_solid_strokes_under_a_pixel_only():
+    """Coloured strokes thinner than a pixel on screen, unfilled, undashed, no dot; a
+    filled one stays on the one-shape path."""
+    from frontend.scene import Color, Fill, LinearGradient, PathData, Shape, Stroke
+    line = PathData(np.array([0, 1], np.uint8), np.array([[0, 0], [4, 0]], np.float64))
+    red = Color(1, 0, 0)
+    one, half = Affine(), Affine.scale(0.5, 0.5)
+    plain = hairline_batch.is_plain_hairline
+    assert plain(Shape(line, stroke=Stroke(red, width=0.5)), one, 1.0)
+    assert plain(Shape(line, stroke=Stroke(red, width=1.0)), half, 1.0)   # 0.5 px
+    assert not plain(Shape(line, stroke=Stroke(red, width=1.0)), one, 1.0)
+    assert not plain(Shape(line, stroke=Stroke(red, width=0.0)), one, 1.0)
+    assert not plain(Shape(line, fill=Fill(red), stroke=Stroke(red, width=0.5)), one, 1.0)
+    assert not plain(Shape(line, stroke=Stroke(red, width=0.5), point=True), one, 1.0)
+    assert not plain(Shape(line, stroke=Stroke(red, width=0.5, dashes=(1.0, 1.0))), one, 1.0)
+    grad = LinearGradient(0.0, 0.0, 1.0, 0.0, stops=((0.0, red), (1.0, red)))
+    assert not plain(Shape(line, stroke=Stroke(grad, width=0.5)), one, 1.0)
+
+
+def _naive_pairs(sizes, closed):
+    """Each contour's segments as a ring of points would give them, one contour at a time."""
+    out, at = [], 0
+    for n, c in zip(sizes, closed):
+        ring = list(range(at, at + n)) + ([at] if c and n >= 2 else [])
+        out += [(a, b) for a, b in zip(ring[:-1], ring[1:])] if n >= 2 else []
+        at += n
+    return np.array(out, np.int64).reshape(-1, 2)
+
+
+@given(st.lists(st.tuples(st.integers(0, 5), st.booleans()), max_size=8))
+def test_segment_pairs_are_each_contours_ring_in_order(contours):
+    """Empty contours, lone points, open and closed ones, in any mix."""
+    sizes = [n for n, _ in contours]
+    closed = np.array([c for _, c in contours], bool)
+    starts = np.concatenate([[0], np.cumsum(sizes, dtype=np.int64)]).astype(np.int64)
+    got = hairline_batch.segment_pairs(starts, closed)
+    assert got.dtype == np.int64 and np.array_equal(got, _naive_pairs(sizes, closed))
 
 _ENTRIES = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
                      st.sampled_from([0.0, -0.0, 1.0, -1.0, 1e-300, 1e100, 1e200, 1e308]))

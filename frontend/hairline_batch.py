@@ -1,0 +1,102 @@
+"""Thin strokes in bulk: a run of sibling shapes stroked with a colour thinner than a device
+pixel (hairlines), not filled, drawn at once.
+
+Input: `flush_hairlines(flattener, shapes, ctm, opacity)` takes the flattener (frontend.flatten
+`Flattener`'s batch interface: `b`, `local(ctm)`, `shape`, `view_scale`), shapes that
+`is_plain_hairline` accepts under `ctm`, in draw order, all under that transform and the
+folded group opacity, with no clip. Output: their HAIRLINE draws appended to the builder,
+exactly the draws `Flattener.shape` appends one shape at a time (tests/test_batches.py
+compares the CommandLists). Also `segment_pairs`, a hairline's segments as index pairs,
+which the one-shape path uses too.
+
+Why: an icon of thin lines (svg/ and the seed set have several, one of 240 lines) spent
+about 60 us a line in Python around small numpy calls: the segment pairs, the transform and
+the paint of each line. Here each line's curve is still flattened alone (flatten_path, as
+the one-shape path does), and the rest is done once for the run: the pairs of every line,
+one transform of all the points, the paints in one call; the builder then takes each draw.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from tilerast.commands import ALIASED
+
+from .curves import flatten_path
+from .scene import Color, Shape
+from .stroke_batch import device_width
+
+# Below this many shapes a run is drawn one shape at a time: the run's few numpy calls cost
+# about what they save on two or three lines.
+MIN_BATCH = 4
+
+
+def is_plain_hairline(s: Shape, ctm, view_scale: float) -> bool:
+    """Stroked with a colour under a pixel wide on screen, not filled, not dashed, not a
+    point (Flattener.shape draws such a shape as one hairline draw, or none)."""
+    st = s.stroke
+    return (s.fill is None and st is not None and type(st.paint) is Color and not s.point
+            and st.width > 0 and st.dashes is None
+            and device_width(s, ctm, view_scale) < 1.0)
+
+
+def segment_pairs(starts: np.ndarray, closed: np.ndarray) -> np.ndarray:
+    """The segments of contours (contour i is points starts[i]:starts[i + 1], closed[i] if it
+    ends where it began) as (S, 2) int64 pairs of point indices, in contour order: each point
+    to the next, a closed contour's last point back to its first; a contour of one point has
+    none."""
+    if len(closed) == 1:   # most shapes: one contour, its pairs in three numpy calls
+        s0, n = int(starts[0]), int(starts[1] - starts[0])
+        m = n - 1 + bool(closed[0]) if n >= 2 else 0
+        pairs = np.empty((m, 2), np.int64)
+        pairs[:, 0] = np.arange(s0, s0 + m)
+        pairs[:, 1] = pairs[:, 0] + 1
+        if m and closed[0]:
+            pairs[-1, 1] = s0
+        return pairs
+    n = np.diff(starts)
+    lines = n >= 2
+    nxt = np.arange(1, starts[-1] + 1)
+    nxt[starts[:-1][n == 1]] = -1
+    nxt[starts[1:][lines] - 1] = np.where(closed[lines], starts[:-1][lines], -1)
+    first = np.flatnonzero(nxt >= 0)
+    return np.stack([first, nxt[first]], axis=1)
+
+
+def flush_hairlines(f, shapes: list, ctm, opacity: float) -> None:
+    if len(shapes) < MIN_BATCH:
+        for s in shapes:
+            f.shape(s, ctm, opacity, None)
+        return
+    tol, box = f.local(ctm)
+    kept, colours, weights, flags = [], [], [], []
+    for s in shapes:
+        c = flatten_path(s.path, tol, box)
+        if len(c) == 0:
+            continue
+        st = s.stroke
+        p = st.paint
+        kept.append(c)
+        # the paint's alpha as Flattener.paint folds it: the colour's times the stroke's
+        # opacity times the group's
+        colours.append((p.r, p.g, p.b, p.a * (st.opacity * opacity)))
+        weights.append(device_width(s, ctm, f.view_scale))
+        flags.append(0 if s.antialias else ALIASED)
+    if not kept:
+        return
+    npts = np.fromiter((len(c.points) for c in kept), np.int64, len(kept))
+    base = np.cumsum(npts) - npts
+    starts = np.concatenate([c.starts[:-1] + b for c, b in zip(kept, base.tolist())]
+                            + [npts[-1:] + base[-1:]])
+    pairs = segment_pairs(starts, np.concatenate([c.closed for c in kept]))
+    # a shape's pairs lie in its own points, and the pairs come in shape order
+    nsegs = np.bincount(np.searchsorted(base, pairs[:, 0], side="right") - 1,
+                        minlength=len(kept))
+    pts = ctm.apply(np.concatenate([c.points for c in kept]))
+    drawn = np.flatnonzero(nsegs).tolist()   # a shape of lone points draws nothing
+    paints = f.b.solid_paints([colours[i] for i in drawn])
+    first = (np.cumsum(nsegs) - nsegs).tolist()
+    base, npts, nsegs = base.tolist(), npts.tolist(), nsegs.tolist()
+    for i, paint in zip(drawn, paints):
+        b = base[i]
+        f.b.hairline(pts[b:b + npts[i]], pairs[first[i]:first[i] + nsegs[i]] - b, paint,
+                     weights[i], flags[i])
