@@ -13,7 +13,10 @@ Output: what the fast kernels must produce, bit for bit:
 - `gradient_colors`: a gradient paint at pixel centres, solved per pixel in plain numpy;
 - `plain_base64`: base64 text read six bits a character, or None where it is not plain;
 - `place_glyphs`: cached glyphs' contours placed instance by instance, each as its ring of
-  edges, an instance dropped when its placed box lies beyond a side of the keep box.
+  edges, an instance dropped when its placed box lies beyond a side of the keep box;
+- `screen_segments`: hairline segments clipped (Liang-Barsky), snapped and boxed in whole
+  numpy arrays, a step at a time;
+- `union_bbox`: each draw's box grown by its rows' boxes, by numpy's reduceat over runs.
 """
 from __future__ import annotations
 
@@ -483,3 +486,50 @@ def place_glyphs(points, starts, first, box, glyph, xf, sstart, keep):
         counts.append(n)
     return (np.array(counts, np.int64), np.array(out, np.float64).reshape(-1, 2),
             np.array(edges, np.int64).reshape(-1, 2))
+
+
+def screen_segments(pts, segs, draw, ox: int, oy: int, width: int, height: int):
+    """tilerast.setup.segment_pass's (seg_fx, seg_draw, seg_bbox, dropped), by array
+    operations: the non-finite dropped, every segment clipped against the four sides at
+    once, snapped with numpy's rint and cast, the still ones dropped, the boxes clipped."""
+    p = pts[segs].reshape(-1, 4)
+    finite = np.isfinite(p).all(axis=1)
+    dropped = int((~finite).sum())
+    p, draw = p[finite], draw[finite]
+    x0, y0, x1, y1 = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
+    t0, t1 = np.zeros(len(p)), np.ones(len(p))
+    keep = np.ones(len(p), bool)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        dx, dy = x1 - x0, y1 - y0
+        for q, r in ((-dx, x0 - ox), (dx, (ox + width) - x0), (-dy, y0 - oy),
+                     (dy, (oy + height) - y0)):
+            parallel = q == 0
+            keep &= ~(parallel & (r < 0))
+            t = r / q
+            t0 = np.where(~parallel & (q < 0), np.maximum(t0, t), t0)
+            t1 = np.where(~parallel & (q > 0), np.minimum(t1, t), t1)
+        keep &= t0 <= t1
+        out = np.stack([x0 + t0 * dx, y0 + t0 * dy, x0 + t1 * dx, y0 + t1 * dy], axis=1)
+        p, draw = out[keep], draw[keep]
+        fx = np.rint(p * FIXED_ONE).astype(np.int64) - np.tile([ox, oy], 2) * FIXED_ONE
+    moving = (fx[:, 0] != fx[:, 2]) | (fx[:, 1] != fx[:, 3])
+    seg, draw = fx[moving], draw[moving]
+    box = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // FIXED_ONE - 1,
+                    np.minimum(seg[:, 1], seg[:, 3]) // FIXED_ONE - 1,
+                    np.maximum(seg[:, 0], seg[:, 2]) // FIXED_ONE + 2,
+                    np.maximum(seg[:, 1], seg[:, 3]) // FIXED_ONE + 2], axis=1)
+    box = np.clip(box, 0, [width, height, width, height]).astype(np.int32)
+    return seg, draw.astype(np.int32), box, dropped
+
+
+def union_bbox(bbox, owner, out) -> None:
+    """tilerast.setup.union_bbox: out[d] |= the union of the bbox rows whose owner is d
+    (`owner` sorted), in place, each run of one owner reduced by numpy."""
+    if len(owner) == 0:
+        return
+    starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+    d = owner[starts]
+    out[d, 0] = np.minimum(out[d, 0], np.minimum.reduceat(bbox[:, 0], starts))
+    out[d, 1] = np.minimum(out[d, 1], np.minimum.reduceat(bbox[:, 1], starts))
+    out[d, 2] = np.maximum(out[d, 2], np.maximum.reduceat(bbox[:, 2], starts))
+    out[d, 3] = np.maximum(out[d, 3], np.maximum.reduceat(bbox[:, 3], starts))

@@ -435,62 +435,104 @@ def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int,
     return _triangle_pass(sq, tris, np.concatenate([draw, draw]), *origin, width, height)[:4]
 
 
-def _clip_segments(p: np.ndarray, ox: int, oy: int, width: int, height: int):
-    """Liang-Barsky clip of (n, 4) segments to the screen (width x height from (ox, oy) on);
-    returns the kept rows and mask."""
-    x0, y0, x1, y1 = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
-    dx, dy = x1 - x0, y1 - y0
-    t0 = np.zeros(len(p))
-    t1 = np.ones(len(p))
-    keep = np.ones(len(p), bool)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for q, r in ((-dx, x0 - ox), (dx, (ox + width) - x0), (-dy, y0 - oy),
-                     (dy, (oy + height) - y0)):
-            parallel = q == 0
-            keep &= ~(parallel & (r < 0))
-            t = r / q
-            t0 = np.where(~parallel & (q < 0), np.maximum(t0, t), t0)
-            t1 = np.where(~parallel & (q > 0), np.minimum(t1, t), t1)
-    keep &= t0 <= t1
-    out = np.stack([x0 + t0 * dx, y0 + t0 * dy, x0 + t1 * dx, y0 + t1 * dy], axis=1)
-    return out, keep
+_INT64_MIN = np.int64(-2**63)
+
+
+@njit
+def _snap(v):
+    """v * FIXED_ONE rounded half to even, as int64; a value out of its range (NaN, a
+    clipped coordinate of an overflowed segment) as INT64_MIN, what numpy's cast gives
+    on x86 (the twin casts with numpy)."""
+    f = np.rint(v * FIXED_ONE)
+    if not -9223372036854775808.0 <= f < 9223372036854775808.0:   # [-2**63, 2**63)
+        return _INT64_MIN
+    return np.int64(f)
+
+
+@njit
+def segment_pass(pts, segs, draw, ox, oy, width, height):
+    """HAIRLINE segments on screen, in one pass (the screen: width x height canvas pixels
+    from the whole pixel (ox, oy) on): the non-finite dropped (counted), each clipped to the
+    screen (Liang-Barsky), snapped relative to (ox, oy), those that snap to a point
+    dropped. Returns (seg_fx (S, 4) int64, seg_draw (S,) int32, seg_bbox (S, 4) int32,
+    dropped): the pixel boxes grown by a pixel (a hairline's filter reaches the row beyond
+    its centre), clipped to the screen. tests/naive.py's screen_segments is its twin."""
+    n = segs.shape[0]
+    out = np.empty((n, 4), np.int64)
+    out_draw = np.empty(n, np.int32)
+    box = np.empty((n, 4), np.int32)
+    q = np.empty(4)
+    r = np.empty(4)
+    m = 0
+    dropped = 0
+    for i in range(n):
+        x0 = pts[segs[i, 0], 0]
+        y0 = pts[segs[i, 0], 1]
+        x1 = pts[segs[i, 1], 0]
+        y1 = pts[segs[i, 1], 1]
+        if not (np.isfinite(x0) and np.isfinite(y0) and np.isfinite(x1) and np.isfinite(y1)):
+            dropped += 1
+            continue
+        dx = x1 - x0
+        dy = y1 - y0
+        q[0], r[0] = -dx, x0 - ox
+        q[1], r[1] = dx, (ox + width) - x0
+        q[2], r[2] = -dy, y0 - oy
+        q[3], r[3] = dy, (oy + height) - y0
+        t0 = 0.0
+        t1 = 1.0
+        keep = True
+        for k in range(4):
+            if q[k] == 0:
+                if r[k] < 0:
+                    keep = False
+                continue
+            t = r[k] / q[k]
+            if q[k] < 0:
+                t0 = np.maximum(t0, t)
+            else:
+                t1 = np.minimum(t1, t)
+        if not (keep and t0 <= t1):
+            continue
+        a = _snap(x0 + t0 * dx) - ox * FIXED_ONE
+        b = _snap(y0 + t0 * dy) - oy * FIXED_ONE
+        c = _snap(x0 + t1 * dx) - ox * FIXED_ONE
+        d = _snap(y0 + t1 * dy) - oy * FIXED_ONE
+        if a == c and b == d:
+            continue
+        out[m, 0] = a
+        out[m, 1] = b
+        out[m, 2] = c
+        out[m, 3] = d
+        out_draw[m] = draw[i]
+        box[m, 0] = min(max(min(a, c) // FIXED_ONE - 1, 0), width)
+        box[m, 1] = min(max(min(b, d) // FIXED_ONE - 1, 0), height)
+        box[m, 2] = min(max(max(a, c) // FIXED_ONE + 2, 0), width)
+        box[m, 3] = min(max(max(b, d) // FIXED_ONE + 2, 0), height)
+        m += 1
+    return out[:m], out_draw[:m], box[:m], dropped
 
 
 def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int,
                      origin: tuple[int, int]):
-    """(seg_fx, seg_draw, seg_bbox, dropped): the HAIRLINE segments on screen."""
+    """(seg_fx, seg_draw, seg_bbox, dropped): the HAIRLINE segments on screen, in draw
+    order (as triangles are stored), by segment_pass."""
     hid, draw = _draw_ranges(cl, Op.HAIRLINE)
     if len(hid) == 0:
         return _NO_SEGMENTS + (0,)
-    # as with triangles, segments are stored in draw order
-    p = pts[cl.segments].reshape(-1, 4)
-    finite = np.isfinite(p).all(axis=1)
-    dropped = int((~finite).sum())
-    p, draw = p[finite], draw[finite]
-    p, keep = _clip_segments(p, *origin, width, height)
-    p, draw = p[keep], draw[keep]
-    fx = np.rint(p * FIXED_ONE).astype(np.int64) - np.tile(origin, 2) * FIXED_ONE
-    moving = (fx[:, 0] != fx[:, 2]) | (fx[:, 1] != fx[:, 3])
-    seg, draw = fx[moving], draw[moving]
-    # pixel boxes grown by one pixel: a hairline's filter reaches the row beyond its centre
-    seg_bbox = np.stack([np.minimum(seg[:, 0], seg[:, 2]) // FIXED_ONE - 1,
-                         np.minimum(seg[:, 1], seg[:, 3]) // FIXED_ONE - 1,
-                         np.maximum(seg[:, 0], seg[:, 2]) // FIXED_ONE + 2,
-                         np.maximum(seg[:, 1], seg[:, 3]) // FIXED_ONE + 2], axis=1)
-    seg_bbox = np.clip(seg_bbox, 0, [width, height, width, height]).astype(np.int32)
-    return seg, draw.astype(np.int32), seg_bbox, dropped
+    return segment_pass(pts, cl.segments, draw, int(origin[0]), int(origin[1]), width, height)
 
 
-def _union_bbox(bbox: np.ndarray, owner: np.ndarray, out: np.ndarray) -> None:
-    """out[d] |= the union of bbox rows whose owner is d; `owner` is sorted."""
-    if len(owner) == 0:
-        return
-    starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-    d = owner[starts]
-    out[d, 0] = np.minimum(out[d, 0], np.minimum.reduceat(bbox[:, 0], starts))
-    out[d, 1] = np.minimum(out[d, 1], np.minimum.reduceat(bbox[:, 1], starts))
-    out[d, 2] = np.maximum(out[d, 2], np.maximum.reduceat(bbox[:, 2], starts))
-    out[d, 3] = np.maximum(out[d, 3], np.maximum.reduceat(bbox[:, 3], starts))
+@njit
+def union_bbox(bbox, owner, out):
+    """out[d] |= the union of the bbox rows whose owner is d (tests/naive.py union_bbox is
+    its twin: the same minima and maxima by numpy's reduceat)."""
+    for i in range(owner.shape[0]):
+        d = owner[i]
+        out[d, 0] = min(out[d, 0], bbox[i, 0])
+        out[d, 1] = min(out[d, 1], bbox[i, 1])
+        out[d, 2] = max(out[d, 2], bbox[i, 2])
+        out[d, 3] = max(out[d, 3], bbox[i, 3])
 
 
 def _layer_bboxes(op: np.ndarray, first: np.ndarray, bbox: np.ndarray) -> None:
@@ -551,8 +593,10 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
 
     draw_bbox = np.zeros((nd, 4), np.int32)
     draw_bbox[:, 0:2] = _INT32_MAX
-    _union_bbox(bbox, tri_draw, draw_bbox)
-    _union_bbox(seg_bbox, seg_draw, draw_bbox)
+    if len(tri_draw):
+        union_bbox(bbox, tri_draw, draw_bbox)
+    if len(seg_draw):
+        union_bbox(seg_bbox, seg_draw, draw_bbox)
     if paths is not None and origin == (0, 0) and \
             paths.frame[:3] == (tuple(float(v) for v in m), width, height):
         edge_fx, edge_draw, edge_dropped, edge_cut = (paths.edge_fx, paths.edge_draw,
