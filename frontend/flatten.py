@@ -23,9 +23,10 @@ pop. On the way:
   as one image (frontend.filters.apply);
 - a group with a clip-path, mask, blend mode or isolation is a layer with mask layers
   (frontend.layers);
-- consecutive plain colour fills (frontend.fill_batch), under any transforms, and plain
-  strokes under one transform (frontend.stroke_batch) are drawn in bulk, to the same
-  CommandList as one at a time.
+- consecutive plain colour fills (frontend.fill_batch), under any transforms, plain
+  strokes under one transform (frontend.stroke_batch) and plain hairlines under one
+  transform (frontend.hairline_batch) are drawn in bulk, to the same CommandList as one at
+  a time.
 """
 from __future__ import annotations
 
@@ -47,6 +48,7 @@ from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .glyph_cache import GlyphPath, fill_glyph_path, flush_fills_and_glyphs
+from .hairline_batch import flush_hairlines, is_plain_hairline, segment_pairs
 from .layers import has_effects, open_group
 from .pattern import pattern_paint
 from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
@@ -266,22 +268,17 @@ class Flattener:
         return dashed
 
     def _hairline(self, contours: Contours, ctm, st, alpha, weight, flags, clip) -> None:
-        segs = []
-        for i in range(len(contours)):
-            c = contours.contour(i)
-            if len(c) < 2:
-                continue
-            ring = np.vstack([c, c[:1]]) if contours.closed[i] else c
-            segs.append(np.hstack([ring[:-1], ring[1:]]))
-        if not segs:
+        # index pairs into the contours' points, found for all contours at once: a stack
+        # of arrays per contour cost a small icon's hairlines 0.1-0.3 ms a frame
+        pairs = segment_pairs(contours.starts, contours.closed)
+        if len(pairs) == 0:   # lone points draw no hairline
             return
-        seg = ctm.apply(np.vstack(segs).reshape(-1, 2)).reshape(-1, 4)
+        pts = ctm.apply(contours.points)
         if clip is not None:
-            seg = clip_segments(seg, clip)
-        if len(seg):
-            idx = np.arange(2 * len(seg)).reshape(-1, 2)
-            self.b.hairline(seg.reshape(-1, 2), idx, self.paint(st.paint, alpha, ctm), weight,
-                           flags)
+            seg = clip_segments(pts[pairs].reshape(-1, 4), clip)
+            pts, pairs = seg.reshape(-1, 2), np.arange(2 * len(seg)).reshape(-1, 2)
+        if len(pairs):
+            self.b.hairline(pts, pairs, self.paint(st.paint, alpha, ctm), weight, flags)
 
     def image(self, im: Image, ctm: Affine, opacity: float, clip) -> None:
         ih, iw = im.pixels.shape[:2]
@@ -337,6 +334,8 @@ class Flattener:
                                 key = batch_key
                         elif is_plain_stroke(node, ctm, self.view_scale):
                             key = (flush_strokes, ctm, opacity)
+                        elif is_plain_hairline(node, ctm, self.view_scale):
+                            key = (flush_hairlines, ctm, opacity)
                 if key is not None:
                     if batch and batch_key != key:
                         self._flush(batch, batch_key, ctms)
