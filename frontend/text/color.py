@@ -16,12 +16,9 @@ from __future__ import annotations
 
 import struct
 
-from fontTools.ttLib import TTLibError
-
 from frontend.scene import Group, Image
 from tilerast.affine import Affine
 
-from .colr import colr_document
 
 _NONE = object()
 
@@ -59,6 +56,9 @@ def _svg_glyph(face, gid: int, load_svg):
 def _colr_glyph(face, gid: int, warn, load_svg):
     if face.color_docs.get("colr") is False:
         return None
+    from fontTools.ttLib import TTLibError   # only colour fonts need fontTools' tables
+
+    from .colr import colr_document
     try:
         doc = colr_document(face, gid, warn)
     except (TTLibError, KeyError, IndexError, TypeError, ValueError, AttributeError,

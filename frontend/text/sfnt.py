@@ -2,7 +2,8 @@
 
 Input: a file path. Output: `read_faces(path)` -> a list of `FaceInfo` (one per face; a .ttc
 or .otc collection has several), or raises `ValueError` with a one-line reason when the file
-is not a font. Only the `name`, `OS/2` and `head` tables are read, with `struct`: scanning a
+is not a font; and for a font already read into memory, `table_directory(data, index)` ->
+{tag: (offset, length)} of face `index` (the same checks). Only the `name`, `OS/2` and `head` tables are read, with `struct`: scanning a
 few hundred system fonts this way costs milliseconds (a few seeks and reads a file), where
 loading each one with fontTools would cost seconds.
 
@@ -104,6 +105,35 @@ def _face(path: str, src: _File, offset: int, index: int) -> FaceInfo:
         selection = struct.unpack_from(">H", os2, 62)[0]
         style = "italic" if selection & 1 else "oblique" if selection & 0x200 else "normal"
     return FaceInfo(path, index, tuple(families), weight or 400, min(max(stretch, 1), 9), style)
+
+
+class _Bytes(_File):
+    """A font file already in memory, read as `_File` reads one on disk."""
+
+    def __init__(self, data: bytes):
+        self.data, self.size = data, len(data)
+
+    def read(self, off: int, n: int) -> bytes:
+        if off < 0 or off + n > self.size:
+            raise ValueError("truncated font file")
+        return self.data[off:off + n]
+
+
+def _face_offset(src: _File, index: int) -> int:
+    tag = src.read(0, 4)
+    if tag == b"ttcf":
+        count = struct.unpack(">I", src.read(8, 4))[0]
+        if not 0 <= index < count:
+            raise ValueError("no face %d in the collection" % index)
+        return struct.unpack(">I", src.read(12 + 4 * index, 4))[0]
+    if tag not in (b"\x00\x01\x00\x00", b"OTTO", b"true"):
+        raise ValueError("not a TrueType or OpenType font")
+    return 0
+
+
+def table_directory(data: bytes, index: int) -> dict:
+    src = _Bytes(data)
+    return _tables(src, _face_offset(src, index))
 
 
 def read_faces(path: str) -> list[FaceInfo]:
