@@ -449,3 +449,13 @@ def test_lengths_along_a_path_are_kurbos_to_their_accuracy():
             assert arclen(_subsegment(quarter, 0.0, t), 1e-9) == pytest.approx(
                 want, abs=accuracy)
     assert inv_arclen(quarter, total / 2, 1e-6) == pytest.approx(0.5, abs=1e-6)   # symmetry
+
+
+def test_ascii_text_is_one_left_to_right_run():
+    """visual_runs takes ASCII text as one run without the algorithm: the algorithm gives
+    every ASCII character (letters, digits, neutrals, controls) level 0."""
+    from frontend.text.bidi import levels
+    chars = [chr(c) for c in range(128)]
+    assert not any(levels(chars))
+    assert visual_runs(chars) == [(0, 128, False)]
+    assert visual_runs(list("abc \u05d0\u05d1 12")) != [(0, 9, False)]

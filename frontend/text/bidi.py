@@ -52,6 +52,8 @@ def levels(chars: list) -> list[int]:
 def visual_runs(chars: list) -> list[tuple[int, int, bool]]:
     if not chars:
         return []
+    if "".join(chars).isascii():   # no R or AL character: one left-to-right run
+        return [(0, len(chars), False)]
     lv = levels(chars)
     if not any(lv):
         return [(0, len(chars), False)]

@@ -45,7 +45,7 @@ def _glyph_nodes(glyphs, warn, load_svg) -> list:
             out.append(_glyph_path(run))
             run = []
         # m maps font units y up; a colour glyph's space is y down
-        out.append(Group([node], transform=m @ Affine.scale(1.0, -1.0)))
+        out.append(Group([node], transform=Affine(*m) @ Affine.scale(1.0, -1.0)))
     if run:
         out.append(_glyph_path(run))
     return out

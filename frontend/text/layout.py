@@ -2,7 +2,7 @@
 layout.rs), step for step.
 
 Input: a `chunks.TextInfo` and the `fontdb.FontDB`. Output: `layout_text(info, db, warn)`
--> a list of `LaidSpan`: per span the glyphs as (face, glyph id, variations, Affine from
+-> a list of `LaidSpan`: per span the glyphs as (face, glyph id, variations, affine (a, b, c, d, e, f) from
 font units, y up, to the text's user space), the decoration rectangles and the span, plus
 the text's bounding box from the font metrics (for objectBoundingBox paints).
 
@@ -19,8 +19,8 @@ import numpy as np
 
 from tilerast.affine import Affine
 
+from .affines import apply_rows, compose, rows
 from .shaping import Shaper, span_at
-from .textpath import PathWalker
 
 # usvg's script_supports_letter_spacing: cursive scripts get no letter-spacing
 _NO_LETTER_SPACING = {"ARABIC", "SYRIAC", "NKO", "MANICHAEAN", "PSALTER", "MANDAIC",
@@ -33,7 +33,7 @@ _WORD_SEPARATORS = {0x20, 0xA0, 0x1361, 0x10100, 0x10101, 0x1039F, 0x1091F}
 class LaidSpan:
     span: object
     face: object
-    glyphs: list = field(default_factory=list)   # (face, gid, variations, Affine)
+    glyphs: list = field(default_factory=list)   # (face, gid, variations, affine 6-list)
     decorations: list = field(default_factory=list)  # (kind, style, [corner points (4,2)])
 
 
@@ -69,13 +69,15 @@ class _Layout(Shaper):
             _word_spacing(chunk, clusters)
             _length_adjust(chunk, clusters)
             if chunk.path is None:
-                cx, cy = _place_linear(info, chunk, char_offset, clusters)
+                cx, cy, placed = _place_linear(info, chunk, char_offset, clusters)
             else:
                 cx, cy = self.place_on_path(info, chunk, char_offset, clusters)
+                placed = rows([cl.transform for cl in clusters])
             text_ts = Affine()
             if info.vertical and chunk.path is None:
                 text_ts = Affine.rotate(90.0, x, y)
-            fulls = [cl.full() for cl in clusters]
+            # each cluster's transform @ its path transform, as rows
+            fulls = compose(placed, rows([cl.path_transform for cl in clusters]))
             corners = _cluster_corners(clusters, fulls)
             by_span: dict = {}
             for k, cl in enumerate(clusters):
@@ -90,22 +92,14 @@ class _Layout(Shaper):
                     span_ts = span_ts @ Affine.translate(0.0, _baseline(span, face, info.vertical))
                 laid = LaidSpan(span, face)
                 if span.decoration:
-                    self.decorate(laid, span, face, clusters, span_ts, info.vertical, boxes)
+                    self.decorate(laid, span, face, clusters, placed, span_ts, info.vertical,
+                                  boxes)
                 if len(corners) and span_ts not in boxed:   # spans on one baseline: once
                     boxed.add(span_ts)
                     a, b, c, d, e, f = span_ts
                     boxes.append(corners @ np.array([[a, b], [c, d]]) + (e, f))
-                variations = self.variations(span)
-                for k in by_span.get(si, ()):
-                    cl = clusters[k]
-                    if not cl.visible:
-                        continue
-                    ts = span_ts @ fulls[k]
-                    for gface, gid, (tx, ty) in cl.glyphs:
-                        # font units, y up -> the text's user space: scale, flip, then place
-                        g = cl.font_size / gface.upem
-                        laid.glyphs.append((gface, gid, variations,
-                                            ts @ Affine(g, 0.0, 0.0, -g, g * tx, g * ty)))
+                laid.glyphs = _span_glyphs(clusters, by_span.get(si, ()), fulls, span_ts,
+                                           self.variations(span))
                 out.append(laid)
             char_offset += len(chunk.text)
             if info.vertical and chunk.path is None:
@@ -113,7 +107,7 @@ class _Layout(Shaper):
             last_x, last_y = x + cx, y + cy
         return out, boxes
 
-    def decorate(self, laid, span, face, clusters, span_ts, vertical, boxes) -> None:
+    def decorate(self, laid, span, face, clusters, placed, span_ts, vertical, boxes) -> None:
         fs = span.font_size
         sc = fs / face.upem
         height = (face.ascent - face.descent) * sc
@@ -123,7 +117,7 @@ class _Layout(Shaper):
             "line-through": 0.0 if vertical else -face.line_through_position * sc,
         }
         thickness = face.underline_thickness * sc
-        pieces = _decoration_spans(span, clusters)
+        pieces = _decoration_spans(span, clusters, placed)
         for kind in ("underline", "overline", "line-through"):
             style = span.decoration.get(kind)
             if style is None or not pieces:
@@ -141,6 +135,7 @@ class _Layout(Shaper):
                 boxes.extend(rects)
 
     def place_on_path(self, info, chunk, char_offset, clusters):
+        from .textpath import PathWalker   # only text on a path needs it (and its numpy parts)
         walker = PathWalker(chunk.path.path, info.arc_accuracy)
         start = (chunk.x if not info.vertical else chunk.y) or 0.0
         start += chunk.path.start_offset + _anchor(chunk.anchor, _length(clusters))
@@ -175,16 +170,40 @@ class _Layout(Shaper):
         return last_x, last_y
 
 
-def _cluster_corners(clusters, fulls) -> np.ndarray:
+def _span_glyphs(clusters, ks, fulls: np.ndarray, span_ts: Affine, variations) -> list:
+    """The glyphs of the span's visible clusters `ks`: (face, gid, variations, affine row
+    from font units, y up, to the text's user space: scale, flip, then place)."""
+    ks = [k for k in ks if clusters[k].visible]
+    if not ks:
+        return []
+    ts = compose(span_ts, fulls[ks])
+    units, owner, ids = [], [], []
+    for j, k in enumerate(ks):
+        cl = clusters[k]
+        for gface, gid, (tx, ty) in cl.glyphs:
+            g = cl.font_size / gface.upem
+            units.append((g, 0.0, 0.0, -g, g * tx, g * ty))
+            owner.append(j)
+            ids.append((gface, gid))
+    if not units:
+        return []
+    mats = compose(ts[owner], rows(units)).tolist()
+    return [(f, g, variations, m) for (f, g), m in zip(ids, mats)]
+
+
+def _cluster_corners(clusters, fulls: np.ndarray) -> np.ndarray:
     """The corners of the visible clusters' metric boxes (0, -ascent, advance, height;
-    an advance of at least 1) in chunk space, (4n, 2)."""
-    pts = []
-    for cl, m in zip(clusters, fulls):
-        if cl.visible:
-            adv = cl.advance if cl.advance > 0 else 1.0
-            pts += [m.apply_point(0.0, -cl.ascent), m.apply_point(adv, -cl.ascent),
-                    m.apply_point(adv, -cl.descent), m.apply_point(0.0, -cl.descent)]
-    return np.array(pts, np.float64).reshape(-1, 2)
+    an advance of at least 1) in chunk space, (4n, 2); `fulls` the clusters' rows."""
+    seen = [k for k, cl in enumerate(clusters) if cl.visible]
+    if not seen:
+        return np.zeros((0, 2), np.float64)
+    adv = [clusters[k].advance if clusters[k].advance > 0 else 1.0 for k in seen]
+    asc = [-clusters[k].ascent for k in seen]
+    desc = [-clusters[k].descent for k in seen]
+    x = np.array([[0.0, a, a, 0.0] for a in adv], np.float64)
+    y = np.array([[a, a, d, d] for a, d in zip(asc, desc)], np.float64)
+    px, py = apply_rows(fulls[seen], x, y)
+    return np.stack([px, py], axis=-1).reshape(-1, 2)
 
 
 def _length(clusters) -> float:
@@ -258,9 +277,12 @@ def _length_adjust(chunk, clusters) -> None:
 
 
 def _place_linear(info, chunk, offset, clusters):
+    """The clusters along the line: the end point and each cluster's transform (its own,
+    then its place, then its rotate) as rows."""
     x = _anchor(chunk.anchor, _length(clusters))
     y = 0.0
-    for cl in clusters:
+    moves, turns = [], []
+    for k, cl in enumerate(clusters):
         cp = offset + cl.idx
         dx, dy = info.dx[cp], info.dy[cp]
         if not info.vertical:
@@ -270,23 +292,27 @@ def _place_linear(info, chunk, offset, clusters):
             y -= dx
             x += dy
         cl.has_relative_shift = dx != 0.0 or dy != 0.0
-        cl.transform = cl.transform @ Affine.translate(x, y)
+        moves.append((1.0, 0.0, 0.0, 1.0, x, y))   # Affine.translate(x, y)
         if info.rotate[cp] != 0.0:
-            cl.transform = cl.transform @ Affine.rotate(info.rotate[cp])
+            turns.append((k, Affine.rotate(info.rotate[cp])))
             cl.has_relative_shift = True
         x += cl.advance
-    return x, y
+    placed = compose(rows([cl.transform for cl in clusters]), rows(moves))
+    for k, turn in turns:
+        placed[k] = compose(placed[k], turn)
+    return x, y, placed
 
 
-def _decoration_spans(span, clusters) -> list:
+def _decoration_spans(span, clusters, placed: np.ndarray) -> list:
+    """(width, transform of its first cluster) of each unbroken piece of the span's line."""
     out, started, width, ts = [], False, 0.0, Affine()
-    for cl in clusters:
+    for k, cl in enumerate(clusters):
         if span.start <= cl.idx < span.end:
             if started and cl.has_relative_shift:
                 started = False
                 out.append((width, ts))
             if not started:
-                width, started, ts = cl.advance, True, cl.transform
+                width, started, ts = cl.advance, True, Affine(*placed[k].tolist())
             else:
                 width += cl.advance
         elif started:

@@ -14,14 +14,14 @@ falls back to another font that has it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from tilerast.affine import Affine
 
 from .bidi import visual_runs
 
 
-@dataclass
-class _Glyph:
+class _Glyph(NamedTuple):
     gid: int
     idx: int          # code point index in the chunk of the cluster's first character
     cluster_len: int
@@ -45,9 +45,6 @@ class Cluster:
     transform: Affine = Affine()
     path_transform: Affine = Affine()
     visible: bool = True
-
-    def full(self) -> Affine:
-        return self.transform @ self.path_transform
 
 
 
