@@ -12,12 +12,16 @@ as Affine objects that is some 16,000 Python products for h_text, a third of its
 """
 from __future__ import annotations
 
+from itertools import chain
+
 import numpy as np
 
 
-def rows(affines) -> np.ndarray:
-    """Affines (or 6-tuples) as an (n, 6) float64 array."""
-    return np.array(affines, np.float64).reshape(-1, 6)
+def rows(affines: list) -> np.ndarray:
+    """Affines (or 6-tuples) as an (n, 6) float64 array (read as one flat run of numbers:
+    numpy's discovery of a list of tuples costs several times more)."""
+    return np.fromiter(chain.from_iterable(affines), np.float64,
+                       6 * len(affines)).reshape(-1, 6)
 
 
 def compose(m, o) -> np.ndarray:

@@ -25,6 +25,7 @@ from frontend.svg.transform import parse_transform
 
 from tilerast.affine import Affine
 
+from .affines import rows
 from .chunks import collect_chunks
 from .color import color_glyph
 from .layout import layout_text
@@ -58,7 +59,7 @@ def _glyph_path(glyphs) -> GlyphPath:
     font_of = np.fromiter((fonts.setdefault((g[0], g[2]), len(fonts)) for g in glyphs),
                           np.int64, len(glyphs))
     gids = np.fromiter((g[1] for g in glyphs), np.int64, len(glyphs))
-    mats = np.array([g[3] for g in glyphs], np.float64).reshape(-1, 6)
+    mats = rows([g[3] for g in glyphs])
     return GlyphPath(list(fonts), font_of, gids, mats)
 
 

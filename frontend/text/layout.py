@@ -197,11 +197,14 @@ def _cluster_corners(clusters, fulls: np.ndarray) -> np.ndarray:
     seen = [k for k, cl in enumerate(clusters) if cl.visible]
     if not seen:
         return np.zeros((0, 2), np.float64)
-    adv = [clusters[k].advance if clusters[k].advance > 0 else 1.0 for k in seen]
-    asc = [-clusters[k].ascent for k in seen]
-    desc = [-clusters[k].descent for k in seen]
-    x = np.array([[0.0, a, a, 0.0] for a in adv], np.float64)
-    y = np.array([[a, a, d, d] for a, d in zip(asc, desc)], np.float64)
+    n = len(seen)
+    adv = np.fromiter((clusters[k].advance if clusters[k].advance > 0 else 1.0
+                       for k in seen), np.float64, n)
+    x = np.zeros((n, 4), np.float64)
+    x[:, 1] = x[:, 2] = adv
+    y = np.empty((n, 4), np.float64)
+    y[:, 0] = y[:, 1] = np.fromiter((-clusters[k].ascent for k in seen), np.float64, n)
+    y[:, 2] = y[:, 3] = np.fromiter((-clusters[k].descent for k in seen), np.float64, n)
     px, py = apply_rows(fulls[seen], x, y)
     return np.stack([px, py], axis=-1).reshape(-1, 2)
 

@@ -212,7 +212,8 @@ def _form_cluster(glyphs, text, font_size) -> Cluster:
         x += g.advance
         w = g.advance * sx
         advance += w
-        width = max(width, w)
+        if w > width:   # max(width, w)
+            width = w
     f = glyphs[0].face
     sc = font_size / f.upem
     return Cluster(glyphs[0].idx, text[glyphs[0].idx], width, advance, f.ascent * sc,
