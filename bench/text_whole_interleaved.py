@@ -10,7 +10,8 @@ in each round and compared by the medians of the per-round ratios.
 Cases: ../shared/bench-scenes/h_text.svg at 1024^2 and 4096^2 (4x4 samples, 2 workers,
 as issue 22 times it) and bench/test_bench_text.py's page of 100,000 characters (one span,
 1000x100). Input: `--rounds` (default 5), `--tilerast NAME=DIR` (repeatable; the first is
-the base of the ratios). Output (stdout): per case two markdown rows, of wall times and of
+the base of the ratios), `--case TEXT` (repeatable: only the cases whose label has TEXT,
+e.g. `--case h_text`: resvg takes some 30 s a round on the 100,000 characters). Output (stdout): per case two markdown rows, of wall times and of
 CPU times (user + system of the command and the children it waited for: on a loaded
 machine the wall time is mostly waiting for a CPU), each the medians (s) per command and
 the median per-round ratios of each to the first and to resvg; /proc/loadavg before each
@@ -61,6 +62,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--tilerast", action="append", required=True, metavar="NAME=DIR")
+    ap.add_argument("--case", action="append", default=[], metavar="TEXT",
+                    help="only the cases whose label contains TEXT (repeatable; default all)")
     args = ap.parse_args()
     sides = [(name, Path(d).resolve()) for name, d in (t.split("=", 1) for t in args.tilerast)]
     sides.append(("resvg", None))
@@ -69,6 +72,8 @@ def main() -> None:
         page.write_bytes(page_of_text(1))
         cases = [("h_text 1024^2", SCENE, (1024, 1024)), ("h_text 4096^2", SCENE, (4096, 4096)),
                  ("100k characters 1000x100", page, (1000, 100))]
+        if args.case:
+            cases = [c for c in cases if any(t in c[0] for t in args.case)]
         names = [n for n, _ in sides]
         print("| case | " + " | ".join(f"{n} s" for n in names) + " | " +
               " | ".join(f"{n} / {names[0]}" for n in names[1:-1]) + " | " +

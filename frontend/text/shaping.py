@@ -31,7 +31,7 @@ class _Glyph(NamedTuple):
     face: object
 
 
-@dataclass
+@dataclass(slots=True)
 class Cluster:
     idx: int
     char: str
@@ -178,14 +178,16 @@ class Shaper:
                 if prev_len != g.cluster_len:   # positions moved: index them again
                     first = _first_positions(glyphs)
         clusters = []
+        text, owner, spans = chunk.text, chunk.owner, chunk.spans
+        n = len(glyphs)
         k = 0
-        while k < len(glyphs):
-            j = k
-            while j < len(glyphs) and glyphs[j].idx == glyphs[k].idx:
+        while k < n:
+            idx = glyphs[k].idx
+            j = k + 1
+            while j < n and glyphs[j].idx == idx:
                 j += 1
-            span = span_at(chunk, glyphs[k].idx)
-            if span is not None:
-                clusters.append(_form_cluster(glyphs[k:j], chunk.text, span.font_size))
+            if 0 <= idx < len(owner):   # span_at
+                clusters.append(_form_cluster(glyphs[k:j], text, spans[owner[idx]].font_size))
             k = j
         return clusters
 
