@@ -139,3 +139,24 @@ def test_a_glyph_cut_short_is_left_to_fonttools_and_does_not_raise(tmp_path):
     face = Face(read_faces(str(bad))[0])
     verbs, points = face.outline(gid)
     assert verbs.dtype == np.uint8 and points.shape[1] == 2
+
+
+def test_plain_truetype_text_never_imports_fonttools():
+    """Shaping, metrics and outlines of a TrueType font need no fontTools (a fresh process
+    renders a line of text and reports what it imported)."""
+    import subprocess
+    import sys
+    require(FONTS)
+    code = (
+        "import sys\n"
+        "from frontend.api import render_svg\n"
+        "svg = (b'<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"120\" height=\"40\">'\n"
+        "       b'<text x=\"4\" y=\"30\" font-family=\"Noto Sans\" font-size=\"20\">'\n"
+        "       b'Kerning \\xc3\\xa9t\\xc3\\xa9</text></svg>')\n"
+        "img = render_svg(svg, font_dirs=[sys.argv[1]], system_fonts=False)\n"
+        "assert img[..., 3].max() > 0\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'fontTools'))\n")
+    out = subprocess.run([sys.executable, "-c", code, str(FONTS)], capture_output=True,
+                         text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip().splitlines()[-1] == "[]"
