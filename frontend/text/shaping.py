@@ -14,14 +14,14 @@ falls back to another font that has it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from tilerast.affine import Affine
 
 from .bidi import visual_runs
 
 
-@dataclass
-class _Glyph:
+class _Glyph(NamedTuple):
     gid: int
     idx: int          # code point index in the chunk of the cluster's first character
     cluster_len: int
@@ -31,7 +31,7 @@ class _Glyph:
     face: object
 
 
-@dataclass
+@dataclass(slots=True)
 class Cluster:
     idx: int
     char: str
@@ -45,9 +45,6 @@ class Cluster:
     transform: Affine = Affine()
     path_transform: Affine = Affine()
     visible: bool = True
-
-    def full(self) -> Affine:
-        return self.transform @ self.path_transform
 
 
 
@@ -181,14 +178,16 @@ class Shaper:
                 if prev_len != g.cluster_len:   # positions moved: index them again
                     first = _first_positions(glyphs)
         clusters = []
+        text, owner, spans = chunk.text, chunk.owner, chunk.spans
+        n = len(glyphs)
         k = 0
-        while k < len(glyphs):
-            j = k
-            while j < len(glyphs) and glyphs[j].idx == glyphs[k].idx:
+        while k < n:
+            idx = glyphs[k].idx
+            j = k + 1
+            while j < n and glyphs[j].idx == idx:
                 j += 1
-            span = span_at(chunk, glyphs[k].idx)
-            if span is not None:
-                clusters.append(_form_cluster(glyphs[k:j], chunk.text, span.font_size))
+            if 0 <= idx < len(owner):   # span_at
+                clusters.append(_form_cluster(glyphs[k:j], text, spans[owner[idx]].font_size))
             k = j
         return clusters
 
@@ -215,7 +214,8 @@ def _form_cluster(glyphs, text, font_size) -> Cluster:
         x += g.advance
         w = g.advance * sx
         advance += w
-        width = max(width, w)
+        if w > width:   # max(width, w)
+            width = w
     f = glyphs[0].face
     sc = font_size / f.upem
     return Cluster(glyphs[0].idx, text[glyphs[0].idx], width, advance, f.ascent * sc,
