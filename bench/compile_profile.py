@@ -8,8 +8,10 @@ tests/conftest.py kernel_cache, the compile corpus rendered once and a tile pool
 Run it with NUMBA_CACHE_DIR set to an empty folder (and TILERAST_BACKGROUND_COMPILE=0, or a
 scene's first render starts `tilerast compile` in the background, which competes for the CPUs). Output: one JSON line on stdout,
 {"wall": s, "cpu": s, "numba_import": s, "compiles": [[kernel, signature, inclusive s,
-exclusive s], ...]}, and with --table a table of the slowest compiles on stderr. Compile
-times are CPU seconds of the compiling thread (time.thread_time): on a loaded machine wall
+exclusive s, exclusive s in LLVM (with --llvm, else 0)], ...]}, and with --table a table of
+the slowest compiles on stderr. A kernel's version for calls from other kernels (without the
+wrappers for Python: tilerast.jit) is named with the suffix `__in_kernels`. Compile times are
+CPU seconds of the compiling thread (time.thread_time): on a loaded machine wall
 time measures the neighbours too.
 
 How: numba.core.event's "numba:compile" event brackets each compile of a dispatcher for one
@@ -33,6 +35,8 @@ def main() -> int:
     ap.add_argument("svg", nargs="?")
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--table", action="store_true")
+    ap.add_argument("--llvm", action="store_true",
+                    help="also time what each compile spends in LLVM (costs ~5 %% more)")
     args = ap.parse_args()
     t0 = time.perf_counter()
     c0 = time.process_time()
@@ -43,21 +47,39 @@ def main() -> int:
 
     compiles, stack = [], []
 
+    llvm = [0, 0.0]   # the LLVM lock's nesting depth, when it was taken
+
     class Listener(ev.Listener):
         def on_start(self, event):
-            stack.append([time.thread_time(), 0.0])
+            stack.append([time.thread_time(), 0.0, 0.0])
 
         def on_end(self, event):
-            start, children = stack.pop()
+            start, children, in_llvm = stack.pop()
             took = time.thread_time() - start
             if stack:
                 stack[-1][1] += took
             d = event.data["dispatcher"]
             name = f"{d.py_func.__module__}.{d.py_func.__qualname__}"
             sig = "(" + ", ".join(map(str, event.data["args"])) + ")"
-            compiles.append([name, sig, round(took, 3), round(took - children, 3)])
+            compiles.append([name, sig, round(took, 3), round(took - children, 3),
+                             round(in_llvm, 3)])
+
+    class LLVMListener(ev.Listener):
+        # llvmlite takes its lock around every call into LLVM (parsing IR, the optimisation
+        # passes, machine code): the time held, outside Python's typing and lowering
+        def on_start(self, event):
+            if llvm[0] == 0:
+                llvm[1] = time.thread_time()
+            llvm[0] += 1
+
+        def on_end(self, event):
+            llvm[0] -= 1
+            if llvm[0] == 0 and stack:
+                stack[-1][2] += time.thread_time() - llvm[1]
 
     ev.register("numba:compile", Listener())
+    if args.llvm:
+        ev.register("numba:llvm_lock", LLVMListener())
     if args.what == "scene":
         from frontend.cli import main as cli
         with tempfile.TemporaryDirectory() as tmp:
@@ -74,18 +96,20 @@ def main() -> int:
     print(json.dumps({"wall": round(wall, 2), "cpu": round(cpu, 2),
                       "numba_import": round(t_import, 2), "compiles": compiles}))
     if args.table:
-        per = defaultdict(lambda: [0, 0.0])
-        for name, _, _, excl in compiles:
+        per = defaultdict(lambda: [0, 0.0, 0.0])
+        for name, _, _, excl, in_llvm in compiles:
             per[name][0] += 1
             per[name][1] += excl
+            per[name][2] += in_llvm
         total = sum(c[3] for c in compiles)
+        total_llvm = sum(c[4] for c in compiles)
         # the tile kernel's compiles, each with its whole call tree (one per variant drawn)
         tree = sum(c[2] for c in compiles if c[0].startswith("tilerast.tile.raster_tiles"))
         print(f"wall {wall:.1f} s, CPU {cpu:.1f} s, {len(compiles)} compiles of "
-              f"{len(per)} kernels, {total:.1f} CPU s compiling, {tree:.1f} of them the tile "
-              "kernel's tree", file=sys.stderr)
-        for name, (n, s) in sorted(per.items(), key=lambda kv: -kv[1][1])[:40]:
-            print(f"{s:7.2f} s {n:3d}x {name}", file=sys.stderr)
+              f"{len(per)} kernels, {total:.1f} CPU s compiling ({total_llvm:.1f} in LLVM), "
+              f"{tree:.1f} of them the tile kernel's tree", file=sys.stderr)
+        for name, (n, s, s_llvm) in sorted(per.items(), key=lambda kv: -kv[1][1])[:40]:
+            print(f"{s:7.2f} s ({s_llvm:6.2f} LLVM) {n:3d}x {name}", file=sys.stderr)
     return 0
 
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from frontend.scene import PathData, Verb
 from tilerast.bin_path import copy_rows
-from tilerast.jit import njit
+from tilerast.jit import njit, njit_inline
 
 # More steps than this for one segment means the curve spans ~3e9 tolerances (the caller
 # clips to the screen first), so the cap only bounds memory on pathological input.
@@ -91,7 +91,7 @@ def _drop_duplicates(points: np.ndarray, contour_id: np.ndarray, closed: np.ndar
     return Contours(np.ascontiguousarray(points), starts, closed.copy())
 
 
-@njit
+@njit_inline
 def _steps(c, tolerance):
     """Wang's formula for the cubic c (4, 2): equal parameter steps keeping within tolerance."""
     ax = c[0, 0] - 2.0 * c[1, 0] + c[2, 0]
@@ -114,7 +114,7 @@ def _steps(c, tolerance):
     return MAX_SEGMENT_STEPS if n > MAX_SEGMENT_STEPS else int(n)
 
 
-@njit
+@njit_inline
 def _controls(verbs, points, out, owner, closed):
     """Cubic control points (v, 4, 2) of every verb but CLOSE, in path order, with SVG's
     implicit MOVE to the subpath start where drawing goes on after a CLOSE (a CLOSE after a
@@ -177,7 +177,7 @@ def _controls(verbs, points, out, owner, closed):
 
 
 
-@njit
+@njit_inline
 def _box_side(c, box):
     """1: every control point inside the box; -1: all beyond one of its sides; 0: neither."""
     inside = True
@@ -195,7 +195,7 @@ def _box_side(c, box):
     return 1 if inside else 0
 
 
-@njit
+@njit_inline
 def _chord(c, out):
     """The line from c's start to its end, as a cubic (one flattening step)."""
     for d in range(2):
@@ -206,7 +206,7 @@ def _chord(c, out):
         out[3, d] = b
 
 
-@njit
+@njit_inline
 def _refine_far(ctrl, m, owner, box):
     """Split segments that reach outside `box` (de Casteljau halves) until each piece is
     inside it or wholly beyond one side; pieces beyond become chords. Off-box geometry
@@ -262,7 +262,7 @@ def _refine_far(ctrl, m, owner, box):
     return out, q, own
 
 
-@njit
+@njit_inline
 def _all_inside(ctrl, m, box):
     """Every one of the m cubics wholly inside the box."""
     for i in range(m):

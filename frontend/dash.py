@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tilerast.jit import njit
+from tilerast.jit import njit, njit_inline
 
 from .curves import Contours
 
@@ -38,7 +38,7 @@ MAX_DASHES = 1_000_000
 ZERO_DASH = 1e-9
 
 
-@njit
+@njit_inline
 def _dash_kernel(pts, starts, closed, dashes, i0, rem0, out, ostarts, oclosed):
     """Walk every contour; returns (points written, contours written)."""
     n_d = len(dashes)

@@ -23,7 +23,7 @@ import numpy as np
 from tilerast.affine import apply_points_into
 from tilerast.bin_path import copy_rows
 from tilerast.commands import ALIASED, Op, Rule
-from tilerast.jit import njit
+from tilerast.jit import njit, njit_inline
 
 from .curves import MOVE, evaluate_pieces, flatten_pieces, flatten_scratch
 from .scene import Color, FillRule, Shape
@@ -110,7 +110,7 @@ def _fills(verbs, vstart, points, pstart, tol, box, xform):
     return op, npts, nrows, pts[:q], edges[:ne], tris[:nt]
 
 
-@njit
+@njit_inline
 def _area2(p):
     """Twice the signed area of the triangle p[0], p[1], p[2], as _fan_tree computes it."""
     return (p[1, 0] - p[0, 0]) * (p[2, 1] - p[0, 1]) - (p[1, 1] - p[0, 1]) * (p[2, 0] - p[0, 0])

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from tilerast.jit import njit
+from tilerast.jit import njit, njit_inline
 
 
-@njit
+@njit_inline
 def _misses(box, t, keep):
     """Whether the box (x0, y0, x1, y1) placed by the affine t lies wholly beyond one side
     of keep (x0, y0, x1, y1): then its contours wind around no point of keep."""

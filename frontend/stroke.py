@@ -41,7 +41,7 @@ import numpy as np
 
 from frontend.curves import Contours
 from frontend.scene import LineCap, LineJoin
-from tilerast.jit import njit
+from tilerast.jit import njit, njit_inline
 
 _ROUND_CAP, _SQUARE = int(LineCap.ROUND), int(LineCap.SQUARE)
 _ROUND_JOIN, _BEVEL, _MITER = int(LineJoin.ROUND), int(LineJoin.BEVEL), int(LineJoin.MITER)
@@ -210,7 +210,7 @@ def _sizes(starts, closed, n_seg, turn, cap, join, step):
     return npts, ntri
 
 
-@njit
+@njit_inline
 def _caps(points, tris, p, t, pts, starts, closed, u, h, cap, step):
     """A round cap's dots, then the caps at line starts, at line ends, and a square cap's
     dots facing +x, then -x. Returns the next point and triangle rows."""

@@ -36,14 +36,14 @@ import numpy as np
 from frontend.curves import Contours
 from frontend.scene import LineCap, LineJoin
 from frontend.stroke import arc_chords, stroke_geometry
-from tilerast.jit import njit
+from tilerast.jit import njit, njit_inline
 
 _ROUND_CAP, _SQUARE = int(LineCap.ROUND), int(LineCap.SQUARE)
 _ROUND_JOIN, _BEVEL = int(LineJoin.ROUND), int(LineJoin.BEVEL)
 _MITER, _MITER_CLIP = int(LineJoin.MITER), int(LineJoin.MITER_CLIP)
 
 
-@njit
+@njit_inline
 def _vertex(vx, vy, d0x, d0y, d1x, d1y, cross, dot, turn, s, h, join, limit, len0, len1):
     """What side s (+1 left of the direction, -1 right) takes at the vertex V between the
     unit directions d0 and d1 (see the module docstring), as (how, a, b, c, d): how = 1 is
@@ -104,7 +104,7 @@ def _cap(points, p, px, py, ex, ey, h, cap, n):
     return p
 
 
-@njit
+@njit_inline
 def _side(points, p, pts, seg, u, seglen, joins_of, cross, turn, dot, s, h, join, limit,
           step, first, ns, closed):
     """One side of a contour in its direction: from the first segment's start (open) or
@@ -147,7 +147,7 @@ def _side(points, p, pts, seg, u, seglen, joins_of, cross, turn, dot, s, h, join
     return p
 
 
-@njit
+@njit_inline
 def _reverse(points, a, b):
     for i in range((b - a) // 2):
         for c in range(2):
@@ -156,7 +156,7 @@ def _reverse(points, a, b):
             points[b - 1 - i, c] = t
 
 
-@njit
+@njit_inline
 def _size(starts, closed, n_seg, turn, cap, join, step):
     """An upper bound of the points: per segment end and side one, per vertex and side at
     most four (a clipped miter) or a round join's arc, the caps and dots."""

@@ -161,7 +161,8 @@ def test_no_kernel_takes_twenty_arguments():
     found = [f"{rel}:{node.lineno}: {node.name} ({len(node.args.args)} arguments)"
              for rel, tree in _sources() for node in ast.walk(tree)
              if isinstance(node, ast.FunctionDef)
-             and any(isinstance(d, ast.Name) and d.id == "njit" for d in node.decorator_list)
+             and any(isinstance(d, ast.Name) and d.id in ("njit", "njit_inline")
+                     for d in node.decorator_list)
              and len(node.args.args) > MAX_KERNEL_ARGS]
     assert not found, "kernels with 20 or more arguments:\n" + "\n".join(found)
 

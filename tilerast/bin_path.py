@@ -23,7 +23,7 @@ import numpy as np
 
 from .commands import ALIASED, Rule
 from .intdiv import ceil_div, floor_div, log2_or_minus1
-from .jit import njit
+from .jit import njit, njit_inline
 from .limits import FIXED_ONE
 from .raster_path import downward
 from .raster_tri import HALF
@@ -59,7 +59,7 @@ def copy_rows(dst, src, rows):
         d[i] = s[i]
 
 
-@njit
+@njit_inline
 def _x_at(x0, y0, dx, dy, y):
     """floor and ceil of the edge's x at lattice row y (y0 <= y <= y0 + dy, dy > 0)."""
     num = x0 * dy + (y - y0) * dx

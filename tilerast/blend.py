@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .commands import PaintKind, Rule
-from .jit import njit
+from .jit import njit, njit_inline
 from .raster_tri import M_RX0, M_RX1, M_RY0, M_RY1, M_TILE_W, M_TOUCHED
 from .gradient import sample_gradient
 from .texture import sample_image, sample_image_row
@@ -61,7 +61,7 @@ def new_tile_state(layers: int, tile_size: int, n: int) -> TileState:
                      np.zeros(layers, np.int32), np.zeros((layers, 4, tt * n * n), np.float32))
 
 
-@njit
+@njit_inline
 def reset_layer(ts, l, r, g, b, a):
     ts.mode[l] = 0
     ts.const[l, 0] = r
@@ -82,7 +82,7 @@ def materialize(ts, l):
     ts.mode[l] = 1
 
 
-@njit
+@njit_inline
 def _over(src, src_a, dst):
     return src + dst * (np.float32(1.0) - src_a)
 
@@ -93,13 +93,13 @@ def _over(src, src_a, dst):
 # (measured: a loop calling a one-pixel blend helper ran at 13-20 ns a pixel, written out at
 # 1.7 ns), so per-pixel calls are what the row loops avoid.
 
-@njit
+@njit_inline
 def full_bits(nn):
     """The coverage mask with all N*N sample bits set (N*N <= 64)."""
     return np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - nn)
 
 
-@njit
+@njit_inline
 def bit_run(first, count):
     """The coverage mask with samples [first, first + count) set (count <= 8: a sample row)."""
     return ((np.uint64(1) << np.uint64(count)) - np.uint64(1)) << np.uint64(first)
@@ -218,7 +218,7 @@ def blend_whole_layer(ts, l, tw, th, pitch, nn, color):
         blend_run(col, split, samp, y * pitch, y * pitch + tw, nn, color)
 
 
-@njit
+@njit_inline
 def covered(w, rule):
     if rule == EVENODD:
         return (w & 1) != 0
@@ -242,7 +242,7 @@ def _paint_at(paint, px, py, out, shaded):
             out[c] = color[c]
 
 
-@njit
+@njit_inline
 def _row_range(row_lo, row_hi, tile_w, y, rx0, rx1):
     """The pixels of row y the cover loop must visit, and the row's extent reset: the touched
     ones, or the whole region when the draw covers the whole tile (rx0 = 0, rx1 = tw then).
@@ -256,7 +256,7 @@ def _row_range(row_lo, row_hi, tile_w, y, rx0, rx1):
     return lo, max(lo, hi)
 
 
-@njit
+@njit_inline
 def _split_bits(samp_w, bk, w, rule, nn):
     """The covered samples of a pixel with per-sample counts (block bk), as a bit mask."""
     m = np.uint64(0)
@@ -266,7 +266,7 @@ def _split_bits(samp_w, bk, w, rule, nn):
     return m
 
 
-@njit
+@njit_inline
 def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, pix, bits):
     """The region loop for one colour: runs of covered whole pixels are blended by blend_run
     (planar, an opaque colour stored), a row's partly covered pixels by blend_pixels."""
@@ -315,7 +315,7 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
         run_w[q + xe] = 0   # the end slot of a run that reaches the range's end
 
 
-@njit
+@njit_inline
 def _cover_image(st, ts, l, rule, paint, nn, tile_w, rect, region, out, pix, bits, shaded):
     """The region loop for an image or gradient paint: shaded once per covered pixel (into
     out (4,)) of region (rx0, ry0, rx1, ry1)."""
@@ -349,7 +349,7 @@ def _cover_image(st, ts, l, rule, paint, nn, tile_w, rect, region, out, pix, bit
         st.run_w[y * rp + xe] = 0
 
 
-@njit
+@njit_inline
 def _cover_image_tile(ts, l, paint, nn, rect, out):
     """An image over the whole tile: shaded a row at a time (texture.sample_image_row), then
     composited like blend_run, with the planes hoisted as in _cover_solid; out (4,) is

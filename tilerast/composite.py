@@ -24,7 +24,7 @@ import numpy as np
 
 from .blend import materialize, split_pixel
 from .commands import Composite
-from .jit import njit
+from .jit import njit, njit_inline
 
 CLIP = int(Composite.CLIP)
 LUMINANCE = int(Composite.LUMINANCE)
@@ -37,7 +37,7 @@ MULTIPLY, SCREEN, OVERLAY, DARKEN, LIGHTEN, COLOR_DODGE, COLOR_BURN, HARD_LIGHT,
 LUMA_R, LUMA_G, LUMA_B = 0.2125, 0.7154, 0.0721
 
 
-@njit
+@njit_inline
 def mask_factor(mode, r, g, b, a, lut):
     if mode == CLIP or a <= 0.0:
         return a
@@ -50,7 +50,7 @@ def mask_factor(mode, r, g, b, a, lut):
     return np.float32(min(1.0, luma) * a)
 
 
-@njit
+@njit_inline
 def _scale_pixel(ts, l, p, f, nn):
     """Pixel p of layer l times f, however it is stored."""
     s = ts.split[l, p]
@@ -107,7 +107,7 @@ def apply_mask(ts, l, mode, tw, th, pitch, nn, lut):
                     samp[c, db * nn + k] *= f
 
 
-@njit
+@njit_inline
 def _separable(mode, cb, cs):
     """B(Cb, Cs) of a separable blend mode, straight values in 0..1."""
     if mode == MULTIPLY:
@@ -146,12 +146,12 @@ def _separable(mode, cb, cs):
     return cb + cs - 2.0 * cb * cs   # EXCLUSION
 
 
-@njit
+@njit_inline
 def _lum(r, g, b):
     return 0.3 * r + 0.59 * g + 0.11 * b
 
 
-@njit
+@njit_inline
 def _set_lum(r, g, b, lum, out):
     """CSS compositing's SetLum with ClipColor, into out[0:3]."""
     d = lum - _lum(r, g, b)
@@ -172,7 +172,7 @@ def _set_lum(r, g, b, lum, out):
     out[2] = b
 
 
-@njit
+@njit_inline
 def _set_sat(r, g, b, sat, out):
     """CSS compositing's SetSat, into out[0:3]."""
     hi = max(r, max(g, b))
@@ -185,7 +185,7 @@ def _set_sat(r, g, b, sat, out):
     out[2] = (b - lo) * sat / (hi - lo)
 
 
-@njit
+@njit_inline
 def _blend_one(mode, src, dst, base, tmp):
     """The sample dst[:, base] (premultiplied planes) blended with src (premultiplied) by
     `mode`; tmp (3, 3) is scratch: the result, the straight source and backdrop."""

@@ -29,7 +29,7 @@ import numpy as np
 
 from .affine import Affine
 from .commands import Op, PaintKind, Spread
-from .jit import njit
+from .jit import njit, njit_inline
 from .mipmap import TEXEL_ONE, mip_chain
 
 # Entries of a ramp: entry i is the colour at t = i / (RAMP_SIZE - 1). 1024 keeps an entry
@@ -118,7 +118,7 @@ def setup_gradients(cl, m: Affine, op: np.ndarray, kind: np.ndarray, pidx: np.nd
     return grad, np.concatenate(parts), np.concatenate(info)
 
 
-@njit
+@njit_inline
 def _spread(t, spread):
     if spread == SPREAD_PAD:
         return min(max(t, 0.0), 1.0)
@@ -128,7 +128,7 @@ def _spread(t, spread):
     return t - np.floor(t)
 
 
-@njit
+@njit_inline
 def _radial_t(u, v, cx, cy, r0):
     """The largest t with |(u, v) - t c| = r0 + t (1 - r0) >= 0, or NaN where none is."""
     dr = 1.0 - r0

@@ -7,21 +7,21 @@ size looks up the shift once (`log2_or_minus1`) and divides with `floor_div`.
 """
 from __future__ import annotations
 
-from .jit import njit
+from .jit import njit_inline
 
 
-@njit
+@njit_inline
 def ceil_div(a, b):
     return -((-a) // b)
 
 
-@njit
+@njit_inline
 def floor_div(a, b, shift):
     """a // b, by a shift when b = 2**shift (shift >= 0; -1 otherwise)."""
     return a >> shift if shift >= 0 else a // b
 
 
-@njit
+@njit_inline
 def log2_or_minus1(b):
     """shift with b == 2**shift, or -1 when b is not a power of two."""
     if b <= 0 or (b & (b - 1)) != 0:

@@ -140,13 +140,13 @@ def load_numba():
     global _numba
     if _numba is None:
         import numba
-        from numba.core import config, types
+        from numba.core import config
         from numba.extending import typeof_impl
         config.CACHE_DIR = CACHE_DIR
 
         @typeof_impl.register(Kernel)
         def _typeof_kernel(val, c):   # a kernel calling a Kernel calls its dispatcher
-            return types.Dispatcher(val.dispatcher)
+            return val.dispatcher._numba_type_
 
         _numba = numba
         for fn in _on_numba_load:
@@ -170,7 +170,7 @@ class Kernel:
     @property
     def dispatcher(self):
         if self._dispatcher is None:
-            self._dispatcher = _dispatcher(self.py_func)
+            self._dispatcher = _dispatcher(self.py_func, self.py_func in _INLINE)
         return self._dispatcher
 
     def __call__(self, *args):
@@ -227,14 +227,15 @@ _AOT = _load_aot()
 AOT_LOADED = _AOT is not None
 
 
-def _dispatcher(py_func):
-    """The numba dispatcher of a kernel. A call from another kernel with a constant argument
-    (`f(a, 0)`) is typed Literal[int](0), and numba would compile the callee (and its call
-    tree) once per constant and once more for a variable there: typed by the types alone,
-    one version serves them all (a kernel whose typing needs the values still gets them)."""
-    numba = load_numba()
+# The qualname suffix of a kernel's version for calls from other kernels (numba names its
+# cache files after the qualname: the two versions must not share them)
+IN_KERNELS = "__in_kernels"
+_ENTRY_CLASS = None
+
+
+def _by_types(d):
+    """d, whose calls from other kernels are typed by their arguments' types alone."""
     from numba.core import errors, types
-    d = numba.njit(**OPTIONS)(py_func)
     by_value = d.get_call_template
 
     def get_call_template(args, kws):
@@ -250,10 +251,68 @@ def _dispatcher(py_func):
     return d
 
 
+def _entry_class():
+    """numba's CPU dispatcher, except that a kernel calling it calls its version without
+    the CPython and C-function wrappers (`in_kernels`)."""
+    global _ENTRY_CLASS
+    if _ENTRY_CLASS is None:
+        from numba.core import registry, types
+
+        class Entry(registry.CPUDispatcher):
+            @property
+            def _numba_type_(self):   # how numba types this object where a kernel names it
+                return types.Dispatcher(self.in_kernels())
+
+            def in_kernels(self):
+                inner = self.__dict__.get("_in_kernels")
+                if inner is None:
+                    f = self.py_func
+                    g = type(f)(f.__code__, f.__globals__, f.__name__, f.__defaults__,
+                                f.__closure__)
+                    g.__kwdefaults__, g.__doc__ = f.__kwdefaults__, f.__doc__
+                    g.__qualname__ = f.__qualname__ + IN_KERNELS
+                    inner = self._in_kernels = _by_types(_numba.njit(
+                        **OPTIONS, no_cpython_wrapper=True,
+                        inline=self.targetoptions.get("inline", "never"))(g))
+                return inner
+
+        _ENTRY_CLASS = Entry
+    return _ENTRY_CLASS
+
+
+def _dispatcher(py_func, inline: bool = False):
+    """The numba dispatcher of a kernel, for calls from Python; a kernel that calls it calls
+    another version of it, compiled without the wrappers that let Python call it (turning
+    Python objects into numba's values and back: on an empty cache they were an eighth of the
+    compile), so a kernel called from both compiles twice. A call from another kernel with a
+    constant argument (`f(a, 0)`) is typed Literal[int](0), and numba would compile the
+    callee (and its call tree) once per constant and once more for a variable there: typed
+    by the types alone, one version serves them all (a kernel whose typing needs the values
+    still gets them)."""
+    numba = load_numba()
+    d = numba.njit(**OPTIONS, inline="always" if inline else "never")(py_func)
+    d.__class__ = _entry_class()
+    return _by_types(d)
+
+
 def njit(py_func):
     if _AOT is not None or RECORDED is not None:
         return Kernel(py_func, (_AOT or {}).get(kernel_id(py_func), {}))
     return _dispatcher(py_func)
+
+
+_INLINE: set = set()
+
+
+def njit_inline(py_func):
+    """`@njit` for a helper that kernels call: numba compiles its body into each caller's
+    (inline="always", on numba's IR before typing) instead of compiling it on its own and
+    then linking, re-optimising and re-emitting its machine code in every caller above it.
+    For helpers with one caller, or small ones: each call site is a copy."""
+    _INLINE.add(py_func)
+    if _AOT is not None or RECORDED is not None:
+        return Kernel(py_func, (_AOT or {}).get(kernel_id(py_func), {}))
+    return _dispatcher(py_func, inline=True)
 
 
 if _AOT is None and RECORDED is None:

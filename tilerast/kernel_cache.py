@@ -34,7 +34,10 @@ from pathlib import Path
 
 # numba's options for every kernel (tilerast.jit's decorator, tilerast.aot's compile): in
 # the key, as they change the machine code
-OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
+# no C-function wrapper: no kernel is passed as a first-class function or called through a
+# C pointer, and that wrapper was compiled for every kernel (3 % of a first render's compile)
+OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy",
+               no_cfunc_wrapper=True)
 # The packages whose modules define kernels or hold what kernels freeze (constants, enums),
 # found by name (nothing is imported): this one, and the SVG frontend if it is installed.
 KERNEL_PACKAGES = ("tilerast", "frontend")

@@ -37,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from .commands import Composite, Op, PaintKind, Rule
-from .jit import njit
+from .jit import njit, njit_inline
 from .mask_white import white_spans, white_tile
 
 # the enums as plain ints: numba folds module-level ints into the kernels as constants
@@ -56,7 +56,7 @@ def has_masks(op: np.ndarray, rule: np.ndarray) -> bool:
     return bool(((op == Op.PUSH_LAYER) & (rule >= Composite.CLIP)).any())
 
 
-@njit
+@njit_inline
 def _union(box, b):
     if b[0] >= b[2] or b[1] >= b[3]:
         return
@@ -120,7 +120,7 @@ def layer_boxes(op, rule, bbox):
     return True
 
 
-@njit
+@njit_inline
 def _nest_boxes(op, bbox):
     """Each layer's box within its parent's (so that culling by the innermost layer around
     a draw culls by all of them), and each pop's box its push's."""
@@ -180,7 +180,7 @@ def _first_masks(op, rule, partner):
     return first
 
 
-@njit
+@njit_inline
 def _inside(bbox, d, tx, ty, tile_size):
     """Whether tile (tx, ty) meets the pixel box of draw d."""
     x0 = tx * tile_size
@@ -189,7 +189,7 @@ def _inside(bbox, d, tx, ty, tile_size):
         bbox[d, 1] < y0 + tile_size and y0 < bbox[d, 3]
 
 
-@njit
+@njit_inline
 def _covered(w, rule):
     return (w & 1) != 0 if rule == EVENODD else w != 0
 
@@ -222,7 +222,7 @@ def _kept(draws, keep, off, t, m, e, lo, hi, nr):
     return counts, last
 
 
-@njit
+@njit_inline
 def _full_entry(d, m, t, draws, keep, off, op, rule, parent, path_ent, ent_eoff,
                 ent_backdrop):
     """Whether draw d is a PATH of layer m whose entry in tile t covers it whole."""
@@ -236,7 +236,7 @@ def _full_entry(d, m, t, draws, keep, off, op, rule, parent, path_ent, ent_eoff,
     return False
 
 
-@njit
+@njit_inline
 def _direct(m, e, t, draws, keep, off, kind, color, lo, hi, nr):
     """Whether layer m's draws in tile t (its masks all dropped) give the same bits drawn
     straight into the layer below: only fills with a solid paint, no hairline, no layer, all
@@ -264,7 +264,7 @@ def _direct(m, e, t, draws, keep, off, kind, color, lo, hi, nr):
     return True
 
 
-@njit
+@njit_inline
 def _clear_below(m, t, draws, keep, off, parent, lo, hi, nr, clear):
     """Whether the layer below layer m is still all zero where m opens in tile t: nothing
     drawn in it before m (below the top, only with a `clear` background). Then m's draws

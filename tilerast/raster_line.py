@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jit import njit
+from .jit import njit, njit_inline
 from .limits import FIXED_ONE
 from .raster_tri import extend_region, touch_row
 
@@ -34,7 +34,7 @@ F = FIXED_ONE
 HALF = FIXED_ONE // 2
 
 
-@njit
+@njit_inline
 def _add(st, u, v, a, swap, ox, oy, tw, th, pitch):
     """Coverage a for the pixel at major u, minor v (screen pixels); True if it is in the tile."""
     x, y = (v, u) if swap else (u, v)
@@ -47,7 +47,7 @@ def _add(st, u, v, a, swap, ox, oy, tw, th, pitch):
     return True
 
 
-@njit
+@njit_inline
 def _span(u0, v0, u1, v1, swap, aliased, ox, oy, tw, th, pitch, st):
     """The columns of a segment along its major axis u (|du| >= |dv|), left to right."""
     if u1 < u0:

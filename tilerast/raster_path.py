@@ -34,12 +34,12 @@ import numpy as np
 
 from .blend import bit_run, blend_pixels, blend_run, covered, full_bits, materialize
 from .intdiv import ceil_div, floor_div, log2_or_minus1
-from .jit import njit
+from .jit import njit, njit_inline
 from .limits import FIXED_ONE
 from .raster_tri import HALF, add_sample, extend_region, touch_row
 
 
-@njit
+@njit_inline
 def downward(x0, y0, x1, y1):
     """The edge with y growing from its first point, and +1 if it ran so, -1 if it ran up."""
     if y0 > y1:
@@ -47,7 +47,7 @@ def downward(x0, y0, x1, y1):
     return x0, y0, x1, y1, 1
 
 
-@njit
+@njit_inline
 def _ray(ray, vy, top, rows, sign):
     """A step of `sign` down the left side from the first sample row at or below vy;
     returns what it adds to the first row."""
@@ -60,7 +60,7 @@ def _ray(ray, vy, top, rows, sign):
     return sign if j == 0 else 0
 
 
-@njit
+@njit_inline
 def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, rows, cols,
                m, mshift, pitch):
     """Add one edge's crossings of the tile's sample rows; returns its left crossing of the
@@ -108,7 +108,7 @@ def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, 
     return first
 
 
-@njit
+@njit_inline
 def _sort_row(dlist, c, base):
     """dlist[base:base + c], the dirty pixels of a row, ascending (insertion sort: a few)."""
     for i in range(1, c):

@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .intdiv import floor_div, log2_or_minus1
-from .jit import njit
+from .jit import njit, njit_inline
 from .limits import FIXED_ONE
 
 HALF = FIXED_ONE // 2
@@ -107,7 +107,7 @@ def triangle_edges(xy, n, out):
     return True
 
 
-@njit
+@njit_inline
 def rect_edge_range(edges, i, px_lo, px_hi, py_lo, py_hi):
     """Min and max of edge i over the lattice rectangle [px_lo, px_hi] x [py_lo, py_hi]."""
     a = edges[i, 0]
@@ -118,7 +118,7 @@ def rect_edge_range(edges, i, px_lo, px_hi, py_lo, py_hi):
     return lo, hi
 
 
-@njit
+@njit_inline
 def extend_region(meta, x0, y0, x1, y1):
     if x0 < meta[M_RX0]:
         meta[M_RX0] = x0
@@ -130,7 +130,7 @@ def extend_region(meta, x0, y0, x1, y1):
         meta[M_RY1] = y1
 
 
-@njit
+@njit_inline
 def touch_row(st, y, x0, x1):
     """Tile-local row y had pixels [x0, x1) touched."""
     if x0 < st.row_lo[y]:
@@ -139,7 +139,7 @@ def touch_row(st, y, x0, x1):
         st.row_hi[y] = x1
 
 
-@njit
+@njit_inline
 def add_sample(st, p, s, nn, v):
     b = st.blk_of[p]
     if b < 0:
@@ -197,7 +197,7 @@ def triangle_span(edges, stride, offset, py, k0, k1):
     return lo, hi
 
 
-@njit
+@njit_inline
 def _edge_samples(st, prow, xa, xb, n, slo, shi, sign):
     """Per-sample counts for pixels [xa, xb) of a row, from the N sample-row spans."""
     nn = n * n

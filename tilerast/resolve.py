@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jit import njit
+from .jit import njit, njit_inline
 
 
-@njit
+@njit_inline
 def encode_pixel(r, g, b, a, lut, out, y, x):
     if not (a > 0.0):
         out[y, x, 0] = 0
@@ -107,7 +107,7 @@ def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes):
                 out[oyu, o, 3] = 0
 
 
-@njit
+@njit_inline
 def frame_words(out):
     """The (H, W, 4) uint8 frame as (H, W) uint32 words, one a pixel (a view)."""
     return out.reshape(out.shape[0], out.shape[1] * 4).view(np.uint32)

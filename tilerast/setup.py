@@ -44,7 +44,7 @@ from .bin_path import grow
 from .commands import CommandList, Op, Rule
 from .gradient import setup_gradients
 from .images import setup_images
-from .jit import njit
+from .jit import njit, njit_inline
 from .limits import FIXED_ONE, GUARD_PX, MAX_CANVAS_SIDE
 from .mask_bins import has_masks, layer_boxes
 from .threads import draw_parts, run_all
@@ -82,7 +82,7 @@ class SetupStats(NamedTuple):
     clipped: int
 
 
-@njit
+@njit_inline
 def _clip_triangle(xs, ys, cx, cy, bound, out_x, out_y):
     """Sutherland-Hodgman clip of one triangle to the box [cx - bound, cx + bound] x
     [cy - bound, cy + bound] (cx, cy, bound: whole numbers, so the box's sides are exact).
@@ -265,7 +265,7 @@ def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int,
     return xy, bbox, pos, tdraw, dropped, len(far)
 
 
-@njit
+@njit_inline
 def _put_edge(out, out_draw, m, x0, y0, x1, y1, d, ox, oy):
     """Snap and append one edge (canvas pixels, snapped relative to (ox, oy)) unless it
     snaps to a point."""

@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from .commands import IMAGE_REPEAT, ImageFilter
-from .jit import njit
+from .jit import njit, njit_inline
 from .mipmap import TEXEL_ONE
 
 NEAREST = int(ImageFilter.NEAREST)
@@ -46,14 +46,14 @@ REPEAT = IMAGE_REPEAT
 _INV_ONE = 1.0 / TEXEL_ONE
 
 
-@njit
+@njit_inline
 def _index(f, n):
     """A floored coordinate as an index in -1..n, clamped as a float first so that a far
     coordinate never overflows the integer conversion."""
     return int(min(max(f, -1.0), float(n)))
 
 
-@njit
+@njit_inline
 def _cell(u, v):
     """The texel cell whose centre is at or before (u, v), floored, and the offset into it:
     (i0f, j0f, tx, ty), what the bilinear and bicubic filters read their taps from."""
@@ -64,20 +64,20 @@ def _cell(u, v):
     return i0f, j0f, fu - i0f, fv - j0f
 
 
-@njit
+@njit_inline
 def _texel(tex_data, k):
     return (float(tex_data[k, 0]), float(tex_data[k, 1]), float(tex_data[k, 2]),
             float(tex_data[k, 3]))
 
 
-@njit
+@njit_inline
 def _nearest(tex_data, off, w, h, u, v):
     i = min(max(_index(np.floor(u), w), 0), w - 1)
     j = min(max(_index(np.floor(v), h), 0), h - 1)
     return _texel(tex_data, off + j * w + i)
 
 
-@njit
+@njit_inline
 def _wrap(f, n):
     """A floored coordinate modulo n as an index in 0..n-1 (0 for NaN or infinity)."""
     m = f - float(n) * np.floor(f / float(n))
@@ -86,12 +86,12 @@ def _wrap(f, n):
     return int(m)
 
 
-@njit
+@njit_inline
 def _nearest_wrap(tex_data, off, w, h, u, v):
     return _texel(tex_data, off + _wrap(np.floor(v), h) * w + _wrap(np.floor(u), w))
 
 
-@njit
+@njit_inline
 def _bicubic_wrap(tex_data, off, w, h, u, v):
     """_bicubic with the texel grid repeating in both directions."""
     i0f, j0f, tx, ty = _cell(u, v)
@@ -101,7 +101,7 @@ def _bicubic_wrap(tex_data, off, w, h, u, v):
     return _mitchell(tex_data, off, w, cols, rows, tx, ty)
 
 
-@njit
+@njit_inline
 def _sample_wrap(tex_data, off, w, h, f, u, v):
     if f == NEAREST:
         return _nearest_wrap(tex_data, off, w, h, u, v)
@@ -110,7 +110,7 @@ def _sample_wrap(tex_data, off, w, h, f, u, v):
     return _bicubic_wrap(tex_data, off, w, h, u, v)
 
 
-@njit
+@njit_inline
 def _bilinear_wrap(tex_data, off, w, h, u, v):
     """_bilinear with the texel grid repeating in both directions."""
     i0f, j0f, tx, ty = _cell(u, v)
@@ -123,7 +123,7 @@ def _bilinear_wrap(tex_data, off, w, h, u, v):
     return _lerp4(tex_data, r0 + i0, r0 + i1, r1 + i0, r1 + i1, tx, ty)
 
 
-@njit
+@njit_inline
 def _lerp4(tex_data, k00, k10, k01, k11, tx, ty):
     """The four channels of texels k00, k10 (the row above), k01, k11 mixed by (tx, ty)."""
     return (_lerp2(tex_data, k00, k10, k01, k11, 0, tx, ty),
@@ -132,14 +132,14 @@ def _lerp4(tex_data, k00, k10, k01, k11, tx, ty):
             _lerp2(tex_data, k00, k10, k01, k11, 3, tx, ty))
 
 
-@njit
+@njit_inline
 def _lerp2(tex_data, k00, k10, k01, k11, c, tx, ty):
     top = float(tex_data[k00, c]) * (1.0 - tx) + float(tex_data[k10, c]) * tx
     bot = float(tex_data[k01, c]) * (1.0 - tx) + float(tex_data[k11, c]) * tx
     return top * (1.0 - ty) + bot * ty
 
 
-@njit
+@njit_inline
 def _bilinear(tex_data, off, w, h, u, v):
     """The four texels around (u, v), horizontal then vertical, in raw texel units."""
     i0f, j0f, tx, ty = _cell(u, v)
@@ -158,33 +158,33 @@ def _bilinear(tex_data, off, w, h, u, v):
     return _lerp4(tex_data, r0 + i0, r0 + i1, r1 + i0, r1 + i1, tx, ty)
 
 
-@njit
+@njit_inline
 def _cubic_near(t):
     """Mitchell weight of a tap at distance 1 - t from the sample (t in [0, 1]); the
     polynomial of tiny-skia's bicubic_near, (1 + 9t + 27t^2 - 21t^3) / 18."""
     return ((-21.0 / 18.0 * t + 27.0 / 18.0) * t + 9.0 / 18.0) * t + 1.0 / 18.0
 
 
-@njit
+@njit_inline
 def _cubic_far(t):
     """Mitchell weight of a tap at distance 2 - t (tiny-skia's bicubic_far): t^2 (7t - 6) / 18."""
     return (t * t) * (7.0 / 18.0 * t - 6.0 / 18.0)
 
 
-@njit
+@njit_inline
 def _clamped4(b, n):
     """The indices b, b + 1, b + 2, b + 3, each clamped to 0..n-1."""
     return (min(max(b, 0), n - 1), min(max(b + 1, 0), n - 1), min(max(b + 2, 0), n - 1),
             min(max(b + 3, 0), n - 1))
 
 
-@njit
+@njit_inline
 def _wrapped4(b, n):
     """The indices b, b + 1, b + 2, b + 3 modulo n (b >= 0)."""
     return (b % n, (b + 1) % n, (b + 2) % n, (b + 3) % n)
 
 
-@njit
+@njit_inline
 def _mitchell(tex_data, off, w, cols, rows, tx, ty):
     """The 4x4 texels at columns `cols` of rows `rows` under the Mitchell filter, (tx, ty)
     being the sample's offset from the second tap; clamped to 0 <= colour <= alpha."""
@@ -208,7 +208,7 @@ def _mitchell(tex_data, off, w, cols, rows, tx, ty):
     return (min(max(s0, 0.0), a), min(max(s1, 0.0), a), min(max(s2, 0.0), a), a)
 
 
-@njit
+@njit_inline
 def _bicubic(tex_data, off, w, h, u, v):
     """The 4x4 texels around (u, v) under the Mitchell filter, clamped; raw texel units."""
     i0f, j0f, tx, ty = _cell(u, v)
@@ -217,14 +217,14 @@ def _bicubic(tex_data, off, w, h, u, v):
     return _mitchell(tex_data, off, w, cols, rows, tx, ty)
 
 
-@njit
+@njit_inline
 def _level(tex_data, tex_info, t, u, v):
     """Bilinear on the level in row t, at level-0 coordinates (u, v)."""
     s = 1.0 / float(1 << tex_info[t, 3])   # exact: a power of two
     return _bilinear(tex_data, tex_info[t, 0], tex_info[t, 1], tex_info[t, 2], u * s, v * s)
 
 
-@njit
+@njit_inline
 def _trilinear(tex_data, tex_info, t, lod, u, v):
     """Bilinear on level floor(lod) in row t, mixed with the next level by the fraction."""
     c = _level(tex_data, tex_info, t, u, v)
@@ -282,7 +282,7 @@ def sample_image_row(tex_data, tex_info, t, inv, filt, lod, opacity, x0, y, n, o
         _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out)
 
 
-@njit
+@njit_inline
 def _store(out, i, c, k):
     out[0, i] = c[0] * k
     out[1, i] = c[1] * k
@@ -293,7 +293,7 @@ def _store(out, i, c, k):
 # The row loops: (u, v) computed as in sample_image, term by term in the same order. One
 # loop per filter on purpose: each inlines its own sampler (24 ns a pixel, against 52 ns
 # for one loop that branches to the filter, measured on d_image8x's tiles).
-@njit
+@njit_inline
 def _row_nearest(tex_data, tex_info, t, inv, k, x0, yc, n, out):
     uy = inv[2] * yc
     vy = inv[3] * yc
@@ -304,7 +304,7 @@ def _row_nearest(tex_data, tex_info, t, inv, k, x0, yc, n, out):
                                 inv[1] * xc + vy + inv[5]), k)
 
 
-@njit
+@njit_inline
 def _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out):
     uy = inv[2] * yc
     vy = inv[3] * yc
@@ -314,7 +314,7 @@ def _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out):
                               inv[1] * xc + vy + inv[5]), k)
 
 
-@njit
+@njit_inline
 def _row_bicubic(tex_data, tex_info, t, inv, k, x0, yc, n, out):
     uy = inv[2] * yc
     vy = inv[3] * yc
@@ -325,7 +325,7 @@ def _row_bicubic(tex_data, tex_info, t, inv, k, x0, yc, n, out):
                                 inv[1] * xc + vy + inv[5]), k)
 
 
-@njit
+@njit_inline
 def _row_trilinear(tex_data, tex_info, t, inv, lod, k, x0, yc, n, out):
     uy = inv[2] * yc
     vy = inv[3] * yc
@@ -335,7 +335,7 @@ def _row_trilinear(tex_data, tex_info, t, inv, lod, k, x0, yc, n, out):
                                   inv[1] * xc + vy + inv[5]), k)
 
 
-@njit
+@njit_inline
 def _row_wrap(tex_data, tex_info, t, inv, f, k, x0, yc, n, out):
     """A repeating pattern's row (one loop for its three filters: patterns are rare)."""
     uy = inv[2] * yc

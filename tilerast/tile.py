@@ -26,7 +26,7 @@ from .clock import cycles
 from .commands import ALIASED, Op
 from .composite import CLIP, apply_mask, blend_layer
 from .direct import draw_triangle_direct
-from .jit import njit
+from .jit import njit, njit_inline
 from .raster_line import raster_segment
 from .raster_path import raster_path
 from .raster_tri import M_TILE_W, TileRect, raster_triangle
@@ -57,7 +57,7 @@ _called: set = set()   # the variants this process called (and so compiled or lo
 FULL_MARK = "tile_kernel_full"
 
 
-@njit
+@njit_inline
 def _lone_partial(sc, bins, ti, te, d):
     """The draw's only entry in this tile is entry ti, and it covers the tile in part."""
     if bins.tri_ids[ti] & 1:
@@ -65,7 +65,7 @@ def _lone_partial(sc, bins, ti, te, d):
     return ti + 1 >= te or sc.tri_draw[bins.tri_ids[ti + 1] >> 1] != d
 
 
-@njit
+@njit_inline
 def _paint(sc, d):
     """Draw d's paint, as the cover loops take it. The texture row as int64, the type of the
     next level's row (t + 1) and of a row passed from Python: the samplers are compiled for
@@ -75,7 +75,7 @@ def _paint(sc, d):
                  sc.draw_grad[d])
 
 
-@njit
+@njit_inline
 def tile_scratch(tile_size, n, out):
     """A tile's scratch arrays, made once per run of tiles (allocations per tile cost a
     microsecond a tile): edge functions, a row's partly covered pixels and their coverage

@@ -18,12 +18,12 @@ import math
 
 import numpy as np
 
-from tilerast.jit import njit
+from tilerast.jit import njit, njit_inline
 
 _DISTANT, _POINT, _SPOT = 0, 1, 2
 
 
-@njit
+@njit_inline
 def _normal(al, x, y):
     """(factor_x, factor_y, nx, ny) of the surface at (x, y): the spec's edge-aware Sobel."""
     h, w = al.shape
@@ -52,7 +52,7 @@ def _normal(al, x, y):
     return fx, fy, -nx, -ny
 
 
-@njit
+@njit_inline
 def _clamp_round(v):
     return math.floor(min(max(v, 0.0), 255.0) + 0.5)
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tilerast.jit import njit
+from tilerast.jit import njit, njit_inline
 
 
 @dataclass
@@ -50,12 +50,12 @@ def straight(data, c, y, x, a):
     return min(max(data[c, y, x] / a, 0.0), 1.0)
 
 
-@njit
+@njit_inline
 def _srgb_to_linear(c):
     return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
 
 
-@njit
+@njit_inline
 def _linear_to_srgb(c):
     return c * 12.92 if c <= 0.0031308 else 1.055 * c ** (1.0 / 2.4) - 0.055
 

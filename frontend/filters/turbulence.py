@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from tilerast.jit import njit
+from tilerast.jit import njit, njit_inline
 
 RAND_M, RAND_A, RAND_Q, RAND_R = 2147483647, 16807, 127773, 2836
 B_SIZE, PERLIN_N = 0x100, 0x1000
@@ -58,7 +58,7 @@ def lattice(seed: int) -> tuple[np.ndarray, np.ndarray]:
     return sel, grad
 
 
-@njit
+@njit_inline
 def _noise2(ch, x, y, sel, grad, stitch, sw, sh, wx, wy):
     t = x + 4096.0
     bx0 = int(t)
