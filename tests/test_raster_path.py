@@ -146,6 +146,22 @@ def test_shared_edges_cancel_exactly(n):
     assert np.array_equal(img, one)
 
 
+@pytest.mark.parametrize("n", [1, 3, 4])
+def test_shapes_spanning_a_few_rows_of_a_tile(n):
+    """Shapes that cross only some rows of a 64-pixel tile, whose rows above and below are
+    not walked: small ones inside the tile, one that starts far left and ends mid-tile (its
+    winding enters through the backdrop and the rays down the tile's left side), and one
+    covering the rows below its last edge (a winding that stays nonzero to the tile's
+    foot)."""
+    polys = [np.array([[10, 20.3], [18, 20.3], [14, 26.7]], float),
+             np.array([[30, 5.2], [33.7, 5.2], [33.7, 6.1], [30, 6.1]], float),
+             np.array([[-400, 30.5], [45, 33.25], [-400, 37.8]], float),
+             np.array([[50, 44.6], [68, 44.6], [68, 90], [50, 90]], float)]
+    for rule in (Rule.NONZERO, Rule.EVENODD):
+        _check(polys, rule, n, 64)
+        _check(polys, rule, n, 64, flags=ALIASED)
+
+
 @settings(max_examples=40, deadline=None)
 @given(pts=st.lists(st.tuples(st.floats(-30, 100), st.floats(-30, 80)), min_size=3,
                     max_size=12),

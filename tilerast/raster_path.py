@@ -50,28 +50,28 @@ def downward(x0, y0, x1, y1):
 @njit
 def _ray(ray, vy, top, rows, sign):
     """A step of `sign` down the left side from the first sample row at or below vy;
-    returns what it adds to the first row."""
+    returns what it adds to the first row, and the row (`rows`: none)."""
     j = ceil_div(vy - top - HALF, FIXED_ONE)
     if j >= rows:
-        return 0
+        return 0, rows
     if j < 0:
         j = 0
     ray[j] += sign
-    return sign if j == 0 else 0
+    return (sign if j == 0 else 0), j
 
 
 @njit
 def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, rows, cols,
                m, mshift, pitch):
     """Add one edge's crossings of the tile's sample rows; returns its left crossing of the
-    first row (+-1 or 0). mshift: log2_or_minus1(m)."""
+    first row (+-1 or 0) and the rows [j0, j1) it crosses. mshift: log2_or_minus1(m)."""
     x0, y0, x1, y1, d = downward(x0, y0, x1, y1)
     dy = y1 - y0
     dx = x1 - x0
     j0 = max(ceil_div(y0 - top - HALF, FIXED_ONE), 0)
     j1 = min(ceil_div(y1 - top - HALF, FIXED_ONE), rows)
     if j0 >= j1:
-        return 0
+        return 0, j0, j1
     first = 0
     step = FIXED_ONE * dy
     apitch = cols + 1
@@ -105,7 +105,7 @@ def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, 
                 dirty[p] = 1
                 dlist[y * pitch + dcount[y]] = x
                 dcount[y] += 1
-    return first
+    return first, j0, j1
 
 
 @njit
@@ -152,22 +152,42 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scrat
     pix_w = st.pix_w
     meta = st.meta
     first = 0
+    jlo = rows   # the sample rows [jlo, jhi) that an edge crosses or a ray steps in
+    jhi = 0
     for i in range(lo, hi):
         e = edge_ids[i]
         x0 = np.int64(edge_fx[e, 0]) * m
         y0 = np.int64(edge_fx[e, 1]) * m
         x1 = np.int64(edge_fx[e, 2]) * m
         y1 = np.int64(edge_fx[e, 3]) * m
-        first += _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top,
-                            rows, cols, m, mshift, pitch)
+        f, j0, j1 = _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top,
+                               rows, cols, m, mshift, pitch)
+        first += f
+        if j0 < j1:
+            jlo = min(jlo, j0)
+            jhi = max(jhi, j1)
         if x0 <= left:
-            first += _ray(ray, y0, top, rows, -1)
+            f, j0 = _ray(ray, y0, top, rows, -1)
+            first += f
+            jlo = min(jlo, j0)
+            jhi = max(jhi, j0 + 1 if j0 < rows else 0)
         if x1 <= left:
-            first += _ray(ray, y1, top, rows, 1)
+            f, j0 = _ray(ray, y1, top, rows, 1)
+            first += f
+            jlo = min(jlo, j0)
+            jhi = max(jhi, j0 + 1 if j0 < rows else 0)
+    # Above row jlo every sample row holds the same winding (first is 0 there unless jlo is
+    # 0), and from row jhi on too: where that winding is 0 the pixel rows have nothing to
+    # draw and are not walked (a small shape in a tile costs its own rows, not the tile's).
     carry = backdrop - first
-    for j in range(rows):
+    jhi = max(jhi, jlo)
+    jstart = 0 if carry != 0 else floor_div(jlo, m, mshift) * m
+    for j in range(jstart, jhi):
         carry += ray[j]
         ray[j] = 0
+        row_start[j] += carry
+    jend = rows if carry != 0 else -floor_div(-jhi, m, mshift) * m
+    for j in range(jhi, jend):
         row_start[j] += carry
     if direct:
         materialize(ts, l)
@@ -182,7 +202,7 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scrat
     ux1 = 0
     uy0 = th
     uy1 = 0
-    for y in range(th):
+    for y in range(floor_div(jstart, m, mshift), floor_div(jend, m, mshift)):
         for s in range(n):   # an aliased draw's one sample row stands for all N
             w[s] = row_start[y * m + (s if m == n else 0)]
         for s in range(m):
