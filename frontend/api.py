@@ -122,9 +122,9 @@ def render_scene(scene: Scene, width: int, height: int, settings: RenderSettings
                                    stream, progress)
         return render_commands(commands, viewport, settings, pool, timings, copy_frame,
                                stream, progress)
-    finally:
+    finally:   # its workers exit while the caller goes on (a failed frame's are gone)
         if own is not None and own.pool is not None:
-            own.pool.close()
+            own.pool.close(wait=False)
 
 
 class _PoolOnDemand:

@@ -203,11 +203,19 @@ class TilePool:
             self._procs.append(p)
             self._conns.append(parent)
 
-    def close(self, abandon: bool = False) -> None:
+    def close(self, abandon: bool = False, wait: bool = True) -> None:
         """End the workers: each is asked to exit and given a second, or, with abandon=True
         (a frame left unfinished: Ctrl-C, a dead worker), killed at once, as the tiles it is
-        drawing are of no use (a worker finishes its chunk before it reads a message)."""
-        stop_workers(self._procs, self._conns, None if abandon else 1.0)
+        drawing are of no use (a worker finishes its chunk before it reads a message).
+        wait=False (idle workers, a frame's own pool once its frame is drawn): each is asked
+        to exit and left to do so while the caller goes on; multiprocessing reaps it (at
+        the next process started, or at exit). A worker's exit, the unmapping of its copy
+        of the parent, took 50-70 ms of the command's wall time between the raster and the
+        PNG (f_tigerlike at 4096^2); it now overlaps the PNG's encode."""
+        if wait or abandon:
+            stop_workers(self._procs, self._conns, None if abandon else 1.0)
+        else:
+            stop_workers(self._procs, self._conns, None, join=False)
         self._procs, self._conns = [], []
         # Dropped, not closed: frames handed out without a copy hold the mapping (numpy keeps
         # the mmap as their base, without a buffer export that close() would see), and it is
@@ -370,16 +378,18 @@ class TilePool:
                     _raise_dead(p, wait=0.0)
 
 
-def stop_workers(procs: list, conns: list, grace: float | None) -> None:
+def stop_workers(procs: list, conns: list, grace: float | None, join: bool = True) -> None:
     """Ends forked workers: each is sent None (its exit message) and given `grace` seconds to
     leave, or, with grace=None, killed at once; a worker still alive then is killed. Then
-    their pipes are closed. The tile pool and directory mode's file pool both end so."""
+    their pipes are closed. join=False: only sent None, and their pipes closed (each ends
+    on its own: see TilePool.close). The tile pool and directory mode's file pool both end
+    so."""
     for c in conns:
         try:
             c.send(None)
         except OSError:
             pass
-    for p in procs:
+    for p in procs if join else ():
         if grace is not None:
             p.join(timeout=grace)
         if p.is_alive():

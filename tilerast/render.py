@@ -93,8 +93,11 @@ def render_commands(cl: CommandList, viewport: Viewport,
         else:
             # the pool forks this module's kernels (and imports multiprocessing): on demand
             from .pool import TilePool
-            with TilePool(workers) as own:
+            own = TilePool(workers)
+            try:
                 image, counts, worker = own.raster(job, copy=False, progress=progress)
+            finally:   # its workers exit while the caller goes on (a failed frame's are gone)
+                own.close(wait=False)
         used = workers
     else:
         image = np.zeros((job.height, job.width, 4), np.uint8)
