@@ -8,7 +8,9 @@ and the ratios are taken within a round.
 
 Input: scene names (default: every scene in ../shared/bench-scenes), `--rounds` (default 3),
 `--tilerast CMD` (the command that starts tilerast, default this interpreter's
-`-m frontend.cli`). Each scene is rendered at 4096^2 with 4x4 samples; h_text with the
+`-m frontend.cli`), `--baseline CMD` (a second tilerast, such as a checkout of an earlier
+commit, timed with 1 and 2 workers in the same rounds, each run beside the same run of
+CMD). Each scene is rendered at 4096^2 with 4x4 samples; h_text with the
 reference fonts (tests/shared_data.REFERENCE_FONTS) on both sides, the others with defaults.
 One untimed run of each command warms the kernel and bytecode caches (tilerast runs without
 PYTHONDONTWRITEBYTECODE, as an installed package, whose bytecode pip writes; `--source` keeps
@@ -17,7 +19,8 @@ markdown table per scene of the median wall times (s) of 1w, 2w and resvg, the m
 per-round ratios 2w / resvg, 1w / resvg and 1w / 2w, the median of the 2-worker run's
 `--timings` split (ms), and /proc/loadavg before every round.
 
-    python bench/whole_command.py [--rounds 3] [--tilerast ".venv/bin/tilerast"] [scene ...]
+    python bench/whole_command.py [--rounds 3] [--tilerast ".venv/bin/tilerast"]
+        [--baseline "env -C ../base python -m frontend.cli"] [scene ...]
 """
 from __future__ import annotations
 
@@ -79,6 +82,7 @@ def main() -> None:
     ap.add_argument("scenes", nargs="*")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--tilerast", default=f"{shlex.quote(sys.executable)} -m frontend.cli")
+    ap.add_argument("--baseline", help="a second tilerast command, timed beside --tilerast")
     ap.add_argument("--source", action="store_true",
                     help="keep PYTHONDONTWRITEBYTECODE for tilerast if set: a checkout's modules "
                          "are then compiled from source at every start")
@@ -91,33 +95,44 @@ def main() -> None:
     if not args.source:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
     cmd = shlex.split(args.tilerast)
+    base = shlex.split(args.baseline) if args.baseline else None
     names = args.scenes or sorted(p.stem for p in SCENES.glob("*.svg"))
+    extra = " baseline 1w (s) | baseline 2w (s) | baseline 1w / 2w | 2w / baseline 2w |" \
+        if base else ""
     print("| scene | tilerast 1w (s) | tilerast 2w (s) | resvg CLI (s) | 2w / resvg | "
-          "1w / resvg | 1w / 2w | 2w split (ms) | loadavg per round |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          f"1w / resvg | 1w / 2w |{extra} 2w split (ms) | loadavg per round |")
+    print("|---" * (9 + 4 * bool(base)) + "|")
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "out.png"
         for name in names:
             svg = SCENES / f"{name}.svg"
             runs = {"1w": tilerast_argv(cmd, svg, out, 1), "2w": tilerast_argv(cmd, svg, out, 2),
                     "resvg": resvg_argv(svg, out)}
+            if base:
+                runs.update(b1w=tilerast_argv(base, svg, out, 1),
+                            b2w=tilerast_argv(base, svg, out, 2))
             for argv in runs.values():
                 timed(argv, env)   # warm-up, untimed
             rows, splits, loads = [], [], []
             for _ in range(args.rounds):
                 loads.append(Path("/proc/loadavg").read_text().split()[0])
+                b1 = timed(runs["b1w"], env)[0] if base else 0.0
                 t1, _ = timed(runs["1w"], env)
+                b2 = timed(runs["b2w"], env)[0] if base else 0.0
                 t2, err = timed(runs["2w"], env)
                 tr, _ = timed(runs["resvg"])
-                rows.append((t1, t2, tr))
+                rows.append((t1, t2, tr, b1, b2))
                 splits.append(stages(err))
-            m1, m2, mr = (statistics.median(c) for c in zip(*rows))
+            m1, m2, mr, mb1, mb2 = (statistics.median(c) for c in zip(*rows))
             split = " ".join(f"{k} {statistics.median(s.get(k, 0.0) for s in splits):.0f}"
                              for k in splits[0])
+            cols = f" {mb1:.2f} | {mb2:.2f} | " \
+                f"{statistics.median(r[3] / r[4] for r in rows):.2f} | " \
+                f"{statistics.median(r[1] / r[4] for r in rows):.2f} |" if base else ""
             print(f"| {name} | {m1:.2f} | {m2:.2f} | {mr:.2f} | "
                   f"{statistics.median(r[1] / r[2] for r in rows):.2f} | "
                   f"{statistics.median(r[0] / r[2] for r in rows):.2f} | "
-                  f"{statistics.median(r[0] / r[1] for r in rows):.2f} | {split} | "
+                  f"{statistics.median(r[0] / r[1] for r in rows):.2f} |{cols} {split} | "
                   f"{' '.join(loads)} |", flush=True)
 
 
