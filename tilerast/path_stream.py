@@ -43,6 +43,13 @@ class PathSetup(NamedTuple):
     bins: tuple             # the path fields of Bins (bin_path.bin_paths)
 
 
+# The joined edges' first buffer: address space for 4 M edges (64 MB of edges, 16 MB of draw
+# ids), whose pages cost nothing until written, so a scene of up to that many streamed edges
+# (f_tigerlike at 4096^2: 2.8 M) never doubles it; each doubling copied the edges held into
+# fresh pages, which took f_tigerlike's stream 60-120 ms of CPU near the end of the flatten.
+RESERVED_ROWS = 1 << 22
+
+
 class _Joined:
     """The edges of the runs taken so far, end to end: `fx[:rows]` and `draw[:rows]` (draw
     ids of the whole list). One thread at a time adds to it."""
@@ -59,7 +66,7 @@ class _Joined:
         faults of the new rows, fall on this thread)."""
         need = self.rows + rows
         if need > len(self.fx):
-            cap = max(need, 2 * len(self.fx))
+            cap = max(need, 2 * len(self.fx), RESERVED_ROWS)
             fx, draw = np.empty((cap, 4), np.int32), np.empty(cap, np.int32)
             fx[:self.rows] = self.fx[:self.rows]
             draw[:self.rows] = self.draw[:self.rows]
