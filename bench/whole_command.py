@@ -8,19 +8,19 @@ and the ratios are taken within a round.
 
 Input: scene names (default: every scene in ../shared/bench-scenes), `--rounds` (default 3),
 `--tilerast CMD` (the command that starts tilerast, default this interpreter's
-`-m frontend.cli`). Each scene is rendered at 4096^2 with 4x4 samples; h_text with the
+`-m frontend.cli`), `--baseline CMD` (a second tilerast, such as a checkout of an earlier
+commit, timed with 1 and 2 workers in the same rounds, each run beside the same run of
+CMD). Each scene is rendered at 4096^2 with 4x4 samples; h_text with the
 reference fonts (tests/shared_data.REFERENCE_FONTS) on both sides, the others with defaults.
 One untimed run of each command warms the kernel and bytecode caches (tilerast runs without
 PYTHONDONTWRITEBYTECODE, as an installed package, whose bytecode pip writes; `--source` keeps
-it). `--baseline CMD` also times another tilerast (an older checkout) on 2 workers in every
-round, between this one's 2w and resvg, and adds its median, the median per-round ratio
-2w / baseline 2w and its split. Output (stdout): a
+it). Output (stdout): a
 markdown table per scene of the median wall times (s) of 1w, 2w and resvg, the medians of the
 per-round ratios 2w / resvg, 1w / resvg and 1w / 2w, the median of the 2-worker run's
 `--timings` split (ms), and /proc/loadavg before every round.
 
     python bench/whole_command.py [--rounds 3] [--tilerast ".venv/bin/tilerast"]
-        [--baseline "env PYTHONPATH=../old python -P -m frontend.cli"] [scene ...]
+        [--baseline "env -C ../base python -m frontend.cli"] [scene ...]
 """
 from __future__ import annotations
 
@@ -82,8 +82,7 @@ def main() -> None:
     ap.add_argument("scenes", nargs="*")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--tilerast", default=f"{shlex.quote(sys.executable)} -m frontend.cli")
-    ap.add_argument("--baseline", help="another tilerast command (an older checkout), timed on "
-                    "2 workers in every round beside this one")
+    ap.add_argument("--baseline", help="a second tilerast command, timed beside --tilerast")
     ap.add_argument("--source", action="store_true",
                     help="keep PYTHONDONTWRITEBYTECODE for tilerast if set: a checkout's modules "
                          "are then compiled from source at every start")
@@ -96,45 +95,44 @@ def main() -> None:
     if not args.source:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
     cmd = shlex.split(args.tilerast)
+    base = shlex.split(args.baseline) if args.baseline else None
     names = args.scenes or sorted(p.stem for p in SCENES.glob("*.svg"))
-    base = " baseline 2w (s) | 2w / baseline 2w | baseline 2w split (ms) |" if args.baseline else ""
+    extra = " baseline 1w (s) | baseline 2w (s) | baseline 1w / 2w | 2w / baseline 2w |" \
+        if base else ""
     print("| scene | tilerast 1w (s) | tilerast 2w (s) | resvg CLI (s) | 2w / resvg | "
-          "1w / resvg | 1w / 2w | 2w split (ms) |" + base + " loadavg per round |")
-    print("|---|---|---|---|---|---|---|---|" + "---|" * (3 if args.baseline else 0) + "---|")
+          f"1w / resvg | 1w / 2w |{extra} 2w split (ms) | loadavg per round |")
+    print("|---" * (9 + 4 * bool(base)) + "|")
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "out.png"
         for name in names:
             svg = SCENES / f"{name}.svg"
             runs = {"1w": tilerast_argv(cmd, svg, out, 1), "2w": tilerast_argv(cmd, svg, out, 2),
                     "resvg": resvg_argv(svg, out)}
-            if args.baseline:
-                runs["base"] = tilerast_argv(shlex.split(args.baseline), svg, out, 2)
+            if base:
+                runs.update(b1w=tilerast_argv(base, svg, out, 1),
+                            b2w=tilerast_argv(base, svg, out, 2))
             for argv in runs.values():
                 timed(argv, env)   # warm-up, untimed
-            rows, splits, loads, based = [], [], [], []
+            rows, splits, loads = [], [], []
             for _ in range(args.rounds):
                 loads.append(Path("/proc/loadavg").read_text().split()[0])
+                b1 = timed(runs["b1w"], env)[0] if base else 0.0
                 t1, _ = timed(runs["1w"], env)
+                b2 = timed(runs["b2w"], env)[0] if base else 0.0
                 t2, err = timed(runs["2w"], env)
-                if args.baseline:
-                    tb, berr = timed(runs["base"], env)
-                    based.append((t2 / tb, tb, stages(berr)))
                 tr, _ = timed(runs["resvg"])
-                rows.append((t1, t2, tr))
+                rows.append((t1, t2, tr, b1, b2))
                 splits.append(stages(err))
-            m1, m2, mr = (statistics.median(c) for c in zip(*rows))
+            m1, m2, mr, mb1, mb2 = (statistics.median(c) for c in zip(*rows))
             split = " ".join(f"{k} {statistics.median(s.get(k, 0.0) for s in splits):.0f}"
                              for k in splits[0])
-            cols = ""
-            if based:
-                bsplit = " ".join(f"{k} {statistics.median(b[2].get(k, 0.0) for b in based):.0f}"
-                                  for k in based[0][2])
-                cols = (f" {statistics.median(b[1] for b in based):.2f} | "
-                        f"{statistics.median(b[0] for b in based):.2f} | {bsplit} |")
+            cols = f" {mb1:.2f} | {mb2:.2f} | " \
+                f"{statistics.median(r[3] / r[4] for r in rows):.2f} | " \
+                f"{statistics.median(r[1] / r[4] for r in rows):.2f} |" if base else ""
             print(f"| {name} | {m1:.2f} | {m2:.2f} | {mr:.2f} | "
                   f"{statistics.median(r[1] / r[2] for r in rows):.2f} | "
                   f"{statistics.median(r[0] / r[2] for r in rows):.2f} | "
-                  f"{statistics.median(r[0] / r[1] for r in rows):.2f} | {split} |{cols} "
+                  f"{statistics.median(r[0] / r[1] for r in rows):.2f} |{cols} {split} | "
                   f"{' '.join(loads)} |", flush=True)
 
 
