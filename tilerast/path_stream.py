@@ -66,8 +66,12 @@ class _Joined:
         faults of the new rows, fall on this thread)."""
         need = self.rows + rows
         if need > len(self.fx):
-            cap = max(need, 2 * len(self.fx), RESERVED_ROWS)
-            fx, draw = np.empty((cap, 4), np.int32), np.empty(cap, np.int32)
+            try:
+                cap = max(need, 2 * len(self.fx), RESERVED_ROWS)
+                fx, draw = np.empty((cap, 4), np.int32), np.empty(cap, np.int32)
+            except MemoryError:   # no overcommit (vm.overcommit_memory=2): only what is needed
+                cap = need
+                fx, draw = np.empty((cap, 4), np.int32), np.empty(cap, np.int32)
             fx[:self.rows] = self.fx[:self.rows]
             draw[:self.rows] = self.draw[:self.rows]
             self.fx, self.draw = fx, draw
