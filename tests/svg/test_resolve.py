@@ -230,3 +230,26 @@ def test_bad_images_are_warnings(tmp_path):
     (img, _, _), = leaves(s)
     assert img.pixels.shape == (2, 2, 4)
     assert len(s.warnings) >= len(cases) - 1
+
+
+def _groups(scene):
+    out, todo = [], [scene.root]
+    while todo:
+        g = todo.pop()
+        out.append(g)
+        todo.extend(c for c in g.children if isinstance(c, Group))
+    return out
+
+
+@pytest.mark.parametrize("how", ['style="clip-path: url(#c)"', 'clip-path="url(#c)"',
+                                 'class="k"'])
+def test_effects_from_any_source_are_applied(how):
+    """The walk skips the effect, filter and unsupported checks only for elements with none
+    of their attributes and no sheet rule: a clip path from a style attribute, an attribute
+    or a sheet rule is still applied, and a sheet's unsupported property still warned."""
+    scene = svg('<style>.k { clip-path: url(#c); clip: rect(0 0 1 1) }</style>'
+                '<clipPath id="c"><rect width="5" height="5"/></clipPath>'
+                '<rect %s width="50" height="50"/><rect x="60" width="9" height="9"/>' % how)
+    clipped = [g for g in _groups(scene) if g.clip_path is not None]
+    assert len(clipped) == 1 and len(leaves(scene)) == 2
+    assert any("'clip' property" in w for w in scene.warnings) == (how == 'class="k"')
