@@ -253,3 +253,28 @@ def test_effects_from_any_source_are_applied(how):
     clipped = [g for g in _groups(scene) if g.clip_path is not None]
     assert len(clipped) == 1 and len(leaves(scene)) == 2
     assert any("'clip' property" in w for w in scene.warnings) == (how == 'class="k"')
+
+
+def test_resolving_leaves_no_cycle():
+    """The resolver and its helpers refer to each other; resolve_document breaks that cycle,
+    so the element tree and the resolver go by reference counting (the cycle collector,
+    run right after, finds nothing of theirs)."""
+    import gc
+    doc = ('<svg xmlns="http://www.w3.org/2000/svg" width="50" height="50"><defs>'
+           '<clipPath id="c"><rect width="9" height="9"/></clipPath><marker id="m">'
+           '<circle r="2"/></marker><linearGradient id="g"><stop offset="0"/>'
+           '<stop offset="1" stop-color="red"/></linearGradient></defs>'
+           '<g transform="rotate(3)"><rect width="20" height="20" clip-path="url(#c)" '
+           'fill="url(#g)"/><path d="M0 0 L9 9 L20 0" stroke="red" marker-mid="url(#m)"/>'
+           '<use href="#c"/></g></svg>').encode()
+    load_scene(doc)   # modules and caches
+    gc.collect()
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        scene = load_scene(doc)
+        assert gc.collect() == 0
+    finally:
+        if enabled:
+            gc.enable()
+    assert len(leaves(scene)) == 3
