@@ -10,9 +10,17 @@ value, the same as averaging N*N copies of it. Then un-premultiply, clamp, and e
 """
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from .jit import njit
+
+# Where the bytes R, G, B, A of a pixel sit in its word of the frame (frame_words): the
+# frame's byte order is R, G, B, A in memory whatever the machine's.
+_LITTLE = sys.byteorder == "little"
+SHIFT_R, SHIFT_G, SHIFT_B, SHIFT_A = (np.uint32(v) for v in (
+    (0, 8, 16, 24) if _LITTLE else (24, 16, 8, 0)))
 
 
 @njit
@@ -92,19 +100,15 @@ def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes):
                 codes[cu, x] = np.int32(v * top + 0.5)
             aa = 1.0 if a > 1.0 else a
             codes[3, x] = np.int32(aa * 255.0 + 0.5) if a > 0.0 else np.int32(0)
+        # each pixel's four bytes as one word, one store (four byte stores, each with its
+        # index checks, were a quarter of the resolve); codes are >= 0, so unsigned indices
         oyu = np.uint64(oy + y)
         for x in range(twu):
-            o = np.uint64(ox) + x
-            if rgba[3, x] > 0.0:
-                out[oyu, o, 0] = lut[codes[0, x]]
-                out[oyu, o, 1] = lut[codes[1, x]]
-                out[oyu, o, 2] = lut[codes[2, x]]
-                out[oyu, o, 3] = codes[3, x]
-            else:
-                out[oyu, o, 0] = 0
-                out[oyu, o, 1] = 0
-                out[oyu, o, 2] = 0
-                out[oyu, o, 3] = 0
+            word = (np.uint32(lut[np.uint64(codes[0, x])]) << SHIFT_R) | \
+                (np.uint32(lut[np.uint64(codes[1, x])]) << SHIFT_G) | \
+                (np.uint32(lut[np.uint64(codes[2, x])]) << SHIFT_B) | \
+                (np.uint32(codes[3, x]) << SHIFT_A)
+            words[oyu, np.uint64(ox) + x] = word if rgba[3, x] > 0.0 else np.uint32(0)
 
 
 @njit

@@ -1,0 +1,83 @@
+"""resolve_tile against its naive twin (tests/naive.resolve), exactly.
+
+A tile state is built by hand: uniform pixels (one colour in `col`), split pixels (N*N
+samples in a block of `samp`), pixels with no alpha, colours beyond the encodable range,
+runs of one colour; the tile sits at an offset in a larger frame and is cut short, as the
+frame's last tiles are. Its N*N samples per pixel, laid out on the sample lattice, go
+through the naive box filter and encoder; the kernel must write the same bytes, and only
+into the tile's rectangle.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tilerast.blend import new_tile_state
+from tilerast.color import encode_lut
+from tilerast.resolve import frame_words, resolve_tile
+
+from .naive import resolve
+
+T = 16   # tile size (the scratch pitch)
+
+
+def _tile_state(rng, n, tw, th):
+    """A planar layer 0 with random colours, split pixels, and its samples on the lattice."""
+    nn = n * n
+    ts = new_tile_state(1, T, n)
+    ts.mode[0] = 1
+    samples = np.zeros((th * n, tw * n, 4), np.float32)
+    nblk = 0
+    for y in range(th):
+        for x in range(tw):
+            p = y * T + x
+            kind = rng.integers(0, 5)
+            a = np.float32(rng.choice([0.0, 1.0, rng.random(), 1.3]))
+            rgb = (rng.random(3) * (1.2 if kind == 4 else 1.0) * a).astype(np.float32)
+            value = np.array([*rgb, a], np.float32)
+            if kind == 0 and x > 0 and ts.split[0, p - 1] < 0:   # a run of one colour
+                value = ts.col[0, :, p - 1].copy()
+            if kind == 1:   # split: samples of their own, in sample order sy * n + sx
+                block = rng.random((4, nn)).astype(np.float32)
+                block[:3] *= block[3]
+                ts.split[0, p] = nblk
+                ts.samp[0, :, nblk * nn:(nblk + 1) * nn] = block
+                nblk += 1
+                ts.col[0, :, p] = np.nan   # never read for a split pixel
+                samples[y * n:(y + 1) * n, x * n:(x + 1) * n] = block.T.reshape(n, n, 4)
+                continue
+            ts.col[0, :, p] = value
+            samples[y * n:(y + 1) * n, x * n:(x + 1) * n] = value
+    ts.nblk[0] = nblk
+    return ts, samples
+
+
+@pytest.mark.parametrize("n", [1, 2, 4])
+@pytest.mark.parametrize("space", ["linear", "srgb"])
+@pytest.mark.parametrize("tw, th", [(T, T), (11, 5)])
+def test_resolve_tile_matches_the_naive_box_filter(n, space, tw, th):
+    rng = np.random.default_rng(n * 100 + tw)
+    ts, samples = _tile_state(rng, n, tw, th)
+    lut = encode_lut(space)
+    ox, oy = 2 * T, T
+    frame = np.full((3 * T, 4 * T, 4), 77, np.uint8)
+    rgba = np.empty((4, T), np.float64)
+    codes = np.empty((4, T), np.int32)
+    resolve_tile(ts, n * n, ox, oy, tw, th, T, lut, frame, frame_words(frame), rgba, codes)
+    want = resolve(samples, tw, th, n, space)
+    assert np.array_equal(frame[oy:oy + th, ox:ox + tw], want)
+    outside = np.ones(frame.shape[:2], bool)
+    outside[oy:oy + th, ox:ox + tw] = False
+    assert (frame[outside] == 77).all()
+
+
+def test_resolve_tile_of_one_colour_fills_the_rectangle():
+    ts = new_tile_state(1, T, 4)
+    ts.const[0] = (0.25, 0.5, 0.125, 0.5)
+    lut = encode_lut("srgb")
+    frame = np.zeros((2 * T, 2 * T, 4), np.uint8)
+    resolve_tile(ts, 16, T, 0, 9, 7, T, lut, frame, frame_words(frame),
+                 np.empty((4, T)), np.empty((4, T), np.int32))
+    want = resolve(np.tile(ts.const[0], (7 * 4, 9 * 4, 1)), 9, 7, 4, "srgb")
+    assert np.array_equal(frame[:7, T:T + 9], want)
+    assert frame[7:].max() == 0 and frame[:, :T].max() == 0
