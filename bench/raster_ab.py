@@ -8,8 +8,8 @@ process CPU time (time.process_time) for each run.
 
 How: `git archive BASE tilerast` is unpacked into a temporary folder as the package
 `tilerast_base`; its kernels compile on numba's JIT on the first run, which is not timed
-(this checkout's run on numba too: TILERAST_AOT=0, so both are compiled the same way). The
-first pair also checks that both frames are byte-identical.
+(this checkout's run on numba too: TILERAST_AOT=0, so both are compiled the same way), both
+in a temporary kernel cache, not the user's. The first pair also checks that both frames are byte-identical.
 
 Output (stdout), per scene: the minimum CPU ms of each side, their ratio, and the median of
 the per-pair ratios (this checkout / BASE).
@@ -29,6 +29,9 @@ import time
 from pathlib import Path
 
 os.environ["TILERAST_AOT"] = "0"   # before tilerast is imported: both sides on numba's JIT
+# and in a kernel cache of this run's own: numba's cache entries of tilerast_base's kernels
+# name that package, which another process could not import, had they gone to the user's cache
+os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="raster-ab-cache-")
 
 import numpy as np  # noqa: E402
 
