@@ -16,7 +16,7 @@ from PIL import Image
 
 from frontend.api import render_svg
 from frontend.cli import build_parser
-from frontend.svg import image_source, pillow_pixels
+from frontend.svg import pillow_pixels
 from frontend.svg.b64decode import decode_plain
 from frontend.svg.image_source import MAX_PIXELS, load_image
 from tilerast import render as render_mod
