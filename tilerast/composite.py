@@ -107,7 +107,7 @@ def apply_mask(ts, l, mode, tw, th, pitch, nn, lut):
                     samp[c, db * nn + k] *= f
 
 
-@njit_inline
+@njit
 def _separable(mode, cb, cs):
     """B(Cb, Cs) of a separable blend mode, straight values in 0..1."""
     if mode == MULTIPLY:
@@ -151,7 +151,7 @@ def _lum(r, g, b):
     return 0.3 * r + 0.59 * g + 0.11 * b
 
 
-@njit_inline
+@njit
 def _set_lum(r, g, b, lum, out):
     """CSS compositing's SetLum with ClipColor, into out[0:3]."""
     d = lum - _lum(r, g, b)
@@ -172,7 +172,7 @@ def _set_lum(r, g, b, lum, out):
     out[2] = b
 
 
-@njit_inline
+@njit
 def _set_sat(r, g, b, sat, out):
     """CSS compositing's SetSat, into out[0:3]."""
     hi = max(r, max(g, b))
@@ -185,7 +185,7 @@ def _set_sat(r, g, b, sat, out):
     out[2] = (b - lo) * sat / (hi - lo)
 
 
-@njit_inline
+@njit
 def _blend_one(mode, src, dst, base, tmp):
     """The sample dst[:, base] (premultiplied planes) blended with src (premultiplied) by
     `mode`; tmp (3, 3) is scratch: the result, the straight source and backdrop."""

@@ -9,6 +9,12 @@ one compiled version, not one per constant). fastmath stays off: the renderer pr
 byte-identical output for every tile size and worker count, and that needs IEEE arithmetic
 without reassociation or fused multiply-adds.
 
+A kernel called from another kernel is called in a version of its own, compiled without
+the wrappers that let Python call it (`_dispatcher`), and `@njit_inline` marks the small
+or one-caller helpers that numba compiles into each caller's body: numba links a callee's
+machine code into every caller above it and optimises and emits it there again, so fewer,
+smaller separate compiles make a shorter first render (bench/RESULTS.md).
+
 Where the compiled code lives (a folder per hash of the kernel sources) is
 tilerast.kernel_cache's to say.
 

@@ -70,7 +70,7 @@ def _texel(tex_data, k):
             float(tex_data[k, 3]))
 
 
-@njit_inline
+@njit
 def _nearest(tex_data, off, w, h, u, v):
     i = min(max(_index(np.floor(u), w), 0), w - 1)
     j = min(max(_index(np.floor(v), h), 0), h - 1)
@@ -86,12 +86,12 @@ def _wrap(f, n):
     return int(m)
 
 
-@njit_inline
+@njit
 def _nearest_wrap(tex_data, off, w, h, u, v):
     return _texel(tex_data, off + _wrap(np.floor(v), h) * w + _wrap(np.floor(u), w))
 
 
-@njit_inline
+@njit
 def _bicubic_wrap(tex_data, off, w, h, u, v):
     """_bicubic with the texel grid repeating in both directions."""
     i0f, j0f, tx, ty = _cell(u, v)
@@ -101,7 +101,7 @@ def _bicubic_wrap(tex_data, off, w, h, u, v):
     return _mitchell(tex_data, off, w, cols, rows, tx, ty)
 
 
-@njit_inline
+@njit
 def _sample_wrap(tex_data, off, w, h, f, u, v):
     if f == NEAREST:
         return _nearest_wrap(tex_data, off, w, h, u, v)
@@ -110,7 +110,7 @@ def _sample_wrap(tex_data, off, w, h, f, u, v):
     return _bicubic_wrap(tex_data, off, w, h, u, v)
 
 
-@njit_inline
+@njit
 def _bilinear_wrap(tex_data, off, w, h, u, v):
     """_bilinear with the texel grid repeating in both directions."""
     i0f, j0f, tx, ty = _cell(u, v)
@@ -123,7 +123,7 @@ def _bilinear_wrap(tex_data, off, w, h, u, v):
     return _lerp4(tex_data, r0 + i0, r0 + i1, r1 + i0, r1 + i1, tx, ty)
 
 
-@njit_inline
+@njit
 def _lerp4(tex_data, k00, k10, k01, k11, tx, ty):
     """The four channels of texels k00, k10 (the row above), k01, k11 mixed by (tx, ty)."""
     return (_lerp2(tex_data, k00, k10, k01, k11, 0, tx, ty),
@@ -132,14 +132,14 @@ def _lerp4(tex_data, k00, k10, k01, k11, tx, ty):
             _lerp2(tex_data, k00, k10, k01, k11, 3, tx, ty))
 
 
-@njit_inline
+@njit
 def _lerp2(tex_data, k00, k10, k01, k11, c, tx, ty):
     top = float(tex_data[k00, c]) * (1.0 - tx) + float(tex_data[k10, c]) * tx
     bot = float(tex_data[k01, c]) * (1.0 - tx) + float(tex_data[k11, c]) * tx
     return top * (1.0 - ty) + bot * ty
 
 
-@njit_inline
+@njit
 def _bilinear(tex_data, off, w, h, u, v):
     """The four texels around (u, v), horizontal then vertical, in raw texel units."""
     i0f, j0f, tx, ty = _cell(u, v)
@@ -184,7 +184,7 @@ def _wrapped4(b, n):
     return (b % n, (b + 1) % n, (b + 2) % n, (b + 3) % n)
 
 
-@njit_inline
+@njit
 def _mitchell(tex_data, off, w, cols, rows, tx, ty):
     """The 4x4 texels at columns `cols` of rows `rows` under the Mitchell filter, (tx, ty)
     being the sample's offset from the second tap; clamped to 0 <= colour <= alpha."""
@@ -208,7 +208,7 @@ def _mitchell(tex_data, off, w, cols, rows, tx, ty):
     return (min(max(s0, 0.0), a), min(max(s1, 0.0), a), min(max(s2, 0.0), a), a)
 
 
-@njit_inline
+@njit
 def _bicubic(tex_data, off, w, h, u, v):
     """The 4x4 texels around (u, v) under the Mitchell filter, clamped; raw texel units."""
     i0f, j0f, tx, ty = _cell(u, v)
@@ -217,14 +217,14 @@ def _bicubic(tex_data, off, w, h, u, v):
     return _mitchell(tex_data, off, w, cols, rows, tx, ty)
 
 
-@njit_inline
+@njit
 def _level(tex_data, tex_info, t, u, v):
     """Bilinear on the level in row t, at level-0 coordinates (u, v)."""
     s = 1.0 / float(1 << tex_info[t, 3])   # exact: a power of two
     return _bilinear(tex_data, tex_info[t, 0], tex_info[t, 1], tex_info[t, 2], u * s, v * s)
 
 
-@njit_inline
+@njit
 def _trilinear(tex_data, tex_info, t, lod, u, v):
     """Bilinear on level floor(lod) in row t, mixed with the next level by the fraction."""
     c = _level(tex_data, tex_info, t, u, v)
@@ -282,7 +282,7 @@ def sample_image_row(tex_data, tex_info, t, inv, filt, lod, opacity, x0, y, n, o
         _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out)
 
 
-@njit_inline
+@njit
 def _store(out, i, c, k):
     out[0, i] = c[0] * k
     out[1, i] = c[1] * k
@@ -293,7 +293,7 @@ def _store(out, i, c, k):
 # The row loops: (u, v) computed as in sample_image, term by term in the same order. One
 # loop per filter on purpose: each inlines its own sampler (24 ns a pixel, against 52 ns
 # for one loop that branches to the filter, measured on d_image8x's tiles).
-@njit_inline
+@njit
 def _row_nearest(tex_data, tex_info, t, inv, k, x0, yc, n, out):
     uy = inv[2] * yc
     vy = inv[3] * yc
@@ -304,7 +304,7 @@ def _row_nearest(tex_data, tex_info, t, inv, k, x0, yc, n, out):
                                 inv[1] * xc + vy + inv[5]), k)
 
 
-@njit_inline
+@njit
 def _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out):
     uy = inv[2] * yc
     vy = inv[3] * yc
@@ -314,7 +314,7 @@ def _row_level(tex_data, tex_info, t, inv, k, x0, yc, n, out):
                               inv[1] * xc + vy + inv[5]), k)
 
 
-@njit_inline
+@njit
 def _row_bicubic(tex_data, tex_info, t, inv, k, x0, yc, n, out):
     uy = inv[2] * yc
     vy = inv[3] * yc
@@ -325,7 +325,7 @@ def _row_bicubic(tex_data, tex_info, t, inv, k, x0, yc, n, out):
                                 inv[1] * xc + vy + inv[5]), k)
 
 
-@njit_inline
+@njit
 def _row_trilinear(tex_data, tex_info, t, inv, lod, k, x0, yc, n, out):
     uy = inv[2] * yc
     vy = inv[3] * yc
@@ -335,7 +335,7 @@ def _row_trilinear(tex_data, tex_info, t, inv, lod, k, x0, yc, n, out):
                                   inv[1] * xc + vy + inv[5]), k)
 
 
-@njit_inline
+@njit
 def _row_wrap(tex_data, tex_info, t, inv, f, k, x0, yc, n, out):
     """A repeating pattern's row (one loop for its three filters: patterns are rare)."""
     uy = inv[2] * yc
