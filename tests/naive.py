@@ -489,7 +489,7 @@ def place_glyphs(points, starts, first, box, glyph, xf, sstart, keep):
 
 
 def screen_segments(pts, segs, draw, ox: int, oy: int, width: int, height: int):
-    """tilerast.setup.segment_pass's (seg_fx, seg_draw, seg_bbox, dropped), by array
+    """tilerast.setup_edges.segment_pass's (seg_fx, seg_draw, seg_bbox, dropped), by array
     operations: the non-finite dropped, every segment clipped against the four sides at
     once, snapped with numpy's rint and cast, the still ones dropped, the boxes clipped."""
     p = pts[segs].reshape(-1, 4)

@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tilerast.setup import segment_pass, union_bbox
+from tilerast.setup import union_bbox
+from tilerast.setup_edges import segment_pass
 
 from .naive import screen_segments
 from .naive import union_bbox as naive_union_bbox

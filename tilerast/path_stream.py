@@ -30,7 +30,7 @@ import numpy as np
 from .bin import tile_grid
 from .bin_path import ENTRIES_PER_EDGE, bin_path_edges, merge_runs
 from .commands import CommandList, Op
-from .setup import edge_pass
+from .setup_edges import edge_pass
 
 
 class PathSetup(NamedTuple):

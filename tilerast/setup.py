@@ -3,6 +3,8 @@
 Input: a `CommandList`, the world -> screen `Affine`, the screen size and the colour space
 (nothing here depends on the sample rate). Output: a `SetupScene` of flat arrays that the
 binner and the tile kernels read (and that travels to the workers through shared memory).
+The passes over triangles, PATH edges and hairline segments are kernels of their own modules
+(tilerast.setup_triangles, tilerast.setup_edges); this one orders them and fills the draws.
 
 Contract of a SetupScene:
 - `tri_xy` (T, 6) int64: triangle vertices in 1/FIXED_ONE px, every |coordinate| below
@@ -40,13 +42,14 @@ import numpy as np
 
 from . import color
 from .affine import Affine
-from .bin_path import grow
 from .commands import CommandList, Op, Rule
 from .gradient import setup_gradients
 from .images import setup_images
-from .jit import njit, njit_inline
-from .limits import FIXED_ONE, GUARD_PX, MAX_CANVAS_SIDE
+from .jit import njit
+from .limits import GUARD_PX, MAX_CANVAS_SIDE
 from .mask_bins import has_masks, layer_boxes
+from .setup_edges import edge_pass, segment_pass
+from .setup_triangles import clip_triangles, triangle_pass
 from .threads import draw_parts, run_all
 from .union_edges import merge_by_draw, union_edges
 
@@ -82,163 +85,13 @@ class SetupStats(NamedTuple):
     clipped: int
 
 
-@njit_inline
-def _clip_triangle(xs, ys, cx, cy, bound, out_x, out_y):
-    """Sutherland-Hodgman clip of one triangle to the box [cx - bound, cx + bound] x
-    [cy - bound, cy + bound] (cx, cy, bound: whole numbers, so the box's sides are exact).
-
-    An edge is always intersected with its endpoints in a canonical order, so two triangles
-    that share an edge get bit-identical clip points and stay watertight."""
-    px = np.empty(9)
-    py = np.empty(9)
-    n = 3
-    for i in range(3):
-        px[i] = xs[i]
-        py[i] = ys[i]
-    qx = np.empty(9)
-    qy = np.empty(9)
-    for plane in range(4):
-        axis = plane >> 1
-        sgn = 1.0 if (plane & 1) == 0 else -1.0
-        centre = cx if axis == 0 else cy
-        m = 0
-        for i in range(n):
-            j = (i + 1) % n
-            ci = ((px[i] if axis == 0 else py[i]) - centre) * sgn
-            cj = ((px[j] if axis == 0 else py[j]) - centre) * sgn
-            in_i = ci <= bound
-            in_j = cj <= bound
-            if in_i:
-                qx[m] = px[i]
-                qy[m] = py[i]
-                m += 1
-            if in_i != in_j:
-                # canonical order: lexicographically smaller endpoint first
-                ax, ay, bx, by = px[i], py[i], px[j], py[j]
-                if (bx < ax) or (bx == ax and by < ay):
-                    ax, ay, bx, by = bx, by, ax, ay
-                ca = ((ax if axis == 0 else ay) - centre) * sgn
-                cb = ((bx if axis == 0 else by) - centre) * sgn
-                t = (bound - ca) / (cb - ca)
-                if axis == 0:
-                    qx[m] = centre + bound * sgn
-                    qy[m] = ay + t * (by - ay)
-                else:
-                    qx[m] = ax + t * (bx - ax)
-                    qy[m] = centre + bound * sgn
-                m += 1
-        n = m
-        for i in range(n):
-            px[i] = qx[i]
-            py[i] = qy[i]
-        if n == 0:
-            break
-    for i in range(n):
-        out_x[i] = px[i]
-        out_y[i] = py[i]
-    return n
-
-
-@njit
-def _clip_triangles(coords, draw, ox, oy, bound):
-    """Clip each (x0,y0,x1,y1,x2,y2) row to the guard box around (ox, oy) and fan the
-    result."""
-    nt = coords.shape[0]
-    out = np.empty((nt * 5, 6))
-    out_draw = np.empty(nt * 5, np.int32)
-    xs = np.empty(3)
-    ys = np.empty(3)
-    cx = np.empty(9)
-    cy = np.empty(9)
-    m = 0
-    for t in range(nt):
-        for k in range(3):
-            xs[k] = coords[t, 2 * k]
-            ys[k] = coords[t, 2 * k + 1]
-        n = _clip_triangle(xs, ys, float(ox), float(oy), bound, cx, cy)
-        for k in range(1, n - 1):
-            out[m, 0] = cx[0]
-            out[m, 1] = cy[0]
-            out[m, 2] = cx[k]
-            out[m, 3] = cy[k]
-            out[m, 4] = cx[k + 1]
-            out[m, 5] = cy[k + 1]
-            out_draw[m] = draw[t]
-            m += 1
-    return out[:m], out_draw[:m]
-
-
 def _draw_ranges(cl: CommandList, op: Op) -> tuple[np.ndarray, np.ndarray]:
     """Draw ids of `op` and, per element of their ranges, the id of its draw."""
     ids = np.flatnonzero(cl.draws["op"] == op)
     return ids, np.repeat(ids.astype(np.int32), cl.draws["count"][ids].astype(np.int64))
 
 
-@njit
-def _triangle_pass(pts, tris, draw, ox, oy, width, height):
-    """One pass over triangles given as (pts, tris), in canvas pixels: drop non-finite,
-    off-screen (the screen: width x height from the whole pixel (ox, oy) on), degenerate and
-    empty-box ones; list those beyond the guard box around (ox, oy) for clipping; snap the
-    rest, relative to (ox, oy). Every caller passes tris as int32 (as a CommandList holds
-    them): one compiled specialization.
-
-    Returns (xy, bbox, positive, draw, far, dropped): snapped vertices (1/FIXED_ONE px),
-    pixel boxes [x0, y0, x1, y1) clipped to the screen, area > 0, the kept triangles' draws,
-    the indices of the far triangles, and the count of non-finite ones."""
-    n = tris.shape[0]
-    xy = np.empty((n, 6), np.int64)
-    bbox = np.empty((n, 4), np.int32)
-    positive = np.empty(n, np.bool_)
-    out_draw = np.empty(n, np.int32)
-    far = np.empty(n, np.int64)
-    c = np.empty(6)
-    m = 0
-    nfar = 0
-    dropped = 0
-    for t in range(n):
-        ok = True
-        for k in range(3):
-            c[2 * k] = pts[tris[t, k], 0]
-            c[2 * k + 1] = pts[tris[t, k], 1]
-        for k in range(6):
-            if not np.isfinite(c[k]):
-                ok = False
-        if not ok:
-            dropped += 1
-            continue
-        x0 = min(c[0], min(c[2], c[4]))
-        x1 = max(c[0], max(c[2], c[4]))
-        y0 = min(c[1], min(c[3], c[5]))
-        y1 = max(c[1], max(c[3], c[5]))
-        if x1 < ox or y1 < oy or x0 > ox + width or y0 > oy + height:
-            continue
-        if max(ox - x0, x1 - ox) >= GUARD_PX or max(oy - y0, y1 - oy) >= GUARD_PX:
-            far[nfar] = t
-            nfar += 1
-            continue
-        for k in range(6):   # snapped in the canvas, then moved by whole pixels
-            xy[m, k] = np.int64(np.rint(c[k] * FIXED_ONE)) - (oy if k & 1 else ox) * FIXED_ONE
-        area = ((xy[m, 2] - xy[m, 0]) * (xy[m, 5] - xy[m, 1])
-                - (xy[m, 4] - xy[m, 0]) * (xy[m, 3] - xy[m, 1]))
-        if area == 0:
-            continue
-        bx0 = max(min(xy[m, 0], min(xy[m, 2], xy[m, 4])) // FIXED_ONE, 0)
-        by0 = max(min(xy[m, 1], min(xy[m, 3], xy[m, 5])) // FIXED_ONE, 0)
-        bx1 = min(max(xy[m, 0], max(xy[m, 2], xy[m, 4])) // FIXED_ONE + 1, width)
-        by1 = min(max(xy[m, 1], max(xy[m, 3], xy[m, 5])) // FIXED_ONE + 1, height)
-        if bx0 >= bx1 or by0 >= by1:
-            continue
-        bbox[m, 0] = bx0
-        bbox[m, 1] = by0
-        bbox[m, 2] = bx1
-        bbox[m, 3] = by1
-        positive[m] = area > 0
-        out_draw[m] = draw[t]
-        m += 1
-    return xy[:m], bbox[:m], positive[:m], out_draw[:m], far[:nfar], dropped
-
-
-# _triangle_pass's (xy, bbox, positive, draw) when there is no triangle
+# triangle_pass's (xy, bbox, positive, draw) when there is no triangle
 _NO_TRIANGLES = (np.zeros((0, 6), np.int64), np.zeros((0, 4), np.int32), np.zeros(0, np.bool_),
                  np.zeros(0, np.int32))
 # no hairline segments: (seg_fx, seg_draw, seg_bbox), as _screen_segments makes them
@@ -252,147 +105,23 @@ _INT32_MAX = np.iinfo(np.int32).max
 def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int,
                       origin: tuple[int, int] = (0, 0)):
     """FILL triangles in screen space (`pts`: the canvas points, the screen from `origin`
-    on): dropped, clipped and snapped by `_triangle_pass`."""
+    on): dropped, clipped and snapped by `triangle_pass`."""
     # the builder appends FILL triangles in draw order, so triangles[i] belongs to draw[i]
     _, draw = _draw_ranges(cl, Op.FILL)
     if len(draw) == 0:   # no kernel call, not even its load from the cache (a few ms)
         return _NO_TRIANGLES[:4] + (0, 0)
     ox, oy = origin
-    xy, bbox, pos, tdraw, far, dropped = _triangle_pass(pts, cl.triangles, draw, ox, oy, width,
+    xy, bbox, pos, tdraw, far, dropped = triangle_pass(pts, cl.triangles, draw, ox, oy, width,
                                                         height)
     if len(far):
         coords = pts[cl.triangles[far]].reshape(-1, 6)
-        cc, cd = _clip_triangles(coords, draw[far], ox, oy, float(GUARD_PX - 1))
-        extra = _triangle_pass(cc.reshape(-1, 2),
+        cc, cd = clip_triangles(coords, draw[far], ox, oy, float(GUARD_PX - 1))
+        extra = triangle_pass(cc.reshape(-1, 2),
                                np.arange(3 * len(cc), dtype=np.int32).reshape(-1, 3), cd,
                                ox, oy, width, height)
         xy, bbox, pos, tdraw = (np.concatenate([u, v]) for u, v in
                                 zip((xy, bbox, pos, tdraw), extra[:4]))
     return xy, bbox, pos, tdraw, dropped, len(far)
-
-
-@njit_inline
-def _put_edge(out, out_draw, m, x0, y0, x1, y1, d, ox, oy):
-    """Snap and append one edge (canvas pixels, snapped relative to (ox, oy)) unless it
-    snaps to a point."""
-    out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE)) - ox * FIXED_ONE
-    out[m, 1] = np.int64(np.rint(y0 * FIXED_ONE)) - oy * FIXED_ONE
-    out[m, 2] = np.int64(np.rint(x1 * FIXED_ONE)) - ox * FIXED_ONE
-    out[m, 3] = np.int64(np.rint(y1 * FIXED_ONE)) - oy * FIXED_ONE
-    if out[m, 0] == out[m, 2] and out[m, 1] == out[m, 3]:
-        return m
-    out_draw[m] = d
-    return m + 1
-
-
-@njit
-def edge_pass(pts, ma, mb, mc, md, me, mf, edges, draw, ox, oy, width, height, draw_bbox, out,
-              out_draw):
-    """PATH edges on screen (see SetupScene), from the world points `pts` and the world ->
-    canvas affine (ma .. mf, applied here as Affine.apply does, the same arithmetic), the
-    screen being width x height canvas pixels from the whole pixel (ox, oy) on, its fixed
-    point the canvas's moved by (ox, oy) (tilerast.viewport.Viewport.snap_frame): those
-    wholly above, below or right of the screen dropped, the rest snapped; an edge reaching
-    beyond the guard box is cut where it crosses its sides first, the part above, below or
-    right of it dropped and the part left of it moved onto its left side. A cut point is
-    computed once and ends both pieces, so consecutive pieces stay joined. Grows
-    draw_bbox[d] by the pixel box of every kept edge, to the screen's right side for a draw
-    with a piece dropped right of the screen (its area may reach that side although no kept
-    edge does). Writes into `out` / `out_draw` (grown here when cut edges need more rows).
-    Returns (edge_fx, draw, dropped, cut)."""
-    n = edges.shape[0]
-    g = GUARD_PX - 1.0
-    xl = ox - g   # the guard box around the origin, in canvas pixels (whole numbers: exact)
-    xr = ox + g
-    yt = oy - g
-    yb = oy + g
-    px = np.empty(4)
-    py = np.empty(4)
-    m = 0
-    dropped = 0
-    cut = 0
-    right = np.zeros(draw_bbox.shape[0], np.bool_)
-    for e in range(n):
-        if m + 3 > out.shape[0]:   # (checked here, not in a call per edge: refcounts)
-            out = grow(out, m + 3)
-            out_draw = grow(out_draw, m + 3)
-        wx = pts[edges[e, 0], 0]
-        wy = pts[edges[e, 0], 1]
-        x0 = ma * wx + mc * wy + me
-        y0 = mb * wx + md * wy + mf
-        wx = pts[edges[e, 1], 0]
-        wy = pts[edges[e, 1], 1]
-        x1 = ma * wx + mc * wy + me
-        y1 = mb * wx + md * wy + mf
-        if not (np.isfinite(x0) and np.isfinite(y0) and np.isfinite(x1) and np.isfinite(y1)):
-            dropped += 1
-            continue
-        if min(y0, y1) >= oy + height or max(y0, y1) <= oy:
-            continue   # no sample row crossed, no vertex beside a tile
-        if min(x0, x1) >= ox + width:
-            right[draw[e]] = True   # no row crossed left of a sample, no vertex left of a tile
-            continue
-        if max(max(abs(x0 - ox), abs(x1 - ox)), max(abs(y0 - oy), abs(y1 - oy))) < g:
-            # _put_edge written out: a call per edge taking arrays costs reference counts
-            out[m, 0] = np.int64(np.rint(x0 * FIXED_ONE)) - ox * FIXED_ONE
-            out[m, 1] = np.int64(np.rint(y0 * FIXED_ONE)) - oy * FIXED_ONE
-            out[m, 2] = np.int64(np.rint(x1 * FIXED_ONE)) - ox * FIXED_ONE
-            out[m, 3] = np.int64(np.rint(y1 * FIXED_ONE)) - oy * FIXED_ONE
-            if out[m, 0] != out[m, 2] or out[m, 1] != out[m, 3]:
-                out_draw[m] = draw[e]
-                m += 1
-            continue
-        cut += 1
-        # the part inside yt <= y <= yb (Liang-Barsky in y), cut points exactly on the lines;
-        # a horizontal edge here lies on screen rows, so inside
-        dy = y1 - y0
-        ta = max(0.0, ((yt if dy > 0 else yb) - y0) / dy) if dy != 0.0 else 0.0
-        tb = min(1.0, ((yb if dy > 0 else yt) - y0) / dy) if dy != 0.0 else 1.0
-        if ta > 0.0 or tb < 1.0:
-            cx0 = x0 + ta * (x1 - x0)
-            cx1 = x0 + tb * (x1 - x0)
-            cy0 = (yt if dy > 0 else yb) if ta > 0.0 else y0
-            cy1 = (yb if dy > 0 else yt) if tb < 1.0 else y1
-            x0, y0, x1, y1 = cx0, cy0, cx1, cy1
-        # cut at the box's left and right sides; left pieces move onto x = xl
-        k = 1
-        px[0] = x0
-        py[0] = y0
-        ts = (xl, xr) if x1 >= x0 else (xr, xl)
-        for lim in ts:
-            if (x0 < lim) != (x1 < lim):
-                t = (lim - x0) / (x1 - x0)
-                px[k] = lim
-                py[k] = y0 + t * (y1 - y0)
-                k += 1
-        px[k] = x1
-        py[k] = y1
-        for i in range(k):
-            ax = px[i]
-            bx = px[i + 1]
-            if max(ax, bx) > xr or (ax == xr and bx == xr):
-                right[draw[e]] = True
-                continue
-            if min(ax, bx) < xl or (ax == xl and bx == xl):
-                ax = xl
-                bx = xl
-            m = _put_edge(out, out_draw, m, ax, py[i], bx, py[i + 1], draw[e], ox, oy)
-    kept = np.zeros(draw_bbox.shape[0], np.bool_)
-    for e in range(m):
-        d = out_draw[e]
-        kept[d] = True
-        bx0 = min(max(min(out[e, 0], out[e, 2]) // FIXED_ONE, 0), width)
-        by0 = min(max(min(out[e, 1], out[e, 3]) // FIXED_ONE, 0), height)
-        bx1 = min(max(max(out[e, 0], out[e, 2]) // FIXED_ONE + 1, 0), width)
-        by1 = min(max(max(out[e, 1], out[e, 3]) // FIXED_ONE + 1, 0), height)
-        draw_bbox[d, 0] = min(draw_bbox[d, 0], bx0)
-        draw_bbox[d, 1] = min(draw_bbox[d, 1], by0)
-        draw_bbox[d, 2] = max(draw_bbox[d, 2], bx1)
-        draw_bbox[d, 3] = max(draw_bbox[d, 3], by1)
-    for d in range(draw_bbox.shape[0]):
-        if kept[d] and right[d]:
-            draw_bbox[d, 2] = width
-    return out[:m], out_draw[:m], dropped, cut
 
 
 def _screen_edges(cl: CommandList, m: Affine, width: int, height: int,
@@ -432,85 +161,7 @@ def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int,
     sq = np.stack([p, p + [1.0, 0.0], p + 1.0, p + [0.0, 1.0]], axis=1).reshape(-1, 2)
     base = 4 * np.arange(len(p))[:, None]
     tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]]).astype(np.int32)
-    return _triangle_pass(sq, tris, np.concatenate([draw, draw]), *origin, width, height)[:4]
-
-
-_INT64_MIN = np.int64(-2**63)
-
-
-@njit
-def _snap(v):
-    """v * FIXED_ONE rounded half to even, as int64; a value out of its range (NaN, a
-    clipped coordinate of an overflowed segment) as INT64_MIN, what numpy's cast gives
-    on x86 (the twin casts with numpy)."""
-    f = np.rint(v * FIXED_ONE)
-    if not -9223372036854775808.0 <= f < 9223372036854775808.0:   # [-2**63, 2**63)
-        return _INT64_MIN
-    return np.int64(f)
-
-
-@njit
-def segment_pass(pts, segs, draw, ox, oy, width, height):
-    """HAIRLINE segments on screen, in one pass (the screen: width x height canvas pixels
-    from the whole pixel (ox, oy) on): the non-finite dropped (counted), each clipped to the
-    screen (Liang-Barsky), snapped relative to (ox, oy), those that snap to a point
-    dropped. Returns (seg_fx (S, 4) int64, seg_draw (S,) int32, seg_bbox (S, 4) int32,
-    dropped): the pixel boxes grown by a pixel (a hairline's filter reaches the row beyond
-    its centre), clipped to the screen. tests/naive.py's screen_segments is its twin."""
-    n = segs.shape[0]
-    out = np.empty((n, 4), np.int64)
-    out_draw = np.empty(n, np.int32)
-    box = np.empty((n, 4), np.int32)
-    q = np.empty(4)
-    r = np.empty(4)
-    m = 0
-    dropped = 0
-    for i in range(n):
-        x0 = pts[segs[i, 0], 0]
-        y0 = pts[segs[i, 0], 1]
-        x1 = pts[segs[i, 1], 0]
-        y1 = pts[segs[i, 1], 1]
-        if not (np.isfinite(x0) and np.isfinite(y0) and np.isfinite(x1) and np.isfinite(y1)):
-            dropped += 1
-            continue
-        dx = x1 - x0
-        dy = y1 - y0
-        q[0], r[0] = -dx, x0 - ox
-        q[1], r[1] = dx, (ox + width) - x0
-        q[2], r[2] = -dy, y0 - oy
-        q[3], r[3] = dy, (oy + height) - y0
-        t0 = 0.0
-        t1 = 1.0
-        keep = True
-        for k in range(4):
-            if q[k] == 0:
-                if r[k] < 0:
-                    keep = False
-                continue
-            t = r[k] / q[k]
-            if q[k] < 0:
-                t0 = np.maximum(t0, t)
-            else:
-                t1 = np.minimum(t1, t)
-        if not (keep and t0 <= t1):
-            continue
-        a = _snap(x0 + t0 * dx) - ox * FIXED_ONE
-        b = _snap(y0 + t0 * dy) - oy * FIXED_ONE
-        c = _snap(x0 + t1 * dx) - ox * FIXED_ONE
-        d = _snap(y0 + t1 * dy) - oy * FIXED_ONE
-        if a == c and b == d:
-            continue
-        out[m, 0] = a
-        out[m, 1] = b
-        out[m, 2] = c
-        out[m, 3] = d
-        out_draw[m] = draw[i]
-        box[m, 0] = min(max(min(a, c) // FIXED_ONE - 1, 0), width)
-        box[m, 1] = min(max(min(b, d) // FIXED_ONE - 1, 0), height)
-        box[m, 2] = min(max(max(a, c) // FIXED_ONE + 2, 0), width)
-        box[m, 3] = min(max(max(b, d) // FIXED_ONE + 2, 0), height)
-        m += 1
-    return out[:m], out_draw[:m], box[:m], dropped
+    return triangle_pass(sq, tris, np.concatenate([draw, draw]), *origin, width, height)[:4]
 
 
 def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int,
