@@ -68,8 +68,13 @@ def _worker_count(client) -> int:
 
 
 def _warm() -> None:
+    import gc
+
     from .batch import warm_up
     warm_up()
+    # as directory mode's file workers do (batch_pool): the collector then walks only the
+    # objects made from now on, not the worker's own (Dask's state, the kernels) at every pass
+    gc.freeze()
 
 
 def _render_files(jobs: list, opts: Options) -> list:
