@@ -78,7 +78,7 @@ def main() -> None:
         print("| case | " + " | ".join(f"{n} s" for n in names) + " | " +
               " | ".join(f"{n} / {names[0]}" for n in names[1:-1]) + " | " +
               " | ".join(f"{n} / resvg" for n in names[:-1]) + " |")
-        print("|---" * (len(names) + 2 * (len(names) - 1) - 1) + "|")
+        print("|---" * (3 * len(names) - 2) + "|")   # case, times, ratios to the first, to resvg
         for label, svg, size in cases:
             print(f"<!-- loadavg {open('/proc/loadavg').read().strip()} -->", flush=True)
             out = Path(tmp) / "out.png"
