@@ -18,6 +18,13 @@ from frontend.svg import image_source, png_decode
 from frontend.svg.png_unfilter import UnfilterState
 
 
+def predictor(f: int, a: int, b: int, c: int) -> int:
+    """What filter type f predicts a byte from: a (left), b (above), c (above left)."""
+    p = a + b - c
+    pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+    return [0, a, b, (a + b) // 2, a if pa <= pb and pa <= pc else b if pb <= pc else c][f]
+
+
 def naive_unfilter(stream: bytes, w: int, h: int, bpp: int) -> np.ndarray:
     """PNG's reconstruction (ISO 15948, 9.2), one byte at a time, as (h, w, 4) RGBA."""
     n = w * bpp
@@ -30,10 +37,7 @@ def naive_unfilter(stream: bytes, w: int, h: int, bpp: int) -> np.ndarray:
             a = cur[k - bpp] if k >= bpp else 0
             b = prev[k]
             c = prev[k - bpp] if k >= bpp else 0
-            p = a + b - c
-            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-            pred = [0, a, b, (a + b) // 2,
-                    a if pa <= pb and pa <= pc else b if pb <= pc else c][f]
+            pred = predictor(f, a, b, c)
             cur[k] = (raw[k] + pred) % 256
         rows.append(cur)
         prev = cur
@@ -57,10 +61,7 @@ def filtered_stream(px: np.ndarray, filters: list[int]) -> bytes:
             a = cur[k - bpp] if k >= bpp else 0
             b = prev[k]
             c = prev[k - bpp] if k >= bpp else 0
-            p = a + b - c
-            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-            pred = [0, a, b, (a + b) // 2,
-                    a if pa <= pb and pa <= pc else b if pb <= pc else c][f]
+            pred = predictor(f, a, b, c)
             out.append((cur[k] - pred) % 256)
         prev = cur
     return bytes(out)
