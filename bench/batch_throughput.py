@@ -10,7 +10,8 @@ the work), failures, and the ratios within this run:
 - tilerast 1w / 2w: `tilerast render DIR -o OUT --width W --workers K --quiet`, the whole
   command (start-up, pool, every file, PNGs written);
 - dask local:2 cli: the same with `--dask local:2` (a LocalCluster started by the command);
-- dask local:2 api: `run_jobs` on a LocalCluster started beforehand (the batch alone).
+- dask local:2 api: `render_many` on the LocalCluster that `--dask local:2` starts
+  (frontend.dask_render.connect), started beforehand (the batch alone).
 
     python bench/batch_throughput.py [--files 2000] [--width 64]
 """
@@ -80,13 +81,10 @@ def tilerast_cli(icons: Path, out: Path, width: int, extra: list[str]) -> tuple[
 
 
 def dask_api(files: list[Path], icons: Path, out: Path, width: int) -> tuple[float, int]:
-    from dask.distributed import Client, LocalCluster
-
     from frontend.batch import Options
-    from frontend.dask_render import render_many
+    from frontend.dask_render import connect, render_many
     from tilerast.render import RenderSettings
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=":0") as cluster, Client(cluster) as client:
+    with connect("local:2") as client:   # the LocalCluster `--dask local:2` starts
         client.wait_for_workers(2)
         opts = Options(RenderSettings(workers=1), width=width)
         render_many(files[:50], out / "warm", client, opts, root=icons)   # kernels in

@@ -58,8 +58,15 @@ def connect(spec: str):
             from None
     if n < 1:
         raise BatchUsageError("--dask local:N needs at least one worker")
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                      dashboard_address=":0") as cluster, Client(cluster) as client:
+    import dask
+    # without Dask's statistical profiler in its workers: its thread samples the task's stack
+    # every 10 ms and took 15-20 % of a worker's CPU on small files (1,000 icons in one task:
+    # 4.52-4.70 ms a file with it, 4.29 without, 3.85-4.35 in a plain process); a cluster of
+    # the user's keeps the user's setting (distributed.worker.profile.enabled)
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+    with cluster, Client(cluster) as client:
         yield client
 
 
