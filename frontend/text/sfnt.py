@@ -119,31 +119,26 @@ class _Bytes(_File):
         return self.data[off:off + n]
 
 
-def _face_offset(src: _File, index: int) -> int:
+def _face_offsets(src: _File) -> tuple:
+    """Where each face's table directory starts: a collection's offsets, else (0,)."""
     tag = src.read(0, 4)
     if tag == b"ttcf":
         count = struct.unpack(">I", src.read(8, 4))[0]
-        if not 0 <= index < count:
-            raise ValueError("no face %d in the collection" % index)
-        return struct.unpack(">I", src.read(12 + 4 * index, 4))[0]
+        return struct.unpack(">%dI" % count, src.read(12, 4 * count))
     if tag not in (b"\x00\x01\x00\x00", b"OTTO", b"true"):
         raise ValueError("not a TrueType or OpenType font")
-    return 0
+    return (0,)
 
 
 def table_directory(data: bytes, index: int) -> dict:
     src = _Bytes(data)
-    return _tables(src, _face_offset(src, index))
+    offsets = _face_offsets(src)
+    if not 0 <= index < len(offsets):
+        raise ValueError("no face %d in the font file" % index)
+    return _tables(src, offsets[index])
 
 
 def read_faces(path: str) -> list[FaceInfo]:
     with open(path, "rb") as f:
         src = _File(f, os.fstat(f.fileno()).st_size)
-        tag = src.read(0, 4)
-        if tag == b"ttcf":
-            count = struct.unpack(">I", src.read(8, 4))[0]
-            offsets = struct.unpack(">%dI" % count, src.read(12, 4 * count))
-            return [_face(path, src, off, i) for i, off in enumerate(offsets)]
-        if tag not in (b"\x00\x01\x00\x00", b"OTTO", b"true"):
-            raise ValueError("not a TrueType or OpenType font")
-        return [_face(path, src, 0, 0)]
+        return [_face(path, src, off, i) for i, off in enumerate(_face_offsets(src))]
