@@ -36,10 +36,6 @@ _ARITY = {"matrix": (6,), "translate": (1, 2), "scale": (1, 2), "rotate": (1, 3)
 # goes through the general loop below.
 _PLAIN_BODY = re.compile(r"(?:%s)(?:(?:%s,%s|[ \t\r\n]+)(?:%s))*" % (NUMBER, _WSP, _WSP, NUMBER))
 _NUMBER = re.compile(NUMBER)
-# a whole list of items apart by nothing, whitespace or one comma: what the loop in
-# parse_transform accepts when every item's arguments are good (the items are delimited by
-# their parentheses, so findall splits the list where the loop does)
-_PLAIN_LIST = re.compile(r"(?:%s)(?:,?(?:%s))*" % (_ITEM.pattern, _ITEM.pattern))
 
 
 def _numbers(body: str) -> list[float] | None:
@@ -89,10 +85,8 @@ def _one(name: str, a: list[float]) -> Affine:
 
 def _split_items(text: str) -> list[tuple[str, str]] | None:
     """A transform list's (function, argument text) pairs, or None when it is not a list of
-    items apart by whitespace or one comma. The plain form (_PLAIN_LIST) is split by one
-    findall; anything else item by item."""
-    if _PLAIN_LIST.fullmatch(text):
-        return _ITEM.findall(text)
+    items apart by whitespace or one comma (parse_transform reads the common plain form with
+    _plain_transform first: what comes here is rare)."""
     out, pos, n = [], 0, len(text)
     while True:
         m = _ITEM.match(text, pos)
