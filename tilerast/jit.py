@@ -304,7 +304,7 @@ def _dispatcher(py_func, inline: bool = False):
 def njit(py_func):
     if _AOT is not None or RECORDED is not None:
         return Kernel(py_func, (_AOT or {}).get(kernel_id(py_func), {}))
-    return _dispatcher(py_func)
+    return _dispatcher(py_func, py_func in _INLINE)
 
 
 _INLINE: set = set()
@@ -316,9 +316,7 @@ def njit_inline(py_func):
     then linking, re-optimising and re-emitting its machine code in every caller above it.
     For helpers with one caller, or small ones: each call site is a copy."""
     _INLINE.add(py_func)
-    if _AOT is not None or RECORDED is not None:
-        return Kernel(py_func, (_AOT or {}).get(kernel_id(py_func), {}))
-    return _dispatcher(py_func, inline=True)
+    return njit(py_func)
 
 
 if _AOT is None and RECORDED is None:
