@@ -212,10 +212,7 @@ class TilePool:
         the next process started, or at exit). A worker's exit, the unmapping of its copy
         of the parent, took 50-70 ms of the command's wall time between the raster and the
         PNG (f_tigerlike at 4096^2); it now overlaps the PNG's encode."""
-        if wait or abandon:
-            stop_workers(self._procs, self._conns, None if abandon else 1.0)
-        else:
-            stop_workers(self._procs, self._conns, None, join=False)
+        stop_workers(self._procs, self._conns, None if abandon else 1.0, join=wait or abandon)
         self._procs, self._conns = [], []
         # Dropped, not closed: frames handed out without a copy hold the mapping (numpy keeps
         # the mmap as their base, without a buffer export that close() would see), and it is
