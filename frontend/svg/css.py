@@ -178,7 +178,6 @@ class StyleSheet:
                 if len(child):
                     stack.append((child, entry[0], entry[1]))
 
-
     def matches(self, el) -> bool:
         """Whether a rule of the sheet matches `el` (declaring anything)."""
         return el in self._matched
