@@ -8,15 +8,17 @@ and the ratios are taken within a round.
 
 Input: scene names (default: every scene in ../shared/bench-scenes), `--rounds` (default 3),
 `--tilerast CMD` (the command that starts tilerast, default this interpreter's
-`-m frontend.cli`), `--baseline CMD` (a second tilerast, such as a checkout of an earlier
+`-m frontend.cli`), `--no-skia` (leave out skia-python's whole process, bench/skia_whole.py,
+which is timed where skia-python imports: its PNG encoder, libpng at zlib's level 6 with every
+filter tried, takes most of its time at 4096^2), `--baseline CMD` (a second tilerast, such as a checkout of an earlier
 commit, timed with 1 and 2 workers in the same rounds, each run beside the same run of
 CMD). Each scene is rendered at 4096^2 with 4x4 samples; h_text with the
 reference fonts (tests/shared_data.REFERENCE_FONTS) on both sides, the others with defaults.
 One untimed run of each command warms the kernel and bytecode caches (tilerast runs without
 PYTHONDONTWRITEBYTECODE, as an installed package, whose bytecode pip writes; `--source` keeps
 it). Output (stdout): a
-markdown table per scene of the median wall times (s) of 1w, 2w and resvg, the medians of the
-per-round ratios 2w / resvg, 1w / resvg and 1w / 2w, the median of the 2-worker run's
+markdown table per scene of the median wall times (s) of 1w, 2w, resvg and skia-python, the
+medians of the per-round ratios 2w / resvg, 1w / resvg, 1w / 2w and 2w / skia-python, the median of the 2-worker run's
 `--timings` split (ms), and /proc/loadavg before every round.
 
     python bench/whole_command.py [--rounds 3] [--tilerast ".venv/bin/tilerast"]
@@ -25,6 +27,7 @@ per-round ratios 2w / resvg, 1w / resvg and 1w / 2w, the median of the 2-worker 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import re
 import shlex
@@ -61,6 +64,10 @@ def resvg_argv(svg: Path, out: Path) -> list[str]:
     return argv
 
 
+def skia_argv(svg: Path, out: Path) -> list[str]:
+    return [sys.executable, str(REPO / "bench" / "skia_whole.py"), str(svg), str(out), str(SIZE)]
+
+
 def timed(argv: list[str], env: dict | None = None) -> tuple[float, str]:
     """Wall seconds of the whole process and its stderr (which --timings writes)."""
     t0 = time.perf_counter()
@@ -86,7 +93,9 @@ def main() -> None:
     ap.add_argument("--source", action="store_true",
                     help="keep PYTHONDONTWRITEBYTECODE for tilerast if set: a checkout's modules "
                          "are then compiled from source at every start")
+    ap.add_argument("--no-skia", action="store_true", help="leave out skia-python's column")
     args = ap.parse_args()
+    skia = not args.no_skia and importlib.util.find_spec("skia") is not None
     # as installed (pip writes the bytecode at install): a checkout's bytecode is written by
     # the warm-up run and read by the timed ones
     # the kernels as the cache holds them (`tilerast compile` first for the compiled module):
@@ -99,15 +108,18 @@ def main() -> None:
     names = args.scenes or sorted(p.stem for p in SCENES.glob("*.svg"))
     extra = " baseline 1w (s) | baseline 2w (s) | baseline 1w / 2w | 2w / baseline 2w |" \
         if base else ""
+    peer = " skia-python (s) | 2w / skia-python |" if skia else ""
     print("| scene | tilerast 1w (s) | tilerast 2w (s) | resvg CLI (s) | 2w / resvg | "
-          f"1w / resvg | 1w / 2w |{extra} 2w split (ms) | loadavg per round |")
-    print("|---" * (9 + 4 * bool(base)) + "|")
+          f"1w / resvg | 1w / 2w |{peer}{extra} 2w split (ms) | loadavg per round |")
+    print("|---" * (9 + 2 * skia + 4 * bool(base)) + "|")
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "out.png"
         for name in names:
             svg = SCENES / f"{name}.svg"
             runs = {"1w": tilerast_argv(cmd, svg, out, 1), "2w": tilerast_argv(cmd, svg, out, 2),
                     "resvg": resvg_argv(svg, out)}
+            if skia:
+                runs["skia"] = skia_argv(svg, out)
             if base:
                 runs.update(b1w=tilerast_argv(base, svg, out, 1),
                             b2w=tilerast_argv(base, svg, out, 2))
@@ -121,18 +133,21 @@ def main() -> None:
                 b2 = timed(runs["b2w"], env)[0] if base else 0.0
                 t2, err = timed(runs["2w"], env)
                 tr, _ = timed(runs["resvg"])
-                rows.append((t1, t2, tr, b1, b2))
+                ts = timed(runs["skia"])[0] if skia else 0.0
+                rows.append((t1, t2, tr, b1, b2, ts))
                 splits.append(stages(err))
-            m1, m2, mr, mb1, mb2 = (statistics.median(c) for c in zip(*rows))
+            m1, m2, mr, mb1, mb2, ms = (statistics.median(c) for c in zip(*rows))
             split = " ".join(f"{k} {statistics.median(s.get(k, 0.0) for s in splits):.0f}"
                              for k in splits[0])
             cols = f" {mb1:.2f} | {mb2:.2f} | " \
                 f"{statistics.median(r[3] / r[4] for r in rows):.2f} | " \
                 f"{statistics.median(r[1] / r[4] for r in rows):.2f} |" if base else ""
+            peer = f" {ms:.2f} | {statistics.median(r[1] / r[5] for r in rows):.2f} |" \
+                if skia else ""
             print(f"| {name} | {m1:.2f} | {m2:.2f} | {mr:.2f} | "
                   f"{statistics.median(r[1] / r[2] for r in rows):.2f} | "
                   f"{statistics.median(r[0] / r[2] for r in rows):.2f} | "
-                  f"{statistics.median(r[0] / r[1] for r in rows):.2f} |{cols} {split} | "
+                  f"{statistics.median(r[0] / r[1] for r in rows):.2f} |{peer}{cols} {split} | "
                   f"{' '.join(loads)} |", flush=True)
 
 
