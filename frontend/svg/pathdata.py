@@ -261,30 +261,42 @@ def _build(verbs: list[int], pts: list[tuple[float, float]]) -> PathData:
     return PathData(np.array(verbs, np.uint8), flat.reshape(-1, 2))
 
 
+def _fixed(verbs: np.ndarray, flat: tuple) -> PathData:
+    """A basic shape's path: a copy of its verbs, made once (a copy is half the time of an
+    array from a list), and its points from one flat tuple (fromiter over the pairs'
+    chain took twice as long), the same doubles."""
+    return PathData(verbs.copy(), np.fromiter(flat, np.float64, len(flat)).reshape(-1, 2))
+
+
+_RECT = np.array([_M, _L, _L, _L, _Z], np.uint8)
+_ROUND_RECT = np.array([_M, _L, _C, _L, _C, _L, _C, _L, _C, _Z], np.uint8)
+_ELLIPSE = np.array([_M, _C, _C, _C, _C, _Z], np.uint8)
+
+
 def rect_path(x: float, y: float, w: float, h: float, rx: float = 0.0, ry: float = 0.0
               ) -> PathData:
     """A closed rectangle, clockwise from the top-left, with elliptical corners if rx, ry > 0."""
     if rx <= 0 or ry <= 0:
-        return _build([_M, _L, _L, _L, _Z], [(x, y), (x + w, y), (x + w, y + h), (x, y + h)])
+        return _fixed(_RECT, (x, y, x + w, y, x + w, y + h, x, y + h))
     kx, ky = rx * KAPPA, ry * KAPPA
     r, b = x + w, y + h
-    pts = [(x + rx, y), (r - rx, y),
-           (r - rx + kx, y), (r, y + ry - ky), (r, y + ry), (r, b - ry),
-           (r, b - ry + ky), (r - rx + kx, b), (r - rx, b), (x + rx, b),
-           (x + rx - kx, b), (x, b - ry + ky), (x, b - ry), (x, y + ry),
-           (x, y + ry - ky), (x + rx - kx, y), (x + rx, y)]
-    return _build([_M, _L, _C, _L, _C, _L, _C, _L, _C, _Z], pts)
+    return _fixed(_ROUND_RECT, (
+        x + rx, y, r - rx, y,
+        r - rx + kx, y, r, y + ry - ky, r, y + ry, r, b - ry,
+        r, b - ry + ky, r - rx + kx, b, r - rx, b, x + rx, b,
+        x + rx - kx, b, x, b - ry + ky, x, b - ry, x, y + ry,
+        x, y + ry - ky, x + rx - kx, y, x + rx, y))
 
 
 def ellipse_path(cx: float, cy: float, rx: float, ry: float) -> PathData:
     """A closed ellipse as four cubics, starting at the rightmost point, clockwise on screen."""
     kx, ky = rx * KAPPA, ry * KAPPA
-    pts = [(cx + rx, cy),
-           (cx + rx, cy + ky), (cx + kx, cy + ry), (cx, cy + ry),
-           (cx - kx, cy + ry), (cx - rx, cy + ky), (cx - rx, cy),
-           (cx - rx, cy - ky), (cx - kx, cy - ry), (cx, cy - ry),
-           (cx + kx, cy - ry), (cx + rx, cy - ky), (cx + rx, cy)]
-    return _build([_M, _C, _C, _C, _C, _Z], pts)
+    return _fixed(_ELLIPSE, (
+        cx + rx, cy,
+        cx + rx, cy + ky, cx + kx, cy + ry, cx, cy + ry,
+        cx - kx, cy + ry, cx - rx, cy + ky, cx - rx, cy,
+        cx - rx, cy - ky, cx - kx, cy - ry, cx, cy - ry,
+        cx + kx, cy - ry, cx + rx, cy - ky, cx + rx, cy))
 
 
 def poly_path(points: np.ndarray, closed: bool) -> PathData:
@@ -346,9 +358,11 @@ def _ellipse(el, vp: Viewport):
     return ellipse_path(cx, cy, rx, ry), False, None
 
 
-def shape_geometry(el, vp: Viewport) -> tuple[PathData | None, bool, str | None]:
+def shape_geometry(el, vp: Viewport, points_of=None
+                   ) -> tuple[PathData | None, bool, str | None]:
     """A basic shape or <path> element as (path or None when it draws nothing, is-point,
-    warning or None)."""
+    warning or None). `points_of(el)`, when given, stands for parse_points of a polyline's
+    or polygon's `points` (frontend.svg.docvalues reads them for the whole document)."""
     tag = el.tag
     if tag == "rect":
         return _rect(el, vp)
@@ -359,7 +373,7 @@ def shape_geometry(el, vp: Viewport) -> tuple[PathData | None, bool, str | None]
              for a, b in (("x1", "y1"), ("x2", "y2"))]
         return _build([_M, _L], p), False, None
     if tag in ("polyline", "polygon"):
-        pts, msg = parse_points(el.get("points"))
+        pts, msg = parse_points(el.get("points")) if points_of is None else points_of(el)
         if len(pts) < 2:
             return None, False, msg
         return poly_path(pts, tag == "polygon"), False, msg

@@ -18,7 +18,7 @@ The rules (crates/usvg/src/parser/paint_server.rs and svgtree's fix_recursive_pa
   box for objectBoundingBox content units without a viewBox, and a viewBox maps onto the
   tile (no offset by the box: the tile's origin is already its corner);
 - a fill or stroke inside a pattern that refers back to the pattern, directly or through
-  one other pattern, is `none` (resvg's recursion rule): `recursive(el, prop)` says so.
+  one other pattern, is `none` (resvg's recursion rule): `recursive_links()` names them.
 The content is resolved once per pattern element and shared by every use.
 """
 from __future__ import annotations
@@ -52,11 +52,13 @@ class PatternServer:
         paint = parse_paint(text) if text else None
         return paint.ref if isinstance(paint, UrlPaint) else None
 
-    def recursive(self, el, prop: str) -> bool:
-        """True when el's `prop` (fill or stroke) must be none (fix_recursive_patterns)."""
+    def recursive_links(self) -> set:
+        """The (id(element), prop) pairs whose `prop` (fill or stroke) must be none
+        (fix_recursive_patterns); empty in a document whose patterns do not refer back to
+        themselves (nearly all)."""
         if self._recursive is None:
             self._recursive = self._find_recursive()
-        return (id(el), prop) in self._recursive
+        return self._recursive
 
     def _find_recursive(self) -> set:
         patterns = [el for el in self.ids.values() if el.tag == "pattern"]

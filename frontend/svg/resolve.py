@@ -16,12 +16,13 @@ already on the use chain, or that contains the <use>, is recursion and is skippe
 """
 from __future__ import annotations
 
-from frontend.scene import Fill, Group, Image, Scene, Shape, Stroke
+from frontend.scene import Color, Fill, Group, Image, Scene, Shape, Stroke
 
 from tilerast.affine import Affine
 
 from . import context_paint, unsupported
 from .context_paint import CONTEXT_KEY, Context
+from .docvalues import DocumentValues
 from .effects import Effects
 from .filter_parse import FilterParser, Pending, resolve_pending
 from .markers import MarkerPlacer, has_markers
@@ -31,8 +32,7 @@ from .pattern import PatternServer
 from .pathdata import SHAPES, shape_geometry
 from .prune import prune
 from .style import CONTEXT, CURRENT, INITIAL, StyleSheet, UrlPaint, compute_style, declared
-from .transform import fit_rect, parse_aspect, parse_transform, parse_view_box, \
-    view_box_transform
+from .transform import fit_rect, parse_aspect, parse_view_box, view_box_transform
 from .switch import passes_conditions
 from .units import ABSOLUTE, Viewport, length_attr, parse_length, to_user
 
@@ -102,6 +102,8 @@ class _Resolver:
                                               lambda el: declared(el, self.sheet), self.warn)
         self.size = (100.0, 100.0)   # the viewport of the element being resolved
         self.effects = Effects(self, root)
+        self.values = DocumentValues(root)
+        self.values.prime_paints()
 
     @property
     def fonts(self):
@@ -134,6 +136,8 @@ class _Resolver:
     # ------------------------------------------------------------------ paint
     def paint(self, value, style, path, vp):
         """A style's paint as a scene paint (None: nothing); url() goes to the paint servers."""
+        if type(value) is Color:   # most paints: no comparison with the keywords below
+            return value            # (a dataclass's __eq__ is Python code)
         if value is CURRENT:
             return style["color"]
         if value in CONTEXT:   # none without a context element, as in usvg
@@ -151,7 +155,7 @@ class _Resolver:
         if style["transform"] is not None:
             t = style["transform"]
         else:
-            t = parse_transform(el.get("transform"))
+            t = self.values.transform(el)   # parse_transform's, read for the whole document
             if t is None:
                 self.warn("invalid transform '%s' ignored" % el.get("transform")[:60])
                 return Affine()
@@ -165,14 +169,14 @@ class _Resolver:
     def paints(self, style, path, vp, fillable=True, strokable=True, el=None):
         """(Fill or None, Stroke or None) of a style for a path (its box for bbox units);
         `el`'s fill or stroke that refers back to its own pattern is none."""
-        patterns = self.servers.patterns
-        fill_paint = None if el is not None and patterns.recursive(el, "fill") else \
+        links = self.servers.patterns.recursive_links() if el is not None else ()
+        fill_paint = None if links and (id(el), "fill") in links else \
             self.paint(style["fill"], style, path, vp)
         fill = None
         if fill_paint is not None and fillable:
             fill = Fill(fill_paint, style["fill-opacity"], style["fill-rule"])
         stroke = None
-        stroke_paint = None if el is not None and patterns.recursive(el, "stroke") else \
+        stroke_paint = None if links and (id(el), "stroke") in links else \
             self.paint(style["stroke"], style, path, vp)
         if stroke_paint is None or not strokable:
             return fill, stroke
@@ -185,7 +189,7 @@ class _Resolver:
         return fill, stroke
 
     def shape(self, el, style, vp, transform, parent) -> None:
-        path, point, msg = shape_geometry(el, vp)
+        path, point, msg = shape_geometry(el, vp, self.values.points)
         if msg:
             self.warn("<%s id='%s'>: %s" % (el.tag, el.get("id", ""), msg))
         if path is None or style["visibility"] != "visible":

@@ -18,7 +18,10 @@ paint-order a permutation of PAINT_ORDER.
 from __future__ import annotations
 
 import re
+from itertools import repeat
 from typing import NamedTuple
+
+import numpy as np
 
 from frontend.scene import Color, FillRule, LineCap, LineJoin
 
@@ -233,10 +236,35 @@ def _parse_value(name: str, text: str, out: dict, parent: dict):
     return value
 
 
+_HEX6 = re.compile(r"#[0-9a-fA-F]{6}")
+
+
+def prime_paints(texts: set[str]) -> None:
+    """Put the value of each `#rrggbb` text of `texts` (fill and stroke values of a
+    document) into the value cache as the fill and the stroke it stands for, computed at
+    once: b_tris10k has 10,000 distinct fills, each of which cost parse_paint's layers
+    (about 4 us) when its element met it. The colour is parse_color's for the text (the
+    same arithmetic), one object for both properties as parse_color's cache gives."""
+    new = [t for t in texts if ("fill", t) not in _VALUES and _HEX6.fullmatch(t)]
+    if not new:
+        return
+    if len(_VALUES) + 2 * len(new) >= _VALUES_MAX:
+        _VALUES.clear()
+    v = np.array(list(map(int, [t[1:] for t in new], repeat(16))), np.int64)
+    reds, greens, blues = ((v >> 16) / 255.0).tolist(), (((v >> 8) & 255) / 255.0).tolist(), \
+        ((v & 255) / 255.0).tolist()
+    for t, colour in zip(new, map(Color, reds, greens, blues, repeat(1.0))):
+        _VALUES[("fill", t)] = _VALUES[("stroke", t)] = colour
+
+
 def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:
     """The computed style of `el` given its parent's."""
     out = parent | _NOT_INHERITED_INITIAL
-    decls = declared(el, sheet)
+    attrib = el.attrib
+    if "style" in attrib or sheet.matches(el):
+        decls = declared(el, sheet)
+    else:   # the presentation attributes are all the cascade has (most elements)
+        decls = {k: v for k, v in attrib.items() if k in PRESENTATION}
     # font-size and color first: em lengths and currentColor depend on them.
     names = decls if _FIRST.isdisjoint(decls) else \
         sorted(decls, key=lambda n: n not in _FIRST)

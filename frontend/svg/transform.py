@@ -20,27 +20,27 @@ from tilerast.affine import Affine
 
 from .units import NUMBER, parse_number_list
 
-_WSP = r"[ \t\r\n]*"
+WSP = r"[ \t\r\n]*"
 _ITEM = re.compile(r"%s(matrix|translate|scale|rotate|skewX|skewY)%s\(%s([^()]*?)%s\)%s"
-                   % (_WSP, _WSP, _WSP, _WSP, _WSP))
-_SEP = re.compile(r",%s" % _WSP)
-_ARGS = re.compile(r"(%s)(?:%s,?%s)?" % (NUMBER, _WSP, _WSP))
+                   % (WSP, WSP, WSP, WSP, WSP))
+_SEP = re.compile(r",%s" % WSP)
+_ARGS = re.compile(r"(%s)(?:%s,?%s)?" % (NUMBER, WSP, WSP))
 
 # Allowed argument counts per transform function.
-_ARITY = {"matrix": (6,), "translate": (1, 2), "scale": (1, 2), "rotate": (1, 3),
+ARITY = {"matrix": (6,), "translate": (1, 2), "scale": (1, 2), "rotate": (1, 3),
           "skewX": (1,), "skewY": (1,)}
 
 
 # The form nearly every file writes, numbers apart by commas and/or whitespace: all of them
 # are read in one findall. Anything else (numbers run together as in "1-2", stray commas)
 # goes through the general loop below.
-_PLAIN_BODY = re.compile(r"(?:%s)(?:(?:%s,%s|[ \t\r\n]+)(?:%s))*" % (NUMBER, _WSP, _WSP, NUMBER))
+PLAIN_BODY = re.compile(r"(?:%s)(?:(?:%s,%s|[ \t\r\n]+)(?:%s))*" % (NUMBER, WSP, WSP, NUMBER))
 _NUMBER = re.compile(NUMBER)
 
 
 def _numbers(body: str) -> list[float] | None:
     """A transform function's arguments, or None when they are not a list of numbers."""
-    if _PLAIN_BODY.fullmatch(body):
+    if PLAIN_BODY.fullmatch(body):
         out = list(map(float, _NUMBER.findall(body)))
         return out if all(map(math.isfinite, out)) else None
     return _numbers_in_turn(body)
@@ -64,12 +64,13 @@ def _numbers_in_turn(body: str) -> list[float] | None:
 def _item(name: str, body: str) -> Affine | None:
     """One transform function with its argument text, or None when the arguments are bad."""
     args = _numbers(body)
-    if args is None or len(args) not in _ARITY[name]:
+    if args is None or len(args) not in ARITY[name]:
         return None
-    return _one(name, args)
+    return item_affine(name, args)
 
 
-def _one(name: str, a: list[float]) -> Affine:
+def item_affine(name: str, a: list[float]) -> Affine:
+    """One transform function's matrix from its arguments (their count already checked)."""
     if name == "matrix":
         return Affine(*a)
     if name == "translate":
@@ -119,7 +120,7 @@ _WS = " \t\r\n"
 # one item of plain numbers with what follows it up to the next item: whitespace, at most
 # one comma; the whole match is captured so that findall's items can be seen to cover the text
 _PLAIN_ITEM = re.compile(r"((matrix|translate|scale|rotate|skewX|skewY)%s\(%s(%s)%s\)%s,?%s)"
-                         % (_WSP, _WSP, _PLAIN_BODY.pattern, _WSP, _WSP, _WSP))
+                         % (WSP, WSP, PLAIN_BODY.pattern, WSP, WSP, WSP))
 
 
 def _plain_transform(text: str):
@@ -137,9 +138,9 @@ def _plain_transform(text: str):
     for _, name, body in items:
         args = list(map(float, body.replace(",", " ").split()))
         n = len(args)
-        if n not in _ARITY[name]:
+        if n not in ARITY[name]:
             return _GENERAL
-        # the item as _one makes it, then `result @ item` as Affine.__matmul__ computes it;
+        # the item as item_affine makes it, then `result @ item` as Affine.__matmul__ computes it;
         # an infinite number (past 1.8e308) makes translate and scale infinite, which the
         # finite check at the end sees, and the rest raise on it
         if name == "translate":
@@ -153,7 +154,7 @@ def _plain_transform(text: str):
             cs, sn = math.cos(r), math.sin(r)
             m = (cs, sn, -sn, cs, 0.0, 0.0)
         else:
-            m = _one(name, args)
+            m = item_affine(name, args)
         ma, mb, mc, md, me, mf = m
         a, b, c, d, e, f = (a * ma + c * mb, b * ma + d * mb, a * mc + c * md, b * mc + d * md,
                             a * me + c * mf + e, b * me + d * mf + f)

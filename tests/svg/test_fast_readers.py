@@ -40,7 +40,7 @@ def transform_lists(draw):
     items = []
     for n, p1, s, p2 in draw(st.lists(st.tuples(name, pad, sep, pad), min_size=1,
                                       max_size=5)):
-        arity = draw(st.sampled_from(transform._ARITY.get(n, (1,)) + (0, 4)))
+        arity = draw(st.sampled_from(transform.ARITY.get(n, (1,)) + (0, 4)))
         args = draw(st.lists(number, min_size=arity, max_size=arity))
         items.append("%s%s(%s%s%s)" % (n, p1, p1, s.join(args), p2))
     text = draw(joiner).join(items)

@@ -147,5 +147,5 @@ def test_colour_type():
 def test_plain_transform_arguments_read_as_the_general_loop(body):
     """The one-findall reading of plain arguments gives the numbers the token loop gives."""
     fast = transform._numbers(body)
-    if transform._PLAIN_BODY.fullmatch(body):
+    if transform.PLAIN_BODY.fullmatch(body):
         assert fast == transform._numbers_in_turn(body)
