@@ -36,6 +36,12 @@ _SEPARATOR = np.zeros(256, bool)
 _SEPARATOR[[ord(c) for c in " \t\r\n,\x00"]] = True
 
 
+# Below this many values of a kind the one-element readers are cheaper: a batch's fixed cost
+# (a few dozen numpy calls, 50-100 us) is what a few dozen texts cost one by one, and a
+# 64 px icon's whole parse takes about a millisecond.
+MIN_BATCH = 64
+
+
 class DocumentValues:
     """One document's values, read kind by kind on the first request (see the module)."""
 
@@ -54,7 +60,8 @@ class DocumentValues:
                 texts.add(attrib["fill"])
             if "stroke" in attrib:
                 texts.add(attrib["stroke"])
-        prime_paints(texts)
+        if len(texts) >= MIN_BATCH:
+            prime_paints(texts)
 
     def transform(self, el):
         text = el.get("transform")
@@ -63,7 +70,8 @@ class DocumentValues:
             texts = [e.get("transform") for e in els]
             # each distinct text once: a document may repeat one list thousands of times
             distinct = list(dict.fromkeys(texts))
-            read = dict(zip(distinct, transform_lists(distinct)))
+            read = dict(zip(distinct, transform_lists(distinct) if len(distinct) >= MIN_BATCH
+                            else [None] * len(distinct)))
             self._transforms = {e: (t, read[t]) for e, t in zip(els, texts)
                                 if read[t] is not None}
         got = self._transforms.get(el)
@@ -74,7 +82,7 @@ class DocumentValues:
         if self._points is None:
             els = [e for e in self.root.iter() if e.get("points") and
                    (e.tag == "polygon" or e.tag == "polyline")]
-            texts = [e.get("points") for e in els]
+            texts = [e.get("points") for e in els] if len(els) >= MIN_BATCH else []
             self._points = {e: (t, (p, None)) for e, t, p in zip(els, texts, point_lists(texts))
                             if p is not None}
         got = self._points.get(el)

@@ -11,7 +11,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from frontend.svg import style
-from frontend.svg.docvalues import DocumentValues, point_lists
+from frontend.svg.docvalues import MIN_BATCH, DocumentValues, point_lists
 from frontend.svg.parse import parse_document
 from frontend.svg.pathdata import parse_points
 from frontend.svg.style import parse_paint, prime_paints
@@ -93,17 +93,23 @@ def test_point_batch_reads_plain_lists(spec, between, odd_one):
             _same_points(points, text)
 
 
-_DOC = b"""<svg xmlns="http://www.w3.org/2000/svg" width="50" height="50">
+# enough distinct values of each kind for the batch readers (docvalues.MIN_BATCH)
+_MANY = "".join('<g transform="translate(%d 4) rotate(%d.5)"><polygon points="%d 2 3 4 5 1" '
+                'fill="#%06x"/></g>' % (k, k, k, k * 999) for k in range(MIN_BATCH))
+_DOC = ("""<svg xmlns="http://www.w3.org/2000/svg" width="50" height="50">%s
 <g transform="translate(3 4) rotate(30)"><polygon points="1 2 3 4 5 1"/>
 <polyline points="1,2 3,4 5"/><polygon points="1-2 3 4"/></g>
 <g transform="scale(2) bogus(1)"/><rect transform="rotate(1e999)"/><rect transform=" "/>
-<polygon points="1e999 2"/><polyline/><rect/></svg>"""
+<polygon points="1e999 2"/><polyline/><rect/></svg>""" % _MANY).encode()
 
 
 def test_document_values_are_the_one_element_readers():
     root, _ = parse_document(_DOC)
     values = DocumentValues(root)
     other, _ = parse_document(_DOC)   # another tree's elements: read one by one
+    values.transform(root)
+    values.points(root)
+    assert len(values._transforms) >= MIN_BATCH and len(values._points) >= MIN_BATCH
     for el in list(root.iter()) + list(other.iter()):
         assert _bits(values.transform(el)) == _bits(parse_transform(el.get("transform")))
         if el.tag in ("polygon", "polyline"):
