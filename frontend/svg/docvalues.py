@@ -53,15 +53,15 @@ class DocumentValues:
     def prime_paints(self) -> None:
         """The document's `#rrggbb` fill and stroke attributes into the style layer's value
         cache at once (style.prime_paints)."""
-        texts = set()
+        fills, strokes = set(), set()
         for el in self.root.iter():
             attrib = el.attrib
             if "fill" in attrib:
-                texts.add(attrib["fill"])
+                fills.add(attrib["fill"])
             if "stroke" in attrib:
-                texts.add(attrib["stroke"])
-        if len(texts) >= MIN_BATCH:
-            prime_paints(texts)
+                strokes.add(attrib["stroke"])
+        if len(fills) + len(strokes) >= MIN_BATCH:
+            prime_paints(fills, strokes)
 
     def transform(self, el):
         text = el.get("transform")

@@ -239,13 +239,14 @@ def _parse_value(name: str, text: str, out: dict, parent: dict):
 _HEX6 = re.compile(r"#[0-9a-fA-F]{6}")
 
 
-def prime_paints(texts: set[str]) -> None:
-    """Put the value of each `#rrggbb` text of `texts` (fill and stroke values of a
-    document) into the value cache as the fill and the stroke it stands for, computed at
-    once: b_tris10k has 10,000 distinct fills, each of which cost parse_paint's layers
-    (about 4 us) when its element met it. The colour is parse_color's for the text (the
-    same arithmetic), one object for both properties as parse_color's cache gives."""
-    new = [t for t in texts if ("fill", t) not in _VALUES and _HEX6.fullmatch(t)]
+def prime_paints(fills: set[str], strokes: set[str]) -> None:
+    """Put the value of each `#rrggbb` text of `fills` and `strokes` (a document's fill
+    and stroke attributes) into the value cache, computed at once: b_tris10k has 10,000
+    distinct fills, each of which cost parse_paint's layers (about 4 us) when its element
+    met it. The colour is parse_color's for the text (the same arithmetic), one object for
+    both properties, as parse_color's cache gives."""
+    new = [t for t in fills | strokes if _HEX6.fullmatch(t) and
+           (("fill", t) not in _VALUES or ("stroke", t) not in _VALUES)]
     if not new:
         return
     if len(_VALUES) + 2 * len(new) >= _VALUES_MAX:
@@ -254,7 +255,10 @@ def prime_paints(texts: set[str]) -> None:
     reds, greens, blues = ((v >> 16) / 255.0).tolist(), (((v >> 8) & 255) / 255.0).tolist(), \
         ((v & 255) / 255.0).tolist()
     for t, colour in zip(new, map(Color, reds, greens, blues, repeat(1.0))):
-        _VALUES[("fill", t)] = _VALUES[("stroke", t)] = colour
+        if t in fills:
+            _VALUES[("fill", t)] = colour
+        if t in strokes:
+            _VALUES[("stroke", t)] = colour
 
 
 def compute_style(el, parent: dict, sheet: StyleSheet) -> dict:

@@ -119,13 +119,15 @@ def test_document_values_are_the_one_element_readers():
 
 
 def test_prime_paints_gives_parse_paints_values():
-    texts = {"#0ec7dd", "#FFFFFF", "#a1B2c3", "#abc", " #123456", "#12345g", "red", "#1234567"}
+    fills = {"#0ec7dd", "#FFFFFF", "#a1B2c3", "#abc", " #123456", "#12345g", "red", "#1234567"}
+    strokes = {"#FFFFFF", "#00ff00", "blue"}
     style._VALUES.clear()
-    prime_paints(texts)
+    prime_paints(fills, strokes)
     primed = {key: v for key, v in style._VALUES.items()}
-    assert {t for _, t in primed} == {"#0ec7dd", "#FFFFFF", "#a1B2c3"}
+    assert set(primed) == {("fill", "#0ec7dd"), ("fill", "#FFFFFF"), ("fill", "#a1B2c3"),
+                           ("stroke", "#FFFFFF"), ("stroke", "#00ff00")}
+    assert primed[("fill", "#FFFFFF")] is primed[("stroke", "#FFFFFF")]
     for (name, text), value in primed.items():
-        assert name in ("fill", "stroke")
         assert value == parse_paint(text)
         assert np.array([value.r, value.g, value.b]).tobytes() == \
             np.array([parse_paint(text).r, parse_paint(text).g, parse_paint(text).b]).tobytes()
