@@ -4,11 +4,14 @@ Input: the normalised root element (`DocumentValues(root)`). Output, per element
 what the one-element readers give for its attribute:
 - `transform(el)`: `transform.parse_transform(el.get("transform"))` (an Affine, or None
   when the list is invalid), the plain lists read by `transform_batch`;
-- `points(el)`: `pathdata.parse_points(el.get("points"))` ((n, 2) points, error or None).
+- `points(el)`: `pathdata.parse_points(el.get("points"))` ((n, 2) points, error or None);
+- `prime_paints()`: the `#rrggbb` fill and stroke attributes of the tree put into the style
+  layer's value cache (style.prime_paints), where compute_style then finds them.
 Each kind is read on its first request, for every element of the tree that has the
 attribute, so a walk over part of the tree (a <use> target, a forked part of the walk)
-gets the same values. An element or text that the batch does not read (another tree's,
-an invalid or unusual value, one changed since) goes to the one-element reader.
+gets the same values; a kind with fewer than MIN_BATCH values is left to the one-element
+readers. An element or text that the batch does not read (another tree's, an invalid or
+unusual value, one changed since) goes to the one-element reader.
 
 Why: a many-element document spends most of its resolve time in Python per element;
 reading all the values of a kind in a few C loops and numpy calls costs a fraction of
