@@ -23,6 +23,10 @@ from .jit import njit
 from .mask_bins import cull_bins, has_masks
 from .raster_tri import classify_triangle_tile, triangle_edges
 
+# plain ints: numpy compares an array with an IntEnum member 5-6x slower than with an int
+_PUSH, _POP, _PATH = int(Op.PUSH_LAYER), int(Op.POP_LAYER), int(Op.PATH)
+_SOLID = int(PaintKind.SOLID)
+
 
 class Bins(NamedTuple):
     tri_off: np.ndarray
@@ -139,7 +143,7 @@ def bin_commands(sc, width: int, height: int, tile_size: int, n: int, threads: i
                                       tile_size, tiles_x, ntiles)
     else:
         seg_off, seg_ids = np.zeros(ntiles + 1, np.int64), np.zeros(0, np.int32)
-    is_layer = (sc.draw_op == Op.PUSH_LAYER) | (sc.draw_op == Op.POP_LAYER)
+    is_layer = (sc.draw_op == _PUSH) | (sc.draw_op == _POP)
     if not is_layer.any():   # no layer: no mask either
         return Bins(tri_off, tri_ids, seg_off, seg_ids, np.zeros(ntiles + 1, np.int64),
                     np.zeros(0, np.int32), *path_fields)
@@ -157,10 +161,10 @@ def _streamed(paths, sc, width: int, height: int, tile_size: int, n: int) -> boo
     if paths.frame[1:] != (width, height, n, tile_size) or paths.edge_fx is not sc.edge_fx:
         return False
     k = len(paths.bbox)
-    rows = sc.draw_op[:k] == Op.PATH
+    rows = sc.draw_op[:k] == _PATH
     box = paths.bbox[rows]
     box[(box[:, 0] >= box[:, 2]) | (box[:, 1] >= box[:, 3])] = 0
-    return bool((sc.draw_op[k:] != Op.PATH).all() and np.array_equal(box, sc.draw_bbox[:k][rows]))
+    return bool((sc.draw_op[k:] != _PATH).all() and np.array_equal(box, sc.draw_bbox[:k][rows]))
 
 
 # A pixel shaded by an image or gradient paint (once per covered pixel, see blend.py) takes
@@ -177,11 +181,13 @@ def tile_costs(bins: Bins, sc, tile_size: int) -> np.ndarray:
     a small icon's frame has few kinds of entry, and each numpy call costs microseconds."""
     ntiles = len(bins.tri_off) - 1
     tris = bins.tri_ids
-    cost = np.diff(bins.seg_off) * 2.0 + np.diff(bins.layer_off) * 8.0 + 1.0
+    # differences of the offsets by slices: np.diff's Python wrapper costs more than its work
+    seg, lay = bins.seg_off, bins.layer_off
+    cost = (seg[1:] - seg[:-1]) * 2.0 + (lay[1:] - lay[:-1]) * 8.0 + 1.0
     tile_of = _NO_IDS
     if len(tris):
         partial = (tris & 1) == 0
-        tile_of = np.repeat(np.arange(ntiles), np.diff(bins.tri_off))
+        tile_of = np.repeat(np.arange(ntiles), bins.tri_off[1:] - bins.tri_off[:-1])
         cost = np.bincount(tile_of, weights=np.where(partial, 4.0, 1.0),
                            minlength=ntiles).astype(np.float64) + cost
     # a PATH entry walks the tile's rows and blends what it covers, about 4 units, plus its
@@ -189,15 +195,16 @@ def tile_costs(bins: Bins, sc, tile_size: int) -> np.ndarray:
     ent = bins.path_ent
     path_tile = _NO_IDS
     if len(ent):
-        edges = np.diff(bins.ent_eoff)[ent]
-        path_tile = np.repeat(np.arange(ntiles), np.diff(bins.path_off))
+        eoff, poff = bins.ent_eoff, bins.path_off
+        edges = (eoff[1:] - eoff[:-1])[ent]
+        path_tile = np.repeat(np.arange(ntiles), poff[1:] - poff[:-1])
         cost += np.bincount(path_tile, weights=np.where(edges > 0, 4.0 + 0.4 * edges, 1.0),
                             minlength=ntiles)
-    if not (sc.draw_kind != PaintKind.SOLID).any():
+    if not (sc.draw_kind != _SOLID).any():
         return cost
     draw = np.concatenate([sc.tri_draw[tris >> 1], bins.ent_draw[ent]]).astype(np.int64)
     tile_of = np.concatenate([tile_of, path_tile])
-    shaded = sc.draw_kind[draw] != PaintKind.SOLID
+    shaded = sc.draw_kind[draw] != _SOLID
     if shaded.any():   # each (tile, draw) pair once, however many triangles the draw has
         pairs = np.unique(tile_of[shaded] * len(sc.draw_kind) + draw[shaded])
         cost += np.bincount(pairs // len(sc.draw_kind), minlength=ntiles) \

@@ -41,6 +41,9 @@ KIND_LINEAR = int(PaintKind.LINEAR)
 KIND_RADIAL = int(PaintKind.RADIAL)
 SPREAD_PAD = int(Spread.PAD)
 SPREAD_REFLECT = int(Spread.REFLECT)
+# the painted ops as plain ints: numpy compares an array with an IntEnum member several
+# times slower than with an int
+_FILL, _PATH, _HAIRLINE, _POINT = int(Op.FILL), int(Op.PATH), int(Op.HAIRLINE), int(Op.POINT)
 # |a| below this is the focal point on the end circle: the quadratic becomes linear. Unit
 # space keeps every term near 1, so this is far below any meaningful geometry.
 _LINEAR_EPS = 1e-12
@@ -90,8 +93,11 @@ def setup_gradients(cl, m: Affine, op: np.ndarray, kind: np.ndarray, pidx: np.nd
     and append their ramps to the arena. Returns (draw_grad (D, 4) float64 = (cx, cy, r0,
     spread), tex_data, tex_info). A draw whose paint is singular on screen gets an empty box."""
     grad = np.zeros((len(kind), 4))
-    painted = (op == Op.FILL) | (op == Op.PATH) | (op == Op.HAIRLINE) | (op == Op.POINT)
-    draws = np.flatnonzero(painted & ((kind == PaintKind.LINEAR) | (kind == PaintKind.RADIAL)))
+    shaded = (kind == KIND_LINEAR) | (kind == KIND_RADIAL)
+    if not shaded.any():   # most frames: no gradient paint
+        return grad, tex_data, tex_info
+    painted = (op == _FILL) | (op == _PATH) | (op == _HAIRLINE) | (op == _POINT)
+    draws = np.flatnonzero(painted & shaded)
     if len(draws) == 0:
         return grad, tex_data, tex_info
     rows: dict = {}   # ramp image -> arena row

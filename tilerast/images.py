@@ -33,6 +33,9 @@ from .commands import Op, PaintKind
 from .mipmap import mip_chain
 from .texture import TRILINEAR
 
+# plain ints: numpy compares an array with an IntEnum member several times slower
+_IMAGE, _FILL, _PATH = int(PaintKind.IMAGE), int(Op.FILL), int(Op.PATH)
+
 
 class ImageSetup(NamedTuple):
     inv: np.ndarray       # (D, 6) float64
@@ -69,7 +72,11 @@ def setup_images(cl, m: Affine, op: np.ndarray, kind: np.ndarray, pidx: np.ndarr
     lod_all = np.zeros(nd, np.float32)
     uses = []  # (draw, image, first level, last level)
     span: dict = {}  # image -> (lowest level, highest level) read this frame
-    for d in np.flatnonzero((kind == PaintKind.IMAGE) & ((op == Op.FILL) | (op == Op.PATH))):
+    image = kind == _IMAGE
+    if not image.any():   # most frames: no image paint, none of the work below
+        return ImageSetup(inv_all, tex, lod_all, np.zeros((1, 4), np.uint16),
+                          np.zeros((1, 4), np.int64))
+    for d in np.flatnonzero(image & ((op == _FILL) | (op == _PATH))):
         p = cl.paints[pidx[d]]
         to_screen = m @ Affine(*p["image_to_world"])
         if not to_screen.is_invertible():

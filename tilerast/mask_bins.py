@@ -49,11 +49,12 @@ LINEAR = int(PaintKind.LINEAR)
 RADIAL = int(PaintKind.RADIAL)
 EVENODD = int(Rule.EVENODD)
 PAINT_SOLID = int(PaintKind.SOLID)
+_CLIP = int(Composite.CLIP)
 BIG = np.int32(2**31 - 1)
 
 
 def has_masks(op: np.ndarray, rule: np.ndarray) -> bool:
-    return bool(((op == Op.PUSH_LAYER) & (rule >= Composite.CLIP)).any())
+    return bool(((op == OP_PUSH) & (rule >= _CLIP)).any())
 
 
 @njit_inline

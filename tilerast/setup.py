@@ -85,7 +85,7 @@ class SetupStats(NamedTuple):
     clipped: int
 
 
-def _draw_ranges(cl: CommandList, op: Op) -> tuple[np.ndarray, np.ndarray]:
+def _draw_ranges(cl: CommandList, op: int) -> tuple[np.ndarray, np.ndarray]:
     """Draw ids of `op` and, per element of their ranges, the id of its draw."""
     ids = np.flatnonzero(cl.draws["op"] == op)
     return ids, np.repeat(ids.astype(np.int32), cl.draws["count"][ids].astype(np.int64))
@@ -96,8 +96,11 @@ _NO_TRIANGLES = (np.zeros((0, 6), np.int64), np.zeros((0, 4), np.int32), np.zero
                  np.zeros(0, np.int32))
 # no hairline segments: (seg_fx, seg_draw, seg_bbox), as _screen_segments makes them
 _NO_SEGMENTS = (np.zeros((0, 4), np.int64), np.zeros(0, np.int32), np.zeros((0, 4), np.int32))
-_FILL, _HAIRLINE, _POINT = int(Op.FILL), int(Op.HAIRLINE), int(Op.POINT)
+# the ops as plain ints: numpy compares an array with an IntEnum member 5-6x slower than
+# with an int (some 12 us against 2), and a small frame's setup made a score of such tests
+_FILL, _HAIRLINE, _POINT, _PATH = int(Op.FILL), int(Op.HAIRLINE), int(Op.POINT), int(Op.PATH)
 _PUSH_LAYER, _POP_LAYER = int(Op.PUSH_LAYER), int(Op.POP_LAYER)
+_UNION = int(Rule.UNION)
 _POINT_OPS = {_FILL, _POINT, _HAIRLINE}   # the draws whose points setup maps once
 _INT32_MAX = np.iinfo(np.int32).max
 
@@ -107,7 +110,7 @@ def _screen_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int,
     """FILL triangles in screen space (`pts`: the canvas points, the screen from `origin`
     on): dropped, clipped and snapped by `triangle_pass`."""
     # the builder appends FILL triangles in draw order, so triangles[i] belongs to draw[i]
-    _, draw = _draw_ranges(cl, Op.FILL)
+    _, draw = _draw_ranges(cl, _FILL)
     if len(draw) == 0:   # no kernel call, not even its load from the cache (a few ms)
         return _NO_TRIANGLES[:4] + (0, 0)
     ox, oy = origin
@@ -130,7 +133,7 @@ def _screen_edges(cl: CommandList, m: Affine, width: int, height: int,
     (edge_fx, edge_draw, dropped, cut); grows draw_bbox by them.
     Runs of whole draws go through the edge pass on up to `threads` threads: a draw's rows
     of draw_bbox are written by its run's pass only."""
-    _, draw = _draw_ranges(cl, Op.PATH)
+    _, draw = _draw_ranges(cl, _PATH)
     if len(draw) == 0:
         return np.zeros((0, 4), np.int32), np.zeros(0, np.int32), 0, 0
     ma = tuple(float(v) for v in m)
@@ -152,7 +155,7 @@ def _point_triangles(cl: CommandList, pts: np.ndarray, width: int, height: int,
                      origin: tuple[int, int]):
     """Each POINT becomes the two triangles of the pixel it falls in (`pts`: canvas points,
     the screen from `origin` on)."""
-    pid, draw = _draw_ranges(cl, Op.POINT)
+    pid, draw = _draw_ranges(cl, _POINT)
     if len(pid) == 0:
         return _NO_TRIANGLES[:4]
     idx = np.concatenate([np.arange(f, f + c) for f, c in
@@ -168,7 +171,7 @@ def _screen_segments(cl: CommandList, pts: np.ndarray, width: int, height: int,
                      origin: tuple[int, int]):
     """(seg_fx, seg_draw, seg_bbox, dropped): the HAIRLINE segments on screen, in draw
     order (as triangles are stored), by segment_pass."""
-    hid, draw = _draw_ranges(cl, Op.HAIRLINE)
+    hid, draw = _draw_ranges(cl, _HAIRLINE)
     if len(hid) == 0:
         return _NO_SEGMENTS + (0,)
     return segment_pass(pts, cl.segments, draw, int(origin[0]), int(origin[1]), width, height)
@@ -189,8 +192,8 @@ def union_bbox(bbox, owner, out):
 def _layer_bboxes(op: np.ndarray, first: np.ndarray, bbox: np.ndarray) -> None:
     """A PUSH_LAYER / POP_LAYER pair gets the union box of the draws between them."""
     stack = []
-    for i in np.flatnonzero((op == Op.PUSH_LAYER) | (op == Op.POP_LAYER)):
-        if op[i] == Op.PUSH_LAYER:
+    for i in np.flatnonzero((op == _PUSH_LAYER) | (op == _POP_LAYER)):
+        if op[i] == _PUSH_LAYER:
             stack.append(i)
             continue
         push = stack.pop()
@@ -223,7 +226,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     op = cl.draws["op"]
     # the ops the list holds: a stage with nothing to do is skipped, not run on empty arrays
     # (a small icon's frame is a few draws, and each numpy call costs more than its work)
-    present = set(np.unique(op).tolist())
+    present = set(op.tolist())   # (np.unique: the same set, ten times the cost)
     # once, for triangles, points and hairlines alike; PATH edges map their own points
     others = bool(present & _POINT_OPS)
     screen = m.apply(cl.points) if others else np.zeros((0, 2))
@@ -252,7 +255,7 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
             paths.frame[:3] == (tuple(float(v) for v in m), width, height):
         edge_fx, edge_draw, edge_dropped, edge_cut = (paths.edge_fx, paths.edge_draw,
                                                       paths.dropped, paths.cut)
-        rows = np.flatnonzero(cl.draws["op"][:len(paths.bbox)] == Op.PATH)
+        rows = np.flatnonzero(cl.draws["op"][:len(paths.bbox)] == _PATH)
         draw_bbox[rows] = paths.bbox[rows]   # a PATH draw's box grows by its edges only
     else:
         edge_fx, edge_draw, edge_dropped, edge_cut = _screen_edges(cl, m, width, height,
@@ -272,10 +275,10 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
     kind = paints["kind"][pidx] if len(paints) else np.zeros(nd, np.uint8)
     rgba = paints["color"][pidx].astype(np.float64) if len(paints) else np.zeros((nd, 4))
     if _HAIRLINE in present:
-        weight = np.where(op == Op.HAIRLINE, cl.draws["alpha"], 1.0)
+        weight = np.where(op == _HAIRLINE, cl.draws["alpha"], 1.0)
         rgba[:, 3] *= np.clip(weight, 0.0, 1.0)
     draw_color = color.to_blend_space(rgba, color_space)
-    draw_opacity = np.where(op == Op.POP_LAYER, cl.draws["alpha"], 1.0).astype(np.float32) \
+    draw_opacity = np.where(op == _POP_LAYER, cl.draws["alpha"], 1.0).astype(np.float32) \
         if _POP_LAYER in present else np.ones(nd, np.float32)
 
     im = setup_images(cl, screen_m, op, kind, pidx, draw_bbox, color_space, threads)
@@ -284,12 +287,12 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
                                                im.tex_info)
 
     # clipped strokes: their triangles' edges, one PATH draw each (tilerast.union_edges)
-    union = (rule == Rule.UNION) & (op == Op.FILL) if _FILL in present else None
+    union = (rule == _UNION) & (op == _FILL) if _FILL in present else None
     if union is not None and union.any():
         u_fx, u_draw, keep = union_edges(tri, positive, tri_draw, union)
         tri, sign, tri_draw, bbox = tri[keep], sign[keep], tri_draw[keep], bbox[keep]
         edge_fx, edge_draw = merge_by_draw(edge_fx, edge_draw.astype(np.int32), u_fx, u_draw)
-        op = np.where(union, np.uint8(Op.PATH), op).astype(op.dtype)
+        op = np.where(union, np.uint8(_PATH), op).astype(op.dtype)
     scene = SetupScene(
         tri_xy=np.ascontiguousarray(tri), tri_sign=sign, tri_draw=tri_draw,
         tri_bbox=np.ascontiguousarray(bbox),
@@ -308,9 +311,9 @@ def setup_commands(cl: CommandList, world_to_screen: Affine, width: int, height:
 
 def layer_depth(draw_op: np.ndarray) -> int:
     """Deepest nesting of layers (0 when the scene has none)."""
-    if not (draw_op == Op.PUSH_LAYER).any():
+    if not (draw_op == _PUSH_LAYER).any():
         return 0
-    step = np.where(draw_op == Op.PUSH_LAYER, 1, np.where(draw_op == Op.POP_LAYER, -1, 0))
+    step = np.where(draw_op == _PUSH_LAYER, 1, np.where(draw_op == _POP_LAYER, -1, 0))
     return int(np.cumsum(step).max()) if len(step) else 0
 
 
