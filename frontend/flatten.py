@@ -48,7 +48,8 @@ from .fill_batch import MIN_BATCH, add_to_run, flush_fills, is_plain_fill
 from .flatten_parallel import flatten_in_parts
 from .gc_pause import paused_gc
 from .glyph_cache import GlyphPath, fill_glyph_path, flush_fills_and_glyphs
-from .hairline_batch import flush_hairlines, is_plain_hairline, segment_pairs
+from .hairline_batch import flush_hairlines, flush_outlined, is_outlined_fill, \
+    is_plain_hairline, segment_pairs
 from .layers import has_effects, open_group
 from .pattern import pattern_paint
 from .scene import Color, FillRule, Group, Image, LinearGradient, Pattern, Scene, Shape
@@ -336,6 +337,8 @@ class Flattener:
                             key = (flush_strokes, ctm, opacity)
                         elif is_plain_hairline(node, ctm, self.view_scale):
                             key = (flush_hairlines, ctm, opacity)
+                        elif is_outlined_fill(node, ctm, self.view_scale):
+                            key = (flush_outlined, ctm, opacity)
                 if key is not None:
                     if batch and batch_key != key:
                         self._flush(batch, batch_key, ctms)

@@ -1,5 +1,6 @@
 """Thin strokes in bulk: a run of sibling shapes stroked with a colour thinner than a device
-pixel (hairlines), not filled, drawn at once.
+pixel (hairlines), not filled, drawn at once; and runs of shapes filled with a colour and
+outlined by such a hairline (`flush_outlined`).
 
 Input: `flush_hairlines(flattener, shapes, ctm, opacity)` takes the flattener (frontend.flatten
 `Flattener`'s batch interface: `b`, `local(ctm)`, `shape`, `view_scale`), shapes that
@@ -14,20 +15,28 @@ about 60 us a line in Python around small numpy calls: the segment pairs, the tr
 the paint of each line. Here each line's curve is still flattened alone (flatten_path, as
 the one-shape path does), and the rest is done once for the run: the pairs of every line,
 one transform of all the points, the paints in one call; the builder then takes each draw.
+A filled and outlined shape (05_lion.svg's 244 polygons, each outlined, drawn at icon size:
+25-35 ms of flatten a file, most of a batch of such icons) spent about 50 us in four kernel
+calls and their Python around them: here each is flattened and tessellated (two kernel
+calls), the points of the whole run transformed at once for fills and hairlines alike,
+the paints made in one call, and each shape's fill and hairline handed to the builder in
+turn, as the one-shape path draws them.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from tilerast.commands import ALIASED
+from tilerast.commands import ALIASED, Op, Rule
 
 from .curves import flatten_path
-from .scene import Color, Shape
+from .scene import Color, FillRule, PathData, Shape
 from .stroke_batch import device_width
+from .tessellate import fill_edges, fill_triangles
 
 # Below this many shapes a run is drawn one shape at a time: the run's few numpy calls cost
 # about what they save on two or three lines.
 MIN_BATCH = 4
+_PATH, _FILL = int(Op.PATH), int(Op.FILL)
 
 
 def is_plain_hairline(s: Shape, ctm, view_scale: float) -> bool:
@@ -36,6 +45,17 @@ def is_plain_hairline(s: Shape, ctm, view_scale: float) -> bool:
     st = s.stroke
     return (s.fill is None and st is not None and type(st.paint) is Color and not s.point
             and st.width > 0 and st.dashes is None
+            and device_width(s, ctm, view_scale) < 1.0)
+
+
+def is_outlined_fill(s: Shape, ctm, view_scale: float) -> bool:
+    """Filled with a colour (as is_plain_fill, but stroked) and outlined by a hairline as
+    is_plain_hairline takes it; not a glyph path (text goes to the glyph cache)."""
+    st = s.stroke
+    f = s.fill
+    return (f is not None and st is not None and type(f.paint) is Color
+            and type(st.paint) is Color and type(s.path) is PathData and not s.point
+            and st.width > 0 and st.dashes is None and not s.path.is_empty()
             and device_width(s, ctm, view_scale) < 1.0)
 
 
@@ -100,3 +120,49 @@ def flush_hairlines(f, shapes: list, ctm, opacity: float) -> None:
         b = base[i]
         f.b.hairline(pts[b:b + npts[i]], pairs[first[i]:first[i] + nsegs[i]] - b, paint,
                      weights[i], flags[i])
+
+
+def flush_outlined(f, shapes: list, ctm, opacity: float) -> None:
+    """Draw a run of is_outlined_fill shapes under `ctm`: per shape its fill (PATH or FILL),
+    then its hairline, the draws and paints Flattener.shape appends one shape at a time."""
+    if len(shapes) < MIN_BATCH:
+        for s in shapes:
+            f.shape(s, ctm, opacity, None)
+        return
+    tol, box = f.local(ctm)
+    evenodd, rule_even, rule_nonzero = FillRule.EVENODD, int(Rule.EVENODD), int(Rule.NONZERO)
+    kept, colours = [], []
+    for s in shapes:
+        c = flatten_path(s.path, tol, box)
+        if len(c) == 0:
+            continue
+        fl, st = s.fill, s.stroke
+        # the fill's rows index the contours' own points, as the hairline's do (fill_triangles
+        # keeps the points): one transform of the run's points serves both
+        if len(c.points) > 3:
+            fill_op, rows = _PATH, fill_edges(c)
+        else:
+            fill_op, rows = _FILL, fill_triangles(c)[1]
+        if len(rows):
+            p = fl.paint
+            colours.append((p.r, p.g, p.b, p.a * (fl.opacity * opacity)))
+        pairs = segment_pairs(c.starts, c.closed)
+        if len(pairs):
+            p = st.paint
+            colours.append((p.r, p.g, p.b, p.a * (st.opacity * opacity)))
+        kept.append((len(c.points), fill_op, rows,
+                     rule_even if fl.rule == evenodd else rule_nonzero, pairs,
+                     device_width(s, ctm, f.view_scale), 0 if s.antialias else ALIASED, c))
+    if not kept:
+        return
+    pts = ctm.apply(np.concatenate([k[-1].points for k in kept]))
+    paints = iter(f.b.solid_paints(colours))
+    b = 0
+    for n, fill_op, rows, rule, pairs, weight, flags, _ in kept:
+        shape_pts = pts[b:b + n]
+        if len(rows):
+            (f.b.path if fill_op == _PATH else f.b.fill)(shape_pts, rows, rule, next(paints),
+                                                         flags)
+        if len(pairs):
+            f.b.hairline(shape_pts, pairs, next(paints), weight, flags)
+        b += n

@@ -1,8 +1,9 @@
-"""Plain fills, strokes and hairlines drawn in bulk (frontend.fill_batch,
-frontend.stroke_batch, frontend.hairline_batch) give the CommandList of one shape at a time.
+"""Plain fills, strokes, hairlines and hairline-outlined fills drawn in bulk
+(frontend.fill_batch, frontend.stroke_batch, frontend.hairline_batch) give the CommandList of
+one shape at a time.
 
 Every SVG shipped in the repository (svg/, the robustness corpus) and the seed and bench SVGs
-of ../shared is flattened at two view scales with the batch (its minimum size set to 1, so
+of ../shared is flattened at two view scales (SCALES) with the batch (its minimum size set to 1, so
 that every run of plain shapes takes it; strokes also in slices, as a builder that streams
 its paths takes them) and with no shape taken for it. Every array of the CommandLists must
 be the same, byte for byte, and the batch must have drawn shapes.
@@ -32,10 +33,15 @@ FIELDS = ("points", "triangles", "segments", "edges", "draws", "paints")
 # batch: (its module, the test that admits a shape, the flush that draws a run)
 BATCHES = {"fills": (fill_batch, "is_plain_fill", "flush_fills"),
            "strokes": (stroke_batch, "is_plain_stroke", "flush_strokes"),
-           "hairlines": (hairline_batch, "is_plain_hairline", "flush_hairlines")}
+           "hairlines": (hairline_batch, "is_plain_hairline", "flush_hairlines"),
+           "outlined": (hairline_batch, "is_outlined_fill", "flush_outlined")}
 # the shapes each batch must have drawn in the repository's SVGs and in the shared ones: the
 # repository's hold few plain strokes and fewer hairlines
-MIN_DRAWN = {"fills": (30, 1000), "strokes": (30, 1000), "hairlines": (5, 100)}
+MIN_DRAWN = {"fills": (30, 1000), "strokes": (30, 1000), "hairlines": (5, 100),
+             "outlined": (5, 300)}
+# the view scales each batch is checked at; a shape's outline is a hairline (under a
+# device pixel) at an icon's scale, where most outlines of the seed files are
+SCALES = {"outlined": (0.08, 0.5)}
 
 
 def _variants(scene, scale, batch, monkeypatch):
@@ -71,7 +77,7 @@ def _same(files, batch, monkeypatch):
             scene = load_scene(f)
         except SvgError:
             continue   # the corpus holds files that are meant to fail
-        for scale in (1.0, 3.7):
+        for scale in SCALES.get(batch, (1.0, 3.7)):
             single, batched, drawn = _variants(scene, scale, batch, monkeypatch)
             for a in batched:
                 for name in FIELDS:
@@ -152,6 +158,32 @@ def test_a_hairline_batch_takes_unfilled_solid_strokes_under_a_pixel_only():
     assert not plain(Shape(line, stroke=Stroke(red, width=0.5, dashes=(1.0, 1.0))), one, 1.0)
     grad = LinearGradient(0.0, 0.0, 1.0, 0.0, stops=((0.0, red), (1.0, red)))
     assert not plain(Shape(line, stroke=Stroke(grad, width=0.5)), one, 1.0)
+
+
+def test_an_outlined_batch_takes_colour_fills_with_a_solid_hairline_outline_only():
+    """Filled with a colour and stroked with a colour thinner than a pixel on screen,
+    undashed, no dot, no glyph path; an unfilled hairline is the hairline batch's."""
+    from frontend.scene import Color, Fill, LinearGradient, PathData, Shape, Stroke
+    tri = PathData(np.array([0, 1, 1, 4], np.uint8),
+                   np.array([[0, 0], [4, 0], [0, 4]], np.float64))
+    red = Color(1, 0, 0)
+    one, half = Affine(), Affine.scale(0.5, 0.5)
+    outlined = hairline_batch.is_outlined_fill
+    assert outlined(Shape(tri, fill=Fill(red), stroke=Stroke(red, width=0.5)), one, 1.0)
+    assert outlined(Shape(tri, fill=Fill(red), stroke=Stroke(red, width=1.0)), half, 1.0)
+    assert not outlined(Shape(tri, fill=Fill(red), stroke=Stroke(red, width=1.0)), one, 1.0)
+    assert not outlined(Shape(tri, fill=Fill(red), stroke=Stroke(red, width=0.0)), one, 1.0)
+    assert not outlined(Shape(tri, stroke=Stroke(red, width=0.5)), one, 1.0)
+    assert not outlined(Shape(tri, fill=Fill(red)), one, 1.0)
+    assert not outlined(Shape(tri, fill=Fill(red), stroke=Stroke(red, width=0.5),
+                              point=True), one, 1.0)
+    assert not outlined(Shape(tri, fill=Fill(red), stroke=Stroke(red, width=0.5,
+                                                                 dashes=(1.0, 1.0))), one, 1.0)
+    assert not outlined(Shape(PathData.empty(), fill=Fill(red),
+                              stroke=Stroke(red, width=0.5)), one, 1.0)
+    grad = LinearGradient(0.0, 0.0, 1.0, 0.0, stops=((0.0, red), (1.0, red)))
+    assert not outlined(Shape(tri, fill=Fill(grad), stroke=Stroke(red, width=0.5)), one, 1.0)
+    assert not outlined(Shape(tri, fill=Fill(red), stroke=Stroke(grad, width=0.5)), one, 1.0)
 
 
 def _naive_pairs(sizes, closed):
