@@ -18,9 +18,9 @@ one transform of all the points, the paints in one call; the builder then takes 
 A filled and outlined shape (05_lion.svg's 244 polygons, each outlined, drawn at icon size:
 25-35 ms of flatten a file, most of a batch of such icons) spent about 50 us in four kernel
 calls and their Python around them: here each is flattened and tessellated (two kernel
-calls), the points of the whole run transformed at once for fills and hairlines alike,
-the paints made in one call, and each shape's fill and hairline handed to the builder in
-turn, as the one-shape path draws them.
+calls), and the rest is done once for the run: the outlines' pairs, one transform of the
+points for fills and outlines alike, the paints, and the builder's draws in one call
+(CommandListBuilder.indexed_draws), each shape's fill before its outline.
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ from .tessellate import fill_edges, fill_triangles
 # Below this many shapes a run is drawn one shape at a time: the run's few numpy calls cost
 # about what they save on two or three lines.
 MIN_BATCH = 4
-_PATH, _FILL = int(Op.PATH), int(Op.FILL)
+_PATH, _FILL, _HAIRLINE = int(Op.PATH), int(Op.FILL), int(Op.HAIRLINE)
 
 
 def is_plain_hairline(s: Shape, ctm, view_scale: float) -> bool:
@@ -131,38 +131,66 @@ def flush_outlined(f, shapes: list, ctm, opacity: float) -> None:
         return
     tol, box = f.local(ctm)
     evenodd, rule_even, rule_nonzero = FillRule.EVENODD, int(Rule.EVENODD), int(Rule.NONZERO)
-    kept, colours = [], []
+    kept, fills = [], []   # per shape drawn: contours; its fill (op, rows), or None
     for s in shapes:
         c = flatten_path(s.path, tol, box)
         if len(c) == 0:
             continue
-        fl, st = s.fill, s.stroke
-        # the fill's rows index the contours' own points, as the hairline's do (fill_triangles
-        # keeps the points): one transform of the run's points serves both
+        # the fill's rows index the contours' own points, as the outline's do
+        # (fill_triangles keeps the points): one transform serves both
         if len(c.points) > 3:
-            fill_op, rows = _PATH, fill_edges(c)
+            rows, op = fill_edges(c), _PATH
         else:
-            fill_op, rows = _FILL, fill_triangles(c)[1]
-        if len(rows):
-            p = fl.paint
-            colours.append((p.r, p.g, p.b, p.a * (fl.opacity * opacity)))
-        pairs = segment_pairs(c.starts, c.closed)
-        if len(pairs):
-            p = st.paint
-            colours.append((p.r, p.g, p.b, p.a * (st.opacity * opacity)))
-        kept.append((len(c.points), fill_op, rows,
-                     rule_even if fl.rule == evenodd else rule_nonzero, pairs,
-                     device_width(s, ctm, f.view_scale), 0 if s.antialias else ALIASED, c))
+            rows, op = fill_triangles(c)[1], _FILL
+        kept.append((s, c))
+        fills.append((op, rows) if len(rows) else None)
     if not kept:
         return
-    pts = ctm.apply(np.concatenate([k[-1].points for k in kept]))
-    paints = iter(f.b.solid_paints(colours))
-    b = 0
-    for n, fill_op, rows, rule, pairs, weight, flags, _ in kept:
-        shape_pts = pts[b:b + n]
-        if len(rows):
-            (f.b.path if fill_op == _PATH else f.b.fill)(shape_pts, rows, rule, next(paints),
-                                                         flags)
-        if len(pairs):
-            f.b.hairline(shape_pts, pairs, next(paints), weight, flags)
-        b += n
+    npts = np.fromiter((len(c.points) for _, c in kept), np.int64, len(kept))
+    base = np.cumsum(npts) - npts
+    starts = np.concatenate([c.starts[:-1] + b for (_, c), b in zip(kept, base.tolist())]
+                            + [npts[-1:] + base[-1:]])
+    pairs = segment_pairs(starts, np.concatenate([c.closed for _, c in kept]))
+    nsegs = np.bincount(np.searchsorted(base, pairs[:, 0], side="right") - 1,
+                        minlength=len(kept)).tolist()
+    pts = ctm.apply(np.concatenate([c.points for _, c in kept]))
+    # the draws in order, each shape's fill then its outline, as builder.indexed_draws
+    # takes them; a shape's points go once per draw, as the one-shape path adds them
+    ops, counts, rows, part, colours, rules, flags, alphas = [], [], [], [], [], [], [], []
+    edges, tris, segs = [], [], []
+    first = 0
+    for (s, c), fill, b, n, k in zip(kept, fills, base.tolist(), npts.tolist(), nsegs):
+        flag = 0 if s.antialias else ALIASED
+        if fill is not None:
+            fl, p = s.fill, s.fill.paint
+            (edges if fill[0] == _PATH else tris).append(fill[1])
+            ops.append(fill[0])
+            rows.append(len(fill[1]))
+            colours.append((p.r, p.g, p.b, p.a * (fl.opacity * opacity)))
+            rules.append(rule_even if fl.rule == evenodd else rule_nonzero)
+            alphas.append(1.0)
+            flags.append(flag)
+            counts.append(n)
+            part.append(pts[b:b + n])
+        if k:
+            st, p = s.stroke, s.stroke.paint
+            segs.append(pairs[first:first + k] - b)
+            ops.append(_HAIRLINE)
+            rows.append(k)
+            colours.append((p.r, p.g, p.b, p.a * (st.opacity * opacity)))
+            rules.append(0)
+            alphas.append(device_width(s, ctm, f.view_scale))
+            flags.append(flag)
+            counts.append(n)
+            part.append(pts[b:b + n])
+        first += k
+    if not ops:
+        return
+    f.b.indexed_draws(np.array(ops, np.uint8), np.concatenate(part),
+                      np.array(counts, np.int64), np.array(rows, np.int64),
+                      _rows(edges), _rows(tris, 3), rules, flags, f.b.solid_paints(colours),
+                      _rows(segs), alphas)
+
+
+def _rows(parts: list, width: int = 2) -> np.ndarray:
+    return np.concatenate(parts) if parts else np.zeros((0, width), np.int32)

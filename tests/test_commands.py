@@ -49,3 +49,49 @@ def test_the_paints_array_holds_every_kind_of_paint_in_order():
                                  PaintKind.LINEAR, PaintKind.SOLID]
     assert got["color"][2].tolist() == [1.0, 0.0, 0.0, 1.0]
     assert got["image"].tolist() == [-1, 0, -1, -1, 1, -1, 2, -1]
+
+
+def test_draws_in_bulk_equal_fill_path_and_hairline_one_at_a_time():
+    """indexed_draws with FILL, PATH and HAIRLINE draws interleaved gives the CommandList of
+    fill(), path() and hairline() called for each in turn (points, rows, draws)."""
+    from tilerast.commands import ALIASED, Op
+    rng = np.random.default_rng(7)
+    draws = []   # (op, points, rows, rule, flags, paint, alpha)
+    for i in range(12):
+        op = (Op.FILL, Op.PATH, Op.HAIRLINE)[i % 3]
+        n = 3 + i % 4
+        pts = rng.random((n, 2)) * 50
+        if op == Op.FILL:
+            rows = np.array([[0, 1, 2]] * (1 + i % 2), np.int32)
+        elif op == Op.PATH:
+            rows = np.stack([np.arange(n), (np.arange(n) + 1) % n], axis=1).astype(np.int32)
+        else:
+            rows = np.stack([np.arange(n - 1), np.arange(1, n)], axis=1)   # int64, as pairs
+        rule = 0 if op == Op.HAIRLINE else i % 2   # a hairline has no fill rule: 0
+        draws.append((int(op), pts, rows, rule, ALIASED if i % 5 == 0 else 0, i % 4,
+                      0.25 + 0.05 * i if op == Op.HAIRLINE else 1.0))
+    one = CommandListBuilder()
+    for op, pts, rows, rule, flags, paint, alpha in draws:
+        if op == Op.FILL:
+            one.fill(pts, rows, rule, paint, flags)
+        elif op == Op.PATH:
+            one.path(pts, rows, rule, paint, flags)
+        else:
+            one.hairline(pts, rows, paint, alpha, flags)
+    bulk = CommandListBuilder()
+
+    def rows_of(o, width):
+        got = [d[2] for d in draws if d[0] == o]
+        return np.concatenate(got) if got else np.zeros((0, width), np.int32)
+
+    bulk.indexed_draws(np.array([d[0] for d in draws], np.uint8),
+                       np.concatenate([d[1] for d in draws]),
+                       np.array([len(d[1]) for d in draws]), np.array([len(d[2]) for d in draws]),
+                       rows_of(int(Op.PATH), 2), rows_of(int(Op.FILL), 3),
+                       [d[3] for d in draws], [d[4] for d in draws], [d[5] for d in draws],
+                       rows_of(int(Op.HAIRLINE), 2), [d[6] for d in draws])
+    a, b = one.build(), bulk.build()
+    for name in ("points", "triangles", "segments", "edges", "draws"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype and x.tobytes() == y.tobytes(), name
+    assert len(a.draws) == 12

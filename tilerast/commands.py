@@ -316,23 +316,25 @@ class CommandListBuilder:
 
     def indexed_draws(self, ops: np.ndarray, points: np.ndarray, npts: np.ndarray,
                       nrows: np.ndarray, edges: np.ndarray, triangles: np.ndarray, rules: list,
-                      flags: list, paints: list) -> None:
-        """Many FILL and PATH draws at once, the same as fill() and path() called for each
-        in turn: draw i has the next npts[i] > 0 rows of `points` and the next nrows[i] > 0
-        rows of `triangles` (ops[i] == FILL) or `edges` (PATH), indices into its own points."""
+                      flags: list, paints: list, segments: np.ndarray | None = None,
+                      alphas: list | None = None) -> None:
+        """Many FILL, PATH and HAIRLINE draws at once, the same as fill(), path() and
+        hairline() called for each in turn: draw i has the next npts[i] > 0 rows of `points`
+        and the next nrows[i] > 0 rows of `triangles` (ops[i] == FILL), `edges` (PATH) or
+        `segments` (HAIRLINE, its weight alphas[i]), indices into its own points."""
         if len(ops) == 0:
             return
         base = self._npoints + np.cumsum(npts) - npts
         self._add_points(points)
         first = np.empty(len(ops), np.int64)
-        for op, rows in ((Op.FILL, triangles), (Op.PATH, edges)):
+        for op, rows in ((Op.FILL, triangles), (Op.PATH, edges), (Op.HAIRLINE, segments)):
             store = self._rows[op]
-            sel = ops == op
+            sel = ops == int(op)
             first[sel] = store.count + np.cumsum(nrows[sel]) - nrows[sel]
             if sel.any():
                 store.append(rows + np.repeat(base[sel], nrows[sel])[:, None])
         self._draws.extend(zip(ops.tolist(), rules, flags, first.tolist(), nrows.tolist(),
-                               paints, [1.0] * len(ops)))
+                               paints, alphas or [1.0] * len(ops)))
         self._hand_on()
 
     def fill(self, points: np.ndarray, triangles: np.ndarray, rule: Rule, paint: int,

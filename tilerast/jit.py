@@ -97,7 +97,11 @@ def type_key(v) -> str:
     if v is None:
         return "none"
     if isinstance(v, tuple):
-        inner = ",".join(map(type_key, v))
+        # arrays looked up inline, as args_key does: the raster kernel takes the frame's
+        # SetupScene and Bins, some 35 arrays, and keying them took a small icon 30-45 us
+        keys = _ARRAY_KEYS
+        inner = ",".join([(keys.get((e.dtype, e.ndim, e.flags.num)) or type_key(e))
+                          if type(e) is np.ndarray else type_key(e) for e in v])
         if hasattr(t, "_fields"):
             return f"{t.__module__}.{t.__qualname__}({inner})"
         return f"({inner})"
