@@ -170,7 +170,8 @@ def render_file(source, *, width: int | None = None, height: int | None = None,
                 fonts: FontOptions | None = None, progress=None) -> Rendered:
     timings: dict = {}
     t0 = time.perf_counter()
-    scene = load_scene(source, fonts=fonts)
+    # with more workers, a large document's walk runs in the flatten, in parts
+    scene = load_scene(source, fonts=fonts, parts=settings.worker_count)
     timings["parse"] = time.perf_counter() - t0
     w, h = output_size(scene, width, height, scale)
     result = render_scene(scene, w, h, settings, image_filter, pool, timings, copy_frame,

@@ -445,7 +445,8 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
     is the device the CommandList will be drawn on (frontend.filters.apply.Frame; default:
     world scaled by view_scale), which filter pre-passes match pixel for pixel. With
     workers > 1 a large scene is flattened in parts by forked processes
-    (frontend.flatten_parallel); the result renders the same. `on_paths` is handed the
+    (frontend.flatten_parallel), and a scene not resolved yet is resolved in parts too
+    (frontend.resolve_parallel); the result renders the same. `on_paths` is handed the
     draws as they are made (tilerast.commands.CommandListBuilder). `pool`: the render's
     TilePool, on which large filter blurs run (frontend.filters.bands)."""
     canvas = base.apply(np.array([[0.0, 0.0], [scene.width, scene.height]]))
@@ -456,7 +457,11 @@ def flatten_scene(scene: Scene, view_scale: float = 1.0, *,
         Affine.scale(view_scale), max(1, math.ceil(scene.width * view_scale)),
         max(1, math.ceil(scene.height * view_scale)))
     with paused_gc():   # the build too: it turns tens of thousands of tuples into arrays
-        flatten_in_parts(f, scene.root, base, workers)
+        if hasattr(scene, "resolve_run"):   # not resolved yet: frontend.svg.deferred
+            from .resolve_parallel import flatten_document
+            flatten_document(f, scene, base, workers)
+        else:
+            flatten_in_parts(f, scene.root, base, workers)
         commands = f.b.build()
     if f.folded_deep:
         scene.warnings.append(FOLDED_DEEP)

@@ -17,6 +17,8 @@ again by the parent, so errors surface as in a serial flatten; where no process 
 file can be had, the parent flattens the runs left itself. Scenes with images stay
 serial: an image's texels would travel back through the pipe for nothing. A filtered
 group's image is worth its trip: making it (frontend.filters.apply) costs far more.
+`fork_part`, `receive_part`, `join_part` and `reap` are the parts' machinery, which
+frontend.resolve_parallel's parts (a run of a document resolved and flattened) share.
 """
 from __future__ import annotations
 
@@ -127,15 +129,16 @@ def _stack(run: list, ctm) -> list:
     return [(child, ctm, 1.0, None, 0) for child in reversed(run)]
 
 
-def _child(f, stack, w: int, shm: int) -> None:
-    """In the forked child: flatten the run; the CommandList's arrays go into the shared
-    file `shm` (pickle's out-of-band buffers), the rest down the pipe; exit without cleanup."""
+def _child(f, work, w: int, shm: int) -> None:
+    """In the forked child: `work()` draws into a fresh builder; the CommandList's arrays go
+    into the shared file `shm` (pickle's out-of-band buffers), the rest down the pipe (with
+    what `work` returned); exit without cleanup."""
     try:
         seen = len(f.warnings)
         f.b = CommandListBuilder()   # the parent's (empty) builder hands draws on in the parent
-        f.run(stack)
+        extra = work()
         buffers: list = []
-        head = pickle.dumps((f.b.build(), f.warnings[seen:], f.folded_deep), protocol=5,
+        head = pickle.dumps((f.b.build(), f.warnings[seen:], f.folded_deep, extra), protocol=5,
                             buffer_callback=buffers.append)
         sizes = [b.raw().nbytes for b in buffers]
         os.ftruncate(shm, max(sum(sizes), 1))
@@ -150,9 +153,32 @@ def _child(f, stack, w: int, shm: int) -> None:
         os._exit(0)
 
 
-def _receive(pid: int, r: int, shm: int):
-    """The child's (CommandList, warnings, folded_deep), arrays as views of the shared file;
-    None if the child failed or died."""
+def fork_part(f, work):
+    """A forked child that runs `work()`, drawing into its copy of the flattener `f` (a fresh
+    builder there): (pid, pipe's read end, shared file) for `receive_part`, or None where no
+    process or shared file can be had."""
+    try:
+        shm = os.memfd_create("tilerast-flatten")
+    except OSError:   # no memory or descriptors to spare
+        return None
+    r, w = os.pipe()
+    try:
+        pid = os.fork()
+    except OSError:
+        for fd in (r, w, shm):
+            os.close(fd)
+        return None
+    if pid == 0:
+        os.close(r)
+        _child(f, work, w, shm)
+    os.close(w)
+    return pid, r, shm
+
+
+def receive_part(child):
+    """The child's (CommandList, warnings, folded_deep, what its work returned), arrays as
+    views of the shared file; None if the child failed or died."""
+    pid, r, shm = child
     with os.fdopen(r, "rb") as f:
         data = f.read()
     os.waitpid(pid, 0)
@@ -166,6 +192,23 @@ def _receive(pid: int, r: int, shm: int):
     ends = np.cumsum([0] + sizes)
     view = memoryview(m)
     return pickle.loads(head, buffers=[view[a:b] for a, b in zip(ends, ends[1:])])
+
+
+def join_part(f, got) -> None:
+    """A received part's draws and warnings after the flattener's own."""
+    cl, warnings, folded, _ = got
+    f.b.extend(cl)
+    f.warnings.extend(warnings)
+    f.folded_deep |= folded
+
+
+def reap(children: list) -> None:
+    """End the children not received (an interrupted flatten leaves none behind)."""
+    for pid, r, shm in children:
+        os.close(r)
+        os.close(shm)
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
 
 
 def flatten_in_parts(f, root: Group, base, workers: int) -> None:
@@ -187,35 +230,16 @@ def flatten_in_parts(f, root: Group, base, workers: int) -> None:
     children = []   # (pid, read end, shared file) of the children not yet received
     try:
         for run in runs[1:]:
-            try:
-                shm = os.memfd_create("tilerast-flatten")
-            except OSError:   # no memory or descriptors to spare: the parent does the rest
+            child = fork_part(f, lambda run=run: f.run(_stack(run, ctm)))
+            if child is None:   # the parent does the rest
                 break
-            r, w = os.pipe()
-            try:
-                pid = os.fork()
-            except OSError:
-                for fd in (r, w, shm):
-                    os.close(fd)
-                break
-            if pid == 0:
-                os.close(r)
-                _child(f, _stack(run, ctm), w, shm)
-            os.close(w)
-            children.append((pid, r, shm))
+            children.append(child)
         f.run(_stack(runs[0], ctm))
         for run in runs[1:]:
-            got = _receive(*children.pop(0)) if children else None
+            got = receive_part(children.pop(0)) if children else None
             if got is None:   # flatten it here: an error surfaces as in a serial flatten
                 f.run(_stack(run, ctm))
                 continue
-            cl, warnings, folded = got
-            f.b.extend(cl)
-            f.warnings.extend(warnings)
-            f.folded_deep |= folded
+            join_part(f, got)
     finally:
-        for pid, r, shm in children:   # interrupted: leave no child behind
-            os.close(r)
-            os.close(shm)
-            os.kill(pid, 9)
-            os.waitpid(pid, 0)
+        reap(children)

@@ -102,6 +102,15 @@ class _Resolver:
                                               lambda el: declared(el, self.sheet), self.warn)
         self.size = (100.0, 100.0)   # the viewport of the element being resolved
         self.effects = Effects(self, root)
+        self.skip = frozenset()   # run(skip=): elements passed over, with their subtrees
+
+    def close(self) -> None:
+        """Free the resolver: it and its helpers refer to each other (Effects.r, bound
+        methods and lambdas handed to PaintServers, MarkerPlacer, ...), a cycle that holds
+        the id and parent maps and through them the whole element tree: only the cycle
+        collector would free it (10,000 elements of b_tris10k), and every collection until
+        then walks them. Emptying the resolver breaks the cycle, so the tree goes now."""
+        self.__dict__.clear()
 
     @property
     def fonts(self):
@@ -298,7 +307,11 @@ class _Resolver:
         return (target, context_paint.use_style(self, style, vp, frame)) + frame[2:]
 
     # ------------------------------------------------------------------ the walk
-    def run(self, root) -> Scene:
+    def run(self, root, skip=frozenset()) -> Scene:
+        """The document as a Scene; the elements of `skip` and their subtrees are passed
+        over where the document draws them (not in <use> copies): frontend.svg.deferred
+        resolves a document in runs so, each run skipping the others'."""
+        self.skip = skip
         w, h, vb = intrinsic_size(root)
         style = compute_style(root, INITIAL, self.sheet)
         root_t = Affine()
@@ -345,8 +358,11 @@ class _Resolver:
     def walk(self, stack) -> None:
         known = SHAPES | CONTAINERS | {"svg", "use", "image", "symbol", "text"}
         vp_key = (None, None)
+        skip = self.skip
         while stack:
             el, pstyle, parent, size, chain, override = stack.pop()
+            if el in skip and not chain:
+                continue
             tag = el.tag
             plain = tag in known and tag not in unsupported.ELEMENTS and \
                 _EFFECT_KEYS.isdisjoint(el.attrib) and not self.sheet.matches(el)
@@ -417,13 +433,15 @@ class _Resolver:
 
 def resolve_document(root, base_dir: str | None, warnings: list[str], fonts=None) -> Scene:
     """`fonts`: a `frontend.text.fontdb.FontOptions` (None: the defaults)."""
-    resolver = _Resolver(root, base_dir, warnings, fonts)
+    resolver = document_resolver(root, base_dir, warnings, fonts)
     try:
         return resolver.run(root)
     finally:
-        # The resolver and its helpers refer to each other (Effects.r, bound methods and
-        # lambdas handed to PaintServers, MarkerPlacer, ...), a cycle that holds the id and
-        # parent maps and through them the whole element tree: only the cycle collector
-        # would free it (10,000 elements of b_tris10k), and every collection until then
-        # walks them. Emptying the resolver breaks the cycle, so the tree goes now.
-        resolver.__dict__.clear()
+        resolver.close()
+
+
+def document_resolver(root, base_dir: str | None, warnings: list[str], fonts=None):
+    """A resolver of `root` whose walk has not run (its ids, parents and style sheets are
+    read): `run(root, skip)` -> Scene, `warn(msg)` (each message once), `use_nodes` (the
+    <use> copies walked), `sheet`, `close()`."""
+    return _Resolver(root, base_dir, warnings, fonts)

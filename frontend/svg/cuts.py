@@ -1,0 +1,105 @@
+"""Where a document's resolve walk may be cut into runs that separate processes resolve.
+
+Input: the normalised root element (frontend.svg.parse), the document's StyleSheet and a
+number of parts. Output: `cut_runs(root, sheet, parts)` -> one skip set per run (the
+elements the run passes over, each with its subtree), the runs in document order, or None
+where the document stays whole.
+
+A run is a stretch of consecutive "units" in document order. The units start as the root's
+children; the heaviest unit (by elements in its subtree) is replaced by its children while
+it outweighs half a run's share and is a plain group, so a document whose drawing sits in
+one wrapper <g>, or in a few nested ones, is cut inside them. Every process walks the
+groups that were opened so (each resolves their transforms and inherited style as the whole
+walk does) and the units of its own run. A group is opened only if it can be no layer: a
+<g> (or the root <svg>) with no opacity, clip-path, mask, filter, blend mode, isolation,
+style attribute, class, unsupported property or style sheet rule. Units are never inside
+defs, <use>, <symbol>, <switch>, <a>, <text>, a marker or a pattern: only <g> is opened.
+A document with images, patterns or text stays whole (texels would travel back to the
+parent; each process would scan the fonts), and so does one that mentions `filter`: the
+filters are resolved after the whole walk (resolve_pending), so their warnings come after
+all of the walk's.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import unsupported
+
+# A run costs a fork and the copy-on-write faults of what the child touches (a few ms);
+# resolving and flattening costs 30-150 us an element (b_tris10k: 10,000 polygons resolved
+# in 220 ms). Measured on 2 CPUs, see bench/RESULTS.md ("Parse and flatten in parts").
+MIN_CUT_ELEMENTS = 1000
+# A cut this lopsided (one run with most of the elements) saves too little for a fork.
+MAX_RUN_SHARE = 0.75
+# Groups opened at most: enough for wrappers nested a few deep around a handful of heavy
+# groups (e_xform opens one); each opened group is walked by every process.
+MAX_OPENED = 32
+SERIAL_TAGS = frozenset({"image", "pattern", "text", "filter", "feImage"})
+_LOOKED_AT = SERIAL_TAGS | {"style"}
+# An attribute that may make a group a layer or that the walk treats apart.
+LAYER_KEYS = frozenset({"style", "class", "opacity", "clip-path", "mask", "filter",
+                        "mix-blend-mode", "isolation"}) | unsupported.PROPERTIES.keys()
+
+
+def worth_cutting(root) -> bool:
+    """Whether the document has elements enough to repay a cut."""
+    n = 0
+    for _ in root.iter():
+        n += 1
+        if n >= MIN_CUT_ELEMENTS:
+            return True
+    return False
+
+
+def _openable(el, sheet, tag: str = "g") -> bool:
+    return el.tag == tag and LAYER_KEYS.isdisjoint(el.attrib) and not sheet.matches(el)
+
+
+def _weigh(el) -> int | None:
+    """The elements in `el`'s subtree; None if one of them keeps the document whole."""
+    n = 0
+    for d in el.iter():
+        n += 1
+        if d.get("filter") is not None or "filter" in d.get("style", ""):
+            return None
+        if d.tag in _LOOKED_AT and (d.tag != "style" or "filter" in "".join(d.itertext())):
+            return None
+    return n
+
+
+def _units(root, sheet, parts: int):
+    """(units, weights) in document order, the heavy plain groups opened; None if an
+    element keeps the document whole."""
+    units = list(root)
+    weights = [_weigh(u) for u in units]
+    if None in weights:
+        return None
+    total = sum(weights)
+    for _ in range(MAX_OPENED):
+        i = int(np.argmax(weights)) if weights else 0
+        if not weights or weights[i] <= total / parts / 2 or not _openable(units[i], sheet):
+            break
+        kids = list(units[i])
+        units[i:i + 1] = kids
+        weights[i:i + 1] = [_weigh(k) for k in kids]   # none is None: weighed within
+        total -= 1
+    return units, weights
+
+
+def cut_runs(root, sheet, parts: int) -> list[frozenset] | None:
+    if parts < 2 or not _openable(root, sheet, "svg"):
+        return None
+    got = _units(root, sheet, parts)
+    if got is None:
+        return None
+    units, weights = got
+    total = sum(weights)
+    if total < MIN_CUT_ELEMENTS:
+        return None
+    cum = np.cumsum(weights)
+    cuts = np.searchsorted(cum, total * np.arange(1, parts) / parts)
+    bounds = [0, *sorted(set(int(c) + 1 for c in cuts if 0 <= c < len(units) - 1)), len(units)]
+    runs = list(zip(bounds, bounds[1:]))
+    if len(runs) < 2 or max(sum(weights[a:b]) for a, b in runs) > MAX_RUN_SHARE * total:
+        return None
+    return [frozenset(units[:a] + units[b:]) for a, b in runs]
