@@ -181,9 +181,10 @@ def test_documents_with_images_text_or_filters_and_lopsided_ones_are_not_cut(for
     body = _shapes(400, 15)
     for extra in ('<text x="5" y="9">hi</text>', '<filter id="f"><feFlood/></filter>',
                   '<rect width="5" height="5" style="filter: blur(2px)"/>',
-                  '<image width="5" height="5" href="none.png"/>'):
-        _, runs = _units_of(SVG + DEFS + body + extra + "</svg>")
-        assert runs is None, extra
+                  '<image width="5" height="5" href="none.png"/>',
+                  '<s:pattern xmlns:s="http://www.w3.org/2000/svg" id="p"/>'):
+        scene = load_scene((SVG + DEFS + body + extra + "</svg>").encode(), parts=2)
+        assert not isinstance(scene, DeferredScene), extra
     _, runs = _units_of(SVG + DEFS + '<rect width="5" height="5"/>'
                         f'<g opacity="0.5">{body}</g></svg>')
     assert runs is None   # one unit holds almost all
@@ -192,6 +193,13 @@ def test_documents_with_images_text_or_filters_and_lopsided_ones_are_not_cut(for
     assert not isinstance(load_scene((SVG + body + "</svg>").encode(), parts=1), DeferredScene)
     assert not isinstance(load_scene((SVG + _shapes(40, 16) + "</svg>").encode(), parts=2),
                           DeferredScene)
+
+
+def test_the_first_run_is_the_shorter():
+    scene, runs = _units_of(SVG + _shapes(2000, 17) + "</svg>")
+    first = len(scene.element) - len(runs[0])
+    assert first == pytest.approx(len(scene.element) * cuts.FIRST_RUN_SHARE
+                                  / (1 + cuts.FIRST_RUN_SHARE), abs=4)
 
 
 @pytest.mark.parametrize("name", ["e_xform", "c_strokes2k"])

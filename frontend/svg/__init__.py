@@ -4,8 +4,8 @@ Input: `load_scene(source, *, base_dir=None)` where source is a path (str or Pat
 document's bytes (gzip-compressed ones, .svgz, are inflated: frontend.svg.gzip_input);
 base_dir is the folder relative <image> files are read from (default: the file's folder;
 none for bytes); fonts is a `frontend.text.fontdb.FontOptions` (None: the system's fonts
-and resvg's default families); parts > 1: a document of cuts.MIN_CUT_ELEMENTS or more is
-returned unresolved, a `deferred.DeferredScene`, which the flatten may resolve in up to
+and resvg's default families); parts > 1: a document of cuts.MIN_CUT_ELEMENTS or more that
+may be cut (cuts.may_cut) is returned unresolved, a `deferred.DeferredScene`, which the flatten may resolve in up to
 `parts` runs on separate processes (frontend.resolve_parallel). Output: a `Scene`. Raises `SvgError` (one-line message) when
 nothing can be rendered; partial problems become one-line `Scene.warnings`.
 
@@ -22,7 +22,7 @@ from frontend.scene import Scene
 
 from .gzip_input import gunzipped
 from .parse import SvgError, parse_document
-from .cuts import worth_cutting
+from .cuts import may_cut, worth_cutting
 from .deferred import DeferredScene
 from .resolve import document_resolver, resolve_document
 
@@ -45,6 +45,6 @@ def load_scene(source: str | os.PathLike | bytes, *, base_dir: str | os.PathLike
     with paused_gc():
         root, warnings = parse_document(data)
         base = None if base_dir is None else os.fspath(base_dir)
-        if parts > 1 and worth_cutting(root):
+        if parts > 1 and may_cut(data) and worth_cutting(root):
             return DeferredScene(root, document_resolver(root, base, warnings, fonts), warnings)
         return resolve_document(root, base, warnings, fonts)

@@ -1,9 +1,10 @@
 """Where a document's resolve walk may be cut into runs that separate processes resolve.
 
-Input: the normalised root element (frontend.svg.parse), the document's StyleSheet and a
-number of parts. Output: `cut_runs(root, sheet, parts)` -> one skip set per run (the
-elements the run passes over, each with its subtree), the runs in document order, or None
-where the document stays whole.
+Input: the document's bytes, then its normalised root element (frontend.svg.parse), its
+StyleSheet and a number of parts. Output: `may_cut(data)` and `worth_cutting(root)`, whether
+to try; `cut_runs(root, sheet, parts)` -> one skip set per run (the elements the run passes
+over, each with its subtree), the runs in document order, or None where the document stays
+whole.
 
 A run is a stretch of consecutive "units" in document order. The units start as the root's
 children; the heaviest unit (by elements in its subtree) is replaced by its children while
@@ -17,9 +18,14 @@ defs, <use>, <symbol>, <switch>, <a>, <text>, a marker or a pattern: only <g> is
 A document with images, patterns or text stays whole (texels would travel back to the
 parent; each process would scan the fonts), and so does one that mentions `filter`: the
 filters are resolved after the whole walk (resolve_pending), so their warnings come after
-all of the walk's.
+all of the walk's. These are looked for in the bytes (one scan in C, where a look at each
+element's attributes cost 1 us an element): a mention in a comment keeps a document whole
+too. The first run, the parent's, is the shorter (FIRST_RUN_SHARE): the parent also joins
+the others' draws and builds the whole CommandList.
 """
 from __future__ import annotations
+
+import re
 
 import numpy as np
 
@@ -31,14 +37,26 @@ from . import unsupported
 MIN_CUT_ELEMENTS = 1000
 # A cut this lopsided (one run with most of the elements) saves too little for a fork.
 MAX_RUN_SHARE = 0.75
+# A unit heavier than a run's share over OPEN_SHARE is opened: e_xform's four groups of a
+# quarter of the document each, opened, let its cut fall at FIRST_RUN_SHARE.
+OPEN_SHARE = 4
 # Groups opened at most: enough for wrappers nested a few deep around a handful of heavy
 # groups (e_xform opens one); each opened group is walked by every process.
 MAX_OPENED = 32
-SERIAL_TAGS = frozenset({"image", "pattern", "text", "filter", "feImage"})
-_LOOKED_AT = SERIAL_TAGS | {"style"}
+# The first run's work against another's: the parent, which walks it, then joins the other
+# runs' draws and builds the CommandList (b_tris10k: 1 s of CPU, 0.15 of it after the walk).
+FIRST_RUN_SHARE = 0.8
+# an element with texels or fonts, in any namespace prefix (the pattern starts with a
+# literal, which the regex engine seeks fast: with `filter|` in front it took 10 ms a MB)
+_WHOLE_TAGS = re.compile(rb"<(?:[\w.-]+:)?(?:image|pattern|text)[\s/>]")
 # An attribute that may make a group a layer or that the walk treats apart.
 LAYER_KEYS = frozenset({"style", "class", "opacity", "clip-path", "mask", "filter",
                         "mix-blend-mode", "isolation"}) | unsupported.PROPERTIES.keys()
+
+
+def may_cut(data: bytes) -> bool:
+    """Whether the document has no image, pattern, text or filter (see above)."""
+    return b"filter" not in data and _WHOLE_TAGS.search(data) is None
 
 
 def worth_cutting(root) -> bool:
@@ -55,33 +73,25 @@ def _openable(el, sheet, tag: str = "g") -> bool:
     return el.tag == tag and LAYER_KEYS.isdisjoint(el.attrib) and not sheet.matches(el)
 
 
-def _weigh(el) -> int | None:
-    """The elements in `el`'s subtree; None if one of them keeps the document whole."""
-    n = 0
-    for d in el.iter():
-        n += 1
-        if d.get("filter") is not None or "filter" in d.get("style", ""):
-            return None
-        if d.tag in _LOOKED_AT and (d.tag != "style" or "filter" in "".join(d.itertext())):
-            return None
-    return n
+def _weigh(el) -> int:
+    """The elements in `el`'s subtree."""
+    return sum(1 for _ in el.iter()) if len(el) else 1
 
 
 def _units(root, sheet, parts: int):
-    """(units, weights) in document order, the heavy plain groups opened; None if an
-    element keeps the document whole."""
+    """(units, weights) in document order, the heavy plain groups opened."""
     units = list(root)
     weights = [_weigh(u) for u in units]
-    if None in weights:
-        return None
     total = sum(weights)
     for _ in range(MAX_OPENED):
-        i = int(np.argmax(weights)) if weights else 0
-        if not weights or weights[i] <= total / parts / 2 or not _openable(units[i], sheet):
+        if not weights:
+            break
+        i = weights.index(max(weights))
+        if weights[i] <= total / parts / OPEN_SHARE or not _openable(units[i], sheet):
             break
         kids = list(units[i])
         units[i:i + 1] = kids
-        weights[i:i + 1] = [_weigh(k) for k in kids]   # none is None: weighed within
+        weights[i:i + 1] = [_weigh(k) for k in kids]
         total -= 1
     return units, weights
 
@@ -89,15 +99,13 @@ def _units(root, sheet, parts: int):
 def cut_runs(root, sheet, parts: int) -> list[frozenset] | None:
     if parts < 2 or not _openable(root, sheet, "svg"):
         return None
-    got = _units(root, sheet, parts)
-    if got is None:
-        return None
-    units, weights = got
+    units, weights = _units(root, sheet, parts)
     total = sum(weights)
     if total < MIN_CUT_ELEMENTS:
         return None
     cum = np.cumsum(weights)
-    cuts = np.searchsorted(cum, total * np.arange(1, parts) / parts)
+    shares = np.array([FIRST_RUN_SHARE] + [1.0] * (parts - 1))
+    cuts = np.searchsorted(cum, total * np.cumsum(shares)[:-1] / shares.sum())
     bounds = [0, *sorted(set(int(c) + 1 for c in cuts if 0 <= c < len(units) - 1)), len(units)]
     runs = list(zip(bounds, bounds[1:]))
     if len(runs) < 2 or max(sum(weights[a:b]) for a, b in runs) > MAX_RUN_SHARE * total:
