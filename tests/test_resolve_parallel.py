@@ -195,11 +195,15 @@ def test_documents_with_images_text_or_filters_and_lopsided_ones_are_not_cut(for
                           DeferredScene)
 
 
-def test_the_first_run_is_the_shorter():
-    scene, runs = _units_of(SVG + _shapes(2000, 17) + "</svg>")
-    first = len(scene.element) - len(runs[0])
-    assert first == pytest.approx(len(scene.element) * cuts.FIRST_RUN_SHARE
-                                  / (1 + cuts.FIRST_RUN_SHARE), abs=4)
+def test_the_first_run_is_the_shorter_and_paths_weigh_by_their_data():
+    d = "M0 0" + " l 1 2" * 200
+    long_path = f'<path d="{d}" fill="red"/>'
+    scene, runs = _units_of(SVG + _shapes(1500, 17) + long_path * 20 + "</svg>")
+    weights = [cuts._weigh(u) for u in scene.element]
+    assert max(weights) == pytest.approx(1 + len(d) / cuts.PATH_BYTES)
+    first = sum(w for u, w in zip(scene.element, weights) if u not in runs[0])
+    share = cuts.FIRST_RUN_SHARE / (1 + cuts.FIRST_RUN_SHARE)
+    assert first == pytest.approx(sum(weights) * share, abs=max(weights) / 2)
 
 
 @pytest.mark.parametrize("name", ["e_xform", "c_strokes2k"])

@@ -31,9 +31,11 @@ import numpy as np
 
 from . import unsupported
 
-# A run costs a fork and the copy-on-write faults of what the child touches (a few ms);
-# resolving and flattening costs 30-150 us an element (b_tris10k: 10,000 polygons resolved
-# in 220 ms). Measured on 2 CPUs, see bench/RESULTS.md ("Parse and flatten in parts").
+# A run costs a fork and the copy-on-write faults of what both processes touch (1,000-3,000
+# faults at 3.3 us each); resolving and flattening costs 25-300 us an element. Measured on
+# 2 CPUs (process CPU time, serial -> the parent's part, which is the critical path):
+# 1,000 of b_tris10k's polygons 28 -> 26 ms, 600 of c_strokes2k's polylines 40 -> 36,
+# 1,000 of them 53 -> 43; 300 of either lose (11 -> 15, 23 -> 22).
 MIN_CUT_ELEMENTS = 1000
 # A cut this lopsided (one run with most of the elements) saves too little for a fork.
 MAX_RUN_SHARE = 0.75
@@ -43,6 +45,9 @@ OPEN_SHARE = 4
 # Groups opened at most: enough for wrappers nested a few deep around a handful of heavy
 # groups (e_xform opens one); each opened group is walked by every process.
 MAX_OPENED = 32
+# Path data weighs one element more per PATH_BYTES bytes: f_tigerlike's curved paths of 700
+# bytes cost 355 us an element to resolve and flatten, b_tris10k's polygons of 60 bytes 20.
+PATH_BYTES = 200
 # The first run's work against another's: the parent, which walks it, then joins the other
 # runs' draws and builds the CommandList (b_tris10k: 1 s of CPU, 0.15 of it after the walk).
 FIRST_RUN_SHARE = 0.8
@@ -73,9 +78,13 @@ def _openable(el, sheet, tag: str = "g") -> bool:
     return el.tag == tag and LAYER_KEYS.isdisjoint(el.attrib) and not sheet.matches(el)
 
 
-def _weigh(el) -> int:
-    """The elements in `el`'s subtree."""
-    return sum(1 for _ in el.iter()) if len(el) else 1
+def _weight(el) -> float:
+    return 1.0 + (len(el.get("d", "")) + len(el.get("points", ""))) / PATH_BYTES
+
+
+def _weigh(el) -> float:
+    """The work of `el`'s subtree, in elements (see PATH_BYTES)."""
+    return sum(map(_weight, el.iter())) if len(el) else _weight(el)
 
 
 def _units(root, sheet, parts: int):
@@ -105,8 +114,11 @@ def cut_runs(root, sheet, parts: int) -> list[frozenset] | None:
         return None
     cum = np.cumsum(weights)
     shares = np.array([FIRST_RUN_SHARE] + [1.0] * (parts - 1))
-    cuts = np.searchsorted(cum, total * np.cumsum(shares)[:-1] / shares.sum())
-    bounds = [0, *sorted(set(int(c) + 1 for c in cuts if 0 <= c < len(units) - 1)), len(units)]
+    targets = total * np.cumsum(shares)[:-1] / shares.sum()
+    # each cut after the unit whose end lies nearest its target
+    ends = np.searchsorted(cum, targets)
+    ends -= (ends > 0) & (targets - cum[np.maximum(ends - 1, 0)] < cum[ends] - targets)
+    bounds = [0, *sorted(set(int(c) + 1 for c in ends if 0 <= c < len(units) - 1)), len(units)]
     runs = list(zip(bounds, bounds[1:]))
     if len(runs) < 2 or max(sum(weights[a:b]) for a, b in runs) > MAX_RUN_SHARE * total:
         return None
