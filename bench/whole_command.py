@@ -17,7 +17,7 @@ PYTHONDONTWRITEBYTECODE, as an installed package, whose bytecode pip writes; `--
 it). Output (stdout): a
 markdown table per scene of the median wall times (s) of 1w, 2w and resvg, the medians of the
 per-round ratios 2w / resvg, 1w / resvg and 1w / 2w, the median of the 2-worker run's
-`--timings` split (ms), and /proc/loadavg before every round.
+`--timings` split (ms) (the baseline's too), and /proc/loadavg before every round.
 
     python bench/whole_command.py [--rounds 3] [--tilerast ".venv/bin/tilerast"]
         [--baseline "env -C ../base python -m frontend.cli"] [scene ...]
@@ -98,10 +98,10 @@ def main() -> None:
     base = shlex.split(args.baseline) if args.baseline else None
     names = args.scenes or sorted(p.stem for p in SCENES.glob("*.svg"))
     extra = " baseline 1w (s) | baseline 2w (s) | baseline 1w / 2w | 2w / baseline 2w |" \
-        if base else ""
+        " baseline 2w split (ms) |" if base else ""
     print("| scene | tilerast 1w (s) | tilerast 2w (s) | resvg CLI (s) | 2w / resvg | "
           f"1w / resvg | 1w / 2w |{extra} 2w split (ms) | loadavg per round |")
-    print("|---" * (9 + 4 * bool(base)) + "|")
+    print("|---" * (9 + 5 * bool(base)) + "|")
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "out.png"
         for name in names:
@@ -113,22 +113,23 @@ def main() -> None:
                             b2w=tilerast_argv(base, svg, out, 2))
             for argv in runs.values():
                 timed(argv, env)   # warm-up, untimed
-            rows, splits, loads = [], [], []
+            rows, splits, bsplits, loads = [], [], [], []
             for _ in range(args.rounds):
                 loads.append(Path("/proc/loadavg").read_text().split()[0])
                 b1 = timed(runs["b1w"], env)[0] if base else 0.0
                 t1, _ = timed(runs["1w"], env)
-                b2 = timed(runs["b2w"], env)[0] if base else 0.0
+                b2, berr = timed(runs["b2w"], env) if base else (0.0, "")
                 t2, err = timed(runs["2w"], env)
                 tr, _ = timed(runs["resvg"])
                 rows.append((t1, t2, tr, b1, b2))
                 splits.append(stages(err))
+                bsplits.append(stages(berr))
             m1, m2, mr, mb1, mb2 = (statistics.median(c) for c in zip(*rows))
-            split = " ".join(f"{k} {statistics.median(s.get(k, 0.0) for s in splits):.0f}"
-                             for k in splits[0])
+            split, bsplit = (" ".join(f"{k} {statistics.median(s.get(k, 0.0) for s in ss):.0f}"
+                                      for k in ss[0]) for ss in (splits, bsplits))
             cols = f" {mb1:.2f} | {mb2:.2f} | " \
                 f"{statistics.median(r[3] / r[4] for r in rows):.2f} | " \
-                f"{statistics.median(r[1] / r[4] for r in rows):.2f} |" if base else ""
+                f"{statistics.median(r[1] / r[4] for r in rows):.2f} | {bsplit} |" if base else ""
             print(f"| {name} | {m1:.2f} | {m2:.2f} | {mr:.2f} | "
                   f"{statistics.median(r[1] / r[2] for r in rows):.2f} | "
                   f"{statistics.median(r[0] / r[2] for r in rows):.2f} | "
