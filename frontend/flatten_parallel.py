@@ -25,6 +25,8 @@ from __future__ import annotations
 import mmap
 import os
 import pickle
+import select
+import time
 
 import numpy as np
 
@@ -47,6 +49,9 @@ PLAIN_FILL_WORK = 0.3
 # millisecond per 10,000 region pixels (a Figma drop shadow of 500 x 500 px: 25 ms), the
 # flattening of some 50 elements per 10,000 pixels; its image comes back in the shared file.
 FILTER_WORK_PER_PIXEL = 50.0 / 10_000
+# A child's wait (patience): HANG_FACTOR times the parent's own run, HANG_GUARD_S at least.
+HANG_GUARD_S = 30.0
+HANG_FACTOR = 10.0
 # A split this lopsided (one run with most of the work) saves too little to pay for a fork.
 MAX_RUN_SHARE = 0.75
 
@@ -175,10 +180,22 @@ def fork_part(f, work):
     return pid, r, shm
 
 
-def receive_part(child):
+def patience(own_run: float) -> float:
+    """How long to wait for a child, whose run is about as long as the parent's own run of
+    `own_run` seconds: far longer (a loaded machine may give it a fraction of a core), but
+    not for ever (a child forked while another thread held a lock it needs would wait on it
+    for ever; the parent then does its run)."""
+    return max(HANG_GUARD_S, HANG_FACTOR * own_run)
+
+
+def receive_part(child, wait: float | None = None):
     """The child's (CommandList, warnings, folded_deep, what its work returned), arrays as
-    views of the shared file; None if the child failed or died."""
+    views of the shared file; None if the child failed, died or sent nothing in `wait`
+    seconds (then it is ended)."""
     pid, r, shm = child
+    if wait is not None and not select.select([r], [], [], wait)[0]:
+        reap([child])
+        return None
     with os.fdopen(r, "rb") as f:
         data = f.read()
     os.waitpid(pid, 0)
@@ -234,9 +251,11 @@ def flatten_in_parts(f, root: Group, base, workers: int) -> None:
             if child is None:   # the parent does the rest
                 break
             children.append(child)
+        t0 = time.perf_counter()
         f.run(_stack(runs[0], ctm))
+        wait = patience(time.perf_counter() - t0)
         for run in runs[1:]:
-            got = receive_part(children.pop(0)) if children else None
+            got = receive_part(children.pop(0), wait) if children else None
             if got is None:   # flatten it here: an error surfaces as in a serial flatten
                 f.run(_stack(run, ctm))
                 continue

@@ -13,15 +13,19 @@ frontend.flatten_parallel's parts do (fork_part / receive_part); the parent reso
 flattens the first run meanwhile, then joins the others in order. The walk's warnings of a
 run are noted through the scene (each message once, as the whole walk notes them), the
 flatten's are kept apart and follow them all. A child that fails or dies has its run done
-again by the parent, so errors are the serial ones; so has one whose <use> copies, added to
-those before it, pass the walk's budget (resolve.MAX_USE_NODES): the parent's walk then
-stops where the whole walk would, and the runs after it are dropped, as the whole walk
-drops the rest. Where the document is not cut, it is resolved whole and flattened as any
+again by the parent, so errors are the serial ones; so has one that sends nothing for far
+longer than the parent's own run took (flatten_parallel.patience), and one whose <use>
+copies, added to those before it, pass the walk's budget (resolve.MAX_USE_NODES): the
+parent's walk then stops where the whole walk would, and the runs after it are dropped, as
+the whole walk drops the rest. Where the document is not cut, it is resolved whole and flattened as any
 scene (frontend.flatten_parallel.flatten_in_parts).
 """
 from __future__ import annotations
 
-from .flatten_parallel import flatten_in_parts, fork_part, join_part, reap, receive_part
+import time
+
+from .flatten_parallel import flatten_in_parts, fork_part, join_part, patience, reap, \
+    receive_part
 
 
 def _resolve_and_flatten(f, scene, skip, base):
@@ -46,11 +50,13 @@ def flatten_document(f, scene, base, workers: int) -> None:
             if child is None:   # the parent does the rest
                 break
             children.append(child)
+        t0 = time.perf_counter()
         _resolve_and_flatten(f, scene, runs[0], base)
+        wait = patience(time.perf_counter() - t0)
         for skip in runs[1:]:
             if scene.copies_exceeded(scene.use_nodes):
                 break   # the walk stopped in an earlier run: the rest is dropped
-            got = receive_part(children.pop(0)) if children else None
+            got = receive_part(children.pop(0), wait) if children else None
             if got is None or scene.copies_exceeded(scene.use_nodes + got[3][1]):
                 _resolve_and_flatten(f, scene, skip, base)
                 continue

@@ -2,11 +2,13 @@
 serial CommandList and the serial warnings in the serial order, on documents built to hit
 each cut rule: an effect group where the even cut would fall (kept whole), wrappers nested
 three deep (opened), <use> of elements in another run and of an opened wrapper, CSS rules,
-warnings of the walk and of the flatten in several runs, a child that raises or dies, and
+warnings of the walk and of the flatten in several runs, a child that raises, dies or
+hangs, and
 <use> copies that pass the walk's budget across runs."""
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 
 import numpy as np
@@ -150,7 +152,7 @@ def test_warnings_of_the_walk_and_the_flatten_in_several_runs(forks):
     assert len(forks) == 2
 
 
-@pytest.mark.parametrize("how", ["raises", "dies"])
+@pytest.mark.parametrize("how", ["raises", "dies", "hangs"])
 def test_a_child_that_fails_has_its_run_done_by_the_parent(forks, monkeypatch, how):
     parent = os.getpid()
     real = rp._resolve_and_flatten
@@ -159,10 +161,14 @@ def test_a_child_that_fails_has_its_run_done_by_the_parent(forks, monkeypatch, h
         if os.getpid() != parent:
             if how == "dies":
                 os._exit(3)
+            if how == "hangs":   # ended after the wait, its run done by the parent
+                time.sleep(600)
             raise RuntimeError("the child fails")
         return real(*a)
 
     monkeypatch.setattr(rp, "_resolve_and_flatten", failing_in_children)
+    monkeypatch.setattr(fp, "HANG_GUARD_S", 1.0)
+    monkeypatch.setattr(fp, "HANG_FACTOR", 1.0)
     svg = SVG + DEFS + _shapes(300, 12) + '<use href="#nothing"/>' + _shapes(300, 13) + "</svg>"
     assert "<use> reference '#nothing' not found" in _compare(svg, 3)
     assert len(forks) == 2
