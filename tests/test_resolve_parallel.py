@@ -217,3 +217,16 @@ def test_bench_scenes_in_parts(name):
     data = (SCENES / f"{name}.svg").read_bytes()
     assert load_scene(data, parts=2).runs(2) is not None
     _compare(data)
+
+
+def test_the_api_renders_the_same_pixels_and_warnings_in_parts(forks):
+    from frontend.api import render_file
+    from tilerast.render import RenderSettings
+    svg = (SVG + DEFS + '<g transform="translate(2 3)">' + _shapes(300, 18)
+           + '<use href="#missing"/>' + _shapes(300, 19) + "</g></svg>").encode()
+    one = render_file(svg, width=160, settings=RenderSettings(sample_rate=2, workers=1))
+    assert not forks
+    two = render_file(svg, width=160, settings=RenderSettings(sample_rate=2, workers=2))
+    assert len(forks) == 1
+    assert np.array_equal(one.image, two.image)
+    assert one.warnings == two.warnings == ["<use> reference '#missing' not found"]
