@@ -82,8 +82,11 @@ def _compare(svg: str | bytes, workers: int = 2):
 
 
 def _units_of(svg: str, parts: int = 2):
+    """The scene and the skip sets of its runs (None: not cut), as a flatten on `parts`
+    processes cuts it."""
     scene = load_scene(svg.encode(), parts=parts)
-    return scene, scene.runs(parts)
+    cut = scene.runs(rp.RUNS_PER_PROCESS * parts)
+    return scene, None if cut is None else [cut.skip(i) for i in range(len(cut))]
 
 
 @pytest.mark.parametrize("workers", [2, 3])
@@ -96,7 +99,7 @@ def test_an_effect_group_where_the_even_cut_falls_is_kept_whole(forks, workers):
     assert runs is not None and sum(fx not in skip for skip in runs) == 1
     assert all(not (skip & inside) for skip in runs)   # its children are no units
     _compare(svg, workers)
-    assert len(forks) == len(runs) - 1 >= 1
+    assert len(forks) == workers - 1
 
 
 def test_wrappers_nested_three_deep_are_opened(forks):
@@ -152,6 +155,15 @@ def test_warnings_of_the_walk_and_the_flatten_in_several_runs(forks):
     assert len(forks) == 2
 
 
+def test_a_warning_of_several_runs_taken_by_one_child_comes_where_it_first_does(forks):
+    late = "".join(_shapes(60, 30 + k) + f'<use href="#late{k}"/><foreignObject/>'
+                   for k in range(6))
+    warnings = _compare(SVG + DEFS + _shapes(400, 29) + late + "</svg>")
+    assert warnings[:2] == ["<use> reference '#late0' not found",
+                            "<foreignObject> is not supported: it is not drawn"]
+    assert len(forks) == 1
+
+
 @pytest.mark.parametrize("how", ["raises", "dies", "hangs"])
 def test_a_child_that_fails_has_its_run_done_by_the_parent(forks, monkeypatch, how):
     parent = os.getpid()
@@ -201,15 +213,49 @@ def test_documents_with_images_text_or_filters_and_lopsided_ones_are_not_cut(for
                           DeferredScene)
 
 
-def test_the_first_run_is_the_shorter_and_paths_weigh_by_their_data():
+def test_runs_weigh_about_the_same_and_paths_weigh_by_their_data():
     d = "M0 0" + " l 1 2" * 200
     long_path = f'<path d="{d}" fill="red"/>'
     scene, runs = _units_of(SVG + _shapes(1500, 17) + long_path * 20 + "</svg>")
     weights = [cuts._weigh(u) for u in scene.element]
     assert max(weights) == pytest.approx(1 + len(d) / cuts.PATH_BYTES)
-    first = sum(w for u, w in zip(scene.element, weights) if u not in runs[0])
-    share = cuts.FIRST_RUN_SHARE / (1 + cuts.FIRST_RUN_SHARE)
-    assert first == pytest.approx(sum(weights) * share, abs=max(weights) / 2)
+    each = [sum(w for u, w in zip(scene.element, weights) if u not in skip) for skip in runs]
+    assert len(runs) == 2 * rp.RUNS_PER_PROCESS
+    assert each == pytest.approx([sum(weights) / len(runs)] * len(runs), abs=max(weights))
+
+
+def test_runs_are_taken_once_from_both_ends():
+    claims = rp.Claims(5)
+    try:
+        assert [claims.take(True), claims.take(False), claims.take(False), claims.take(True),
+                claims.take(True), claims.take(True), claims.take(False)] == [
+                    0, 4, 3, 1, 2, None, None]
+    finally:
+        claims.close()
+
+
+def test_a_starved_child_takes_fewer_runs(forks, monkeypatch):
+    """A child that is slow to start leaves the parent more runs; the result is the same."""
+    parent = os.getpid()
+    real_child, real_run = rp._child_runs, rp._resolve_and_flatten
+    by_parent = []
+
+    def slow_child(*a):
+        if os.getpid() != parent:
+            time.sleep(1.0)
+        return real_child(*a)
+
+    def counted(*a):
+        if os.getpid() == parent:
+            by_parent.append(a[2])
+        return real_run(*a)
+
+    monkeypatch.setattr(rp, "_child_runs", slow_child)
+    monkeypatch.setattr(rp, "_resolve_and_flatten", counted)
+    svg = SVG + DEFS + _shapes(600, 20) + "</svg>"
+    _compare(svg)
+    assert len(forks) == 1
+    assert len(by_parent) == 2 * rp.RUNS_PER_PROCESS   # the parent took them all
 
 
 @pytest.mark.parametrize("name", ["e_xform", "c_strokes2k"])

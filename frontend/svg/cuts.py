@@ -1,14 +1,14 @@
 """Where a document's resolve walk may be cut into runs that separate processes resolve.
 
 Input: the document's bytes, then its normalised root element (frontend.svg.parse), its
-StyleSheet and a number of parts. Output: `may_cut(data)` and `worth_cutting(root)`, whether
-to try; `cut_runs(root, sheet, parts)` -> one skip set per run (the elements the run passes
-over, each with its subtree), the runs in document order, or None where the document stays
-whole.
+StyleSheet and a number of runs. Output: `may_cut(data)` and `worth_cutting(root)`, whether
+to try; `cut_runs(root, sheet, runs)` -> a `Cut` into about that many runs of equal work in
+document order (`skip(i)`: the elements run i passes over, each with its subtree), or None
+where the document stays whole.
 
 A run is a stretch of consecutive "units" in document order. The units start as the root's
-children; the heaviest unit (by elements in its subtree) is replaced by its children while
-it outweighs half a run's share and is a plain group, so a document whose drawing sits in
+children; the heaviest unit (by the work of its subtree: PATH_BYTES) is replaced by its children
+while it outweighs half a run and is a plain group, so a document whose drawing sits in
 one wrapper <g>, or in a few nested ones, is cut inside them. Every process walks the
 groups that were opened so (each resolves their transforms and inherited style as the whole
 walk does) and the units of its own run. A group is opened only if it can be no layer: a
@@ -20,8 +20,7 @@ parent; each process would scan the fonts), and so does one that mentions `filte
 filters are resolved after the whole walk (resolve_pending), so their warnings come after
 all of the walk's. These are looked for in the bytes (one scan in C, where a look at each
 element's attributes cost 1 us an element): a mention in a comment keeps a document whole
-too. The first run, the parent's, is the shorter (FIRST_RUN_SHARE): the parent also joins
-the others' draws and builds the whole CommandList.
+too.
 """
 from __future__ import annotations
 
@@ -39,18 +38,15 @@ from . import unsupported
 MIN_CUT_ELEMENTS = 1000
 # A cut this lopsided (one run with most of the elements) saves too little for a fork.
 MAX_RUN_SHARE = 0.75
-# A unit heavier than a run's share over OPEN_SHARE is opened: e_xform's four groups of a
-# quarter of the document each, opened, let its cut fall at FIRST_RUN_SHARE.
-OPEN_SHARE = 4
+# A unit heavier than half a run is opened: e_xform's four groups of a quarter of the
+# document each, and the 16 groups inside them, are opened for its six runs.
+OPEN_SHARE = 2
 # Groups opened at most: enough for wrappers nested a few deep around a handful of heavy
 # groups (e_xform opens one); each opened group is walked by every process.
 MAX_OPENED = 32
 # Path data weighs one element more per PATH_BYTES bytes: f_tigerlike's curved paths of 700
 # bytes cost 355 us an element to resolve and flatten, b_tris10k's polygons of 60 bytes 20.
 PATH_BYTES = 200
-# The first run's work against another's: the parent, which walks it, then joins the other
-# runs' draws and builds the CommandList (b_tris10k: 1 s of CPU, 0.15 of it after the walk).
-FIRST_RUN_SHARE = 0.8
 # an element with texels or fonts, in any namespace prefix (the pattern starts with a
 # literal, which the regex engine seeks fast: with `filter|` in front it took 10 ms a MB)
 _WHOLE_TAGS = re.compile(rb"<(?:[\w.-]+:)?(?:image|pattern|text)[\s/>]")
@@ -87,7 +83,7 @@ def _weigh(el) -> float:
     return sum(map(_weight, el.iter())) if len(el) else _weight(el)
 
 
-def _units(root, sheet, parts: int):
+def _units(root, sheet, runs: int):
     """(units, weights) in document order, the heavy plain groups opened."""
     units = list(root)
     weights = [_weigh(u) for u in units]
@@ -96,7 +92,7 @@ def _units(root, sheet, parts: int):
         if not weights:
             break
         i = weights.index(max(weights))
-        if weights[i] <= total / parts / OPEN_SHARE or not _openable(units[i], sheet):
+        if weights[i] <= total / runs / OPEN_SHARE or not _openable(units[i], sheet):
             break
         kids = list(units[i])
         units[i:i + 1] = kids
@@ -105,21 +101,37 @@ def _units(root, sheet, parts: int):
     return units, weights
 
 
-def cut_runs(root, sheet, parts: int) -> list[frozenset] | None:
-    if parts < 2 or not _openable(root, sheet, "svg"):
+class Cut:
+    """A document's units in document order and `len(cut)` runs of them: `skip(i)` is what
+    run i passes over (every unit outside it)."""
+
+    def __init__(self, units: list, bounds: list[tuple[int, int]]):
+        self.units, self.bounds = units, bounds
+        self.every = frozenset(units)
+
+    def __len__(self) -> int:
+        return len(self.bounds)
+
+    def skip(self, i: int) -> frozenset:
+        a, b = self.bounds[i]
+        return self.every.difference(self.units[a:b])
+
+
+def cut_runs(root, sheet, runs: int) -> Cut | None:
+    """The document cut into about `runs` runs of equal work; None where it stays whole."""
+    if runs < 2 or not _openable(root, sheet, "svg"):
         return None
-    units, weights = _units(root, sheet, parts)
+    units, weights = _units(root, sheet, runs)
     total = sum(weights)
     if total < MIN_CUT_ELEMENTS:
         return None
     cum = np.cumsum(weights)
-    shares = np.array([FIRST_RUN_SHARE] + [1.0] * (parts - 1))
-    targets = total * np.cumsum(shares)[:-1] / shares.sum()
+    targets = total * np.arange(1, runs) / runs
     # each cut after the unit whose end lies nearest its target
     ends = np.searchsorted(cum, targets)
     ends -= (ends > 0) & (targets - cum[np.maximum(ends - 1, 0)] < cum[ends] - targets)
     bounds = [0, *sorted(set(int(c) + 1 for c in ends if 0 <= c < len(units) - 1)), len(units)]
-    runs = list(zip(bounds, bounds[1:]))
-    if len(runs) < 2 or max(sum(weights[a:b]) for a, b in runs) > MAX_RUN_SHARE * total:
+    pairs = list(zip(bounds, bounds[1:]))
+    if len(pairs) < 2 or max(sum(weights[a:b]) for a, b in pairs) > MAX_RUN_SHARE * total:
         return None
-    return [frozenset(units[:a] + units[b:]) for a, b in runs]
+    return Cut(units, pairs)

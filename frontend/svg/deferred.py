@@ -6,12 +6,12 @@ not run (frontend.svg.resolve.document_resolver) and the warnings list the resol
 to. Output: a `DeferredScene`: a `frontend.scene.Scene` whose width, height and warnings
 are there at once (the size is the root's, as the walk finds it: resolve.intrinsic_size)
 and whose `root` is resolved by the whole walk when first asked for. Or, before that:
-`runs(parts)` -> the cut of frontend.svg.cuts (skip sets, None: no cut), and for each,
-`resolve_run(skip)` -> the root Group of what that run draws, under every group above it;
+`runs(n)` -> the cut of frontend.svg.cuts (None: no cut), and for each of its runs,
+`resolve_run(cut.skip(i))` -> the root Group of what it draws, under every group above it;
 the runs' draws, one after the other, are the whole document's. `warn` notes a warning
-(once, as the walk does), `use_nodes` counts the <use> copies resolved so far (the walk
-stops at resolve.MAX_USE_NODES), `release()` frees the resolver, after which the scene has
-no root to give.
+(once, as the walk does; `noted` / `forget_since` start a run afresh), `use_nodes` counts
+the <use> copies resolved so far (the walk stops at resolve.MAX_USE_NODES), `release()`
+frees the resolver, after which the scene has no root to give.
 """
 from __future__ import annotations
 
@@ -39,19 +39,29 @@ class DeferredScene(Scene):
             self.release()
         return self.resolved
 
-    def runs(self, parts: int) -> list[frozenset] | None:
-        """The cut into runs; None where there is none, or the root is resolved already."""
+    def runs(self, n: int):
+        """The cut into about `n` runs (a frontend.svg.cuts.Cut); None where there is none,
+        or the root is resolved already."""
         if self.resolved is not None:
             return None
         if self.resolver is None:
             raise RuntimeError("this scene was resolved in parts: it cannot be resolved again")
-        return cut_runs(self.element, self.resolver.sheet, parts)
+        return cut_runs(self.element, self.resolver.sheet, n)
 
     def resolve_run(self, skip: frozenset) -> Group:
         return self.resolver.run(self.element, skip).root
 
     def warn(self, msg: str) -> None:
         self.resolver.warn(msg)
+
+    def noted(self) -> frozenset:
+        """The messages warned so far (each is warned once)."""
+        return frozenset(self.resolver.warned)
+
+    def forget_since(self, noted: frozenset) -> None:
+        """Warn again what was warned after `noted`: a run taken after another by the same
+        process notes all of its own warnings."""
+        self.resolver.warned = set(noted)
 
     @property
     def use_nodes(self) -> int:
