@@ -69,11 +69,15 @@ class Claims:
         os.close(self.fd)
 
 
-def _resolve_and_flatten(f, scene, skip, base):
+def _resolve_and_flatten(f, scene, skip, base, kept: list):
     """In the process that runs it: the run's walk, then its flatten into `f`; the walk's
-    new warnings and the run's <use> copies (the scene's count before it taken away)."""
+    new warnings and the run's <use> copies (the scene's count before it taken away). The
+    run's tree goes to `kept`, held till the flatten ends as a whole scene's is: the
+    flattener's caches by object id (flatten.paint_count's, clip_cull's) must not see a
+    freed group's id again on a later run's group."""
     seen, uses = len(scene.warnings), scene.use_nodes
     root = scene.resolve_run(skip)
+    kept.append(root)
     f.run([(root, base, 1.0, None, 0)])
     return scene.warnings[seen:], scene.use_nodes - uses
 
@@ -81,14 +85,14 @@ def _resolve_and_flatten(f, scene, skip, base):
 def _child_runs(f, scene, cut, claims: Claims, base) -> dict:
     """In a child: the runs it takes from the back, each as run index -> (CommandList, the
     walk's warnings, the flatten's, <use> copies)."""
-    done, noted = {}, scene.noted()
+    done, noted, kept = {}, scene.noted(), []
     while (i := claims.take(False)) is not None:
         f.b, seen = CommandListBuilder(), len(f.warnings)
         # each run as if it were the child's first: all its warnings, its copies from none
         # (the parent drops the warnings noted before and adds the copies)
         scene.forget_since(noted)
         scene.use_nodes = 0
-        walk, uses = _resolve_and_flatten(f, scene, cut.skip(i), base)
+        walk, uses = _resolve_and_flatten(f, scene, cut.skip(i), base, kept)
         done[i] = (f.b.build(), walk, f.warnings[seen:], uses)
     f.b = CommandListBuilder()   # fork_part's own CommandList: none
     return done
@@ -100,7 +104,7 @@ def flatten_document(f, scene, base, workers: int) -> None:
         flatten_in_parts(f, scene.root, base, workers)
         return
     walk_warnings, f.warnings = scene.warnings, []
-    claims = Claims(len(cut))
+    claims, kept = Claims(len(cut)), []
     children = []   # (pid, read end, shared file) of the children not yet received
     try:
         for _ in range(workers - 1):
@@ -111,11 +115,13 @@ def flatten_document(f, scene, base, workers: int) -> None:
         t0, own = time.perf_counter(), 0   # the runs before `own` are the parent's
         while not scene.copies_exceeded(scene.use_nodes) and \
                 (i := claims.take(True)) is not None:
-            _resolve_and_flatten(f, scene, cut.skip(i), base)
+            _resolve_and_flatten(f, scene, cut.skip(i), base, kept)
             own = i + 1
         wait = patience((time.perf_counter() - t0) / max(own, 1))
         sent = {}
-        while children:
+        # where the parent took every run (a child found none) or the walk stopped, the
+        # children are ended below without being waited for
+        while children and own < len(cut) and not scene.copies_exceeded(scene.use_nodes):
             got = receive_part(children.pop(0), wait)
             if got is not None:
                 sent.update(got[3])
@@ -125,7 +131,7 @@ def flatten_document(f, scene, base, workers: int) -> None:
                 break   # the walk stopped in an earlier run: the rest is dropped
             run = sent.get(i)
             if run is None or scene.copies_exceeded(scene.use_nodes + run[3]):
-                _resolve_and_flatten(f, scene, cut.skip(i), base)
+                _resolve_and_flatten(f, scene, cut.skip(i), base, kept)
                 continue
             cl, walk, flat, uses = run
             for msg in walk:

@@ -235,7 +235,8 @@ def test_runs_are_taken_once_from_both_ends():
 
 
 def test_a_starved_child_takes_fewer_runs(forks, monkeypatch):
-    """A child that is slow to start leaves the parent more runs; the result is the same."""
+    """A child that is slow to start leaves the parent more runs (here all: it is not waited
+    for); the result is the same."""
     parent = os.getpid()
     real_child, real_run = rp._child_runs, rp._resolve_and_flatten
     by_parent = []
@@ -252,6 +253,7 @@ def test_a_starved_child_takes_fewer_runs(forks, monkeypatch):
 
     monkeypatch.setattr(rp, "_child_runs", slow_child)
     monkeypatch.setattr(rp, "_resolve_and_flatten", counted)
+    monkeypatch.setattr(rp, "receive_part", lambda *a: pytest.fail("waited for the child"))
     svg = SVG + DEFS + _shapes(600, 20) + "</svg>"
     _compare(svg)
     assert len(forks) == 1
@@ -276,3 +278,25 @@ def test_the_api_renders_the_same_pixels_and_warnings_in_parts(forks):
     assert len(forks) == 1
     assert np.array_equal(one.image, two.image)
     assert one.warnings == two.warnings == ["<use> reference '#missing' not found"]
+
+
+def test_a_process_keeps_its_runs_trees_till_the_flatten_ends(forks, monkeypatch):
+    """The flattener caches by group id (flatten.paint_count): a later run's group must never
+    get the id of an earlier run's freed one."""
+    import weakref
+
+    import frontend.flatten as fl
+    real, seen, reused = fl.paint_count, {}, []
+
+    def watched(group, known):
+        old = seen.get(id(group))
+        if old is not None and old() is not group:
+            reused.append(id(group))
+        seen[id(group)] = weakref.ref(group)
+        return real(group, known)
+
+    monkeypatch.setattr(fl, "paint_count", watched)
+    monkeypatch.setattr(rp, "RUNS_PER_PROCESS", 6)
+    svg = SVG + DEFS + _shapes(800, 21) + "</svg>"
+    _compare(svg)
+    assert len(seen) > 100 and not reused
