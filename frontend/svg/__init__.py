@@ -5,9 +5,10 @@ document's bytes (gzip-compressed ones, .svgz, are inflated: frontend.svg.gzip_i
 base_dir is the folder relative <image> files are read from (default: the file's folder;
 none for bytes); fonts is a `frontend.text.fontdb.FontOptions` (None: the system's fonts
 and resvg's default families); parts > 1: a document of cuts.MIN_CUT_ELEMENTS or more that
-may be cut (cuts.may_cut) is returned unresolved, a `deferred.DeferredScene`, which the flatten may resolve in up to
-`parts` runs on separate processes (frontend.resolve_parallel). Output: a `Scene`. Raises `SvgError` (one-line message) when
-nothing can be rendered; partial problems become one-line `Scene.warnings`.
+may be cut (cuts.may_cut) is returned unresolved, a `deferred.DeferredScene`, which the
+flatten may resolve in runs on up to `parts` processes (frontend.resolve_parallel).
+Output: a `Scene`. Raises `SvgError` (one-line message) when nothing can be rendered;
+partial problems become one-line `Scene.warnings`.
 
 The stages: `parse` (bytes -> element tree), `style` + `units` + `color` + `transform` +
 `pathdata` + `image_source` (attribute values), `resolve` (element tree -> Scene).

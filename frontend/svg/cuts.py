@@ -7,9 +7,9 @@ document order (`skip(i)`: the elements run i passes over, each with its subtree
 where the document stays whole.
 
 A run is a stretch of consecutive "units" in document order. The units start as the root's
-children; the heaviest unit (by the work of its subtree: PATH_BYTES) is replaced by its children
-while it outweighs half a run and is a plain group, so a document whose drawing sits in
-one wrapper <g>, or in a few nested ones, is cut inside them. Every process walks the
+children; the heaviest unit (by the work of its subtree: PATH_BYTES) is replaced by its
+children while it outweighs half a run and is a plain group, so a document whose drawing
+sits in one wrapper <g>, or in a few nested ones, is cut inside them. Every process walks the
 groups that were opened so (each resolves their transforms and inherited style as the whole
 walk does) and the units of its own run. A group is opened only if it can be no layer: a
 <g> (or the root <svg>) with no opacity, clip-path, mask, filter, blend mode, isolation,
@@ -38,11 +38,11 @@ from . import unsupported
 MIN_CUT_ELEMENTS = 1000
 # A cut this lopsided (one run with most of the elements) saves too little for a fork.
 MAX_RUN_SHARE = 0.75
-# A unit heavier than half a run is opened: e_xform's four groups of a quarter of the
-# document each, and the 16 groups inside them, are opened for its six runs.
+# A unit heavier than half a run is opened: for its six runs, e_xform's wrapper and the four
+# groups of a quarter of the document in it are, which leaves 16 groups of 682 elements.
 OPEN_SHARE = 2
 # Groups opened at most: enough for wrappers nested a few deep around a handful of heavy
-# groups (e_xform opens one); each opened group is walked by every process.
+# groups (e_xform opens five); each opened group is walked by every process.
 MAX_OPENED = 32
 # Path data weighs one element more per PATH_BYTES bytes: f_tigerlike's curved paths of 700
 # bytes cost 355 us an element to resolve and flatten, b_tris10k's polygons of 60 bytes 20.
