@@ -17,12 +17,16 @@ again by the parent, so errors surface as in a serial flatten; where no process 
 file can be had, the parent flattens the runs left itself. Scenes with images stay
 serial: an image's texels would travel back through the pipe for nothing. A filtered
 group's image is worth its trip: making it (frontend.filters.apply) costs far more.
+`fork_part`, `receive_part`, `join_part` and `reap` are the parts' machinery, which
+frontend.resolve_parallel's parts (a run of a document resolved and flattened) share.
 """
 from __future__ import annotations
 
 import mmap
 import os
 import pickle
+import select
+import time
 
 import numpy as np
 
@@ -45,6 +49,9 @@ PLAIN_FILL_WORK = 0.3
 # millisecond per 10,000 region pixels (a Figma drop shadow of 500 x 500 px: 25 ms), the
 # flattening of some 50 elements per 10,000 pixels; its image comes back in the shared file.
 FILTER_WORK_PER_PIXEL = 50.0 / 10_000
+# A child's wait (patience): HANG_FACTOR times the parent's own run, HANG_GUARD_S at least.
+HANG_GUARD_S = 30.0
+HANG_FACTOR = 10.0
 # A split this lopsided (one run with most of the work) saves too little to pay for a fork.
 MAX_RUN_SHARE = 0.75
 
@@ -127,15 +134,16 @@ def _stack(run: list, ctm) -> list:
     return [(child, ctm, 1.0, None, 0) for child in reversed(run)]
 
 
-def _child(f, stack, w: int, shm: int) -> None:
-    """In the forked child: flatten the run; the CommandList's arrays go into the shared
-    file `shm` (pickle's out-of-band buffers), the rest down the pipe; exit without cleanup."""
+def _child(f, work, w: int, shm: int) -> None:
+    """In the forked child: `work()` draws into a fresh builder; the CommandList's arrays go
+    into the shared file `shm` (pickle's out-of-band buffers), the rest down the pipe (with
+    what `work` returned); exit without cleanup."""
     try:
         seen = len(f.warnings)
         f.b = CommandListBuilder()   # the parent's (empty) builder hands draws on in the parent
-        f.run(stack)
+        extra = work()
         buffers: list = []
-        head = pickle.dumps((f.b.build(), f.warnings[seen:], f.folded_deep), protocol=5,
+        head = pickle.dumps((f.b.build(), f.warnings[seen:], f.folded_deep, extra), protocol=5,
                             buffer_callback=buffers.append)
         sizes = [b.raw().nbytes for b in buffers]
         os.ftruncate(shm, max(sum(sizes), 1))
@@ -150,9 +158,44 @@ def _child(f, stack, w: int, shm: int) -> None:
         os._exit(0)
 
 
-def _receive(pid: int, r: int, shm: int):
-    """The child's (CommandList, warnings, folded_deep), arrays as views of the shared file;
-    None if the child failed or died."""
+def fork_part(f, work):
+    """A forked child that runs `work()`, drawing into its copy of the flattener `f` (a fresh
+    builder there): (pid, pipe's read end, shared file) for `receive_part`, or None where no
+    process or shared file can be had."""
+    try:
+        shm = os.memfd_create("tilerast-flatten")
+    except OSError:   # no memory or descriptors to spare
+        return None
+    r, w = os.pipe()
+    try:
+        pid = os.fork()
+    except OSError:
+        for fd in (r, w, shm):
+            os.close(fd)
+        return None
+    if pid == 0:
+        os.close(r)
+        _child(f, work, w, shm)
+    os.close(w)
+    return pid, r, shm
+
+
+def patience(own_run: float) -> float:
+    """How long to wait for a child, whose run is about as long as the parent's own run of
+    `own_run` seconds: far longer (a loaded machine may give it a fraction of a core), but
+    not for ever (a child forked while another thread held a lock it needs would wait on it
+    for ever; the parent then does its run)."""
+    return max(HANG_GUARD_S, HANG_FACTOR * own_run)
+
+
+def receive_part(child, wait: float | None = None):
+    """The child's (CommandList, warnings, folded_deep, what its work returned), arrays as
+    views of the shared file; None if the child failed, died or sent nothing in `wait`
+    seconds (then it is ended)."""
+    pid, r, shm = child
+    if wait is not None and not select.select([r], [], [], wait)[0]:
+        reap([child])
+        return None
     with os.fdopen(r, "rb") as f:
         data = f.read()
     os.waitpid(pid, 0)
@@ -166,6 +209,23 @@ def _receive(pid: int, r: int, shm: int):
     ends = np.cumsum([0] + sizes)
     view = memoryview(m)
     return pickle.loads(head, buffers=[view[a:b] for a, b in zip(ends, ends[1:])])
+
+
+def join_part(f, got) -> None:
+    """A received part's draws and warnings after the flattener's own."""
+    cl, warnings, folded, _ = got
+    f.b.extend(cl)
+    f.warnings.extend(warnings)
+    f.folded_deep |= folded
+
+
+def reap(children: list) -> None:
+    """End the children not received (an interrupted flatten leaves none behind)."""
+    for pid, r, shm in children:
+        os.close(r)
+        os.close(shm)
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
 
 
 def flatten_in_parts(f, root: Group, base, workers: int) -> None:
@@ -187,35 +247,18 @@ def flatten_in_parts(f, root: Group, base, workers: int) -> None:
     children = []   # (pid, read end, shared file) of the children not yet received
     try:
         for run in runs[1:]:
-            try:
-                shm = os.memfd_create("tilerast-flatten")
-            except OSError:   # no memory or descriptors to spare: the parent does the rest
+            child = fork_part(f, lambda run=run: f.run(_stack(run, ctm)))
+            if child is None:   # the parent does the rest
                 break
-            r, w = os.pipe()
-            try:
-                pid = os.fork()
-            except OSError:
-                for fd in (r, w, shm):
-                    os.close(fd)
-                break
-            if pid == 0:
-                os.close(r)
-                _child(f, _stack(run, ctm), w, shm)
-            os.close(w)
-            children.append((pid, r, shm))
+            children.append(child)
+        t0 = time.perf_counter()
         f.run(_stack(runs[0], ctm))
+        wait = patience(time.perf_counter() - t0)
         for run in runs[1:]:
-            got = _receive(*children.pop(0)) if children else None
+            got = receive_part(children.pop(0), wait) if children else None
             if got is None:   # flatten it here: an error surfaces as in a serial flatten
                 f.run(_stack(run, ctm))
                 continue
-            cl, warnings, folded = got
-            f.b.extend(cl)
-            f.warnings.extend(warnings)
-            f.folded_deep |= folded
+            join_part(f, got)
     finally:
-        for pid, r, shm in children:   # interrupted: leave no child behind
-            os.close(r)
-            os.close(shm)
-            os.kill(pid, 9)
-            os.waitpid(pid, 0)
+        reap(children)
