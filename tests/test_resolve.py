@@ -52,7 +52,7 @@ def _tile_state(rng, n, tw, th):
     return ts, samples
 
 
-@pytest.mark.parametrize("n", [1, 2, 4])
+@pytest.mark.parametrize("n", [1, 2, 4, 8])
 @pytest.mark.parametrize("space", ["linear", "srgb"])
 @pytest.mark.parametrize("tw, th", [(T, T), (11, 5)])
 def test_resolve_tile_matches_the_naive_box_filter(n, space, tw, th):
@@ -81,3 +81,45 @@ def test_resolve_tile_of_one_colour_fills_the_rectangle():
     want = resolve(np.tile(ts.const[0], (7 * 4, 9 * 4, 1)), 9, 7, 4, "srgb")
     assert np.array_equal(frame[:7, T:T + 9], want)
     assert frame[7:].max() == 0 and frame[:, :T].max() == 0
+
+
+def _samples(rng, kind, nn):
+    """One split pixel's (4, nn) samples: in the range the integer sum takes (kind 0, with
+    exact 0, 1 and 2), or each with values it must refuse (too small, too big, -0, NaN)."""
+    v = rng.random((4, nn)).astype(np.float32)
+    if kind == 0:
+        v[rng.random((4, nn)) < 0.2] = rng.choice([0.0, 1.0, 2.0, 2.0 ** -23])
+    elif kind == 1:   # below 2**-23: a sum in another order can round otherwise
+        v[rng.random((4, nn)) < 0.3] = rng.choice([1e-30, 2.0 ** -24, 3e-9])
+    elif kind == 2:
+        v[rng.random((4, nn)) < 0.3] = rng.choice([2.5, 1e6, -0.0, -0.75])
+    else:   # in alpha: the encoder indexes its table with a colour, which NaN would break
+        v[3, rng.integers(0, nn)] = np.nan
+    return v
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 8])
+def test_a_split_pixels_mean_is_the_in_order_float64_sum_bit_for_bit(n):
+    """The bytes hide a last-bit difference of the mean; the row scratch `rgba` keeps the
+    means of the tile's last row, which must be the sum in sample order, exactly, whichever
+    way the kernel summed (tilerast.resolve's exact integer sum where it may)."""
+    nn = n * n
+    rng = np.random.default_rng(n)
+    ts = new_tile_state(1, T, n)
+    ts.mode[0] = 1
+    want = np.empty((4, T))
+    for x in range(T):
+        v = _samples(rng, x % 4, nn)
+        ts.split[0, x] = x
+        ts.samp[0, :, x * nn:(x + 1) * nn] = v
+        for c in range(4):
+            acc = 0.0
+            for k in range(nn):
+                acc += float(v[c, k])
+            want[c, x] = acc / nn
+    ts.nblk[0] = T
+    rgba = np.empty((4, T), np.float64)
+    frame = np.zeros((1, T, 4), np.uint8)
+    resolve_tile(ts, nn, 0, 0, T, 1, T, encode_lut("linear"), frame, frame_words(frame), rgba,
+                 np.empty((4, T), np.int32))
+    assert np.array_equal(rgba.view(np.int64), want.view(np.int64))   # NaN's bits too

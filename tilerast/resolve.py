@@ -40,6 +40,53 @@ def encode_pixel(r, g, b, a, lut, out, y, x):
     aa = 1.0 if a > 1.0 else a
     out[y, x, 3] = int(aa * 255.0 + 0.5)
 
+# A split pixel's mean is defined by the sum of its samples in sample order in float64. Where
+# every sample is 0 or of size in [2**-23, 2], each is a multiple of 2**-46 (a float32's
+# 24-bit mantissa) of at most 2**47 such units, so every partial sum of at most 64 of them
+# (N <= 8) is a multiple of 2**-46 of at most 2**53 units: each float64 addition is exact,
+# and the sum in any order is that same number. _exact_sums then sums integer multiples of
+# 2**-46 in blocks of 16, a loop LLVM vectorizes; the float sum it may not reorder (four
+# chains of 64 conversions and additions) was 80-90 % of the resolve. Measured on 600
+# random split pixels: 31 ns a pixel in order, 21.5 so (2-core EPYC, loadavg 6).
+_UNIT = float(2 ** 46)
+_PER_UNIT = 1.0 / _UNIT
+_SMALLEST = float(2.0 ** -23)
+
+
+@njit_inline
+def _exact_sums(samp, base, nnu):
+    """(True, sums of samples [base, base + nnu) of the planes of samp (4, K) float32),
+    where the samples allow the exact integer sum (see above), else (False, ...)."""
+    unit = np.float32(_UNIT)
+    top = np.float32(2.0)
+    low = np.float32(_SMALLEST)
+    zero = np.float32(0.0)
+    i0 = np.int64(0)
+    i1 = np.int64(0)
+    i2 = np.int64(0)
+    i3 = np.int64(0)
+    bad = np.int32(0)
+    for k0 in range(base, base + nnu, np.uint64(16)):
+        for j in range(16):   # a constant count: unrolled into whole vectors
+            k = k0 + np.uint64(j)
+            u0 = samp[0, k]
+            u1 = samp[1, k]
+            u2 = samp[2, k]
+            u3 = samp[3, k]
+            # NaN fails the size test; a sample that fails is converted as 0, so that the
+            # conversion to int64 is always defined
+            g0 = (abs(u0) <= top) & ((abs(u0) >= low) | (u0 == zero))
+            g1 = (abs(u1) <= top) & ((abs(u1) >= low) | (u1 == zero))
+            g2 = (abs(u2) <= top) & ((abs(u2) >= low) | (u2 == zero))
+            g3 = (abs(u3) <= top) & ((abs(u3) >= low) | (u3 == zero))
+            bad |= np.int32(not (g0 & g1 & g2 & g3))
+            i0 += np.int64((u0 if g0 else zero) * unit)
+            i1 += np.int64((u1 if g1 else zero) * unit)
+            i2 += np.int64((u2 if g2 else zero) * unit)
+            i3 += np.int64((u3 if g3 else zero) * unit)
+    return (bad == 0, np.float64(i0) * _PER_UNIT, np.float64(i1) * _PER_UNIT,
+            np.float64(i2) * _PER_UNIT, np.float64(i3) * _PER_UNIT)
+
 
 @njit
 def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes):
@@ -67,6 +114,7 @@ def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes):
     samp = ts.samp[0]
     nnu = np.uint64(nn)
     twu = np.uint64(tw)
+    by16 = nn % 16 == 0   # N = 4 (the default) or 8: _exact_sums's blocks of 16
     for y in range(th):
         prow = np.uint64(y * pitch)
         for c in range(4):
@@ -76,16 +124,19 @@ def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes):
         for x in range(twu):
             b = split[prow + x]
             if b >= 0:
-                acc0 = 0.0
-                acc1 = 0.0
-                acc2 = 0.0
-                acc3 = 0.0
                 base = np.uint64(b) * nnu
-                for k in range(base, base + nnu):
-                    acc0 += samp[0, k]
-                    acc1 += samp[1, k]
-                    acc2 += samp[2, k]
-                    acc3 += samp[3, k]
+                ok, acc0, acc1, acc2, acc3 = _exact_sums(samp, base, nnu) if by16 else \
+                    (False, 0.0, 0.0, 0.0, 0.0)
+                if not ok:
+                    acc0 = 0.0
+                    acc1 = 0.0
+                    acc2 = 0.0
+                    acc3 = 0.0
+                    for k in range(base, base + nnu):
+                        acc0 += samp[0, k]
+                        acc1 += samp[1, k]
+                        acc2 += samp[2, k]
+                        acc3 += samp[3, k]
                 rgba[0, x] = acc0 / nn
                 rgba[1, x] = acc1 / nn
                 rgba[2, x] = acc2 / nn
