@@ -9,7 +9,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from tilerast.limits import FIXED_ONE, GUARD_PX, MAX_SAMPLE_RATE
-from tilerast.raster_tri import HALF, triangle_edges, triangle_span
+from tilerast.raster_tri import HALF, span_next, span_start, triangle_edges, triangle_span
 
 LATTICE = GUARD_PX * FIXED_ONE   # a setup vertex, in 1/FIXED_ONE px, is within +-LATTICE
 
@@ -77,3 +77,25 @@ def test_span_bound_at_a_large_quotient_edge(a, sign, n, k, rem):
     edges[2] = (0, 0, 0)
     args = (stride, HALF, 0, -k - 8, -k + 8)   # the bound is near -k
     assert_same_span(triangle_span(edges, *args), span_twin(edges, *args))
+
+
+@settings(max_examples=1500, deadline=None)
+@given(xy=st.lists(coord, min_size=6, max_size=6), n=st.integers(1, MAX_SAMPLE_RATE),
+       row=st.integers(-LATTICE, LATTICE), near=st.booleans(),
+       k0=st.integers(-(1 << 20), 1 << 20), width=st.integers(0, 512),
+       rows=st.integers(1, 40))
+def test_span_stepping_matches_exact_division_row_after_row(xy, n, row, near, k0, width, rows):
+    """span_start / span_next, the bounds stepped down consecutive sample rows as a DDA,
+    against the twin's division at every row."""
+    edges = np.zeros((3, 3), np.int64)
+    assume(triangle_edges(np.array(xy, np.int64), n, edges))
+    if near:   # rows through the triangle, from above its top vertex
+        row = min(xy[1], xy[3], xy[5]) - FIXED_ONE + row % (64 * FIXED_ONE)
+        k0 = ((xy[0] + xy[2] + xy[4]) // 3) * n // FIXED_ONE - width // 2
+    py = (row // FIXED_ONE) * FIXED_ONE * n + HALF
+    state = span_start(edges, py)
+    window = (k0 * n, (k0 + width) * n)
+    for j in range(rows):
+        lo, hi, state = span_next(state, *window)
+        assert_same_span((lo, hi), span_twin(edges, FIXED_ONE, HALF, py + j * FIXED_ONE,
+                                             *window))

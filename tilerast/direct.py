@@ -19,7 +19,7 @@ from .blend import bit_run, blend_pixels, blend_run, materialize
 from .intdiv import floor_div, log2_or_minus1
 from .jit import njit
 from .limits import FIXED_ONE
-from .raster_tri import HALF, triangle_edges, triangle_span
+from .raster_tri import HALF, span_next, span_start, triangle_edges, triangle_span
 
 
 @njit
@@ -44,6 +44,7 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
     nshift = log2_or_minus1(n)
     slo = np.empty(n, np.int64)
     shi = np.empty(n, np.int64)
+    span = span_start(edges, y0 * step + HALF)   # (aliased draws take triangle_span)
     for y in range(y0, y1):
         prow = (y - oy) * pitch - ox
         if aliased:  # the pixel centre decides for all N*N samples
@@ -58,8 +59,7 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
         a0 = x1
         a1 = x0
         for sy in range(n):
-            lo, hi = triangle_span(edges, FIXED_ONE, HALF, y * step + FIXED_ONE * sy + HALF,
-                                   x0 * n, x1 * n)
+            lo, hi, span = span_next(span, x0 * n, x1 * n)
             slo[sy] = lo
             shi[sy] = hi
             if lo >= hi:
@@ -74,7 +74,8 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
         if f0 >= f1:
             f0 = a1
             f1 = a1
-        blend_run(col, split, samp, prow + f0, prow + f1, nn, color)
+        if f0 < f1:   # (each call of a kernel taking arrays costs reference counts)
+            blend_run(col, split, samp, prow + f0, prow + f1, nn, color)
         # the pixels at the span ends, [a0, f0) and [f1, a1): none has all N*N samples
         nb = 0
         x = a0
@@ -94,4 +95,5 @@ def draw_triangle_direct(xy, bbox, aliased, n, ox, oy, tw, th, pitch, edges, ts,
                 bits[nb] = m
                 nb += 1
             x += 1
-        blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, nb)
+        if nb:
+            blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, nb)
