@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .blend import bit_run, blend_pixels, blend_run, covered, full_bits, materialize
+from .blend import EVENODD, bit_run, blend_pixels, blend_run, covered, full_bits, materialize
 from .intdiv import ceil_div, floor_div, log2_or_minus1
 from .jit import njit, njit_inline
 from .limits import FIXED_ONE
@@ -94,17 +94,19 @@ def _crossings(row_start, acc, dirty, dlist, dcount, x0, y0, x1, y1, left, top, 
         if r >= step:
             r -= step
             q += 1
+        # the indices are >= 0: unsigned, without the wrap-around of a negative index
         if k <= 0:
-            row_start[j] += d
+            row_start[np.uint64(j)] += d
         elif k < cols:
             y = floor_div(j, m, mshift)
             x = floor_div(k, m, mshift)
-            acc[(y * apitch + k) * m + j - y * m] += d
-            p = y * pitch + x
+            acc[np.uint64((y * apitch + k) * m + j - y * m)] += d
+            p = np.uint64(y * pitch + x)
             if dirty[p] == 0:
                 dirty[p] = 1
-                dlist[y * pitch + dcount[y]] = x
-                dcount[y] += 1
+                yu = np.uint64(y)
+                dlist[np.uint64(y * pitch + dcount[yu])] = x
+                dcount[yu] += 1
     return first, j0, j1
 
 
@@ -118,6 +120,28 @@ def _sort_row(dlist, c, base):
             dlist[base + j + 1] = dlist[base + j]
             j -= 1
         dlist[base + j + 1] = v
+
+
+@njit_inline
+def _block_bits4(acc, ab, w, rule):
+    """A 4 x 4 pixel's covered samples as bits (sample sy * 4 + sx), from its block of acc
+    at ab (crossings, column by column: acc[ab + sx * 4 + sy]) and the windings w (4,) of
+    its sample rows just left of it, which it steps past the pixel; the block is cleared.
+    The general loop of raster_path with constant counts and unsigned indices: unrolled,
+    without the negative-index checks of each access (the dearest part of the scanline
+    walk on c_strokes2k's strokes)."""
+    cb = np.uint64(0)
+    evenodd = rule == EVENODD
+    for sy in range(4):
+        ws = w[sy]
+        for sx in range(4):
+            ws += acc[ab + np.uint64(sx * 4 + sy)]
+            on = (ws & 1) != 0 if evenodd else ws != 0
+            cb |= np.uint64(on) << np.uint64(sy * 4 + sx)
+        w[sy] = ws
+    for k in range(16):
+        acc[ab + np.uint64(k)] = 0
+    return cb
 
 
 @njit
@@ -203,10 +227,13 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scrat
     uy0 = th
     uy1 = 0
     for y in range(floor_div(jstart, m, mshift), floor_div(jend, m, mshift)):
+        # unsigned indices: with signed ones LLVM made these few stores a vector scatter,
+        # for the wrap-around a negative index would take (2.5 % of the walk on c_strokes2k)
+        ym = np.uint64(y * m)
         for s in range(n):   # an aliased draw's one sample row stands for all N
-            w[s] = row_start[y * m + (s if m == n else 0)]
-        for s in range(m):
-            row_start[y * m + s] = 0
+            w[s] = row_start[ym + np.uint64(s if m == n else 0)]
+        for s in range(np.uint64(m)):
+            row_start[ym + s] = 0
         prow = y * pitch
         nd = dcount[y]
         if nd > 1:   # (a call taking arrays costs reference counts: not for every row)
@@ -286,6 +313,8 @@ def raster_path(edge_fx, edge_ids, lo, hi, backdrop, aliased, n, rect, st, scrat
                     for k in range(nn):
                         if vals[k] != 0:
                             add_sample(st, p, k, nn, vals[k])
+            elif m == 4:   # N = 4, the default: _block_bits4
+                cb = _block_bits4(acc, np.uint64(ab), w, rule)
             else:   # only which samples are covered matters: their bits, straight away
                 cb = np.uint64(0)
                 for sy in range(m):
