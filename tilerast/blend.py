@@ -167,8 +167,9 @@ def blend_run(col, split, samp, p0, p1, nn, color):
 @njit
 def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
     """Blend `color` over part of pixels pix[:count]: over the samples k of pixel pix[i]
-    whose bit (bits[i] >> k) & 1 is set. Each pixel gets its own N*N samples first, as
-    split_pixel gives them (written out here: a call per pixel cost more than the copy)."""
+    whose bit (bits[i] >> k) & 1 is set. A uniform pixel gets its own N*N samples, as
+    split_pixel gives them, blended as they are written (written out here: a call per pixel
+    cost more than the copy)."""
     ia = np.float32(1.0) - color[3]
     one = np.float32(1.0)
     zero = np.float32(0.0)
@@ -182,13 +183,19 @@ def blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, count):
             else:
                 s = nblk[l]
                 nblk[l] = s + 1
+            # every sample is the pixel's colour: the blended value is one per plane, and
+            # each sample is written once, as that or as the colour (one pass, not a copy
+            # and then a blend over it: the same arithmetic, so the same bits)
             k0 = np.uint64(s) * np.uint64(nn)
             for c in range(4):
-                v = col[c, p]
+                old = col[c, p]
+                new = color[c] + old * ia
                 cu = np.uint64(c)
                 for j in range(nn):
-                    samp[cu, k0 + np.uint64(j)] = v
+                    on = (m >> np.uint64(j)) & np.uint64(1)
+                    samp[cu, k0 + np.uint64(j)] = new if on else old
             split[p] = s
+            continue
         # A sample outside the mask gets 0 + old * 1, which is old (a colour is never -0):
         # arithmetic, not `new if bit else old`, which LLVM makes a masked store (vmaskmovps,
         # slow on this project's benchmark EPYC: 100 ns a pixel so, 58 this way). Unsigned indices,
@@ -311,7 +318,8 @@ def _cover_solid(st, ts, l, rule, color, nn, tile_w, rx0, ry0, rx1, ry1, pitch, 
                 nb += 1
         if start >= 0:
             blend_run(col, split, samp, start, p0 + xe, nn, color)
-        blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, nb)
+        if nb:   # (each call of a kernel taking arrays costs reference counts)
+            blend_pixels(col, split, samp, nblk, l, nn, color, pix, bits, nb)
         run_w[q + xe] = 0   # the end slot of a run that reaches the range's end
 
 
