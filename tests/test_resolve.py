@@ -93,8 +93,8 @@ def _samples(rng, kind, nn):
         v[rng.random((4, nn)) < 0.3] = rng.choice([1e-30, 2.0 ** -24, 3e-9])
     elif kind == 2:
         v[rng.random((4, nn)) < 0.3] = rng.choice([2.5, 1e6, -0.0, -0.75])
-    else:   # in alpha: the encoder indexes its table with a colour, which NaN would break
-        v[3, rng.integers(0, nn)] = np.nan
+    else:
+        v[rng.integers(0, 4), rng.integers(0, nn)] = np.nan
     return v
 
 
@@ -123,3 +123,27 @@ def test_a_split_pixels_mean_is_the_in_order_float64_sum_bit_for_bit(n):
     resolve_tile(ts, nn, 0, 0, T, 1, T, encode_lut("linear"), frame, frame_words(frame), rgba,
                  np.empty((4, T), np.int32))
     assert np.array_equal(rgba.view(np.int64), want.view(np.int64))   # NaN's bits too
+
+
+def test_a_nan_colour_resolves_as_zero_not_outside_the_table():
+    """A colour that is NaN (of a split pixel's mean, or of a whole tile) is encoded as 0:
+    its table index would otherwise be int32(NaN), far outside the table."""
+    lut = encode_lut("srgb")
+    ts = new_tile_state(1, T, 2)
+    ts.mode[0] = 1
+    ts.col[0, :, :] = np.array([0.5, 0.25, 0.125, 0.5], np.float32)[:, None]
+    ts.split[0, 3] = 0
+    ts.samp[0, :, 0:4] = np.array([[np.nan] * 4, [0.25] * 4, [0.125] * 4, [0.5] * 4],
+                                  np.float32)
+    ts.nblk[0] = 1
+    frame = np.zeros((T, T, 4), np.uint8)
+    resolve_tile(ts, 4, 0, 0, T, T, T, lut, frame, frame_words(frame), np.empty((4, T)),
+                 np.empty((4, T), np.int32))
+    want = (lut[0], *frame[0, 2, 1:])   # pixel 2: the same G, B, A, red 0.5
+    assert tuple(frame[0, 3]) == want
+    ts.mode[0] = 0
+    ts.const[0] = (np.nan, 0.25, 0.125, 0.5)
+    frame[:] = 77
+    resolve_tile(ts, 4, 0, 0, T, T, T, lut, frame, frame_words(frame), np.empty((4, T)),
+                 np.empty((4, T), np.int32))
+    assert (frame == np.array(want, np.uint8)).all()

@@ -35,7 +35,7 @@ def encode_pixel(r, g, b, a, lut, out, y, x):
     inv = 1.0 / a
     for c, v in enumerate((r, g, b)):
         s = v * inv
-        s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
+        s = 0.0 if not (s >= 0.0) else (1.0 if s > 1.0 else s)   # NaN: 0 (see below)
         out[y, x, c] = lut[int(s * top + 0.5)]
     aa = 1.0 if a > 1.0 else a
     out[y, x, 3] = int(aa * 255.0 + 0.5)
@@ -147,7 +147,8 @@ def resolve_tile(ts, nn, ox, oy, tw, th, pitch, lut, out, words, rgba, codes):
             for c in range(3):
                 cu = np.uint64(c)
                 v = rgba[cu, x] * inv
-                v = 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
+                # NaN is clamped to 0 too: its code would index outside the table
+                v = 0.0 if not (v >= 0.0) else (1.0 if v > 1.0 else v)
                 codes[cu, x] = np.int32(v * top + 0.5)
             aa = 1.0 if a > 1.0 else a
             codes[3, x] = np.int32(aa * 255.0 + 0.5) if a > 0.0 else np.int32(0)
