@@ -6,8 +6,8 @@ into. Output: the layer's pixels and samples blended in place.
 
 A draw made of a single triangle cannot overlap itself, so its coverage is just "inside the
 triangle": there is nothing to count. The row spans are the same exact integer intervals
-`raster_tri.raster_triangle` computes (`triangle_span`), whole pixels are blended as a run of the
-planar row and only the pixels at the ends of the spans are blended per sample, so the
+`raster_tri.raster_triangle` computes (`span_start` / `span_next`: `triangle_span`'s
+bounds, stepped down the sample rows), whole pixels are blended as a run of the planar row and only the pixels at the ends of the spans are blended per sample, so the
 result is bit for bit what stencil-then-cover gives, without writing, summing and clearing
 the stencil over the triangle's box (b_tris10k: most of each box is outside its triangle).
 """
