@@ -8,9 +8,11 @@ what the one-element readers give for its attribute:
 - `prime_paints()`: the `#rrggbb` fill and stroke attributes of the tree put into the style
   layer's value cache (style.prime_paints), where compute_style then finds them.
 Each kind is read on its first request, for every element of the tree that has the
-attribute, so a walk over part of the tree (a <use> target, a forked part of the walk)
-gets the same values; a kind with fewer than MIN_BATCH values is left to the one-element
-readers. An element or text that the batch does not read (another tree's, an invalid or
+attribute, so a walk over part of the tree (a <use> target) gets the same values; a kind
+with fewer than MIN_BATCH values is left to the one-element readers. `scope(skip)` limits
+the reading to the elements outside the subtrees of `skip`: a run of a walk in parts
+(frontend.resolve_parallel) reads its own elements' values, not the whole document's in
+every process; an element outside the scope gets the one-element reader's value. An element or text that the batch does not read (another tree's, an invalid or
 unusual value, one changed since) goes to the one-element reader.
 
 Why: a many-element document spends most of its resolve time in Python per element;
@@ -50,14 +52,26 @@ class DocumentValues:
 
     def __init__(self, root):
         self.root = root
+        self.skip = frozenset()
         self._transforms: dict | None = None   # element -> (its text, its Affine)
         self._points: dict | None = None       # element -> (its text, (points, None))
 
+    def scope(self, skip: frozenset) -> None:
+        """Read values from now on only for the elements outside `skip`'s subtrees."""
+        self.skip = skip
+        self._transforms = self._points = None
+
+    def _elements(self):
+        """The elements of the scope, in no particular order."""
+        if not self.skip:
+            return self.root.iter()
+        return _outside(self.root, self.skip)
+
     def prime_paints(self) -> None:
-        """The document's `#rrggbb` fill and stroke attributes into the style layer's value
+        """The scope's `#rrggbb` fill and stroke attributes into the style layer's value
         cache at once (style.prime_paints)."""
         fills, strokes = set(), set()
-        for el in self.root.iter():
+        for el in self._elements():
             attrib = el.attrib
             if "fill" in attrib:
                 fills.add(attrib["fill"])
@@ -69,7 +83,7 @@ class DocumentValues:
     def transform(self, el):
         text = el.get("transform")
         if self._transforms is None:
-            els = [e for e in self.root.iter() if "transform" in e.attrib]
+            els = [e for e in self._elements() if "transform" in e.attrib]
             texts = [e.get("transform") for e in els]
             # each distinct text once: a document may repeat one list thousands of times
             distinct = list(dict.fromkeys(texts))
@@ -83,13 +97,24 @@ class DocumentValues:
     def points(self, el):
         text = el.get("points")
         if self._points is None:
-            els = [e for e in self.root.iter() if e.get("points") and
+            els = [e for e in self._elements() if e.get("points") and
                    (e.tag == "polygon" or e.tag == "polyline")]
             texts = [e.get("points") for e in els] if len(els) >= MIN_BATCH else []
             self._points = {e: (t, (p, None)) for e, t, p in zip(els, texts, point_lists(texts))
                             if p is not None}
         got = self._points.get(el)
         return got[1] if got is not None and got[0] is text else parse_points(text)
+
+
+def _outside(root, skip: frozenset) -> list:
+    """The elements of `root`'s tree that are not in `skip` or below an element of it."""
+    out, stack = [], [root]
+    while stack:
+        el = stack.pop()
+        if el not in skip:
+            out.append(el)
+            stack.extend(el)
+    return out
 
 
 def _bad_lists(joined: str, offsets: np.ndarray) -> set:

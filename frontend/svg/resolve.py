@@ -103,7 +103,6 @@ class _Resolver:
         self.size = (100.0, 100.0)   # the viewport of the element being resolved
         self.effects = Effects(self, root)
         self.values = DocumentValues(root)
-        self.values.prime_paints()
         self.skip = frozenset()   # run(skip=): elements passed over, with their subtrees
 
     def close(self) -> None:
@@ -316,6 +315,8 @@ class _Resolver:
         over where the document draws them (not in <use> copies): frontend.svg.deferred
         resolves a document in runs so, each run skipping the others'."""
         self.skip = skip
+        self.values.scope(skip)
+        self.values.prime_paints()
         w, h, vb = intrinsic_size(root)
         style = compute_style(root, INITIAL, self.sheet)
         root_t = Affine()

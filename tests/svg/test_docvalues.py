@@ -118,6 +118,25 @@ def test_document_values_are_the_one_element_readers():
             assert got[0].shape == ref[0].shape
 
 
+def test_a_scope_reads_only_its_elements_and_gives_the_same_values():
+    many = "".join('<g transform="translate(%d 4)"><polygon points="%d 2 3 4 5 1"/></g>'
+                   % (k, k) for k in range(2 * MIN_BATCH))
+    root, _ = parse_document(_DOC.replace(b"<rect/>", many.encode()))
+    values = DocumentValues(root)
+    skipped = list(root)[:MIN_BATCH // 2]   # a quarter of the batch groups, with their subtrees
+    values.scope(frozenset(skipped))
+    values.transform(root)
+    values.points(root)
+    inside = {el for g in skipped for el in g.iter()}
+    assert inside and not inside & (values._transforms.keys() | values._points.keys())
+    assert len(values._transforms) >= MIN_BATCH
+    for el in root.iter():
+        assert _bits(values.transform(el)) == _bits(parse_transform(el.get("transform")))
+        if el.tag in ("polygon", "polyline"):
+            got, ref = values.points(el), parse_points(el.get("points"))
+            assert got[1] == ref[1] and got[0].tobytes() == ref[0].tobytes()
+
+
 def test_prime_paints_gives_parse_paints_values():
     fills = {"#0ec7dd", "#FFFFFF", "#a1B2c3", "#abc", " #123456", "#12345g", "red", "#1234567"}
     strokes = {"#FFFFFF", "#00ff00", "blue"}
