@@ -37,7 +37,11 @@ def main() -> int:
     ap.add_argument("--table", action="store_true")
     ap.add_argument("--llvm", action="store_true",
                     help="also time what each compile spends in LLVM (costs ~5 %% more)")
+    ap.add_argument("--passes", action="store_true",
+                    help="also sum the CPU s of each of numba's compiler passes, exclusive of "
+                         "the callees compiled inside them and of LLVM (implies --llvm)")
     args = ap.parse_args()
+    args.llvm = args.llvm or args.passes
     t0 = time.perf_counter()
     c0 = time.process_time()
     os.environ.setdefault("TILERAST_AOT", "0")   # numba's JIT, whatever the cache holds
@@ -48,16 +52,37 @@ def main() -> int:
     compiles, stack = [], []
 
     llvm = [0, 0.0]   # the LLVM lock's nesting depth, when it was taken
+    # the passes running now, innermost last: [pass name, start, CPU s of what ran inside it
+    # and is counted elsewhere (callees' compiles, LLVM)]
+    passes: list = []
+    by_pass: dict = defaultdict(float)
+
+    def inside_pass(took):   # took CPU s, counted elsewhere, ran inside the innermost pass
+        if passes and passes[-1] is not None:
+            passes[-1][2] += took
+
+    class PassListener(ev.Listener):
+        def on_start(self, event):
+            passes.append([event.data["name"].split(" [")[0], time.thread_time(), 0.0])
+
+        def on_end(self, event):
+            name, start, elsewhere = passes.pop()
+            took = time.thread_time() - start
+            by_pass[name] += took - elsewhere
+            inside_pass(took)
 
     class Listener(ev.Listener):
         def on_start(self, event):
             stack.append([time.thread_time(), 0.0, 0.0])
+            passes.append(None)   # a callee's passes are not its caller's
 
         def on_end(self, event):
             start, children, in_llvm = stack.pop()
+            passes.pop()
             took = time.thread_time() - start
             if stack:
                 stack[-1][1] += took
+            inside_pass(took)
             d = event.data["dispatcher"]
             name = f"{d.py_func.__module__}.{d.py_func.__qualname__}"
             sig = "(" + ", ".join(map(str, event.data["args"])) + ")"
@@ -74,12 +99,18 @@ def main() -> int:
 
         def on_end(self, event):
             llvm[0] -= 1
-            if llvm[0] == 0 and stack:
-                stack[-1][2] += time.thread_time() - llvm[1]
+            if llvm[0] == 0:
+                took = time.thread_time() - llvm[1]
+                by_pass["LLVM (all of it, inside any pass)"] += took
+                if stack:
+                    stack[-1][2] += took
+                inside_pass(took)
 
     ev.register("numba:compile", Listener())
     if args.llvm:
         ev.register("numba:llvm_lock", LLVMListener())
+    if args.passes:
+        ev.register("numba:run_pass", PassListener())
     if args.what == "scene":
         from frontend.cli import main as cli
         with tempfile.TemporaryDirectory() as tmp:
@@ -94,7 +125,8 @@ def main() -> int:
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     print(json.dumps({"wall": round(wall, 2), "cpu": round(cpu, 2),
-                      "numba_import": round(t_import, 2), "compiles": compiles}))
+                      "numba_import": round(t_import, 2), "compiles": compiles,
+                      "passes": {k: round(v, 3) for k, v in by_pass.items()}}))
     if args.table:
         per = defaultdict(lambda: [0, 0.0, 0.0])
         for name, _, _, excl, in_llvm in compiles:
@@ -110,6 +142,8 @@ def main() -> int:
               f"{tree:.1f} of them the tile kernel's tree", file=sys.stderr)
         for name, (n, s, s_llvm) in sorted(per.items(), key=lambda kv: -kv[1][1])[:40]:
             print(f"{s:7.2f} s ({s_llvm:6.2f} LLVM) {n:3d}x {name}", file=sys.stderr)
+        for name, s in sorted(by_pass.items(), key=lambda kv: -kv[1])[:15]:
+            print(f"{s:7.2f} s  pass {name}", file=sys.stderr)
     return 0
 
 
