@@ -38,7 +38,7 @@ import zlib
 
 import numpy as np
 
-from . import kernel_cache
+from . import jit_link, kernel_cache
 from .kernel_cache import OPTIONS   # noqa: F401 (tilerast.aot compiles with them)
 
 AOT_ENV = "TILERAST_AOT"   # "0": no ahead-of-time kernels; "record": tilerast.aot's harvest
@@ -149,6 +149,7 @@ def load_numba():
         from numba.core import config
         from numba.extending import typeof_impl
         config.CACHE_DIR = CACHE_DIR
+        jit_link.install()
 
         @typeof_impl.register(Kernel)
         def _typeof_kernel(val, c):   # a kernel calling a Kernel calls its dispatcher
@@ -277,10 +278,22 @@ def _entry_class():
                                 f.__closure__)
                     g.__kwdefaults__, g.__doc__ = f.__kwdefaults__, f.__doc__
                     g.__qualname__ = f.__qualname__ + IN_KERNELS
+                    inline = self.targetoptions.get("inline", "never")
                     inner = self._in_kernels = _by_types(_numba.njit(
-                        **OPTIONS, no_cpython_wrapper=True,
-                        inline=self.targetoptions.get("inline", "never"))(g))
+                        **OPTIONS, no_cpython_wrapper=True, inline=inline)(g))
+                    module = sys.modules.get(f.__module__)
+                    named = getattr(module, f.__name__, None)
+                    if inline == "never" and getattr(named, "_dispatcher", named) is self:
+                        inner.__class__ = InKernels   # reloadable by name: may be shared
                 return inner
+
+        class InKernels(registry.CPUDispatcher):
+            """A kernel's version for calls from kernels: a big one is called by symbol
+            (tilerast.jit_link)."""
+
+            def add_overload(self, cres):
+                super().add_overload(cres)
+                jit_link.mark_shared(cres, self.py_func, self.py_func.__name__)
 
         _ENTRY_CLASS = Entry
     return _ENTRY_CLASS
