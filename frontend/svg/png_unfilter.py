@@ -47,7 +47,10 @@ def _unfilter_span(f, src, s0, cur, prev, k0, k1, bpp):
     """cur[k0:k1] rebuilt from src[s0:s0 + k1 - k0] under filter f; cur[:k0] already done."""
     d = s0 - k0   # src index of row byte k
     if f == 0:
-        cur[k0:k1] = src[s0:s0 + k1 - k0]
+        # a loop, not a slice assignment: that compiles numba's shape-mismatch error, whose
+        # message formatting was a fifth of this kernel's compile (LLVM makes both a memcpy)
+        for k in range(k0, k1):
+            cur[k] = src[d + k]
     elif f == 2:
         # on slices, which LLVM vectorises (indexed as the other filters are, it did not:
         # 2x slower; Up is the filter of most rows of a photograph)
