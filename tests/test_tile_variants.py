@@ -22,9 +22,17 @@ SCENES = {
               '<path d="M0 0 L80 60 L0 60 L20 40 L5 5 Z" fill="#0a0" fill-opacity="0.5"/></svg>',
     1: HEAD + '<polygon points="2,3 70,10 30,55" fill="#c0c" fill-opacity="0.6"/>'
               '<rect x="10" y="10" width="60" height="40" fill="#fc0" fill-opacity="0.8"/>'
+              '<polygon points="60,2 78,40 40,50" fill="#0cc"/></svg>',
+    2: HEAD + '<polygon points="2,3 70,10 30,55" fill="#c0c" fill-opacity="0.6"/>'
+              '<rect x="10" y="10" width="60" height="40" fill="#fc0" fill-opacity="0.8"/>'
               '<path d="M0 30 L80 31" stroke="#000" stroke-width="0.3"/>'
               '<polygon points="60,2 78,40 40,50" fill="#0cc"/></svg>',
-    2: HEAD + '<defs><linearGradient id="g"><stop offset="0" stop-color="red"/>'
+    3: HEAD + '<defs><linearGradient id="g"><stop offset="0" stop-color="red"/>'
+              '<stop offset="1" stop-color="blue" stop-opacity="0.4"/></linearGradient></defs>'
+              '<circle cx="40" cy="30" r="25" fill="url(#g)"/>'
+              '<rect x="0" y="0" width="80" height="60" fill="url(#g)" fill-opacity="0.3"/>'
+              '<polygon points="2,3 70,10 30,55" fill="#c0c" fill-opacity="0.6"/></svg>',
+    4: HEAD + '<defs><linearGradient id="g"><stop offset="0" stop-color="red"/>'
               '<stop offset="1" stop-color="blue" stop-opacity="0.4"/></linearGradient></defs>'
               '<circle cx="40" cy="30" r="25" fill="url(#g)"/>'
               '<rect x="0" y="0" width="80" height="60" fill="url(#g)" fill-opacity="0.3"/>'
@@ -51,10 +59,13 @@ def _draw(job, variant):
     return out, counts[:, :4]
 
 
-def test_variants_nest_and_the_last_is_full():
+def test_each_variant_can_be_chosen_and_the_last_is_full():
+    """No variant has every feature of a later one (the later would never be the first that
+    covers a frame)."""
     assert tile.VARIANTS[-1] == tile.FULL == (True,) * len(tile.FEATURES)
-    for smaller, larger in zip(tile.VARIANTS, tile.VARIANTS[1:]):
-        assert all(b or not a for a, b in zip(smaller, larger)) and smaller != larger
+    for i, earlier in enumerate(tile.VARIANTS):
+        for later in tile.VARIANTS[i + 1:]:
+            assert not all(a or not b for a, b in zip(earlier, later))
 
 
 @pytest.mark.parametrize("needs", list(itertools.product((False, True), repeat=4)))

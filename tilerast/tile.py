@@ -43,12 +43,17 @@ BIG = np.iinfo(np.int32).max
 # never compiled. The features, in the kernel's argument order: triangle entries, hairline
 # segments, image or gradient paints, layers (groups, clips, masks, blend modes).
 FEATURES = ("tris", "hairlines", "shaded", "layers")
-# What a frame holds rounds up to the first of these that has it all, each one the one before
-# plus more: four compiled variants at most, not one per combination (sixteen), and the
-# last has every feature, the kernel `tilerast compile` builds and the compiled module serves.
+# What a frame holds rounds up to the first of these that has it all, cheapest first (none
+# has all of a later one's features): six compiled variants at most, not one per combination
+# (sixteen), and the last has every feature, the kernel `tilerast compile` builds and the
+# compiled module serves. Hairlines (raster_line, cover_hairline: 3-4 s of a first render's
+# compile) are a variant's only when the frame draws them: images and thick strokes are
+# triangles and paths.
 VARIANTS = ((False, False, False, False),   # solid fills of paths (a_rect, e_xform, text)
-            (True, True, False, False),     # + triangles and hairlines (b_tris10k, strokes)
-            (True, True, True, False),      # + images and gradients (d_image8x)
+            (True, False, False, False),    # + triangles (b_tris10k)
+            (True, True, False, False),     # + triangles and hairlines (f_tigerlike)
+            (True, False, True, False),     # + triangles, images and gradients (d_image8x)
+            (True, True, True, False),      # + all three
             (True, True, True, True))       # + layers: the full kernel
 FULL = VARIANTS[-1]
 _called: set = set()   # the variants this process called (and so compiled or loaded)
