@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from tilerast import jit_link
+
 # a callee far over SHARED_MIN_INSTRUCTIONS: one line of arithmetic per term
 TERMS = 80
 BIG = "from tilerast.jit import njit\n\n\n@njit\ndef big(x, k):\n    acc = 0.0\n" + "".join(
@@ -59,6 +61,8 @@ def _run(tmp: Path, cache: Path, *argv: str) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.skipif(not jit_link.supported(),
+                    reason="tilerast.jit_link is off on numba versions it was not tested on")
 def test_a_big_callee_is_called_by_symbol_from_a_fresh_compile_and_from_the_cache(tmp_path):
     (tmp_path / "bigmod.py").write_text(BIG)
     (tmp_path / "callermod.py").write_text(CALLER)

@@ -1,7 +1,8 @@
 """Big kernels called from other kernels are linked by symbol, not compiled again into each.
 
 Input: `install()` once numba is imported (tilerast.jit.load_numba), and `mark_shared(cres,
-kernel)` on each compile or cache load of a kernel's version for calls from other kernels.
+kernel)` on each compile or cache load of a kernel's version for calls from other kernels
+(install does nothing on a numba version outside TESTED_NUMBA).
 Output: numba's JIT code libraries, as numba makes them, except that a caller of a big kernel
 calls its machine code through its symbol where numba linked the callee's whole optimised
 module into the caller and ran LLVM's module passes and code generation over it again, at
@@ -33,7 +34,17 @@ import importlib
 # constant arguments: at 400 instructions no call site was inlined.
 SHARED_MIN_INSTRUCTIONS = 400
 
+# numba versions whose code-library internals this module was written and tested against
+# (JITCodeLibrary's _reload_init, _shared_module, _get_module_for_linking): on any other,
+# numba links every callee itself, as it does without this module
+TESTED_NUMBA = ("0.68",)
+
 _installed = False
+
+
+def supported() -> bool:
+    import numba
+    return ".".join(numba.__version__.split(".")[:2]) in TESTED_NUMBA
 
 
 class SharedRef:
@@ -78,7 +89,7 @@ def mark_shared(cres, py_func, name: str) -> None:
 def install() -> None:
     """Make numba's JIT code generator build its libraries as `_library_class` below."""
     global _installed
-    if _installed:
+    if _installed or not supported():
         return
     from numba.core import codegen, registry
 
