@@ -18,9 +18,10 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
     tilerast compile [--force]     the kernels, ahead of time: renders then start faster
 
 A PNG is written to a temporary file beside its destination and renamed into place, so a
-failed render never leaves half a file nor destroys an existing one. A render that ran on
-numba's JIT then starts the kernels' ahead-of-time compile in the background, once
-(tilerast.aot.start_background_build; TILERAST_BACKGROUND_COMPILE=0 turns it off). Start-up
+failed render never leaves half a file nor destroys an existing one; once it is in place, a
+render of one file ends the process at once (_exit_now: no interpreter teardown). A render
+that ran on numba's JIT then starts the kernels' ahead-of-time compile in the background,
+once (tilerast.aot.start_background_build; TILERAST_BACKGROUND_COMPILE=0 turns it off). Start-up
 imports only what the file needs: numpy and the kernels are imported by main, the tile
 pool, directory mode and the fonts where they are used.
 """
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import os
 import sys
 import time
 import warnings
@@ -210,6 +212,8 @@ def cmd_render(a, startup_done=lambda: None) -> int:
     for src, dst in _jobs(Path(a.input[0]), Path(a.output)):
         _render_one(src, dst, a, settings, None)
     _compile_in_background(a.quiet)
+    global _ends_now
+    _ends_now = True
     return 0
 
 
@@ -246,15 +250,42 @@ def main(argv: list[str] | None = None) -> int:
     # interpreter's own collections would walk them all once more (0.1-0.2 s): a process
     # that ends with main freezes them first, as nothing needs them collected (the memory
     # goes back with the process).
+    global _ends_now
+    _ends_now = False
     collecting = gc.isenabled()
     gc.disable()
     try:
-        return _main(argv, gc.enable if collecting else lambda: None)
+        rc = _main(argv, gc.enable if collecting else lambda: None)
     finally:
         if argv is None:
             gc.freeze()
         if collecting:
             gc.enable()
+    if argv is None and _ends_now:
+        _exit_now(rc)
+    return rc
+
+
+# Set by a render of one file, once its output is closed (and renamed into place): nothing
+# the process holds after that is of use to anyone (see _exit_now).
+_ends_now = False
+
+
+def _exit_now(rc: int) -> None:
+    """End the process at once, once a single file's render has written its output: the
+    interpreter's teardown (every module and object freed, multiprocessing's exit hook
+    joining the pool's workers) took 55-70 ms of the command's wall time after the PNG was
+    complete (b_tris10k at 4096^2: bench/RESULTS.md, "The whole command's timeline"). The
+    atexit hooks there are by then are multiprocessing's (it joins workers that end on
+    their own anyway: tilerast.pool.leave) and logging's (no handler is configured): none
+    writes anything. What must not be lost is flushed: stdout (a PNG on standard output)
+    and stderr (warnings, --timings)."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):   # a closed pipe: nothing more can reach it
+            pass
+    os._exit(rc)
 
 
 def _failures() -> tuple:

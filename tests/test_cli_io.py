@@ -136,3 +136,26 @@ def test_dash_reads_standard_input_and_writes_standard_output(tmp_path):
                        input=svg, capture_output=True, env=env, timeout=600)
     assert r.returncode == 0 and np.array_equal(
         np.asarray(Image.open(tmp_path / "x.png").convert("RGBA")), got)
+
+
+def test_a_command_that_ends_at_once_loses_no_output(tmp_path):
+    """One file's render ends the process as soon as its PNG is in place (frontend.cli's
+    _exit_now), here after a frame drawn on a pool whose workers it does not wait for: the
+    exit status, the --timings line on stderr and the whole PNG are all there."""
+    # 450 translucent circles over each other: at 2048^2, enough work for a pool of two
+    body = "".join(f'<circle cx="{i * 37 % 512}" cy="{i * 53 % 512}" r="{60 + i % 90}" '
+                   f'fill="#{i * 2654435761 % 0xFFFFFF:06x}" fill-opacity="0.5"/>'
+                   for i in range(450))
+    src = tmp_path / "circles.svg"
+    src.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" width="512" height="512">'
+                   f'{body}</svg>')
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    out = tmp_path / "x.png"
+    r = subprocess.run([sys.executable, "-m", "frontend.cli", "render", str(src), "-o",
+                        str(out), "--width", "2048", "--workers", "2", "--timings"],
+                       capture_output=True, env=env, timeout=600)   # a hang guard
+    assert r.returncode == 0, r.stderr.decode()[-2000:]
+    lines = r.stderr.decode().splitlines()
+    assert len(lines) == 1 and "encode=" in lines[0] and lines[0].endswith("workers=2")
+    assert np.array_equal(np.asarray(Image.open(out).convert("RGBA")),
+                          render_svg(src, 2048, workers=1))

@@ -21,9 +21,16 @@ FEATURE_PACKAGES = ("uharfbuzz", "fontTools", "tinycss2", "cssselect2", "dask", 
 FEATURE_MODULES = ("frontend.text.build", "frontend.filters.chain",
                    "frontend.svg.filter_primitives", "frontend.text.fontdb",
                    "frontend.text.sfnt", "tilerast.pool")
+# A render of one file ends its process at once (frontend.cli._exit_now, os._exit): the
+# modules are printed there, or after main where it returns
 CHILD = """
-import runpy, sys
+import os, runpy, sys
 sys.argv = ["tilerast", "render", sys.argv[1], "-o", sys.argv[2]]
+exit_now = os._exit
+def noted_exit(rc):
+    print(" ".join(sorted(sys.modules)), flush=True)
+    exit_now(rc)
+os._exit = noted_exit
 try:
     runpy.run_module("frontend.cli", run_name="__main__")
 except SystemExit as e:

@@ -114,17 +114,39 @@ def become_worker() -> None:
         pass
 
 
+# The message that asks a worker to end without anyone waiting for it (see leave); None
+# asks it to end at once, for a parent that joins it
+LEAVE_LATER = "leave at the lowest priority"
+
+
 def parent_messages(conn):
     """The parent's messages on `conn`, one at a time; the worker process ends (exit 0)
-    when the parent sends None or the pipe closes."""
+    when the parent sends None, LEAVE_LATER or the pipe closes (see leave)."""
     while True:
         try:
             msg = conn.recv()
-        except (EOFError, OSError):
-            os._exit(0)
-        if msg is None:
-            os._exit(0)
+        except (EOFError, OSError):   # the parent is gone: nobody waits for this exit
+            leave(later=True)
+        if msg is None or msg == LEAVE_LATER:
+            leave(later=msg is not None)
         yield msg
+
+
+def leave(later: bool) -> None:
+    """End this worker; later=True: at the lowest priority (nice 19), for a worker nobody
+    waits for. Its exit, the kernel unmapping its copy of the parent (50-70 ms of CPU for a
+    parent with numba and a 4096^2 frame), then takes only CPU time nobody else wants: a
+    pool closed without waiting ends while its parent encodes the frame on both CPUs (the
+    CLI), and the exit no longer takes a CPU from that encode. As the worker maps the frame
+    meanwhile, the parent is seldom the last process to unmap it, and does not pay for
+    freeing its pages (bench/RESULTS.md, "The whole command's timeline"). A parent that
+    joins its workers (close with wait=True) sends None: they end at once."""
+    if later:
+        try:
+            os.nice(19)
+        except OSError:   # a priority that cannot be lowered: ends as it is
+            pass
+    os._exit(0)
 
 
 def _claim(counter, lock) -> int:
@@ -211,7 +233,8 @@ class TilePool:
         to exit and left to do so while the caller goes on; multiprocessing reaps it (at
         the next process started, or at exit). A worker's exit, the unmapping of its copy
         of the parent, took 50-70 ms of the command's wall time between the raster and the
-        PNG (f_tigerlike at 4096^2); it now overlaps the PNG's encode."""
+        PNG (f_tigerlike at 4096^2); it now runs at the lowest priority (leave), after the
+        PNG's encode has had the CPUs."""
         stop_workers(self._procs, self._conns, None if abandon else 1.0, join=wait or abandon)
         self._procs, self._conns = [], []
         # Dropped, not closed: frames handed out without a copy hold the mapping (numpy keeps
@@ -378,12 +401,12 @@ class TilePool:
 def stop_workers(procs: list, conns: list, grace: float | None, join: bool = True) -> None:
     """Ends forked workers: each is sent None (its exit message) and given `grace` seconds to
     leave, or, with grace=None, killed at once; a worker still alive then is killed. Then
-    their pipes are closed. join=False: only sent None, and their pipes closed (each ends
-    on its own: see TilePool.close). The tile pool and directory mode's file pool both end
-    so."""
+    their pipes are closed. join=False: only sent LEAVE_LATER, and their pipes closed (each
+    ends on its own, at the lowest priority: see leave). The tile pool and directory mode's
+    file pool both end so."""
     for c in conns:
         try:
-            c.send(None)
+            c.send(None if join else LEAVE_LATER)
         except OSError:
             pass
     for p in procs if join else ():
