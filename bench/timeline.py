@@ -210,12 +210,16 @@ def _report(tree, spans, root, stamps, args, load, timings) -> None:
     bounds = [(0.0, "start-up")] + [(m, n) for m, n in marks if n.endswith(("start", "end",
                                                                               "returned"))]
     bounds.append((1000 * (t1 - t0), "exit"))
+    # the running time of the pool's workers (the tree's other processes) per span
+    workers = [s for t in tids if tree[t] != root for s in spans[t]]
+    wrun, _ = _occupancy(workers, t0, t1, width)
     print("idle core time per span (ms):")
     for (a, na), (b, nb) in zip(bounds, bounds[1:]):
         i0, i1 = int(a / args.bin), int(b / args.bin)
         part = sum(idle[i0:i1]) * 1000
         if b - a >= 1:
-            print(f"  {na} .. {nb}: {b - a:.0f} ms wall, {part:.0f} ms idle core time")
+            print(f"  {na} .. {nb}: {b - a:.0f} ms wall, {part:.0f} ms idle core time, "
+                  f"workers running {1000 * sum(wrun[i0:i1]):.0f} ms")
     print(f"  total: {1000 * sum(idle):.0f} ms idle core time of "
           f"{CORES * 1000 * (t1 - t0):.0f}; busy {1000 * sum(run):.0f} ms, runnable but "
           f"not running {1000 * sum(wait):.0f} ms")

@@ -160,14 +160,23 @@ def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
 
 def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.commands import ImageFilter
-    from tilerast.png import write_png, write_png_atomic
-
-    from .api import render_file
-    from .progress import TileProgress
     filt = ImageFilter[a.filter.upper()]
     fonts = fonts_of(a)
     # the frame is written out before the pool renders the next one: no copy needed
     source = sys.stdin.buffer.read() if str(src) == STDIO else src
+    early = _early_pool(a, settings, source) if pool is None else None
+    try:
+        _render_and_write(source, src, dst, a, settings, early or pool, filt, fonts)
+    finally:   # its workers leave while this process goes on or ends (tilerast.pool.leave)
+        if early is not None:
+            early.close(wait=False)
+
+
+def _render_and_write(source, src: Path, dst: Path, a, settings, pool, filt, fonts) -> None:
+    from tilerast.png import write_png, write_png_atomic
+
+    from .api import render_file
+    from .progress import TileProgress
     with TileProgress(a.quiet) as bar:   # shown after a second of tiles on a pool
         r = render_file(source, width=a.width, height=a.height, scale=a.scale,
                         settings=settings, image_filter=filt, pool=pool, copy_frame=False,
@@ -188,6 +197,33 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     if a.timings:
         parts = " ".join(f"{k}={v * 1000:.1f}ms" for k, v in r.timings.items())
         print(f"tilerast: {src.name}: {parts} workers={r.result.workers_used}", file=sys.stderr)
+
+
+# A pool is forked before the parse (_early_pool) for a file of at least this many bytes,
+# whose parse alone outlasts the fork (b_tris10k's 0.97 MB parse in 0.18-0.27 s; a fork
+# about 10-20 ms), at an output of at least this many pixels, whose frame repays a pool
+# (tilerast.render.OWN_POOL_COST) unless it is nearly empty.
+EARLY_POOL_BYTES = 64 << 10
+EARLY_POOL_PIXELS = 1024 * 1024
+
+
+def _early_pool(a, settings, source):
+    """A TilePool forked now, before the parse, whose workers map the frame's pages while the
+    parent parses and flattens (TilePool.start_for), or None: for the compiled kernels, two
+    workers or more, a size given whole (--width and --height) within one frame (no blocks)
+    and an input big enough (EARLY_POOL_BYTES, EARLY_POOL_PIXELS)."""
+    from tilerast import jit
+
+    from .blocks import needs_blocks
+    w, h = a.width, a.height
+    if not (jit.AOT_LOADED and settings.worker_count > 1 and w and h):
+        return None
+    size = len(source) if isinstance(source, bytes) else source.stat().st_size
+    if size < EARLY_POOL_BYTES or w * h < EARLY_POOL_PIXELS or w * h > settings.max_pixels \
+            or needs_blocks(w, h):
+        return None
+    from tilerast.pool import TilePool
+    return TilePool(settings.worker_count).start_for(w, h)
 
 
 def cmd_render(a, startup_done=lambda: None) -> int:

@@ -138,17 +138,49 @@ def test_dash_reads_standard_input_and_writes_standard_output(tmp_path):
         np.asarray(Image.open(tmp_path / "x.png").convert("RGBA")), got)
 
 
+def _circles(path: Path, count: int) -> Path:
+    """`count` translucent circles over each other on a 512 x 512 canvas."""
+    body = "".join(f'<circle cx="{i * 37 % 512}" cy="{i * 53 % 512}" r="{60 + i % 90}" '
+                   f'fill="#{i * 2654435761 % 0xFFFFFF:06x}" fill-opacity="0.5"/>\n'
+                   for i in range(count))
+    path.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" width="512" height="512">'
+                    f'{body}</svg>')
+    return path
+
+
+def test_a_big_file_at_a_given_size_is_drawn_on_a_pool_forked_before_its_parse(
+        tmp_path, monkeypatch):
+    """With the compiled kernels, a file of EARLY_POOL_BYTES or more rendered at a size
+    given whole forks its pool before the parse (frontend.cli._early_pool): the same
+    pixels; a small file, or a size from the aspect ratio, forks none there."""
+    import frontend.cli as cli_mod
+    from tilerast import jit
+    monkeypatch.setattr(jit, "AOT_LOADED", True)   # the suite runs on numba's JIT
+    made = []
+    early = cli_mod._early_pool
+    monkeypatch.setattr(cli_mod, "_early_pool", lambda *a: made.append(early(*a)) or made[-1])
+    src = _circles(tmp_path / "many.svg", 1000)
+    assert src.stat().st_size >= cli_mod.EARLY_POOL_BYTES
+    out = tmp_path / "many.png"
+    assert main(["render", str(src), "-o", str(out), "--width", "1024", "--height", "1024",
+                 "--workers", "2"]) == 0
+    assert made[-1] is not None and not made[-1].started   # closed once its PNG was written
+    assert np.array_equal(np.asarray(Image.open(out).convert("RGBA")),
+                          render_svg(src, 1024, 1024, workers=1))
+    small = _circles(tmp_path / "few.svg", 20)
+    assert main(["render", str(small), "-o", str(tmp_path / "few.png"), "--width", "1024",
+                 "--height", "1024", "--workers", "2"]) == 0
+    assert main(["render", str(src), "-o", str(tmp_path / "w.png"), "--width", "1024",
+                 "--workers", "2"]) == 0
+    assert made[-2:] == [None, None]
+
+
 def test_a_command_that_ends_at_once_loses_no_output(tmp_path):
     """One file's render ends the process as soon as its PNG is in place (frontend.cli's
     _exit_now), here after a frame drawn on a pool whose workers it does not wait for: the
     exit status, the --timings line on stderr and the whole PNG are all there."""
-    # 450 translucent circles over each other: at 2048^2, enough work for a pool of two
-    body = "".join(f'<circle cx="{i * 37 % 512}" cy="{i * 53 % 512}" r="{60 + i % 90}" '
-                   f'fill="#{i * 2654435761 % 0xFFFFFF:06x}" fill-opacity="0.5"/>'
-                   for i in range(450))
-    src = tmp_path / "circles.svg"
-    src.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" width="512" height="512">'
-                   f'{body}</svg>')
+    # at 2048^2, enough work for a pool of two
+    src = _circles(tmp_path / "circles.svg", 450)
     env = dict(os.environ, PYTHONPATH=str(REPO))
     out = tmp_path / "x.png"
     r = subprocess.run([sys.executable, "-m", "frontend.cli", "render", str(src), "-o",

@@ -186,6 +186,54 @@ def test_pool_inherits_the_first_frame_and_copies_later_ones(monkeypatch):
         assert len(pool.pids()) == 2
 
 
+def test_a_pool_forked_before_its_frame_draws_it_exactly(monkeypatch):
+    """TilePool.start_for forks the workers before the job exists (the CLI: before the
+    parse), around an arena whose first bytes the frame takes: the job's inputs then go
+    through the arena, and frames of that size, then of other sizes, are exact."""
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)
+    rng = np.random.default_rng(15)
+    with TilePool(2).start_for(44, 37) as pool:
+        assert len(pool.pids()) == 2   # forked before any frame
+        for w, h in ((44, 37), (44, 37), (61, 23)):
+            fast, slow = _render_both(_random_scene(rng, w, h, ntri=30), w, h, 2, 8,
+                                      pool=pool)
+            assert np.array_equal(fast, slow)
+            assert pool_mod._inherited == {}
+
+
+def test_a_pool_forked_before_a_job_too_big_to_copy_forks_anew_at_it(monkeypatch):
+    """A first job whose inputs exceed _EARLY_COPY_LIMIT is drawn by workers forked at it,
+    which inherit the inputs (start_for's workers leave); later frames stay on those."""
+    monkeypatch.setattr(render_mod, "IN_PROCESS_COST", 0.0)
+    monkeypatch.setattr(pool_mod, "_EARLY_COPY_LIMIT", 0)
+    rng = np.random.default_rng(16)
+    with TilePool(2).start_for(44, 37) as pool:
+        early, pids = pool.pids(), []
+        for _ in range(2):
+            fast, slow = _render_both(_random_scene(rng, 44, 37, ntri=30), 44, 37, 2, 8,
+                                      pool=pool)
+            assert np.array_equal(fast, slow)
+            pids.append(pool.pids())
+    assert len(pids[0]) == 2 and set(pids[0]).isdisjoint(early) and pids[1] == pids[0]
+
+
+def test_populate_maps_the_pages_so_that_writing_them_takes_no_fault():
+    import mmap
+    import resource
+    m = mmap.mmap(-1, 8 << 20)
+    try:
+        m.madvise(pool_mod._MADV_POPULATE_WRITE, 0, 4096)
+    except OSError:
+        pytest.skip("this kernel has no MADV_POPULATE_WRITE (Linux 5.14)")
+    pool_mod.populate(m, len(m))
+    a = np.frombuffer(m, np.uint8)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    a[::4096] = 1   # one byte a page, 2,048 pages
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before < 64
+    del a
+    m.close()
+
+
 def test_a_pool_is_made_for_a_frame_only_when_the_frame_repays_forking_it(monkeypatch):
     cl = _random_scene(np.random.default_rng(14), 40, 30, ntri=20)
     vp = Viewport.fit(40, 30, 40, 30)

@@ -14,6 +14,11 @@ How it is built:
   nobody writes). Later frames on the same workers copy their inputs into the arena.
 - Workers are forked after the kernels are compiled or loaded in the parent, so they start
   warm. If a frame needs a bigger arena, the pool forks a new set of workers around one.
+- A pool can also be forked before its first job exists (`start_for`: the CLI forks it
+  before the parse, on the compiled kernels): its workers map the frame's pages while the
+  parent parses (populate), on the CPU that is idle then, and the job's inputs are copied
+  into the arena, up to _EARLY_COPY_LIMIT (beyond it the workers are forked anew at the
+  frame).
 - Tiles are handed out heaviest first in chunks of shrinking cost through a counter in the
   arena under a lock, so a worker that finishes early takes the next chunk.
 - The same workers also run band work for the frontend (`run_bands`: a task function, the
@@ -48,6 +53,18 @@ _PR_SET_PDEATHSIG = 1
 # behind constants").
 _SHARE = 4
 _TAIL = 100
+# madvise's MADV_POPULATE_WRITE (Linux 5.14; Python 3.11's mmap does not name it)
+_MADV_POPULATE_WRITE = 23
+# Room beyond the frame in the arena of a pool forked before its job (start_for): the job's
+# inputs go there (f_tigerlike's at 4096^2, the largest bench scene's, take about 60 MB).
+# The pages are only reserved: none is touched unless an input lands on it.
+_INPUT_ROOM = 256 << 20
+# Inputs a pool forked before its first job (start_for) copies into its arena, at most:
+# copying into fresh shared pages costs about as much as writing a new frame (f_tigerlike's
+# 60 MB took the parent 75 ms, where the workers forked at the frame inherit them for
+# nothing), so a job with more forks its workers anew at the frame, as a pool made for it
+# would (the early fork's 10-20 ms lost, the raster as before).
+_EARLY_COPY_LIMIT = 16 << 20
 
 
 class WorkerError(RuntimeError):
@@ -169,6 +186,9 @@ def _worker_main(index: int, conn, arena, lock) -> None:
     become_worker()
     scratch: dict = {}
     for msg in parent_messages(conn):
+        if "populate" in msg:   # no reply: the parent's next message waits behind it
+            populate(arena, msg["populate"])
+            continue
         try:
             v = _views(arena, msg["layout"])
             if "task" in msg:
@@ -190,6 +210,19 @@ def _worker_main(index: int, conn, arena, lock) -> None:
                 os._exit(1)
 
 
+def populate(arena, nbytes: int) -> None:
+    """Map the arena's first `nbytes` into this process's page tables, each page zeroed by
+    whichever process maps it first, so that writing them later takes no page fault. A
+    fresh 4096^2 frame's 64 MiB took 73-80 ms of CPU in page faults when the raster first
+    wrote it, and 42-44 ms in a worker even where another process had zeroed them (a shared
+    page is mapped per process, and not at fork). A kernel without MADV_POPULATE_WRITE
+    (before 5.14) leaves them to fault as before."""
+    try:
+        arena.madvise(_MADV_POPULATE_WRITE, 0, min(nbytes, len(arena)))
+    except (OSError, ValueError):
+        pass
+
+
 class TilePool:
     """A persistent set of forked workers. Use as a context manager, or call close()."""
 
@@ -201,6 +234,7 @@ class TilePool:
         self._capacity = 0
         self._lock = None
         self._owner = os.getpid()   # a process forked from the owner must not use it
+        self._early = False   # forked by start_for, no frame drawn yet
 
     def __enter__(self) -> "TilePool":
         return self
@@ -255,6 +289,23 @@ class TilePool:
             self.raster(prepare(b.build(), Viewport.fit(8, 8, 8, 8), RenderSettings(), {}))
         return self
 
+    def start_for(self, width: int, height: int) -> "TilePool":
+        """Fork the workers now, before the job of a width x height frame exists (the CLI:
+        before the parse, while the second CPU has nothing to do), around an arena whose
+        first bytes will hold that frame, and let each worker map the frame's pages
+        meanwhile (populate), which the raster then writes without a page fault. The job's
+        inputs are copied into the arena at its frame, as on a pool's later frames. For
+        the compiled kernels (tilerast.jit.AOT_LOADED): the workers have every kernel from
+        the fork, where with numba's JIT each would load the tile kernel on its own."""
+        if not self._procs:
+            frame = _aligned(width * height * 4)
+            self._new_arena(frame + _INPUT_ROOM)
+            self._fork()
+            for c in self._conns:
+                c.send({"populate": frame})
+            self._early = True
+        return self
+
     @property
     def started(self) -> bool:
         """Whether the workers are forked (the next frame pays no fork)."""
@@ -286,14 +337,21 @@ class TilePool:
                       counter=np.zeros(1, np.int64))
         outputs = {"image": ((job.height, job.width, 4), np.uint8),
                    "counts": ((ntiles, 5), np.int64), "worker": ((ntiles,), np.int16)}
-        offsets, off = {}, 0   # room for every input too: later frames copy theirs in
-        for name, a in arrays.items():
-            offsets[name] = off
-            off += _aligned(a.nbytes)
+        # the frame first (where start_for's workers mapped its pages), then the counters,
+        # then room for every input: later frames copy theirs in
+        offsets, off = {}, 0
         for name, (shape, dt) in outputs.items():
             offsets[name] = off
             off += _aligned(int(np.prod(shape)) * np.dtype(dt).itemsize)
+        for name, a in arrays.items():
+            offsets[name] = off
+            off += _aligned(a.nbytes)
         fresh = off > self._capacity or not self._procs
+        if self._early and not fresh and \
+                sum(a.nbytes for a in arrays.values()) > _EARLY_COPY_LIMIT:
+            self.close(wait=False)   # its workers leave at once (see _EARLY_COPY_LIMIT)
+            fresh = True
+        self._early = False
         if fresh:
             self._new_arena(max(off, self._capacity * 2))
         # the counter is written by the workers: it is shared, never inherited
