@@ -165,11 +165,13 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     # the frame is written out before the pool renders the next one: no copy needed
     source = sys.stdin.buffer.read() if str(src) == STDIO else src
     early = _early_pool(a, settings, source) if pool is None else None
+    written = False
     try:
         _render_and_write(source, src, dst, a, settings, early or pool, filt, fonts)
-    finally:   # its workers leave while this process goes on or ends (tilerast.pool.leave)
-        if early is not None:
-            early.close(wait=False)
+        written = True
+    finally:   # written: its workers leave at nice 19 while this process ends at once
+        if early is not None:   # (tilerast.pool.leave); else at once, as it is joined at exit
+            early.close(wait=False, later=written)
 
 
 def _render_and_write(source, src: Path, dst: Path, a, settings, pool, filt, fonts) -> None:

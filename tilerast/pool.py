@@ -131,8 +131,8 @@ def become_worker() -> None:
         pass
 
 
-# The message that asks a worker to end without anyone waiting for it (see leave); None
-# asks it to end at once, for a parent that joins it
+# The message that asks a worker to end at the lowest priority (see leave), sent by a parent
+# that ends soon after (the CLI's pool); None asks it to end at once
 LEAVE_LATER = "leave at the lowest priority"
 
 
@@ -152,12 +152,14 @@ def parent_messages(conn):
 def leave(later: bool) -> None:
     """End this worker; later=True: at the lowest priority (nice 19), for a worker nobody
     waits for. Its exit, the kernel unmapping its copy of the parent (50-70 ms of CPU for a
-    parent with numba and a 4096^2 frame), then takes only CPU time nobody else wants: a
-    pool closed without waiting ends while its parent encodes the frame on both CPUs (the
-    CLI), and the exit no longer takes a CPU from that encode. As the worker maps the frame
-    meanwhile, the parent is seldom the last process to unmap it, and does not pay for
-    freeing its pages (bench/RESULTS.md, "The whole command's timeline"). A parent that
-    joins its workers (close with wait=True) sends None: they end at once."""
+    parent with numba and a 4096^2 frame), then takes only CPU time nobody else wants: the
+    CLI's pool ends while its parent encodes the frame on both CPUs, and the exit no longer
+    takes a CPU from that encode. As the worker maps the frame meanwhile, the parent is
+    seldom the last process to unmap it, and does not pay for freeing its pages
+    (bench/RESULTS.md, "The whole command's timeline"). Not for a parent that goes on: on
+    a loaded machine a nice-19 exit can take seconds, and multiprocessing joins its
+    children when the parent's interpreter exits; such a parent sends None: they end at
+    once."""
     if later:
         try:
             os.nice(19)
@@ -259,7 +261,7 @@ class TilePool:
             self._procs.append(p)
             self._conns.append(parent)
 
-    def close(self, abandon: bool = False, wait: bool = True) -> None:
+    def close(self, abandon: bool = False, wait: bool = True, later: bool = False) -> None:
         """End the workers: each is asked to exit and given a second, or, with abandon=True
         (a frame left unfinished: Ctrl-C, a dead worker), killed at once, as the tiles it is
         drawing are of no use (a worker finishes its chunk before it reads a message).
@@ -267,9 +269,11 @@ class TilePool:
         to exit and left to do so while the caller goes on; multiprocessing reaps it (at
         the next process started, or at exit). A worker's exit, the unmapping of its copy
         of the parent, took 50-70 ms of the command's wall time between the raster and the
-        PNG (f_tigerlike at 4096^2); it now runs at the lowest priority (leave), after the
-        PNG's encode has had the CPUs."""
-        stop_workers(self._procs, self._conns, None if abandon else 1.0, join=wait or abandon)
+        PNG (f_tigerlike at 4096^2); it overlaps the PNG's encode. later=True (with
+        wait=False, for a process that ends soon after: the CLI's pool): they exit at the
+        lowest priority (leave), after the encode has had the CPUs."""
+        stop_workers(self._procs, self._conns, None if abandon else 1.0, join=wait or abandon,
+                     later=later and not wait and not abandon)
         self._procs, self._conns = [], []
         # Dropped, not closed: frames handed out without a copy hold the mapping (numpy keeps
         # the mmap as their base, without a buffer export that close() would see), and it is
@@ -456,15 +460,16 @@ class TilePool:
                     _raise_dead(p, wait=0.0)
 
 
-def stop_workers(procs: list, conns: list, grace: float | None, join: bool = True) -> None:
+def stop_workers(procs: list, conns: list, grace: float | None, join: bool = True,
+                 later: bool = False) -> None:
     """Ends forked workers: each is sent None (its exit message) and given `grace` seconds to
     leave, or, with grace=None, killed at once; a worker still alive then is killed. Then
-    their pipes are closed. join=False: only sent LEAVE_LATER, and their pipes closed (each
-    ends on its own, at the lowest priority: see leave). The tile pool and directory mode's
-    file pool both end so."""
+    their pipes are closed. join=False: only sent None (later=True: LEAVE_LATER, see leave),
+    and their pipes closed (each ends on its own). The tile pool and directory mode's file
+    pool both end so."""
     for c in conns:
         try:
-            c.send(None if join else LEAVE_LATER)
+            c.send(LEAVE_LATER if later and not join else None)
         except OSError:
             pass
     for p in procs if join else ():
