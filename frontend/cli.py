@@ -18,9 +18,10 @@ Input: argv. Output: PNG files (render) or a window (view), and an exit status:
     tilerast compile [--force]     the kernels, ahead of time: renders then start faster
 
 A PNG is written to a temporary file beside its destination and renamed into place, so a
-failed render never leaves half a file nor destroys an existing one. A render that ran on
-numba's JIT then starts the kernels' ahead-of-time compile in the background, once
-(tilerast.aot.start_background_build; TILERAST_BACKGROUND_COMPILE=0 turns it off). Start-up
+failed render never leaves half a file nor destroys an existing one; once it is in place, a
+render of one file ends the process at once (_exit_now: no interpreter teardown). A render
+that ran on numba's JIT then starts the kernels' ahead-of-time compile in the background,
+once (tilerast.aot.start_background_build; TILERAST_BACKGROUND_COMPILE=0 turns it off). Start-up
 imports only what the file needs: numpy and the kernels are imported by main, the tile
 pool, directory mode and the fonts where they are used.
 """
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import os
 import sys
 import time
 import warnings
@@ -158,14 +160,25 @@ def _jobs(src: Path, dst: Path) -> list[tuple[Path, Path]]:
 
 def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     from tilerast.commands import ImageFilter
-    from tilerast.png import write_png, write_png_atomic
-
-    from .api import render_file
-    from .progress import TileProgress
     filt = ImageFilter[a.filter.upper()]
     fonts = fonts_of(a)
     # the frame is written out before the pool renders the next one: no copy needed
     source = sys.stdin.buffer.read() if str(src) == STDIO else src
+    early = _early_pool(a, settings, source) if pool is None else None
+    written = False
+    try:
+        _render_and_write(source, src, dst, a, settings, early or pool, filt, fonts)
+        written = True
+    finally:   # written: its workers leave at nice 19 while this process ends at once
+        if early is not None:   # (tilerast.pool.leave); else at once, as it is joined at exit
+            early.close(wait=False, later=written)
+
+
+def _render_and_write(source, src: Path, dst: Path, a, settings, pool, filt, fonts) -> None:
+    from tilerast.png import write_png, write_png_atomic
+
+    from .api import render_file
+    from .progress import TileProgress
     with TileProgress(a.quiet) as bar:   # shown after a second of tiles on a pool
         r = render_file(source, width=a.width, height=a.height, scale=a.scale,
                         settings=settings, image_filter=filt, pool=pool, copy_frame=False,
@@ -186,6 +199,33 @@ def _render_one(src: Path, dst: Path, a, settings, pool) -> None:
     if a.timings:
         parts = " ".join(f"{k}={v * 1000:.1f}ms" for k, v in r.timings.items())
         print(f"tilerast: {src.name}: {parts} workers={r.result.workers_used}", file=sys.stderr)
+
+
+# A pool is forked before the parse (_early_pool) for a file of at least this many bytes,
+# whose parse alone outlasts the fork (b_tris10k's 0.97 MB parse in 0.18-0.27 s; a fork
+# about 10-20 ms), at an output of at least this many pixels, whose frame repays a pool
+# (tilerast.render.OWN_POOL_COST) unless it is nearly empty.
+EARLY_POOL_BYTES = 64 << 10
+EARLY_POOL_PIXELS = 1024 * 1024
+
+
+def _early_pool(a, settings, source):
+    """A TilePool forked now, before the parse, whose workers map the frame's pages while the
+    parent parses and flattens (TilePool.start_for), or None: for the compiled kernels, two
+    workers or more, a size given whole (--width and --height) within one frame (no blocks)
+    and an input big enough (EARLY_POOL_BYTES, EARLY_POOL_PIXELS)."""
+    from tilerast import jit
+
+    from .blocks import needs_blocks
+    w, h = a.width, a.height
+    if not (jit.AOT_LOADED and settings.worker_count > 1 and w and h):
+        return None
+    size = len(source) if isinstance(source, bytes) else source.stat().st_size
+    if size < EARLY_POOL_BYTES or w * h < EARLY_POOL_PIXELS or w * h > settings.max_pixels \
+            or needs_blocks(w, h):
+        return None
+    from tilerast.pool import TilePool
+    return TilePool(settings.worker_count).start_for(w, h)
 
 
 def cmd_render(a, startup_done=lambda: None) -> int:
@@ -210,6 +250,8 @@ def cmd_render(a, startup_done=lambda: None) -> int:
     for src, dst in _jobs(Path(a.input[0]), Path(a.output)):
         _render_one(src, dst, a, settings, None)
     _compile_in_background(a.quiet)
+    global _ends_now
+    _ends_now = True
     return 0
 
 
@@ -246,15 +288,42 @@ def main(argv: list[str] | None = None) -> int:
     # interpreter's own collections would walk them all once more (0.1-0.2 s): a process
     # that ends with main freezes them first, as nothing needs them collected (the memory
     # goes back with the process).
+    global _ends_now
+    _ends_now = False
     collecting = gc.isenabled()
     gc.disable()
     try:
-        return _main(argv, gc.enable if collecting else lambda: None)
+        rc = _main(argv, gc.enable if collecting else lambda: None)
     finally:
         if argv is None:
             gc.freeze()
         if collecting:
             gc.enable()
+    if argv is None and _ends_now:
+        _exit_now(rc)
+    return rc
+
+
+# Set by a render of one file, once its output is closed (and renamed into place): nothing
+# the process holds after that is of use to anyone (see _exit_now).
+_ends_now = False
+
+
+def _exit_now(rc: int) -> None:
+    """End the process at once, once a single file's render has written its output: the
+    interpreter's teardown (every module and object freed, multiprocessing's exit hook
+    joining the pool's workers) took 55-70 ms of the command's wall time after the PNG was
+    complete (b_tris10k at 4096^2: bench/RESULTS.md, "The whole command's timeline"). The
+    atexit hooks there are by then are multiprocessing's (it joins workers that end on
+    their own anyway: tilerast.pool.leave) and logging's (no handler is configured): none
+    writes anything. What must not be lost is flushed: stdout (a PNG on standard output)
+    and stderr (warnings, --timings)."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):   # a closed pipe: nothing more can reach it
+            pass
+    os._exit(rc)
 
 
 def _failures() -> tuple:

@@ -14,6 +14,11 @@ How it is built:
   nobody writes). Later frames on the same workers copy their inputs into the arena.
 - Workers are forked after the kernels are compiled or loaded in the parent, so they start
   warm. If a frame needs a bigger arena, the pool forks a new set of workers around one.
+- A pool can also be forked before its first job exists (`start_for`: the CLI forks it
+  before the parse, on the compiled kernels): its workers map the frame's pages while the
+  parent parses (populate), on the CPU that is idle then, and the job's inputs are copied
+  into the arena, up to _EARLY_COPY_LIMIT (beyond it the workers are forked anew at the
+  frame).
 - Tiles are handed out heaviest first in chunks of shrinking cost through a counter in the
   arena under a lock, so a worker that finishes early takes the next chunk.
 - The same workers also run band work for the frontend (`run_bands`: a task function, the
@@ -48,6 +53,18 @@ _PR_SET_PDEATHSIG = 1
 # behind constants").
 _SHARE = 4
 _TAIL = 100
+# madvise's MADV_POPULATE_WRITE (Linux 5.14; Python 3.11's mmap does not name it)
+_MADV_POPULATE_WRITE = 23
+# Room beyond the frame in the arena of a pool forked before its job (start_for): the job's
+# inputs go there (f_tigerlike's at 4096^2, the largest bench scene's, take about 60 MB).
+# The pages are only reserved: none is touched unless an input lands on it.
+_INPUT_ROOM = 256 << 20
+# Inputs a pool forked before its first job (start_for) copies into its arena, at most:
+# copying into fresh shared pages costs about as much as writing a new frame (f_tigerlike's
+# 60 MB took the parent 75 ms, where the workers forked at the frame inherit them for
+# nothing), so a job with more forks its workers anew at the frame, as a pool made for it
+# would (the early fork's 10-20 ms lost, the raster as before).
+_EARLY_COPY_LIMIT = 16 << 20
 
 
 class WorkerError(RuntimeError):
@@ -114,17 +131,41 @@ def become_worker() -> None:
         pass
 
 
+# The message that asks a worker to end at the lowest priority (see leave), sent by a parent
+# that ends soon after (the CLI's pool); None asks it to end at once
+LEAVE_LATER = "leave at the lowest priority"
+
+
 def parent_messages(conn):
     """The parent's messages on `conn`, one at a time; the worker process ends (exit 0)
-    when the parent sends None or the pipe closes."""
+    when the parent sends None, LEAVE_LATER or the pipe closes (see leave)."""
     while True:
         try:
             msg = conn.recv()
-        except (EOFError, OSError):
-            os._exit(0)
-        if msg is None:
-            os._exit(0)
+        except (EOFError, OSError):   # the parent is gone: nobody waits for this exit
+            leave(later=True)
+        if msg is None or msg == LEAVE_LATER:
+            leave(later=msg is not None)
         yield msg
+
+
+def leave(later: bool) -> None:
+    """End this worker; later=True: at the lowest priority (nice 19), for a worker nobody
+    waits for. Its exit, the kernel unmapping its copy of the parent (50-70 ms of CPU for a
+    parent with numba and a 4096^2 frame), then takes only CPU time nobody else wants: the
+    CLI's pool ends while its parent encodes the frame on both CPUs, and the exit no longer
+    takes a CPU from that encode. As the worker maps the frame meanwhile, the parent is
+    seldom the last process to unmap it, and does not pay for freeing its pages
+    (bench/RESULTS.md, "The whole command's timeline"). Not for a parent that goes on: on
+    a loaded machine a nice-19 exit can take seconds, and multiprocessing joins its
+    children when the parent's interpreter exits; such a parent sends None: they end at
+    once."""
+    if later:
+        try:
+            os.nice(19)
+        except OSError:   # a priority that cannot be lowered: ends as it is
+            pass
+    os._exit(0)
 
 
 def _claim(counter, lock) -> int:
@@ -147,6 +188,9 @@ def _worker_main(index: int, conn, arena, lock) -> None:
     become_worker()
     scratch: dict = {}
     for msg in parent_messages(conn):
+        if "populate" in msg:   # no reply: the parent's next message waits behind it
+            populate(arena, msg["populate"])
+            continue
         try:
             v = _views(arena, msg["layout"])
             if "task" in msg:
@@ -168,6 +212,19 @@ def _worker_main(index: int, conn, arena, lock) -> None:
                 os._exit(1)
 
 
+def populate(arena, nbytes: int) -> None:
+    """Map the arena's first `nbytes` into this process's page tables, each page zeroed by
+    whichever process maps it first, so that writing them later takes no page fault. A
+    fresh 4096^2 frame's 64 MiB took 73-80 ms of CPU in page faults when the raster first
+    wrote it, and 42-44 ms in a worker even where another process had zeroed them (a shared
+    page is mapped per process, and not at fork). A kernel without MADV_POPULATE_WRITE
+    (before 5.14) leaves them to fault as before."""
+    try:
+        arena.madvise(_MADV_POPULATE_WRITE, 0, min(nbytes, len(arena)))
+    except (OSError, ValueError):
+        pass
+
+
 class TilePool:
     """A persistent set of forked workers. Use as a context manager, or call close()."""
 
@@ -179,6 +236,7 @@ class TilePool:
         self._capacity = 0
         self._lock = None
         self._owner = os.getpid()   # a process forked from the owner must not use it
+        self._early = False   # forked by start_for, no frame drawn yet
 
     def __enter__(self) -> "TilePool":
         return self
@@ -203,7 +261,7 @@ class TilePool:
             self._procs.append(p)
             self._conns.append(parent)
 
-    def close(self, abandon: bool = False, wait: bool = True) -> None:
+    def close(self, abandon: bool = False, wait: bool = True, later: bool = False) -> None:
         """End the workers: each is asked to exit and given a second, or, with abandon=True
         (a frame left unfinished: Ctrl-C, a dead worker), killed at once, as the tiles it is
         drawing are of no use (a worker finishes its chunk before it reads a message).
@@ -211,8 +269,11 @@ class TilePool:
         to exit and left to do so while the caller goes on; multiprocessing reaps it (at
         the next process started, or at exit). A worker's exit, the unmapping of its copy
         of the parent, took 50-70 ms of the command's wall time between the raster and the
-        PNG (f_tigerlike at 4096^2); it now overlaps the PNG's encode."""
-        stop_workers(self._procs, self._conns, None if abandon else 1.0, join=wait or abandon)
+        PNG (f_tigerlike at 4096^2); it overlaps the PNG's encode. later=True (with
+        wait=False, for a process that ends soon after: the CLI's pool): they exit at the
+        lowest priority (leave), after the encode has had the CPUs."""
+        stop_workers(self._procs, self._conns, None if abandon else 1.0, join=wait or abandon,
+                     later=later and not wait and not abandon)
         self._procs, self._conns = [], []
         # Dropped, not closed: frames handed out without a copy hold the mapping (numpy keeps
         # the mmap as their base, without a buffer export that close() would see), and it is
@@ -230,6 +291,23 @@ class TilePool:
             b = CommandListBuilder()
             b.fill([[0, 0], [8, 0], [0, 8]], [[0, 1, 2]], 0, b.solid_paint((0, 0, 0, 1)))
             self.raster(prepare(b.build(), Viewport.fit(8, 8, 8, 8), RenderSettings(), {}))
+        return self
+
+    def start_for(self, width: int, height: int) -> "TilePool":
+        """Fork the workers now, before the job of a width x height frame exists (the CLI:
+        before the parse, while the second CPU has nothing to do), around an arena whose
+        first bytes will hold that frame, and let each worker map the frame's pages
+        meanwhile (populate), which the raster then writes without a page fault. The job's
+        inputs are copied into the arena at its frame, as on a pool's later frames. For
+        the compiled kernels (tilerast.jit.AOT_LOADED): the workers have every kernel from
+        the fork, where with numba's JIT each would load the tile kernel on its own."""
+        if not self._procs:
+            frame = _aligned(width * height * 4)
+            self._new_arena(frame + _INPUT_ROOM)
+            self._fork()
+            for c in self._conns:
+                c.send({"populate": frame})
+            self._early = True
         return self
 
     @property
@@ -263,14 +341,21 @@ class TilePool:
                       counter=np.zeros(1, np.int64))
         outputs = {"image": ((job.height, job.width, 4), np.uint8),
                    "counts": ((ntiles, 5), np.int64), "worker": ((ntiles,), np.int16)}
-        offsets, off = {}, 0   # room for every input too: later frames copy theirs in
-        for name, a in arrays.items():
-            offsets[name] = off
-            off += _aligned(a.nbytes)
+        # the frame first (where start_for's workers mapped its pages), then the counters,
+        # then room for every input: later frames copy theirs in
+        offsets, off = {}, 0
         for name, (shape, dt) in outputs.items():
             offsets[name] = off
             off += _aligned(int(np.prod(shape)) * np.dtype(dt).itemsize)
+        for name, a in arrays.items():
+            offsets[name] = off
+            off += _aligned(a.nbytes)
         fresh = off > self._capacity or not self._procs
+        if self._early and not fresh and \
+                sum(a.nbytes for a in arrays.values()) > _EARLY_COPY_LIMIT:
+            self.close(wait=False)   # its workers leave at once (see _EARLY_COPY_LIMIT)
+            fresh = True
+        self._early = False
         if fresh:
             self._new_arena(max(off, self._capacity * 2))
         # the counter is written by the workers: it is shared, never inherited
@@ -375,15 +460,16 @@ class TilePool:
                     _raise_dead(p, wait=0.0)
 
 
-def stop_workers(procs: list, conns: list, grace: float | None, join: bool = True) -> None:
+def stop_workers(procs: list, conns: list, grace: float | None, join: bool = True,
+                 later: bool = False) -> None:
     """Ends forked workers: each is sent None (its exit message) and given `grace` seconds to
     leave, or, with grace=None, killed at once; a worker still alive then is killed. Then
-    their pipes are closed. join=False: only sent None, and their pipes closed (each ends
-    on its own: see TilePool.close). The tile pool and directory mode's file pool both end
-    so."""
+    their pipes are closed. join=False: only sent None (later=True: LEAVE_LATER, see leave),
+    and their pipes closed (each ends on its own). The tile pool and directory mode's file
+    pool both end so."""
     for c in conns:
         try:
-            c.send(None)
+            c.send(LEAVE_LATER if later and not join else None)
         except OSError:
             pass
     for p in procs if join else ():
