@@ -38,3 +38,20 @@ def pytest_collection_modifyitems(items):
     """tests/test_aot.py first: its module build is the longest single job, and a parallel
     run ends soonest when the longest job starts first."""
     items.sort(key=lambda item: item.path.name != "test_aot.py")   # a stable sort
+
+
+@pytest.fixture
+def forked_pids(monkeypatch):
+    """The pids of the processes frontend.flatten_parallel forks during the test."""
+    import frontend.flatten_parallel as fp
+    pids = []
+    real_fork = fp.os.fork
+
+    def fork():
+        pid = real_fork()
+        if pid:
+            pids.append(pid)
+        return pid
+
+    monkeypatch.setattr(fp.os, "fork", fork)
+    return pids

@@ -62,17 +62,8 @@ def _same(a, b):
 
 
 @pytest.mark.parametrize("workers", [2, 3])
-def test_parts_give_the_serial_command_list(workers, monkeypatch):
-    forks = []
-    real_fork = fp.os.fork
-
-    def fork():
-        pid = real_fork()
-        if pid:
-            forks.append(pid)
-        return pid
-
-    monkeypatch.setattr(fp.os, "fork", fork)
+def test_parts_give_the_serial_command_list(workers, monkeypatch, forked_pids):
+    forks = forked_pids
     monkeypatch.setattr(fp, "MIN_PARALLEL_ELEMENTS", 100)   # a quick scene, split all the same
     svg = _scene_svg()
     serial_scene, parallel_scene = load_scene(svg), load_scene(svg)

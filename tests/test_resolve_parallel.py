@@ -54,20 +54,10 @@ DEFS = ('<defs><linearGradient id="gr"><stop offset="0" stop-color="#fc0"/>'
 
 
 @pytest.fixture
-def forks(monkeypatch):
+def forks(monkeypatch, forked_pids):
     """The pids forked, and a cut from 200 elements on."""
-    pids = []
-    real_fork = fp.os.fork
-
-    def fork():
-        pid = real_fork()
-        if pid:
-            pids.append(pid)
-        return pid
-
-    monkeypatch.setattr(fp.os, "fork", fork)
     monkeypatch.setattr(cuts, "MIN_CUT_ELEMENTS", 200)
-    return pids
+    return forked_pids
 
 
 def _compare(svg: str | bytes, workers: int = 2):
