@@ -103,6 +103,15 @@ _DOC = ("""<svg xmlns="http://www.w3.org/2000/svg" width="50" height="50">%s
 <polygon points="1e999 2"/><polyline/><rect/></svg>""" % _MANY).encode()
 
 
+def _same_as_one_element_readers(values, elements):
+    for el in elements:
+        assert _bits(values.transform(el)) == _bits(parse_transform(el.get("transform")))
+        if el.tag in ("polygon", "polyline"):
+            got, ref = values.points(el), parse_points(el.get("points"))
+            assert got[1] == ref[1] and got[0].tobytes() == ref[0].tobytes()
+            assert got[0].shape == ref[0].shape
+
+
 def test_document_values_are_the_one_element_readers():
     root, _ = parse_document(_DOC)
     values = DocumentValues(root)
@@ -110,12 +119,7 @@ def test_document_values_are_the_one_element_readers():
     values.transform(root)
     values.points(root)
     assert len(values._transforms) >= MIN_BATCH and len(values._points) >= MIN_BATCH
-    for el in list(root.iter()) + list(other.iter()):
-        assert _bits(values.transform(el)) == _bits(parse_transform(el.get("transform")))
-        if el.tag in ("polygon", "polyline"):
-            got, ref = values.points(el), parse_points(el.get("points"))
-            assert got[1] == ref[1] and got[0].tobytes() == ref[0].tobytes()
-            assert got[0].shape == ref[0].shape
+    _same_as_one_element_readers(values, list(root.iter()) + list(other.iter()))
 
 
 def test_a_scope_reads_only_its_elements_and_gives_the_same_values():
@@ -130,11 +134,7 @@ def test_a_scope_reads_only_its_elements_and_gives_the_same_values():
     inside = {el for g in skipped for el in g.iter()}
     assert inside and not inside & (values._transforms.keys() | values._points.keys())
     assert len(values._transforms) >= MIN_BATCH
-    for el in root.iter():
-        assert _bits(values.transform(el)) == _bits(parse_transform(el.get("transform")))
-        if el.tag in ("polygon", "polyline"):
-            got, ref = values.points(el), parse_points(el.get("points"))
-            assert got[1] == ref[1] and got[0].tobytes() == ref[0].tobytes()
+    _same_as_one_element_readers(values, root.iter())
 
 
 def test_prime_paints_gives_parse_paints_values():
