@@ -147,6 +147,21 @@ def number_counts(joined: str, offsets: np.ndarray) -> np.ndarray:
                        minlength=len(offsets))
 
 
+def _joined(texts: list[str], keep: list[int]) -> tuple[str, np.ndarray]:
+    """The texts at `keep` parted by NUL, and where each starts."""
+    joined = "\x00".join(texts[i] for i in keep)
+    offsets = np.zeros(len(keep), np.int64)
+    np.cumsum([len(texts[i]) + 1 for i in keep[:-1]], out=offsets[1:])
+    return joined, offsets
+
+
+def _tokens(joined: str) -> np.ndarray:
+    """The numbers parse_points's float map reads in the joined lists, end to end (raises
+    ValueError on a token that is no float)."""
+    return np.array(list(map(float, joined.replace(",", " ").replace("\x00", " ").split())),
+                    np.float64)
+
+
 def point_lists(texts: list[str]) -> list[np.ndarray | None]:
     """Each non-empty text's points as parse_points reads a plain list without an error,
     as rows of one array for all of them; None where parse_points must read it (a list
@@ -157,26 +172,19 @@ def point_lists(texts: list[str]) -> list[np.ndarray | None]:
     for _ in range(2):   # a second time without the lists the first found not plain
         if not keep:
             return out
-        joined = "\x00".join(texts[i] for i in keep)
-        offsets = np.zeros(len(keep), np.int64)
-        np.cumsum([len(texts[i]) + 1 for i in keep[:-1]], out=offsets[1:])
+        joined, offsets = _joined(texts, keep)
         bad = _bad_lists(joined, offsets)
         if not bad:
             break
         keep = [i for k, i in enumerate(keep) if k not in bad]
-    # the tokens parse_points's float map reads, end to end
     try:
-        nums = np.array(list(map(float, joined.replace(",", " ").replace("\x00", " ")
-                                 .split())), np.float64)
+        nums = _tokens(joined)
     except ValueError:   # a token that is no float ("1-2", a lone "e"): without its list
         keep = [i for i in keep if _floats_only(texts[i])]
         if not keep:
             return out
-        joined = "\x00".join(texts[i] for i in keep)
-        offsets = np.zeros(len(keep), np.int64)
-        np.cumsum([len(texts[i]) + 1 for i in keep[:-1]], out=offsets[1:])
-        nums = np.array(list(map(float, joined.replace(",", " ").replace("\x00", " ")
-                                 .split())), np.float64)
+        joined, offsets = _joined(texts, keep)
+        nums = _tokens(joined)
     count = number_counts(joined, offsets)
     if count.sum() != len(nums):
         return out
