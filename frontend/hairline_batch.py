@@ -42,21 +42,22 @@ _PATH, _FILL, _HAIRLINE = int(Op.PATH), int(Op.FILL), int(Op.HAIRLINE)
 def is_plain_hairline(s: Shape, ctm, view_scale: float) -> bool:
     """Stroked with a colour under a pixel wide on screen, not filled, not dashed, not a
     point (Flattener.shape draws such a shape as one hairline draw, or none)."""
+    return s.fill is None and _hairline_stroke(s, ctm, view_scale)
+
+
+def _hairline_stroke(s: Shape, ctm, view_scale: float) -> bool:
+    """Stroked with a colour under a pixel wide on screen, not dashed, not a point."""
     st = s.stroke
-    return (s.fill is None and st is not None and type(st.paint) is Color and not s.point
-            and st.width > 0 and st.dashes is None
-            and device_width(s, ctm, view_scale) < 1.0)
+    return (st is not None and type(st.paint) is Color and not s.point and st.width > 0
+            and st.dashes is None and device_width(s, ctm, view_scale) < 1.0)
 
 
 def is_outlined_fill(s: Shape, ctm, view_scale: float) -> bool:
     """Filled with a colour (as is_plain_fill, but stroked) and outlined by a hairline as
     is_plain_hairline takes it; not a glyph path (text goes to the glyph cache)."""
-    st = s.stroke
     f = s.fill
-    return (f is not None and st is not None and type(f.paint) is Color
-            and type(st.paint) is Color and type(s.path) is PathData and not s.point
-            and st.width > 0 and st.dashes is None and not s.path.is_empty()
-            and device_width(s, ctm, view_scale) < 1.0)
+    return (f is not None and type(f.paint) is Color and type(s.path) is PathData
+            and not s.path.is_empty() and _hairline_stroke(s, ctm, view_scale))
 
 
 def segment_pairs(starts: np.ndarray, closed: np.ndarray) -> np.ndarray:
